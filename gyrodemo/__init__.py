@@ -1,0 +1,42 @@
+"""gyrodemo: gyroscopic path steering of robot arms, simulated with Pinocchio.
+
+The public API::
+
+    import gyrodemo as gd
+    robot = gd.load_robot("wam7")
+    sc = gd.scenario("wam7-gyro-full")
+    res = gd.simulate(sc)
+    tau, terms = gd.Controller(robot, sc).torque(q, v)
+"""
+
+from gyrodemo.control import TERM_NAMES, Controller
+from gyrodemo.robots import Robot, load_robot, robot_names
+from gyrodemo.scenario import (
+    PARAM_RANGES,
+    Scenario,
+    load_scenario_file,
+    scenario,
+    scenario_names,
+    validate,
+    with_changes,
+)
+from gyrodemo.simulation import Result, SimulationDiverged, Simulator, simulate
+
+__all__ = [
+    "PARAM_RANGES",
+    "TERM_NAMES",
+    "Controller",
+    "Result",
+    "Robot",
+    "Scenario",
+    "SimulationDiverged",
+    "Simulator",
+    "load_robot",
+    "load_scenario_file",
+    "robot_names",
+    "scenario",
+    "scenario_names",
+    "simulate",
+    "validate",
+    "with_changes",
+]

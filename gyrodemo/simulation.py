@@ -1,0 +1,330 @@
+"""Forward-dynamics simulation of an arm under the gyroscopic controller.
+
+One physics step (semi-implicit Euler on the configuration manifold):
+
+    τ   = τ_hold − D q̇⁺ − f_c(q̇)         (τ_hold from the last control step: zero-order hold)
+    q̇⁺ = q̇ + Δt (M + Δt D)⁻¹ (τ_hold − D q̇ − f_c − b(q, q̇))
+    q⁺  = q ⊕ Δt q̇⁺                       (pinocchio.integrate)
+
+D = C_d + viscous is treated implicitly: adding Δt D to the model's armature makes
+Pinocchio's ABA solve (M + Δt D) a = …, which costs nothing extra and keeps the WAM's light
+wrist stable for any damping (explicit damping at 1 ms diverges for the thesis's C_d). The
+smoothed Coulomb friction f_c = c tanh(q̇/ε) is linearised the same way. Control
+(gravity, APE and gyroscopic terms) runs every physics step or at ``control_rate_hz``,
+from a velocity measurement that may carry noise and pass a first-order low-pass filter.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pinocchio as pin
+
+from gyrodemo.control import Controller, per_axis
+from gyrodemo.robots import Robot, load_robot
+from gyrodemo.scenario import Scenario, validate
+
+MAX_JOINT_SPEED = 100.0
+"""rad/s; a faster joint means the run has blown up."""
+
+
+class SimulationDiverged(RuntimeError):
+    """A run produced a non-finite state or a runaway speed.
+
+    Attributes:
+        result: The trajectory up to the last good state (``Result``), or None.
+        time_s: Simulated time at which it diverged.
+    """
+
+    def __init__(self, message: str, result: Result | None = None, time_s: float = math.nan):
+        super().__init__(message)
+        self.result = result
+        self.time_s = time_s
+
+
+class Simulator:
+    """Steppable simulation state: the app drives it live, :func:`simulate` in a loop.
+
+    Args:
+        robot: The arm.
+        scenario: Start, law, gains and plant settings.
+    """
+
+    def __init__(self, robot: Robot, scenario: Scenario):
+        self.robot = robot
+        self.model = robot.model
+        self.data = self.model.createData()
+        self.model_sim = self.model.copy()
+        self.data_sim = self.model_sim.createData()
+        self._armature0 = self.model.armature.copy()
+        self.controller = Controller(robot, scenario)
+        self.scenario = scenario
+        self._configure_plant(scenario)
+        self.reset()
+
+    # ------------------------------------------------------------------ settings
+    def _configure_plant(self, sc: Scenario) -> None:
+        nv = self.model.nv
+        self.dt = float(sc.dt_s)
+        if sc.control_rate_hz > 0:
+            self.steps_per_control = max(1, int(round(1.0 / (sc.control_rate_hz * self.dt))))
+        else:
+            self.steps_per_control = 1
+        self.damping = per_axis(sc.C_d, nv, "C_d") + per_axis(sc.viscous, nv, "viscous")
+        self.coulomb = per_axis(sc.coulomb, nv, "coulomb")
+        self.has_coulomb = bool(np.any(self.coulomb > 0))
+        self.coulomb_eps = float(sc.coulomb_smoothing)
+        limit = per_axis(sc.torque_limit, nv, "torque_limit")
+        self.torque_limit = np.where(limit > 0, limit, np.inf)
+        self.has_limit = bool(np.any(limit > 0))
+        self.noise = float(sc.velocity_noise)
+        control_dt = self.dt * self.steps_per_control
+        fc = float(sc.velocity_filter_hz)
+        self.filter_gain = 1.0 - math.exp(-2.0 * math.pi * fc * control_dt) if fc > 0 else 1.0
+        self._implicit = self._armature0 + self.dt * self.damping
+        self.model_sim.armature = self._implicit
+
+    def set_scenario(self, scenario: Scenario) -> None:
+        """Apply new gains and plant settings without resetting the state."""
+        validate(scenario)
+        self.controller.set_gains(scenario)
+        self.scenario = scenario
+        self._configure_plant(scenario)
+
+    def reset(self, q0: np.ndarray | None = None) -> None:
+        """Back to the scenario's start (or ``q0``) at rest, time zero."""
+        sc = self.scenario
+        ctrl = self.controller
+        self.q = (ctrl.q0 if q0 is None else np.asarray(q0, dtype=float)).copy()
+        self.v = np.asarray(sc.v0, dtype=float).copy() if sc.v0 else np.zeros(self.model.nv)
+        if self.v.shape != (self.model.nv,):
+            raise ValueError(f"v0 must have {self.model.nv} entries, got {self.v.size}")
+        self.t = 0.0
+        self.step_count = 0
+        self._until_control = 0
+        self.tau_hold = np.zeros(self.model.nv)
+        self.tau = np.zeros(self.model.nv)
+        self.v_measured = self.v.copy()
+        self._v_filtered = self.v.copy()
+        self.rng = np.random.default_rng(sc.seed)
+        self.gyro_power = 0.0
+        self.controlled = False
+
+    # ------------------------------------------------------------------ stepping
+    def _control(self) -> None:
+        v = self.v
+        if self.noise > 0.0:
+            v = v + self.noise * self.rng.standard_normal(v.shape)
+        if self.filter_gain < 1.0:
+            self._v_filtered += self.filter_gain * (v - self._v_filtered)
+            v = self._v_filtered
+        self.v_measured = v
+        ctrl = self.controller
+        self.tau_hold = ctrl.held_torque(self.q, v)
+        self.gyro_power = self._gyro_power(v)
+
+    def _gyro_power(self, v_used: np.ndarray) -> float:
+        """q̇ᵀ τ_g with the TRUE velocity: zero unless noise or delay break it."""
+        ctrl = self.controller
+        if ctrl.joint_law:
+            return float(self.v @ ctrl._joint_gyro(v_used))
+        last = ctrl.last
+        rows = (0, 1, 5) if ctrl.planar_pose else (0, 1, 2)[: ctrl.dim]
+        if v_used is self.v:
+            pd, om = last.p_dot, last.omega
+        else:
+            tw = (ctrl._J @ self.v).tolist()
+            pd, om = [tw[i] for i in rows], tw[3:6]
+        gp = ctrl._gyro_p
+        go = ctrl._gyro_o
+        return sum(c * gp[i] for c, i in zip(pd, rows)) + sum(
+            c * go[3 + i] for i, c in enumerate(om)
+        )
+
+    def step(self) -> None:
+        """Advance one physics step of ``dt_s``.
+
+        Raises:
+            SimulationDiverged: The new state is not finite or a joint runs away; the
+                simulator keeps the last good state.
+        """
+        if self._until_control <= 0:
+            self._control()
+            self._until_control = self.steps_per_control
+            self.controlled = True
+        else:
+            self.controlled = False
+        self._until_control -= 1
+        q, v, dt = self.q, self.v, self.dt
+        tau = self.tau_hold - self.damping * v
+        if self.has_coulomb:
+            th = np.tanh(v / self.coulomb_eps)
+            tau -= self.coulomb * th
+            slope = self.coulomb / self.coulomb_eps * (1.0 - th * th)
+            arm = self._implicit + dt * slope
+        else:
+            arm = self._implicit
+        if self.has_limit:
+            over = np.abs(tau) > self.torque_limit
+            if over.any():
+                tau = np.clip(tau, -self.torque_limit, self.torque_limit)
+                arm = np.where(over, self._armature0, arm)
+        if self.has_coulomb or self.has_limit:
+            self.model_sim.armature = arm
+        a = pin.aba(self.model_sim, self.data_sim, q, v, tau)
+        v_new = v + dt * a
+        q_new = pin.integrate(self.model, q, v_new * dt)
+        if not (np.all(np.isfinite(v_new)) and np.all(np.isfinite(q_new))):
+            raise SimulationDiverged(f"non-finite state at t = {self.t:.4f} s", time_s=self.t)
+        speed = float(np.max(np.abs(v_new)))
+        if speed > MAX_JOINT_SPEED:
+            raise SimulationDiverged(
+                f"joint speed {speed:.0f} rad/s > {MAX_JOINT_SPEED:.0f} rad/s at t = {self.t:.4f} s",
+                time_s=self.t,
+            )
+        self.tau = tau
+        self._q_prev, self._v_prev = q, v
+        self.q, self.v = q_new, v_new
+        self.t += dt
+        self.step_count += 1
+
+    def energies(self) -> tuple[float, float]:
+        """(T, Û) of the current state: kinetic and artificial potential energy (J)."""
+        return self.kinetic_energy(), self.controller.potential(self.q)
+
+    def kinetic_energy(self) -> float:
+        """T = ½ q̇ᵀ M(q) q̇ of the current state (J), with the true inertia."""
+        return float(pin.computeKineticEnergy(self.model, self.data, self.q, self.v))
+
+
+@dataclasses.dataclass
+class Result:
+    """A simulated run, sampled at every control step.
+
+    Attributes:
+        t: Time (s), (N,).
+        q, v: Joint positions and velocities, (N, nq), (N, nv).
+        tau: Applied joint torque at the sample (N, nv).
+        x: End-effector position (N, 3), world frame.
+        R: End-effector rotation (N, 3, 3).
+        p: Task point (N, dim): (x, y), (x, y, z) or (x, y, θ).
+        v_bar: Desired task velocity at the sample (N, dim).
+        gyro_power_w: q̇ᵀ τ_g with the true velocity (N,).
+        kinetic_j, potential_j, energy_j: T, Û and V = T + Û (N,).
+        metrics: Scalar results, units in the names.
+        scenario: The scenario that ran.
+        anchor: Start of the desired path (task point).
+        goal: Goal task point.
+        diverged: True if the run ended early by divergence.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    tau: np.ndarray
+    x: np.ndarray
+    R: np.ndarray
+    p: np.ndarray
+    v_bar: np.ndarray
+    gyro_power_w: np.ndarray
+    kinetic_j: np.ndarray
+    potential_j: np.ndarray
+    energy_j: np.ndarray
+    metrics: dict[str, float]
+    scenario: Scenario
+    anchor: np.ndarray
+    goal: np.ndarray
+    diverged: bool = False
+
+
+def simulate(scenario: Scenario, robot: Robot | None = None) -> Result:
+    """Run a scenario from its start for ``duration_s`` and measure it.
+
+    Args:
+        scenario: What to run (``gyrodemo.scenario(name)``, possibly replaced).
+        robot: A loaded robot to reuse; default loads ``scenario.robot``.
+
+    Returns:
+        The sampled trajectory with its metrics.
+
+    Raises:
+        ValueError: Invalid scenario (the message names the field and its range).
+        SimulationDiverged: The run blew up; ``err.result`` holds it up to then.
+    """
+    from gyrodemo.metrics import compute_metrics
+
+    validate(scenario)
+    if robot is None:
+        robot = load_robot(scenario.robot)
+    if scenario.ee_frame:
+        robot = robot.with_ee_frame(scenario.ee_frame)
+    sim = Simulator(robot, scenario)
+    ctrl = sim.controller
+    n_steps = int(round(scenario.duration_s / sim.dt))
+    n_log = n_steps // sim.steps_per_control + 2
+    nq, nv, dim = robot.model.nq, robot.model.nv, len(ctrl.goal_task)
+    log_t = np.empty(n_log)
+    log_q = np.empty((n_log, nq))
+    log_v = np.empty((n_log, nv))
+    log_tau = np.empty((n_log, nv))
+    log_x = np.empty((n_log, 3))
+    log_R = np.empty((n_log, 3, 3))
+    log_p = np.empty((n_log, dim))
+    log_vb = np.empty((n_log, dim))
+    log_pw = np.empty(n_log)
+    k = 0
+    diverged: SimulationDiverged | None = None
+    for _ in range(n_steps):
+        try:
+            sim.step()
+        except SimulationDiverged as err:
+            diverged = err
+            break
+        if sim.controlled:
+            last = ctrl.last
+            log_t[k] = sim.t - sim.dt
+            log_pw[k] = sim.gyro_power
+            if last is not None:
+                log_x[k] = last.x
+                log_R[k] = last.R
+                log_p[k] = last.p
+                log_vb[k] = last.v_bar
+            k += 1
+            # q, v, tau at the control instant: the state the controller saw
+            log_q[k - 1] = sim._q_prev
+            log_v[k - 1] = sim._v_prev
+            log_tau[k - 1] = sim.tau
+    arrays = (log_t, log_q, log_v, log_tau, log_x, log_R, log_p, log_vb, log_pw)
+    t, q, v, tau, x, R, p, vb, pw = (a[:k] for a in arrays)
+    result = _finish(robot, ctrl, scenario, t, q, v, tau, x, R, p, vb, pw, diverged is not None)
+    result.metrics = compute_metrics(result, ctrl)
+    if diverged is not None:
+        raise SimulationDiverged(str(diverged), result=result, time_s=diverged.time_s)
+    return result
+
+
+def _finish(robot, ctrl, scenario, t, q, v, tau, x, R, p, vb, pw, diverged) -> Result:
+    if ctrl.joint_law:
+        # Appendix A runs carry no APE; fill the task arrays from kinematics
+        data = robot.model.createData()
+        for i in range(len(t)):
+            pin.framesForwardKinematics(robot.model, data, q[i])
+            x[i] = data.oMf[ctrl.frame_id].translation
+            R[i] = data.oMf[ctrl.frame_id].rotation
+            p[i] = ctrl.task_point(x[i], R[i])
+            vb[i] = 0.0
+    data = robot.model.createData()
+    kinetic = np.array([pin.computeKineticEnergy(robot.model, data, qi, vi) for qi, vi in zip(q, v)])
+    potential = np.array([sum(ctrl.ape_potentials(xi, Ri)) for xi, Ri in zip(x, R)])
+    if ctrl.joint_law:
+        potential[:] = 0.0
+    if robot.has_gravity and not ctrl.gravity_compensation:
+        potential += np.array([pin.computePotentialEnergy(robot.model, data, qi) for qi in q])
+    return Result(
+        t=t, q=q, v=v, tau=tau, x=x, R=R, p=p, v_bar=vb, gyro_power_w=pw,
+        kinetic_j=kinetic, potential_j=potential, energy_j=kinetic + potential,
+        metrics={}, scenario=scenario, anchor=np.array(ctrl.anchor),
+        goal=np.array(ctrl.goal_task), diverged=diverged,
+    )
