@@ -306,6 +306,34 @@ class Controller:
         self._J, self._gyro_p, self._gyro_o = J, gyro_p, gyro_o
         return J, ape_p, ape_o, gyro_p, gyro_o
 
+    def gyro_matrix(self, v: np.ndarray) -> np.ndarray | None:
+        """Skew-symmetric A with τ_g = A q̇ at the last control step (None if no gyro term).
+
+        τ_g = Jᵀ k (v̄ ẋᵀ − ẋ v̄ᵀ) ẋ = k (g hᵀ − h gᵀ) q̇ with g = Jᵀ v̄, h = Jᵀ ẋ (and the
+        same for ω with k_o^g). The simulator uses A to treat the gyroscopic force
+        implicitly: being skew, A can never add energy, at any gain.
+        """
+        if self.joint_law:
+            if self.k_jg == 0.0:
+                return None
+            g = np.array(self.q_bar)
+            h = np.asarray(v, dtype=float)
+            return self.k_jg * (np.outer(g, h) - np.outer(h, g))
+        last = self.last
+        if last is None or (self.k_pg == 0.0 and self.k_og == 0.0):
+            return None
+        rows = (0, 1, 5) if self.planar_pose else (0, 1, 2)[: self.dim]
+        Y = np.zeros((6, 4))
+        for r, b, c in zip(rows, last.v_bar, last.p_dot):
+            Y[r, 0] = b
+            Y[r, 1] = c
+        Y[3:6, 2] = last.omega_bar
+        Y[3:6, 3] = last.omega
+        GH = self._J.T @ Y
+        kp, ko = self.k_pg if self.field is not None else 0.0, self.k_og
+        g, h, go, ho = GH[:, 0], GH[:, 1], GH[:, 2], GH[:, 3]
+        return kp * (np.outer(g, h) - np.outer(h, g)) + ko * (np.outer(go, ho) - np.outer(ho, go))
+
     def _gravity(self, q: np.ndarray) -> np.ndarray | None:
         if not self.gravity_compensation:
             return None

@@ -83,6 +83,15 @@ class Simulator:
         control_dt = self.dt * self.steps_per_control
         fc = float(sc.velocity_filter_hz)
         self.filter_gain = 1.0 - math.exp(-2.0 * math.pi * fc * control_dt) if fc > 0 else 1.0
+        # a continuous-time law (control every step, exact velocity) treats the gyroscopic
+        # force implicitly; a sampled-data controller holds it, as hardware would
+        self.implicit_gyro = (
+            self.steps_per_control == 1
+            and sc.control_rate_hz == 0
+            and self.noise == 0.0
+            and self.filter_gain == 1.0
+        )
+        self._eye = np.eye(nv)
         self._implicit = self._armature0 + self.dt * self.damping
         self.model_sim.armature = self._implicit
 
@@ -174,6 +183,8 @@ class Simulator:
         if self.has_coulomb or self.has_limit:
             self.model_sim.armature = arm
         a = pin.aba(self.model_sim, self.data_sim, q, v, tau)
+        if self.implicit_gyro and self.controlled:
+            a = self._implicit_gyro(a)
         v_new = v + dt * a
         q_new = pin.integrate(self.model, q, v_new * dt)
         if not (np.all(np.isfinite(v_new)) and np.all(np.isfinite(q_new))):
@@ -193,6 +204,20 @@ class Simulator:
     def energies(self) -> tuple[float, float]:
         """(T, Û) of the current state: kinetic and artificial potential energy (J)."""
         return self.kinetic_energy(), self.controller.potential(self.q)
+
+    def _implicit_gyro(self, a0: np.ndarray) -> np.ndarray:
+        """Linearly implicit gyroscopic step: solve (I − Δt M'⁻¹ A) a = a0.
+
+        a0 = M'⁻¹ (τ − b) from ABA with M' = M + Δt D; A is the skew-symmetric matrix with
+        τ_g = A q̇, so the step uses τ_g(q̇⁺) = A q̇⁺ and stays stable for any k^g even on
+        the WAM's 4e-5 kg m² wrist (explicit at 1 ms diverges for k_o^g = 10).
+        """
+        A = self.controller.gyro_matrix(self.v)
+        if A is None:
+            return a0
+        Minv = pin.computeMinverse(self.model_sim, self.data_sim, self.q)
+        Minv = np.triu(Minv) + np.triu(Minv, 1).T
+        return np.linalg.solve(self._eye - self.dt * (Minv @ A), a0)
 
     def kinetic_energy(self) -> float:
         """T = ½ q̇ᵀ M(q) q̇ of the current state (J), with the true inertia."""
