@@ -55,7 +55,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
         plot_result(res, Path(args.plot))
     if args.json:
-        clean = {k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in res.metrics.items()}
+        clean = {
+            k: (None if isinstance(v, float) and math.isnan(v) else v)
+            for k, v in res.metrics.items()
+        }
         print(json.dumps({"scenario": sc.name, "metrics": clean}, indent=2))
     else:
         print(f"{sc.name}: {sc.description}")
@@ -78,8 +81,9 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from gyrodemo.reproduce import run_reproduce
 
-    run_reproduce(out_dir=Path(args.out), json_path=Path(args.json) if args.json else None,
-                  quick=args.quick)
+    run_reproduce(
+        out_dir=Path(args.out), json_path=Path(args.json) if args.json else None, quick=args.quick
+    )
     return 0
 
 
@@ -106,8 +110,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("run", help="simulate one scenario headless")
     p.add_argument("scenario")
-    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                   help="change a scenario field, e.g. --set k_pg=50 --set C_d=1,1,1")
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="change a scenario field, e.g. --set k_pg=50 --set C_d=1,1,1",
+    )
     p.add_argument("--out", help="write the trajectory to .csv or .npz")
     p.add_argument("--plot", help="write a figure (.png)")
     p.add_argument("--json", action="store_true", help="print metrics as JSON")

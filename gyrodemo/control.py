@@ -6,8 +6,9 @@ with the potential (APE) forces pulling the end-effector pose to the goal, joint
 and gyroscopic forces F^g = k^g ẋ × (v̄ × ẋ) = k^g (v̄ ‖ẋ‖² − ẋ (ẋ·v̄)) that turn the
 velocity toward the desired field v̄ while doing no work (q̇ᵀ Jᵀ F^g = ẋᵀ F^g = 0).
 
-The task-space parts are summed into one world-frame wrench W and mapped once by Jᵀ, so
-a control step costs one Jacobian, one gravity call and a few dozen float operations.
+The task-space parts are summed into one world-frame wrench W and mapped once by Jᵀ, in
+one compiled call (``gyrodemo.kernels.task_law``), so a control step costs one Jacobian,
+one gravity call and that kernel.
 """
 
 from __future__ import annotations
@@ -19,9 +20,9 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
+from gyrodemo import kernels
 from gyrodemo.fields import CircleField, LineField, circle_through
 from gyrodemo.robots import Robot
-from gyrodemo.rotations import desired_angular_velocity, orientation_error
 from gyrodemo.scenario import Scenario, validate
 
 TERM_NAMES = (
@@ -76,6 +77,7 @@ class Controller:
     Example:
         >>> ctrl = Controller(load_robot("planar2"), scenario("line-2dof"))
         >>> tau, terms = ctrl.torque(q, v)
+
     """
 
     def __init__(self, robot: Robot, scenario: Scenario):
@@ -88,7 +90,9 @@ class Controller:
         self.scenario = validate(scenario)
         q0 = np.asarray(scenario.q0, dtype=float) if scenario.q0 else robot.q_home.copy()
         if q0.shape != (self.model.nq,):
-            raise ValueError(f"q0 must have {self.model.nq} entries for {robot.name}, got {q0.size}")
+            raise ValueError(
+                f"q0 must have {self.model.nq} entries for {robot.name}, got {q0.size}"
+            )
         self.q0 = q0
         pose0 = robot.ee_placement(q0)
         self._apply_gains(scenario)
@@ -101,8 +105,8 @@ class Controller:
             else pose0.rotation.copy()
         )
         axis = scenario.goal_axis if scenario.goal_axis is not None else (0.0, 0.0, 1.0)
+        self._fresh = False
         self.set_goal(goal, R_goal, axis, anchor_q=q0, theta=scenario.goal_theta)
-        self.last: TaskState | None = None
 
     # ------------------------------------------------------------------ set-up
     def _apply_gains(self, sc: Scenario) -> None:
@@ -125,6 +129,26 @@ class Controller:
         self.k_jg = float(sc.k_jg)
         self.q_bar = per_axis(sc.q_bar or (1.0,) * nv, nv, "q_bar").tolist()
         self.gravity_compensation = sc.gravity_compensation and self._gravity_on
+        self._K = np.array(self.K, dtype=float)
+        self._q_bar = np.array(self.q_bar, dtype=float)
+        self._mode = (
+            kernels.MODE_PLANAR_POSE
+            if self.planar_pose
+            else kernels.MODE_PLANAR
+            if robot.planar
+            else kernels.MODE_SPATIAL
+        )
+        self._ori = {"full": kernels.ORI_FULL, "axis": kernels.ORI_AXIS}.get(
+            sc.orientation, kernels.ORI_NONE
+        )
+        self._st = np.zeros(kernels.ST_SIZE)
+        self._W = np.zeros((4, 6))
+        self._tau = np.zeros(nv)
+        self._tau_gyro = np.zeros(nv)
+        self._zeros = np.zeros(nv)
+        self._U = np.zeros((nv, 4))
+        self._V = np.zeros((nv, 4))
+        self.gyro_power = 0.0
 
     def set_gains(self, scenario: Scenario) -> None:
         """Take every gain and field shape from ``scenario``; keep the goal and anchor."""
@@ -136,7 +160,9 @@ class Controller:
         else:
             self._build_field(self._anchor)
 
-    def task_point(self, x: Sequence[float], R: np.ndarray | Sequence[Sequence[float]]) -> list[float]:
+    def task_point(
+        self, x: Sequence[float], R: np.ndarray | Sequence[Sequence[float]]
+    ) -> list[float]:
         """Task coordinates of a pose: (x, y), (x, y, z) or (x, y, θ)."""
         if self.planar_pose:
             return [float(x[0]), float(x[1]), self._theta(R)]
@@ -171,12 +197,15 @@ class Controller:
 
         Raises:
             ValueError: Wrong sizes or non-finite numbers (the old goal is kept).
+
         """
         pos = np.asarray(position, dtype=float).ravel()
         want = 2 if self.robot.planar else 3
         if pos.size != want or not np.all(np.isfinite(pos)):
             raise ValueError(f"goal position must be {want} finite numbers, got {position!r}")
-        R_new = getattr(self, "R_goal", np.eye(3)) if rotation is None else np.asarray(rotation, float)
+        R_new = (
+            getattr(self, "R_goal", np.eye(3)) if rotation is None else np.asarray(rotation, float)
+        )
         if R_new.shape != (3, 3) or not np.all(np.isfinite(R_new)):
             raise ValueError("goal rotation must be a finite 3x3 matrix")
         u, _, vt = np.linalg.svd(R_new)
@@ -198,12 +227,14 @@ class Controller:
         if theta is not None:
             self.goal_theta = float(theta)
         self.goal_task = pos.tolist() + ([self.goal_theta] if self.planar_pose else [])
+        self._goal = np.zeros(3)
+        self._goal[: len(self.goal_task)] = self.goal_task
         if anchor_p is None:
             if anchor_q is not None:
                 pose = self.robot.ee_placement(anchor_q)
                 anchor_p = self.task_point(pose.translation, pose.rotation)
-            elif getattr(self, "last", None) is not None:
-                anchor_p = self.task_point(self.last.x, self.last.R)
+            elif getattr(self, "_fresh", False):
+                anchor_p = self.task_point(self._x, self._R)
             else:
                 pose = self.robot.ee_placement(self.q0)
                 anchor_p = self.task_point(pose.translation, pose.rotation)
@@ -217,17 +248,25 @@ class Controller:
             if sc.circle_center is not None:
                 center = list(sc.circle_center)
                 if len(center) < len(anchor):
-                    center += list(anchor[len(center):])
+                    center += list(anchor[len(center) :])
             else:
                 center = circle_through(anchor, self.goal_task, sc.circle_radius, sc.beta)
             self.field: LineField | CircleField | None = CircleField(
-                center[: self.dim], sc.circle_radius, sc.alpha, sc.beta,
-                sc.circle_stretch, sc.circle_angle_rad,
+                center[: self.dim],
+                sc.circle_radius,
+                sc.alpha,
+                sc.beta,
+                sc.circle_stretch,
+                sc.circle_angle_rad,
             )
         elif sc.path == "line":
             self.field = LineField(anchor, self.goal_task, sc.rho)
         else:
             self.field = None
+        if self.field is None:
+            self._field_kind, self._fp = kernels.FIELD_NONE, np.zeros(kernels.FIELD_PARAM_SIZE)
+        else:
+            self._field_kind, self._fp = self.field.kind, self.field.params
 
     @property
     def anchor(self) -> list[float]:
@@ -235,134 +274,114 @@ class Controller:
         return list(self._anchor)
 
     # ------------------------------------------------------------------ the law
-    def _wrenches(self, q: np.ndarray, v: np.ndarray):
-        """Kinematics plus the four task-space wrench parts, on floats.
+    def _run_law(
+        self, q: np.ndarray, v: np.ndarray, v_true: np.ndarray | None = None
+    ) -> np.ndarray:
+        """Kinematics, then every term but damping in one kernel call; fills the buffers.
 
-        Returns (J, ape_p, ape_o, gyro_p, gyro_o), each wrench a 6-list (force, torque)
-        in the LOCAL_WORLD_ALIGNED frame.
+        Returns the held torque (a view into an internal buffer: copy to keep it).
         """
+        v_true = v if v_true is None else v_true
+        g = self._gravity(q)
+        g = self._zeros if g is None else g
+        if self.joint_law:
+            self.gyro_power = kernels.joint_law(
+                v, v_true, self._q_bar, self.k_jg, g, self._tau_gyro, self._tau
+            )
+            self._v_used = v
+            return self._tau
         J = pin.computeFrameJacobian(self.model, self.data, q, self.frame_id, _LWA)
         oMf = self.data.oMf[self.frame_id]
-        x = oMf.translation
-        R = oMf.rotation
-        Rl = R.tolist()
-        tw = (J @ v).tolist()
-        xl = x.tolist()
-        ape_p = [0.0] * 6
-        ape_o = [0.0] * 6
-        gyro_p = [0.0] * 6
-        gyro_o = [0.0] * 6
-        omega = tw[3:6]
-        omega_bar = [0.0, 0.0, 0.0]
-        if self.planar_pose:
-            p = [xl[0], xl[1], self._theta(Rl)]
-            pd = [tw[0], tw[1], tw[5]]
-            rows = (0, 1, 5)
-        else:
-            p = xl[: self.dim]
-            pd = tw[: self.dim]
-            rows = (0, 1, 2)[: self.dim]
-        # potential (APE) force: −∂Û_p/∂x = K (x̄ − x)  or  K tanh(λ (x̄ − x))
-        K, goal = self.K, self.goal_task
-        if self.logcosh:
-            lam = self.lam
-            f = [k * math.tanh(lam * (g - c)) for k, g, c in zip(K, goal, p)]
-        else:
-            f = [k * (g - c) for k, g, c in zip(K, goal, p)]
-        if self.planar_pose:
-            ape_p[0], ape_p[1], ape_o[5] = f
-        else:
-            for i, fi in zip(rows, f):
-                ape_p[i] = fi
-        # gyroscopic force: k (v̄ ‖ẋ‖² − ẋ (ẋ·v̄)) = k ẋ × (v̄ × ẋ), zero power
-        field = self.field
-        vb = field(p) if field is not None else [0.0] * len(p)
-        if self.k_pg != 0.0 and field is not None:
-            s2 = sum(c * c for c in pd)
-            dot = sum(c * b for c, b in zip(pd, vb))
-            k = self.k_pg
-            for i, b, c in zip(rows, vb, pd):
-                gyro_p[i] = k * (b * s2 - c * dot)
-        # orientation APE and gyroscopic torque
-        if self.orientation == "full":
-            e = orientation_error(Rl, self.R_goal_rows)
-            g = self.gamma
-            ape_o[3], ape_o[4], ape_o[5] = g * e[0], g * e[1], g * e[2]
-            omega_bar = desired_angular_velocity(Rl, self.R_goal_rows)
-        elif self.orientation == "axis":
-            a = (Rl[0][2], Rl[1][2], Rl[2][2])
-            ab = self.goal_axis_list
-            e = [a[1] * ab[2] - a[2] * ab[1], a[2] * ab[0] - a[0] * ab[2], a[0] * ab[1] - a[1] * ab[0]]
-            g = self.gamma
-            ape_o[3], ape_o[4], ape_o[5] = g * e[0], g * e[1], g * e[2]
-            omega_bar = e
-        if self.k_og != 0.0:
-            s2 = omega[0] ** 2 + omega[1] ** 2 + omega[2] ** 2
-            dot = omega[0] * omega_bar[0] + omega[1] * omega_bar[1] + omega[2] * omega_bar[2]
-            k = self.k_og
-            for i in range(3):
-                gyro_o[3 + i] = k * (omega_bar[i] * s2 - omega[i] * dot)
-        self.last = TaskState(x.copy(), R.copy(), p, pd, vb, omega, omega_bar)
-        self._J, self._gyro_p, self._gyro_o = J, gyro_p, gyro_o
-        return J, ape_p, ape_o, gyro_p, gyro_o
+        self._J, self._x, self._R = J, oMf.translation.copy(), oMf.rotation.copy()
+        kernels.task_law(
+            J,
+            self._x,
+            self._R,
+            v,
+            v_true,
+            g,
+            self._mode,
+            self._K,
+            self._goal,
+            self.logcosh,
+            self.lam,
+            self.k_pg,
+            self._ori,
+            self.gamma,
+            self.k_og,
+            self.R_goal,
+            self.goal_axis,
+            self._field_kind,
+            self._fp,
+            self._W,
+            self._st,
+            self._tau,
+        )
+        self.gyro_power = float(self._st[15])
+        self._fresh = True
+        return self._tau
 
-    def gyro_matrix(self, v: np.ndarray) -> np.ndarray | None:
-        """Skew-symmetric A with τ_g = A q̇ at the last control step (None if no gyro term).
+    @property
+    def last(self) -> TaskState | None:
+        """Task-space state of the last control step (None before the first)."""
+        if not getattr(self, "_fresh", False):
+            return None
+        st, dim = self._st, self.dim
+        return TaskState(
+            self._x.copy(),
+            self._R.copy(),
+            st[0:dim].tolist(),
+            st[3 : 3 + dim].tolist(),
+            st[6 : 6 + dim].tolist(),
+            st[9:12].tolist(),
+            st[12:15].tolist(),
+        )
+
+    @last.setter
+    def last(self, value: None) -> None:
+        self._fresh = value is not None
+
+    def gyro_factors(self, v: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        """(U, V) with τ_g = U Vᵀ q̇ at the last control step (None if no gyro term).
 
         τ_g = Jᵀ k (v̄ ẋᵀ − ẋ v̄ᵀ) ẋ = k (g hᵀ − h gᵀ) q̇ with g = Jᵀ v̄, h = Jᵀ ẋ (and the
-        same for ω with k_o^g). The simulator uses A to treat the gyroscopic force
-        implicitly: being skew, A can never add energy, at any gain.
+        same for ω, ω̄ with k_o^g), so A = U Vᵀ is skew-symmetric and of rank ≤ 4. The
+        simulator uses it to treat the gyroscopic force implicitly: a skew A can never add
+        energy, at any gain. The arrays are internal buffers, overwritten next call.
         """
         if self.joint_law:
             if self.k_jg == 0.0:
                 return None
-            g = np.array(self.q_bar)
-            h = np.asarray(v, dtype=float)
-            return self.k_jg * (np.outer(g, h) - np.outer(h, g))
-        last = self.last
-        if last is None or (self.k_pg == 0.0 and self.k_og == 0.0):
+            kernels.joint_gyro_factors(
+                np.asarray(v, float), self._q_bar, self.k_jg, self._U, self._V
+            )
+            return self._U, self._V
+        kp = self.k_pg if self.field is not None else 0.0
+        if not getattr(self, "_fresh", False) or (kp == 0.0 and self.k_og == 0.0):
             return None
-        rows = (0, 1, 5) if self.planar_pose else (0, 1, 2)[: self.dim]
-        Y = np.zeros((6, 4))
-        for r, b, c in zip(rows, last.v_bar, last.p_dot):
-            Y[r, 0] = b
-            Y[r, 1] = c
-        Y[3:6, 2] = last.omega_bar
-        Y[3:6, 3] = last.omega
-        GH = self._J.T @ Y
-        kp, ko = self.k_pg if self.field is not None else 0.0, self.k_og
-        g, h, go, ho = GH[:, 0], GH[:, 1], GH[:, 2], GH[:, 3]
-        return kp * (np.outer(g, h) - np.outer(h, g)) + ko * (np.outer(go, ho) - np.outer(ho, go))
+        kernels.task_gyro_factors(self._J, self._st, self._mode, kp, self.k_og, self._U, self._V)
+        return self._U, self._V
+
+    def gyro_matrix(self, v: np.ndarray) -> np.ndarray | None:
+        """The skew-symmetric A = U Vᵀ with τ_g = A q̇ (see :meth:`gyro_factors`)."""
+        factors = self.gyro_factors(v)
+        return None if factors is None else factors[0] @ factors[1].T
 
     def _gravity(self, q: np.ndarray) -> np.ndarray | None:
         if not self.gravity_compensation:
             return None
         return pin.computeGeneralizedGravity(self.model, self.data, q)
 
-    def _joint_gyro(self, v: np.ndarray) -> np.ndarray:
-        # Appendix A: τ = k_g (q̄ q̇ᵀ − q̇ q̄ᵀ) q̇ = k_g (q̄ ‖q̇‖² − q̇ (q̇·q̄))
-        vl = v.tolist()
-        s2 = sum(c * c for c in vl)
-        dot = sum(c * b for c, b in zip(vl, self.q_bar))
-        k = self.k_jg
-        return np.array([k * (b * s2 - c * dot) for b, c in zip(self.q_bar, vl)])
-
-    def held_torque(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    def held_torque(
+        self, q: np.ndarray, v: np.ndarray, v_true: np.ndarray | None = None
+    ) -> np.ndarray:
         """Every term except joint damping, summed: what a control step holds.
 
         The simulator adds damping itself, implicitly, so that stiff light joints stay
-        stable at any damping; :meth:`torque` adds it explicitly.
+        stable at any damping; :meth:`torque` adds it explicitly. ``v_true`` (default
+        ``v``) is the real velocity, used only to report the gyroscopic power.
         """
-        if self.joint_law:
-            pin.framesForwardKinematics(self.model, self.data, q)
-            tau = self._joint_gyro(v)
-            g = self._gravity(q)
-            return tau if g is None else tau + g
-        J, ape_p, ape_o, gyro_p, gyro_o = self._wrenches(q, v)
-        w = [a + b + c + d for a, b, c, d in zip(ape_p, ape_o, gyro_p, gyro_o)]
-        tau = J.T @ np.array(w)
-        g = self._gravity(q)
-        return tau if g is None else tau + g
+        return self._run_law(np.asarray(q, float), np.asarray(v, float), v_true).copy()
 
     def torque(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """Full control torque and each of its terms.
@@ -375,25 +394,26 @@ class Controller:
             (tau, terms): tau (nv,) is the sum of ``terms``, a dict with keys
             gravity, ape_position, ape_orientation, damping, gyro_position,
             gyro_orientation and gyro_joint (Appendix A law), each (nv,).
+
         """
         q = np.asarray(q, dtype=float)
         v = np.asarray(v, dtype=float)
-        zero = np.zeros(self.nv)
+        self._run_law(q, v)
         g = self._gravity(q)
-        terms = {name: zero.copy() for name in TERM_NAMES}
-        terms["gyro_joint"] = zero.copy()
-        terms["gravity"] = zero.copy() if g is None else g.copy()
+        terms = {name: np.zeros(self.nv) for name in TERM_NAMES}
+        terms["gyro_joint"] = np.zeros(self.nv)
+        if g is not None:
+            terms["gravity"] = g.copy()
         terms["damping"] = -self.C_d * v
         if self.joint_law:
-            terms["gyro_joint"] = self._joint_gyro(v)
+            terms["gyro_joint"] = self._tau_gyro.copy()
         else:
-            J, ape_p, ape_o, gyro_p, gyro_o = self._wrenches(q, v)
-            Jt = J.T
-            terms["ape_position"] = Jt @ np.array(ape_p)
-            terms["ape_orientation"] = Jt @ np.array(ape_o)
-            terms["gyro_position"] = Jt @ np.array(gyro_p)
-            terms["gyro_orientation"] = Jt @ np.array(gyro_o)
-        tau = sum(terms.values(), zero.copy())
+            Jt = self._J.T
+            for name, row in zip(
+                ("ape_position", "ape_orientation", "gyro_position", "gyro_orientation"), self._W
+            ):
+                terms[name] = Jt @ row
+        tau = sum(terms.values(), np.zeros(self.nv))
         return tau, terms
 
     def task_forces(self, q: np.ndarray, v: np.ndarray) -> dict[str, np.ndarray]:
@@ -406,16 +426,22 @@ class Controller:
         q = np.asarray(q, dtype=float)
         v = np.asarray(v, dtype=float)
         out: dict[str, np.ndarray] = {}
-        J, ape_p, _, gyro_p, _ = self._wrenches(q, v)
-        last = self.last
-        pad = [0.0] * (3 - min(3, len(last.p_dot)))
-        out["velocity"] = (J[:3] @ v).copy()
-        vb = list(last.v_bar[:3]) if self.dim != 3 or not self.planar_pose else list(last.v_bar[:2])
-        out["v_bar"] = np.array((vb + pad + [0.0])[:3])
-        out["ape"] = np.array(ape_p[:3])
-        out["gyro"] = np.array(gyro_p[:3])
-        Jp = J[:3]
-        out["damping"] = np.linalg.lstsq(Jp.T, -self.C_d * v, rcond=None)[0]
+        if self.joint_law:
+            pin.computeJointJacobians(self.model, self.data, q)
+            pin.framesForwardKinematics(self.model, self.data, q)
+            J = pin.getFrameJacobian(self.model, self.data, self.frame_id, _LWA)
+            zero = np.zeros(3)
+            out.update(velocity=J[:3] @ v, v_bar=zero, ape=zero, gyro=zero.copy())
+        else:
+            self._run_law(q, v)
+            J = self._J
+            vb = self._st[6:9].copy()
+            if self.planar_pose:
+                vb[2] = 0.0
+            out.update(
+                velocity=J[:3] @ v, v_bar=vb, ape=self._W[0, :3].copy(), gyro=self._W[2, :3].copy()
+            )
+        out["damping"] = np.linalg.lstsq(J[:3].T, -self.C_d * v, rcond=None)[0]
         return out
 
     # ------------------------------------------------------------------ potentials

@@ -36,6 +36,7 @@ def save_trajectory(res: Result, path: Path) -> None:
 
     Raises:
         ValueError: Any other file extension.
+
     """
     path = Path(path)
     cols = trajectory_columns(res)
@@ -44,9 +45,18 @@ def save_trajectory(res: Result, path: Path) -> None:
         np.savetxt(path, table, delimiter=",", header=",".join(cols), comments="", fmt="%.9g")
     elif path.suffix == ".npz":
         np.savez_compressed(
-            path, t=res.t, q=res.q, v=res.v, tau=res.tau, x=res.x, R=res.R, p=res.p,
-            energy_j=res.energy_j, gyro_power_w=res.gyro_power_w,
-            metrics=json.dumps(res.metrics), scenario=res.scenario.name,
+            path,
+            t=res.t,
+            q=res.q,
+            v=res.v,
+            tau=res.tau,
+            x=res.x,
+            R=res.R,
+            p=res.p,
+            energy_j=res.energy_j,
+            gyro_power_w=res.gyro_power_w,
+            metrics=json.dumps(res.metrics),
+            scenario=res.scenario.name,
         )
     else:
         raise ValueError(f"unknown output format {path.suffix!r}; use .csv or .npz")

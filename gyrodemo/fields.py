@@ -1,8 +1,8 @@
 """Desired velocity fields v̄(x) that encode a path (thesis Sec. 3.2.3).
 
-Every field maps a task-space point to a desired velocity. Fields are evaluated on
-plain Python floats: the simulator calls them at every control step, and for 2- and
-3-vectors float arithmetic is several times faster than NumPy calls.
+Every field maps a task-space point to a desired velocity. The formulas live once, in
+``gyrodemo.kernels.field_eval`` (compiled, called at every control step); these classes
+hold the parameters and add what drawing and metrics need (polylines, distances).
 """
 
 from __future__ import annotations
@@ -11,6 +11,8 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
+
+from gyrodemo import kernels
 
 Floats = Sequence[float]
 
@@ -40,17 +42,15 @@ class LineField:
         self.degenerate = self.length < 1e-9
         self.unit = [d / self.length for d in diff] if not self.degenerate else [0.0] * len(diff)
 
-    def __call__(self, x: Floats) -> list[float]:
+        self.kind = kernels.FIELD_LINE
+        self.params = np.zeros(kernels.FIELD_PARAM_SIZE)
+        self.params[0], self.params[1] = self.length, self.rho
+        self.params[2 : 2 + len(self.goal)] = self.goal
+        self.params[5 : 5 + len(self.unit)] = self.unit
+
+    def __call__(self, x: Floats) -> np.ndarray:
         """Desired velocity at ``x`` (a unit vector; zero if start == goal)."""
-        if self.degenerate:
-            return [0.0] * len(self.goal)
-        inv_len = 1.0 / self.length
-        z = [(xi - gi) * inv_len for xi, gi in zip(x, self.goal)]
-        along = sum(zi * ui for zi, ui in zip(z, self.unit))
-        perp = [zi - along * ui for zi, ui in zip(z, self.unit)]
-        rho = self.rho
-        scale = 1.0 / math.sqrt(1.0 + rho * rho * sum(p * p for p in perp))
-        return [(-ui - rho * pi) * scale for ui, pi in zip(self.unit, perp)]
+        return _evaluate(self, x)
 
     def deviation(self, points: np.ndarray) -> np.ndarray:
         """Distance of each point (rows) from the segment start–goal (metres)."""
@@ -98,27 +98,27 @@ class CircleField:
         self.cos_a = math.cos(angle_rad)
         self.sin_a = math.sin(angle_rad)
 
+        self.kind = kernels.FIELD_CIRCLE
+        self.params = np.zeros(kernels.FIELD_PARAM_SIZE)
+        self.params[:7] = (
+            self.radius,
+            self.alpha,
+            self.beta,
+            *self.stretch,
+            self.cos_a,
+            self.sin_a,
+        )
+        self.params[7 : 7 + len(self.center)] = self.center
+
     def _to_local(self, x: Floats) -> tuple[float, float]:
         dx, dy = x[0] - self.center[0], x[1] - self.center[1]
         u = self.cos_a * dx + self.sin_a * dy
         w = -self.sin_a * dx + self.cos_a * dy
         return u / self.stretch[0], w / self.stretch[1]
 
-    def __call__(self, x: Floats) -> list[float]:
+    def __call__(self, x: Floats) -> np.ndarray:
         """Desired velocity at ``x`` (2-D or 3-D)."""
-        e1, e2 = self._to_local(x)
-        norm = math.hypot(e1, e2)
-        if norm < 1e-12:
-            v1 = v2 = 0.0
-        else:
-            pull = self.alpha * (1.0 - self.radius / norm)
-            v1 = -self.beta * e2 - pull * e1
-            v2 = self.beta * e1 - pull * e2
-        v1, v2 = v1 * self.stretch[0], v2 * self.stretch[1]
-        out = [self.cos_a * v1 - self.sin_a * v2, self.sin_a * v1 + self.cos_a * v2]
-        if len(x) == 3:
-            out.append(-self.alpha * (x[2] - self.center[2]))
-        return out
+        return _evaluate(self, x)
 
     def contour_error(self, points: np.ndarray) -> np.ndarray:
         """Distance of each point from the curve (exact for a circle, radial for an ellipse)."""
@@ -160,3 +160,12 @@ def circle_through(start: Floats, goal: Floats, radius: float, beta: float) -> l
     side = 1.0 if beta >= 0 else -1.0
     nx, ny = -dy / chord * side, dx / chord * side
     return [mx + h * nx, my + h * ny, *extra]
+
+
+def _evaluate(field: LineField | CircleField, x: Floats) -> np.ndarray:
+    p = np.zeros(3)
+    dim = len(x)
+    p[:dim] = x
+    out = np.zeros(3)
+    kernels.field_eval(field.kind, field.params, p, dim, out)
+    return out[:dim]

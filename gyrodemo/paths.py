@@ -19,6 +19,7 @@ def example_robot_data_dir() -> Path:
 
     Raises:
         FileNotFoundError: example-robot-data is not installed.
+
     """
     candidates = [Path(sysconfig.get_paths()["purelib"]), Path(sysconfig.get_paths()["platlib"])]
     try:

@@ -125,6 +125,7 @@ class Robot:
         urdf_path: The URDF the model came from.
         package_dirs: Directories handed to Pinocchio to resolve ``package://`` meshes.
         description: One line for lists and the GUI.
+
     """
 
     name: str
@@ -214,6 +215,7 @@ def load_robot(
 
     Raises:
         ValueError: Unknown preset name or frame; the message lists the valid names.
+
     """
     if (name is None) == (urdf is None):
         raise ValueError("give exactly one of a preset name or urdf=PATH")
@@ -253,7 +255,9 @@ def _load_preset(name: str, ee_frame: str | None) -> Robot:
     frame = ee_frame or spec.ee_frames[0]
     _check_frame(model, frame, spec.ee_frames)
     if frame not in spec.ee_frames:
-        raise ValueError(f"unknown end-effector frame {frame!r}; valid: {', '.join(spec.ee_frames)}")
+        raise ValueError(
+            f"unknown end-effector frame {frame!r}; valid: {', '.join(spec.ee_frames)}"
+        )
     robot = Robot(
         name=name,
         model=model,

@@ -35,6 +35,7 @@ def desired_angular_velocity(R: Mat3, R_goal: Mat3) -> list[float]:
 
     This is sin(angle) times the world-frame axis that rotates R onto R̄.
     """
+
     def d(i: int, j: int) -> float:
         return R_goal[i][0] * R[j][0] + R_goal[i][1] * R[j][1] + R_goal[i][2] * R[j][2]
 
@@ -42,7 +43,7 @@ def desired_angular_velocity(R: Mat3, R_goal: Mat3) -> list[float]:
 
 
 def cross(a: Sequence[float], b: Sequence[float]) -> list[float]:
-    """a × b for 3-vectors of floats (np.cross costs microseconds a call)."""
+    """A × b for 3-vectors of floats (np.cross costs microseconds a call)."""
     return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 
 

@@ -177,6 +177,7 @@ def validate(sc: Scenario) -> Scenario:
     Raises:
         ValueError: A field is out of its range, not finite, or not one of its choices.
             The message names the field and what is valid.
+
     """
     for name, choices in _CHOICES.items():
         if getattr(sc, name) not in choices:
@@ -213,6 +214,7 @@ def with_changes(sc: Scenario, **changes: Any) -> Scenario:
 
     Raises:
         ValueError: Unknown field (the message lists the valid ones) or invalid value.
+
     """
     parsed: dict[str, Any] = {}
     for key, value in changes.items():
@@ -263,10 +265,13 @@ def scenario(name: str) -> Scenario:
 
     Raises:
         ValueError: No such scenario; the message lists the valid names.
+
     """
     path = SCENARIO_DIR / f"{name}.toml"
     if not path.is_file():
-        raise ValueError(f"unknown scenario {name!r}; valid scenarios: {', '.join(scenario_names())}")
+        raise ValueError(
+            f"unknown scenario {name!r}; valid scenarios: {', '.join(scenario_names())}"
+        )
     return load_scenario_file(path)
 
 
@@ -294,13 +299,16 @@ def load_scenario_file(path: str | Path) -> Scenario:
 
     Raises:
         ValueError: Unknown keys or invalid values, naming the file.
+
     """
     path = Path(path)
     raw = _read_toml(path)
     raw["name"] = raw.get("name", path.stem)
     unknown = sorted(set(raw) - set(FIELD_NAMES))
     if unknown:
-        raise ValueError(f"{path.name}: unknown keys {unknown}; valid keys: {', '.join(FIELD_NAMES)}")
+        raise ValueError(
+            f"{path.name}: unknown keys {unknown}; valid keys: {', '.join(FIELD_NAMES)}"
+        )
     fields = {k: (dict(v) if k == "thesis" else _freeze(v)) for k, v in raw.items()}
     try:
         return validate(Scenario(**fields))

@@ -22,6 +22,7 @@ import math
 import numpy as np
 import pinocchio as pin
 
+from gyrodemo import kernels
 from gyrodemo.control import Controller, per_axis
 from gyrodemo.robots import Robot, load_robot
 from gyrodemo.scenario import Scenario, validate
@@ -36,6 +37,7 @@ class SimulationDiverged(RuntimeError):
     Attributes:
         result: The trajectory up to the last good state (``Result``), or None.
         time_s: Simulated time at which it diverged.
+
     """
 
     def __init__(self, message: str, result: Result | None = None, time_s: float = math.nan):
@@ -50,6 +52,7 @@ class Simulator:
     Args:
         robot: The arm.
         scenario: Start, law, gains and plant settings.
+
     """
 
     def __init__(self, robot: Robot, scenario: Scenario):
@@ -91,9 +94,12 @@ class Simulator:
             and self.noise == 0.0
             and self.filter_gain == 1.0
         )
-        self._eye = np.eye(nv)
         self._implicit = self._armature0 + self.dt * self.damping
         self.model_sim.armature = self._implicit
+        self._tau_buf = np.zeros(nv)
+        self._arm_buf = self._implicit.copy()
+        self._a_buf = np.zeros(nv)
+        self._dq_buf = np.zeros(nv)
 
     def set_scenario(self, scenario: Scenario) -> None:
         """Apply new gains and plant settings without resetting the state."""
@@ -131,26 +137,8 @@ class Simulator:
             v = self._v_filtered
         self.v_measured = v
         ctrl = self.controller
-        self.tau_hold = ctrl.held_torque(self.q, v)
-        self.gyro_power = self._gyro_power(v)
-
-    def _gyro_power(self, v_used: np.ndarray) -> float:
-        """q̇ᵀ τ_g with the TRUE velocity: zero unless noise or delay break it."""
-        ctrl = self.controller
-        if ctrl.joint_law:
-            return float(self.v @ ctrl._joint_gyro(v_used))
-        last = ctrl.last
-        rows = (0, 1, 5) if ctrl.planar_pose else (0, 1, 2)[: ctrl.dim]
-        if v_used is self.v:
-            pd, om = last.p_dot, last.omega
-        else:
-            tw = (ctrl._J @ self.v).tolist()
-            pd, om = [tw[i] for i in rows], tw[3:6]
-        gp = ctrl._gyro_p
-        go = ctrl._gyro_o
-        return sum(c * gp[i] for c, i in zip(pd, rows)) + sum(
-            c * go[3 + i] for i, c in enumerate(om)
-        )
+        self.tau_hold = ctrl._run_law(self.q, v, self.v)
+        self.gyro_power = ctrl.gyro_power
 
     def step(self) -> None:
         """Advance one physics step of ``dt_s``.
@@ -158,6 +146,7 @@ class Simulator:
         Raises:
             SimulationDiverged: The new state is not finite or a joint runs away; the
                 simulator keeps the last good state.
+
         """
         if self._until_control <= 0:
             self._control()
@@ -167,57 +156,50 @@ class Simulator:
             self.controlled = False
         self._until_control -= 1
         q, v, dt = self.q, self.v, self.dt
-        tau = self.tau_hold - self.damping * v
-        if self.has_coulomb:
-            th = np.tanh(v / self.coulomb_eps)
-            tau -= self.coulomb * th
-            slope = self.coulomb / self.coulomb_eps * (1.0 - th * th)
-            arm = self._implicit + dt * slope
-        else:
-            arm = self._implicit
-        if self.has_limit:
-            over = np.abs(tau) > self.torque_limit
-            if over.any():
-                tau = np.clip(tau, -self.torque_limit, self.torque_limit)
-                arm = np.where(over, self._armature0, arm)
+        tau = self._tau_buf
+        kernels.plant_torque(
+            self.tau_hold,
+            self.damping,
+            v,
+            self.coulomb,
+            self.coulomb_eps,
+            self.torque_limit,
+            self._implicit,
+            self._armature0,
+            dt,
+            tau,
+            self._arm_buf,
+        )
         if self.has_coulomb or self.has_limit:
-            self.model_sim.armature = arm
+            self.model_sim.armature = self._arm_buf
         a = pin.aba(self.model_sim, self.data_sim, q, v, tau)
-        if self.implicit_gyro and self.controlled:
-            a = self._implicit_gyro(a)
-        v_new = v + dt * a
-        q_new = pin.integrate(self.model, q, v_new * dt)
-        if not (np.all(np.isfinite(v_new)) and np.all(np.isfinite(q_new))):
+        if self.implicit_gyro:
+            factors = self.controller.gyro_factors(v)
+            if factors is not None:
+                Minv = pin.computeMinverse(self.model_sim, self.data_sim, q)
+                kernels.woodbury_step(Minv, factors[0], factors[1], a, dt, self._a_buf)
+                a = self._a_buf
+        v_new = np.empty_like(v)
+        dq = self._dq_buf
+        speed = kernels.euler_update(v, a, dt, v_new, dq)
+        if speed != speed:  # NaN
             raise SimulationDiverged(f"non-finite state at t = {self.t:.4f} s", time_s=self.t)
-        speed = float(np.max(np.abs(v_new)))
         if speed > MAX_JOINT_SPEED:
             raise SimulationDiverged(
-                f"joint speed {speed:.0f} rad/s > {MAX_JOINT_SPEED:.0f} rad/s at t = {self.t:.4f} s",
+                f"joint speed {speed:.0f} rad/s > {MAX_JOINT_SPEED:.0f} rad/s"
+                f" at t = {self.t:.4f} s",
                 time_s=self.t,
             )
         self.tau = tau
         self._q_prev, self._v_prev = q, v
-        self.q, self.v = q_new, v_new
+        self.q = pin.integrate(self.model, q, dq)
+        self.v = v_new
         self.t += dt
         self.step_count += 1
 
     def energies(self) -> tuple[float, float]:
         """(T, Û) of the current state: kinetic and artificial potential energy (J)."""
         return self.kinetic_energy(), self.controller.potential(self.q)
-
-    def _implicit_gyro(self, a0: np.ndarray) -> np.ndarray:
-        """Linearly implicit gyroscopic step: solve (I − Δt M'⁻¹ A) a = a0.
-
-        a0 = M'⁻¹ (τ − b) from ABA with M' = M + Δt D; A is the skew-symmetric matrix with
-        τ_g = A q̇, so the step uses τ_g(q̇⁺) = A q̇⁺ and stays stable for any k^g even on
-        the WAM's 4e-5 kg m² wrist (explicit at 1 ms diverges for k_o^g = 10).
-        """
-        A = self.controller.gyro_matrix(self.v)
-        if A is None:
-            return a0
-        Minv = pin.computeMinverse(self.model_sim, self.data_sim, self.q)
-        Minv = np.triu(Minv) + np.triu(Minv, 1).T
-        return np.linalg.solve(self._eye - self.dt * (Minv @ A), a0)
 
     def kinetic_energy(self) -> float:
         """T = ½ q̇ᵀ M(q) q̇ of the current state (J), with the true inertia."""
@@ -243,6 +225,7 @@ class Result:
         anchor: Start of the desired path (task point).
         goal: Goal task point.
         diverged: True if the run ended early by divergence.
+
     """
 
     t: np.ndarray
@@ -277,6 +260,7 @@ def simulate(scenario: Scenario, robot: Robot | None = None) -> Result:
     Raises:
         ValueError: Invalid scenario (the message names the field and its range).
         SimulationDiverged: The run blew up; ``err.result`` holds it up to then.
+
     """
     from gyrodemo.metrics import compute_metrics
 
@@ -308,19 +292,18 @@ def simulate(scenario: Scenario, robot: Robot | None = None) -> Result:
             diverged = err
             break
         if sim.controlled:
-            last = ctrl.last
+            # the state the controller saw, and what it computed from it
             log_t[k] = sim.t - sim.dt
             log_pw[k] = sim.gyro_power
-            if last is not None:
-                log_x[k] = last.x
-                log_R[k] = last.R
-                log_p[k] = last.p
-                log_vb[k] = last.v_bar
+            log_q[k] = sim._q_prev
+            log_v[k] = sim._v_prev
+            log_tau[k] = sim.tau
+            if not ctrl.joint_law:
+                log_x[k] = ctrl._x
+                log_R[k] = ctrl._R
+                log_p[k] = ctrl._st[0:dim]
+                log_vb[k] = ctrl._st[6 : 6 + dim]
             k += 1
-            # q, v, tau at the control instant: the state the controller saw
-            log_q[k - 1] = sim._q_prev
-            log_v[k - 1] = sim._v_prev
-            log_tau[k - 1] = sim.tau
     arrays = (log_t, log_q, log_v, log_tau, log_x, log_R, log_p, log_vb, log_pw)
     t, q, v, tau, x, R, p, vb, pw = (a[:k] for a in arrays)
     result = _finish(robot, ctrl, scenario, t, q, v, tau, x, R, p, vb, pw, diverged is not None)
@@ -341,15 +324,30 @@ def _finish(robot, ctrl, scenario, t, q, v, tau, x, R, p, vb, pw, diverged) -> R
             p[i] = ctrl.task_point(x[i], R[i])
             vb[i] = 0.0
     data = robot.model.createData()
-    kinetic = np.array([pin.computeKineticEnergy(robot.model, data, qi, vi) for qi, vi in zip(q, v)])
+    kinetic = np.array(
+        [pin.computeKineticEnergy(robot.model, data, qi, vi) for qi, vi in zip(q, v)]
+    )
     potential = np.array([sum(ctrl.ape_potentials(xi, Ri)) for xi, Ri in zip(x, R)])
     if ctrl.joint_law:
         potential[:] = 0.0
     if robot.has_gravity and not ctrl.gravity_compensation:
         potential += np.array([pin.computePotentialEnergy(robot.model, data, qi) for qi in q])
     return Result(
-        t=t, q=q, v=v, tau=tau, x=x, R=R, p=p, v_bar=vb, gyro_power_w=pw,
-        kinetic_j=kinetic, potential_j=potential, energy_j=kinetic + potential,
-        metrics={}, scenario=scenario, anchor=np.array(ctrl.anchor),
-        goal=np.array(ctrl.goal_task), diverged=diverged,
+        t=t,
+        q=q,
+        v=v,
+        tau=tau,
+        x=x,
+        R=R,
+        p=p,
+        v_bar=vb,
+        gyro_power_w=pw,
+        kinetic_j=kinetic,
+        potential_j=potential,
+        energy_j=kinetic + potential,
+        metrics={},
+        scenario=scenario,
+        anchor=np.array(ctrl.anchor),
+        goal=np.array(ctrl.goal_task),
+        diverged=diverged,
     )
