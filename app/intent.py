@@ -1,0 +1,110 @@
+"""What the user asked for, written by GUI callbacks and read by the session thread.
+
+Callbacks run on viser's thread pool, concurrently with the simulation and with each
+other. They never touch a simulator: they write here, under one lock, and the session
+thread takes everything pending between physics steps.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import threading
+from typing import Any
+
+import numpy as np
+
+
+@dataclasses.dataclass
+class Pending:
+    """Everything asked for since the last take (one-shot requests are cleared)."""
+
+    goal: tuple[np.ndarray, np.ndarray | None] | None
+    """New goal: world position (3,) and rotation matrix (3, 3) or None."""
+    changes: dict[str, Any]
+    """Scenario field changes, already validated against the current scenario."""
+    reset: bool
+    steps: int
+    """Single steps requested while paused."""
+    switch: tuple[str, str] | None
+    """("scenario", name) or ("robot", name)."""
+    paused: bool
+    slowmo: float
+    want_field: bool
+
+
+class Intent:
+    """Lock-guarded user intent: goal, gains, reset, pause, steps, slow motion, switching."""
+
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+        self._goal: tuple[np.ndarray, np.ndarray | None] | None = None
+        self._changes: dict[str, Any] = {}
+        self._reset = False
+        self._steps = 0
+        self._switch: tuple[str, str] | None = None
+        self._paused = False
+        self._slowmo = 1.0
+        self._want_field = False
+
+    def set_goal(self, position: np.ndarray, rotation: np.ndarray | None = None) -> None:
+        """Ask for a new goal pose (world position (3,), rotation (3, 3) or None)."""
+        with self._lock:
+            self._goal = (np.array(position, dtype=float), None if rotation is None
+                          else np.array(rotation, dtype=float))
+
+    def change(self, **changes: Any) -> None:
+        """Ask for scenario field changes (validate them first: see Session.propose)."""
+        with self._lock:
+            self._changes.update(changes)
+
+    def pending_changes(self) -> dict[str, Any]:
+        """A copy of the changes not yet applied."""
+        with self._lock:
+            return dict(self._changes)
+
+    def request_reset(self) -> None:
+        """Ask to restart from the scenario's start."""
+        with self._lock:
+            self._reset = True
+
+    def request_step(self, n: int = 1) -> None:
+        """Ask for ``n`` physics steps (used while paused)."""
+        with self._lock:
+            self._steps += max(0, int(n))
+
+    def request_switch(self, kind: str, name: str) -> None:
+        """Ask to switch to scenario or robot ``name`` (kind: "scenario" or "robot")."""
+        with self._lock:
+            self._switch = (kind, name)
+            self._changes.clear()
+            self._goal = None
+
+    def set_paused(self, paused: bool) -> None:
+        """Pause or resume real-time stepping."""
+        with self._lock:
+            self._paused = bool(paused)
+
+    @property
+    def paused(self) -> bool:
+        """True while stepping is paused."""
+        with self._lock:
+            return self._paused
+
+    def set_slowmo(self, factor: float) -> None:
+        """Simulated seconds per wall-clock second (clipped to [0.01, 1])."""
+        with self._lock:
+            self._slowmo = float(min(1.0, max(0.01, factor)))
+
+    def set_want_field(self, on: bool) -> None:
+        """Compute the v̄ arrows for display (costs a little, so only when shown)."""
+        with self._lock:
+            self._want_field = bool(on)
+
+    def take(self) -> Pending:
+        """Everything pending; clears the one-shot requests."""
+        with self._lock:
+            out = Pending(self._goal, self._changes, self._reset, self._steps, self._switch,
+                          self._paused, self._slowmo, self._want_field)
+            self._goal, self._changes, self._reset, self._steps = None, {}, False, 0
+            self._switch = None
+            return out

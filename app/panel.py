@@ -1,0 +1,250 @@
+"""The GUI panel: scenario and robot, gains, simulation controls, display toggles, lesson.
+
+Callbacks only validate and write intent (:class:`app.session.Session.propose` and
+``session.intent``). A value the library refuses is answered with a notification to the
+client that sent it and the control snaps back; nothing reaches the session thread.
+Programmatic updates (``event.client is None``: the panel syncing itself to a new
+scenario) are ignored, so syncing never loops back into intent.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
+from typing import Any
+
+import viser
+
+import gyrodemo as gd
+from app import lessons
+from app.scene import Display
+from app.session import Session
+from app.snapshot import Snapshot
+
+# field, label, UI low, UI high, step: clipped to gd.PARAM_RANGES below
+GAIN_SLIDERS: tuple[tuple[str, str, float, float, float], ...] = (
+    ("K_p", "K_p stiffness", 0.0, 100.0, 0.5),
+    ("C_d", "C_d damping", 0.0, 10.0, 0.05),
+    ("k_pg", "k_p^g gyro pos", 0.0, 300.0, 1.0),
+    ("k_og", "k_o^g gyro rot", 0.0, 100.0, 0.5),
+    ("rho", "rho field", 0.0, 200.0, 1.0),
+    ("lam", "lambda logcosh", 0.5, 100.0, 0.5),
+    ("gamma", "gamma rot APE", 0.0, 20.0, 0.1),
+    ("k_jg", "k_g joint gyro", 0.0, 50.0, 0.5),
+)
+PATH_SLIDERS: tuple[tuple[str, str, float, float, float], ...] = (
+    ("circle_radius", "r radius [m]", 0.02, 0.5, 0.01),
+    ("alpha", "alpha pull", 0.0, 300.0, 1.0),
+    ("beta", "beta travel", -20.0, 20.0, 0.5),
+)
+SIM_SLIDERS: tuple[tuple[str, str, float, float, float], ...] = (
+    ("control_rate_hz", "control [Hz] 0=all", 0.0, 2000.0, 10.0),
+    ("velocity_noise", "vel. noise [rad/s]", 0.0, 0.5, 0.005),
+)
+
+
+def shown_value(value: float | tuple[float, ...]) -> float:
+    """A per-axis gain as one slider value: its largest entry."""
+    return float(max(value)) if isinstance(value, tuple) else float(value)
+
+
+def scaled(current: float | tuple[float, ...], value: float) -> float | tuple[float, ...]:
+    """Apply a slider value to a gain: a per-axis tuple is scaled so its largest entry = value."""
+    if not isinstance(current, tuple):
+        return float(value)
+    top = max(current)
+    if top <= 0.0:
+        return tuple(float(value) for _ in current)
+    return tuple(c * float(value) / top for c in current)
+
+
+def slider_range(field: str, lo: float, hi: float, value: float) -> tuple[float, float]:
+    """UI range clipped to the library's valid range, widened to show ``value``."""
+    plo, phi = gd.PARAM_RANGES[field]
+    return max(lo, plo, min(value, hi)), min(phi, max(hi, value))
+
+
+@dataclasses.dataclass
+class Panel:
+    """Every GUI handle, by name."""
+
+    server: viser.ViserServer
+    session: Session
+    sliders: dict[str, viser.GuiSliderHandle] = dataclasses.field(default_factory=dict)
+    dropdowns: dict[str, viser.GuiDropdownHandle] = dataclasses.field(default_factory=dict)
+    toggles: dict[str, viser.GuiCheckboxHandle] = dataclasses.field(default_factory=dict)
+    readout: viser.GuiMarkdownHandle | None = None
+    lesson: viser.GuiMarkdownHandle | None = None
+    description: viser.GuiMarkdownHandle | None = None
+    play: viser.GuiButtonHandle | None = None
+    toggles_friction: viser.GuiCheckboxHandle | None = None
+
+    def display(self) -> Display:
+        """The display toggles as a :class:`Display`."""
+        return Display(**{k: bool(h.value) for k, h in self.toggles.items()})
+
+    # ------------------------------------------------------------------ changes
+    def _refuse(self, event: viser.GuiEvent, err: Exception, handle: Any, old: Any) -> None:
+        if event.client is not None:
+            event.client.add_notification("Not applied", str(err), color="red",
+                                          auto_close_seconds=6.0)
+        handle.value = old
+
+    def _bind(self, handle: Any, make_changes: Callable[[Any], dict[str, Any]],
+              current: Callable[[], Any]) -> None:
+        @handle.on_update
+        def _(event: viser.GuiEvent) -> None:
+            if event.client is None:
+                return
+            try:
+                self.session.propose(**make_changes(handle.value))
+            except Exception as err:  # noqa: BLE001 - refuse anything, never raise
+                self._refuse(event, err, handle, current())
+
+    def _add_slider(self, field: str, label: str, lo: float, hi: float, step: float) -> None:
+        sc = self.session.scenario
+        value = shown_value(getattr(sc, field))
+        lo, hi = slider_range(field, lo, hi, value)
+        h = self.server.gui.add_slider(label, min=lo, max=hi, step=step, initial_value=value)
+        self.sliders[field] = h
+        self._bind(
+            h, lambda v, f=field: {f: scaled(getattr(self._pending_scenario(), f), v)},
+            lambda f=field: shown_value(getattr(self.session.scenario, f)))
+
+    def _pending_scenario(self) -> gd.Scenario:
+        return gd.with_changes(self.session.scenario, **self.session.intent.pending_changes())
+
+    # ------------------------------------------------------------------ sync
+    def sync(self, snap: Snapshot) -> None:
+        """Show a (new) scenario's values; programmatic, so no intent is written."""
+        sc = snap.scenario
+        for field, h in self.sliders.items():
+            value = shown_value(getattr(sc, field))
+            if value > h.max:
+                h.max = value
+            h.value = value
+        names = gd.scenario_names()
+        dd = self.dropdowns
+        dd["scenario"].options = names if sc.name in names else [*names, sc.name]
+        dd["scenario"].value = sc.name
+        dd["robot"].value = sc.robot
+        dd["orientation"].options = (("none", "planar") if snap.robot.planar
+                                     else ("none", "full", "axis"))
+        for key in ("ape", "orientation", "path"):
+            dd[key].value = getattr(sc, key)
+        assert self.toggles_friction is not None
+        self.toggles_friction.value = shown_value(sc.coulomb) > 0.0
+        if self.description is not None:
+            self.description.content = f"*{sc.description or sc.name}*  \n{snap.robot.description}"
+        if self.lesson is not None:
+            self.lesson.content = lessons.text(sc.name)
+
+    def show_status(self, snap: Snapshot, clients: int) -> None:
+        """Update the readout: simulated time, real-time factor, state."""
+        if self.readout is None:
+            return
+        rtf = "–" if snap.rtf != snap.rtf else f"{snap.rtf:.2f}"
+        state = "paused" if snap.paused else "running"
+        if snap.status == "diverged":
+            state = "**diverged: press Reset**"
+        warn = "  \n⚠️ **goal out of reach**" if not snap.reachable else ""
+        self.readout.content = (
+            f"t = **{snap.t:6.2f} s** · real-time ×{rtf} · {state} · {clients} viewer(s){warn}")
+        if self.play is not None:
+            self.play.label = "Play" if snap.paused else "Pause"
+
+
+def make_panel(server: viser.ViserServer, session: Session) -> Panel:
+    """Build every folder of the panel and wire its callbacks to ``session``."""
+    gui = server.gui
+    panel = Panel(server, session)
+    sc = session.scenario
+    panel.readout = gui.add_markdown("t = 0.00 s")
+    with gui.add_folder("Scenario & robot"):
+        names = gd.scenario_names()
+        dd_sc = gui.add_dropdown("Scenario", names if sc.name in names else [*names, sc.name],
+                                 initial_value=sc.name)
+        dd_robot = gui.add_dropdown("Robot", gd.robot_names(), initial_value=sc.robot)
+        panel.description = gui.add_markdown("")
+        panel.dropdowns.update(scenario=dd_sc, robot=dd_robot)
+
+        @dd_sc.on_update
+        def _(event: viser.GuiEvent) -> None:
+            if event.client is not None and dd_sc.value != session.scenario.name:
+                session.intent.request_switch("scenario", dd_sc.value)
+
+        @dd_robot.on_update
+        def _(event: viser.GuiEvent) -> None:
+            if event.client is not None and dd_robot.value != session.scenario.robot:
+                session.intent.request_switch("robot", dd_robot.value)
+
+    _simulation_folder(panel)
+    with gui.add_folder("Lesson", expand_by_default=False):
+        panel.lesson = gui.add_markdown(lessons.text(sc.name))
+    with gui.add_folder("Gains"):
+        for spec in GAIN_SLIDERS:
+            panel._add_slider(*spec)
+        for key, label, options in (
+            ("ape", "APE shape", ("quadratic", "logcosh")),
+            ("orientation", "Orientation", ("none", "full", "axis") if not session.robot.planar
+             else ("none", "planar")),
+            ("path", "Path", ("line", "circle", "none")),
+        ):
+            h = gui.add_dropdown(label, options, initial_value=getattr(sc, key))
+            panel.dropdowns[key] = h
+            panel._bind(h, lambda v, k=key: {k: v},
+                        lambda k=key: getattr(session.scenario, k))
+        for spec in PATH_SLIDERS:
+            panel._add_slider(*spec)
+    with gui.add_folder("Display"):
+        for key, label, on in (("ghost", "Ghost arm (k^g = 0)", True),
+                               ("trails", "Trails", True), ("path", "Desired path", True),
+                               ("field", "Field arrows v̄", False),
+                               ("forces", "Force arrows at EEF", True)):
+            panel.toggles[key] = gui.add_checkbox(label, initial_value=on)
+        gui.add_markdown("Arrows: **black** velocity · **green** APE · **purple** damping · "
+                         "**red** gyroscopic. Trail: green on the path → red off it.")
+
+        @panel.toggles["field"].on_update
+        def _(_: viser.GuiEvent) -> None:
+            session.intent.set_want_field(panel.toggles["field"].value)
+
+    return panel
+
+
+def _simulation_folder(panel: Panel) -> None:
+    gui, session = panel.server.gui, panel.session
+    with gui.add_folder("Simulation"):
+        panel.play = gui.add_button("Pause")
+        step = gui.add_button("Step 10 ms")
+        reset = gui.add_button("Reset")
+        slowmo = gui.add_slider("Slow motion ×", min=0.05, max=1.0, step=0.05,
+                                initial_value=1.0)
+        for spec in SIM_SLIDERS:
+            panel._add_slider(*spec)
+        panel.toggles_friction = gui.add_checkbox(
+            "Friction", initial_value=shown_value(session.scenario.coulomb) > 0.0)
+
+    @panel.play.on_click
+    def _(_: viser.GuiEvent) -> None:
+        session.intent.set_paused(not session.intent.paused)
+
+    @step.on_click
+    def _(_: viser.GuiEvent) -> None:
+        session.intent.set_paused(True)
+        session.intent.request_step(max(1, round(0.01 / session.sim.dt)))
+
+    @reset.on_click
+    def _(_: viser.GuiEvent) -> None:
+        session.intent.request_reset()
+
+    @slowmo.on_update
+    def _(_: viser.GuiEvent) -> None:
+        session.intent.set_slowmo(slowmo.value)
+
+    def friction(on: bool) -> dict[str, Any]:
+        preset = session.preset.coulomb
+        return {"coulomb": (preset if shown_value(preset) > 0 else 0.05) if on else 0.0}
+
+    panel._bind(panel.toggles_friction, friction,
+                lambda: shown_value(session.scenario.coulomb) > 0.0)

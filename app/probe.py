@@ -1,0 +1,141 @@
+"""What the display needs from one simulator: plot samples, arrows, the desired path.
+
+Every function here runs Pinocchio through the simulator's own objects, so it is called
+only from the session thread, between physics steps.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+import gyrodemo as gd
+from gyrodemo.fields import CircleField
+from gyrodemo.rotations import rotation_angle_deg
+
+#: Columns of a plot sample row, before the joint torques (one column per joint follows).
+PLOT_COLUMNS: tuple[str, ...] = (
+    "t", "dev", "dev_ghost", "orient", "orient_ghost",
+    "T", "U", "V", "V_ghost", "p_ape", "p_damping", "p_gyro",
+)
+COL = {name: i for i, name in enumerate(PLOT_COLUMNS)}
+
+
+def to_world(p: np.ndarray | list[float], planar: bool) -> np.ndarray:
+    """Task points (n, dim) or (dim,) to world points with z: planar arms live in z = 0."""
+    arr = np.atleast_2d(np.asarray(p, dtype=float))
+    if planar:
+        arr = np.column_stack([arr[:, :2], np.zeros(len(arr))])
+    return arr[:, :3]
+
+
+def path_deviation(ctrl: gd.Controller, x: np.ndarray) -> float:
+    """Distance [m] of the EEF position ``x`` from the desired line or circle (nan: no path)."""
+    field = ctrl.field
+    planar = ctrl.robot.planar
+    if field is None:
+        return math.nan
+    if isinstance(field, CircleField):
+        pt = x[:2] if len(field.center) == 2 else x
+        return float(field.contour_error(np.asarray(pt)[None])[0])
+    n = 2 if planar else 3
+    a, b = np.asarray(ctrl.anchor[:n]), np.asarray(ctrl.goal_task[:n])
+    p = x[:n]
+    seg = b - a
+    s = 0.0 if seg @ seg < 1e-18 else float(np.clip((p - a) @ seg / (seg @ seg), 0.0, 1.0))
+    return float(np.linalg.norm(p - (a + s * seg)))
+
+
+def orientation_error_deg(ctrl: gd.Controller, R: np.ndarray) -> float:
+    """Tilt of the EEF axis (one-axis), rotation angle (full) or θ error (planar), degrees."""
+    mode = ctrl.orientation
+    if mode == "axis":
+        c = float(np.clip(ctrl.goal_axis @ R[:, 2], -1.0, 1.0))
+        return math.degrees(math.acos(c))
+    if mode == "full":
+        return rotation_angle_deg(R, ctrl.R_goal)
+    if mode == "planar":
+        return abs(math.degrees(ctrl.goal_theta - ctrl.task_point(np.zeros(3), R)[2]))
+    return math.nan
+
+
+def energy(sim: gd.Simulator) -> tuple[float, float]:
+    """(T, Û) of a simulator's current state [J]."""
+    return sim.energies()
+
+
+def plot_row(sim: gd.Simulator, ghost: gd.Simulator | None) -> list[float]:
+    """One plot sample: errors, energies, term powers and joint torques."""
+    ctrl = sim.controller
+    q, v = sim.q, sim.v
+    tau, terms = ctrl.torque(q, v)
+    last = ctrl.last
+    T, U = energy(sim)
+    row = [math.nan] * len(PLOT_COLUMNS)
+    row[COL["t"]] = sim.t
+    row[COL["dev"]] = path_deviation(ctrl, last.x)
+    row[COL["orient"]] = orientation_error_deg(ctrl, last.R)
+    row[COL["T"]], row[COL["U"]], row[COL["V"]] = T, U, T + U
+    row[COL["p_ape"]] = float(v @ (terms["ape_position"] + terms["ape_orientation"]))
+    row[COL["p_damping"]] = float(-v @ (sim.damping * v))
+    row[COL["p_gyro"]] = float(sim.gyro_power)
+    if ghost is not None and ghost.controller.last is not None:
+        gl = ghost.controller.last
+        row[COL["dev_ghost"]] = path_deviation(ghost.controller, gl.x)
+        row[COL["orient_ghost"]] = orientation_error_deg(ghost.controller, gl.R)
+        row[COL["V_ghost"]] = sum(energy(ghost))
+    return row + [float(t) for t in sim.tau]
+
+
+def path_points(ctrl: gd.Controller) -> np.ndarray:
+    """The desired path in the world, (n, 3); empty when there is none."""
+    field = ctrl.field
+    if field is None:
+        return np.zeros((0, 3))
+    n = 128 if isinstance(field, CircleField) else 2
+    pts = field.polyline(n)
+    if isinstance(field, CircleField) and pts.shape[1] == 2 and not ctrl.robot.planar:
+        pts = np.column_stack([pts, np.zeros(len(pts))])
+    return to_world(pts, ctrl.robot.planar)
+
+
+def field_arrows(ctrl: gd.Controller, x: np.ndarray, theta: float) -> np.ndarray:
+    """Arrows of v̄ on a plane through the EEF, (N, 2, 3) start/end points in the world."""
+    field = ctrl.field
+    if field is None:
+        return np.zeros((0, 2, 3))
+    planar = ctrl.robot.planar
+    if isinstance(field, CircleField):
+        c = to_world(field.center, planar)[0] if len(field.center) >= 2 else np.zeros(3)
+        r = field.radius * max(field.stretch) * 1.6
+        s = np.linspace(-r, r, 9)
+        grid = [c + np.array([a, b, 0.0]) for a in s for b in s]
+        size = 2 * r
+    else:
+        a = to_world(ctrl.anchor, planar)[0]
+        g = to_world(ctrl.goal_task, planar)[0]
+        u = g - a
+        length = float(np.linalg.norm(u))
+        if length < 1e-6:
+            return np.zeros((0, 2, 3))
+        u /= length
+        w = x - a - ((x - a) @ u) * u
+        if planar:
+            w = np.array([-u[1], u[0], 0.0])
+        elif np.linalg.norm(w) < 0.02 * length:
+            w = np.cross(u, [0.0, 0.0, 1.0]) if abs(u[2]) < 0.9 else np.cross(u, [1.0, 0.0, 0.0])
+        w /= np.linalg.norm(w)
+        grid = [a + su * length * u + sw * length * w
+                for su in np.linspace(-0.1, 1.1, 9) for sw in np.linspace(-0.4, 0.4, 7)]
+        size = length
+    out = []
+    for p in grid:
+        tp = [p[0], p[1]] + ([theta] if ctrl.planar_pose else []) if planar else list(p)
+        vb = np.asarray(field(tp), dtype=float)
+        vb3 = to_world(vb, planar)[0] if planar else vb[:3]
+        norm = float(np.linalg.norm(vb3))
+        if norm < 1e-9:
+            continue
+        out.append([p, p + vb3 / norm * 0.07 * size])
+    return np.asarray(out).reshape(-1, 2, 3)

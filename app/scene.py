@@ -1,0 +1,225 @@
+"""The 3-D scene: the arm and its ghost, trails, desired path, goal gizmo and arrows.
+
+The arms are drawn from Pinocchio's joint placements (see :mod:`app.kinematics`): one
+scene frame per geometry-carrying joint, meshes hung under it once; each frame only the
+joint frames move, all inside one ``server.atomic()`` batch.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import viser
+
+import gyrodemo as gd
+from app.kinematics import LinkPoser
+from app.meshes import visual_parts
+from app.snapshot import ArmView, Snapshot
+from gyrodemo.rotations import wxyz_from_matrix
+
+GHOST_RGB = (120, 170, 255)
+GHOST_OPACITY = 0.35
+ARROW_RGB = {  # velocity, APE, damping, gyroscopic
+    "velocity": (30, 30, 30), "ape": (40, 160, 60), "damping": (150, 90, 200),
+    "gyro": (230, 60, 40),
+}
+ARROW_SCALE = {"velocity": 0.6, "ape": 0.04, "damping": 0.04, "gyro": 0.04}
+"""World length per unit: m per (m/s) for velocity, m per N for forces."""
+ARROW_MAX_M = 0.35
+TRAIL_DEV_RED_M = 0.05
+"""Path deviation drawn fully red."""
+
+
+@dataclasses.dataclass
+class Display:
+    """What to show (read from the panel's toggles each frame)."""
+
+    ghost: bool = True
+    trails: bool = True
+    path: bool = True
+    field: bool = False
+    forces: bool = True
+
+
+def ground_height(robot: gd.Robot) -> float:
+    """Z of the floor grid: the WAM's base plate lies 0.346 m below its shoulder frame."""
+    if robot.name.startswith("wam"):
+        return -0.346
+    return -0.05 if robot.planar else 0.0
+
+
+def _deviation_colors(dev: np.ndarray) -> np.ndarray:
+    s = np.clip(dev / TRAIL_DEV_RED_M, 0.0, 1.0)[:, None]
+    green, red = np.array([20, 170, 70]), np.array([220, 40, 30])
+    return ((1 - s) * green + s * red).astype(np.uint8)
+
+
+def _segments(points: np.ndarray) -> np.ndarray:
+    if len(points) < 2:
+        return np.zeros((1, 2, 3), dtype=np.float32)
+    return np.stack([points[:-1], points[1:]], axis=1).astype(np.float32)
+
+
+class Scene:
+    """Owns every scene node; :meth:`build` per robot, :meth:`draw` per frame.
+
+    Args:
+        server: The viser server.
+        on_goal: Called with (position (3,), rotation (3, 3)) when a client drags the goal.
+
+    """
+
+    def __init__(self, server: viser.ViserServer, on_goal) -> None:
+        self.server = server
+        self.on_goal = on_goal
+        self.version = -1
+        self._frames: dict[str, list[viser.FrameHandle]] = {"arm": [], "ghost": []}
+        self._frame_count = 0
+        server.scene.set_up_direction("+z")
+        server.scene.configure_default_lights()
+
+    # ------------------------------------------------------------------ building
+    def build(self, snap: Snapshot) -> None:
+        """(Re)create every node for the snapshot's robot and scenario."""
+        scene, robot = self.server.scene, snap.robot
+        scene.reset()
+        scene.world_axes.visible = False
+        z0 = ground_height(robot)
+        self.grid = scene.add_grid("/ground", width=3.0, height=3.0, cell_size=0.1,
+                                   section_size=0.5, position=(0.0, 0.0, z0),
+                                   plane_color=(245, 245, 240), plane_opacity=0.6)
+        joint_ids = LinkPoser(robot).joint_ids
+        parts = visual_parts(robot.visual_model)
+        self._frames = {"arm": self._add_arm("/arm", joint_ids, parts, ghost=False),
+                        "ghost": self._add_arm("/ghost", joint_ids, parts, ghost=True)}
+        self.trail = scene.add_line_segments("/trail/main", _segments(np.zeros((0, 3))),
+                                             (20, 170, 70), thickness=4.0,
+                                             thickness_units="screen")
+        self.trail_ghost = scene.add_line_segments("/trail/ghost", _segments(np.zeros((0, 3))),
+                                                   GHOST_RGB, thickness=3.0,
+                                                   thickness_units="screen")
+        self.path = scene.add_line_segments("/path", _segments(snap.path), (240, 160, 0),
+                                            thickness=3.0, thickness_units="screen")
+        self._path_drawn = snap.path.copy()
+        self._add_goal(snap)
+        self.arrows = scene.add_arrows("/arrows/forces", np.zeros((4, 2, 3)),
+                                       np.array(list(ARROW_RGB.values()), dtype=np.uint8),
+                                       shaft_radius=0.006, head_radius=0.016, head_length=0.03)
+        self.field = scene.add_arrows("/arrows/field", np.zeros((1, 2, 3)), (240, 160, 0),
+                                      shaft_radius=0.002, head_radius=0.007, head_length=0.014,
+                                      visible=False)
+        self.cup = scene.add_cylinder("/cup", radius=0.035, height=0.08, color=(250, 250, 250),
+                                      visible=snap.scenario.orientation == "axis")
+        self.badge = scene.add_label("/goal/badge", "out of reach", position=(0.0, 0.0, 0.08),
+                                     visible=not snap.reachable)
+        self._frame_camera(snap)
+        self.version = snap.version
+
+    def _add_arm(self, root: str, joint_ids: list[int], parts, ghost: bool):
+        scene = self.server.scene
+        frames = [scene.add_frame(f"{root}/j{j}", show_axes=False) for j in joint_ids]
+        index = {j: k for k, j in enumerate(joint_ids)}
+        for i, part in enumerate(parts):
+            name = f"{root}/j{part.joint_id}/g{i}"
+            pose = {"wxyz": part.wxyz, "position": part.position}
+            k = index[part.joint_id]
+            if ghost:
+                scene.add_mesh_simple(name, part.mesh.vertices, part.mesh.faces, color=GHOST_RGB,
+                                      opacity=GHOST_OPACITY, cast_shadow=False, **pose)
+            elif part.textured:
+                scene.add_mesh_trimesh(name, part.mesh, **pose)
+            else:
+                rgb = (200, 205, 215) if k % 2 == 0 else (70, 80, 100)
+                if part.rgba[:3] != (0.3499999940395355, 0.3499999940395355, 0.3799999952316284):
+                    rgb = tuple(int(255 * c) for c in part.rgba[:3])
+                scene.add_mesh_simple(name, part.mesh.vertices, part.mesh.faces, color=rgb,
+                                      **pose)
+        return frames
+
+    def _add_goal(self, snap: Snapshot) -> None:
+        planar = snap.robot.planar
+        rot = snap.scenario.orientation in ("full", "axis")
+        self.gizmo = self.server.scene.add_transform_controls(
+            "/goal", scale=0.18, disable_rotations=not rot,
+            active_axes=(True, True, not planar), depth_test=False,
+            position=snap.goal, wxyz=wxyz_from_matrix(snap.goal_rotation))
+        self.server.scene.add_icosphere("/goal/ball", radius=0.02, color=(240, 160, 0))
+        if snap.scenario.orientation == "axis":
+            self.server.scene.add_arrows("/goal/axis", np.array([[[0, 0, 0], [0, 0, 0.12]]]),
+                                         (240, 160, 0), shaft_radius=0.004, head_radius=0.012,
+                                         head_length=0.025)
+
+        @self.gizmo.on_update
+        def _(event: viser.TransformControlsEvent) -> None:
+            g = event.target
+            self.on_goal(np.array(g.position), gd.rotations.matrix_from_wxyz(g.wxyz))
+
+    def _frame_camera(self, snap: Snapshot) -> None:
+        pts = np.vstack([snap.main.joint_position, snap.goal[None], snap.main.ee[None]])
+        centre = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
+        size = max(0.5, float(np.linalg.norm(pts.max(axis=0) - pts.min(axis=0))))
+        if snap.robot.planar:
+            eye = centre + np.array([0.05, -0.9, 1.6]) * size
+        else:
+            eye = centre + np.array([1.3, -1.5, 0.8]) * size
+        cam = self.server.initial_camera
+        cam.look_at, cam.position = centre, eye
+        for client in self.server.get_clients().values():
+            client.camera.look_at, client.camera.position = centre, eye
+
+    # ------------------------------------------------------------------ drawing
+    def draw(self, snap: Snapshot, show: Display) -> None:
+        """Move every node to the snapshot, in one atomic batch."""
+        self._frame_count += 1
+        with self.server.atomic():
+            self._pose_arm(self._frames["arm"], snap.main)
+            for f in self._frames["ghost"]:
+                f.visible = show.ghost
+            if show.ghost:
+                self._pose_arm(self._frames["ghost"], snap.ghost)
+            if self._frame_count % 2 == 0:
+                self._draw_trails(snap, show)
+            if not np.array_equal(snap.path, self._path_drawn):
+                self.path.points = _segments(snap.path)
+                self._path_drawn = snap.path.copy()
+            self.path.visible = show.path
+            self._draw_arrows(snap, show)
+            self.cup.visible = snap.scenario.orientation == "axis"
+            if self.cup.visible:
+                self.cup.position = snap.main.ee + snap.main.R[:, 2] * 0.06
+                self.cup.wxyz = wxyz_from_matrix(snap.main.R)
+            self.badge.visible = not snap.reachable
+
+    @staticmethod
+    def _pose_arm(frames: list[viser.FrameHandle], arm: ArmView) -> None:
+        for f, q, p in zip(frames, arm.joint_wxyz, arm.joint_position):
+            f.wxyz, f.position = q, p
+
+    def _draw_trails(self, snap: Snapshot, show: Display) -> None:
+        self.trail.visible = show.trails
+        self.trail_ghost.visible = show.trails and show.ghost
+        if not show.trails:
+            return
+        tr = snap.main.trail
+        if len(tr) >= 2:
+            seg_colors = _deviation_colors(tr[:, 3])
+            self.trail.points = _segments(tr[:, :3])
+            self.trail.colors = np.stack([seg_colors[:-1], seg_colors[1:]], axis=1)
+        if show.ghost and len(snap.ghost.trail) >= 2:
+            self.trail_ghost.points = _segments(snap.ghost.trail[:, :3])
+
+    def _draw_arrows(self, snap: Snapshot, show: Display) -> None:
+        self.arrows.visible = show.forces and bool(snap.forces)
+        if self.arrows.visible:
+            ends = []
+            for kind in ARROW_RGB:
+                vec = snap.forces[kind] * ARROW_SCALE[kind]
+                n = float(np.linalg.norm(vec))
+                if n > ARROW_MAX_M:
+                    vec = vec * (ARROW_MAX_M / n)
+                ends.append([snap.main.ee, snap.main.ee + vec])
+            self.arrows.points = np.asarray(ends, dtype=np.float32)
+        self.field.visible = show.field and snap.field is not None and len(snap.field) > 0
+        if self.field.visible and self._frame_count % 3 == 0:
+            self.field.points = snap.field.astype(np.float32)

@@ -1,0 +1,205 @@
+"""Serve the app: ``serve()`` builds the viser server, session, scene, panel and plots.
+
+One session thread steps the physics; one render thread draws its snapshots at 30 Hz
+(plots at 10 Hz) and prints a status line every 10 s. viser's share link is hidden and
+its share-URL request refused on the server side, so no client can open a public tunnel.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import socket
+import sys
+import threading
+import time
+import traceback
+
+import viser
+from viser import _messages
+
+import gyrodemo as gd
+from app import catalog
+from app.panel import Panel, make_panel
+from app.plots import Plots
+from app.scene import Scene
+from app.session import Session
+
+FRAME_S = 1.0 / 30.0
+PLOT_S = 0.1
+STATUS_S = 0.25
+PRINT_S = 10.0
+
+
+def refuse_share_requests(server: viser.ViserServer, refused: list[int]) -> None:
+    """Make viser refuse every client's request for a public share tunnel.
+
+    viser registers its ShareUrlRequest handler unconditionally in
+    ``ViserServer.__init__``, whatever ``show_share_button`` says. Replace it by one that
+    only records the client id, and make ``request_share_url`` a no-op, so no code path
+    opens a tunnel.
+    """
+    ws = server._websock_server
+    ws.unregister_handler(_messages.ShareUrlRequest)  # drops every handler of this type
+    ws.register_handler(_messages.ShareUrlRequest,
+                        lambda client_id, _msg: refused.append(client_id))
+    server.request_share_url = lambda *args, **kwargs: None  # type: ignore[method-assign]
+
+
+@dataclasses.dataclass
+class App:
+    """A running app: what tests and the CLI hold on to."""
+
+    server: viser.ViserServer
+    session: Session
+    scene: Scene
+    panel: Panel
+    plots: Plots
+    host: str
+    port: int
+    share_requests_refused: list[int]
+    draw_errors: list[str]
+    _stop: threading.Event
+    _render: threading.Thread | None = None
+    frames_drawn: int = 0
+
+    @property
+    def url(self) -> str:
+        """Where to open the app."""
+        host = "localhost" if self.host in ("127.0.0.1", "0.0.0.0") else self.host
+        return f"http://{host}:{self.port}"
+
+    def status_line(self) -> str:
+        """Simulated time, real-time factor, connected clients."""
+        snap = self.session.latest()
+        return (f"[gyrodemo] t_sim = {snap.t:8.2f} s  real-time factor = {snap.rtf:5.3f}  "
+                f"clients = {len(self.server.get_clients())}  "
+                f"({snap.robot.name}, {snap.scenario.name}, {snap.status})")
+
+    def stop(self) -> None:
+        """Stop drawing, the session and the server; the port is free afterwards."""
+        self._stop.set()
+        if self._render is not None:
+            self._render.join(5.0)
+        self.session.stop()
+        self.server.stop()
+
+    def _render_loop(self, print_status: bool) -> None:
+        last_plot = last_status = last_print = 0.0
+        serial = -1
+        while not self._stop.is_set():
+            t0 = time.perf_counter()
+            try:
+                snap = self.session.latest()
+                if snap.version != self.scene.version:
+                    self.scene.build(snap)
+                    self.panel.sync(snap)
+                    self.plots.build(snap)
+                if snap.serial != serial:
+                    serial = snap.serial
+                    self.scene.draw(snap, self.panel.display())
+                    self.frames_drawn += 1
+                    if t0 - last_plot >= PLOT_S:
+                        last_plot = t0
+                        self.plots.update(snap)
+                if t0 - last_status >= STATUS_S:
+                    last_status = t0
+                    self.panel.show_status(snap, len(self.server.get_clients()))
+                if print_status and t0 - last_print >= PRINT_S:
+                    last_print = t0
+                    print(self.status_line(), flush=True)
+            except Exception:  # noqa: BLE001 - drawing must never stop the app
+                self.draw_errors.append(traceback.format_exc())
+                if len(self.draw_errors) < 5:
+                    print(self.draw_errors[-1], file=sys.stderr)
+            self._stop.wait(max(0.0, FRAME_S - (time.perf_counter() - t0)))
+
+
+def serve(
+    robot: str | None = None,
+    scenario: str | None = None,
+    host: str = "127.0.0.1",
+    port: int = 8080,
+    block: bool = True,
+    print_status: bool = True,
+) -> App:
+    """Start the app.
+
+    Args:
+        robot: A robot name (``gd.robot_names()``); default: the scenario's robot.
+        scenario: A scenario name (``gd.scenario_names()``); default: ``wam7-gyro-axis``
+            (see :data:`app.catalog.DEFAULT_SCENARIO`), else a preset for ``robot``.
+        host: Interface to bind; 127.0.0.1 unless you mean to share on a network.
+        port: TCP port.
+        block: Serve until Ctrl-C, then stop; False returns the running :class:`App`.
+        print_status: Print the URL and a status line every 10 s.
+
+    Raises:
+        ValueError: Unknown robot or scenario (the message lists the valid ones).
+        OSError: The port is taken.
+
+    """
+    sc = catalog.choose(robot, scenario)
+    _check_port_free(host, port)
+    server = viser.ViserServer(host=host, port=port, label="gyrodemo", verbose=False)
+    refused: list[int] = []
+    refuse_share_requests(server, refused)
+    server.gui.configure_theme(show_share_button=False, control_width="large",
+                               control_layout="fixed", show_logo=False,
+                               brand_color=(214, 39, 40))
+
+    def notify(title: str, body: str, color: str) -> None:
+        for client in server.get_clients().values():
+            client.add_notification(title, body, color=color, auto_close_seconds=8.0)
+
+    try:
+        session = Session(sc, notify=notify)
+        scene = Scene(server, on_goal=session.intent.set_goal)
+        panel = make_panel(server, session)
+    except Exception:
+        server.stop()
+        raise
+    app = App(server, session, scene, panel, Plots(server), host, server.get_port(),
+              refused, [], threading.Event())
+    session.start()
+    app._render = threading.Thread(target=app._render_loop, args=(print_status,),
+                                   name="gyrodemo-render", daemon=True)
+    app._render.start()
+    if print_status:
+        print(f"[gyrodemo] serving {sc.name} on {sc.robot}: open {app.url}", flush=True)
+    if block:
+        try:
+            while True:
+                time.sleep(1.0)
+        except KeyboardInterrupt:
+            pass
+        finally:
+            app.stop()
+    return app
+
+
+def _check_port_free(host: str, port: int) -> None:
+    """Viser silently moves to the next port when one is taken; we would rather say so."""
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        try:
+            s.bind((host, port))
+        except OSError as err:
+            raise OSError(f"port {port} on {host} is in use ({err}); pass --port N") from None
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m app [--robot R] [--scenario S] [--host H] [--port P]``."""
+    import argparse
+
+    parser = argparse.ArgumentParser(prog="python -m app", description=__doc__.splitlines()[0])
+    parser.add_argument("--robot", choices=gd.robot_names())
+    parser.add_argument("--scenario")
+    parser.add_argument("--host", default="127.0.0.1")
+    parser.add_argument("--port", type=int, default=8080)
+    args = parser.parse_args(argv)
+    try:
+        serve(args.robot, args.scenario, args.host, args.port, block=True)
+    except (ValueError, OSError) as err:
+        print(f"gyrodemo serve: {err}", file=sys.stderr)
+        return 2
+    return 0

@@ -1,0 +1,312 @@
+"""The live simulation session: one thread owns the physics and publishes snapshots.
+
+The thread applies pending intent between steps, steps the gyroscopic arm and its k^g = 0
+ghost in real time (a batch of physics steps per wall-clock tick, at a chosen slow-motion
+factor), keeps trails and plot histories in ring buffers, and publishes a
+:class:`~app.snapshot.Snapshot` at display rate. Nothing a user does stops it: a bad
+request is refused with a message, a diverging run pauses and waits for a reset.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+import traceback
+from collections.abc import Callable
+
+import numpy as np
+
+import gyrodemo as gd
+from app import catalog, probe
+from app.intent import Intent, Pending
+from app.kinematics import LinkPoser, reach_estimate
+from app.ring import Ring
+from app.snapshot import ArmView, Snapshot
+
+Notify = Callable[[str, str, str], None]
+"""(title, body, colour) -> None: tell every connected client."""
+
+TICK_S = 1.0 / 60.0
+PUBLISH_S = 1.0 / 30.0
+MAX_BATCH_S = 0.05
+"""Most simulated time one tick may catch up; beyond it the run falls behind real time."""
+TRAIL_DT_S = 0.01
+TRAIL_LEN = 800
+PLOT_LEN = 300
+
+
+class _Arm:
+    """A simulator with what the display needs of it."""
+
+    def __init__(self, robot: gd.Robot, sc: gd.Scenario):
+        self.sim = gd.Simulator(robot, sc)
+        self.poser = LinkPoser(robot)
+        self.trail = Ring(TRAIL_LEN, 4)
+
+    def view(self) -> ArmView:
+        wxyz, pos = self.poser.poses(self.sim.q)
+        last = self.sim.controller.last
+        if last is None:
+            T = self.sim.robot.ee_placement(self.sim.q)
+            x, R = T.translation.copy(), T.rotation.copy()
+        else:
+            x, R = last.x, last.R
+        return ArmView(wxyz, pos, x, R, self.trail.rows())
+
+    def push_trail(self) -> None:
+        last = self.sim.controller.last
+        if last is not None:
+            dev = probe.path_deviation(self.sim.controller, last.x)
+            self.trail.push([*last.x, 0.0 if math.isnan(dev) else dev])
+
+
+class Session:
+    """One simulation shared by every viewer.
+
+    Args:
+        scenario: What to run first (see :func:`app.catalog.choose`).
+        notify: Called from the session thread to tell every client something.
+
+    """
+
+    def __init__(self, scenario: gd.Scenario, notify: Notify | None = None):
+        self.intent = Intent()
+        self.notify: Notify = notify or (lambda title, body, color: None)
+        self.version = 0
+        self.status = "running"
+        self.rtf = math.nan
+        self.errors: list[str] = []
+        self._snapshot: Snapshot | None = None
+        self._snap_lock = threading.Lock()
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self._serial = 0
+        self._load(scenario)
+        self._publish(Pending(None, {}, False, 0, None, False, 1.0, False))
+
+    # ------------------------------------------------------------------ public
+    @property
+    def scenario(self) -> gd.Scenario:
+        """The scenario now running (gains as last applied)."""
+        return self._scenario
+
+    @property
+    def robot(self) -> gd.Robot:
+        """The robot now running."""
+        return self._robot
+
+    @property
+    def sim(self) -> gd.Simulator:
+        """The gyroscopic simulator (read it only while the thread is stopped, or in tests)."""
+        return self._main.sim
+
+    @property
+    def ghost(self) -> gd.Simulator:
+        """The k^g = 0 ghost simulator."""
+        return self._ghost.sim
+
+    def propose(self, **changes: object) -> gd.Scenario:
+        """Validate changes against the current scenario plus pending ones; queue them.
+
+        Raises:
+            ValueError: Unknown field, value out of range, or a setting this robot cannot
+                take; nothing is queued.
+
+        """
+        base = gd.with_changes(self._scenario, **self.intent.pending_changes())
+        candidate = gd.with_changes(base, **changes)
+        gd.Controller(self._robot, candidate)  # own Data: safe off the session thread
+        self.intent.change(**changes)
+        return candidate
+
+    def latest(self) -> Snapshot:
+        """The most recent snapshot (never None once constructed)."""
+        with self._snap_lock:
+            assert self._snapshot is not None
+            return self._snapshot
+
+    def start(self) -> None:
+        """Start the session thread."""
+        if self._thread is None:
+            self._thread = threading.Thread(target=self._run, name="gyrodemo-session", daemon=True)
+            self._thread.start()
+
+    def stop(self, timeout: float = 5.0) -> None:
+        """Stop the session thread and wait for it."""
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout)
+            self._thread = None
+
+    @property
+    def alive(self) -> bool:
+        """True while the session thread runs."""
+        return self._thread is not None and self._thread.is_alive()
+
+    # ------------------------------------------------------------------ the thread
+    def _run(self) -> None:
+        last = next_tick = last_pub = time.perf_counter()
+        owed = 0.0
+        window = [last, self._main.sim.t, 0.0]  # wall start, sim start, running wall
+        pending = Pending(None, {}, False, 0, None, False, 1.0, False)
+        while not self._stop.is_set():
+            now = time.perf_counter()
+            wall, last = now - last, now
+            pending = self.intent.take()
+            self._guard(self._apply, pending)
+            running = not pending.paused and self.status == "running"
+            if running:
+                owed += min(wall, 0.25) * pending.slowmo
+                n = int(owed / self._dt + 1e-9)
+                n_max = int(MAX_BATCH_S / self._dt)
+                if n > n_max:
+                    n, owed = n_max, n_max * self._dt
+                self._guard(self._advance, n)
+                owed -= n * self._dt
+                window[2] += wall * pending.slowmo
+            else:
+                owed = 0.0
+                if pending.steps and self.status == "running":
+                    self._guard(self._advance, pending.steps)
+            if now - window[0] >= 1.0:
+                sim_dt = self._main.sim.t - window[1]
+                self.rtf = sim_dt / window[2] if window[2] > 0.05 else math.nan
+                window[:] = [now, self._main.sim.t, 0.0]
+            if now - last_pub >= PUBLISH_S or pending.steps:
+                last_pub = now
+                self._guard(self._publish, pending)
+            next_tick += TICK_S
+            delay = next_tick - time.perf_counter()
+            if delay > 0:
+                time.sleep(delay)
+            else:
+                next_tick = time.perf_counter()
+
+    def _guard(self, fn: Callable, *args: object) -> None:
+        """Run one part of a tick; any error pauses with a message instead of killing us."""
+        try:
+            fn(*args)
+        except gd.SimulationDiverged as err:
+            self._diverged(str(err))
+        except Exception as err:  # noqa: BLE001 - the session must survive anything
+            msg = f"{type(err).__name__}: {err}"
+            self.errors.append(traceback.format_exc())
+            self.notify("Error", msg, "red")
+
+    def _diverged(self, message: str) -> None:
+        self.status = "diverged"
+        self.intent.set_paused(True)
+        self.notify(
+            "Simulation diverged",
+            f"{message}. Paused; lower the gains or press Reset.", "red")
+
+    def _advance(self, n: int) -> None:
+        main, ghost = self._main, self._ghost
+        every = self._trail_every
+        for _ in range(n):
+            main.sim.step()
+            ghost.sim.step()
+            if main.sim.step_count % every == 0:
+                main.push_trail()
+                ghost.push_trail()
+        if n:
+            self._plots_due = True
+
+    # ------------------------------------------------------------------ intent
+    def _apply(self, p: Pending) -> None:
+        if p.switch is not None:
+            kind, name = p.switch
+            sc = gd.scenario(name) if kind == "scenario" else catalog.scenario_for_robot(name)
+            try:
+                self._load(sc)
+            except Exception as err:
+                raise ValueError(f"cannot switch to {name}: {err}") from err
+            return
+        if p.changes:
+            sc = gd.with_changes(self._scenario, **p.changes)
+            self._main.sim.set_scenario(sc)
+            self._ghost.sim.set_scenario(catalog.ghost_of(sc))
+            self._scenario = sc
+            self._dt = self._main.sim.dt
+            self._trail_every = max(1, round(TRAIL_DT_S / self._dt))
+        if p.reset:
+            self._reset()
+        if p.goal is not None:
+            self._set_goal(*p.goal)
+
+    def _set_goal(self, position: np.ndarray, rotation: np.ndarray | None) -> None:
+        pos = position[:2] if self._robot.planar else position
+        mode = self._scenario.orientation
+        rot = rotation if mode == "full" else None
+        axis = rotation[:, 2] if (mode == "axis" and rotation is not None) else None
+        for arm in (self._main, self._ghost):
+            arm.sim.controller.set_goal(pos, rot, axis)
+
+    def _reset(self) -> None:
+        for arm in (self._main, self._ghost):
+            ctrl = arm.sim.controller
+            arm.sim.reset()
+            ctrl.last = None
+            ctrl.set_goal(ctrl.goal_position, None, None, anchor_q=ctrl.q0)
+            arm.trail.clear()
+        self._plots.clear()
+        self.status = "running"
+        self.intent.set_paused(False)
+
+    def _load(self, sc: gd.Scenario) -> None:
+        robot = gd.load_robot(sc.robot, ee_frame=sc.ee_frame or None)
+        main, ghost = _Arm(robot, sc), _Arm(robot, catalog.ghost_of(sc))
+        self._robot, self._scenario, self._main, self._ghost = robot, sc, main, ghost
+        self.reach = reach_estimate(robot)
+        self._dt = main.sim.dt
+        self._trail_every = max(1, round(TRAIL_DT_S / self._dt))
+        self._plots = Ring(PLOT_LEN, len(probe.PLOT_COLUMNS) + robot.nv)
+        self._plots_due = True
+        self.preset = sc
+        self.status = "running"
+        self.version += 1
+
+    # ------------------------------------------------------------------ publishing
+    def _publish(self, p: Pending) -> None:
+        main, ghost = self._main, self._ghost
+        ctrl = main.sim.controller
+        if self._plots_due and ctrl.last is not None:
+            self._plots.push(probe.plot_row(main.sim, ghost.sim))
+            self._plots_due = False
+        view = main.view()
+        forces = ctrl.task_forces(main.sim.q, main.sim.v) if ctrl.last is not None else {}
+        theta = ctrl.task_point(view.ee, view.R)[-1] if ctrl.planar_pose else 0.0
+        goal = probe.to_world(ctrl.goal_position, self._robot.planar)[0]
+        centre, radius = self.reach
+        self._serial += 1
+        snap = Snapshot(
+            serial=self._serial, version=self.version, robot=self._robot,
+            scenario=self._scenario, t=main.sim.t, rtf=self.rtf,
+            paused=p.paused or self.status != "running", status=self.status,
+            main=view, ghost=ghost.view(), path=probe.path_points(ctrl), goal=goal,
+            goal_rotation=goal_frame(ctrl),
+            reachable=bool(np.linalg.norm(goal - centre) <= 0.98 * radius),
+            forces=forces,
+            field=probe.field_arrows(ctrl, view.ee, theta) if p.want_field else None,
+            plots=self._plots.rows(),
+        )
+        with self._snap_lock:
+            self._snapshot = snap
+
+
+def goal_frame(ctrl: gd.Controller) -> np.ndarray:
+    """The goal gizmo's frame: the goal rotation, or (one-axis mode) a frame on the axis."""
+    if ctrl.orientation == "axis":
+        return _axis_frame(ctrl.goal_axis, ctrl.R_goal)
+    return ctrl.R_goal
+
+
+def _axis_frame(axis: np.ndarray, R: np.ndarray) -> np.ndarray:
+    """A rotation whose z column is ``axis``, as close to ``R`` as possible."""
+    z = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
+    x = R[:, 0] - (R[:, 0] @ z) * z
+    if np.linalg.norm(x) < 1e-6:
+        x = np.cross([0.0, 1.0, 0.0], z)
+    x /= np.linalg.norm(x)
+    return np.column_stack([x, np.cross(z, x), z])

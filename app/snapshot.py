@@ -1,0 +1,59 @@
+"""What the session publishes for drawing: one immutable picture of the run."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+import gyrodemo as gd
+
+
+@dataclasses.dataclass(frozen=True)
+class ArmView:
+    """One arm at one instant."""
+
+    joint_wxyz: np.ndarray
+    """World orientation of each geometry-carrying joint, (n, 4) wxyz."""
+    joint_position: np.ndarray
+    """World position of each geometry-carrying joint, (n, 3) [m]."""
+    ee: np.ndarray
+    """End-effector position (3,) [m]."""
+    R: np.ndarray
+    """End-effector rotation (3, 3)."""
+    trail: np.ndarray
+    """Past EEF positions and their path deviation, (N, 4): x, y, z [m], deviation [m]."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Snapshot:
+    """Everything the scene, panel and plots draw, taken between two physics steps."""
+
+    serial: int
+    """Increases with every snapshot."""
+    version: int
+    """Increases when the robot or scenario is switched: the scene must be rebuilt."""
+    robot: gd.Robot
+    scenario: gd.Scenario
+    t: float
+    """Simulated time [s]."""
+    rtf: float
+    """Real-time factor measured over the last second (nan while paused)."""
+    paused: bool
+    status: str
+    """'running' or 'diverged'."""
+    main: ArmView
+    ghost: ArmView
+    path: np.ndarray
+    """Desired path in the world, (n, 3)."""
+    goal: np.ndarray
+    """Goal position in the world (3,)."""
+    goal_rotation: np.ndarray
+    """Goal frame (3, 3): the full goal rotation, or a frame whose z is the goal axis."""
+    reachable: bool
+    forces: dict[str, np.ndarray]
+    """World 3-vectors at the EEF: velocity, v_bar, ape, gyro, damping."""
+    field: np.ndarray | None
+    """v̄ arrows (N, 2, 3), or None when not requested."""
+    plots: np.ndarray
+    """Plot history rows (see app.probe.PLOT_COLUMNS, then one torque per joint)."""
