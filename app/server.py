@@ -144,8 +144,8 @@ def serve(
     refused: list[int] = []
     refuse_share_requests(server, refused)
     server.gui.configure_theme(show_share_button=False, control_width="large",
-                               control_layout="fixed", show_logo=False,
-                               brand_color=(214, 39, 40))
+                               show_logo=False, brand_color=(214, 39, 40))
+    server.gui.main_panel.dock_right()
 
     def notify(title: str, body: str, color: str) -> None:
         for client in server.get_clients().values():

@@ -65,12 +65,14 @@ class WireClient:
                    wxyz: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)) -> None:
         """Drag transform controls ``name`` to a pose, as the browser does."""
         self.send("TransformControlsDragStartMessage", name=name, owner="")
-        self.send("TransformControlsUpdateMessage", name=name, wxyz=list(wxyz),
-                  position=list(position), owner="")
+        self.send("TransformControlsUpdateMessage", name=name, wxyz=[float(c) for c in wxyz],
+                  position=[float(c) for c in position], owner="")
         self.send("TransformControlsDragEndMessage", name=name, owner="")
 
     def set_gui(self, uuid: str, value: Any) -> None:
         """Set a GUI input's value, as typing into it does."""
+        if hasattr(value, "item"):
+            value = value.item()  # numpy scalar -> Python number
         self.send("GuiUpdateMessage", uuid=uuid, updates={"value": value})
 
     def close(self) -> None:

@@ -1,0 +1,173 @@
+"""In-process tests of the browser app: a real server, driven the way a client drives it."""
+
+from __future__ import annotations
+
+import socket
+import time
+
+import numpy as np
+import pytest
+
+import gyrodemo as gd
+from app.server import App, serve
+from app.wire import WireClient
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def wait_for(cond, timeout: float = 10.0, dt: float = 0.05) -> bool:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if cond():
+            return True
+        time.sleep(dt)
+    return False
+
+
+@pytest.fixture(scope="module")
+def app():
+    app = serve(port=free_port(), block=False, print_status=False)
+    yield app
+    app.stop()
+
+
+@pytest.fixture(scope="module")
+def client(app: App):
+    c = WireClient(f"ws://127.0.0.1:{app.port}")
+    assert wait_for(lambda: len(app.server.get_clients()) == 1)
+    yield c
+    c.close()
+
+
+def test_defaults_show_the_effect(app: App):
+    snap = app.session.latest()
+    assert snap.robot.name == "wam7"
+    assert snap.scenario.k_pg > 0 and snap.scenario.orientation == "axis"
+    assert wait_for(lambda: app.session.latest().t > 0.3)
+    assert wait_for(lambda: app.frames_drawn > 5)
+    assert not app.draw_errors and not app.session.errors
+
+
+def test_share_url_request_is_refused(app: App, client: WireClient):
+    client.send("ShareUrlRequest")
+    assert wait_for(lambda: len(app.share_requests_refused) >= 1)
+    time.sleep(0.3)
+    assert app.server._share_tunnel is None
+
+
+def test_dragging_the_goal_moves_the_eef_toward_it(app: App, client: WireClient):
+    goal = np.array([-0.35, 0.45, 0.25])
+    client.move_gizmo("/goal", tuple(goal))
+    assert wait_for(lambda: np.allclose(app.session.sim.controller.goal_position, goal))
+    d0 = np.linalg.norm(app.session.latest().main.ee - goal)
+    assert wait_for(lambda: np.linalg.norm(app.session.latest().main.ee - goal) < 0.5 * d0,
+                    timeout=15.0)
+    # the desired line was re-anchored and now ends at the new goal
+    assert np.allclose(app.session.latest().path[-1], goal)
+
+
+def test_a_gain_from_a_client_reaches_the_controller(app: App, client: WireClient):
+    client.set_gui(app.panel.sliders["k_pg"]._impl.uuid, 55.0)
+    assert wait_for(lambda: app.session.sim.controller.k_pg == 55.0)
+    assert app.session.ghost.controller.k_pg == 0.0  # the ghost stays at k^g = 0
+
+
+def test_per_joint_damping_is_scaled_not_flattened(app: App, client: WireClient):
+    before = np.asarray(app.session.scenario.C_d, dtype=float)
+    client.set_gui(app.panel.sliders["C_d"]._impl.uuid, 2.0 * before.max())
+    assert wait_for(lambda: np.allclose(app.session.scenario.C_d, 2.0 * before))
+
+
+def test_bad_values_are_refused_and_nothing_dies(app: App, client: WireClient):
+    K_p = app.session.scenario.K_p
+    client.set_gui(app.panel.sliders["K_p"]._impl.uuid, 1e9)  # beyond PARAM_RANGES
+    client.set_gui(app.panel.dropdowns["orientation"]._impl.uuid, "planar")  # not for a WAM
+    client.set_gui(app.panel.dropdowns["ape"]._impl.uuid, "bogus")
+    time.sleep(0.5)
+    assert app.session.scenario.K_p == K_p
+    assert app.session.scenario.orientation == "axis"
+    assert wait_for(lambda: app.panel.sliders["K_p"].value == K_p)  # the slider snapped back
+    with pytest.raises(ValueError, match="K_p"):
+        app.session.propose(K_p=-1.0)
+    t = app.session.latest().t
+    assert app.session.alive and wait_for(lambda: app.session.latest().t > t)
+    assert not app.session.errors
+
+
+def test_an_unreachable_goal_is_flagged_and_survived(app: App, client: WireClient):
+    client.move_gizmo("/goal", (3.0, 3.0, 3.0))
+    assert wait_for(lambda: not app.session.latest().reachable)
+    time.sleep(0.5)
+    assert app.session.alive and app.session.latest().status == "running"
+    client.move_gizmo("/goal", (-0.5, -0.5, 0.2))
+    assert wait_for(lambda: app.session.latest().reachable)
+
+
+def test_switching_robot_rebuilds_scene_and_keeps_running(app: App, client: WireClient):
+    client.set_gui(app.panel.dropdowns["robot"]._impl.uuid, "planar2")
+    assert wait_for(lambda: app.scene.version == app.session.version
+                    and app.session.robot.name == "planar2")
+    t = app.session.latest().t
+    assert wait_for(lambda: app.session.latest().t > t + 0.2)
+    assert app.panel.dropdowns["scenario"].value == app.session.scenario.name
+    client.set_gui(app.panel.dropdowns["scenario"]._impl.uuid, "wam7-gyro-axis")
+    assert wait_for(lambda: app.session.robot.name == "wam7" and app.scene.version
+                    == app.session.version)
+    assert not app.draw_errors and not app.session.errors
+
+
+def test_a_diverging_run_pauses_notifies_and_resets():
+    app = serve(port=free_port(), block=False, print_status=False)
+    try:
+        notes: list[str] = []
+        app.session.notify = lambda title, body, color: notes.append(title)
+        real_step = app.session.sim.step
+
+        def blow_up() -> None:
+            raise gd.SimulationDiverged("joint speed 999 rad/s > 100 rad/s", time_s=0.0)
+
+        app.session.sim.step = blow_up  # type: ignore[method-assign]
+        assert wait_for(lambda: app.session.latest().status == "diverged")
+        assert notes == ["Simulation diverged"]
+        t = app.session.latest().t
+        time.sleep(0.3)
+        assert app.session.alive and app.session.latest().paused
+        assert app.session.latest().t == t  # paused, last good state kept
+        app.session.sim.step = real_step  # type: ignore[method-assign]
+        app.session.intent.request_reset()
+        assert wait_for(lambda: app.session.latest().status == "running"
+                        and app.session.latest().t > 0.1)
+    finally:
+        app.stop()
+
+
+def test_stop_releases_the_port():
+    port = free_port()
+    app = serve(port=port, block=False, print_status=False)
+    c = WireClient(f"ws://127.0.0.1:{port}")
+    time.sleep(0.5)
+    c.close()
+    app.stop()
+    assert not app.session.alive
+    with socket.socket() as s:
+        # SO_REUSEADDR, as every server sets: only a socket still listening blocks the bind
+        # (the closed client connection may linger in TIME_WAIT, which is harmless)
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        s.bind(("127.0.0.1", port))
+        s.listen()
+    again = serve(port=port, block=False, print_status=False)
+    try:
+        assert again.port == port
+    finally:
+        again.stop()
+
+
+def test_unknown_names_fail_before_binding():
+    with pytest.raises(ValueError, match="valid robots"):
+        serve(robot="r2d2", block=False, print_status=False)
+    with pytest.raises(ValueError, match="valid scenarios"):
+        serve(scenario="nope", block=False, print_status=False)
