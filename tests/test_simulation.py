@@ -1,0 +1,189 @@
+"""Simulation: energy behaviour, convergence, path straightening, divergence guard."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+import gyrodemo as gd
+
+TASK_SCENARIOS = [n for n in gd.scenario_names() if gd.scenario(n).law == "task"]
+GYRO_LINE_SCENARIOS = [
+    n
+    for n in gd.scenario_names()
+    if gd.scenario(n).path == "line"
+    and gd.scenario(n).k_pg > 0
+    and f"{n}-kg0" in gd.scenario_names()
+]
+
+
+@pytest.fixture(scope="module")
+def results() -> dict[str, gd.Result]:
+    return {name: gd.simulate(gd.scenario(name)) for name in gd.scenario_names()}
+
+
+@pytest.mark.parametrize("name", TASK_SCENARIOS)
+def test_every_scenario_reaches_its_goal(results: dict[str, gd.Result], name: str) -> None:
+    sc = gd.scenario(name)
+    m = results[name].metrics
+    assert m["final_position_error_m"] <= sc.goal_tolerance_m, m
+    assert np.isfinite(m["time_to_goal_s"])
+
+
+@pytest.mark.parametrize("name", GYRO_LINE_SCENARIOS)
+def test_gyroscopic_force_at_least_halves_the_worst_deviation(
+    results: dict[str, gd.Result], name: str
+) -> None:
+    with_gyro = results[name].metrics["max_path_deviation_m"]
+    without = results[f"{name}-kg0"].metrics["max_path_deviation_m"]
+    assert with_gyro <= 0.5 * without, (with_gyro, without)
+
+
+def test_line_scenarios_with_twins_exist() -> None:
+    assert {"line-2dof", "line-3dof", "line-wam4", "wam7-gyro-full", "wam7-gyro-axis"} <= set(
+        GYRO_LINE_SCENARIOS
+    )
+
+
+@pytest.mark.parametrize(
+    "name", [n for n in gd.scenario_names() if gd.scenario(n).velocity_noise == 0]
+)
+def test_energy_never_rises_with_damping_and_no_noise(
+    results: dict[str, gd.Result], name: str
+) -> None:
+    res = results[name]
+    sc = gd.scenario(name)
+    if sc.law == "joint":
+        # no damping: the law does no work, so V = T stays constant to integration error
+        drift = np.max(np.abs(res.energy_j - res.energy_j[0])) / res.energy_j[0]
+        assert drift < 2e-3
+        return
+    assert res.metrics["energy_increase_j"] <= 1e-6 * res.energy_j[0] + 1e-9
+    assert res.energy_j[-1] < res.energy_j[0]
+
+
+def test_gyroscopic_power_is_zero_without_noise(results: dict[str, gd.Result]) -> None:
+    for name, res in results.items():
+        if gd.scenario(name).velocity_noise == 0:
+            assert res.metrics["max_gyro_power_w"] < 1e-9, name
+
+
+def test_noise_breaks_the_zero_work_property(results: dict[str, gd.Result]) -> None:
+    # Remark 5: noisy velocity feedback makes the gyroscopic force do work
+    assert results["line-2dof-chatter"].metrics["max_gyro_power_w"] > 1e-3
+
+
+def test_free_motion_conserves_kinetic_energy() -> None:
+    # Gravity compensated, no APE, no damping, no gyro: T must stay constant over 10 s.
+    sc = dataclasses.replace(
+        gd.scenario("wam7-tj-full"), orientation="none", K_p=0.0, C_d=0.0, duration_s=10.0,
+        v0=(0.3, -0.2, 0.4, 0.3, -0.5, 0.6, 0.8),
+    )
+    res = gd.simulate(sc)
+    drift = np.max(np.abs(res.kinetic_j - res.kinetic_j[0])) / res.kinetic_j[0]
+    assert res.kinetic_j[0] > 0.01
+    assert drift < 0.02
+
+
+def test_gyroscopic_force_does_not_change_energy_of_free_motion() -> None:
+    # Same free motion, now with strong gyroscopic steering: the energy must not rise.
+    sc = dataclasses.replace(
+        gd.scenario("wam7-gyro-full"), K_p=0.0, gamma=0.0, C_d=0.0, duration_s=5.0,
+        k_pg=300.0, k_og=300.0, v0=(0.3, -0.2, 0.4, 0.3, -0.5, 0.6, 0.8),
+    )
+    res = gd.simulate(sc)
+    assert np.max(res.kinetic_j) <= res.kinetic_j[0] * 1.02
+
+
+@pytest.mark.parametrize("k", [0.0, 100.0, 1000.0])
+def test_wam_wrist_is_stable_for_any_gain_in_range(k: float) -> None:
+    # explicit damping at 1 ms diverges on the 4e-5 kg m² wrist for C_d >= 0.1; the
+    # implicit step must hold for the largest damping and gyroscopic gains of the sliders
+    for damping in (50.0, 0.1):
+        sc = dataclasses.replace(
+            gd.scenario("wam7-gyro-full"), k_pg=k, k_og=k, C_d=damping, duration_s=2.0
+        )
+        res = gd.simulate(sc)
+        assert np.all(np.isfinite(res.q))
+        assert res.metrics["energy_increase_j"] <= 1e-6 * res.energy_j[0] + 1e-9
+
+
+def test_coulomb_friction_leaves_error_under_quadratic_ape() -> None:
+    base = dataclasses.replace(gd.scenario("line-2dof"), k_pg=0.0, duration_s=12.0)
+    quadratic = gd.simulate(dataclasses.replace(base, ape="quadratic"))
+    logcosh = gd.simulate(base)
+    no_friction = gd.simulate(dataclasses.replace(base, ape="quadratic", coulomb=0.0))
+    # the thesis saw ~5 cm on the 2-DoF arm with the quadratic APE; log-cosh cured it
+    assert quadratic.metrics["final_position_error_m"] > 0.04
+    assert quadratic.metrics["final_position_error_m"] > 1.5 * no_friction.metrics[
+        "final_position_error_m"
+    ]
+    assert logcosh.metrics["final_position_error_m"] < 0.25 * quadratic.metrics[
+        "final_position_error_m"
+    ]
+
+
+def test_zero_order_hold_holds_the_torque_between_control_steps() -> None:
+    sc = dataclasses.replace(gd.scenario("line-2dof"), C_d=0.0, coulomb=0.0, dt_s=5e-4,
+                             control_rate_hz=100.0)
+    sim = gd.Simulator(gd.load_robot("planar2"), sc)
+    assert sim.steps_per_control == 20
+    held = []
+    for _ in range(40):
+        sim.step()
+        held.append(sim.tau.copy())
+    assert np.allclose(held[0], held[19])
+    assert not np.allclose(held[19], held[20])
+
+
+def test_diverging_run_raises_with_the_partial_trajectory() -> None:
+    # A sampled-data controller at 50 Hz with a huge stiffness is unstable (as on hardware)
+    sc = dataclasses.replace(
+        gd.scenario("wam7-tj-full"), gamma=30.0, control_rate_hz=100.0, duration_s=5.0,
+    )
+    with pytest.raises(gd.SimulationDiverged) as info:
+        gd.simulate(sc)
+    err = info.value
+    assert err.result is not None
+    assert 0 < err.result.t[-1] < 5.0
+    assert np.all(np.isfinite(err.result.q))
+    assert err.result.diverged
+
+
+def test_torque_limit_saturates_the_applied_torque() -> None:
+    sc = dataclasses.replace(gd.scenario("line-2dof"), torque_limit=(0.3, 0.1), duration_s=1.0)
+    res = gd.simulate(sc)
+    assert np.all(np.abs(res.tau[:, 0]) <= 0.3 + 1e-12)
+    assert np.all(np.abs(res.tau[:, 1]) <= 0.1 + 1e-12)
+    assert np.max(np.abs(res.tau[:, 0])) == pytest.approx(0.3)
+
+
+def test_velocity_filter_smooths_noise() -> None:
+    # arm at rest at its goal, so the measurement error is the noise alone
+    base = dataclasses.replace(gd.scenario("line-2dof-chatter"), duration_s=1.0, K_p=0.0,
+                               k_pg=0.0, control_rate_hz=1000.0)
+    noisy = gd.Simulator(gd.load_robot("planar2"), base)
+    filtered = gd.Simulator(gd.load_robot("planar2"),
+                            dataclasses.replace(base, velocity_filter_hz=20.0))
+    err_noisy, err_filtered = [], []
+    for _ in range(1000):
+        noisy.step()
+        filtered.step()
+        err_noisy.append(noisy.v_measured - noisy._v_prev)
+        err_filtered.append(filtered.v_measured - filtered._v_prev)
+    assert np.std(err_filtered) < 0.5 * np.std(err_noisy)
+
+
+def test_result_arrays_are_consistent() -> None:
+    res = gd.simulate(dataclasses.replace(gd.scenario("wam7-gyro-axis"), duration_s=0.5))
+    n = res.t.size
+    assert n == 500
+    assert res.q.shape == (n, 7) and res.v.shape == (n, 7) and res.tau.shape == (n, 7)
+    assert res.x.shape == (n, 3) and res.R.shape == (n, 3, 3)
+    assert np.allclose(np.diff(res.t), 1e-3)
+    assert np.allclose(res.energy_j, res.kinetic_j + res.potential_j)
+    # x is the forward kinematics of q
+    robot = gd.load_robot("wam7")
+    assert np.allclose(res.x[100], robot.ee_placement(res.q[100]).translation)
