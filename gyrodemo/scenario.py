@@ -288,7 +288,7 @@ def _read_toml(path: Path, depth: int = 0) -> dict[str, Any]:
     if not base_path.is_file():
         raise ValueError(f"{path.name}: extends unknown scenario {base!r}")
     merged = _read_toml(base_path, depth + 1)
-    for key in ("name", "thesis", "notes", "description", "thesis_ref"):
+    for key in ("name", "thesis", "notes", "description"):
         merged.pop(key, None)
     merged.update(raw)
     return merged

@@ -1,0 +1,57 @@
+"""The gyrodemo command line."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+from gyrodemo.cli import main
+
+
+def test_list_shows_robots_and_scenarios(capsys) -> None:
+    assert main(["list"]) == 0
+    out = capsys.readouterr().out
+    assert "wam7" in out and "wam7-gyro-axis" in out and "Fig 4.6" in out
+
+
+def test_run_prints_json_metrics(capsys) -> None:
+    assert main(["run", "line-2dof", "--set", "duration_s=1", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["scenario"] == "line-2dof"
+    assert data["metrics"]["max_path_deviation_m"] > 0
+
+
+def test_run_writes_csv_npz_and_plot(tmp_path, capsys) -> None:
+    csv, npz, png = tmp_path / "a.csv", tmp_path / "a.npz", tmp_path / "a.png"
+    args = ["run", "wam7-gyro-axis", "--set", "duration_s=0.2"]
+    assert main([*args, "--out", str(csv), "--plot", str(png)]) == 0
+    assert main([*args, "--out", str(npz)]) == 0
+    header = csv.read_text().splitlines()[0].split(",")
+    assert header[:2] == ["t_s", "q1_rad"] and "gyro_power_w" in header
+    table = np.loadtxt(csv, delimiter=",", skiprows=1)
+    assert table.shape == (200, len(header))
+    with np.load(npz) as data:
+        assert data["q"].shape == (200, 7)
+    assert png.stat().st_size > 10_000
+
+
+def test_bad_set_lists_valid_fields(capsys) -> None:
+    assert main(["run", "line-2dof", "--set", "kpg=5"]) == 2
+    err = capsys.readouterr().err
+    assert "unknown scenario field 'kpg'" in err and "k_pg" in err
+    assert main(["run", "line-2dof", "--set", "k_pg=-1"]) == 2
+    assert "valid range is [0, 1000]" in capsys.readouterr().err
+
+
+def test_bad_output_format(tmp_path, capsys) -> None:
+    assert main(["run", "line-2dof", "--set", "duration_s=0.1", "--out", str(tmp_path / "a.txt")]) == 2
+    assert "use .csv or .npz" in capsys.readouterr().err
+
+
+def test_bench_json_shape(tmp_path, capsys) -> None:
+    out = tmp_path / "bench.json"
+    assert main(["bench", "--robots", "planar2", "--seconds", "0.05", "--json", str(out)]) == 0
+    data = json.loads(out.read_text())
+    assert set(data["planar2"]) >= {"step_us", "floor_us"}
+    assert data["planar2"]["step_us"] > 0 and data["planar2"]["floor_us"] > 0
