@@ -45,7 +45,8 @@ def test_bad_set_lists_valid_fields(capsys) -> None:
 
 
 def test_bad_output_format(tmp_path, capsys) -> None:
-    assert main(["run", "line-2dof", "--set", "duration_s=0.1", "--out", str(tmp_path / "a.txt")]) == 2
+    out = str(tmp_path / "a.txt")
+    assert main(["run", "line-2dof", "--set", "duration_s=0.1", "--out", out]) == 2
     assert "use .csv or .npz" in capsys.readouterr().err
 
 

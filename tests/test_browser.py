@@ -1,0 +1,74 @@
+"""Real-browser test: headless system Chromium loads the app, moves a slider, screenshots."""
+
+from __future__ import annotations
+
+import os
+import re
+import socket
+import time
+from pathlib import Path
+
+import pytest
+
+CHROMIUM = "/usr/bin/chromium"
+SCREENSHOT = Path(__file__).resolve().parents[1] / "docs" / "screenshot.png"
+
+pytestmark = [
+    pytest.mark.browser,
+    pytest.mark.skipif(not os.path.exists(CHROMIUM), reason="needs /usr/bin/chromium"),
+]
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_page_loads_sliders_reach_the_server_and_screenshot():
+    sync_api = pytest.importorskip("playwright.sync_api")
+    from app.server import serve
+
+    app = serve(port=free_port(), block=False, print_status=False)
+    try:
+        with sync_api.sync_playwright() as p:
+            browser = p.chromium.launch(executable_path=CHROMIUM, args=[
+                "--no-sandbox", "--disable-gpu", "--disable-background-networking"])
+            page = browser.new_page(viewport={"width": 1600, "height": 900})
+            page.goto(app.url)
+            page.wait_for_selector("canvas", timeout=60_000)
+            for label in ("K_p stiffness", "C_d damping", "k_p^g gyro pos", "k_o^g gyro rot",
+                          "rho field", "lambda logcosh", "gamma rot APE", "Slow motion ×"):
+                page.get_by_text(label, exact=True).first.wait_for(timeout=60_000)
+            assert page.locator(".uplot").count() >= 4  # live plots rendered
+
+            # type into k_p^g's number box and press Enter, as a user does
+            label = page.get_by_text("k_p^g gyro pos", exact=True).first
+            row = label.locator("xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]")
+            box = row.locator("input.mantine-NumberInput-input")
+            box.fill("42")
+            box.press("Enter")
+            deadline = time.monotonic() + 10
+            while app.session.sim.controller.k_pg != 42.0 and time.monotonic() < deadline:
+                time.sleep(0.05)
+            assert app.session.sim.controller.k_pg == 42.0
+
+            # put the gain back, restart the run and take the README screenshot mid-motion
+            box.fill("30")
+            box.press("Enter")
+            page.locator("button:visible").filter(has_text=re.compile(r"^Reset$")).first.click()
+            close = page.locator("button.mantine-Notification-closeButton")
+            for i in range(close.count()):
+                close.nth(i).click()
+            deadline = time.monotonic() + 10
+            while app.session.latest().t > 1.0 and time.monotonic() < deadline:
+                time.sleep(0.02)  # the click reset the run
+            assert app.session.latest().t < 1.0
+            time.sleep(1.6)
+            SCREENSHOT.parent.mkdir(exist_ok=True)
+            page.screenshot(path=str(SCREENSHOT))
+            browser.close()
+        assert SCREENSHOT.stat().st_size > 20_000
+        assert not app.draw_errors and not app.session.errors
+    finally:
+        app.stop()
