@@ -61,7 +61,7 @@ def scaled(current: float | tuple[float, ...], value: float) -> float | tuple[fl
 def slider_range(field: str, lo: float, hi: float, value: float) -> tuple[float, float]:
     """UI range clipped to the library's valid range, widened to show ``value``."""
     plo, phi = gd.PARAM_RANGES[field]
-    return max(lo, plo, min(value, hi)), min(phi, max(hi, value))
+    return max(plo, min(lo, value)), min(phi, max(hi, value))
 
 
 @dataclasses.dataclass
@@ -122,6 +122,8 @@ class Panel:
             value = shown_value(getattr(sc, field))
             if value > h.max:
                 h.max = value
+            if value < h.min:
+                h.min = value
             h.value = value
         names = gd.scenario_names()
         dd = self.dropdowns
@@ -149,7 +151,7 @@ class Panel:
             state = "**diverged: press Reset**"
         warn = "  \n⚠️ **goal out of reach**" if not snap.reachable else ""
         self.readout.content = (
-            f"t = **{snap.t:6.2f} s** · real-time ×{rtf} · {state} · {clients} viewer(s){warn}")
+            f"t = **{snap.t:.2f} s** · real-time ×{rtf} · {state} · {clients} viewer(s){warn}")
         if self.play is not None:
             self.play.label = "Play" if snap.paused else "Pause"
 
@@ -179,9 +181,7 @@ def make_panel(server: viser.ViserServer, session: Session) -> Panel:
                 session.intent.request_switch("robot", dd_robot.value)
 
     _simulation_folder(panel)
-    with gui.add_folder("Lesson", expand_by_default=False):
-        panel.lesson = gui.add_markdown(lessons.text(sc.name))
-    with gui.add_folder("Gains"):
+    with gui.add_folder("Gains", expand_by_default=True):
         for spec in GAIN_SLIDERS:
             panel._add_slider(*spec)
         for key, label, options in (

@@ -34,6 +34,14 @@ class Plots:
         self.server = server
         self.handles: dict[str, viser.GuiUplotHandle] = {}
         self.folder: viser.GuiFolderHandle | None = None
+        # a panel docked left: plots and lesson beside the 3-D view, controls on the right
+        self.side = server.gui.add_panel()
+        self.tab_plots = self.side.add_tab("Live plots", viser.Icon.CHART_LINE)
+        self.tab_lesson = self.side.add_tab("Lesson", viser.Icon.SCHOOL)
+        self.side.dock_left()
+        self.side.set_width(460)
+        with self.tab_lesson:
+            self.lesson = server.gui.add_markdown("")
 
     def build(self, snap: Snapshot) -> None:
         """(Re)create the charts for the snapshot's robot (one torque series per joint)."""
@@ -45,7 +53,7 @@ class Plots:
         charts["torque"] = ("Joint torques [N·m]",
                             [(f"τ{i + 1}", len(COL) + i, TORQUE_COLORS[i % 7]) for i in range(nv)])
         self.charts = charts
-        with self.server.gui.add_folder("Live plots") as folder:
+        with self.tab_plots, self.server.gui.add_folder("Live plots") as folder:
             self.folder = folder
             for key, (title, series) in charts.items():
                 empty = tuple(np.zeros(2) for _ in range(len(series) + 1))
@@ -54,7 +62,7 @@ class Plots:
                     series=(up.Series(label="t [s]"),
                             *(up.Series(label=s[0], stroke=s[2], width=2) for s in series)),
                     title=title, scales={"x": up.Scale(time=False, auto=True)},
-                    legend=up.Legend(show=True), aspect=2.2,
+                    legend=up.Legend(show=True), aspect=2.6,
                 )
         self.handles["orientation"].visible = snap.scenario.orientation != "none"
 

@@ -158,11 +158,12 @@ class Scene:
     def _frame_camera(self, snap: Snapshot) -> None:
         pts = np.vstack([snap.main.joint_position, snap.goal[None], snap.main.ee[None]])
         centre = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
-        size = max(0.5, float(np.linalg.norm(pts.max(axis=0) - pts.min(axis=0))))
+        size = max(0.4, float(np.linalg.norm(pts.max(axis=0) - pts.min(axis=0))))
         if snap.robot.planar:
-            eye = centre + np.array([0.05, -0.9, 1.6]) * size
+            view = np.array([0.0, -0.55, 1.0])
         else:
-            eye = centre + np.array([1.3, -1.5, 0.8]) * size
+            view = np.array([1.0, -1.25, 0.55])
+        eye = centre + view / np.linalg.norm(view) * 1.6 * size
         cam = self.server.initial_camera
         cam.look_at, cam.position = centre, eye
         for client in self.server.get_clients().values():

@@ -158,7 +158,9 @@ def serve(
     except Exception:
         server.stop()
         raise
-    app = App(server, session, scene, panel, Plots(server), host, server.get_port(),
+    plots = Plots(server)
+    panel.lesson = plots.lesson
+    app = App(server, session, scene, panel, plots, host, server.get_port(),
               refused, [], threading.Event())
     session.start()
     app._render = threading.Thread(target=app._render_loop, args=(print_status,),

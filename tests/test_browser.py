@@ -56,13 +56,17 @@ def test_page_loads_sliders_reach_the_server_and_screenshot():
             # put the gain back, restart the run and take the README screenshot mid-motion
             box.fill("30")
             box.press("Enter")
-            page.locator("button:visible").filter(has_text=re.compile(r"^Reset$")).first.click()
+            reset = page.locator("button:visible").filter(has_text=re.compile(r"^Reset$")).first
             close = page.locator("button.mantine-Notification-closeButton")
             for i in range(close.count()):
                 close.nth(i).click()
-            deadline = time.monotonic() + 10
-            while app.session.latest().t > 1.0 and time.monotonic() < deadline:
-                time.sleep(0.02)  # the click reset the run
+            for _ in range(3):  # the first click may only blur the number box
+                reset.click()
+                deadline = time.monotonic() + 3
+                while app.session.latest().t > 1.0 and time.monotonic() < deadline:
+                    time.sleep(0.02)
+                if app.session.latest().t < 1.0:
+                    break
             assert app.session.latest().t < 1.0
             time.sleep(1.6)
             SCREENSHOT.parent.mkdir(exist_ok=True)
