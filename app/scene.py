@@ -179,7 +179,7 @@ class Scene:
                 f.visible = show.ghost
             if show.ghost:
                 self._pose_arm(self._frames["ghost"], snap.ghost)
-            if self._frame_count % 2 == 0:
+            if self._frame_count % 3 == 0:  # 10 Hz: trails are the bulk of the bytes
                 self._draw_trails(snap, show)
             if not np.array_equal(snap.path, self._path_drawn):
                 self.path.points = _segments(snap.path)

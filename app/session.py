@@ -29,10 +29,10 @@ Notify = Callable[[str, str, str], None]
 
 TICK_S = 1.0 / 60.0
 PUBLISH_S = 1.0 / 30.0
-MAX_BATCH_S = 0.05
+MAX_BATCH_S = 0.2
 """Most simulated time one tick may catch up; beyond it the run falls behind real time."""
 TRAIL_DT_S = 0.01
-TRAIL_LEN = 800
+TRAIL_LEN = 500
 PLOT_LEN = 300
 
 

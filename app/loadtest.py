@@ -1,0 +1,83 @@
+"""Load test: N websocket viewers watch one served session; report the real-time factor.
+
+Starts ``python -m app`` in a subprocess (its own GIL, as in real use), opens N viser
+wire clients (:mod:`app.wire`: each reads every message the server sends, as a browser
+tab does, without rendering) and reads the server's status lines.
+
+    python -m app.loadtest --clients 25 --seconds 35
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import re
+import socket
+import subprocess
+import sys
+import threading
+import time
+
+from app.wire import watch
+
+STATUS = re.compile(r"real-time factor = ([0-9.na]+)\s+clients = (\d+)")
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+async def _watchers(url: str, n: int, seconds: float, counts: list[int]) -> None:
+    await asyncio.gather(*(watch(url, seconds, counts) for _ in range(n)))
+
+
+def run(clients: int, seconds: float, scenario: str | None = None) -> dict[str, float]:
+    """Serve, watch with ``clients`` viewers for ``seconds``; return the measurements."""
+    port = _free_port()
+    cmd = [sys.executable, "-m", "app", "--port", str(port)]
+    if scenario:
+        cmd += ["--scenario", scenario]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    lines: list[str] = []
+    reader = threading.Thread(target=lambda: lines.extend(iter(proc.stdout.readline, "")),
+                              daemon=True)
+    reader.start()
+    try:
+        end = time.monotonic() + 60
+        while not any("open http" in ln for ln in lines) and time.monotonic() < end:
+            time.sleep(0.1)
+        counts: list[int] = []
+        t0 = time.monotonic()
+        asyncio.run(_watchers(f"ws://127.0.0.1:{port}", clients, seconds, counts))
+        wall = time.monotonic() - t0
+    finally:
+        proc.terminate()
+        proc.wait(10)
+    samples = [(float(m.group(1)), int(m.group(2))) for ln in lines if (m := STATUS.search(ln))]
+    loaded = [r for r, c in samples if c == clients]
+    return {
+        "clients": clients,
+        "rtf_min": min(loaded) if loaded else float("nan"),
+        "rtf_mean": sum(loaded) / len(loaded) if loaded else float("nan"),
+        "rtf_samples": len(loaded),
+        "mbytes_per_client_per_s": sum(counts) / max(1, len(counts)) / wall / 1e6,
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Command line: ``--clients N --seconds S [--scenario NAME]``."""
+    parser = argparse.ArgumentParser(prog="python -m app.loadtest")
+    parser.add_argument("--clients", type=int, default=25)
+    parser.add_argument("--seconds", type=float, default=35.0)
+    parser.add_argument("--scenario")
+    args = parser.parse_args(argv)
+    result = run(args.clients, args.seconds, args.scenario)
+    print(" ".join(f"{k}={v:.3f}" if isinstance(v, float) else f"{k}={v}"
+                   for k, v in result.items()))
+    return 0 if result["rtf_min"] >= 0.95 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
