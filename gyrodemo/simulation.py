@@ -109,10 +109,16 @@ class Simulator:
         self._configure_plant(scenario)
 
     def reset(self, q0: np.ndarray | None = None) -> None:
-        """Back to the scenario's start (or ``q0``) at rest, time zero."""
+        """Back to the scenario's start (or ``q0``) at rest, time zero.
+
+        The goal stays where it is (it may have been moved); the desired path is
+        re-anchored at the start's end-effector position.
+        """
         sc = self.scenario
         ctrl = self.controller
         self.q = (ctrl.q0 if q0 is None else np.asarray(q0, dtype=float)).copy()
+        ctrl.last = None
+        ctrl.set_goal(ctrl.goal_position, anchor_q=self.q)
         self.v = np.asarray(sc.v0, dtype=float).copy() if sc.v0 else np.zeros(self.model.nv)
         if self.v.shape != (self.model.nv,):
             raise ValueError(f"v0 must have {self.model.nv} entries, got {self.v.size}")

@@ -200,3 +200,15 @@ def test_result_arrays_are_consistent() -> None:
     # x is the forward kinematics of q
     robot = gd.load_robot("wam7")
     assert np.allclose(res.x[100], robot.ee_placement(res.q[100]).translation)
+
+
+def test_reset_keeps_a_moved_goal_and_reanchors_at_the_start() -> None:
+    robot = gd.load_robot("wam7")
+    sim = gd.Simulator(robot, gd.scenario("wam7-gyro-axis"))
+    for _ in range(500):
+        sim.step()
+    sim.controller.set_goal([-0.4, 0.1, 0.1])
+    sim.reset()
+    assert sim.t == 0.0 and np.allclose(sim.q, sim.controller.q0)
+    assert np.allclose(sim.controller.goal_position, [-0.4, 0.1, 0.1])
+    assert np.allclose(sim.controller.anchor, robot.ee_position(sim.controller.q0))
