@@ -386,6 +386,9 @@ class Controller:
     def torque(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """Full control torque and each of its terms.
 
+        Like every evaluation of the law, this updates :attr:`last` (and the cached
+        Jacobian) to the state given: call it from the thread that steps the simulation.
+
         Args:
             q: Joint configuration (nq,).
             v: Joint velocity (nv,).
@@ -421,7 +424,8 @@ class Controller:
 
         Keys: velocity (ẋ), v_bar (desired velocity), ape (APE force), gyro (gyroscopic
         force) and damping (the EEF force whose Jᵀ-image best matches −C_d q̇, least squares).
-        Planar arms get z = 0; the θ part of the planar pose task is left out.
+        Planar arms get z = 0; the θ part of the planar pose task is left out. Updates
+        :attr:`last` like :meth:`torque`.
         """
         q = np.asarray(q, dtype=float)
         v = np.asarray(v, dtype=float)
