@@ -84,7 +84,13 @@ class Controller:
         self.robot = robot
         self.model = robot.model
         self.data = self.model.createData()
+        self._aux_data = self.model.createData()  # for queries that must not touch ``data``
         self.frame_id = robot.ee_frame_id
+        # live views of the end-effector placement in ``data``: _run_law reads them without
+        # building Python SE3 objects (which cost microseconds a call)
+        self._oMf = self.data.oMf[self.frame_id]
+        self._x = self._oMf.translation
+        self._R = self._oMf.rotation
         self.nv = self.model.nv
         self._gravity_on = robot.has_gravity
         self.scenario = validate(scenario)
@@ -291,8 +297,7 @@ class Controller:
             self._v_used = v
             return self._tau
         J = pin.computeFrameJacobian(self.model, self.data, q, self.frame_id, _LWA)
-        oMf = self.data.oMf[self.frame_id]
-        self._J, self._x, self._R = J, oMf.translation.copy(), oMf.rotation.copy()
+        self._J = J  # self._x, self._R are live views of data.oMf[frame_id], now updated
         kernels.task_law(
             J,
             self._x,
@@ -431,9 +436,10 @@ class Controller:
         v = np.asarray(v, dtype=float)
         out: dict[str, np.ndarray] = {}
         if self.joint_law:
-            pin.computeJointJacobians(self.model, self.data, q)
-            pin.framesForwardKinematics(self.model, self.data, q)
-            J = pin.getFrameJacobian(self.model, self.data, self.frame_id, _LWA)
+            data = self._aux_data
+            pin.computeJointJacobians(self.model, data, q)
+            pin.framesForwardKinematics(self.model, data, q)
+            J = pin.getFrameJacobian(self.model, data, self.frame_id, _LWA)
             zero = np.zeros(3)
             out.update(velocity=J[:3] @ v, v_bar=zero, ape=zero, gyro=zero.copy())
         else:
@@ -472,8 +478,9 @@ class Controller:
 
     def potential(self, q: np.ndarray) -> float:
         """Û(q) = Û_p + Û_o at a configuration (J)."""
-        pin.framesForwardKinematics(self.model, self.data, np.asarray(q, dtype=float))
-        oMf = self.data.oMf[self.frame_id]
+        data = self._aux_data
+        pin.framesForwardKinematics(self.model, data, np.asarray(q, dtype=float))
+        oMf = data.oMf[self.frame_id]
         return sum(self.ape_potentials(oMf.translation, oMf.rotation))
 
 
