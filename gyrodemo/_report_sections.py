@@ -18,7 +18,7 @@ import numpy as np
 import pinocchio as pin
 
 from gyrodemo import figures
-from gyrodemo.control import Controller, per_axis
+from gyrodemo.control import Controller
 from gyrodemo.fields import LineField
 from gyrodemo.reproduce import (
     _PLANAR3_LINKS,
@@ -401,21 +401,13 @@ def _section_friction(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
 
 # ------------------------------------------------------------------------- Remark 5
 def gyro_torque(res: Result) -> np.ndarray:
-    """The gyroscopic joint torque the controller applied at each sample (N, nv).
+    """The gyroscopic joint torque the controller computed at each sample (N, nv).
 
-    Recovered exactly as τ − τ_rest: the logged torque minus gravity, APE, damping and
-    friction recomputed from the logged (true) state. The gyroscopic term used the measured
-    velocity, so noise shows up only in it.
+    Logged by the simulator (``Result.tau_gyro``): it acts on the measured velocity, so
+    encoder differentiation noise and latency show up in it.
     """
-    sc = res.scenario
-    robot = load_robot(sc.robot)
-    ctrl0 = Controller(robot, dataclasses.replace(sc, k_pg=0.0, k_og=0.0))
-    nv = robot.model.nv
-    coul = per_axis(sc.coulomb, nv, "coulomb")
-    visc = per_axis(sc.viscous, nv, "viscous")
-    rest = np.array([ctrl0.torque(q, v)[0] for q, v in zip(res.q, res.v)])
-    rest -= coul * np.tanh(res.v / sc.coulomb_smoothing) + visc * res.v
-    return res.tau - rest
+    assert res.tau_gyro is not None
+    return res.tau_gyro
 
 
 def chatter_measures(res: Result, window_s: float = 0.025) -> dict[str, float]:
@@ -449,9 +441,9 @@ def chatter_measures(res: Result, window_s: float = 0.025) -> dict[str, float]:
 
 def _section_chatter(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
     ids = (
-        ("line-2dof-chatter", "400 Hz, noisy unfiltered velocity"),
-        ("line-2dof-chatter/exact-velocity", "400 Hz, exact velocity"),
-        ("line-2dof-filtered", "1 kHz, noisy velocity, 50 Hz low-pass"),
+        ("line-2dof-chatter", "400 Hz, differentiated 16-bit encoder, unfiltered"),
+        ("line-2dof-chatter/exact-velocity", "400 Hz, exact velocity, no latency"),
+        ("line-2dof-filtered", "1 kHz, same encoder, 20 Hz low-pass"),
     )
     meas = {}
     series = []
@@ -472,11 +464,11 @@ def _section_chatter(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
         Row(
             "line-2dof-chatter",
             "Remark 5",
-            "HF gyro torque RMS: 400 Hz noisy / exact / 1 kHz filtered",
+            "HF gyro torque RMS: 400 Hz encoder / exact / 1 kHz filtered",
             None,
             None,
             "N m",
-            f"Noise is the cause: 400 Hz unfiltered is "
+            f"Measurement is the cause: 400 Hz unfiltered is "
             f"{c['gyro_hf_rms_nm'] / max(f['gyro_hf_rms_nm'], 1e-12):.1f}× the 1 kHz filtered "
             f"level and {c['gyro_hf_rms_nm'] / max(e['gyro_hf_rms_nm'], 1e-12):.0f}× the "
             "exact-velocity run. Ours stays bounded (the thesis saw unstable chattering "
@@ -502,16 +494,21 @@ def _section_chatter(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
             None,
             None,
             "W",
-            "Noise and the 400 Hz hold make the gyroscopic force do work.",
+            "Encoder differentiation noise, latency and the hold make the gyroscopic force "
+            "do work.",
             thesis_text="energy-conserving property broken",
             ours_text=" / ".join(f"{m['max_gyro_power_w']:.3f}" for m in (c, e, f)),
         ),
     ]
     body = (
-        "k_p^g = 200 with the line-2dof gains. Velocity noise: 0.02 rad/s standard deviation "
-        "(ours; the thesis gives none). Chattering measures: the RMS of the gyroscopic torque's "
-        "high-frequency part (torque minus its 25 ms moving average) and the rate of sign changes "
-        "of the joint-1 gyroscopic torque while the arm moves."
+        "k_p^g = 200 with the line-2dof gains, on a digital controller fed as the rig was: "
+        "16-bit encoder angles (stated in Sec. 3.3), velocity by backward difference over one "
+        "control period (0.038 rad/s steps at 400 Hz), damping computed from it and held, one "
+        "period of latency (ours). line-2dof-filtered runs the same sensors at 1 kHz through a "
+        "20 Hz low-pass filter (cut-off ours), as the WAM was run. Chattering measures: the RMS "
+        "of the gyroscopic torque's high-frequency part (torque minus its 25 ms moving "
+        "average) and the rate of sign changes of the joint-1 gyroscopic torque while the arm "
+        "moves."
     )
     return Section(
         "chatter",

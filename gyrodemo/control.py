@@ -321,6 +321,7 @@ class Controller:
             self._W,
             self._st,
             self._tau,
+            self._tau_gyro,
         )
         self.gyro_power = float(self._st[15])
         self._fresh = True

@@ -102,10 +102,11 @@ def task_law(
     W: np.ndarray,
     st: np.ndarray,
     tau: np.ndarray,
+    tau_g: np.ndarray,
 ) -> None:
     """One control step of the task-space law (Table 4.1, signs corrected).
 
-    tau = g + Jᵀ (W_ape_p + W_ape_o + W_gyro_p + W_gyro_o), with
+    tau = g + Jᵀ (W_ape_p + W_ape_o + W_gyro_p + W_gyro_o), tau_g = Jᵀ (W_gyro_p + W_gyro_o), with
     APE force K (x̄ − x) or K tanh(λ (x̄ − x)); orientation APE γ e_o (full) or
     γ a × ā (axis); gyroscopic forces k (v̄ ‖ẋ‖² − ẋ (ẋ·v̄)) and k_o (ω̄ ‖ω‖² − ω (ω·ω̄)).
     """
@@ -208,9 +209,12 @@ def task_law(
     st[15] = power
     for c in range(nv):
         s = g[c]
+        sg = 0.0
         for r in range(6):
-            s += J[r, c] * (W[0, r] + W[1, r] + W[2, r] + W[3, r])
-        tau[c] = s
+            s += J[r, c] * (W[0, r] + W[1, r])
+            sg += J[r, c] * (W[2, r] + W[3, r])
+        tau[c] = s + sg
+        tau_g[c] = sg
 
 
 @njit(cache=_CACHE)

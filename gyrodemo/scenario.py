@@ -106,6 +106,16 @@ class Scenario:
     """Standard deviation of the joint-velocity measurement noise (rad/s)."""
     velocity_filter_hz: float = 0.0
     """Cut-off of a first-order low-pass filter on measured velocity (0 = unfiltered)."""
+    encoder_bits: int = 0
+    """Encoder resolution: 0 = exact angles and velocity; N = angles quantised to 2π/2^N and
+    velocity by backward difference of them over a control period (how the thesis's rigs
+    measured it)."""
+    control_delay_s: float = 0.0
+    """Latency from measurement to applied torque (s), rounded to physics steps."""
+    digital_damping: bool = False
+    """False: the joint damping C_d acts like an analog damper (integrated implicitly, stable
+    for any value). True: the controller computes −C_d q̇ from the measured velocity and holds
+    it with the other terms, as a digital controller does (can chatter or go unstable)."""
     torque_limit: float | Vec = 0.0
     """Per-joint torque saturation (N m, 0 = none)."""
     seed: int = 0
@@ -146,6 +156,8 @@ PARAM_RANGES: dict[str, tuple[float, float]] = {
     "viscous": (0.0, 50.0),
     "velocity_noise": (0.0, 10.0),
     "velocity_filter_hz": (0.0, 10_000.0),
+    "encoder_bits": (0, 32),
+    "control_delay_s": (0.0, 0.1),
     "torque_limit": (0.0, 10_000.0),
     "goal_tolerance_m": (1e-5, 1.0),
 }

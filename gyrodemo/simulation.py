@@ -16,6 +16,7 @@ from a velocity measurement that may carry noise and pass a first-order low-pass
 
 from __future__ import annotations
 
+import collections
 import dataclasses
 import math
 
@@ -75,7 +76,11 @@ class Simulator:
             self.steps_per_control = max(1, int(round(1.0 / (sc.control_rate_hz * self.dt))))
         else:
             self.steps_per_control = 1
-        self.damping = per_axis(sc.C_d, nv, "C_d") + per_axis(sc.viscous, nv, "viscous")
+        self.C_d = per_axis(sc.C_d, nv, "C_d")
+        self.digital_damping = bool(sc.digital_damping)
+        viscous = per_axis(sc.viscous, nv, "viscous")
+        # the plant's implicit damping: friction, plus C_d unless the controller applies it
+        self.damping = viscous if self.digital_damping else self.C_d + viscous
         self.coulomb = per_axis(sc.coulomb, nv, "coulomb")
         self.has_coulomb = bool(np.any(self.coulomb > 0))
         self.coulomb_eps = float(sc.coulomb_smoothing)
@@ -84,6 +89,11 @@ class Simulator:
         self.has_limit = bool(np.any(limit > 0))
         self.noise = float(sc.velocity_noise)
         control_dt = self.dt * self.steps_per_control
+        self.control_dt = control_dt
+        self.encoder_res = 2.0 * math.pi / 2.0**sc.encoder_bits if sc.encoder_bits > 0 else 0.0
+        if self.encoder_res > 0 and self.model.nq != self.model.nv:
+            raise ValueError("encoder_bits needs an arm of revolute joints only (nq == nv)")
+        self.delay_steps = int(round(sc.control_delay_s / self.dt))
         fc = float(sc.velocity_filter_hz)
         self.filter_gain = 1.0 - math.exp(-2.0 * math.pi * fc * control_dt) if fc > 0 else 1.0
         # a continuous-time law (control every step, exact velocity) treats the gyroscopic
@@ -93,6 +103,9 @@ class Simulator:
             and sc.control_rate_hz == 0
             and self.noise == 0.0
             and self.filter_gain == 1.0
+            and self.encoder_res == 0.0
+            and self.delay_steps == 0
+            and not self.digital_damping
         )
         self._implicit = self._armature0 + self.dt * self.damping
         self.model_sim.armature = self._implicit
@@ -129,22 +142,41 @@ class Simulator:
         self.tau = np.zeros(self.model.nv)
         self.v_measured = self.v.copy()
         self._v_filtered = self.v.copy()
+        self._q_encoder: np.ndarray | None = None
+        self._pending: collections.deque[tuple[int, np.ndarray]] = collections.deque()
         self.rng = np.random.default_rng(sc.seed)
         self.gyro_power = 0.0
         self.controlled = False
 
     # ------------------------------------------------------------------ stepping
-    def _control(self) -> None:
-        v = self.v
+    def _measure(self) -> tuple[np.ndarray, np.ndarray]:
+        """What the controller sees: (q, q̇) through the encoder model, noise and filter."""
+        q, v = self.q, self.v
+        if self.encoder_res > 0.0:
+            res = self.encoder_res
+            q = np.round(self.q / res) * res
+            if self._q_encoder is not None:
+                v = (q - self._q_encoder) / self.control_dt
+            self._q_encoder = q
         if self.noise > 0.0:
             v = v + self.noise * self.rng.standard_normal(v.shape)
         if self.filter_gain < 1.0:
             self._v_filtered += self.filter_gain * (v - self._v_filtered)
             v = self._v_filtered
         self.v_measured = v
+        return q, v
+
+    def _control(self) -> None:
+        q, v = self._measure()
         ctrl = self.controller
-        self.tau_hold = ctrl._run_law(self.q, v, self.v)
+        tau = ctrl._run_law(q, v, self.v)
+        if self.digital_damping:
+            tau = tau - self.C_d * v
         self.gyro_power = ctrl.gyro_power
+        if self.delay_steps == 0:
+            self.tau_hold = tau.copy()
+        else:
+            self._pending.append((self.step_count + self.delay_steps, tau.copy()))
 
     def step(self) -> None:
         """Advance one physics step of ``dt_s``.
@@ -161,6 +193,9 @@ class Simulator:
         else:
             self.controlled = False
         self._until_control -= 1
+        pending = self._pending
+        while pending and pending[0][0] <= self.step_count:
+            self.tau_hold = pending.popleft()[1]
         q, v, dt = self.q, self.v, self.dt
         tau = self._tau_buf
         kernels.plant_torque(
@@ -225,6 +260,7 @@ class Result:
         p: Task point (N, dim): (x, y), (x, y, z) or (x, y, θ).
         v_bar: Desired task velocity at the sample (N, dim).
         gyro_power_w: q̇ᵀ τ_g with the true velocity (N,).
+        tau_gyro: τ_g as computed at each control step, before any latency (N, nv).
         kinetic_j, potential_j, energy_j: T, Û and V = T + Û (N,).
         metrics: Scalar results, units in the names.
         scenario: The scenario that ran.
@@ -251,6 +287,8 @@ class Result:
     anchor: np.ndarray
     goal: np.ndarray
     diverged: bool = False
+    tau_gyro: np.ndarray | None = None
+    """Gyroscopic joint torque the controller computed at each sample (N, nv)."""
 
 
 def simulate(scenario: Scenario, robot: Robot | None = None) -> Result:
@@ -289,6 +327,7 @@ def simulate(scenario: Scenario, robot: Robot | None = None) -> Result:
     log_p = np.empty((n_log, dim))
     log_vb = np.empty((n_log, dim))
     log_pw = np.empty(n_log)
+    log_tg = np.empty((n_log, nv))
     k = 0
     diverged: SimulationDiverged | None = None
     for _ in range(n_steps):
@@ -304,15 +343,17 @@ def simulate(scenario: Scenario, robot: Robot | None = None) -> Result:
             log_q[k] = sim._q_prev
             log_v[k] = sim._v_prev
             log_tau[k] = sim.tau
+            log_tg[k] = ctrl._tau_gyro
             if not ctrl.joint_law:
                 log_x[k] = ctrl._x
                 log_R[k] = ctrl._R
                 log_p[k] = ctrl._st[0:dim]
                 log_vb[k] = ctrl._st[6 : 6 + dim]
             k += 1
-    arrays = (log_t, log_q, log_v, log_tau, log_x, log_R, log_p, log_vb, log_pw)
-    t, q, v, tau, x, R, p, vb, pw = (a[:k] for a in arrays)
+    arrays = (log_t, log_q, log_v, log_tau, log_x, log_R, log_p, log_vb, log_pw, log_tg)
+    t, q, v, tau, x, R, p, vb, pw, tg = (a[:k] for a in arrays)
     result = _finish(robot, ctrl, scenario, t, q, v, tau, x, R, p, vb, pw, diverged is not None)
+    result.tau_gyro = tg
     result.metrics = compute_metrics(result, ctrl)
     if diverged is not None:
         raise SimulationDiverged(str(diverged), result=result, time_s=diverged.time_s)

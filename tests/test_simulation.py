@@ -20,6 +20,14 @@ GYRO_LINE_SCENARIOS = [
 ]
 
 
+def ideal_sensing(sc: gd.Scenario) -> bool:
+    """Exact, undelayed measurements: the conditions of the zero-work property."""
+    return (
+        sc.velocity_noise == 0 and sc.encoder_bits == 0 and sc.control_delay_s == 0
+        and not sc.digital_damping
+    )
+
+
 @pytest.fixture(scope="module")
 def results() -> dict[str, gd.Result]:
     return {name: gd.simulate(gd.scenario(name)) for name in gd.scenario_names()}
@@ -61,7 +69,7 @@ def test_line_scenarios_with_twins_exist() -> None:
 
 
 @pytest.mark.parametrize(
-    "name", [n for n in gd.scenario_names() if gd.scenario(n).velocity_noise == 0]
+    "name", [n for n in gd.scenario_names() if ideal_sensing(gd.scenario(n))]
 )
 def test_energy_never_rises_with_damping_and_no_noise(
     results: dict[str, gd.Result], name: str
@@ -79,13 +87,15 @@ def test_energy_never_rises_with_damping_and_no_noise(
 
 def test_gyroscopic_power_is_zero_without_noise(results: dict[str, gd.Result]) -> None:
     for name, res in results.items():
-        if gd.scenario(name).velocity_noise == 0:
+        if ideal_sensing(gd.scenario(name)):
             assert res.metrics["max_gyro_power_w"] < 1e-9, name
 
 
 def test_noise_breaks_the_zero_work_property(results: dict[str, gd.Result]) -> None:
-    # Remark 5: noisy velocity feedback makes the gyroscopic force do work
+    # Remark 5: differentiated encoder velocity and latency make the gyroscopic force do work
     assert results["line-2dof-chatter"].metrics["max_gyro_power_w"] > 1e-3
+    noisy = dataclasses.replace(gd.scenario("line-2dof"), velocity_noise=0.02, duration_s=2.0)
+    assert gd.simulate(noisy).metrics["max_gyro_power_w"] > 1e-3
 
 
 def test_free_motion_conserves_kinetic_energy() -> None:
@@ -175,8 +185,8 @@ def test_torque_limit_saturates_the_applied_torque() -> None:
 
 def test_velocity_filter_smooths_noise() -> None:
     # arm at rest at its goal, so the measurement error is the noise alone
-    base = dataclasses.replace(gd.scenario("line-2dof-chatter"), duration_s=1.0, K_p=0.0,
-                               k_pg=0.0, control_rate_hz=1000.0)
+    base = dataclasses.replace(gd.scenario("line-2dof"), duration_s=1.0, K_p=0.0,
+                               k_pg=0.0, control_rate_hz=1000.0, velocity_noise=0.02)
     noisy = gd.Simulator(gd.load_robot("planar2"), base)
     filtered = gd.Simulator(gd.load_robot("planar2"),
                             dataclasses.replace(base, velocity_filter_hz=20.0))
@@ -212,3 +222,49 @@ def test_reset_keeps_a_moved_goal_and_reanchors_at_the_start() -> None:
     assert sim.t == 0.0 and np.allclose(sim.q, sim.controller.q0)
     assert np.allclose(sim.controller.goal_position, [-0.4, 0.1, 0.1])
     assert np.allclose(sim.controller.anchor, robot.ee_position(sim.controller.q0))
+
+
+def test_encoder_model_quantises_angles_and_differentiates_velocity() -> None:
+    sc = dataclasses.replace(gd.scenario("line-2dof"), encoder_bits=12, control_rate_hz=400.0,
+                             coulomb=0.0)
+    sim = gd.Simulator(gd.load_robot("planar2"), sc)
+    res = 2 * np.pi / 4096
+    for _ in range(400):
+        sim.step()
+    q_meas, v_meas = sim._measure()
+    assert np.allclose(q_meas / res, np.round(q_meas / res))
+    assert np.max(np.abs(q_meas - sim.q)) <= res / 2 + 1e-12
+    # a backward difference over one control period, in whole encoder counts
+    counts = v_meas * sim.control_dt / res
+    assert np.allclose(counts, np.round(counts))
+
+
+def test_control_delay_applies_each_torque_later() -> None:
+    base = dataclasses.replace(gd.scenario("line-2dof"), coulomb=0.0, control_rate_hz=0.0,
+                               dt_s=1e-3)
+    now = gd.Simulator(gd.load_robot("planar2"), base)
+    late = gd.Simulator(gd.load_robot("planar2"),
+                        dataclasses.replace(base, control_delay_s=0.005))
+    assert late.delay_steps == 5 and not late.implicit_gyro
+    now.step()
+    first = now.tau.copy()
+    applied = []
+    for _ in range(6):
+        late.step()
+        applied.append(late.tau.copy())
+    assert np.allclose(applied[:5], 0.0)  # at rest, nothing computed has arrived yet
+    assert np.allclose(applied[5], first)
+
+
+def test_digital_damping_is_held_by_the_controller() -> None:
+    sc = dataclasses.replace(gd.scenario("line-2dof"), digital_damping=True, coulomb=0.0,
+                             viscous=0.1, control_rate_hz=100.0, dt_s=1e-3)
+    sim = gd.Simulator(gd.load_robot("planar2"), sc)
+    assert np.allclose(sim.damping, 0.1)  # only friction stays in the plant
+    for _ in range(21):  # control steps at 0, 10 and 20 ms
+        sim.step()
+    held = sim.tau_hold.copy()
+    q20, v20 = sim._q_prev, sim.v_measured
+    assert np.linalg.norm(v20) > 1e-3
+    expected = sim.controller._run_law(q20, v20).copy() - 0.5 * v20
+    assert np.allclose(held, expected)
