@@ -95,6 +95,7 @@ def plot_side_by_side(left: Labeled, right: Labeled, titles: tuple[str, str], pa
     y0 = min(a.get_ylim()[0] for a in axes)
     y1 = max(a.get_ylim()[1] for a in axes)
     for ax in axes:
+        ax.set_aspect("equal", adjustable="box")  # keep both limits, shrink the box
         ax.set_xlim(x0, x1)
         ax.set_ylim(y0, y1)
     _save(fig, path)
