@@ -30,6 +30,8 @@ class Pending:
     paused: bool
     slowmo: float
     want_field: bool
+    loop: bool = True
+    """Replay from the start once both arms have settled."""
 
 
 class Intent:
@@ -45,6 +47,7 @@ class Intent:
         self._paused = False
         self._slowmo = 1.0
         self._want_field = False
+        self._loop = True
 
     def set_goal(self, position: np.ndarray, rotation: np.ndarray | None = None) -> None:
         """Ask for a new goal pose (world position (3,), rotation (3, 3) or None)."""
@@ -100,11 +103,22 @@ class Intent:
         with self._lock:
             self._want_field = bool(on)
 
+    def set_loop(self, on: bool) -> None:
+        """Replay automatically once the motion has settled (a classroom demo keeps going)."""
+        with self._lock:
+            self._loop = bool(on)
+
+    @property
+    def loop(self) -> bool:
+        """True while automatic replay is on."""
+        with self._lock:
+            return self._loop
+
     def take(self) -> Pending:
         """Everything pending; clears the one-shot requests."""
         with self._lock:
             out = Pending(self._goal, self._changes, self._reset, self._steps, self._switch,
-                          self._paused, self._slowmo, self._want_field)
+                          self._paused, self._slowmo, self._want_field, self._loop)
             self._goal, self._changes, self._reset, self._steps = None, {}, False, 0
             self._switch = None
             return out

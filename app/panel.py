@@ -78,6 +78,7 @@ class Panel:
     description: viser.GuiMarkdownHandle | None = None
     play: viser.GuiButtonHandle | None = None
     toggles_friction: viser.GuiCheckboxHandle | None = None
+    loop: viser.GuiCheckboxHandle | None = None
 
     def display(self) -> Display:
         """The display toggles as a :class:`Display`."""
@@ -147,6 +148,8 @@ class Panel:
             return
         rtf = "–" if snap.rtf != snap.rtf else f"{snap.rtf:.2f}"
         state = "paused" if snap.paused else "running"
+        if snap.replay_in_s is not None and not snap.paused:
+            state = f"settled, replay in {snap.replay_in_s:.1f} s"
         if snap.status == "diverged":
             state = "**diverged: press Reset**"
         warn = "  \n⚠️ **goal out of reach**" if not snap.reachable else ""
@@ -224,6 +227,9 @@ def _simulation_folder(panel: Panel) -> None:
             panel._add_slider(*spec)
         panel.toggles_friction = gui.add_checkbox(
             "Friction", initial_value=shown_value(session.scenario.coulomb) > 0.0)
+        panel.loop = gui.add_checkbox(
+            "Loop", initial_value=session.intent.loop,
+            hint="Replay from the start once both arms have settled (a demo that keeps going)")
 
     @panel.play.on_click
     def _(_: viser.GuiEvent) -> None:
@@ -237,6 +243,11 @@ def _simulation_folder(panel: Panel) -> None:
     @reset.on_click
     def _(_: viser.GuiEvent) -> None:
         session.intent.request_reset()
+
+    @panel.loop.on_update
+    def _(_: viser.GuiEvent) -> None:
+        assert panel.loop is not None
+        session.intent.set_loop(panel.loop.value)
 
     @slowmo.on_update
     def _(_: viser.GuiEvent) -> None:

@@ -8,6 +8,7 @@ joint frames move, all inside one ``server.atomic()`` batch.
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 import viser
@@ -18,8 +19,8 @@ from app.meshes import visual_parts
 from app.snapshot import ArmView, Snapshot
 from gyrodemo.rotations import wxyz_from_matrix
 
-GHOST_RGB = (120, 170, 255)
-GHOST_OPACITY = 0.35
+GHOST_RGB = (60, 120, 255)
+GHOST_OPACITY = 0.4
 ARROW_RGB = {  # velocity, APE, damping, gyroscopic
     "velocity": (30, 30, 30), "ape": (40, 160, 60), "damping": (150, 90, 200),
     "gyro": (230, 60, 40),
@@ -27,6 +28,10 @@ ARROW_RGB = {  # velocity, APE, damping, gyroscopic
 ARROW_SCALE = {"velocity": 0.6, "ape": 0.04, "damping": 0.04, "gyro": 0.04}
 """World length per unit: m per (m/s) for velocity, m per N for forces."""
 ARROW_MAX_M = 0.35
+VFOV_RAD = 1.309
+"""viser's default vertical field of view (75 deg)."""
+ASPECT = 0.83
+"""Width / height of the 3-D view between the two docked panels at 1600 x 900."""
 TRAIL_DEV_RED_M = 0.05
 """Path deviation drawn fully red."""
 
@@ -47,6 +52,46 @@ def ground_height(robot: gd.Robot) -> float:
     if robot.name.startswith("wam"):
         return -0.346
     return -0.05 if robot.planar else 0.0
+
+
+def workspace(snap: Snapshot) -> tuple[np.ndarray, float]:
+    """Centre and radius [m] of what the class must see: the arm, start, goal and path."""
+    pts = np.vstack([snap.main.joint_position, snap.main.ee[None], snap.goal[None],
+                     snap.path.reshape(-1, 3)])
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    return 0.5 * (lo + hi), max(0.2, 0.5 * float(np.linalg.norm(hi - lo)))
+
+
+def gizmo_size(snap: Snapshot) -> float:
+    """Goal gizmo handle length [m]: a quarter of the workspace radius, within 0.1-0.22."""
+    return float(np.clip(0.25 * workspace(snap)[1], 0.1, 0.22))
+
+
+def camera_view(snap: Snapshot, vfov_rad: float = VFOV_RAD,
+                aspect: float = ASPECT) -> tuple[np.ndarray, np.ndarray]:
+    """(look_at, eye) that fit the workspace sphere in the view.
+
+    Planar arms are seen from above at an angle; 3-D arms from the side of the desired
+    line (broadside, so a bow off it shows), a little from above, from the side the line
+    is on, so the arm does not hide it.
+    """
+    centre, radius = workspace(snap)
+    if snap.robot.planar:
+        view = np.array([0.0, -0.6, 1.0])
+    else:
+        view = np.array([1.0, -1.25, 0.0])
+        if len(snap.path) >= 2:
+            u = snap.path[-1] - snap.path[0]
+            side = np.array([u[1], -u[0], 0.0])
+            if np.linalg.norm(side) > 0.05:
+                side /= np.linalg.norm(side)
+                base = snap.main.joint_position[0]
+                away = 0.5 * (snap.path[0] + snap.path[-1]) - base
+                view = side if side @ away >= 0 else -side
+        view = view / np.linalg.norm(view) + np.array([0.0, 0.0, 0.6])
+    half = min(vfov_rad / 2, math.atan(math.tan(vfov_rad / 2) * aspect))
+    distance = 1.05 * radius / math.sin(half)
+    return centre, centre + view / np.linalg.norm(view) * distance
 
 
 def _deviation_colors(dev: np.ndarray) -> np.ndarray:
@@ -102,6 +147,7 @@ class Scene:
         self.path = scene.add_line_segments("/path", _segments(snap.path), (240, 160, 0),
                                             thickness=3.0, thickness_units="screen")
         self._path_drawn = snap.path.copy()
+        self._trails_drawn: dict[str, int] = {}
         self._add_goal(snap)
         self.arrows = scene.add_arrows("/arrows/forces", np.zeros((4, 2, 3)),
                                        np.array(list(ARROW_RGB.values()), dtype=np.uint8),
@@ -140,15 +186,17 @@ class Scene:
     def _add_goal(self, snap: Snapshot) -> None:
         planar = snap.robot.planar
         rot = snap.scenario.orientation in ("full", "axis")
+        size = gizmo_size(snap)
         self.gizmo = self.server.scene.add_transform_controls(
-            "/goal", scale=0.18, disable_rotations=not rot,
+            "/goal", scale=size, disable_rotations=not rot,
             active_axes=(True, True, not planar), depth_test=False,
             position=snap.goal, wxyz=wxyz_from_matrix(snap.goal_rotation))
-        self.server.scene.add_icosphere("/goal/ball", radius=0.02, color=(240, 160, 0))
+        self.server.scene.add_icosphere("/goal/ball", radius=0.11 * size, color=(240, 160, 0))
         if snap.scenario.orientation == "axis":
-            self.server.scene.add_arrows("/goal/axis", np.array([[[0, 0, 0], [0, 0, 0.12]]]),
-                                         (240, 160, 0), shaft_radius=0.004, head_radius=0.012,
-                                         head_length=0.025)
+            self.server.scene.add_arrows("/goal/axis",
+                                         np.array([[[0, 0, 0], [0, 0, 0.67 * size]]]),
+                                         (240, 160, 0), shaft_radius=0.022 * size,
+                                         head_radius=0.067 * size, head_length=0.14 * size)
 
         @self.gizmo.on_update
         def _(event: viser.TransformControlsEvent) -> None:
@@ -156,18 +204,17 @@ class Scene:
             self.on_goal(np.array(g.position), gd.rotations.matrix_from_wxyz(g.wxyz))
 
     def _frame_camera(self, snap: Snapshot) -> None:
-        pts = np.vstack([snap.main.joint_position, snap.goal[None], snap.main.ee[None]])
-        centre = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
-        size = max(0.4, float(np.linalg.norm(pts.max(axis=0) - pts.min(axis=0))))
-        if snap.robot.planar:
-            view = np.array([0.0, -0.55, 1.0])
-        else:
-            view = np.array([1.0, -1.25, 0.55])
-        eye = centre + view / np.linalg.norm(view) * 1.6 * size
+        """Every viewer's camera onto the arm's workspace: start, goal, path and the arm."""
+        centre, eye = camera_view(snap)
         cam = self.server.initial_camera
-        cam.look_at, cam.position = centre, eye
+        cam.position, cam.look_at = eye, centre
         for client in self.server.get_clients().values():
-            client.camera.look_at, client.camera.position = centre, eye
+            try:
+                # position first: viser's position setter drags look_at along with it
+                client.camera.position = eye
+                client.camera.look_at = centre
+            except AssertionError:  # a client that has not reported its camera yet
+                pass
 
     # ------------------------------------------------------------------ drawing
     def draw(self, snap: Snapshot, show: Display) -> None:
@@ -198,16 +245,23 @@ class Scene:
             f.wxyz, f.position = q, p
 
     def _draw_trails(self, snap: Snapshot, show: Display) -> None:
+        """Send a trail only when it changed (an arm at rest costs nothing)."""
         self.trail.visible = show.trails
         self.trail_ghost.visible = show.trails and show.ghost
+        drawn = self._trails_drawn
         if not show.trails:
+            drawn.clear()
             return
         tr = snap.main.trail
-        if len(tr) >= 2:
-            seg_colors = _deviation_colors(tr[:, 3])
+        if drawn.get("main") != snap.main.trail_version:
+            drawn["main"] = snap.main.trail_version
+            seg_colors = _deviation_colors(tr[:, 3]) if len(tr) >= 2 else np.zeros((2, 3), np.uint8)
             self.trail.points = _segments(tr[:, :3])
             self.trail.colors = np.stack([seg_colors[:-1], seg_colors[1:]], axis=1)
-        if show.ghost and len(snap.ghost.trail) >= 2:
+        if not show.ghost:
+            drawn.pop("ghost", None)
+        elif drawn.get("ghost") != snap.ghost.trail_version:
+            drawn["ghost"] = snap.ghost.trail_version
             self.trail_ghost.points = _segments(snap.ghost.trail[:, :3])
 
     def _draw_arrows(self, snap: Snapshot, show: Display) -> None:

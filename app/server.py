@@ -160,6 +160,7 @@ def serve(
         raise
     plots = Plots(server)
     panel.lesson = plots.lesson
+    _replay_for_first_viewer(server, session)
     app = App(server, session, scene, panel, plots, host, server.get_port(),
               refused, [], threading.Event())
     session.start()
@@ -177,6 +178,28 @@ def serve(
         finally:
             app.stop()
     return app
+
+
+def _replay_for_first_viewer(server: viser.ViserServer, session: Session) -> None:
+    """Start the run over when a viewer connects to an empty room.
+
+    The motion is the point, and an unwatched run has long settled at the goal.
+    """
+    lock = threading.Lock()
+    viewers: set[int] = set()
+
+    @server.on_client_connect
+    def _(client: viser.ClientHandle) -> None:
+        with lock:
+            first = not viewers
+            viewers.add(client.client_id)
+        if first:
+            session.intent.request_reset()
+
+    @server.on_client_disconnect
+    def _(client: viser.ClientHandle) -> None:
+        with lock:
+            viewers.discard(client.client_id)
 
 
 def _check_port_free(host: str, port: int) -> None:

@@ -31,8 +31,16 @@ TICK_S = 1.0 / 60.0
 PUBLISH_S = 1.0 / 30.0
 MAX_BATCH_S = 0.2
 """Most simulated time one tick may catch up; beyond it the run falls behind real time."""
+REPLAY_AFTER_S = 1.5
+"""Wall-clock seconds both arms must stay settled before the loop replays the run."""
+SETTLED_SPEED_MPS = 0.01
+SETTLED_GOAL_M = 0.02
+"""An arm has settled when its EEF is this slow and this close to the goal."""
 TRAIL_DT_S = 0.01
-TRAIL_LEN = 500
+TRAIL_STEP_M = 0.003
+"""A trail point every 10 ms, and only once the EEF moved 3 mm: an arm at rest keeps its
+whole trail (and the scene sends nothing new)."""
+TRAIL_LEN = 600
 PLOT_LEN = 300
 
 
@@ -43,6 +51,8 @@ class _Arm:
         self.sim = gd.Simulator(robot, sc)
         self.poser = LinkPoser(robot)
         self.trail = Ring(TRAIL_LEN, 4)
+        self.trail_version = 0
+        self._trail_last: np.ndarray | None = None
 
     def view(self) -> ArmView:
         wxyz, pos = self.poser.poses(self.sim.q)
@@ -52,13 +62,24 @@ class _Arm:
             x, R = T.translation.copy(), T.rotation.copy()
         else:
             x, R = last.x, last.R
-        return ArmView(wxyz, pos, x, R, self.trail.rows())
+        return ArmView(wxyz, pos, x, R, self.trail.rows(), self.trail_version)
 
     def push_trail(self) -> None:
         last = self.sim.controller.last
-        if last is not None:
-            dev = probe.path_deviation(self.sim.controller, last.x)
-            self.trail.push([*last.x, 0.0 if math.isnan(dev) else dev])
+        if last is None:
+            return
+        if self._trail_last is not None and (
+                np.linalg.norm(last.x - self._trail_last) < TRAIL_STEP_M):
+            return
+        dev = probe.path_deviation(self.sim.controller, last.x)
+        self.trail.push([*last.x, 0.0 if math.isnan(dev) else dev])
+        self._trail_last = last.x.copy()
+        self.trail_version += 1
+
+    def clear_trail(self) -> None:
+        self.trail.clear()
+        self._trail_last = None
+        self.trail_version += 1
 
 
 class Session:
@@ -82,6 +103,14 @@ class Session:
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self._serial = 0
+        self._settled_s = 0.0
+        self._motion_t0 = 0.0
+        self._simulated_s = 0.0
+        """Simulated seconds stepped in total (for the real-time factor)."""
+        self.resets = 0
+        """Runs restarted from the start (Reset, the loop, a first viewer)."""
+        self.last_run_s = math.nan
+        """Simulated time at which the last reset ended the run [s]."""
         self._load(scenario)
         self._publish(Pending(None, {}, False, 0, None, False, 1.0, False))
 
@@ -148,8 +177,8 @@ class Session:
     def _run(self) -> None:
         last = next_tick = last_pub = time.perf_counter()
         owed = 0.0
-        window = [last, self._main.sim.t, 0.0]  # wall start, sim start, running wall
-        pending = Pending(None, {}, False, 0, None, False, 1.0, False)
+        window = [last, self._simulated_s, 0.0]  # wall start, simulated so far, running wall
+        pending: Pending
         while not self._stop.is_set():
             now = time.perf_counter()
             wall, last = now - last, now
@@ -165,14 +194,18 @@ class Session:
                 self._guard(self._advance, n)
                 owed -= n * self._dt
                 window[2] += wall * pending.slowmo
-            else:
+                if pending.loop:
+                    self._guard(self._maybe_replay, wall)
+            if not (running and pending.loop):
+                self._settled_s = 0.0
+            if not running:
                 owed = 0.0
                 if pending.steps and self.status == "running":
                     self._guard(self._advance, pending.steps)
             if now - window[0] >= 1.0:
-                sim_dt = self._main.sim.t - window[1]
+                sim_dt = self._simulated_s - window[1]  # resets and replays don't count
                 self.rtf = sim_dt / window[2] if window[2] > 0.05 else math.nan
-                window[:] = [now, self._main.sim.t, 0.0]
+                window[:] = [now, self._simulated_s, 0.0]
             if now - last_pub >= PUBLISH_S or pending.steps:
                 last_pub = now
                 self._guard(self._publish, pending)
@@ -212,6 +245,23 @@ class Session:
                 ghost.push_trail()
         if n:
             self._plots_due = True
+            self._simulated_s += n * self._dt
+
+    def _maybe_replay(self, wall_s: float) -> None:
+        """The loop: once the motion is over for REPLAY_AFTER_S, run it again from the start."""
+        self._settled_s = self._settled_s + wall_s if self.motion_over() else 0.0
+        if self._settled_s >= REPLAY_AFTER_S:
+            self._reset()
+
+    def motion_over(self) -> bool:
+        """True once both arms settled at the goal, or the scenario's duration passed.
+
+        The duration counts from the last reset or goal move; it ends runs that never
+        settle (an unreachable goal, friction holding an arm short of it).
+        """
+        if self._main.sim.t - self._motion_t0 >= self._scenario.duration_s:
+            return True
+        return all(_settled(arm.sim) for arm in (self._main, self._ghost))
 
     # ------------------------------------------------------------------ intent
     def _apply(self, p: Pending) -> None:
@@ -230,6 +280,7 @@ class Session:
             self._scenario = sc
             self._dt = self._main.sim.dt
             self._trail_every = max(1, round(TRAIL_DT_S / self._dt))
+            self._settled_s = 0.0
         if p.reset:
             self._reset()
         if p.goal is not None:
@@ -242,15 +293,21 @@ class Session:
         axis = rotation[:, 2] if (mode == "axis" and rotation is not None) else None
         for arm in (self._main, self._ghost):
             arm.sim.controller.set_goal(pos, rot, axis)
+        # retargeted online: a new motion starts here, the loop waits for it to settle
+        self._motion_t0 = self._main.sim.t
+        self._settled_s = 0.0
 
     def _reset(self) -> None:
+        """Both arms back to the start at rest; the goal stays, the path re-anchors."""
+        self.last_run_s = self._main.sim.t
         for arm in (self._main, self._ghost):
-            ctrl = arm.sim.controller
             arm.sim.reset()
-            ctrl.last = None
-            ctrl.set_goal(ctrl.goal_position, None, None, anchor_q=ctrl.q0)
-            arm.trail.clear()
+            arm.clear_trail()
         self._plots.clear()
+        self._plots_due = True
+        self.resets += 1
+        self._motion_t0 = 0.0
+        self._settled_s = 0.0
         self.status = "running"
         self.intent.set_paused(False)
 
@@ -264,6 +321,8 @@ class Session:
         self._plots = Ring(PLOT_LEN, len(probe.PLOT_COLUMNS) + robot.nv)
         self._plots_due = True
         self.preset = sc
+        self._motion_t0 = 0.0
+        self._settled_s = 0.0
         self.status = "running"
         self.version += 1
 
@@ -290,9 +349,22 @@ class Session:
             forces=forces,
             field=probe.field_arrows(ctrl, view.ee, theta) if p.want_field else None,
             plots=self._plots.rows(),
+            replay_in_s=(max(0.0, REPLAY_AFTER_S - self._settled_s) if self._settled_s > 0
+                         else None),
         )
         with self._snap_lock:
             self._snapshot = snap
+
+
+def _settled(sim: gd.Simulator) -> bool:
+    """The arm's EEF is at rest at the goal (not yet controlled: not settled)."""
+    last = sim.controller.last
+    if last is None:
+        return False
+    n = 2 if sim.robot.planar else 3
+    speed = float(np.linalg.norm(np.asarray(last.p_dot[:n])))
+    gap = float(np.linalg.norm(last.x[:n] - np.asarray(sim.controller.goal_position[:n])))
+    return speed < SETTLED_SPEED_MPS and gap < SETTLED_GOAL_M
 
 
 def goal_frame(ctrl: gd.Controller) -> np.ndarray:

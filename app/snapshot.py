@@ -23,6 +23,8 @@ class ArmView:
     """End-effector rotation (3, 3)."""
     trail: np.ndarray
     """Past EEF positions and their path deviation, (N, 4): x, y, z [m], deviation [m]."""
+    trail_version: int = 0
+    """Changes whenever the trail does (nothing to redraw while it stays)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -57,3 +59,5 @@ class Snapshot:
     """v̄ arrows (N, 2, 3), or None when not requested."""
     plots: np.ndarray
     """Plot history rows (see app.probe.PLOT_COLUMNS, then one torque per joint)."""
+    replay_in_s: float | None = None
+    """Seconds until the loop replays the run (None: the motion is not over)."""

@@ -9,7 +9,10 @@ import numpy as np
 import pytest
 
 import gyrodemo as gd
+from app.plots import UNITS, pick_unit
+from app.scene import camera_view, workspace
 from app.server import App, serve
+from app.session import Session
 from app.wire import WireClient
 
 
@@ -171,3 +174,68 @@ def test_unknown_names_fail_before_binding():
         serve(robot="r2d2", block=False, print_status=False)
     with pytest.raises(ValueError, match="valid scenarios"):
         serve(scenario="nope", block=False, print_status=False)
+
+
+def test_the_first_viewer_sees_the_run_from_the_start():
+    app = serve(port=free_port(), block=False, print_status=False)
+    try:
+        assert wait_for(lambda: app.session.latest().t > 1.0)
+        c = WireClient(f"ws://127.0.0.1:{app.port}")
+        assert wait_for(lambda: app.session.resets == 1)
+        assert app.session.last_run_s > 1.0 and app.session.latest().t < 1.0
+        second = WireClient(f"ws://127.0.0.1:{app.port}")  # not the first: no restart
+        assert wait_for(lambda: len(app.server.get_clients()) == 2)
+        time.sleep(0.3)
+        assert app.session.resets == 1
+        second.close()
+        c.close()
+    finally:
+        app.stop()
+
+
+def test_the_loop_replays_after_the_motion_and_keeps_the_dragged_goal():
+    sc = gd.with_changes(gd.scenario("wam7-gyro-axis"), duration_s=1.0)
+    session = Session(sc)
+    session.start()
+    try:
+        assert wait_for(lambda: session.latest().t > 0.5)
+        goal = np.array([-0.45, -0.4, 0.3])
+        session.intent.set_goal(goal)
+        assert wait_for(lambda: np.allclose(session.sim.controller.goal_position, goal))
+        t_goal = session.sim.t
+        assert wait_for(lambda: session.resets >= 1, timeout=10.0)
+        # the drag started a new motion: the loop waited a full duration after it
+        assert session.last_run_s >= t_goal + 1.0 - 1e-9
+        assert np.allclose(session.sim.controller.goal_position, goal)  # goal kept
+        start = session.robot.ee_placement(session.sim.controller.q0).translation
+        assert np.allclose(session.latest().path[0], start, atol=1e-6)  # re-anchored
+        assert np.allclose(session.latest().path[-1], goal)
+        session.intent.set_loop(False)
+        n = session.resets
+        time.sleep(3.5)
+        assert session.resets == n and session.latest().t > 2.5
+        assert not session.errors
+    finally:
+        session.stop()
+
+
+def test_small_plot_values_get_a_smaller_unit():
+    units = UNITS["energy"]
+    assert pick_unit(units, 0, 4.7) == 0
+    assert pick_unit(units, 0, 2e-4) == 1  # 0.2 mJ, not "0 J"
+    assert pick_unit(units, 0, 5e-7) == 2
+    assert pick_unit(units, 1, 0.5) == 1  # 500 mJ: stays (no flicker)
+    assert pick_unit(units, 1, 3.0) == 0
+    assert pick_unit(units, 2, float("nan")) == 2
+
+
+def test_the_camera_frames_the_workspace_closely():
+    for name in ("wam7-gyro-axis", "line-2dof", "line-wam4"):
+        session = Session(gd.scenario(name))
+        snap = session.latest()
+        centre, radius = workspace(snap)
+        look_at, eye = camera_view(snap)
+        assert np.allclose(look_at, centre)
+        assert 1.5 * radius < np.linalg.norm(eye - look_at) < 3.0 * radius
+        if snap.robot.planar:
+            assert eye[2] - look_at[2] > 0.5 * np.linalg.norm(eye - look_at)  # from above
