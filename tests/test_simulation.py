@@ -99,15 +99,20 @@ def test_noise_breaks_the_zero_work_property(results: dict[str, gd.Result]) -> N
 
 
 def test_free_motion_conserves_kinetic_energy() -> None:
-    # Gravity compensated, no APE, no damping, no gyro: T must stay constant over 10 s.
-    sc = dataclasses.replace(
-        gd.scenario("wam7-tj-full"), orientation="none", K_p=0.0, C_d=0.0, duration_s=10.0,
-        v0=(0.3, -0.2, 0.4, 0.3, -0.5, 0.6, 0.8),
-    )
-    res = gd.simulate(sc)
-    drift = np.max(np.abs(res.kinetic_j - res.kinetic_j[0])) / res.kinetic_j[0]
-    assert res.kinetic_j[0] > 0.01
-    assert drift < 0.02
+    # Gravity compensated, no APE, no damping, no gyro: T must stay constant over 10 s, up to
+    # the first-order integration error, which halves with the step.
+    def drift(dt: float) -> float:
+        sc = dataclasses.replace(
+            gd.scenario("wam7-tj-full"), orientation="none", K_p=0.0, C_d=0.0,
+            duration_s=10.0, dt_s=dt, v0=(0.3, -0.2, 0.4, 0.3, -0.5, 0.6, 0.8),
+        )
+        res = gd.simulate(sc)
+        assert res.kinetic_j[0] > 0.01
+        return float(np.max(np.abs(res.kinetic_j - res.kinetic_j[0])) / res.kinetic_j[0])
+
+    coarse, fine = drift(1e-3), drift(5e-4)
+    assert coarse < 5e-3
+    assert 0.4 < fine / coarse < 0.6
 
 
 def test_gyroscopic_force_does_not_change_energy_of_free_motion() -> None:
