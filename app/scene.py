@@ -32,6 +32,11 @@ VFOV_RAD = 1.309
 """viser's default vertical field of view (75 deg)."""
 ASPECT = 0.83
 """Width / height of the 3-D view between the two docked panels at 1600 x 900."""
+LINK_RADIUS_M = 0.1
+FRAME_FILL = 0.62
+"""Half the view the workspace fills (margin for the ghost's bow and the gizmo)."""
+FRAME_MID_Y = -0.12
+"""Where the workspace sits vertically (NDC): a little low, clear of the top-left toast."""
 TRAIL_DEV_RED_M = 0.05
 """Path deviation drawn fully red."""
 
@@ -54,10 +59,16 @@ def ground_height(robot: gd.Robot) -> float:
     return -0.05 if robot.planar else 0.0
 
 
+def _workspace_points(snap: Snapshot) -> np.ndarray:
+    # links are bulky around their joint origins: pad each joint by a link radius
+    pad = LINK_RADIUS_M * np.vstack([np.eye(3), -np.eye(3)])
+    joints = (snap.main.joint_position[:, None, :] + pad[None]).reshape(-1, 3)
+    return np.vstack([joints, snap.main.ee[None], snap.goal[None], snap.path.reshape(-1, 3)])
+
+
 def workspace(snap: Snapshot) -> tuple[np.ndarray, float]:
     """Centre and radius [m] of what the class must see: the arm, start, goal and path."""
-    pts = np.vstack([snap.main.joint_position, snap.main.ee[None], snap.goal[None],
-                     snap.path.reshape(-1, 3)])
+    pts = _workspace_points(snap)
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     return 0.5 * (lo + hi), max(0.2, 0.5 * float(np.linalg.norm(hi - lo)))
 
@@ -69,7 +80,7 @@ def gizmo_size(snap: Snapshot) -> float:
 
 def camera_view(snap: Snapshot, vfov_rad: float = VFOV_RAD,
                 aspect: float = ASPECT) -> tuple[np.ndarray, np.ndarray]:
-    """(look_at, eye) that fit the workspace sphere in the view.
+    """(look_at, eye) that fit the workspace's projection in the view.
 
     Planar arms are seen from above at an angle; 3-D arms from the side of the desired
     line (broadside, so a bow off it shows), a little from above, from the side the line
@@ -89,9 +100,25 @@ def camera_view(snap: Snapshot, vfov_rad: float = VFOV_RAD,
                 away = 0.5 * (snap.path[0] + snap.path[-1]) - base
                 view = side if side @ away >= 0 else -side
         view = view / np.linalg.norm(view) + np.array([0.0, 0.0, 0.6])
-    half = min(vfov_rad / 2, math.atan(math.tan(vfov_rad / 2) * aspect))
-    distance = 1.05 * radius / math.sin(half)
-    return centre, centre + view / np.linalg.norm(view) * distance
+    view = view / np.linalg.norm(view)
+    pts = _workspace_points(snap)
+    tan_v = math.tan(vfov_rad / 2)
+    tan_h = tan_v * aspect
+    look_at, distance = centre, radius / math.sin(min(vfov_rad / 2, math.atan(tan_h)))
+    right = np.cross(-view, [0.0, 0.0, 1.0])
+    right /= np.linalg.norm(right)
+    up = np.cross(right, -view)
+    for _ in range(6):  # perspective: near points spread, so fit the projection itself
+        eye = look_at + view * distance
+        rel = pts - eye
+        depth = np.maximum(rel @ -view, 1e-3)
+        x, y = (rel @ right) / depth / tan_h, (rel @ up) / depth / tan_v
+        mid_x, mid_y = 0.5 * (x.max() + x.min()), 0.5 * (y.max() + y.min())
+        look_at = (look_at + right * mid_x * distance * tan_h
+                   + up * (mid_y - FRAME_MID_Y) * distance * tan_v)
+        extent = max(0.5 * (x.max() - x.min()), 0.5 * (y.max() - y.min()))
+        distance *= float(np.clip(extent / FRAME_FILL, 0.5, 2.0))
+    return look_at, look_at + view * distance
 
 
 def _deviation_colors(dev: np.ndarray) -> np.ndarray:

@@ -58,19 +58,28 @@ def test_page_loads_sliders_reach_the_server_and_screenshot():
             box.press("Enter")
             reset = page.locator("button:visible").filter(has_text=re.compile(r"^Reset$")).first
             close = page.locator("button.mantine-Notification-closeButton")
+            # DOM clicks: software WebGL keeps the page busy, so Playwright's
+            # wait-until-stable pointer clicks can time out on this machine
             for i in range(close.count()):
-                close.nth(i).click()
+                close.nth(i).evaluate("e => e.click()")
             for _ in range(3):  # the first click may only blur the number box
-                reset.click()
+                reset.evaluate("e => e.click()")
                 deadline = time.monotonic() + 3
                 while app.session.latest().t > 1.0 and time.monotonic() < deadline:
                     time.sleep(0.02)
                 if app.session.latest().t < 1.0:
                     break
             assert app.session.latest().t < 1.0
-            time.sleep(1.6)
+            # mid-motion (arms apart, trails half drawn): near-freeze the run there, so the
+            # slow software-WebGL page catches up before the picture is taken
+            deadline = time.monotonic() + 10
+            while app.session.latest().t < 1.1 and time.monotonic() < deadline:
+                time.sleep(0.01)
+            app.session.intent.set_slowmo(0.02)
+            time.sleep(3.0)
             SCREENSHOT.parent.mkdir(exist_ok=True)
-            page.screenshot(path=str(SCREENSHOT))
+            page.screenshot(path=str(SCREENSHOT), timeout=120_000)
+            app.session.intent.set_slowmo(1.0)
             browser.close()
         assert SCREENSHOT.stat().st_size > 20_000
         assert not app.draw_errors and not app.session.errors
