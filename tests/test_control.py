@@ -118,16 +118,27 @@ def test_ape_terms_are_minus_the_potential_gradient(name: str, orientation: str,
             assert np.linalg.norm(terms["ape_orientation"]) > 1e-4
 
 
-def test_orientation_error_matches_rotation_vector_for_small_angles() -> None:
-    # e_o = ½ Σ r_i × r̄_i ≈ the world-frame rotation vector taking R to R̄
-    from gyrodemo.rotations import desired_angular_velocity, orientation_error
-
+@pytest.mark.parametrize("orientation", ["full", "axis"])
+def test_orientation_terms_follow_the_rotation_vector_for_small_errors(orientation: str) -> None:
+    # e_o = ½ Σ r_i × r̄_i and ω̄ = (R̄Rᵀ − I)^∨ both ≈ the world-frame rotation vector w
+    # that takes R to R̄ = exp(w) R: the APE torque and ω̄ must point along w.
+    robot = gd.load_robot("wam7")
+    q = robot.q_home
+    R = robot.ee_placement(q).rotation
     rng = np.random.default_rng(4)
-    R = pin.exp3(rng.normal(size=3))
     w = 1e-4 * rng.normal(size=3)
-    R_goal = pin.exp3(w) @ R
-    assert np.allclose(orientation_error(R.tolist(), R_goal.tolist()), w, rtol=1e-3)
-    assert np.allclose(desired_angular_velocity(R.tolist(), R_goal.tolist()), w, rtol=1e-3)
+    sc = dataclasses.replace(gyro_scenario(robot, orientation), gamma=2.0)
+    if orientation == "full":
+        sc = dataclasses.replace(sc, goal_rotation=tuple(map(tuple, pin.exp3(w) @ R)))
+        expected = w
+    else:
+        sc = dataclasses.replace(sc, goal_axis=tuple(pin.exp3(w) @ R[:, 2]))
+        expected = w - (w @ R[:, 2]) * R[:, 2]  # rotation about the axis itself is free
+    ctrl = gd.Controller(robot, sc)
+    ctrl.torque(q, np.zeros(robot.nv))
+    torque = ctrl._W[1, 3:6]
+    assert np.allclose(torque, 2.0 * expected, rtol=2e-3, atol=1e-10)
+    assert np.allclose(ctrl.last.omega_bar, expected, rtol=2e-3, atol=1e-10)
 
 
 @pytest.mark.parametrize("side", [1.0, -1.0])
