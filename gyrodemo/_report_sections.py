@@ -15,7 +15,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pinocchio as pin
 
 from gyrodemo import figures
 from gyrodemo.control import Controller
@@ -30,6 +29,7 @@ from gyrodemo.reproduce import (
     TABLE_A1,
 )
 from gyrodemo.robots import load_robot
+from gyrodemo.rotations import rpy_deg
 from gyrodemo.simulation import Result
 
 Runs = Mapping[str, Result]
@@ -747,7 +747,7 @@ def _rpy_at_max_ape(res: Result) -> tuple[float, float, float, float]:
     ctrl = Controller(load_robot(res.scenario.robot), res.scenario)
     traces = np.einsum("ij,nij->n", ctrl.R_goal, res.R)
     i = int(np.argmax(0.5 * (3.0 - traces)))
-    rpy = np.degrees(pin.rpy.matrixToRpy(ctrl.R_goal.T @ res.R[i]))
+    rpy = rpy_deg(ctrl.R_goal.T @ res.R[i])
     return float(rpy[0]), float(rpy[1]), float(rpy[2]), float(res.t[i])
 
 

@@ -13,14 +13,6 @@ import numpy as np
 import pinocchio as pin
 
 
-def angle_between_deg(a: np.ndarray, b: np.ndarray) -> float:
-    """Angle between two vectors in degrees (0 if either is zero)."""
-    na, nb = float(np.linalg.norm(a)), float(np.linalg.norm(b))
-    if na < 1e-15 or nb < 1e-15:
-        return 0.0
-    return math.degrees(math.acos(max(-1.0, min(1.0, float(a @ b) / (na * nb)))))
-
-
 def rotation_angle_deg(R: np.ndarray, R_goal: np.ndarray) -> float:
     """Geodesic angle between two rotations, degrees."""
     c = (float(np.trace(np.asarray(R_goal).T @ np.asarray(R))) - 1.0) / 2.0
