@@ -3,7 +3,7 @@
 The run has three stages: :func:`plan` lists every simulation (presets, their k^g = 0 twins,
 the sweeps, extra starts and plant variants) as ``{run id: Scenario}``; :func:`run_all`
 simulates them (in parallel worker processes when there are several cores) with a progress
-bar on stderr; the section builders in :mod:`gyrodemo._report_sections` turn the results
+bar on stderr; the section builders in :mod:`gyrodemo.report` turn the results
 into table rows and figures, and :func:`run_reproduce` writes ``REPORT.md``, the PNGs and
 the JSON.
 """
@@ -297,7 +297,7 @@ def run_reproduce(
         The JSON document, plus ``"sections"`` (the report's rows) and ``"wall_time_s"``.
 
     """
-    from gyrodemo._report_sections import build_sections, write_report
+    from gyrodemo.report import build_sections, write_report
 
     start = time.perf_counter()
     results = run_all(plan(quick), workers)

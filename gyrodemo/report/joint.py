@@ -1,0 +1,134 @@
+"""Report section for Appendix A: the joint-space law's θ band (Table A.1)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from gyrodemo import figures
+from gyrodemo.report.rows import Extra, Row, Runs, Section, m
+from gyrodemo.reproduce import (
+    K_JG_SWEEP,
+    TABLE_A1,
+)
+
+
+# ------------------------------------------------------------------------- Appendix A
+def band_fit(gains: list[float], half_bands: list[float]) -> float:
+    """Least-squares c of half_band ≈ c / k_g (deg)."""
+    k = np.asarray(gains, dtype=float)
+    b = np.asarray(half_bands, dtype=float)
+    return float(np.sum(b / k) / np.sum(1.0 / k**2))
+
+
+def section_joint_gyro(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
+    """Table A.1 / Fig A.2: the θ band of the joint-space law against k_g."""
+    from gyrodemo.metrics import signed_angle_deg
+
+    ours = [
+        (m(r, "theta_min_deg"), m(r, "theta_max_deg"))
+        for r in (runs[f"joint-gyro/k_jg={k:g}"] for k in K_JG_SWEEP)
+    ]
+    thesis = [TABLE_A1[k] for k in K_JG_SWEEP]
+    c_ours = band_fit(list(K_JG_SWEEP), [max(abs(a), abs(b)) for a, b in ours])
+    c_th = band_fit(list(K_JG_SWEEP), [max(abs(a), abs(b)) for a, b in thesis])
+    extra.setdefault("joint-gyro", {}).update({"band_fit_c_deg": c_ours})
+    figures.plot_band(list(K_JG_SWEEP), ours, thesis, c_ours, fig_dir / "joint-gyro-band.png")
+    series = []
+    for k in K_JG_SWEEP:
+        r = runs[f"joint-gyro/k_jg={k:g}"]
+        series.append((f"k_g = {k:g}", r.t, signed_angle_deg(r.v, np.asarray(r.scenario.q_bar))))
+    figures.plot_series(
+        series,
+        "θ = angle(q̇, q̄) (deg)",
+        fig_dir / "joint-gyro-theta.png",
+        "Fig A.2: direction error under the joint-space gyroscopic law",
+    )
+    scale = (
+        "Both follow 1/k_g. The band depends on k_g ‖q̄‖ and the arm's inertia, not on the "
+        "speed (the law "
+        "has no time scale: 3× q̇(t₀) gives the same band); q̄ and q̇(t₀) are not printed, ours are "
+        "q̄ = (1, 1)/√2, q̇(t₀) = (1, 0) rad/s. "
+        f"Our band × k_g = {c_ours:.2f}° vs the thesis's {c_th:.2f}°: the thesis's band "
+        "matches ours "
+        "for ‖q̄‖ ≈ 0.3 (next rows)."
+    )
+    rows = []
+    for k, (lo, hi), (tlo, thi) in zip(K_JG_SWEEP, ours, thesis):
+        short = "q̄ and q̇(t₀) are ours; see the fit row below."
+        rows.append(
+            Row(
+                "joint-gyro",
+                "Table A.1",
+                f"θ min after settling, k_g = {k:g}",
+                tlo,
+                lo,
+                "deg",
+                short,
+            )
+        )
+        rows.append(
+            Row(
+                "joint-gyro",
+                "Table A.1",
+                f"θ max after settling, k_g = {k:g}",
+                thi,
+                hi,
+                "deg",
+                short,
+            )
+        )
+    rows.append(
+        Row(
+            "joint-gyro",
+            "Table A.1",
+            "c of the fit half-band ≈ c / k_g",
+            c_th,
+            c_ours,
+            "deg",
+            scale,
+        )
+    )
+    alt = runs["joint-gyro/k_jg=2,|q_bar|=0.3"]
+    rows.append(
+        Row(
+            "joint-gyro",
+            "Table A.1",
+            "θ min, k_g = 2 with ‖q̄‖ = 0.3 (sensitivity)",
+            -4.38,
+            m(alt, "theta_min_deg"),
+            "deg",
+            "Same direction of q̄, 0.3× its length.",
+        )
+    )
+    rows.append(
+        Row(
+            "joint-gyro",
+            "Table A.1",
+            "θ max, k_g = 2 with ‖q̄‖ = 0.3 (sensitivity)",
+            4.02,
+            m(alt, "theta_max_deg"),
+            "deg",
+            "Same direction of q̄, 0.3× its length.",
+        )
+    )
+    z = runs["joint-gyro-kg0"]
+    body = (
+        "Law (A.1) alone on the 2-DoF arm, 20 s; θ band = min/max of θ over the last quarter "
+        "of the "
+        "run. Without the gyroscopic force (k_g = 0) θ wanders over "
+        f"{m(z, 'theta_min_deg'):.0f}° … "
+        f"{m(z, 'theta_max_deg'):.0f}°."
+    )
+    return Section(
+        "joint-gyro",
+        "Joint-space gyroscopic law: band of θ vs k_g",
+        "Table A.1, Fig A.2",
+        body,
+        rows,
+        [
+            ("joint-gyro-band.png", "Table A.1: band of θ against k_g with the 1/k_g fits."),
+            ("joint-gyro-theta.png", "Fig A.2: θ(t) for each k_g."),
+        ],
+    )

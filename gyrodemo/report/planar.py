@@ -1,0 +1,505 @@
+"""Report sections for the planar arms: Figs 3.2, 3.7, 3.8, 3.9 and 4.2, and friction."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from gyrodemo import figures
+from gyrodemo.control import Controller
+from gyrodemo.report.rows import Extra, Row, Runs, Section, cm, m, start_label
+from gyrodemo.reproduce import (
+    _PLANAR3_LINKS,
+    EXTRA_STARTS_3DOF,
+    K_PG_SWEEP_2DOF,
+    RHO_SWEEP_2DOF,
+)
+from gyrodemo.robots import load_robot
+from gyrodemo.simulation import Result
+
+
+def section_tj_starts(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
+    """Fig 3.2: transpose-Jacobian paths from several starts to one goal."""
+    tj = [runs["tj-starts"]] + [
+        runs[f"tj-starts/start{i}"] for i in range(1, len(EXTRA_STARTS_3DOF) + 1)
+    ]
+    devs = [m(r, "max_path_deviation_m") for r in tj]
+    figures.plot_planar(
+        [(start_label(r), r) for r in tj],
+        fig_dir / "tj-starts.png",
+        "Transpose-Jacobian control, four starts, one goal (k^g = 0)",
+    )
+    thesis_start = tj[1]
+    rows = [
+        Row(
+            "tj-starts",
+            "Fig 3.2",
+            "max deviation from the straight line, 4 starts",
+            None,
+            None,
+            "cm",
+            f"Same gains, very different paths: a spread of {cm(min(devs))}–{cm(max(devs))} cm.",
+            thesis_text="paths differ wildly",
+            ours_text=", ".join(cm(d) for d in devs),
+        ),
+        Row(
+            "tj-starts",
+            "Fig 3.2",
+            "deviation of the start x = (−0.52, 0.35) m",
+            None,
+            m(thesis_start, "max_path_deviation_m") * 100,
+            "cm",
+            "The thesis calls this start's path the one closest to a straight line; ours is the "
+            f"{'straightest' if devs[1] == min(devs) else 'not the straightest'} of the four "
+            "(the goal, which the thesis does not print, is ours: (0.15, 0.35) m).",
+            thesis_text="closest to a straight line",
+        ),
+    ]
+    body = (
+        "Quadratic APE K_p = 5 I, C_d = 0.7 I, no gyroscopic force. The thesis prints neither the "
+        "goal nor three of the starts: the goal (0.15, 0.35) m and the starts other than "
+        "(−0.52, 0.35) m are ours (`EXTRA_STARTS_3DOF` in `gyrodemo/reproduce.py`, start poses "
+        "solved by closed-form IK)."
+    )
+    return Section(
+        "tj-starts",
+        "3-DoF arm, transpose-Jacobian control from several starts",
+        "Fig 3.2",
+        body,
+        rows,
+        [("tj-starts.png", "Fig 3.2: four starts, one goal, k^g = 0.")],
+    )
+
+
+def section_line_3dof(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
+    """Fig 3.8: the same starts with gyroscopic steering, beside Fig 3.2."""
+    n = len(EXTRA_STARTS_3DOF) + 1
+    tj = [runs["tj-starts"]] + [runs[f"tj-starts/start{i}"] for i in range(1, n)]
+    gy = [runs["line-3dof"]] + [runs[f"line-3dof/start{i}"] for i in range(1, n)]
+    figures.plot_side_by_side(
+        [(start_label(r), r) for r in tj],
+        [(start_label(r), r) for r in gy],
+        ("(a) k^g = 0 (Fig 3.2)", "(b) k^g = 100, ρ = 100 (Fig 3.8)"),
+        fig_dir / "line-3dof.png",
+    )
+    d0 = [m(r, "max_path_deviation_m") for r in tj]
+    d1 = [m(r, "max_path_deviation_m") for r in gy]
+    t0 = [m(r, "time_to_goal_s") for r in tj]
+    t1 = [m(r, "time_to_goal_s") for r in gy]
+    over = [_overshoot(r) for r in gy]
+    rows = [
+        Row(
+            "line-3dof",
+            "Fig 3.8",
+            "max line deviation per start, k^g = 100 (vs k^g = 0)",
+            None,
+            None,
+            "cm",
+            f"Straighter for {sum(a < b for a, b in zip(d1, d0))} of {n} starts.",
+            thesis_text="much straighter",
+            ours_text=", ".join(f"{cm(a)} ({cm(b)})" for a, b in zip(d1, d0)),
+        ),
+        Row(
+            "line-3dof",
+            "Fig 3.8",
+            "overshoot past the goal along the line, per start",
+            None,
+            None,
+            "cm",
+            "Overshoot = how far the EEF passes the goal along the line direction.",
+            thesis_text="some overshoot",
+            ours_text=", ".join(cm(o) for o in over),
+        ),
+        Row(
+            "line-3dof",
+            "Sec 3.4",
+            "time to reach the goal (1 cm), k^g = 100 (vs 0)",
+            None,
+            None,
+            "s",
+            "The thesis notes the gyroscopic runs reach the target sooner (shorter path).",
+            thesis_text="shorter",
+            ours_text=", ".join(f"{a:.1f} ({b:.1f})" for a, b in zip(t1, t0)),
+        ),
+    ]
+    body = "As tj-starts plus the rectilinear field, ρ = 100, k_p^g = 100; same four starts."
+    return Section(
+        "line-3dof",
+        "3-DoF arm, gyroscopic steering onto straight lines",
+        "Fig 3.8",
+        body,
+        rows,
+        [
+            (
+                "line-3dof.png",
+                "Figs 3.2 vs 3.8: the same starts without (a) and with (b) gyroscopic steering.",
+            )
+        ],
+    )
+
+
+def _overshoot(res: Result) -> float:
+    start, goal = res.anchor[:2], res.goal[:2]
+    u = (goal - start) / np.linalg.norm(goal - start)
+    return float(max(0.0, np.max((res.x[:, :2] - goal) @ u)))
+
+
+# ------------------------------------------------------------------------- 2-DoF, Fig 3.7
+def section_line_2dof(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
+    """Fig 3.7: the 2-DoF k_p^g and ρ sweeps."""
+    ks = [(f"k_p^g = {k:g}", runs[f"line-2dof/k_pg={k:g}"]) for k in K_PG_SWEEP_2DOF]
+    rhos = [(f"ρ = {r:g}", runs[f"line-2dof/rho={r:g}"]) for r in RHO_SWEEP_2DOF]
+    figures.plot_side_by_side(
+        ks,
+        rhos,
+        ("(a) ρ = 100, k_p^g swept", "(b) k_p^g = 100, ρ swept"),
+        fig_dir / "line-2dof.png",
+    )
+    dk = [m(r, "max_path_deviation_m") for _, r in ks]
+    dr = [m(r, "max_path_deviation_m") for _, r in rhos]
+    res = runs["line-2dof"]
+    fin = m(res, "final_position_error_m")
+    rows = [
+        Row(
+            "line-2dof",
+            "Fig 3.7(a)",
+            "max line deviation for k_p^g = " + ", ".join(f"{k:g}" for k in K_PG_SWEEP_2DOF),
+            None,
+            None,
+            "cm",
+            "Monotone in k_p^g"
+            if all(a >= b for a, b in zip(dk, dk[1:]))
+            else "Not monotone in k_p^g",
+            thesis_text="shrinks with k; on the line for k > 60 except near x̄",
+            ours_text=", ".join(cm(d) for d in dk),
+        ),
+        Row(
+            "line-2dof",
+            "Fig 3.7(b)",
+            "max line deviation for ρ = " + ", ".join(f"{r:g}" for r in RHO_SWEEP_2DOF),
+            None,
+            None,
+            "cm",
+            f"Range {cm(max(dr) - min(dr))} cm over ρ against {cm(dk[0] - dk[-1])} cm over "
+            "k_p^g; "
+            f"ρ = 60 vs 100 differ by {cm(abs(dr[-2] - dr[-1]))} cm.",
+            thesis_text="small effect next to k; 60 ≈ 100",
+            ours_text=", ".join(cm(d) for d in dr),
+        ),
+        Row(
+            "line-2dof",
+            "Sec 3.3",
+            "final distance to the goal (log-cosh APE, k^g = 100)",
+            1.5,
+            fin * 100,
+            "cm",
+            "With our Coulomb friction (0.05, 0.02) N m, 400 Hz control.",
+            thesis_text="≤ 1.5",
+            bound=True,
+        ),
+    ]
+    body = (
+        "Log-cosh APE K_p = 3 I, λ = 5, C_d = 0.5 I, 400 Hz control, Coulomb friction (ours: "
+        "0.05 and 0.02 N m; the thesis gives no number). The thesis's curves are experiments on "
+        "hardware; ours are simulations of its model (Table 3.1)."
+    )
+    return Section(
+        "line-2dof",
+        "2-DoF arm, k_p^g and ρ sweeps",
+        "Fig 3.7",
+        body,
+        rows,
+        [
+            (
+                "line-2dof.png",
+                "Fig 3.7: (a) the k_p^g sweep at ρ = 100, (b) the ρ sweep at k_p^g = 100.",
+            )
+        ],
+    )
+
+
+def section_friction(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
+    """Sec. 3.3/3.5: steady-state error under Coulomb friction, quadratic vs log-cosh."""
+    series2, seriesw = [], []
+    for run_id, label in (
+        ("line-2dof/quadratic", "quadratic APE, friction"),
+        ("line-2dof/logcosh", "log-cosh APE, friction"),
+        ("line-2dof/quadratic-nofriction", "quadratic APE, no friction"),
+    ):
+        r = runs[run_id]
+        series2.append((label, r.t, np.linalg.norm(r.x[:, :2] - r.goal[:2], axis=1) * 100))
+    for run_id, label in (
+        ("line-wam4/quadratic", "quadratic APE, friction"),
+        ("line-wam4/logcosh", "log-cosh APE, friction"),
+        ("line-wam4/quadratic-nofriction", "quadratic APE, no friction"),
+    ):
+        r = runs[run_id]
+        seriesw.append((label, r.t, np.linalg.norm(r.x - r.goal[:3], axis=1) * 100))
+    figures.plot_series(
+        series2,
+        "distance to goal (cm)",
+        fig_dir / "friction-2dof.png",
+        "2-DoF arm, k^g = 0: steady-state error from Coulomb friction",
+    )
+    figures.plot_series(
+        seriesw,
+        "distance to goal (cm)",
+        fig_dir / "friction-wam4.png",
+        "4-DoF WAM, k^g = 0: steady-state error from Coulomb friction",
+    )
+    q2, l2, n2 = (
+        m(runs[i], "final_position_error_m")
+        for i in ("line-2dof/quadratic", "line-2dof/logcosh", "line-2dof/quadratic-nofriction")
+    )
+    qw, lw, nw = (
+        m(runs[i], "final_position_error_m")
+        for i in ("line-wam4/quadratic", "line-wam4/logcosh", "line-wam4/quadratic-nofriction")
+    )
+    ours = "Friction level is ours (the thesis gives none)"
+    rows = [
+        Row(
+            "line-2dof",
+            "Sec 3.3",
+            "steady-state error, quadratic APE, Coulomb friction",
+            5.0,
+            q2 * 100,
+            "cm",
+            f"{ours}: (0.05, 0.02) N m; {cm(n2)} cm without friction.",
+        ),
+        Row(
+            "line-2dof",
+            "Sec 3.3",
+            "steady-state error, log-cosh APE, Coulomb friction",
+            1.5,
+            l2 * 100,
+            "cm",
+            "Same friction; log-cosh keeps the APE force near K_p when close to the goal.",
+            thesis_text="≤ 1.5",
+            bound=True,
+        ),
+        Row(
+            "line-wam4",
+            "Sec 3.5",
+            "steady-state error, quadratic APE, Coulomb friction",
+            10.0,
+            qw * 100,
+            "cm",
+            f"{ours}: 0.3 N m per joint; {cm(nw)} cm without friction.",
+            thesis_text="up to 10",
+            bound=True,
+        ),
+        Row(
+            "line-wam4",
+            "Sec 3.5",
+            "steady-state error, log-cosh APE, Coulomb friction",
+            3.0,
+            lw * 100,
+            "cm",
+            "Same friction, λ = 40.",
+            thesis_text="≤ 3",
+            bound=True,
+        ),
+    ]
+    body = (
+        "The experiments' steady-state error comes from Coulomb friction, which the thesis does "
+        "not quantify. We add a smoothed Coulomb term (2-DoF: 0.05/0.02 N m; WAM: 0.3 N m per "
+        "joint; smoothing 0.01 rad/s) and run the transpose-Jacobian law (k^g = 0) with the "
+        "quadratic APE (same K_p) and with the log-cosh APE. The error level scales with our "
+        "friction choice; the claim reproduced is the mechanism and the ordering."
+    )
+    return Section(
+        "friction",
+        "Coulomb friction: quadratic vs log-cosh APE",
+        "Secs 3.3, 3.5",
+        body,
+        rows,
+        [
+            ("friction-2dof.png", "2-DoF arm: distance to the goal over time."),
+            ("friction-wam4.png", "4-DoF WAM: distance to the goal over time."),
+        ],
+    )
+
+
+# ------------------------------------------------------------------------- circle, Fig 3.9
+def section_circle(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
+    """Fig 3.9: the circular path and its contour error."""
+    g, z = runs["circle-3dof"], runs["circle-3dof-kg0"]
+    figures.plot_side_by_side(
+        [("k^g = 0", z)],
+        [("k^g = 100", g)],
+        ("(a) transpose Jacobian", "(b) gyroscopic, circle field"),
+        fig_dir / "circle-3dof.png",
+    )
+    ctrl = Controller(load_robot("planar3"), g.scenario)
+    err = ctrl.field.contour_error(g.p)
+    t_max = float(g.t[int(np.argmax(err))])
+    c = np.asarray(ctrl.field.center[:2])
+    tangent_angle = _chord_tangent_angle(g.anchor[:2], g.goal[:2], c)
+    extra.setdefault("circle-3dof", {})["time_of_max_contour_error_s"] = t_max
+    rows = [
+        Row(
+            "circle-3dof",
+            "Fig 3.9",
+            "max contour error",
+            1.2,
+            m(g, "max_contour_error_m") * 100,
+            "cm",
+            f"Peak at t = {t_max:.2f} s, at the start, as in the thesis: the APE pulls along "
+            "the chord "
+            f"start→goal, {tangent_angle:.0f}° off the circle's tangent, while the EEF is too "
+            "slow for "
+            "the quadratic-in-speed gyroscopic force. The angle is set by the circle's "
+            "centre, which "
+            "the thesis does not give (ours puts start and goal on the circle); "
+            f"k^g = 0 gives {cm(m(z, 'max_contour_error_m'))} cm.",
+        )
+    ]
+    body = (
+        "q₀ = (−π/2, π/4, π/4), x̄ = (0.38, −0.14) m, r = 0.18 m, α = 100, β = 5, K_p = 5, "
+        f"C_d = 0.7, k^g = 100. Circle centre (ours): ({c[0]:.3f}, {c[1]:.3f}) m."
+    )
+    return Section(
+        "circle-3dof",
+        "3-DoF arm, circular path",
+        "Fig 3.9",
+        body,
+        rows,
+        [("circle-3dof.png", "Fig 3.9: (a) k^g = 0, (b) the circle field with k^g = 100.")],
+    )
+
+
+def _chord_tangent_angle(start: np.ndarray, goal: np.ndarray, center: np.ndarray) -> float:
+    radial = start - center
+    tangent = np.array([-radial[1], radial[0]])
+    chord = goal - start
+    cosang = abs(tangent @ chord) / (np.linalg.norm(tangent) * np.linalg.norm(chord))
+    return float(np.degrees(np.arccos(np.clip(cosang, -1.0, 1.0))))
+
+
+# ------------------------------------------------------------------------- SE(2), Fig 4.2
+def section_se2(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
+    """Fig 4.2: the planar pose task (x, y, θ) on the 3-DoF arm."""
+    g, z = runs["se2-3dof"], runs["se2-3dof-kg0"]
+    figures.plot_side_by_side(
+        [("k^g = 0", z)],
+        [("k^g = 200", g)],
+        ("(a) transpose Jacobian (3.1)", "(b) gyroscopic on h = (x, y, θ) (4.5)"),
+        fig_dir / "se2-3dof.png",
+    )
+    figures.plot_series(
+        [("k^g = 0", z.t, np.degrees(z.p[:, 2])), ("k^g = 200", g.t, np.degrees(g.p[:, 2]))],
+        "θ − θ̄ (deg)",
+        fig_dir / "se2-3dof-theta.png",
+        "Fig 4.2: orientation error",
+    )
+    d_min, s_need = _se2_min_wrist_distance(g)
+    q2_thesis = _elbow_deg(0.11 + 0.012)
+    q2_ours = float(np.degrees(np.max(np.abs(g.q[:, 1]))))
+    extra.setdefault("se2-3dof", {}).update(
+        {"min_wrist_distance_on_line_m": d_min, "max_q2_deg": q2_ours}
+    )
+    geo = (
+        "Geometry, not a library bug: at θ = 0 the desired line needs the wrist point (tip − "
+        "l₃ (cos θ, sin θ)) "
+        f"to pass {1000 * d_min:.3f} mm from the shoulder at {100 * s_need:.0f} % of the way, "
+        "and the wrist cannot "
+        "come closer than |l₁ − l₂| = 110 mm: the line is just out of reach from the printed "
+        "q₀ (in reach by "
+        "0.06 mm from the rounded h₀ = (0.475, −0.095)), so it runs through the q₂ = 180° "
+        "singularity, where "
+        "Jᵀ-forces cannot act along the folding direction. Staying within the thesis's 1.2 cm "
+        "needs "
+        f"q₂ ≈ {q2_thesis:.0f}°; our arm stops folding at q₂ = {q2_ours:.0f}° and bulges off "
+        "the line. Converged "
+        "in dt (1e-4 s gives the same), and the printed sign of (4.5) makes it 19 cm. How far "
+        "an arm folds "
+        "here depends on its dynamics (the thesis's Appendix B model), to which this singular "
+        "path is very "
+        "sensitive."
+    )
+    rows = [
+        Row(
+            "se2-3dof",
+            "Fig 4.2",
+            "max deviation from the line",
+            1.2,
+            m(g, "max_path_deviation_m") * 100,
+            "cm",
+            geo,
+        ),
+        Row(
+            "se2-3dof",
+            "Fig 4.2",
+            "max orientation error",
+            0.2,
+            m(g, "max_orientation_error_deg"),
+            "deg",
+            "Same cause: holding θ while folding through the near-singular posture; k^g = 0 gives "
+            f"{m(z, 'max_orientation_error_deg'):.1f}°.",
+        ),
+        Row(
+            "se2-3dof",
+            "Fig 4.2",
+            "max joint torque, gyroscopic",
+            2.84,
+            m(g, "max_abs_torque_nm"),
+            "N m",
+            "Our peak is at t = 0 for both runs (see the next row).",
+        ),
+        Row(
+            "se2-3dof-kg0",
+            "Fig 4.2",
+            "max joint torque, k^g = 0",
+            2.25,
+            m(z, "max_abs_torque_nm"),
+            "N m",
+            "At rest τ(0) = Jᵀ K (h̄ − h₀) depends only on the printed q₀, h̄, K: 1.62 N m at "
+            "joint 2. "
+            "The thesis's 2.25 N m must occur during the motion, from its own dynamics model "
+            "(a damping or torque convention we cannot recover).",
+        ),
+        Row(
+            "se2-3dof",
+            "Fig 4.2",
+            "time to within 1 cm of the goal",
+            None,
+            m(g, "time_to_goal_s"),
+            "s",
+            f"Duration ours ({g.scenario.duration_s:g} s; not printed). "
+            f"k^g = 0: {m(z, 'time_to_goal_s'):.1f} s.",
+            thesis_text="not printed",
+        ),
+    ]
+    body = (
+        "q₀ = (−π/3, 2π/3, −π/3), h₀ = (0.475, −0.095, 0), h̄ = (0.0475, 0.3, 0), K = 8 I, "
+        "C_d = diag(1, 0.6, 0.6), ρ = 100, k^g = 200; the 3-D line field acts on h = (x₁, x₂, θ)."
+    )
+    return Section(
+        "se2-3dof",
+        "3-DoF arm, position and orientation on SE(2)",
+        "Fig 4.2",
+        body,
+        rows,
+        [
+            ("se2-3dof.png", "Fig 4.2: (a) k^g = 0, (b) k^g = 200."),
+            ("se2-3dof-theta.png", "Orientation error θ over time."),
+        ],
+    )
+
+
+def _se2_min_wrist_distance(res: Result) -> tuple[float, float]:
+    """Closest approach (m) of the desired line's wrist point to the shoulder, and where (0..1)."""
+    l3 = _PLANAR3_LINKS[2]
+    s = np.linspace(0.0, 1.0, 20001)
+    h = res.anchor[None, :] + s[:, None] * (res.goal - res.anchor)[None, :]
+    d = np.hypot(h[:, 0] - l3 * np.cos(h[:, 2]), h[:, 1] - l3 * np.sin(h[:, 2]))
+    i = int(np.argmin(d))
+    return float(d[i]), float(s[i])
+
+
+def _elbow_deg(wrist_distance: float) -> float:
+    """|q₂| (deg) that puts the 3-DoF arm's wrist point at ``wrist_distance`` from the shoulder."""
+    l1, l2, _ = _PLANAR3_LINKS
+    c2 = (wrist_distance**2 - l1**2 - l2**2) / (2 * l1 * l2)
+    return float(np.degrees(np.arccos(np.clip(c2, -1.0, 1.0))))

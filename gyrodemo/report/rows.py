@@ -1,0 +1,79 @@
+"""Report building blocks: a row beside the thesis, a section, small formatters."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+
+from gyrodemo.simulation import Result
+
+Runs = Mapping[str, Result]
+Extra = dict[str, dict[str, float]]
+
+TOLERANCE = 0.30
+"""Relative difference from the thesis above which a row needs a cause in its note."""
+
+
+@dataclasses.dataclass
+class Row:
+    """One reported number: the thesis's value beside ours."""
+
+    scenario: str
+    ref: str
+    quantity: str
+    thesis: float | None
+    ours: float | None
+    unit: str = ""
+    note: str = ""
+    thesis_text: str = ""
+    """Shown instead of ``thesis`` (qualitative claims, bounds such as '≤ 1.5')."""
+    ours_text: str = ""
+    """Shown instead of ``ours`` (lists of sweep values)."""
+    bound: bool = False
+    """The thesis value is an upper bound: ours matches if it is below."""
+
+    @property
+    def ratio(self) -> float | None:
+        """Ours / thesis, when both are numbers."""
+        if self.thesis is None or self.ours is None or self.thesis == 0:
+            return None
+        return self.ours / self.thesis
+
+    @property
+    def off(self) -> bool:
+        """True when ours differs from the thesis by more than :data:`TOLERANCE`."""
+        r = self.ratio
+        if r is None:
+            return False
+        if self.bound:
+            return r > 1.0 + TOLERANCE
+        return abs(r - 1.0) > TOLERANCE
+
+
+@dataclasses.dataclass
+class Section:
+    """A scenario's part of the report."""
+
+    id: str
+    title: str
+    ref: str
+    body: str
+    rows: list[Row]
+    figures: list[tuple[str, str]]
+    """(file name in the figure directory, caption)."""
+
+
+def m(res: Result, key: str) -> float:
+    """A metric of a run (NaN when absent)."""
+    return float(res.metrics.get(key, math.nan))
+
+
+def cm(x: float) -> str:
+    """Metres as a centimetre string with one decimal."""
+    return f"{100 * x:.1f}"
+
+
+def start_label(res: Result) -> str:
+    """Legend label of a run by its start position."""
+    return f"start ({res.x[0, 0]:.2f}, {res.x[0, 1]:.2f})"

@@ -1,0 +1,240 @@
+"""Report sections for the Barrett WAM: Figs 3.11/3.12 (4-DoF) and 4.3-4.6 (7-DoF)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from gyrodemo import figures
+from gyrodemo.control import Controller
+from gyrodemo.fields import LineField
+from gyrodemo.report.rows import Extra, Row, Runs, Section, cm, m
+from gyrodemo.reproduce import (
+    K_PG_SWEEP_WAM4,
+)
+from gyrodemo.robots import load_robot
+from gyrodemo.rotations import rpy_deg
+from gyrodemo.simulation import Result
+
+
+# ------------------------------------------------------------------------- WAM 4, Figs 3.11/3.12
+def section_wam4(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
+    """Figs 3.11/3.12: the 4-DoF WAM k_p^g sweeps for both goals."""
+    rows, figs = [], []
+    for goal, ref in (("line-wam4", "Fig 3.11"), ("line-wam4-goal2", "Fig 3.12")):
+        sweep = [(f"k_p^g = {k:g}", runs[f"{goal}/k_pg={k:g}"]) for k in K_PG_SWEEP_WAM4]
+        gpos = sweep[0][1].goal
+        figures.plot_wam_sweep(
+            sweep,
+            fig_dir / f"{goal}.png",
+            f"{ref}: goal ({gpos[0]:g}, {gpos[1]:g}, {gpos[2]:g}) m, ρ = 50",
+        )
+        figs.append((f"{goal}.png", f"{ref}: the k_p^g sweep, 4-DoF WAM."))
+        d = [m(r, "max_path_deviation_m") for _, r in sweep]
+        rows.append(
+            Row(
+                goal,
+                ref,
+                "max line deviation for k_p^g = " + ", ".join(f"{k:g}" for k in K_PG_SWEEP_WAM4),
+                None,
+                None,
+                "cm",
+                "Monotone in k_p^g"
+                if all(a >= b for a, b in zip(d, d[1:]))
+                else "Not monotone in k_p^g",
+                thesis_text="straighter with larger k; 50 works for both goals",
+                ours_text=", ".join(cm(x) for x in d),
+            )
+        )
+    body = (
+        "Log-cosh APE K_p = 15 I, λ = 40, C_d = diag(0.3, 4, 2, 4), ρ = 50, 1 kHz control, "
+        "Coulomb friction 0.3 N m per joint (ours). Base frame: the shoulder (DH frame 0), ours: "
+        "the thesis's start position (−0.358, 0.019, 0.288) m is not reproduced by any base "
+        "convention tried, so our start is (0.339, 0, −0.365) m and the paths differ in shape "
+        "from Figs 3.11/3.12; the ordering in k_p^g is the claim compared."
+    )
+    return Section(
+        "line-wam4", "4-DoF WAM, k_p^g sweeps for two goals", "Figs 3.11, 3.12", body, rows, figs
+    )
+
+
+# ------------------------------------------------------------------------- WAM 7, Figs 4.3-4.6
+def _rpy_at_max_ape(res: Result) -> tuple[float, float, float, float]:
+    ctrl = Controller(load_robot(res.scenario.robot), res.scenario)
+    traces = np.einsum("ij,nij->n", ctrl.R_goal, res.R)
+    i = int(np.argmax(0.5 * (3.0 - traces)))
+    rpy = rpy_deg(ctrl.R_goal.T @ res.R[i])
+    return float(rpy[0]), float(rpy[1]), float(rpy[2]), float(res.t[i])
+
+
+def section_wam7_full(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
+    """Figs 4.3/4.5: the 7-DoF WAM with full orientation, k^g = 0 vs gyroscopic."""
+    tj, gy = runs["wam7-tj-full"], runs["wam7-gyro-full"]
+    figures.plot_wam(
+        gy,
+        tj,
+        "ape",
+        fig_dir / "wam7-full.png",
+        "Figs 4.3 / 4.5: 7-DoF WAM, full orientation (k^g = 0 vs k_p^g = 30, k_o^g = 10)",
+    )
+    rows = []
+    for run_id, res, ref, rpy_th in (
+        ("wam7-tj-full", tj, "Fig 4.3", (15.8, 15.0, 1.7)),
+        ("wam7-gyro-full", gy, "Fig 4.5", (3.34, -0.80, 5.96)),
+    ):
+        r, p, y, t = _rpy_at_max_ape(res)
+        extra.setdefault(run_id, {}).update(
+            {
+                "roll_at_max_ape_deg": r,
+                "pitch_at_max_ape_deg": p,
+                "yaw_at_max_ape_deg": y,
+                "time_of_max_ape_s": t,
+            }
+        )
+        ape_th = res.scenario.thesis.get("max_orientation_ape", math.nan)
+        rows.append(
+            Row(
+                run_id,
+                ref,
+                "max orientation APE ½tr(I − R̄ᵀR)",
+                ape_th,
+                m(res, "max_orientation_ape"),
+                "",
+                f"At t = {t:.2f} s.",
+            )
+        )
+        rows.append(
+            Row(
+                run_id,
+                ref,
+                "roll, pitch, yaw at the max APE",
+                None,
+                None,
+                "deg",
+                "The split over the axes depends on the path the arm takes; compare the total "
+                "angle (APE row).",
+                thesis_text=", ".join(f"{v:g}" for v in rpy_th),
+                ours_text=f"{r:.1f}, {p:.1f}, {y:.1f}",
+            )
+        )
+    rows.append(
+        Row(
+            "wam7-gyro-full",
+            "Fig 4.5",
+            "max line deviation",
+            2.63,
+            m(gy, "max_path_deviation_m") * 100,
+            "cm",
+            _wam7_dev_note(gy, tj),
+        )
+    )
+    rows.append(
+        Row(
+            "wam7-gyro-full",
+            "Fig 4.5",
+            "length of the desired path",
+            96.7,
+            m(gy, "path_length_desired_m") * 100,
+            "cm",
+            "From the printed start and goal.",
+        )
+    )
+    body = (
+        "q₀ = (−3.11, 2.28, −1.44, 2.18, −0.91, 1.27, 2.10), wrist centre as the end point, "
+        "shoulder "
+        "base frame; quadratic K_p = 10 I, K_o = I, C_d = diag(2.5, 2.5, 0.5, 0.5, 0.1, 0.1, 0.1); "
+        f"gyroscopic k_p^g = 30, k_o^g = 10, full ω̄ (4.15). ρ = {gy.scenario.rho:g} is ours "
+        "(not printed)."
+    )
+    return Section(
+        "wam7-full",
+        "7-DoF WAM, full pose",
+        "Figs 4.3, 4.5",
+        body,
+        rows,
+        [
+            (
+                "wam7-full.png",
+                "Figs 4.3/4.5: path and orientation APE, k^g = 0 (red) vs gyroscopic (blue).",
+            )
+        ],
+    )
+
+
+def _wam7_dev_note(gy: Result, tj: Result) -> str:
+    line = LineField(gy.anchor, gy.goal, gy.scenario.rho)
+    dev = line.deviation(gy.x)
+    i = int(np.argmax(dev))
+    return (
+        f"Peak at t = {gy.t[i]:.2f} s (k^g = 0: {cm(m(tj, 'max_path_deviation_m'))} cm). ρ "
+        "is not printed "
+        f"for Figs 4.5/4.6 (ours {gy.scenario.rho:g}); full pose: ρ = 50 gives 4.7 cm, 100 "
+        "4.0 cm, 200 3.8 cm, "
+        "so ρ alone does not close the gap; the rest we attribute to the WAM model (link "
+        "inertias from libbarrett, no rotor inertia; "
+        "assets/README.md) which sets how the gyroscopic force of a given gain bends the "
+        "path, and to "
+        "the thesis's unstated integration and duration."
+    )
+
+
+def section_wam7_axis(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
+    """Figs 4.4/4.6: the 7-DoF WAM with one-axis orientation."""
+    tj, gy = runs["wam7-tj-axis"], runs["wam7-gyro-axis"]
+    figures.plot_wam(
+        gy,
+        tj,
+        "tilt",
+        fig_dir / "wam7-axis.png",
+        "Figs 4.4 / 4.6: 7-DoF WAM, one axis (k^g = 0 vs k_p^g = 30, k_o^g = 10)",
+    )
+    note = (
+        "Same model cause as the line deviation of Fig 4.5: the thesis's 1.9° is 12× below "
+        "its k^g = 0 "
+        f"value, ours is {m(tj, 'max_tilt_deg') / max(m(gy, 'max_tilt_deg'), 1e-9):.0f}×; ρ "
+        "= 50 gives 3.1°, "
+        "100 3.0°, 200 3.0°."
+    )
+    rows = [
+        Row(
+            "wam7-tj-axis",
+            "Fig 4.4",
+            "max tilt of the EEF z axis",
+            20.9,
+            m(tj, "max_tilt_deg"),
+            "deg",
+            "",
+        ),
+        Row(
+            "wam7-gyro-axis",
+            "Fig 4.6",
+            "max tilt of the EEF z axis",
+            1.9,
+            m(gy, "max_tilt_deg"),
+            "deg",
+            note,
+        ),
+        Row(
+            "wam7-gyro-axis",
+            "Fig 4.6",
+            "max line deviation",
+            2.04,
+            m(gy, "max_path_deviation_m") * 100,
+            "cm",
+            _wam7_dev_note(gy, tj),
+        ),
+    ]
+    body = (
+        "As the full-pose runs with the one-axis APE γ J_oᵀ (a × ā), ā = (0, 0, 1), γ = 1, and the "
+        "one-axis ω̄ = a × ā (4.24)."
+    )
+    return Section(
+        "wam7-axis",
+        "7-DoF WAM, one axis (keep a cup upright)",
+        "Figs 4.4, 4.6",
+        body,
+        rows,
+        [("wam7-axis.png", "Figs 4.4/4.6: path and tilt, k^g = 0 (red) vs gyroscopic (blue).")],
+    )
