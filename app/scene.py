@@ -212,11 +212,17 @@ class Scene:
 
     def _add_goal(self, snap: Snapshot) -> None:
         planar = snap.robot.planar
-        rot = snap.scenario.orientation in ("full", "axis")
+        planar_pose = snap.scenario.orientation == "planar"
+        rot = snap.scenario.orientation in ("full", "axis") or planar_pose
         size = gizmo_size(snap)
+        free = (-1000.0, 1000.0)
+        # planar pose: the z ring turns θ; the z arrow is pinned to the arm's plane
+        z_pin = (float(snap.goal[2]), float(snap.goal[2]))
         self.gizmo = self.server.scene.add_transform_controls(
             "/goal", scale=size, disable_rotations=not rot,
-            active_axes=(True, True, not planar), depth_test=False,
+            active_axes=(True, True, planar_pose or not planar), depth_test=False,
+            translation_limits=(free, free, z_pin if planar else free),
+            rotation_limits=((0.0, 0.0), (0.0, 0.0), free) if planar_pose else (free, free, free),
             position=snap.goal, wxyz=wxyz_from_matrix(snap.goal_rotation))
         self.server.scene.add_icosphere("/goal/ball", radius=0.11 * size, color=(240, 160, 0))
         if snap.scenario.orientation == "axis":

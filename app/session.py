@@ -291,8 +291,13 @@ class Session:
         mode = self._scenario.orientation
         rot = rotation if mode == "full" else None
         axis = rotation[:, 2] if (mode == "axis" and rotation is not None) else None
+        # planar pose: the gizmo's yaw is the goal θ
+        theta = (
+            math.atan2(rotation[1, 0], rotation[0, 0])
+            if mode == "planar" and rotation is not None else None
+        )
         for arm in (self._main, self._ghost):
-            arm.sim.controller.set_goal(pos, rot, axis)
+            arm.sim.controller.set_goal(pos, rot, axis, theta=theta)
         # retargeted online: a new motion starts here, the loop waits for it to settle
         self._motion_t0 = self._main.sim.t
         self._settled_s = 0.0
@@ -371,6 +376,9 @@ def goal_frame(ctrl: gd.Controller) -> np.ndarray:
     """The goal gizmo's frame: the goal rotation, or (one-axis mode) a frame on the axis."""
     if ctrl.orientation == "axis":
         return _axis_frame(ctrl.goal_axis, ctrl.R_goal)
+    if ctrl.planar_pose:
+        c, s = math.cos(ctrl.goal_theta), math.sin(ctrl.goal_theta)
+        return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
     return ctrl.R_goal
 
 

@@ -246,3 +246,27 @@ def test_the_camera_frames_the_workspace_closely():
         assert max(np.ptp(x), np.ptp(y)) > 0.9  # and filling it, not a speck
         if snap.robot.planar:
             assert -fwd[2] > 0.5  # from above at an angle
+
+
+def test_turning_the_planar_gizmo_sets_the_goal_theta():
+    app = serve(scenario="se2-3dof", port=free_port(), block=False, print_status=False)
+    try:
+        c = WireClient(f"ws://127.0.0.1:{app.port}")
+        assert wait_for(lambda: len(app.server.get_clients()) == 1)
+        theta = 0.6
+        wxyz = (np.cos(theta / 2), 0.0, 0.0, np.sin(theta / 2))
+        c.move_gizmo("/goal", (0.1, 0.35, 0.0), wxyz)
+        ctrl = app.session.sim.controller
+        assert wait_for(lambda: abs(ctrl.goal_theta - theta) < 1e-9)
+        assert np.allclose(ctrl.goal_position, [0.1, 0.35])
+        assert app.session.ghost.controller.goal_theta == pytest.approx(theta)
+        # the arm turns its end effector toward the new θ
+        def ee_theta() -> float:
+            R = app.session.latest().main.R
+            return float(np.arctan2(R[1, 0], R[0, 0]))
+
+        assert abs(ee_theta() - theta) > 0.3
+        assert wait_for(lambda: abs(ee_theta() - theta) < 0.05, timeout=25)
+        c.close()
+    finally:
+        app.stop()
