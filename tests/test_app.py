@@ -253,11 +253,12 @@ def test_turning_the_planar_gizmo_sets_the_goal_theta():
     try:
         c = WireClient(f"ws://127.0.0.1:{app.port}")
         assert wait_for(lambda: len(app.server.get_clients()) == 1)
+        assert wait_for(lambda: app.session.resets == 1)  # the first viewer's replay is done
         theta = 0.6
         wxyz = (np.cos(theta / 2), 0.0, 0.0, np.sin(theta / 2))
         c.move_gizmo("/goal", (0.1, 0.35, 0.0), wxyz)
         ctrl = app.session.sim.controller
-        assert wait_for(lambda: abs(ctrl.goal_theta - theta) < 1e-9)
+        assert wait_for(lambda: abs(ctrl.goal_theta - theta) < 1e-9, timeout=20)
         assert np.allclose(ctrl.goal_position, [0.1, 0.35])
         assert app.session.ghost.controller.goal_theta == pytest.approx(theta)
         # the arm turns its end effector toward the new θ
