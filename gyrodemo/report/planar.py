@@ -8,7 +8,7 @@ import numpy as np
 
 from gyrodemo import figures
 from gyrodemo.control import Controller
-from gyrodemo.report.rows import Extra, Row, Runs, Section, cm, m, start_label
+from gyrodemo.report.rows import Extra, Row, Runs, Section, cm, kpg_sweep_row, m, start_label
 from gyrodemo.reproduce import (
     _PLANAR3_LINKS,
     EXTRA_STARTS_3DOF,
@@ -161,18 +161,12 @@ def section_line_2dof(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
     res = runs["line-2dof"]
     fin = m(res, "final_position_error_m")
     rows = [
-        Row(
+        kpg_sweep_row(
             "line-2dof",
             "Fig 3.7(a)",
-            "max line deviation for k_p^g = " + ", ".join(f"{k:g}" for k in K_PG_SWEEP_2DOF),
-            None,
-            None,
-            "cm",
-            "Monotone in k_p^g"
-            if all(a >= b for a, b in zip(dk, dk[1:]))
-            else "Not monotone in k_p^g",
-            thesis_text="shrinks with k; on the line for k > 60 except near x̄",
-            ours_text=", ".join(cm(d) for d in dk),
+            K_PG_SWEEP_2DOF,
+            dk,
+            "shrinks with k; on the line for k > 60 except near x̄",
         ),
         Row(
             "line-2dof",

@@ -77,3 +77,25 @@ def cm(x: float) -> str:
 def start_label(res: Result) -> str:
     """Legend label of a run by its start position."""
     return f"start ({res.x[0, 0]:.2f}, {res.x[0, 1]:.2f})"
+
+
+def kpg_sweep_row(
+    scenario: str,
+    ref: str,
+    gains: tuple[float, ...] | list[float],
+    deviations: list[float],
+    thesis_text: str,
+) -> Row:
+    """The row of a k_p^g sweep: max line deviation per gain, and whether it is monotone."""
+    monotone = all(a >= b for a, b in zip(deviations, deviations[1:]))
+    return Row(
+        scenario,
+        ref,
+        "max line deviation for k_p^g = " + ", ".join(f"{k:g}" for k in gains),
+        None,
+        None,
+        "cm",
+        "Monotone in k_p^g" if monotone else "Not monotone in k_p^g",
+        thesis_text=thesis_text,
+        ours_text=", ".join(cm(d) for d in deviations),
+    )

@@ -10,7 +10,7 @@ import numpy as np
 from gyrodemo import figures
 from gyrodemo.control import Controller
 from gyrodemo.fields import LineField
-from gyrodemo.report.rows import Extra, Row, Runs, Section, cm, m
+from gyrodemo.report.rows import Extra, Row, Runs, Section, cm, kpg_sweep_row, m
 from gyrodemo.reproduce import (
     K_PG_SWEEP_WAM4,
 )
@@ -34,18 +34,8 @@ def section_wam4(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
         figs.append((f"{goal}.png", f"{ref}: the k_p^g sweep, 4-DoF WAM."))
         d = [m(r, "max_path_deviation_m") for _, r in sweep]
         rows.append(
-            Row(
-                goal,
-                ref,
-                "max line deviation for k_p^g = " + ", ".join(f"{k:g}" for k in K_PG_SWEEP_WAM4),
-                None,
-                None,
-                "cm",
-                "Monotone in k_p^g"
-                if all(a >= b for a, b in zip(d, d[1:]))
-                else "Not monotone in k_p^g",
-                thesis_text="straighter with larger k; 50 works for both goals",
-                ours_text=", ".join(cm(x) for x in d),
+            kpg_sweep_row(
+                goal, ref, K_PG_SWEEP_WAM4, d, "straighter with larger k; 50 works for both goals"
             )
         )
     body = (
