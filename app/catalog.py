@@ -40,12 +40,27 @@ def adapt(sc: gd.Scenario, robot: str) -> gd.Scenario:
         orientation = "none"
     if not spec.planar and orientation == "planar":
         orientation = "none"
-    return gd.validate(dataclasses.replace(
-        sc, name=f"{sc.name}@{robot}", robot=robot, ee_frame="", q0=(), v0=(),
-        goal_position=(), goal_rotation=None, orientation=orientation,
-        K_p=_max(sc.K_p), C_d=_max(sc.C_d), coulomb=0.0, viscous=0.0,
-        torque_limit=0.0, q_bar=(), circle_center=None, law="task",
-    ))
+    return gd.validate(
+        dataclasses.replace(
+            sc,
+            name=f"{sc.name}@{robot}",
+            robot=robot,
+            ee_frame="",
+            q0=(),
+            v0=(),
+            goal_position=(),
+            goal_rotation=None,
+            orientation=orientation,
+            K_p=_max(sc.K_p),
+            C_d=_max(sc.C_d),
+            coulomb=0.0,
+            viscous=0.0,
+            torque_limit=0.0,
+            q_bar=(),
+            circle_center=None,
+            law="task",
+        )
+    )
 
 
 def scenario_for_robot(robot: str) -> gd.Scenario:
@@ -58,9 +73,15 @@ def scenario_for_robot(robot: str) -> gd.Scenario:
         if sc.robot == robot and not name.endswith("-kg0"):
             return sc
     return gd.Scenario(
-        name=f"{robot}-line", robot=robot,
+        name=f"{robot}-line",
+        robot=robot,
         description=f"{robot}: straight line to the default goal with gyroscopic steering",
-        K_p=10.0, C_d=1.0, k_pg=30.0, rho=50.0, duration_s=10.0, dt_s=1e-3,
+        K_p=10.0,
+        C_d=1.0,
+        k_pg=30.0,
+        rho=50.0,
+        duration_s=10.0,
+        dt_s=1e-3,
     )
 
 

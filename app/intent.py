@@ -52,8 +52,10 @@ class Intent:
     def set_goal(self, position: np.ndarray, rotation: np.ndarray | None = None) -> None:
         """Ask for a new goal pose (world position (3,), rotation (3, 3) or None)."""
         with self._lock:
-            self._goal = (np.array(position, dtype=float), None if rotation is None
-                          else np.array(rotation, dtype=float))
+            self._goal = (
+                np.array(position, dtype=float),
+                None if rotation is None else np.array(rotation, dtype=float),
+            )
 
     def change(self, **changes: Any) -> None:
         """Ask for scenario field changes (validate them first: see Session.propose)."""
@@ -117,8 +119,17 @@ class Intent:
     def take(self) -> Pending:
         """Everything pending; clears the one-shot requests."""
         with self._lock:
-            out = Pending(self._goal, self._changes, self._reset, self._steps, self._switch,
-                          self._paused, self._slowmo, self._want_field, self._loop)
+            out = Pending(
+                self._goal,
+                self._changes,
+                self._reset,
+                self._steps,
+                self._switch,
+                self._paused,
+                self._slowmo,
+                self._want_field,
+                self._loop,
+            )
             self._goal, self._changes, self._reset, self._steps = None, {}, False, 0
             self._switch = None
             return out

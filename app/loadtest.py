@@ -41,8 +41,9 @@ def run(clients: int, seconds: float, scenario: str | None = None) -> dict[str, 
         cmd += ["--scenario", scenario]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     lines: list[str] = []
-    reader = threading.Thread(target=lambda: lines.extend(iter(proc.stdout.readline, "")),
-                              daemon=True)
+    reader = threading.Thread(
+        target=lambda: lines.extend(iter(proc.stdout.readline, "")), daemon=True
+    )
     reader.start()
     try:
         end = time.monotonic() + 60
@@ -74,8 +75,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--scenario")
     args = parser.parse_args(argv)
     result = run(args.clients, args.seconds, args.scenario)
-    print(" ".join(f"{k}={v:.3f}" if isinstance(v, float) else f"{k}={v}"
-                   for k, v in result.items()))
+    print(
+        " ".join(f"{k}={v:.3f}" if isinstance(v, float) else f"{k}={v}" for k, v in result.items())
+    )
     return 0 if result["rtf_min"] >= 0.95 else 1
 
 

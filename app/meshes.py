@@ -45,13 +45,15 @@ def _primitive(geometry: object) -> trimesh.Trimesh | None:
     if kind == "Box":
         return trimesh.creation.box(extents=2.0 * np.asarray(geometry.halfSide))
     if kind == "Cylinder":
-        return trimesh.creation.cylinder(radius=geometry.radius,
-                                         height=2.0 * geometry.halfLength, sections=32)
+        return trimesh.creation.cylinder(
+            radius=geometry.radius, height=2.0 * geometry.halfLength, sections=32
+        )
     if kind == "Sphere":
         return trimesh.creation.icosphere(subdivisions=2, radius=geometry.radius)
     if kind == "Capsule":
-        return trimesh.creation.capsule(height=2.0 * geometry.halfLength,
-                                        radius=geometry.radius, count=[24, 12])
+        return trimesh.creation.capsule(
+            height=2.0 * geometry.halfLength, radius=geometry.radius, count=[24, 12]
+        )
     return None
 
 
@@ -70,8 +72,15 @@ def visual_parts(geom_model: pin.GeometryModel) -> list[VisualPart]:
         if mesh is None:
             continue
         rgba = tuple(float(c) for c in g.meshColor)
-        parts.append(VisualPart(
-            g.name, int(g.parentJoint), mesh, rgba,  # type: ignore[arg-type]
-            wxyz_from_matrix(g.placement.rotation), g.placement.translation.copy(), textured,
-        ))
+        parts.append(
+            VisualPart(
+                g.name,
+                int(g.parentJoint),
+                mesh,
+                rgba,  # type: ignore[arg-type]
+                wxyz_from_matrix(g.placement.rotation),
+                g.placement.translation.copy(),
+                textured,
+            )
+        )
     return parts

@@ -87,12 +87,14 @@ class Panel:
     # ------------------------------------------------------------------ changes
     def _refuse(self, event: viser.GuiEvent, err: Exception, handle: Any, old: Any) -> None:
         if event.client is not None:
-            event.client.add_notification("Not applied", str(err), color="red",
-                                          auto_close_seconds=6.0)
+            event.client.add_notification(
+                "Not applied", str(err), color="red", auto_close_seconds=6.0
+            )
         handle.value = old
 
-    def _bind(self, handle: Any, make_changes: Callable[[Any], dict[str, Any]],
-              current: Callable[[], Any]) -> None:
+    def _bind(
+        self, handle: Any, make_changes: Callable[[Any], dict[str, Any]], current: Callable[[], Any]
+    ) -> None:
         @handle.on_update
         def _(event: viser.GuiEvent) -> None:
             if event.client is None:
@@ -109,8 +111,10 @@ class Panel:
         h = self.server.gui.add_slider(label, min=lo, max=hi, step=step, initial_value=value)
         self.sliders[field] = h
         self._bind(
-            h, lambda v, f=field: {f: scaled(getattr(self._pending_scenario(), f), v)},
-            lambda f=field: shown_value(getattr(self.session.scenario, f)))
+            h,
+            lambda v, f=field: {f: scaled(getattr(self._pending_scenario(), f), v)},
+            lambda f=field: shown_value(getattr(self.session.scenario, f)),
+        )
 
     def _pending_scenario(self) -> gd.Scenario:
         return gd.with_changes(self.session.scenario, **self.session.intent.pending_changes())
@@ -131,8 +135,9 @@ class Panel:
         dd["scenario"].options = names if sc.name in names else [*names, sc.name]
         dd["scenario"].value = sc.name
         dd["robot"].value = sc.robot
-        dd["orientation"].options = (("none", "planar") if snap.robot.planar
-                                     else ("none", "full", "axis"))
+        dd["orientation"].options = (
+            ("none", "planar") if snap.robot.planar else ("none", "full", "axis")
+        )
         for key in ("ape", "orientation", "path"):
             dd[key].value = getattr(sc, key)
         assert self.toggles_friction is not None
@@ -154,7 +159,8 @@ class Panel:
             state = "**diverged: press Reset**"
         warn = "  \n⚠️ **goal out of reach**" if not snap.reachable else ""
         self.readout.content = (
-            f"t = **{snap.t:.2f} s** · real-time ×{rtf} · {state} · {clients} viewer(s){warn}")
+            f"t = **{snap.t:.2f} s** · real-time ×{rtf} · {state} · {clients} viewer(s){warn}"
+        )
         if self.play is not None:
             self.play.label = "Play" if snap.paused else "Pause"
 
@@ -167,8 +173,9 @@ def make_panel(server: viser.ViserServer, session: Session) -> Panel:
     panel.readout = gui.add_markdown("t = 0.00 s")
     with gui.add_folder("Scenario & robot"):
         names = gd.scenario_names()
-        dd_sc = gui.add_dropdown("Scenario", names if sc.name in names else [*names, sc.name],
-                                 initial_value=sc.name)
+        dd_sc = gui.add_dropdown(
+            "Scenario", names if sc.name in names else [*names, sc.name], initial_value=sc.name
+        )
         dd_robot = gui.add_dropdown("Robot", gd.robot_names(), initial_value=sc.robot)
         panel.description = gui.add_markdown("")
         panel.dropdowns.update(scenario=dd_sc, robot=dd_robot)
@@ -189,24 +196,31 @@ def make_panel(server: viser.ViserServer, session: Session) -> Panel:
             panel._add_slider(*spec)
         for key, label, options in (
             ("ape", "APE shape", ("quadratic", "logcosh")),
-            ("orientation", "Orientation", ("none", "full", "axis") if not session.robot.planar
-             else ("none", "planar")),
+            (
+                "orientation",
+                "Orientation",
+                ("none", "full", "axis") if not session.robot.planar else ("none", "planar"),
+            ),
             ("path", "Path", ("line", "circle", "none")),
         ):
             h = gui.add_dropdown(label, options, initial_value=getattr(sc, key))
             panel.dropdowns[key] = h
-            panel._bind(h, lambda v, k=key: {k: v},
-                        lambda k=key: getattr(session.scenario, k))
+            panel._bind(h, lambda v, k=key: {k: v}, lambda k=key: getattr(session.scenario, k))
         for spec in PATH_SLIDERS:
             panel._add_slider(*spec)
     with gui.add_folder("Display"):
-        for key, label, on in (("ghost", "Ghost arm (k^g = 0)", True),
-                               ("trails", "Trails", True), ("path", "Desired path", True),
-                               ("field", "Field arrows v̄", False),
-                               ("forces", "Force arrows at EEF", True)):
+        for key, label, on in (
+            ("ghost", "Ghost arm (k^g = 0)", True),
+            ("trails", "Trails", True),
+            ("path", "Desired path", True),
+            ("field", "Field arrows v̄", False),
+            ("forces", "Force arrows at EEF", True),
+        ):
             panel.toggles[key] = gui.add_checkbox(label, initial_value=on)
-        gui.add_markdown("Arrows: **black** velocity · **green** APE · **purple** damping · "
-                         "**red** gyroscopic. Trail: green on the path → red off it.")
+        gui.add_markdown(
+            "Arrows: **black** velocity · **green** APE · **purple** damping · "
+            "**red** gyroscopic. Trail: green on the path → red off it."
+        )
 
         @panel.toggles["field"].on_update
         def _(_: viser.GuiEvent) -> None:
@@ -221,15 +235,17 @@ def _simulation_folder(panel: Panel) -> None:
         panel.play = gui.add_button("Pause")
         step = gui.add_button("Step 10 ms")
         reset = gui.add_button("Reset")
-        slowmo = gui.add_slider("Slow motion ×", min=0.05, max=1.0, step=0.05,
-                                initial_value=1.0)
+        slowmo = gui.add_slider("Slow motion ×", min=0.05, max=1.0, step=0.05, initial_value=1.0)
         for spec in SIM_SLIDERS:
             panel._add_slider(*spec)
         panel.toggles_friction = gui.add_checkbox(
-            "Friction", initial_value=shown_value(session.scenario.coulomb) > 0.0)
+            "Friction", initial_value=shown_value(session.scenario.coulomb) > 0.0
+        )
         panel.loop = gui.add_checkbox(
-            "Loop", initial_value=session.intent.loop,
-            hint="Replay from the start once both arms have settled (a demo that keeps going)")
+            "Loop",
+            initial_value=session.intent.loop,
+            hint="Replay from the start once both arms have settled (a demo that keeps going)",
+        )
 
     @panel.play.on_click
     def _(_: viser.GuiEvent) -> None:
@@ -257,5 +273,6 @@ def _simulation_folder(panel: Panel) -> None:
         preset = session.preset.coulomb
         return {"coulomb": (preset if shown_value(preset) > 0 else 0.05) if on else 0.0}
 
-    panel._bind(panel.toggles_friction, friction,
-                lambda: shown_value(session.scenario.coulomb) > 0.0)
+    panel._bind(
+        panel.toggles_friction, friction, lambda: shown_value(session.scenario.coulomb) > 0.0
+    )

@@ -16,16 +16,31 @@ TORQUE_COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b
 
 # title ({unit} filled in), [(label, column or callable, colour)]
 CHARTS = {
-    "deviation": ("Path deviation [{unit}]",
-                  [("gyro", "dev", MAIN), ("ghost", "dev_ghost", GHOST)]),
-    "orientation": ("Orientation error / tilt [{unit}]",
-                    [("gyro", "orient", MAIN), ("ghost", "orient_ghost", GHOST)]),
-    "energy": ("Energy V = T + Û [{unit}] (never rises)",
-               [("V", "V", "#000000"), ("T", "T", "#ff7f0e"), ("Û", "U", "#2ca02c"),
-                ("V ghost", "V_ghost", GHOST)]),
-    "power": ("Power of each term [{unit}]",
-              [("APE", "p_ape", "#2ca02c"), ("damping", "p_damping", "#9467bd"),
-               ("gyro (≈0)", "p_gyro", MAIN)]),
+    "deviation": (
+        "Path deviation [{unit}]",
+        [("gyro", "dev", MAIN), ("ghost", "dev_ghost", GHOST)],
+    ),
+    "orientation": (
+        "Orientation error / tilt [{unit}]",
+        [("gyro", "orient", MAIN), ("ghost", "orient_ghost", GHOST)],
+    ),
+    "energy": (
+        "Energy V = T + Û [{unit}] (never rises)",
+        [
+            ("V", "V", "#000000"),
+            ("T", "T", "#ff7f0e"),
+            ("Û", "U", "#2ca02c"),
+            ("V ghost", "V_ghost", GHOST),
+        ],
+    ),
+    "power": (
+        "Power of each term [{unit}]",
+        [
+            ("APE", "p_ape", "#2ca02c"),
+            ("damping", "p_damping", "#9467bd"),
+            ("gyro (≈0)", "p_gyro", MAIN),
+        ],
+    ),
 }
 UNITS: dict[str, tuple[tuple[str, float], ...]] = {
     "deviation": (("cm", 1e2), ("mm", 1e3), ("µm", 1e6)),  # data in m
@@ -81,8 +96,10 @@ class Plots:
         self.handles = {}
         nv = snap.robot.nv
         charts = dict(CHARTS)
-        charts["torque"] = ("Joint torques [{unit}]",
-                            [(f"τ{i + 1}", len(COL) + i, TORQUE_COLORS[i % 7]) for i in range(nv)])
+        charts["torque"] = (
+            "Joint torques [{unit}]",
+            [(f"τ{i + 1}", len(COL) + i, TORQUE_COLORS[i % 7]) for i in range(nv)],
+        )
         self.charts = charts
         self.units = {key: 0 for key in charts}
         with self.tab_plots, self.server.gui.add_folder("Live plots") as folder:
@@ -91,11 +108,14 @@ class Plots:
                 empty = tuple(np.zeros(2) for _ in range(len(series) + 1))
                 self.handles[key] = self.server.gui.add_uplot(
                     data=empty,
-                    series=(up.Series(label="t [s]"),
-                            *(up.Series(label=s[0], stroke=s[2], width=2) for s in series)),
+                    series=(
+                        up.Series(label="t [s]"),
+                        *(up.Series(label=s[0], stroke=s[2], width=2) for s in series),
+                    ),
                     title=title.format(unit=UNITS[key][0][0]),
                     scales={"x": up.Scale(time=False, auto=True)},
-                    legend=up.Legend(show=True), aspect=2.6,
+                    legend=up.Legend(show=True),
+                    aspect=2.6,
                 )
         self.handles["orientation"].visible = snap.scenario.orientation != "none"
 

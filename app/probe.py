@@ -16,8 +16,18 @@ from gyrodemo.rotations import rotation_angle_deg
 
 #: Columns of a plot sample row, before the joint torques (one column per joint follows).
 PLOT_COLUMNS: tuple[str, ...] = (
-    "t", "dev", "dev_ghost", "orient", "orient_ghost",
-    "T", "U", "V", "V_ghost", "p_ape", "p_damping", "p_gyro",
+    "t",
+    "dev",
+    "dev_ghost",
+    "orient",
+    "orient_ghost",
+    "T",
+    "U",
+    "V",
+    "V_ghost",
+    "p_ape",
+    "p_damping",
+    "p_gyro",
 )
 COL = {name: i for i, name in enumerate(PLOT_COLUMNS)}
 
@@ -126,8 +136,11 @@ def field_arrows(ctrl: gd.Controller, x: np.ndarray, theta: float) -> np.ndarray
         elif np.linalg.norm(w) < 0.02 * length:
             w = np.cross(u, [0.0, 0.0, 1.0]) if abs(u[2]) < 0.9 else np.cross(u, [1.0, 0.0, 0.0])
         w /= np.linalg.norm(w)
-        grid = [a + su * length * u + sw * length * w
-                for su in np.linspace(-0.1, 1.1, 9) for sw in np.linspace(-0.4, 0.4, 7)]
+        grid = [
+            a + su * length * u + sw * length * w
+            for su in np.linspace(-0.1, 1.1, 9)
+            for sw in np.linspace(-0.4, 0.4, 7)
+        ]
         size = length
     out = []
     for p in grid:

@@ -22,7 +22,9 @@ from gyrodemo.rotations import wxyz_from_matrix
 GHOST_RGB = (60, 120, 255)
 GHOST_OPACITY = 0.4
 ARROW_RGB = {  # velocity, APE, damping, gyroscopic
-    "velocity": (30, 30, 30), "ape": (40, 160, 60), "damping": (150, 90, 200),
+    "velocity": (30, 30, 30),
+    "ape": (40, 160, 60),
+    "damping": (150, 90, 200),
     "gyro": (230, 60, 40),
 }
 ARROW_SCALE = {"velocity": 0.6, "ape": 0.04, "damping": 0.04, "gyro": 0.04}
@@ -78,8 +80,9 @@ def gizmo_size(snap: Snapshot) -> float:
     return float(np.clip(0.25 * workspace(snap)[1], 0.1, 0.22))
 
 
-def camera_view(snap: Snapshot, vfov_rad: float = VFOV_RAD,
-                aspect: float = ASPECT) -> tuple[np.ndarray, np.ndarray]:
+def camera_view(
+    snap: Snapshot, vfov_rad: float = VFOV_RAD, aspect: float = ASPECT
+) -> tuple[np.ndarray, np.ndarray]:
     """(look_at, eye) that fit the workspace's projection in the view.
 
     Planar arms are seen from above at an angle; 3-D arms from the side of the desired
@@ -114,8 +117,11 @@ def camera_view(snap: Snapshot, vfov_rad: float = VFOV_RAD,
         depth = np.maximum(rel @ -view, 1e-3)
         x, y = (rel @ right) / depth / tan_h, (rel @ up) / depth / tan_v
         mid_x, mid_y = 0.5 * (x.max() + x.min()), 0.5 * (y.max() + y.min())
-        look_at = (look_at + right * mid_x * distance * tan_h
-                   + up * (mid_y - FRAME_MID_Y) * distance * tan_v)
+        look_at = (
+            look_at
+            + right * mid_x * distance * tan_h
+            + up * (mid_y - FRAME_MID_Y) * distance * tan_v
+        )
         extent = max(0.5 * (x.max() - x.min()), 0.5 * (y.max() - y.min()))
         distance *= float(np.clip(extent / FRAME_FILL, 0.5, 2.0))
     return look_at, look_at + view * distance
@@ -158,34 +164,69 @@ class Scene:
         scene.reset()
         scene.world_axes.visible = False
         z0 = ground_height(robot)
-        self.grid = scene.add_grid("/ground", width=3.0, height=3.0, cell_size=0.1,
-                                   section_size=0.5, position=(0.0, 0.0, z0),
-                                   plane_color=(245, 245, 240), plane_opacity=0.6)
+        self.grid = scene.add_grid(
+            "/ground",
+            width=3.0,
+            height=3.0,
+            cell_size=0.1,
+            section_size=0.5,
+            position=(0.0, 0.0, z0),
+            plane_color=(245, 245, 240),
+            plane_opacity=0.6,
+        )
         joint_ids = LinkPoser(robot).joint_ids
         parts = visual_parts(robot.visual_model)
-        self._frames = {"arm": self._add_arm("/arm", joint_ids, parts, ghost=False),
-                        "ghost": self._add_arm("/ghost", joint_ids, parts, ghost=True)}
-        self.trail = scene.add_line_segments("/trail/main", _segments(np.zeros((0, 3))),
-                                             (20, 170, 70), thickness=4.0,
-                                             thickness_units="screen")
-        self.trail_ghost = scene.add_line_segments("/trail/ghost", _segments(np.zeros((0, 3))),
-                                                   GHOST_RGB, thickness=3.0,
-                                                   thickness_units="screen")
-        self.path = scene.add_line_segments("/path", _segments(snap.path), (240, 160, 0),
-                                            thickness=3.0, thickness_units="screen")
+        self._frames = {
+            "arm": self._add_arm("/arm", joint_ids, parts, ghost=False),
+            "ghost": self._add_arm("/ghost", joint_ids, parts, ghost=True),
+        }
+        self.trail = scene.add_line_segments(
+            "/trail/main",
+            _segments(np.zeros((0, 3))),
+            (20, 170, 70),
+            thickness=4.0,
+            thickness_units="screen",
+        )
+        self.trail_ghost = scene.add_line_segments(
+            "/trail/ghost",
+            _segments(np.zeros((0, 3))),
+            GHOST_RGB,
+            thickness=3.0,
+            thickness_units="screen",
+        )
+        self.path = scene.add_line_segments(
+            "/path", _segments(snap.path), (240, 160, 0), thickness=3.0, thickness_units="screen"
+        )
         self._path_drawn = snap.path.copy()
         self._trails_drawn: dict[str, int] = {}
         self._add_goal(snap)
-        self.arrows = scene.add_arrows("/arrows/forces", np.zeros((4, 2, 3)),
-                                       np.array(list(ARROW_RGB.values()), dtype=np.uint8),
-                                       shaft_radius=0.006, head_radius=0.016, head_length=0.03)
-        self.field = scene.add_arrows("/arrows/field", np.zeros((1, 2, 3)), (240, 160, 0),
-                                      shaft_radius=0.002, head_radius=0.007, head_length=0.014,
-                                      visible=False)
-        self.cup = scene.add_cylinder("/cup", radius=0.035, height=0.08, color=(250, 250, 250),
-                                      visible=snap.scenario.orientation == "axis")
-        self.badge = scene.add_label("/goal/badge", "out of reach", position=(0.0, 0.0, 0.08),
-                                     visible=not snap.reachable)
+        self.arrows = scene.add_arrows(
+            "/arrows/forces",
+            np.zeros((4, 2, 3)),
+            np.array(list(ARROW_RGB.values()), dtype=np.uint8),
+            shaft_radius=0.006,
+            head_radius=0.016,
+            head_length=0.03,
+        )
+        self.field = scene.add_arrows(
+            "/arrows/field",
+            np.zeros((1, 2, 3)),
+            (240, 160, 0),
+            shaft_radius=0.002,
+            head_radius=0.007,
+            head_length=0.014,
+            visible=False,
+        )
+        self.cup = scene.add_cylinder(
+            "/cup",
+            radius=0.035,
+            height=0.08,
+            color=(250, 250, 250),
+            visible=snap.scenario.orientation == "axis",
+        )
+        self.badge = scene.add_label(
+            "/goal/badge", "out of reach", position=(0.0, 0.0, 0.08), visible=not snap.reachable
+        )
         self._frame_camera(snap)
         self.version = snap.version
 
@@ -198,16 +239,22 @@ class Scene:
             pose = {"wxyz": part.wxyz, "position": part.position}
             k = index[part.joint_id]
             if ghost:
-                scene.add_mesh_simple(name, part.mesh.vertices, part.mesh.faces, color=GHOST_RGB,
-                                      opacity=GHOST_OPACITY, cast_shadow=False, **pose)
+                scene.add_mesh_simple(
+                    name,
+                    part.mesh.vertices,
+                    part.mesh.faces,
+                    color=GHOST_RGB,
+                    opacity=GHOST_OPACITY,
+                    cast_shadow=False,
+                    **pose,
+                )
             elif part.textured:
                 scene.add_mesh_trimesh(name, part.mesh, **pose)
             else:
                 rgb = (200, 205, 215) if k % 2 == 0 else (70, 80, 100)
                 if part.rgba[:3] != (0.3499999940395355, 0.3499999940395355, 0.3799999952316284):
                     rgb = tuple(int(255 * c) for c in part.rgba[:3])
-                scene.add_mesh_simple(name, part.mesh.vertices, part.mesh.faces, color=rgb,
-                                      **pose)
+                scene.add_mesh_simple(name, part.mesh.vertices, part.mesh.faces, color=rgb, **pose)
         return frames
 
     def _add_goal(self, snap: Snapshot) -> None:
@@ -219,17 +266,26 @@ class Scene:
         # planar pose: the z ring turns θ; the z arrow is pinned to the arm's plane
         z_pin = (float(snap.goal[2]), float(snap.goal[2]))
         self.gizmo = self.server.scene.add_transform_controls(
-            "/goal", scale=size, disable_rotations=not rot,
-            active_axes=(True, True, planar_pose or not planar), depth_test=False,
+            "/goal",
+            scale=size,
+            disable_rotations=not rot,
+            active_axes=(True, True, planar_pose or not planar),
+            depth_test=False,
             translation_limits=(free, free, z_pin if planar else free),
             rotation_limits=((0.0, 0.0), (0.0, 0.0), free) if planar_pose else (free, free, free),
-            position=snap.goal, wxyz=wxyz_from_matrix(snap.goal_rotation))
+            position=snap.goal,
+            wxyz=wxyz_from_matrix(snap.goal_rotation),
+        )
         self.server.scene.add_icosphere("/goal/ball", radius=0.11 * size, color=(240, 160, 0))
         if snap.scenario.orientation == "axis":
-            self.server.scene.add_arrows("/goal/axis",
-                                         np.array([[[0, 0, 0], [0, 0, 0.67 * size]]]),
-                                         (240, 160, 0), shaft_radius=0.022 * size,
-                                         head_radius=0.067 * size, head_length=0.14 * size)
+            self.server.scene.add_arrows(
+                "/goal/axis",
+                np.array([[[0, 0, 0], [0, 0, 0.67 * size]]]),
+                (240, 160, 0),
+                shaft_radius=0.022 * size,
+                head_radius=0.067 * size,
+                head_length=0.14 * size,
+            )
 
         @self.gizmo.on_update
         def _(event: viser.TransformControlsEvent) -> None:

@@ -40,8 +40,9 @@ def refuse_share_requests(server: viser.ViserServer, refused: list[int]) -> None
     """
     ws = server._websock_server
     ws.unregister_handler(_messages.ShareUrlRequest)  # drops every handler of this type
-    ws.register_handler(_messages.ShareUrlRequest,
-                        lambda client_id, _msg: refused.append(client_id))
+    ws.register_handler(
+        _messages.ShareUrlRequest, lambda client_id, _msg: refused.append(client_id)
+    )
     server.request_share_url = lambda *args, **kwargs: None  # type: ignore[method-assign]
 
 
@@ -71,9 +72,11 @@ class App:
     def status_line(self) -> str:
         """Simulated time, real-time factor, connected clients."""
         snap = self.session.latest()
-        return (f"[gyrodemo] t_sim = {snap.t:8.2f} s  real-time factor = {snap.rtf:5.3f}  "
-                f"clients = {len(self.server.get_clients())}  "
-                f"({snap.robot.name}, {snap.scenario.name}, {snap.status})")
+        return (
+            f"[gyrodemo] t_sim = {snap.t:8.2f} s  real-time factor = {snap.rtf:5.3f}  "
+            f"clients = {len(self.server.get_clients())}  "
+            f"({snap.robot.name}, {snap.scenario.name}, {snap.status})"
+        )
 
     def stop(self) -> None:
         """Stop drawing, the session and the server; the port is free afterwards."""
@@ -143,8 +146,9 @@ def serve(
     server = viser.ViserServer(host=host, port=port, label="gyrodemo", verbose=False)
     refused: list[int] = []
     refuse_share_requests(server, refused)
-    server.gui.configure_theme(show_share_button=False, control_width="large",
-                               show_logo=False, brand_color=(214, 39, 40))
+    server.gui.configure_theme(
+        show_share_button=False, control_width="large", show_logo=False, brand_color=(214, 39, 40)
+    )
     server.gui.main_panel.dock_right()
 
     def notify(title: str, body: str, color: str) -> None:
@@ -161,11 +165,22 @@ def serve(
     plots = Plots(server)
     panel.lesson = plots.lesson
     _replay_for_first_viewer(server, session)
-    app = App(server, session, scene, panel, plots, host, server.get_port(),
-              refused, [], threading.Event())
+    app = App(
+        server,
+        session,
+        scene,
+        panel,
+        plots,
+        host,
+        server.get_port(),
+        refused,
+        [],
+        threading.Event(),
+    )
     session.start()
-    app._render = threading.Thread(target=app._render_loop, args=(print_status,),
-                                   name="gyrodemo-render", daemon=True)
+    app._render = threading.Thread(
+        target=app._render_loop, args=(print_status,), name="gyrodemo-render", daemon=True
+    )
     app._render.start()
     if print_status:
         print(f"[gyrodemo] serving {sc.name} on {sc.robot}: open {app.url}", flush=True)

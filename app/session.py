@@ -69,7 +69,8 @@ class _Arm:
         if last is None:
             return
         if self._trail_last is not None and (
-                np.linalg.norm(last.x - self._trail_last) < TRAIL_STEP_M):
+            np.linalg.norm(last.x - self._trail_last) < TRAIL_STEP_M
+        ):
             return
         dev = probe.path_deviation(self.sim.controller, last.x)
         self.trail.push([*last.x, 0.0 if math.isnan(dev) else dev])
@@ -231,8 +232,8 @@ class Session:
         self.status = "diverged"
         self.intent.set_paused(True)
         self.notify(
-            "Simulation diverged",
-            f"{message}. Paused; lower the gains or press Reset.", "red")
+            "Simulation diverged", f"{message}. Paused; lower the gains or press Reset.", "red"
+        )
 
     def _advance(self, n: int) -> None:
         main, ghost = self._main, self._ghost
@@ -294,7 +295,8 @@ class Session:
         # planar pose: the gizmo's yaw is the goal θ
         theta = (
             math.atan2(rotation[1, 0], rotation[0, 0])
-            if mode == "planar" and rotation is not None else None
+            if mode == "planar" and rotation is not None
+            else None
         )
         for arm in (self._main, self._ghost):
             arm.sim.controller.set_goal(pos, rot, axis, theta=theta)
@@ -345,17 +347,26 @@ class Session:
         centre, radius = self.reach
         self._serial += 1
         snap = Snapshot(
-            serial=self._serial, version=self.version, robot=self._robot,
-            scenario=self._scenario, t=main.sim.t, rtf=self.rtf,
-            paused=p.paused or self.status != "running", status=self.status,
-            main=view, ghost=ghost.view(), path=probe.path_points(ctrl), goal=goal,
+            serial=self._serial,
+            version=self.version,
+            robot=self._robot,
+            scenario=self._scenario,
+            t=main.sim.t,
+            rtf=self.rtf,
+            paused=p.paused or self.status != "running",
+            status=self.status,
+            main=view,
+            ghost=ghost.view(),
+            path=probe.path_points(ctrl),
+            goal=goal,
             goal_rotation=goal_frame(ctrl),
             reachable=bool(np.linalg.norm(goal - centre) <= 0.98 * radius),
             forces=forces,
             field=probe.field_arrows(ctrl, view.ee, theta) if p.want_field else None,
             plots=self._plots.rows(),
-            replay_in_s=(max(0.0, REPLAY_AFTER_S - self._settled_s) if self._settled_s > 0
-                         else None),
+            replay_in_s=(
+                max(0.0, REPLAY_AFTER_S - self._settled_s) if self._settled_s > 0 else None
+            ),
         )
         with self._snap_lock:
             self._snapshot = snap

@@ -20,8 +20,14 @@ SUBPROTOCOL = f"viser-v{viser.__version__}"
 
 
 CAMERA = {
-    "wxyz": [1.0, 0.0, 0.0, 0.0], "position": [2.0, -2.0, 1.5], "fov": 1.3, "near": 0.01,
-    "far": 100.0, "image_height": 720, "image_width": 1280, "look_at": [0.0, 0.0, 0.0],
+    "wxyz": [1.0, 0.0, 0.0, 0.0],
+    "position": [2.0, -2.0, 1.5],
+    "fov": 1.3,
+    "near": 0.01,
+    "far": 100.0,
+    "image_height": 720,
+    "image_width": 1280,
+    "look_at": [0.0, 0.0, 0.0],
     "up_direction": [0.0, 0.0, 1.0],
 }
 """The first camera report: viser counts a client as connected once it has one."""
@@ -42,7 +48,8 @@ class WireClient:
 
     def __init__(self, url: str):
         self.ws = websockets.sync.client.connect(
-            url, subprotocols=[SUBPROTOCOL], max_size=None, open_timeout=10)
+            url, subprotocols=[SUBPROTOCOL], max_size=None, open_timeout=10
+        )
         self.received = 0
         self.bytes = 0
         self._reader = threading.Thread(target=self._read, daemon=True)
@@ -61,12 +68,21 @@ class WireClient:
         """Send one message, e.g. ``send("GuiUpdateMessage", uuid=..., updates={...})``."""
         self.ws.send(encode(message_type, **fields))
 
-    def move_gizmo(self, name: str, position: tuple[float, float, float],
-                   wxyz: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)) -> None:
+    def move_gizmo(
+        self,
+        name: str,
+        position: tuple[float, float, float],
+        wxyz: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0),
+    ) -> None:
         """Drag transform controls ``name`` to a pose, as the browser does."""
         self.send("TransformControlsDragStartMessage", name=name, owner="")
-        self.send("TransformControlsUpdateMessage", name=name, wxyz=[float(c) for c in wxyz],
-                  position=[float(c) for c in position], owner="")
+        self.send(
+            "TransformControlsUpdateMessage",
+            name=name,
+            wxyz=[float(c) for c in wxyz],
+            position=[float(c) for c in position],
+            owner="",
+        )
         self.send("TransformControlsDragEndMessage", name=name, owner="")
 
     def set_gui(self, uuid: str, value: Any) -> None:
@@ -83,8 +99,9 @@ class WireClient:
 
 async def watch(url: str, seconds: float, counts: list[int]) -> None:
     """Stay connected for ``seconds``, reading everything; add bytes read to ``counts``."""
-    async with websockets.connect(url, subprotocols=[SUBPROTOCOL], max_size=None,
-                                  open_timeout=30) as ws:  # type: ignore[list-item]
+    async with websockets.connect(
+        url, subprotocols=[SUBPROTOCOL], max_size=None, open_timeout=30
+    ) as ws:  # type: ignore[list-item]
         await ws.send(encode("ViewerCameraMessage", **CAMERA))
         loop = asyncio.get_running_loop()
         end = loop.time() + seconds

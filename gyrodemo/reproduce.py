@@ -135,8 +135,11 @@ def plan(quick: bool = False) -> dict[str, Scenario]:
     add("line-2dof-chatter", "line-2dof-chatter")
     add("line-2dof-filtered", "line-2dof-filtered")
     add(
-        "line-2dof-chatter/exact-velocity", "line-2dof-chatter", encoder_bits=0,
-        control_delay_s=0.0, digital_damping=False,
+        "line-2dof-chatter/exact-velocity",
+        "line-2dof-chatter",
+        encoder_bits=0,
+        control_delay_s=0.0,
+        digital_damping=False,
     )
     add("circle-3dof", "circle-3dof")
     add("circle-3dof-kg0", "circle-3dof-kg0")

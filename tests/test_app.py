@@ -68,8 +68,9 @@ def test_dragging_the_goal_moves_the_eef_toward_it(app: App, client: WireClient)
     client.move_gizmo("/goal", tuple(goal))
     assert wait_for(lambda: np.allclose(app.session.sim.controller.goal_position, goal))
     d0 = np.linalg.norm(app.session.latest().main.ee - goal)
-    assert wait_for(lambda: np.linalg.norm(app.session.latest().main.ee - goal) < 0.5 * d0,
-                    timeout=15.0)
+    assert wait_for(
+        lambda: np.linalg.norm(app.session.latest().main.ee - goal) < 0.5 * d0, timeout=15.0
+    )
     # the desired line was re-anchored and now ends at the new goal
     assert np.allclose(app.session.latest().path[-1], goal)
 
@@ -113,14 +114,16 @@ def test_an_unreachable_goal_is_flagged_and_survived(app: App, client: WireClien
 
 def test_switching_robot_rebuilds_scene_and_keeps_running(app: App, client: WireClient):
     client.set_gui(app.panel.dropdowns["robot"]._impl.uuid, "planar2")
-    assert wait_for(lambda: app.scene.version == app.session.version
-                    and app.session.robot.name == "planar2")
+    assert wait_for(
+        lambda: app.scene.version == app.session.version and app.session.robot.name == "planar2"
+    )
     t = app.session.latest().t
     assert wait_for(lambda: app.session.latest().t > t + 0.2)
     assert app.panel.dropdowns["scenario"].value == app.session.scenario.name
     client.set_gui(app.panel.dropdowns["scenario"]._impl.uuid, "wam7-gyro-axis")
-    assert wait_for(lambda: app.session.robot.name == "wam7" and app.scene.version
-                    == app.session.version)
+    assert wait_for(
+        lambda: app.session.robot.name == "wam7" and app.scene.version == app.session.version
+    )
     assert not app.draw_errors and not app.session.errors
 
 
@@ -143,8 +146,9 @@ def test_a_diverging_run_pauses_notifies_and_resets():
         assert app.session.latest().t == t  # paused, last good state kept
         app.session.sim.step = real_step  # type: ignore[method-assign]
         app.session.intent.request_reset()
-        assert wait_for(lambda: app.session.latest().status == "running"
-                        and app.session.latest().t > 0.1)
+        assert wait_for(
+            lambda: app.session.latest().status == "running" and app.session.latest().t > 0.1
+        )
     finally:
         app.stop()
 
@@ -261,6 +265,7 @@ def test_turning_the_planar_gizmo_sets_the_goal_theta():
         assert wait_for(lambda: abs(ctrl.goal_theta - theta) < 1e-9, timeout=20)
         assert np.allclose(ctrl.goal_position, [0.1, 0.35])
         assert app.session.ghost.controller.goal_theta == pytest.approx(theta)
+
         # the arm turns its end effector toward the new θ
         def ee_theta() -> float:
             R = app.session.latest().main.R

@@ -32,13 +32,23 @@ def test_page_loads_sliders_reach_the_server_and_screenshot():
     app = serve(port=free_port(), block=False, print_status=False)
     try:
         with sync_api.sync_playwright() as p:
-            browser = p.chromium.launch(executable_path=CHROMIUM, args=[
-                "--no-sandbox", "--disable-gpu", "--disable-background-networking"])
+            browser = p.chromium.launch(
+                executable_path=CHROMIUM,
+                args=["--no-sandbox", "--disable-gpu", "--disable-background-networking"],
+            )
             page = browser.new_page(viewport={"width": 1600, "height": 900})
             page.goto(app.url)
             page.wait_for_selector("canvas", timeout=60_000)
-            for label in ("K_p stiffness", "C_d damping", "k_p^g gyro pos", "k_o^g gyro rot",
-                          "rho field", "lambda logcosh", "gamma rot APE", "Slow motion ×"):
+            for label in (
+                "K_p stiffness",
+                "C_d damping",
+                "k_p^g gyro pos",
+                "k_o^g gyro rot",
+                "rho field",
+                "lambda logcosh",
+                "gamma rot APE",
+                "Slow motion ×",
+            ):
                 page.get_by_text(label, exact=True).first.wait_for(timeout=60_000)
             assert page.locator(".uplot").count() >= 4  # live plots rendered
 

@@ -29,9 +29,7 @@ def gyro_scenario(robot: gd.Robot, orientation: str) -> gd.Scenario:
 
 
 def random_state(robot: gd.Robot, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
-    q = pin.randomConfiguration(
-        robot.model, -np.pi * np.ones(robot.nq), np.pi * np.ones(robot.nq)
-    )
+    q = pin.randomConfiguration(robot.model, -np.pi * np.ones(robot.nq), np.pi * np.ones(robot.nq))
     return q, rng.normal(scale=1.0, size=robot.nv)
 
 
@@ -148,8 +146,14 @@ def test_gyroscopic_force_turns_velocity_toward_field(side: float) -> None:
     # misprinted sign (ẋ v̄ᵀ − v̄ ẋᵀ) ẋ would turn it away; without the force it stays.
     robot = gd.load_robot("planar2")
     base = dataclasses.replace(
-        gd.scenario("line-2dof"), K_p=0.0, C_d=0.0, coulomb=0.0, control_rate_hz=0.0,
-        duration_s=0.3, dt_s=1e-4, rho=0.0,
+        gd.scenario("line-2dof"),
+        K_p=0.0,
+        C_d=0.0,
+        coulomb=0.0,
+        control_rate_hz=0.0,
+        duration_s=0.3,
+        dt_s=1e-4,
+        rho=0.0,
     )
     ctrl = gd.Controller(robot, base)
     data = robot.model.createData()
@@ -184,14 +188,16 @@ def test_gyroscopic_force_formula_is_the_cross_product_form() -> None:
 
 
 @pytest.mark.parametrize(
-    ("orientation", "key"), [("none", "ape_position"), ("full", "ape_orientation"),
-                             ("axis", "ape_orientation")]
+    ("orientation", "key"),
+    [("none", "ape_position"), ("full", "ape_orientation"), ("axis", "ape_orientation")],
 )
 def test_each_ape_term_lowers_its_potential(orientation: str, key: str) -> None:
     # With damping and only one APE term, its potential must fall along the motion.
     robot = gd.load_robot("wam7")
     sc = dataclasses.replace(
-        gd.scenario("wam7-tj-full"), orientation=orientation, duration_s=1.5,
+        gd.scenario("wam7-tj-full"),
+        orientation=orientation,
+        duration_s=1.5,
         K_p=0.0 if key == "ape_orientation" else 10.0,
         goal_rotation=tuple(map(tuple, pin.exp3(np.array([0.4, -0.3, 0.2])))),
         goal_axis=(0.3, 0.0, 0.95),

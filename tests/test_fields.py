@@ -70,8 +70,9 @@ def test_circle_field_is_tangent_on_the_circle_and_travels_with_beta() -> None:
 
 
 def test_ellipse_stretch_keeps_the_ellipse_invariant() -> None:
-    field = CircleField([0.1, -0.1], radius=0.2, alpha=50.0, beta=3.0, stretch=(2.0, 0.5),
-                        angle_rad=0.4)
+    field = CircleField(
+        [0.1, -0.1], radius=0.2, alpha=50.0, beta=3.0, stretch=(2.0, 0.5), angle_rad=0.4
+    )
     pts = field.polyline(513)[:-1]
     assert np.allclose(field.contour_error(pts), 0.0, atol=1e-12)
     for i in range(len(pts)):

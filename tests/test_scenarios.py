@@ -9,8 +9,17 @@ import pytest
 import gyrodemo as gd
 
 THESIS_IDS = [
-    "tj-starts", "line-2dof", "line-3dof", "circle-3dof", "line-wam4", "se2-3dof",
-    "wam7-tj-full", "wam7-tj-axis", "wam7-gyro-full", "wam7-gyro-axis", "joint-gyro",
+    "tj-starts",
+    "line-2dof",
+    "line-3dof",
+    "circle-3dof",
+    "line-wam4",
+    "se2-3dof",
+    "wam7-tj-full",
+    "wam7-tj-axis",
+    "wam7-gyro-full",
+    "wam7-gyro-axis",
+    "joint-gyro",
 ]
 
 
@@ -31,9 +40,16 @@ def test_every_gyroscopic_scenario_has_a_kg0_twin() -> None:
                 continue
             twin = gd.scenario(f"{name}-kg0")
             assert twin.k_pg == twin.k_og == twin.k_jg == 0.0
-            assert dataclasses.replace(twin, name=name, k_pg=sc.k_pg, k_og=sc.k_og, k_jg=sc.k_jg,
-                                       description=sc.description, notes=sc.notes,
-                                       twin_of="") == dataclasses.replace(sc, twin_of="")
+            assert dataclasses.replace(
+                twin,
+                name=name,
+                k_pg=sc.k_pg,
+                k_og=sc.k_og,
+                k_jg=sc.k_jg,
+                description=sc.description,
+                notes=sc.notes,
+                twin_of="",
+            ) == dataclasses.replace(sc, twin_of="")
 
 
 def test_scenario_is_frozen_and_replaceable() -> None:

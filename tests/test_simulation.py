@@ -23,7 +23,9 @@ GYRO_LINE_SCENARIOS = [
 def ideal_sensing(sc: gd.Scenario) -> bool:
     """Exact, undelayed measurements: the conditions of the zero-work property."""
     return (
-        sc.velocity_noise == 0 and sc.encoder_bits == 0 and sc.control_delay_s == 0
+        sc.velocity_noise == 0
+        and sc.encoder_bits == 0
+        and sc.control_delay_s == 0
         and not sc.digital_damping
     )
 
@@ -68,9 +70,7 @@ def test_line_scenarios_with_twins_exist() -> None:
     )
 
 
-@pytest.mark.parametrize(
-    "name", [n for n in gd.scenario_names() if ideal_sensing(gd.scenario(n))]
-)
+@pytest.mark.parametrize("name", [n for n in gd.scenario_names() if ideal_sensing(gd.scenario(n))])
 def test_energy_never_rises_with_damping_and_no_noise(
     results: dict[str, gd.Result], name: str
 ) -> None:
@@ -103,8 +103,13 @@ def test_free_motion_conserves_kinetic_energy() -> None:
     # the first-order integration error, which halves with the step.
     def drift(dt: float) -> float:
         sc = dataclasses.replace(
-            gd.scenario("wam7-tj-full"), orientation="none", K_p=0.0, C_d=0.0,
-            duration_s=10.0, dt_s=dt, v0=(0.3, -0.2, 0.4, 0.3, -0.5, 0.6, 0.8),
+            gd.scenario("wam7-tj-full"),
+            orientation="none",
+            K_p=0.0,
+            C_d=0.0,
+            duration_s=10.0,
+            dt_s=dt,
+            v0=(0.3, -0.2, 0.4, 0.3, -0.5, 0.6, 0.8),
         )
         res = gd.simulate(sc)
         assert res.kinetic_j[0] > 0.01
@@ -118,8 +123,14 @@ def test_free_motion_conserves_kinetic_energy() -> None:
 def test_gyroscopic_force_does_not_change_energy_of_free_motion() -> None:
     # Same free motion, now with strong gyroscopic steering: the energy must not rise.
     sc = dataclasses.replace(
-        gd.scenario("wam7-gyro-full"), K_p=0.0, gamma=0.0, C_d=0.0, duration_s=5.0,
-        k_pg=300.0, k_og=300.0, v0=(0.3, -0.2, 0.4, 0.3, -0.5, 0.6, 0.8),
+        gd.scenario("wam7-gyro-full"),
+        K_p=0.0,
+        gamma=0.0,
+        C_d=0.0,
+        duration_s=5.0,
+        k_pg=300.0,
+        k_og=300.0,
+        v0=(0.3, -0.2, 0.4, 0.3, -0.5, 0.6, 0.8),
     )
     res = gd.simulate(sc)
     assert np.max(res.kinetic_j) <= res.kinetic_j[0] * 1.02
@@ -145,17 +156,20 @@ def test_coulomb_friction_leaves_error_under_quadratic_ape() -> None:
     no_friction = gd.simulate(dataclasses.replace(base, ape="quadratic", coulomb=0.0))
     # the thesis saw ~5 cm on the 2-DoF arm with the quadratic APE; log-cosh cured it
     assert quadratic.metrics["final_position_error_m"] > 0.04
-    assert quadratic.metrics["final_position_error_m"] > 1.5 * no_friction.metrics[
-        "final_position_error_m"
-    ]
-    assert logcosh.metrics["final_position_error_m"] < 0.25 * quadratic.metrics[
-        "final_position_error_m"
-    ]
+    assert (
+        quadratic.metrics["final_position_error_m"]
+        > 1.5 * no_friction.metrics["final_position_error_m"]
+    )
+    assert (
+        logcosh.metrics["final_position_error_m"]
+        < 0.25 * quadratic.metrics["final_position_error_m"]
+    )
 
 
 def test_zero_order_hold_holds_the_torque_between_control_steps() -> None:
-    sc = dataclasses.replace(gd.scenario("line-2dof"), C_d=0.0, coulomb=0.0, dt_s=5e-4,
-                             control_rate_hz=100.0)
+    sc = dataclasses.replace(
+        gd.scenario("line-2dof"), C_d=0.0, coulomb=0.0, dt_s=5e-4, control_rate_hz=100.0
+    )
     sim = gd.Simulator(gd.load_robot("planar2"), sc)
     assert sim.steps_per_control == 20
     held = []
@@ -169,7 +183,10 @@ def test_zero_order_hold_holds_the_torque_between_control_steps() -> None:
 def test_diverging_run_raises_with_the_partial_trajectory() -> None:
     # A sampled-data controller at 50 Hz with a huge stiffness is unstable (as on hardware)
     sc = dataclasses.replace(
-        gd.scenario("wam7-tj-full"), gamma=30.0, control_rate_hz=100.0, duration_s=5.0,
+        gd.scenario("wam7-tj-full"),
+        gamma=30.0,
+        control_rate_hz=100.0,
+        duration_s=5.0,
     )
     with pytest.raises(gd.SimulationDiverged) as info:
         gd.simulate(sc)
@@ -190,11 +207,18 @@ def test_torque_limit_saturates_the_applied_torque() -> None:
 
 def test_velocity_filter_smooths_noise() -> None:
     # arm at rest at its goal, so the measurement error is the noise alone
-    base = dataclasses.replace(gd.scenario("line-2dof"), duration_s=1.0, K_p=0.0,
-                               k_pg=0.0, control_rate_hz=1000.0, velocity_noise=0.02)
+    base = dataclasses.replace(
+        gd.scenario("line-2dof"),
+        duration_s=1.0,
+        K_p=0.0,
+        k_pg=0.0,
+        control_rate_hz=1000.0,
+        velocity_noise=0.02,
+    )
     noisy = gd.Simulator(gd.load_robot("planar2"), base)
-    filtered = gd.Simulator(gd.load_robot("planar2"),
-                            dataclasses.replace(base, velocity_filter_hz=20.0))
+    filtered = gd.Simulator(
+        gd.load_robot("planar2"), dataclasses.replace(base, velocity_filter_hz=20.0)
+    )
     err_noisy, err_filtered = [], []
     for _ in range(1000):
         noisy.step()
@@ -230,8 +254,9 @@ def test_reset_keeps_a_moved_goal_and_reanchors_at_the_start() -> None:
 
 
 def test_encoder_model_quantises_angles_and_differentiates_velocity() -> None:
-    sc = dataclasses.replace(gd.scenario("line-2dof"), encoder_bits=12, control_rate_hz=400.0,
-                             coulomb=0.0)
+    sc = dataclasses.replace(
+        gd.scenario("line-2dof"), encoder_bits=12, control_rate_hz=400.0, coulomb=0.0
+    )
     sim = gd.Simulator(gd.load_robot("planar2"), sc)
     res = 2 * np.pi / 4096
     for _ in range(400):
@@ -245,11 +270,11 @@ def test_encoder_model_quantises_angles_and_differentiates_velocity() -> None:
 
 
 def test_control_delay_applies_each_torque_later() -> None:
-    base = dataclasses.replace(gd.scenario("line-2dof"), coulomb=0.0, control_rate_hz=0.0,
-                               dt_s=1e-3)
+    base = dataclasses.replace(
+        gd.scenario("line-2dof"), coulomb=0.0, control_rate_hz=0.0, dt_s=1e-3
+    )
     now = gd.Simulator(gd.load_robot("planar2"), base)
-    late = gd.Simulator(gd.load_robot("planar2"),
-                        dataclasses.replace(base, control_delay_s=0.005))
+    late = gd.Simulator(gd.load_robot("planar2"), dataclasses.replace(base, control_delay_s=0.005))
     assert late.delay_steps == 5 and not late.implicit_gyro
     now.step()
     first = now.tau.copy()
@@ -262,8 +287,14 @@ def test_control_delay_applies_each_torque_later() -> None:
 
 
 def test_digital_damping_is_held_by_the_controller() -> None:
-    sc = dataclasses.replace(gd.scenario("line-2dof"), digital_damping=True, coulomb=0.0,
-                             viscous=0.1, control_rate_hz=100.0, dt_s=1e-3)
+    sc = dataclasses.replace(
+        gd.scenario("line-2dof"),
+        digital_damping=True,
+        coulomb=0.0,
+        viscous=0.1,
+        control_rate_hz=100.0,
+        dt_s=1e-3,
+    )
     sim = gd.Simulator(gd.load_robot("planar2"), sc)
     assert np.allclose(sim.damping, 0.1)  # only friction stays in the plant
     for _ in range(21):  # control steps at 0, 10 and 20 ms
