@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -40,7 +41,7 @@ def _load_mesh(path: str) -> trimesh.Trimesh:
     return mesh
 
 
-def _primitive(geometry: object) -> trimesh.Trimesh | None:
+def _primitive(geometry: Any) -> trimesh.Trimesh | None:  # a hpp-fcl shape
     kind = type(geometry).__name__
     if kind == "Box":
         return trimesh.creation.box(extents=2.0 * np.asarray(geometry.halfSide))

@@ -16,10 +16,11 @@ from typing import Any
 import viser
 
 import gyrodemo as gd
-from app import lessons
-from app.scene import Display
-from app.session import Session
-from app.snapshot import Snapshot
+
+from . import lessons
+from .scene import Display
+from .session import Session
+from .snapshot import Snapshot
 
 # field, label, UI low, UI high, step: clipped to gd.PARAM_RANGES below
 GAIN_SLIDERS: tuple[tuple[str, str, float, float, float], ...] = (
@@ -112,8 +113,8 @@ class Panel:
         self.sliders[field] = h
         self._bind(
             h,
-            lambda v, f=field: {f: scaled(getattr(self._pending_scenario(), f), v)},
-            lambda f=field: shown_value(getattr(self.session.scenario, f)),
+            lambda v: {field: scaled(getattr(self._pending_scenario(), field), v)},
+            lambda: shown_value(getattr(self.session.scenario, field)),
         )
 
     def _pending_scenario(self) -> gd.Scenario:
@@ -129,19 +130,19 @@ class Panel:
                 h.max = value
             if value < h.min:
                 h.min = value
-            h.value = value
+            _show(h, value)
         names = gd.scenario_names()
         dd = self.dropdowns
         dd["scenario"].options = names if sc.name in names else [*names, sc.name]
-        dd["scenario"].value = sc.name
-        dd["robot"].value = sc.robot
+        _show(dd["scenario"], sc.name)
+        _show(dd["robot"], sc.robot)
         dd["orientation"].options = (
             ("none", "planar") if snap.robot.planar else ("none", "full", "axis")
         )
         for key in ("ape", "orientation", "path"):
-            dd[key].value = getattr(sc, key)
+            _show(dd[key], getattr(sc, key))
         assert self.toggles_friction is not None
-        self.toggles_friction.value = shown_value(sc.coulomb) > 0.0
+        _show(self.toggles_friction, shown_value(sc.coulomb) > 0.0)
         if self.description is not None:
             self.description.content = f"*{sc.description or sc.name}*  \n{snap.robot.description}"
         if self.lesson is not None:
@@ -163,6 +164,21 @@ class Panel:
         )
         if self.play is not None:
             self.play.label = "Play" if snap.paused else "Pause"
+
+
+def _show(handle: Any, value: object) -> None:
+    """Set a handle's value from the server (viser's typing hides the ``value`` setter)."""
+    handle.value = value
+
+
+def _change_of(key: str) -> Callable[[Any], dict[str, Any]]:
+    """A control's value as the scenario change it proposes."""
+    return lambda value: {key: value}
+
+
+def _current_of(session: Session, key: str) -> Callable[[], Any]:
+    """The running scenario's value of ``key`` (what a refused control snaps back to)."""
+    return lambda: getattr(session.scenario, key)
 
 
 def make_panel(server: viser.ViserServer, session: Session) -> Panel:
@@ -205,7 +221,7 @@ def make_panel(server: viser.ViserServer, session: Session) -> Panel:
         ):
             h = gui.add_dropdown(label, options, initial_value=getattr(sc, key))
             panel.dropdowns[key] = h
-            panel._bind(h, lambda v, k=key: {k: v}, lambda k=key: getattr(session.scenario, k))
+            panel._bind(h, _change_of(key), _current_of(session, key))
         for spec in PATH_SLIDERS:
             panel._add_slider(*spec)
     with gui.add_folder("Display"):

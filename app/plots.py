@@ -8,14 +8,17 @@ import numpy as np
 import viser
 import viser.uplot as up
 
-from app.probe import COL
-from app.snapshot import Snapshot
+from .probe import COL
+from .snapshot import Snapshot
 
 MAIN, GHOST = "#d62728", "#5b8def"
 TORQUE_COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2")
 
-# title ({unit} filled in), [(label, column or callable, colour)]
-CHARTS = {
+Series = tuple[str, str | int, str]
+"""(label, column name or index, colour) of one plotted line."""
+
+# title ({unit} filled in), [series]
+CHARTS: dict[str, tuple[str, list[Series]]] = {
     "deviation": (
         "Path deviation [{unit}]",
         [("gyro", "dev", MAIN), ("ghost", "dev_ghost", GHOST)],

@@ -81,6 +81,7 @@ def plot_row(sim: gd.Simulator, ghost: gd.Simulator | None) -> list[float]:
     q, v = sim.q, sim.v
     tau, terms = ctrl.torque(q, v)
     last = ctrl.last
+    assert last is not None  # torque() just evaluated the task-space law
     T, U = energy(sim)
     row = [math.nan] * len(PLOT_COLUMNS)
     row[COL["t"]] = sim.t

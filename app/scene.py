@@ -14,10 +14,11 @@ import numpy as np
 import viser
 
 import gyrodemo as gd
-from app.kinematics import LinkPoser
-from app.meshes import visual_parts
-from app.snapshot import ArmView, Snapshot
 from gyrodemo.rotations import wxyz_from_matrix
+
+from .kinematics import LinkPoser
+from .meshes import visual_parts
+from .snapshot import ArmView, Snapshot
 
 GHOST_RGB = (60, 120, 255)
 GHOST_OPACITY = 0.4
@@ -253,7 +254,8 @@ class Scene:
             else:
                 rgb = (200, 205, 215) if k % 2 == 0 else (70, 80, 100)
                 if part.rgba[:3] != (0.3499999940395355, 0.3499999940395355, 0.3799999952316284):
-                    rgb = tuple(int(255 * c) for c in part.rgba[:3])
+                    r, g, b = (int(255 * c) for c in part.rgba[:3])
+                    rgb = (r, g, b)
                 scene.add_mesh_simple(name, part.mesh.vertices, part.mesh.faces, color=rgb, **pose)
         return frames
 
@@ -364,6 +366,7 @@ class Scene:
                     vec = vec * (ARROW_MAX_M / n)
                 ends.append([snap.main.ee, snap.main.ee + vec])
             self.arrows.points = np.asarray(ends, dtype=np.float32)
-        self.field.visible = show.field and snap.field is not None and len(snap.field) > 0
-        if self.field.visible and self._frame_count % 3 == 0:
-            self.field.points = snap.field.astype(np.float32)
+        field = snap.field
+        self.field.visible = show.field and field is not None and len(field) > 0
+        if field is not None and self.field.visible and self._frame_count % 3 == 0:
+            self.field.points = field.astype(np.float32)

@@ -15,35 +15,17 @@ import time
 import traceback
 
 import viser
-from viser import _messages
 
-import gyrodemo as gd
-from app import catalog
-from app.panel import Panel, make_panel
-from app.plots import Plots
-from app.scene import Scene
-from app.session import Session
+from . import catalog, viser_compat
+from .panel import Panel, make_panel
+from .plots import Plots
+from .scene import Scene
+from .session import NoticeColor, Session
 
 FRAME_S = 1.0 / 30.0
 PLOT_S = 0.1
 STATUS_S = 0.25
 PRINT_S = 10.0
-
-
-def refuse_share_requests(server: viser.ViserServer, refused: list[int]) -> None:
-    """Make viser refuse every client's request for a public share tunnel.
-
-    viser registers its ShareUrlRequest handler unconditionally in
-    ``ViserServer.__init__``, whatever ``show_share_button`` says. Replace it by one that
-    only records the client id, and make ``request_share_url`` a no-op, so no code path
-    opens a tunnel.
-    """
-    ws = server._websock_server
-    ws.unregister_handler(_messages.ShareUrlRequest)  # drops every handler of this type
-    ws.register_handler(
-        _messages.ShareUrlRequest, lambda client_id, _msg: refused.append(client_id)
-    )
-    server.request_share_url = lambda *args, **kwargs: None  # type: ignore[method-assign]
 
 
 @dataclasses.dataclass
@@ -130,7 +112,7 @@ def serve(
     Args:
         robot: A robot name (``gd.robot_names()``); default: the scenario's robot.
         scenario: A scenario name (``gd.scenario_names()``); default: ``wam7-gyro-axis``
-            (see :data:`app.catalog.DEFAULT_SCENARIO`), else a preset for ``robot``.
+            (see :data:`gyrodemo.app.catalog.DEFAULT_SCENARIO`), else a preset for ``robot``.
         host: Interface to bind; 127.0.0.1 unless you mean to share on a network.
         port: TCP port.
         block: Serve until Ctrl-C, then stop; False returns the running :class:`App`.
@@ -141,17 +123,18 @@ def serve(
         OSError: The port is taken.
 
     """
+    viser_compat.check()
     sc = catalog.choose(robot, scenario)
     _check_port_free(host, port)
     server = viser.ViserServer(host=host, port=port, label="gyrodemo", verbose=False)
     refused: list[int] = []
-    refuse_share_requests(server, refused)
+    viser_compat.refuse_share_requests(server, refused.append)
     server.gui.configure_theme(
         show_share_button=False, control_width="large", show_logo=False, brand_color=(214, 39, 40)
     )
     server.gui.main_panel.dock_right()
 
-    def notify(title: str, body: str, color: str) -> None:
+    def notify(title: str, body: str, color: NoticeColor) -> None:
         for client in server.get_clients().values():
             client.add_notification(title, body, color=color, auto_close_seconds=8.0)
 
@@ -225,21 +208,3 @@ def _check_port_free(host: str, port: int) -> None:
             s.bind((host, port))
         except OSError as err:
             raise OSError(f"port {port} on {host} is in use ({err}); pass --port N") from None
-
-
-def main(argv: list[str] | None = None) -> int:
-    """``python -m app [--robot R] [--scenario S] [--host H] [--port P]``."""
-    import argparse
-
-    parser = argparse.ArgumentParser(prog="python -m app", description=__doc__.splitlines()[0])
-    parser.add_argument("--robot", choices=gd.robot_names())
-    parser.add_argument("--scenario")
-    parser.add_argument("--host", default="127.0.0.1")
-    parser.add_argument("--port", type=int, default=8080)
-    args = parser.parse_args(argv)
-    try:
-        serve(args.robot, args.scenario, args.host, args.port, block=True)
-    except (ValueError, OSError) as err:
-        print(f"gyrodemo serve: {err}", file=sys.stderr)
-        return 2
-    return 0

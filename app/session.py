@@ -14,17 +14,22 @@ import threading
 import time
 import traceback
 from collections.abc import Callable
+from typing import Literal
 
 import numpy as np
 
 import gyrodemo as gd
-from app import catalog, probe
-from app.intent import Intent, Pending
-from app.kinematics import LinkPoser, reach_estimate
-from app.ring import Ring
-from app.snapshot import ArmView, Snapshot
 
-Notify = Callable[[str, str, str], None]
+from . import catalog, probe
+from .intent import Intent, Pending
+from .kinematics import LinkPoser, reach_estimate
+from .ring import Ring
+from .snapshot import ArmView, Snapshot
+
+NoticeColor = Literal["red", "yellow", "green", "blue", "gray"]
+"""The notification colours the app uses (a subset of viser's)."""
+
+Notify = Callable[[str, str, NoticeColor], None]
 """(title, body, colour) -> None: tell every connected client."""
 
 TICK_S = 1.0 / 60.0
@@ -87,7 +92,7 @@ class Session:
     """One simulation shared by every viewer.
 
     Args:
-        scenario: What to run first (see :func:`app.catalog.choose`).
+        scenario: What to run first (see :func:`gyrodemo.app.catalog.choose`).
         notify: Called from the session thread to tell every client something.
 
     """
@@ -112,6 +117,12 @@ class Session:
         """Runs restarted from the start (Reset, the loop, a first viewer)."""
         self.last_run_s = math.nan
         """Simulated time at which the last reset ended the run [s]."""
+        self._robot: gd.Robot
+        self._scenario: gd.Scenario
+        self._main: _Arm
+        self._ghost: _Arm
+        self._dt: float
+        self._trail_every: int
         self._load(scenario)
         self._publish(Pending(None, {}, False, 0, None, False, 1.0, False))
 

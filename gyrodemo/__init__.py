@@ -9,6 +9,8 @@ The public API::
     tau, terms = gd.Controller(robot, sc).torque(q, v)
 """
 
+__version__ = "0.1.0"
+
 from gyrodemo.control import TERM_NAMES, Controller
 from gyrodemo.robots import Robot, load_robot, robot_names
 from gyrodemo.scenario import (
@@ -23,6 +25,7 @@ from gyrodemo.scenario import (
 from gyrodemo.simulation import Result, SimulationDiverged, Simulator, simulate
 
 __all__ = [
+    "__version__",
     "PARAM_RANGES",
     "TERM_NAMES",
     "Controller",

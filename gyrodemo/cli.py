@@ -9,6 +9,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from gyrodemo import __version__
 from gyrodemo.robots import ROBOT_SPECS, robot_names
 from gyrodemo.scenario import scenario, scenario_names, with_changes
 
@@ -37,9 +38,10 @@ def _cmd_list(_: argparse.Namespace) -> int:
 
 def _cmd_run(args: argparse.Namespace) -> int:
     from gyrodemo.export import save_trajectory
-    from gyrodemo.simulation import SimulationDiverged, simulate
+    from gyrodemo.simulation import Result, SimulationDiverged, simulate
 
     sc = with_changes(scenario(args.scenario), **_parse_sets(args.set))
+    res: Result | None
     try:
         res = simulate(sc)
         status = 0
@@ -88,7 +90,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 def _cmd_serve(args: argparse.Namespace) -> int:
-    from app.server import serve
+    from gyrodemo.app.server import serve  # type: ignore[import-not-found]  # app/ is mapped in
 
     serve(robot=args.robot, scenario=args.scenario, host=args.host, port=args.port)
     return 0
@@ -98,6 +100,9 @@ def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``gyrodemo`` command."""
     parser = argparse.ArgumentParser(
         prog="gyrodemo", description="Gyroscopic path steering of robot arms: app and tools."
+    )
+    parser.add_argument(
+        "--version", action="version", version=f"gyrodemo {__version__}", help="print the version"
     )
     sub = parser.add_subparsers(dest="command", required=True)
 

@@ -21,7 +21,7 @@ import numpy as np
 import pinocchio as pin
 
 from gyrodemo import kernels
-from gyrodemo.fields import CircleField, LineField, circle_through
+from gyrodemo.fields import CircleField, Floats, LineField, circle_through
 from gyrodemo.robots import Robot
 from gyrodemo.scenario import Scenario, validate
 
@@ -166,9 +166,7 @@ class Controller:
         else:
             self._build_field(self._anchor)
 
-    def task_point(
-        self, x: Sequence[float], R: np.ndarray | Sequence[Sequence[float]]
-    ) -> list[float]:
+    def task_point(self, x: Floats, R: np.ndarray | Sequence[Sequence[float]]) -> list[float]:
         """Task coordinates of a pose: (x, y), (x, y, z) or (x, y, θ)."""
         if self.planar_pose:
             return [float(x[0]), float(x[1]), self._theta(R)]
@@ -182,12 +180,12 @@ class Controller:
 
     def set_goal(
         self,
-        position: Sequence[float],
+        position: Floats,
         rotation: np.ndarray | None = None,
-        axis: Sequence[float] | None = None,
+        axis: Floats | None = None,
         *,
         anchor_q: np.ndarray | None = None,
-        anchor_p: Sequence[float] | None = None,
+        anchor_p: Floats | None = None,
         theta: float | None = None,
     ) -> None:
         """Move the goal and re-anchor the desired path at the current end effector.

@@ -14,7 +14,8 @@ import numpy as np
 
 from gyrodemo import kernels
 
-Floats = Sequence[float]
+Floats = Sequence[float] | np.ndarray
+"""A vector given as a sequence of floats or a NumPy array."""
 
 
 class LineField:

@@ -1,15 +1,50 @@
-"""Where the project's data lives: the repository's assets/ and example-robot-data."""
+"""Where the package's data lives: ``gyrodemo.assets`` and example-robot-data.
+
+The data is found through :mod:`importlib.resources`, never through a path relative to the
+repository, so an installed wheel works from any directory. Pinocchio's URDF parser needs
+real files, so the functions here return file-system paths and refuse to run from a
+zipped install.
+"""
 
 from __future__ import annotations
 
-import os
+import importlib.resources
 import sysconfig
 from pathlib import Path
 
-ASSETS_DIR = Path(os.environ.get("GYRODEMO_ASSETS", Path(__file__).resolve().parents[1] / "assets"))
-"""The shipped robot descriptions and scenario files (override with $GYRODEMO_ASSETS)."""
 
-SCENARIO_DIR = ASSETS_DIR / "scenarios"
+def package_data_dir(package: str) -> Path:
+    """The folder of an installed data package, as a real path.
+
+    Args:
+        package: A dotted package name, e.g. ``"gyrodemo.assets"``.
+
+    Raises:
+        FileNotFoundError: The package is not installed as plain files (e.g. zipped).
+
+    """
+    root = importlib.resources.files(package)
+    if not isinstance(root, Path):
+        raise FileNotFoundError(
+            f"{package} is not installed as plain files ({root!r}); "
+            "install gyrodemo with pip into a virtual environment"
+        )
+    return root
+
+
+def assets_dir() -> Path:
+    """The shipped robot descriptions and scenario files (``gyrodemo.assets``)."""
+    return package_data_dir("gyrodemo.assets")
+
+
+def robots_dir() -> Path:
+    """The shipped URDFs of the thesis's arms."""
+    return assets_dir() / "robots"
+
+
+def scenarios_dir() -> Path:
+    """The shipped preset scenarios, one TOML file each."""
+    return assets_dir() / "scenarios"
 
 
 def example_robot_data_dir() -> Path:

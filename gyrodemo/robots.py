@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from gyrodemo.paths import ASSETS_DIR, example_robot_data_dir
+from gyrodemo.paths import example_robot_data_dir, robots_dir
 
 
 @dataclasses.dataclass(frozen=True)
@@ -242,8 +242,8 @@ def _build_models(urdf_path: str, package_dirs: tuple[str, ...], lock: tuple[str
 def _load_preset(name: str, ee_frame: str | None) -> Robot:
     spec = ROBOT_SPECS[name]
     if spec.source == "assets":
-        urdf_path = ASSETS_DIR / "robots" / spec.urdf
-        package_dirs: tuple[str, ...] = (str(ASSETS_DIR / "robots"),)
+        urdf_path = robots_dir() / spec.urdf
+        package_dirs: tuple[str, ...] = (str(robots_dir()),)
     else:
         erd = example_robot_data_dir()
         urdf_path = erd / "robots" / spec.urdf

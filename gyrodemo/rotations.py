@@ -30,7 +30,7 @@ def wxyz_from_matrix(R: np.ndarray) -> np.ndarray:
     return np.array([w, x, y, z])
 
 
-def matrix_from_wxyz(wxyz: Sequence[float]) -> np.ndarray:
+def matrix_from_wxyz(wxyz: Sequence[float] | np.ndarray) -> np.ndarray:
     """Rotation matrix of a (w, x, y, z) quaternion (normalised first)."""
     w, x, y, z = (float(c) for c in wxyz)
     q = pin.Quaternion(w, x, y, z)

@@ -1,7 +1,8 @@
 """Scenarios: every setting of one run, as a flat frozen dataclass loaded from TOML.
 
-Each preset lives in ``assets/scenarios/<name>.toml``. A scenario names its robot, start,
-goal, the parts of the control law that are on and every gain. Use
+Each preset lives in ``assets/scenarios/<name>.toml`` (installed as ``gyrodemo.assets``). A
+scenario names its robot, start, goal, the parts of the control law that are on and every
+gain. Use
 ``dataclasses.replace(sc, k_pg=0.0)`` (or :func:`with_changes`, which validates and parses
 strings) to vary it.
 """
@@ -15,7 +16,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, Literal
 
-from gyrodemo.paths import SCENARIO_DIR
+from gyrodemo.paths import scenarios_dir
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -269,22 +270,24 @@ def _freeze(value: Any) -> Any:
 
 def scenario_names() -> list[str]:
     """Names of every preset scenario (the thesis ids and their k^g = 0 twins)."""
-    return sorted(p.stem for p in SCENARIO_DIR.glob("*.toml"))
+    return sorted(p.stem for p in scenarios_dir().glob("*.toml"))
 
 
 def scenario(name: str) -> Scenario:
-    """Load the preset scenario ``name`` from ``assets/scenarios``.
+    """Load the preset scenario ``name`` from the shipped ``assets/scenarios``.
+
+    Only the names :func:`scenario_names` lists are accepted: a name is never turned into
+    a path (use :func:`load_scenario_file` for a file of your own).
 
     Raises:
         ValueError: No such scenario; the message lists the valid names.
 
     """
-    path = SCENARIO_DIR / f"{name}.toml"
-    if not path.is_file():
-        raise ValueError(
-            f"unknown scenario {name!r}; valid scenarios: {', '.join(scenario_names())}"
-        )
-    return load_scenario_file(path)
+    names = scenario_names()
+    if name not in names:
+        shown = name if len(name) <= 40 else name[:40] + "..."
+        raise ValueError(f"unknown scenario {shown!r}; valid scenarios: {', '.join(names)}")
+    return load_scenario_file(scenarios_dir() / f"{name}.toml")
 
 
 def _read_toml(path: Path, depth: int = 0) -> dict[str, Any]:
@@ -296,6 +299,8 @@ def _read_toml(path: Path, depth: int = 0) -> dict[str, Any]:
         return raw
     if depth > 4:
         raise ValueError(f"{path.name}: 'extends' chain too deep")
+    if not isinstance(base, str) or not base.replace("-", "").replace("_", "").isalnum():
+        raise ValueError(f"{path.name}: 'extends' must name a scenario in the same folder")
     base_path = path.with_name(f"{base}.toml")
     if not base_path.is_file():
         raise ValueError(f"{path.name}: extends unknown scenario {base!r}")
@@ -321,7 +326,7 @@ def load_scenario_file(path: str | Path) -> Scenario:
         raise ValueError(
             f"{path.name}: unknown keys {unknown}; valid keys: {', '.join(FIELD_NAMES)}"
         )
-    fields = {k: (dict(v) if k == "thesis" else _freeze(v)) for k, v in raw.items()}
+    fields: dict[str, Any] = {k: (dict(v) if k == "thesis" else _freeze(v)) for k, v in raw.items()}
     try:
         return validate(Scenario(**fields))
     except ValueError as err:

@@ -8,13 +8,13 @@ import time
 
 import numpy as np
 import pytest
+from tools.wire import WireClient
 
 import gyrodemo as gd
-from app.plots import UNITS, pick_unit
-from app.scene import ASPECT, VFOV_RAD, camera_view
-from app.server import App, serve
-from app.session import Session
-from app.wire import WireClient
+from gyrodemo.app.plots import UNITS, pick_unit
+from gyrodemo.app.scene import ASPECT, VFOV_RAD, camera_view
+from gyrodemo.app.server import App, serve
+from gyrodemo.app.session import Session
 
 
 def free_port() -> int:
@@ -213,7 +213,8 @@ def test_the_loop_replays_after_the_motion_and_keeps_the_dragged_goal():
         assert session.last_run_s >= t_goal + 1.0 - 1e-9
         assert np.allclose(session.sim.controller.goal_position, goal)  # goal kept
         start = session.robot.ee_placement(session.sim.controller.q0).translation
-        assert np.allclose(session.latest().path[0], start, atol=1e-6)  # re-anchored
+        # re-anchored (the snapshot after the reset may still be on its way)
+        assert wait_for(lambda: np.allclose(session.latest().path[0], start, atol=1e-6))
         assert np.allclose(session.latest().path[-1], goal)
         session.intent.set_loop(False)
         n = session.resets

@@ -27,7 +27,7 @@ def free_port() -> int:
 
 def test_page_loads_sliders_reach_the_server_and_screenshot():
     sync_api = pytest.importorskip("playwright.sync_api")
-    from app.server import serve
+    from gyrodemo.app.server import serve
 
     app = serve(port=free_port(), block=False, print_status=False)
     try:

@@ -8,6 +8,7 @@ import numpy as np
 
 from gyrodemo import figures
 from gyrodemo.control import Controller
+from gyrodemo.fields import CircleField
 from gyrodemo.report.rows import Extra, Row, Runs, Section, cm, kpg_sweep_row, m, start_label
 from gyrodemo.reproduce import (
     _PLANAR3_LINKS,
@@ -326,6 +327,7 @@ def section_circle(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
         fig_dir / "circle-3dof.png",
     )
     ctrl = Controller(load_robot("planar3"), g.scenario)
+    assert isinstance(ctrl.field, CircleField)  # the preset's path is a circle
     err = ctrl.field.contour_error(g.p)
     t_max = float(g.t[int(np.argmax(err))])
     c = np.asarray(ctrl.field.center[:2])

@@ -1,10 +1,11 @@
 """Load test: N websocket viewers watch one served session; report the real-time factor.
 
-Starts ``python -m app`` in a subprocess (its own GIL, as in real use), opens N viser
-wire clients (:mod:`app.wire`: each reads every message the server sends, as a browser
-tab does, without rendering) and reads the server's status lines.
+Starts ``gyrodemo serve`` in a subprocess (its own GIL, as in real use), opens N viser
+wire clients (:mod:`tools.wire`: each reads every message the server sends, as a browser
+tab does, without rendering) and reads the server's status lines. Run it from the
+repository's root:
 
-    python -m app.loadtest --clients 25 --seconds 35
+    python -m tests.tools.loadtest --clients 25 --seconds 35
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ import sys
 import threading
 import time
 
-from app.wire import watch
+from .wire import watch
 
 STATUS = re.compile(r"real-time factor = ([0-9.na]+)\s+clients = (\d+)")
 
@@ -36,14 +37,14 @@ async def _watchers(url: str, n: int, seconds: float, counts: list[int]) -> None
 def run(clients: int, seconds: float, scenario: str | None = None) -> dict[str, float]:
     """Serve, watch with ``clients`` viewers for ``seconds``; return the measurements."""
     port = _free_port()
-    cmd = [sys.executable, "-m", "app", "--port", str(port)]
+    cmd = [sys.executable, "-m", "gyrodemo", "serve", "--port", str(port)]
     if scenario:
         cmd += ["--scenario", scenario]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     lines: list[str] = []
-    reader = threading.Thread(
-        target=lambda: lines.extend(iter(proc.stdout.readline, "")), daemon=True
-    )
+    stdout = proc.stdout
+    assert stdout is not None  # Popen(stdout=PIPE)
+    reader = threading.Thread(target=lambda: lines.extend(iter(stdout.readline, "")), daemon=True)
     reader.start()
     try:
         end = time.monotonic() + 60
@@ -69,7 +70,7 @@ def run(clients: int, seconds: float, scenario: str | None = None) -> dict[str, 
 
 def main(argv: list[str] | None = None) -> int:
     """Command line: ``--clients N --seconds S [--scenario NAME]``."""
-    parser = argparse.ArgumentParser(prog="python -m app.loadtest")
+    parser = argparse.ArgumentParser(prog="python -m tests.tools.loadtest")
     parser.add_argument("--clients", type=int, default=25)
     parser.add_argument("--seconds", type=float, default=35.0)
     parser.add_argument("--scenario")

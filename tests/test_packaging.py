@@ -1,0 +1,107 @@
+"""What an installed package relies on: its data found through the package, not the repo."""
+
+from __future__ import annotations
+
+import importlib.metadata
+import importlib.resources
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import gyrodemo as gd
+from gyrodemo.app import lessons, viser_compat
+from gyrodemo.paths import robots_dir, scenarios_dir
+
+REPO = Path(__file__).resolve().parents[1]
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+
+def test_data_is_found_through_the_package_not_a_repo_path():
+    root = importlib.resources.files("gyrodemo.assets")
+    names = sorted(p.name.removesuffix(".toml") for p in (root / "scenarios").iterdir())
+    assert gd.scenario_names() == [n for n in names if not n.startswith("__")]
+    assert (root / "robots" / "wam7.urdf").is_file()
+    assert scenarios_dir() == Path(str(root)) / "scenarios"
+    assert robots_dir() == Path(str(root)) / "robots"
+
+
+def test_every_shipped_file_of_the_repo_is_declared_as_package_data():
+    """A file added to assets/ or app/lessons must ship, or the wheel breaks as in issue 7."""
+    config = tomllib.loads((REPO / "pyproject.toml").read_text())["tool"]["setuptools"]
+    declared = config["package-data"]
+    mapped = config["package-dir"]
+    for package, folder in mapped.items():
+        patterns = declared.get(package, [])
+        for path in (REPO / folder).rglob("*"):
+            if path.is_dir() or path.suffix in (".py", ".pyc") or "__pycache__" in path.parts:
+                continue
+            rel = path.relative_to(REPO / folder)
+            assert any(rel.match(p) for p in patterns), f"{folder}/{rel} is not package data"
+
+
+def test_every_scenario_has_a_lesson_read_from_the_package():
+    default = lessons.text("no-such-scenario")
+    assert default.startswith("#")
+    for name in gd.scenario_names():
+        assert lessons.text(name).strip()
+    assert lessons.text("wam7-gyro-axis") != default
+
+
+@pytest.mark.parametrize("name", ["../../pyproject", "/etc/passwd", "line-2dof/../line-2dof"])
+def test_a_scenario_name_is_never_turned_into_a_path(name):
+    with pytest.raises(ValueError, match="unknown scenario"):
+        gd.scenario(name)
+
+
+def test_the_version_is_the_installed_distributions():
+    assert gd.__version__ == importlib.metadata.version("gyrodemo")
+    out = subprocess.run(
+        [sys.executable, "-m", "gyrodemo", "--version"], capture_output=True, text=True, check=True
+    )
+    assert out.stdout.strip() == f"gyrodemo {gd.__version__}"
+
+
+def test_the_library_never_imports_viser():
+    code = (
+        "import sys, gyrodemo as gd, gyrodemo.report, gyrodemo.cli\n"
+        "gd.simulate(gd.with_changes(gd.scenario('line-2dof'), duration_s=0.05))\n"
+        "print(sorted(m for m in sys.modules if m.split('.')[0] == 'viser' or "
+        "m.startswith('gyrodemo.app')))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
+
+
+def test_the_viser_internals_the_app_uses_are_there():
+    """Fails loudly when viser changes: move the pin only together with viser_compat."""
+    assert viser_compat.missing_internals() == []
+    viser_compat.check()
+    deps = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]["dependencies"]
+    (pin,) = [d for d in deps if d.startswith("viser")]
+    major, minor = viser_compat.SUPPORTED_MINOR
+    assert pin == f"viser~={major}.{minor}.0"
+    assert viser_compat.installed_minor() == viser_compat.SUPPORTED_MINOR
+
+
+def test_a_different_viser_is_refused_with_a_message(monkeypatch):
+    monkeypatch.setattr(viser_compat.viser, "__version__", "1.2.0")
+    with pytest.raises(viser_compat.ViserMismatch, match=r"needs viser 1\.1\.x, found 1\.2\.0"):
+        viser_compat.check()
+    monkeypatch.setattr(viser_compat, "INTERNALS", (("viser.ViserServer", "_no_such"),))
+    assert viser_compat.missing_internals() == ["viser.ViserServer._no_such"]
+
+
+def test_a_running_server_has_the_internals_the_app_uses():
+    import viser
+
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        assert viser_compat.missing_internals(server) == []
+    finally:
+        server.stop()
