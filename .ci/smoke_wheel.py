@@ -62,8 +62,11 @@ def main(repo: Path) -> int:
     check(shown == expected, f"gyrodemo list shows all {len(expected)} scenarios")
     check(gd.scenario_names() == expected, "gd.scenario_names() lists the same")
 
-    metrics = json.loads(run(str(BIN / "gyrodemo"), "run", "line-2dof", "--json"))
-    check(metrics["max_path_deviation_m"] < 0.05, f"run line-2dof --json: {metrics}")
+    doc = json.loads(run(str(BIN / "gyrodemo"), "run", "line-2dof", "--json"))
+    metrics = doc["metrics"]
+    check(doc["scenario"] == "line-2dof", "run line-2dof --json names its scenario")
+    check(metrics["final_position_error_m"] < 0.05, f"it reaches the goal: {metrics}")
+    check(metrics["max_gyro_power_w"] < 1e-6, "the gyroscopic force does no work")
 
     for name in gd.robot_names():
         robot = gd.load_robot(name)

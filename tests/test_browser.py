@@ -11,7 +11,8 @@ from pathlib import Path
 import pytest
 
 CHROMIUM = "/usr/bin/chromium"
-SCREENSHOT = Path(__file__).resolve().parents[1] / "docs" / "screenshot.png"
+README_PICTURE = Path(__file__).resolve().parents[1] / "docs" / "screenshot.png"
+"""Rewritten only when GYRODEMO_UPDATE_SCREENSHOT=1, so a test run leaves the tree clean."""
 
 pytestmark = [
     pytest.mark.browser,
@@ -25,7 +26,7 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
-def test_page_loads_sliders_reach_the_server_and_screenshot():
+def test_page_loads_sliders_reach_the_server_and_screenshot(tmp_path):
     sync_api = pytest.importorskip("playwright.sync_api")
     from gyrodemo.app.server import serve
 
@@ -87,11 +88,12 @@ def test_page_loads_sliders_reach_the_server_and_screenshot():
                 time.sleep(0.01)
             app.session.intent.set_slowmo(0.02)
             time.sleep(3.0)
-            SCREENSHOT.parent.mkdir(exist_ok=True)
-            page.screenshot(path=str(SCREENSHOT), timeout=120_000)
+            update = os.environ.get("GYRODEMO_UPDATE_SCREENSHOT") == "1"
+            shot = README_PICTURE if update else tmp_path / "screenshot.png"
+            page.screenshot(path=str(shot), timeout=120_000)
             app.session.intent.set_slowmo(1.0)
             browser.close()
-        assert SCREENSHOT.stat().st_size > 20_000
+        assert shot.stat().st_size > 20_000
         assert not app.draw_errors and not app.session.errors
     finally:
         app.stop()
