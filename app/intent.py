@@ -50,12 +50,20 @@ class Intent:
         self._loop = True
 
     def set_goal(self, position: np.ndarray, rotation: np.ndarray | None = None) -> None:
-        """Ask for a new goal pose (world position (3,), rotation (3, 3) or None)."""
+        """Ask for a new goal pose (world position (3,), rotation (3, 3) or None).
+
+        Raises:
+            ValueError: Not 3 finite coordinates, or not a finite 3x3 rotation.
+
+        """
+        p = np.array(position, dtype=float)
+        R = None if rotation is None else np.array(rotation, dtype=float)
+        if p.shape != (3,) or not np.isfinite(p).all():
+            raise ValueError("the goal position must be 3 finite coordinates")
+        if R is not None and (R.shape != (3, 3) or not np.isfinite(R).all()):
+            raise ValueError("the goal rotation must be a finite 3x3 matrix")
         with self._lock:
-            self._goal = (
-                np.array(position, dtype=float),
-                None if rotation is None else np.array(rotation, dtype=float),
-            )
+            self._goal = (p, R)
 
     def change(self, **changes: Any) -> None:
         """Ask for scenario field changes (validate them first: see Session.propose)."""

@@ -6,6 +6,8 @@ one frame per joint that carries geometry and moves only those frames each frame
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 import pinocchio as pin
 
@@ -43,12 +45,53 @@ class LinkPoser:
         return wxyz, pos
 
 
-def reach_estimate(robot: gd.Robot, samples: int = 1500, seed: int = 0) -> tuple[np.ndarray, float]:
-    """Base point and radius of the workspace, from random configurations.
+class Reach(NamedTuple):
+    """Where the end effector can go: a ball (spatial arms) or an annulus (planar arms)."""
+
+    centre: np.ndarray
+    """The first joint's origin in the world (3,)."""
+    outer: float
+    """Largest distance of the end effector from ``centre`` [m]."""
+    inner: float
+    """Smallest distance kept from ``centre`` [m] (planar arms: the annulus' hole)."""
+    planar: bool
+    """Distances are measured in the arm's plane (z of ``centre``)."""
+
+    def clamp(self, goal: np.ndarray) -> np.ndarray:
+        """``goal`` projected onto the reachable set (unchanged when inside).
+
+        Spatial arms: onto the ball of radius ``outer``; planar arms: in their plane, onto the
+        annulus ``inner`` ≤ r ≤ ``outer``. Raises ValueError for a non-finite goal.
+        """
+        goal = np.asarray(goal, dtype=float)
+        if goal.shape != (3,) or not np.isfinite(goal).all():
+            raise ValueError("the goal must be 3 finite coordinates")
+        offset = goal - self.centre
+        if self.planar:
+            offset[2] = 0.0
+        r = float(np.linalg.norm(offset))
+        if r > self.outer:
+            offset *= self.outer / r
+        elif r < self.inner:
+            offset = (offset / r if r > 1e-9 else np.array([1.0, 0.0, 0.0])) * self.inner
+        out = self.centre + offset
+        if self.planar:
+            out[2] = goal[2]
+        return out
+
+    def bound(self) -> float:
+        """Coordinates beyond this are nonsense, not a far drag (which :meth:`clamp` takes) [m]."""
+        return float(np.abs(self.centre).max() + 100.0 * self.outer + 100.0)
+
+
+def reach_estimate(robot: gd.Robot, samples: int = 1500, seed: int = 0) -> Reach:
+    """Base point and radii of the workspace, from random configurations.
 
     Returns:
-        (centre (3,), radius [m]): the first joint's origin and the largest distance of the
-        end effector from it over ``samples`` random configurations within joint limits.
+        The first joint's origin, the largest distance of the end effector from it over
+        ``samples`` random configurations within joint limits, and an inner radius: for
+        planar arms the smallest such distance (at least 10 % of the outer one, away from
+        the singular base), for spatial arms 0.
 
     """
     model = robot.model
@@ -59,10 +102,12 @@ def reach_estimate(robot: gd.Robot, samples: int = 1500, seed: int = 0) -> tuple
     lo, hi = np.maximum(lo, -np.pi), np.minimum(hi, np.pi)
     pin.framesForwardKinematics(model, data, robot.q_home)
     centre = data.oMi[1].translation.copy() if model.njoints > 1 else np.zeros(3)
-    radius = 0.0
+    radius, closest = 0.0, np.inf
     fid = robot.ee_frame_id
     for _ in range(samples):
         q = lo + (hi - lo) * rng.random(model.nq)
         pin.framesForwardKinematics(model, data, q)
-        radius = max(radius, float(np.linalg.norm(data.oMf[fid].translation - centre)))
-    return centre, radius
+        distance = float(np.linalg.norm(data.oMf[fid].translation - centre))
+        radius, closest = max(radius, distance), min(closest, distance)
+    inner = max(closest, 0.1 * radius) if robot.planar else 0.0
+    return Reach(centre, radius, inner, robot.planar)

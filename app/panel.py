@@ -18,6 +18,7 @@ import viser
 import gyrodemo as gd
 
 from . import lessons
+from .inbound import Gate
 from .scene import Display
 from .session import Session
 from .snapshot import Snapshot
@@ -71,6 +72,7 @@ class Panel:
 
     server: viser.ViserServer
     session: Session
+    gate: Gate
     sliders: dict[str, viser.GuiSliderHandle] = dataclasses.field(default_factory=dict)
     dropdowns: dict[str, viser.GuiDropdownHandle] = dataclasses.field(default_factory=dict)
     toggles: dict[str, viser.GuiCheckboxHandle] = dataclasses.field(default_factory=dict)
@@ -87,11 +89,14 @@ class Panel:
 
     # ------------------------------------------------------------------ changes
     def _refuse(self, event: viser.GuiEvent, err: Exception, handle: Any, old: Any) -> None:
+        """A value the gate let through that the scenario does not take: put it back.
+
+        viser has already shown it to everyone, so the old value goes to everyone; the
+        notice goes to the sender only, rate-limited by the gate.
+        """
+        _show(handle, old)
         if event.client is not None:
-            event.client.add_notification(
-                "Not applied", str(err), color="red", auto_close_seconds=6.0
-            )
-        handle.value = old
+            self.gate.tell(event.client.client_id, handle.label, str(err))
 
     def _bind(
         self, handle: Any, make_changes: Callable[[Any], dict[str, Any]], current: Callable[[], Any]
@@ -110,6 +115,7 @@ class Panel:
         value = shown_value(getattr(sc, field))
         lo, hi = slider_range(field, lo, hi, value)
         h = self.server.gui.add_slider(label, min=lo, max=hi, step=step, initial_value=value)
+        self.gate.number(h, label, *gd.PARAM_RANGES[field])  # the library's range, not the UI's
         self.sliders[field] = h
         self._bind(
             h,
@@ -181,10 +187,14 @@ def _current_of(session: Session, key: str) -> Callable[[], Any]:
     return lambda: getattr(session.scenario, key)
 
 
-def make_panel(server: viser.ViserServer, session: Session) -> Panel:
-    """Build every folder of the panel and wire its callbacks to ``session``."""
+def make_panel(server: viser.ViserServer, session: Session, gate: Gate) -> Panel:
+    """Build every folder of the panel and wire its callbacks to ``session``.
+
+    Every input is registered with ``gate``, which checks each client's value before viser
+    applies it: a control that is not registered takes no input at all.
+    """
     gui = server.gui
-    panel = Panel(server, session)
+    panel = Panel(server, session, gate)
     sc = session.scenario
     panel.readout = gui.add_markdown("t = 0.00 s")
     with gui.add_folder("Scenario & robot"):
@@ -195,6 +205,8 @@ def make_panel(server: viser.ViserServer, session: Session) -> Panel:
         dd_robot = gui.add_dropdown("Robot", gd.robot_names(), initial_value=sc.robot)
         panel.description = gui.add_markdown("")
         panel.dropdowns.update(scenario=dd_sc, robot=dd_robot)
+        gate.choice(dd_sc, "Scenario")
+        gate.choice(dd_robot, "Robot")
 
         @dd_sc.on_update
         def _(event: viser.GuiEvent) -> None:
@@ -220,6 +232,7 @@ def make_panel(server: viser.ViserServer, session: Session) -> Panel:
             ("path", "Path", ("line", "circle", "none")),
         ):
             h = gui.add_dropdown(label, options, initial_value=getattr(sc, key))
+            gate.choice(h, label)
             panel.dropdowns[key] = h
             panel._bind(h, _change_of(key), _current_of(session, key))
         for spec in PATH_SLIDERS:
@@ -233,6 +246,7 @@ def make_panel(server: viser.ViserServer, session: Session) -> Panel:
             ("forces", "Force arrows at EEF", True),
         ):
             panel.toggles[key] = gui.add_checkbox(label, initial_value=on)
+            gate.toggle(panel.toggles[key], label)
         gui.add_markdown(
             "Arrows: **black** velocity · **green** APE · **purple** damping · "
             "**red** gyroscopic. Trail: green on the path → red off it."
@@ -246,7 +260,7 @@ def make_panel(server: viser.ViserServer, session: Session) -> Panel:
 
 
 def _simulation_folder(panel: Panel) -> None:
-    gui, session = panel.server.gui, panel.session
+    gui, session, gate = panel.server.gui, panel.session, panel.gate
     with gui.add_folder("Simulation"):
         panel.play = gui.add_button("Pause")
         step = gui.add_button("Step 10 ms")
@@ -262,6 +276,12 @@ def _simulation_folder(panel: Panel) -> None:
             initial_value=session.intent.loop,
             hint="Replay from the start once both arms have settled (a demo that keeps going)",
         )
+    gate.button(panel.play, "Play/Pause")
+    gate.button(step, "Step 10 ms")
+    gate.button(reset, "Reset")
+    gate.number(slowmo, "Slow motion ×", 0.05, 1.0)
+    gate.toggle(panel.toggles_friction, "Friction")
+    gate.toggle(panel.loop, "Loop")
 
     @panel.play.on_click
     def _(_: viser.GuiEvent) -> None:

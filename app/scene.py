@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 
 import numpy as np
 import viser
@@ -16,6 +17,7 @@ import viser
 import gyrodemo as gd
 from gyrodemo.rotations import wxyz_from_matrix
 
+from .inbound import Gate
 from .kinematics import LinkPoser
 from .meshes import visual_parts
 from .snapshot import ArmView, Snapshot
@@ -145,13 +147,21 @@ class Scene:
 
     Args:
         server: The viser server.
-        on_goal: Called with (position (3,), rotation (3, 3)) when a client drags the goal.
+        on_goal: Called with (position (3,), rotation (3, 3)) when a client drags the goal;
+            the position is already clamped onto the robot's reach.
+        gate: The inbound gate; it is told the goal gizmo's bound.
 
     """
 
-    def __init__(self, server: viser.ViserServer, on_goal) -> None:
+    def __init__(
+        self,
+        server: viser.ViserServer,
+        on_goal: Callable[[np.ndarray, np.ndarray], None],
+        gate: Gate | None = None,
+    ) -> None:
         self.server = server
         self.on_goal = on_goal
+        self.gate = gate
         self.version = -1
         self._frames: dict[str, list[viser.FrameHandle]] = {"arm": [], "ghost": []}
         self._frame_count = 0
@@ -264,7 +274,11 @@ class Scene:
         planar_pose = snap.scenario.orientation == "planar"
         rot = snap.scenario.orientation in ("full", "axis") or planar_pose
         size = gizmo_size(snap)
-        free = (-1000.0, 1000.0)
+        reach = snap.reach
+        if self.gate is not None:
+            self.gate.gizmo("/goal", reach.bound())
+        free = (-1000.0, 1000.0)  # rotations
+        lim = [(float(c - 1.25 * reach.outer), float(c + 1.25 * reach.outer)) for c in reach.centre]
         # planar pose: the z ring turns θ; the z arrow is pinned to the arm's plane
         z_pin = (float(snap.goal[2]), float(snap.goal[2]))
         self.gizmo = self.server.scene.add_transform_controls(
@@ -273,7 +287,7 @@ class Scene:
             disable_rotations=not rot,
             active_axes=(True, True, planar_pose or not planar),
             depth_test=False,
-            translation_limits=(free, free, z_pin if planar else free),
+            translation_limits=(lim[0], lim[1], z_pin if planar else lim[2]),
             rotation_limits=((0.0, 0.0), (0.0, 0.0), free) if planar_pose else (free, free, free),
             position=snap.goal,
             wxyz=wxyz_from_matrix(snap.goal_rotation),
@@ -292,7 +306,11 @@ class Scene:
         @self.gizmo.on_update
         def _(event: viser.TransformControlsEvent) -> None:
             g = event.target
-            self.on_goal(np.array(g.position), gd.rotations.matrix_from_wxyz(g.wxyz))
+            dragged = np.array(g.position, dtype=float)
+            goal = reach.clamp(dragged)
+            if np.linalg.norm(goal - dragged) > 1e-4:
+                g.position = goal  # show every viewer where the goal really is
+            self.on_goal(goal, gd.rotations.matrix_from_wxyz(g.wxyz))
 
     def _frame_camera(self, snap: Snapshot) -> None:
         """Every viewer's camera onto the arm's workspace: start, goal, path and the arm."""

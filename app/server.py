@@ -7,16 +7,19 @@ its share-URL request refused on the server side, so no client can open a public
 
 from __future__ import annotations
 
+import collections
 import dataclasses
 import socket
 import sys
 import threading
 import time
 import traceback
+from typing import Any
 
 import viser
 
 from . import catalog, viser_compat
+from .inbound import Gate
 from .panel import Panel, make_panel
 from .plots import Plots
 from .scene import Scene
@@ -39,8 +42,9 @@ class App:
     plots: Plots
     host: str
     port: int
-    share_requests_refused: list[int]
-    draw_errors: list[str]
+    gate: Gate
+    draw_errors: collections.deque[str]
+    """The latest drawing errors (bounded)."""
     _stop: threading.Event
     _render: threading.Thread | None = None
     frames_drawn: int = 0
@@ -127,8 +131,20 @@ def serve(
     sc = catalog.choose(robot, scenario)
     _check_port_free(host, port)
     server = viser.ViserServer(host=host, port=port, label="gyrodemo", verbose=False)
-    refused: list[int] = []
-    viser_compat.refuse_share_requests(server, refused.append)
+
+    def tell_sender(client_id: int, label: str, reason: str, handle: Any) -> None:
+        client = server.get_clients().get(client_id)
+        if client is None:
+            return
+        client.add_notification(
+            "Not applied", f"{label}: {reason}", color="red", auto_close_seconds=6.0
+        )
+        if handle is not None:
+            viser_compat.restore_value(server, client_id, handle)
+
+    gate = Gate(on_refused=tell_sender)
+    viser_compat.install_gate(server, gate)
+    viser_compat.refuse_share_requests(server, lambda client_id: None)  # and the gate drops them
     server.gui.configure_theme(
         show_share_button=False, control_width="large", show_logo=False, brand_color=(214, 39, 40)
     )
@@ -140,8 +156,8 @@ def serve(
 
     try:
         session = Session(sc, notify=notify)
-        scene = Scene(server, on_goal=session.intent.set_goal)
-        panel = make_panel(server, session)
+        scene = Scene(server, on_goal=session.intent.set_goal, gate=gate)
+        panel = make_panel(server, session, gate)
     except Exception:
         server.stop()
         raise
@@ -156,8 +172,8 @@ def serve(
         plots,
         host,
         server.get_port(),
-        refused,
-        [],
+        gate,
+        collections.deque(maxlen=100),
         threading.Event(),
     )
     session.start()

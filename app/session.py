@@ -9,6 +9,7 @@ request is refused with a message, a diverging run pauses and waits for a reset.
 
 from __future__ import annotations
 
+import collections
 import math
 import threading
 import time
@@ -103,7 +104,8 @@ class Session:
         self.version = 0
         self.status = "running"
         self.rtf = math.nan
-        self.errors: list[str] = []
+        self.errors: collections.deque[str] = collections.deque(maxlen=50)
+        """The latest errors' tracebacks (bounded)."""
         self._snapshot: Snapshot | None = None
         self._snap_lock = threading.Lock()
         self._stop = threading.Event()
@@ -179,6 +181,11 @@ class Session:
         if self._thread is not None:
             self._thread.join(timeout)
             self._thread = None
+
+    @property
+    def simulated_s(self) -> float:
+        """Simulated seconds stepped since the session started (resets do not rewind it)."""
+        return self._simulated_s
 
     @property
     def alive(self) -> bool:
@@ -299,6 +306,7 @@ class Session:
             self._set_goal(*p.goal)
 
     def _set_goal(self, position: np.ndarray, rotation: np.ndarray | None) -> None:
+        position = self.reach.clamp(position)  # a far drag aims at the edge of the reach
         pos = position[:2] if self._robot.planar else position
         mode = self._scenario.orientation
         rot = rotation if mode == "full" else None
@@ -355,7 +363,6 @@ class Session:
         forces = ctrl.task_forces(main.sim.q, main.sim.v) if ctrl.last is not None else {}
         theta = ctrl.task_point(view.ee, view.R)[-1] if ctrl.planar_pose else 0.0
         goal = probe.to_world(ctrl.goal_position, self._robot.planar)[0]
-        centre, radius = self.reach
         self._serial += 1
         snap = Snapshot(
             serial=self._serial,
@@ -371,7 +378,8 @@ class Session:
             path=probe.path_points(ctrl),
             goal=goal,
             goal_rotation=goal_frame(ctrl),
-            reachable=bool(np.linalg.norm(goal - centre) <= 0.98 * radius),
+            reachable=bool(np.linalg.norm(goal - self.reach.centre) <= 0.98 * self.reach.outer),
+            reach=self.reach,
             forces=forces,
             field=probe.field_arrows(ctrl, view.ee, theta) if p.want_field else None,
             plots=self._plots.rows(),

@@ -8,6 +8,8 @@ import numpy as np
 
 import gyrodemo as gd
 
+from .kinematics import Reach
+
 
 @dataclasses.dataclass(frozen=True)
 class ArmView:
@@ -53,6 +55,8 @@ class Snapshot:
     goal_rotation: np.ndarray
     """Goal frame (3, 3): the full goal rotation, or a frame whose z is the goal axis."""
     reachable: bool
+    reach: Reach
+    """Where the goal may be: drags are clamped onto it."""
     forces: dict[str, np.ndarray]
     """World 3-vectors at the EEF: velocity, v_bar, ape, gyro, damping."""
     field: np.ndarray | None

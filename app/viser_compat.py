@@ -8,16 +8,24 @@ installed viser differs, and ``pyproject.toml`` pins viser to that minor version
 
 from __future__ import annotations
 
+import asyncio
+import weakref
 from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
 
 import viser
 from viser import _messages
+from viser.infra import _infra
+
+if TYPE_CHECKING:
+    from .inbound import Gate
 
 SUPPORTED_MINOR = (1, 1)
 """The viser minor version whose internals this module was written against."""
 
 INTERNALS = (
     ("viser.ViserServer", "request_share_url"),
+    ("viser.infra._infra", "_message_consumer"),
     ("viser.infra.WebsockServer", "register_handler"),
     ("viser.infra.WebsockServer", "unregister_handler"),
     ("viser._messages", "ShareUrlRequest"),
@@ -42,12 +50,16 @@ def missing_internals(server: viser.ViserServer | None = None) -> list[str]:
     """The internals the installed viser lacks (of ``server`` too, if one is given)."""
     owners: dict[str, object] = {
         "viser.ViserServer": viser.ViserServer,
+        "viser.infra._infra": _infra,
         "viser.infra.WebsockServer": viser.infra.WebsockServer,
         "viser._messages": _messages,
     }
     missing = [f"{o}.{a}" for o, a in INTERNALS if not hasattr(owners[o], a)]
     if server is not None:
         missing += [f"ViserServer().{a}" for a in SERVER_INTERNALS if not hasattr(server, a)]
+        ws = getattr(server, "_websock_server", None)
+        if ws is not None and not hasattr(ws, "_live_connections"):
+            missing.append("WebsockServer()._live_connections")
     return missing
 
 
@@ -83,3 +95,114 @@ def refuse_share_requests(server: viser.ViserServer, on_refused: Callable[[int],
     ws.unregister_handler(_messages.ShareUrlRequest)  # drops every handler of this type
     ws.register_handler(_messages.ShareUrlRequest, lambda client_id, _msg: on_refused(client_id))
     server.request_share_url = lambda *args, **kwargs: None  # type: ignore[method-assign]
+
+
+# ---------------------------------------------------------------------- the inbound gate
+_GATES: weakref.WeakKeyDictionary[Any, Gate] = weakref.WeakKeyDictionary()
+"""The gate of each gated server, by its ``WebsockServer``."""
+
+_VISER_CONSUMER = _infra._message_consumer
+"""viser's own receive loop (decode a frame, hand it to every handler)."""
+
+
+def install_gate(server: viser.ViserServer, gate: Gate) -> None:
+    """Put ``gate`` in front of viser's dispatch of every message from ``server``'s clients.
+
+    viser 1.1 receives each client's frames in ``viser.infra._infra._message_consumer``
+    (looked up by name when a client connects), decodes them and hands each to the server's
+    and the connection's handlers. This replaces that loop, once per process, by one that,
+    for a gated server's connection:
+
+    - lowers the websocket's message limit from viser's 50 MiB to
+      :data:`~gyrodemo.app.inbound.MAX_MESSAGE_BYTES` (a larger frame closes that one
+      connection with code 1009, "message too big");
+    - drops frames that are not binary or do not decode, instead of ending the connection
+      with a traceback;
+    - hands each message to :meth:`Gate.admit` and passes on only what it returns; held
+      messages are released from the event loop when the client's budget allows.
+
+    Connections of servers without a gate run viser's own loop.
+    """
+    check(server)
+    _GATES[server._websock_server] = gate
+    if _infra._message_consumer is not _gated_consumer:
+        _infra._message_consumer = _gated_consumer
+
+
+def _gate_of(websocket: Any) -> tuple[Gate, int] | None:
+    for ws_server, gate in list(_GATES.items()):
+        for client_id, connection in list(ws_server._live_connections.items()):
+            if connection is websocket:
+                return gate, int(client_id)
+    return None
+
+
+async def _gated_consumer(
+    websocket: Any, handle_message: Callable[[Any], None], message_class: type[Any]
+) -> None:
+    """Receive, gate and dispatch one connection's messages (see :func:`install_gate`)."""
+    from .inbound import MAX_MESSAGE_BYTES
+
+    found = _gate_of(websocket)
+    if found is None:  # a server without a gate (not the app's): viser's own loop
+        await _VISER_CONSUMER(websocket, handle_message, message_class)
+        return
+    gate, client_id = found
+    websocket.protocol.max_message_size = MAX_MESSAGE_BYTES
+    loop = asyncio.get_running_loop()
+
+    def release() -> None:
+        for message in gate.release(client_id):
+            handle_message(message)
+        schedule()
+
+    def schedule() -> None:
+        wait = gate.hold_wait_s(client_id)
+        if wait is not None:
+            loop.call_later(wait, release)
+
+    try:
+        while True:
+            raw = await websocket.recv()
+            if not isinstance(raw, bytes):
+                gate.refuse_undecodable(client_id, len(raw))
+                continue
+            try:
+                message = message_class.deserialize(raw)
+            except Exception:  # noqa: BLE001 - any undecodable frame is dropped
+                gate.refuse_undecodable(client_id, len(raw))
+                continue
+            admitted = gate.admit(client_id, message)
+            if admitted is not None:
+                handle_message(admitted)
+            schedule()
+    finally:
+        gate.forget(client_id)
+
+
+def handle_uuid(handle: Any) -> str:
+    """The uuid by which clients address a GUI handle (viser keeps it in ``_impl``)."""
+    return str(handle._impl.uuid)
+
+
+def restore_value(server: viser.ViserServer, client_id: int, handle: Any) -> bool:
+    """Put one client's copy of a GUI control back to the server's value; False if it left."""
+    return send_to(
+        server, client_id, _messages.GuiUpdateMessage(handle_uuid(handle), {"value": handle.value})
+    )
+
+
+def send_to(server: viser.ViserServer, client_id: int, message: Any) -> bool:
+    """Queue ``message`` for one client only; False if it has left.
+
+    viser's public API sends a server-scoped element's value to every client; a refusal
+    must put the sender's control back without touching anyone else's.
+    """
+    client = server.get_clients().get(client_id)
+    if client is None:
+        return False
+    connection = getattr(client, "_websock_connection", None)
+    if connection is None:
+        raise ViserMismatch(f"viser {viser.__version__}: ClientHandle has no _websock_connection")
+    connection.queue_message(message)
+    return True

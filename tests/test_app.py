@@ -58,7 +58,7 @@ def test_defaults_show_the_effect(app: App):
 
 def test_share_url_request_is_refused(app: App, client: WireClient):
     client.send("ShareUrlRequest")
-    assert wait_for(lambda: len(app.share_requests_refused) >= 1)
+    assert wait_for(lambda: app.gate.stats.share_requests >= 1)
     time.sleep(0.3)
     assert app.server._share_tunnel is None
 

@@ -12,9 +12,11 @@ import threading
 from typing import Any
 
 import msgspec
+import numpy as np
 import viser
 import websockets
 import websockets.sync.client
+import zstandard
 
 SUBPROTOCOL = f"viser-v{viser.__version__}"
 
@@ -33,6 +35,63 @@ CAMERA = {
 """The first camera report: viser counts a client as connected once it has one."""
 
 
+def decode_frame(raw: bytes) -> tuple[list[dict[str, Any]], list[np.ndarray]]:
+    """A server -> client frame: its messages and its binary arrays (viser 1.1's format).
+
+    The frame is [8-byte msgpack size][8-byte compressed size][zstd msgpack][padded buffers];
+    arrays appear in the messages as ``{"__binary_index": i, "dtype": ...}`` placeholders.
+    """
+    size = int.from_bytes(raw[:8], "little")
+    packed = int.from_bytes(raw[8:16], "little")
+    inner = msgspec.msgpack.decode(
+        zstandard.ZstdDecompressor().decompress(raw[16 : 16 + packed], max_output_size=size)
+    )
+    placeholders: dict[int, str] = {}
+
+    def walk(value: Any) -> None:
+        if isinstance(value, dict):
+            if "__binary_index" in value and "dtype" in value:
+                placeholders[int(value["__binary_index"])] = str(value["dtype"])
+            for v in value.values():
+                walk(v)
+        elif isinstance(value, (list, tuple)):
+            for v in value:
+                walk(v)
+
+    walk(inner["messages"])
+    arrays, offset = [], 16 + packed
+    for i, length in enumerate(inner["binaryBufferLengths"]):
+        offset += (8 - offset % 8) % 8
+        arrays.append(np.frombuffer(raw[offset : offset + length], dtype=placeholders.get(i, "u1")))
+        offset += length
+    return list(inner["messages"]), arrays
+
+
+def non_finite_in(raw: bytes) -> list[str]:
+    """Where a frame carries a NaN or an infinity: message types, in the fields or arrays."""
+    messages, arrays = decode_frame(raw)
+    found: list[str] = []
+
+    def walk(value: Any, where: str) -> None:
+        if isinstance(value, float) and not np.isfinite(value):
+            found.append(where)
+        elif isinstance(value, dict):
+            for v in value.values():
+                walk(v, where)
+        elif isinstance(value, (list, tuple)):
+            for v in value:
+                walk(v, where)
+
+    for message in messages:
+        walk(message, str(message.get("type")))
+    found += [
+        f"array {i}"
+        for i, a in enumerate(arrays)
+        if a.dtype.kind == "f" and not np.isfinite(a).all()
+    ]
+    return found
+
+
 def encode(message_type: str, **fields: Any) -> bytes:
     """A client -> server message on the wire (msgpack of the message fields plus type)."""
     return msgspec.msgpack.encode({"type": message_type, **fields})
@@ -46,12 +105,16 @@ class WireClient:
 
     """
 
-    def __init__(self, url: str):
+    def __init__(self, url: str, keep: bool = False):
         self.ws = websockets.sync.client.connect(
             url, subprotocols=[SUBPROTOCOL], max_size=None, open_timeout=10
         )
         self.received = 0
         self.bytes = 0
+        self.largest = 0
+        self.keep = keep
+        self.frames: list[bytes] = []
+        """Every frame received, when ``keep``."""
         self._reader = threading.Thread(target=self._read, daemon=True)
         self._reader.start()
         self.send("ViewerCameraMessage", **CAMERA)
@@ -61,8 +124,20 @@ class WireClient:
             for raw in self.ws:
                 self.received += 1
                 self.bytes += len(raw)
+                self.largest = max(self.largest, len(raw))
+                if self.keep and isinstance(raw, bytes):
+                    self.frames.append(raw)
         except websockets.exceptions.ConnectionClosed:
             pass
+
+    def messages(self) -> list[dict[str, Any]]:
+        """Every message of the kept frames, decoded."""
+        return [m for raw in list(self.frames) for m in decode_frame(raw)[0]]
+
+    @property
+    def open(self) -> bool:
+        """The connection is still up."""
+        return self.ws.close_code is None
 
     def send(self, message_type: str, **fields: Any) -> None:
         """Send one message, e.g. ``send("GuiUpdateMessage", uuid=..., updates={...})``."""

@@ -1,0 +1,393 @@
+"""The one gate every client message passes before viser stores, relays or echoes it.
+
+Every browser is untrusted: it can send any viser message with any uuid it has seen. viser
+applies a ``GuiUpdateMessage`` (every key of it, not just ``value``) to the element's
+server-side state and re-broadcasts it to every client *before* any app callback runs, so
+checks in callbacks come too late. :class:`Gate` runs first, on viser's event loop, for each
+decoded message (``viser_compat.install_gate`` puts it in front of viser's dispatch):
+
+- only the message types the app uses pass: GUI updates of the controls the app registered,
+  drags of its goal gizmo and camera reports; everything else (form-dirty relays, file
+  uploads, scene-node updates and clicks, share requests, ...) is dropped;
+- a GUI update may carry only ``value``; a number must be finite and inside the control's
+  range, a dropdown value one of its options (compared, never loaded), a checkbox a bool, a
+  button press ``True``; a gizmo pose finite and within its bound; a camera report finite;
+- each client has a budget of messages per second; beyond it the latest message per
+  control is held and delivered when the budget allows (latest value wins, nothing lost),
+  so a flood of valid values cannot starve the session thread;
+- a refusal names the control by its label, quotes at most a short prefix of the value and
+  goes only to the sender (``on_refused``), at most a few a second per client; the server
+  log gets at most one line a second for all clients together.
+
+The gate keeps per-client state only while a client is connected (:meth:`Gate.forget`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import sys
+import threading
+import time
+from collections.abc import Callable, Sequence
+from typing import Any
+
+from viser import _messages
+
+from .viser_compat import handle_uuid
+
+MAX_MESSAGE_BYTES = 64 * 1024
+"""Largest client message accepted; a camera report or a GUI update is well under 1 kB.
+
+viser itself accepts 50 MiB per message (for renders and uploads the app does not use)."""
+
+MAX_TEXT = 200
+"""Longest string accepted in any message."""
+
+QUOTE = 40
+"""Characters of a refused value quoted back to its sender."""
+
+MESSAGES_PER_S = 60.0
+BURST = 120.0
+"""Each client's budget: a steady rate and a burst (a 60 Hz drag with a camera is fine)."""
+
+REFUSALS_PER_S = 2.0
+REFUSAL_BURST = 4.0
+"""Refusal notices per client: a flood of bad input shows a few toasts, not thousands."""
+
+LOG_EVERY_S = 1.0
+"""At most one log line per second about refused or dropped messages (all clients)."""
+
+Refused = Callable[[int, str, str, Any], None]
+"""(client id, control label, reason, handle or None) -> None: tell the sender only."""
+
+
+class Refusal(ValueError):
+    """A value a control does not take; the message says what is valid."""
+
+
+def quote(value: object) -> str:
+    """A short, safe rendering of a client's value for a message or a log line."""
+    text = repr(value) if not isinstance(value, str) else repr(value[: QUOTE + 1])
+    return text if len(text) <= QUOTE else text[:QUOTE] + "…"
+
+
+def finite_number(value: object) -> float:
+    """``value`` as a float if it is a finite int or float (not a bool).
+
+    Raises:
+        Refusal: Anything else.
+
+    """
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise Refusal(f"{quote(value)} is not a number")
+    number = float(value)
+    if not math.isfinite(number):
+        raise Refusal(f"{quote(value)} is not a finite number")
+    return number
+
+
+def finite_vector(value: object, n: int, bound: float) -> tuple[float, ...]:
+    """``value`` as ``n`` finite floats each within ±``bound``.
+
+    Raises:
+        Refusal: Wrong length, a non-number, a non-finite or an out-of-bound entry.
+
+    """
+    if not isinstance(value, (list, tuple)) or len(value) != n:
+        raise Refusal(f"expected {n} numbers, got {quote(value)}")
+    out = tuple(finite_number(v) for v in value)
+    if any(abs(v) > bound for v in out):
+        raise Refusal(f"{quote(value)} is outside ±{bound:g}")
+    return out
+
+
+@dataclasses.dataclass(frozen=True)
+class Control:
+    """A registered GUI input: its label and the check of a new value."""
+
+    label: str
+    check: Callable[[Any], Any]
+    """Returns the value to apply, or raises :class:`Refusal` naming what is valid."""
+    handle: Any
+    button: bool = False
+
+
+@dataclasses.dataclass
+class _Budget:
+    """A token bucket."""
+
+    rate: float
+    burst: float
+    tokens: float
+    stamp: float
+
+    def take(self, now: float) -> bool:
+        self.tokens = min(self.burst, self.tokens + (now - self.stamp) * self.rate)
+        self.stamp = now
+        if self.tokens >= 1.0:
+            self.tokens -= 1.0
+            return True
+        return False
+
+    def wait_s(self) -> float:
+        """Seconds until one token is back."""
+        return max(0.0, (1.0 - self.tokens) / self.rate)
+
+
+@dataclasses.dataclass
+class _ClientState:
+    messages: _Budget
+    refusals: _Budget
+    held: dict[str, Any] = dataclasses.field(default_factory=dict)
+    """Latest over-budget message per control key, delivered by :meth:`Gate.release`."""
+    release_scheduled: bool = False
+
+
+@dataclasses.dataclass
+class GateStats:
+    """What the gate did, for tests, the status line and the closing note."""
+
+    admitted: int = 0
+    held: int = 0
+    refused: int = 0
+    dropped: int = 0
+    """Messages of types or targets the app does not use, or undecodable ones."""
+    share_requests: int = 0
+
+
+class Gate:
+    """Checks every client message against the app's registered controls and gizmos.
+
+    Args:
+        on_refused: Tells the sender (only) why a value was not applied.
+        clock: Monotonic seconds (tests pass a fake).
+        log: Where the rate-limited log line goes.
+
+    """
+
+    def __init__(
+        self,
+        on_refused: Refused | None = None,
+        clock: Callable[[], float] = time.monotonic,
+        log: Callable[[str], None] | None = None,
+    ) -> None:
+        self.on_refused: Refused = on_refused or (lambda client, label, reason, handle: None)
+        self.clock = clock
+        self.log = log or (lambda line: print(line, file=sys.stderr, flush=True))
+        self.stats = GateStats()
+        self._controls: dict[str, Control] = {}
+        self._gizmos: dict[str, float] = {}
+        self._clients: dict[int, _ClientState] = {}
+        self._lock = threading.Lock()  # registration comes from other threads
+        self._log_stamp = -math.inf
+        self._log_suppressed = 0
+
+    # ------------------------------------------------------------- registration
+    def register(self, handle: Any, label: str, check: Callable[[Any], Any]) -> None:
+        """Accept value updates of ``handle`` that pass ``check``."""
+        with self._lock:
+            self._controls[handle_uuid(handle)] = Control(label, check, handle)
+
+    def number(self, handle: Any, label: str, lo: float, hi: float) -> None:
+        """A slider or number box: finite values in [lo, hi]."""
+
+        def check(value: Any) -> float:
+            number = finite_number(value)
+            if not lo <= number <= hi:
+                raise Refusal(f"{quote(value)} is outside {lo:g} to {hi:g}")
+            return number
+
+        self.register(handle, label, check)
+
+    def choice(self, handle: Any, label: str) -> None:
+        """A dropdown: one of the options it shows now (compared, never loaded)."""
+
+        def check(value: Any) -> str:
+            options: Sequence[str] = tuple(handle.options)
+            if not isinstance(value, str) or len(value) > MAX_TEXT or value not in options:
+                raise Refusal(f"{quote(value)} is not one of: {', '.join(options)}")
+            return value
+
+        self.register(handle, label, check)
+
+    def toggle(self, handle: Any, label: str) -> None:
+        """A checkbox: True or False."""
+
+        def check(value: Any) -> bool:
+            if not isinstance(value, bool):
+                raise Refusal(f"{quote(value)} is not true or false")
+            return value
+
+        self.register(handle, label, check)
+
+    def button(self, handle: Any, label: str) -> None:
+        """A button: a press is ``True``."""
+
+        def check(value: Any) -> bool:
+            if value is not True:
+                raise Refusal(f"{quote(value)} is not a press")
+            return True
+
+        with self._lock:
+            self._controls[handle_uuid(handle)] = Control(label, check, handle, button=True)
+
+    def gizmo(self, name: str, bound_m: float) -> None:
+        """Transform controls ``name``: finite poses with every coordinate within ±bound."""
+        with self._lock:
+            self._gizmos[name] = float(bound_m)
+
+    def unregister(self, handle: Any) -> None:
+        """Stop accepting updates of ``handle`` (it was removed)."""
+        with self._lock:
+            self._controls.pop(handle_uuid(handle), None)
+
+    # ------------------------------------------------------------------ gating
+    def admit(self, client_id: int, message: Any) -> Any | None:
+        """The message to hand to viser, or None to drop it (refusals are reported).
+
+        Over-budget messages are held (latest per control) and come back through
+        :meth:`release`; the caller schedules that after :meth:`hold_wait_s`.
+        """
+        try:
+            key = self._check(client_id, message)
+        except Refusal as err:
+            self._refuse(client_id, message, str(err))
+            return None
+        if key is None:
+            self._drop(client_id, message)
+            return None
+        state = self._state(client_id)
+        if not state.held and state.messages.take(self.clock()):
+            self.stats.admitted += 1
+            return message
+        state.held[key] = message  # latest wins; delivered by release()
+        self.stats.held += 1
+        return None
+
+    def hold_wait_s(self, client_id: int) -> float | None:
+        """Seconds until held messages can go, or None if a release is already due."""
+        state = self._clients.get(client_id)
+        if state is None or not state.held or state.release_scheduled:
+            return None
+        state.release_scheduled = True
+        return state.messages.wait_s()
+
+    def release(self, client_id: int) -> list[Any]:
+        """Held messages the budget now allows, oldest control first."""
+        state = self._clients.get(client_id)
+        if state is None:
+            return []
+        state.release_scheduled = False
+        out = []
+        now = self.clock()
+        while state.held and state.messages.take(now):
+            key = next(iter(state.held))
+            out.append(state.held.pop(key))
+        self.stats.admitted += len(out)
+        return out
+
+    def forget(self, client_id: int) -> None:
+        """Drop what the gate keeps about a client that left."""
+        self._clients.pop(client_id, None)
+
+    def refuse_undecodable(self, client_id: int, size: int) -> None:
+        """A frame that is not a viser message (or not binary)."""
+        self.stats.dropped += 1
+        self._log_line(f"client {client_id}: dropped an undecodable message of {size} bytes")
+
+    # ---------------------------------------------------------------- checks
+    def _check(self, client_id: int, message: Any) -> str | None:
+        """The control key of an acceptable message, None for one the app does not use.
+
+        Raises:
+            Refusal: A message for a control of the app with a value it does not take.
+
+        """
+        if isinstance(message, _messages.GuiUpdateMessage):
+            control = self._controls.get(message.uuid)
+            if control is None:
+                return None
+            updates = message.updates
+            if not isinstance(updates, dict) or set(updates) != {"value"}:
+                keys = sorted(map(str, updates))[:5] if isinstance(updates, dict) else []
+                raise Refusal(f"only a value may change, not {quote(keys)}")
+            value = control.check(updates["value"])
+            message.updates = {"value": value}
+            return message.uuid
+        if isinstance(message, _messages.TransformControlsUpdateMessage):
+            bound = self._gizmos.get(message.name)
+            if bound is None or message.owner != "":
+                return None
+            finite_vector(message.position, 3, bound)
+            wxyz = finite_vector(message.wxyz, 4, 1.0 + 1e-6)
+            if not 0.5 < math.fsum(c * c for c in wxyz) < 1.5:
+                raise Refusal("the orientation is not a unit quaternion")
+            return f"gizmo:{message.name}"
+        if isinstance(
+            message,
+            (
+                _messages.TransformControlsDragStartMessage,
+                _messages.TransformControlsDragEndMessage,
+            ),
+        ):
+            return f"drag:{message.name}" if message.name in self._gizmos else None
+        if isinstance(message, _messages.ViewerCameraMessage):
+            for field in ("wxyz", "position", "look_at", "up_direction"):
+                finite_vector(getattr(message, field), len(getattr(message, field)), 1e6)
+            for field in ("fov", "near", "far"):
+                finite_number(getattr(message, field))
+            return "camera"
+        if isinstance(message, _messages.ShareUrlRequest):
+            self.stats.share_requests += 1
+        return None
+
+    def _label(self, message: Any) -> tuple[str, Any]:
+        if isinstance(message, _messages.GuiUpdateMessage):
+            control = self._controls.get(message.uuid)
+            if control is not None:
+                return control.label, control.handle
+        if isinstance(message, _messages.TransformControlsUpdateMessage):
+            return "Goal", None
+        if isinstance(message, _messages.ViewerCameraMessage):
+            return "Camera", None
+        return type(message).__name__, None
+
+    def tell(self, client_id: int, label: str, reason: str, handle: Any = None) -> None:
+        """Refuse a value of control ``label``: tell its sender (rate-limited) and log it."""
+        self.stats.refused += 1
+        self._log_line(f"client {client_id}: refused {label}: {reason}")
+        if self._state(client_id).refusals.take(self.clock()):
+            self.on_refused(client_id, label, reason, handle)
+
+    def _refuse(self, client_id: int, message: Any, reason: str) -> None:
+        label, handle = self._label(message)
+        if isinstance(message, _messages.ViewerCameraMessage):
+            self.stats.refused += 1  # a camera is the client's own business: drop quietly
+            self._log_line(f"client {client_id}: refused {label}: {reason}")
+            return
+        self.tell(client_id, label, reason, handle)
+
+    def _drop(self, client_id: int, message: Any) -> None:
+        self.stats.dropped += 1
+        self._log_line(f"client {client_id}: dropped a {type(message).__name__}")
+
+    def _state(self, client_id: int) -> _ClientState:
+        state = self._clients.get(client_id)
+        if state is None:
+            now = self.clock()
+            state = _ClientState(
+                _Budget(MESSAGES_PER_S, BURST, BURST, now),
+                _Budget(REFUSALS_PER_S, REFUSAL_BURST, REFUSAL_BURST, now),
+            )
+            self._clients[client_id] = state
+        return state
+
+    def _log_line(self, line: str) -> None:
+        now = self.clock()
+        if now - self._log_stamp < LOG_EVERY_S:
+            self._log_suppressed += 1
+            return
+        more = f" ({self._log_suppressed} more since the last line)" if self._log_suppressed else ""
+        self._log_stamp, self._log_suppressed = now, 0
+        self.log(f"[gyrodemo] {line}{more}")

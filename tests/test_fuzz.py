@@ -1,0 +1,368 @@
+"""Hostile clients against a real server: each attack of issue 8 and its neighbours.
+
+One in-process server (so an audit hook sees every file it opens) watched by a victim
+client that keeps every frame it receives. Each test attacks over the websocket as a
+scripted browser would, then checks what the class relies on: the victim still receives
+frames with no NaN in them and no oversized message, the session keeps running, no control
+was disabled or removed, the attacker got at most a few refusals, and the server's memory
+and open files stay clean.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import socket
+import sys
+import time
+from collections.abc import Callable, Iterator
+from pathlib import Path
+
+import msgspec
+import numpy as np
+import pytest
+from tools.wire import CAMERA, WireClient, encode, non_finite_in
+
+from gyrodemo.app import inbound
+from gyrodemo.app.server import App, serve
+
+OPENED: list[str] = []
+CALLBACKS: dict[str, int] = {}
+"""Each control's number of update callbacks before the attacks."""
+
+
+def _audit(event: str, args: tuple) -> None:
+    if event == "open" and args and isinstance(args[0], (str, bytes, os.PathLike)):
+        OPENED.append(os.fsdecode(args[0]))
+
+
+sys.addaudithook(_audit)  # stays for the process; it only records paths
+
+
+def rss_mb() -> float:
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1]) / 1024.0
+    return math.nan
+
+
+def wait_for(cond: Callable[[], bool], timeout: float = 10.0) -> bool:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if cond():
+            return True
+        time.sleep(0.02)
+    return cond()
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def app() -> Iterator[App]:
+    app = serve(port=free_port(), block=False, print_status=False)
+    app.gate.log = lambda line: None  # the log's rate limit has its own test
+    try:
+        yield app
+    finally:
+        app.stop()
+
+
+@pytest.fixture(scope="module")
+def victim(app: App) -> Iterator[WireClient]:
+    c = WireClient(f"ws://127.0.0.1:{app.port}", keep=True)
+    assert wait_for(lambda: app.session.latest().t > 0.3 and c.received > 10)
+    yield c
+    c.close()
+
+
+@pytest.fixture(scope="module")
+def baseline(app: App, victim: WireClient) -> dict[str, float]:
+    time.sleep(1.0)
+    CALLBACKS.update({k: len(c.handle._impl.update_cb) for k, c in app.gate._controls.items()})
+    return {"rss_mb": rss_mb()}
+
+
+@pytest.fixture
+def attacker(app: App, victim: WireClient, baseline: dict[str, float]) -> Iterator[WireClient]:
+    c = WireClient(f"ws://127.0.0.1:{app.port}", keep=True)
+    assert wait_for(lambda: len(app.server.get_clients()) >= 2)
+    victim.frames.clear()
+    yield c
+    if c.open:
+        c.close()
+    _the_class_is_fine(app, victim)
+
+
+def _the_class_is_fine(app: App, victim: WireClient) -> None:
+    """What every attack must leave intact."""
+    t0, n0, wall0 = app.session.simulated_s, victim.received, time.monotonic()
+    assert wait_for(lambda: app.session.simulated_s > t0 + 0.3 and victim.received > n0 + 3)
+    simulated = app.session.simulated_s - t0
+    assert simulated > 0.5 * (time.monotonic() - wall0)  # alive and near real time
+    assert victim.open
+    assert app.session.latest().status == "running"
+    assert not app.session.errors and not app.draw_errors
+    for raw in list(victim.frames):
+        assert len(raw) < 2_000_000
+        assert non_finite_in(raw) == []
+    for key, control in app.gate._controls.items():
+        impl = control.handle._impl
+        assert not impl.removed and not getattr(impl, "disabled", False)
+        assert len(impl.update_cb) == CALLBACKS[key], f"{control.label} lost its callback"
+    goal = app.scene.gizmo
+    assert np.isfinite(goal.position).all() and np.isfinite(goal.wxyz).all()
+
+
+def uuid(handle) -> str:
+    return handle._impl.uuid
+
+
+def notices(client: WireClient) -> list[str]:
+    return [m["props"]["body"] for m in client.messages() if m["type"] == "NotificationShowMessage"]
+
+
+# ------------------------------------------------------------------ size and strings
+def test_a_frame_over_the_limit_closes_only_the_senders_connection(app, attacker):
+    rss = rss_mb()
+    attacker.send("GuiUpdateMessage", uuid="x", updates={"value": "a" * (8 << 20)})
+    assert wait_for(lambda: not attacker.open)
+    assert attacker.ws.close_code == 1009  # message too big
+    assert rss_mb() - rss < 20
+
+
+def test_a_long_string_under_the_limit_is_refused_with_a_short_quote(app, victim, attacker):
+    scenario = app.panel.dropdowns["scenario"]
+    before = scenario.value
+    attacker.set_gui(uuid(scenario), "z" * 60_000)
+    assert wait_for(lambda: notices(attacker))
+    (body,) = notices(attacker)
+    assert body.startswith("Scenario: ") and len(body) < 600 and "zzzz" * 20 not in body
+    assert scenario.value == before == app.session.scenario.name
+    assert notices(victim) == []  # to the sender only
+
+
+@pytest.mark.parametrize("name", ["../../pyproject", "/tmp/x/evil", "line-2dof/../../x"])
+def test_a_scenario_name_is_never_a_path(app, victim, attacker, tmp_path, name):
+    OPENED.clear()
+    attacker.set_gui(uuid(app.panel.dropdowns["scenario"]), name)
+    assert wait_for(lambda: notices(attacker))
+    assert "is not one of" in notices(attacker)[0]
+    assert not [p for p in OPENED if "pyproject" in p or "evil" in p or p.endswith("/x")]
+    assert app.session.scenario.name != name
+
+
+# ------------------------------------------------------------ relays and uploads
+def test_form_dirty_relays_and_uploads_are_dropped_not_stored(app, victim, attacker):
+    rss = rss_mb()
+    for i in range(5000):
+        attacker.send("GuiFormDirtyMessage", uuid=f"junk-{i}")
+    for i in range(200):
+        attacker.send(
+            "FileTransferStartUpload",
+            source_component_uuid=uuid(app.panel.sliders["K_p"]),
+            transfer_uuid=f"t{i}",
+            filename="x.bin",
+            mime_type="application/octet-stream",
+            part_count=1,
+            size_bytes=50_000,
+        )
+        attacker.send(
+            "FileTransferPart",
+            source_component_uuid=uuid(app.panel.sliders["K_p"]),
+            transfer_uuid=f"t{i}",
+            part_index=0,
+            content=b"\0" * 50_000,
+        )
+    assert wait_for(lambda: app.gate.stats.dropped >= 5400)
+    assert not [m for m in victim.messages() if m["type"] == "GuiFormDirtyMessage"]
+    late = WireClient(f"ws://127.0.0.1:{app.port}", keep=True)
+    try:
+        assert wait_for(lambda: late.received > 5)
+        assert not [m for m in late.messages() if m["type"] == "GuiFormDirtyMessage"]
+    finally:
+        late.close()
+    assert rss_mb() - rss < 20
+
+
+def test_scene_node_updates_clicks_and_share_requests_do_nothing(app, victim, attacker):
+    shares = app.gate.stats.share_requests
+    for _ in range(300):
+        attacker.send("ShareUrlRequest")
+        attacker.send("ShareUrlDisconnect")
+    attacker.send("SceneNodeUpdateMessage", name="/goal", updates={"visible": False}, owner="")
+    attacker.send("GuiButtonHoldMessage", uuid=uuid(app.panel.play), frequency=1000)
+    assert wait_for(lambda: app.gate.stats.share_requests >= shares + 300)
+    assert app.server._share_tunnel is None
+
+
+# ------------------------------------------------------------------- properties
+@pytest.mark.parametrize(
+    "updates",
+    [
+        {"update_cb": []},
+        {"removed": True},
+        {"value": 5.0, "disabled": True},
+        {"visible": False},
+        {"min": 0, "max": 1e9},
+        {},
+    ],
+)
+def test_only_the_value_of_a_control_may_change(app, attacker, updates):
+    slider = app.panel.sliders["k_pg"]
+    attacker.send("GuiUpdateMessage", uuid=uuid(slider), updates=updates)
+    assert wait_for(lambda: notices(attacker))
+    assert "only a value may change" in notices(attacker)[0]
+    assert slider._impl.update_cb and not slider._impl.removed
+    attacker.set_gui(uuid(slider), 42.0)  # and it still works
+    assert wait_for(lambda: app.session.scenario.k_pg == 42.0)
+
+
+@pytest.mark.parametrize(
+    ("control", "value", "reason"),
+    [
+        ("slowmo", math.nan, "not a finite number"),
+        ("slowmo", math.inf, "not a finite number"),
+        ("slowmo", 50.0, "outside"),
+        ("K_p", -1.0, "outside"),
+        ("K_p", "1e9", "not a number"),
+        ("K_p", True, "not a number"),
+        ("K_p", [1, 2], "not a number"),
+        ("friction", "yes", "not true or false"),
+        ("reset", False, "not a press"),
+        ("ape", 7, "is not one of"),
+    ],
+)
+def test_bad_values_are_refused_naming_the_control(app, attacker, control, value, reason):
+    handles = {
+        "slowmo": next(c.handle for c in app.gate._controls.values() if "Slow" in c.label),
+        "friction": app.panel.toggles_friction,
+        "reset": next(c.handle for c in app.gate._controls.values() if c.label == "Reset"),
+        **app.panel.sliders,
+        **app.panel.dropdowns,
+    }
+    handle = handles[control]
+    before = handle.value
+    resets = app.session.resets
+    attacker.send("GuiUpdateMessage", uuid=uuid(handle), updates={"value": value})
+    assert wait_for(lambda: notices(attacker))
+    (body,) = notices(attacker)
+    label = next(c.label for c in app.gate._controls.values() if c.handle is handle)
+    assert body.startswith(f"{label}: ") and reason in body
+    assert handle.value == before and app.session.resets == resets
+    # the sender's own control is put back to the server's value
+    restore = [
+        m
+        for m in attacker.messages()
+        if m["type"] == "GuiUpdateMessage" and m["uuid"] == uuid(handle)
+    ]
+    assert restore and restore[-1]["updates"]["value"] == before
+
+
+# ------------------------------------------------------------------------ goals
+@pytest.mark.parametrize(
+    "position",
+    [(math.nan, 0.0, 0.0), (1e308, 1e308, 1e308), (math.inf, 0, 0), (0.0, 0.0, 1e6)],
+)
+def test_a_non_finite_or_absurd_goal_is_refused_and_never_relayed(app, victim, attacker, position):
+    goal = app.session.latest().goal.copy()
+    attacker.move_gizmo("/goal", position)
+    assert wait_for(lambda: notices(attacker))
+    assert notices(attacker)[0].startswith("Goal: ")
+    time.sleep(0.3)
+    assert np.allclose(app.session.latest().goal, goal)
+    late = WireClient(f"ws://127.0.0.1:{app.port}", keep=True)
+    try:
+        assert wait_for(lambda: late.received > 5)
+        assert all(non_finite_in(raw) == [] for raw in late.frames)
+    finally:
+        late.close()
+
+
+def test_a_far_goal_is_clamped_onto_the_reach_and_nothing_diverges(app, victim, attacker):
+    attacker.move_gizmo("/goal", (100.0, 100.0, 100.0))
+    reach = app.session.latest().reach
+    assert wait_for(lambda: not app.session.latest().reachable)
+    goal = app.session.latest().goal
+    assert np.linalg.norm(goal - reach.centre) == pytest.approx(reach.outer, rel=1e-6)
+    assert np.allclose(app.scene.gizmo.position, goal, atol=1e-6)  # shown where it is
+    time.sleep(3.0)
+    assert app.session.latest().status == "running"
+    attacker.move_gizmo("/goal", (-0.5, -0.5, 0.2))
+    assert wait_for(lambda: app.session.latest().reachable)
+
+
+def test_nan_camera_reports_are_dropped(app, attacker):
+    refused = app.gate.stats.refused
+    attacker.send("ViewerCameraMessage", **{**CAMERA, "position": [math.nan, 0.0, 0.0]})
+    assert wait_for(lambda: app.gate.stats.refused > refused)
+    assert notices(attacker) == []  # the camera is the client's own business
+
+
+# ------------------------------------------------------------------------ floods
+def test_a_flood_of_bad_names_shows_a_few_notices_to_the_sender_only(app, victim, attacker):
+    for i in range(1900):
+        attacker.set_gui(uuid(app.panel.dropdowns["scenario"]), f"no-such-{i}")
+    assert wait_for(lambda: app.gate.stats.refused > 1000 and len(notices(attacker)) >= 2)
+    time.sleep(0.5)
+    assert len(notices(attacker)) <= inbound.REFUSAL_BURST + 2 * inbound.REFUSALS_PER_S + 2
+    assert notices(victim) == []
+
+
+def test_a_flood_of_valid_values_is_coalesced_latest_wins(app, attacker):
+    slider = app.panel.sliders["k_pg"]
+    for i in range(3000):
+        attacker.set_gui(uuid(slider), float(i % 250))
+    attacker.set_gui(uuid(slider), 77.0)
+    assert wait_for(lambda: app.session.scenario.k_pg == 77.0, timeout=30.0), (
+        app.gate.stats,
+        app.session.scenario.k_pg,
+        slider.value,
+        notices(attacker)[:3],
+        list(app.session.errors)[-1:],
+    )
+    assert app.gate.stats.held > 1000  # most were held and superseded, not all applied
+
+
+def test_thirty_thousand_reset_clicks_cost_a_bounded_number_of_resets(app, attacker):
+    reset = next(c.handle for c in app.gate._controls.values() if c.label == "Reset")
+    resets = app.session.resets
+    t0 = time.monotonic()
+    for _ in range(30_000):
+        attacker.set_gui(uuid(reset), True)
+    assert wait_for(lambda: app.session.resets > resets)
+    time.sleep(1.0)
+    budget = inbound.BURST + inbound.MESSAGES_PER_S * (time.monotonic() - t0) + 5
+    assert app.session.resets - resets <= budget
+
+
+def test_malformed_frames_are_dropped_and_the_connection_survives(app, attacker):
+    dropped = app.gate.stats.dropped
+    attacker.ws.send(b"\xc1\xff not msgpack")
+    attacker.ws.send(encode("NoSuchMessage", uuid="x"))
+    attacker.ws.send(msgspec.msgpack.encode([1, 2, 3]))
+    attacker.ws.send("a text frame")
+    assert wait_for(lambda: app.gate.stats.dropped >= dropped + 4)
+    attacker.set_gui(uuid(app.panel.sliders["k_pg"]), 33.0)
+    assert wait_for(lambda: app.session.scenario.k_pg == 33.0)
+    assert attacker.open
+
+
+def test_reconnect_churn_and_bare_tcp_probes_leave_nothing_behind(app, capfd):
+    for _ in range(50):
+        WireClient(f"ws://127.0.0.1:{app.port}").close()
+    for _ in range(20):
+        with socket.create_connection(("127.0.0.1", app.port)):
+            pass
+    assert wait_for(lambda: len(app.server.get_clients()) <= 1, timeout=15)
+    assert len(app.gate._clients) <= 1
+    out, err = capfd.readouterr()
+    assert "Traceback" not in out + err
+
+
+def test_memory_after_the_attacks_is_flat(app, victim, baseline):
+    """Runs last in this module: RSS within +50 MB of before the first attack."""
+    assert rss_mb() - baseline["rss_mb"] < 50
