@@ -90,8 +90,8 @@ def reach_estimate(robot: gd.Robot, samples: int = 1500, seed: int = 0) -> Reach
     Returns:
         The first joint's origin, the largest distance of the end effector from it over
         ``samples`` random configurations within joint limits, and an inner radius: for
-        planar arms the smallest such distance (at least 10 % of the outer one, away from
-        the singular base), for spatial arms 0.
+        planar arms the smallest such distance, at least a quarter of the outer one (a goal
+        nearer the base folds the arm onto its singular elbow), for spatial arms 0.
 
     """
     model = robot.model
@@ -109,5 +109,5 @@ def reach_estimate(robot: gd.Robot, samples: int = 1500, seed: int = 0) -> Reach
         pin.framesForwardKinematics(model, data, q)
         distance = float(np.linalg.norm(data.oMf[fid].translation - centre))
         radius, closest = max(radius, distance), min(closest, distance)
-    inner = max(closest, 0.1 * radius) if robot.planar else 0.0
+    inner = max(closest, 0.25 * radius) if robot.planar else 0.0
     return Reach(centre, radius, inner, robot.planar)

@@ -18,7 +18,7 @@ from typing import Any
 
 import viser
 
-from . import catalog, viser_compat
+from . import catalog, quiet_logs, viser_compat
 from .inbound import Gate
 from .panel import Panel, make_panel
 from .plots import Plots
@@ -48,6 +48,7 @@ class App:
     _stop: threading.Event
     _render: threading.Thread | None = None
     frames_drawn: int = 0
+    _noise: quiet_logs.HandshakeNoise | None = None
 
     @property
     def url(self) -> str:
@@ -71,6 +72,8 @@ class App:
             self._render.join(5.0)
         self.session.stop()
         self.server.stop()
+        if self._noise is not None:
+            quiet_logs.uninstall(self._noise)
 
     def _render_loop(self, print_status: bool) -> None:
         last_plot = last_status = last_print = 0.0
@@ -176,6 +179,7 @@ def serve(
         collections.deque(maxlen=100),
         threading.Event(),
     )
+    app._noise = quiet_logs.install(lambda line: print(line, file=sys.stderr, flush=True))
     session.start()
     app._render = threading.Thread(
         target=app._render_loop, args=(print_status,), name="gyrodemo-render", daemon=True

@@ -284,6 +284,13 @@ class Session:
 
     # ------------------------------------------------------------------ intent
     def _apply(self, p: Pending) -> None:
+        """Apply what the callbacks asked for, between two ticks.
+
+        After a divergence any change recovers: a switch loads the new run; a gain change,
+        a goal drag or Reset start the arms over from the start (the diverged state is not
+        worth keeping). The status and the pause then agree again: running.
+        """
+        diverged = self.status == "diverged"
         if p.switch is not None:
             kind, name = p.switch
             sc = gd.scenario(name) if kind == "scenario" else catalog.scenario_for_robot(name)
@@ -291,6 +298,9 @@ class Session:
                 self._load(sc)
             except Exception as err:
                 raise ValueError(f"cannot switch to {name}: {err}") from err
+            if diverged:
+                self.status = "running"
+                self.intent.set_paused(False)
             return
         if p.changes:
             sc = gd.with_changes(self._scenario, **p.changes)
@@ -300,7 +310,7 @@ class Session:
             self._dt = self._main.sim.dt
             self._trail_every = max(1, round(TRAIL_DT_S / self._dt))
             self._settled_s = 0.0
-        if p.reset:
+        if p.reset or (diverged and (p.changes or p.goal is not None)):
             self._reset()
         if p.goal is not None:
             self._set_goal(*p.goal)

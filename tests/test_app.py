@@ -153,6 +153,38 @@ def test_a_diverging_run_pauses_notifies_and_resets():
         app.stop()
 
 
+@pytest.mark.parametrize("change", ["switch", "gain", "goal"])
+def test_any_change_after_a_divergence_resumes_a_sane_run(change):
+    app = serve(port=free_port(), block=False, print_status=False)
+    try:
+        app.session.notify = lambda title, body, color: None
+        real_step = app.session.sim.step
+
+        def blow_up() -> None:
+            raise gd.SimulationDiverged("joint speed 999 rad/s > 100 rad/s", time_s=0.0)
+
+        app.session.sim.step = blow_up  # type: ignore[method-assign]
+        assert wait_for(lambda: app.session.latest().status == "diverged")
+        app.session.sim.step = real_step  # type: ignore[method-assign]
+        if change == "switch":
+            app.session.intent.request_switch("scenario", "line-2dof")
+        elif change == "gain":
+            app.session.propose(k_pg=20.0)
+        else:
+            app.session.intent.set_goal(np.array([-0.45, -0.4, 0.3]))
+        assert wait_for(
+            lambda: (
+                app.session.latest().status == "running"
+                and not app.session.latest().paused
+                and app.session.latest().t > 0.3
+            )
+        )
+        assert "running" in app.status_line() and "diverged" not in app.status_line()
+        assert np.isfinite(app.session.latest().main.ee).all()
+    finally:
+        app.stop()
+
+
 def test_stop_releases_the_port():
     port = free_port()
     app = serve(port=port, block=False, print_status=False)
@@ -277,3 +309,46 @@ def test_turning_the_planar_gizmo_sets_the_goal_theta():
         c.close()
     finally:
         app.stop()
+
+
+def _far_goals(reach) -> list[np.ndarray]:
+    c = reach.centre
+    goals = [c + 100.0 * np.array(d) for d in np.vstack([np.eye(3), -np.eye(3)])]
+    goals += [np.array([100.0, 100.0, 100.0]), c.copy()]  # beyond every axis; into the base
+    return [reach.clamp(g) for g in goals]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", gd.scenario_names())
+def test_no_drag_makes_a_preset_diverge(name):
+    """A goal dragged anywhere, clamped onto the reach, runs 1.5 s without diverging."""
+    from gyrodemo.app.kinematics import reach_estimate
+
+    sc = gd.scenario(name)
+    robot = gd.load_robot(sc.robot, ee_frame=sc.ee_frame or None)
+    reach = reach_estimate(robot)
+    for goal in _far_goals(reach):
+        sim = gd.Simulator(robot, sc)
+        for _ in range(int(0.3 / sim.dt)):
+            sim.step()
+        if sc.law == "task":
+            sim.controller.set_goal(goal[:2] if robot.planar else goal)
+        for _ in range(int(1.5 / sim.dt)):
+            sim.step()  # raises SimulationDiverged
+        assert np.isfinite(sim.q).all() and np.isfinite(sim.v).all()
+
+
+def test_reach_clamp_projects_onto_the_ball_or_the_annulus():
+    from gyrodemo.app.kinematics import Reach
+
+    ball = Reach(np.array([0.0, 0.0, 0.5]), 1.0, 0.0, planar=False)
+    inside = np.array([0.3, -0.2, 0.7])
+    assert np.array_equal(ball.clamp(inside), inside)
+    far = ball.clamp(np.array([0.0, 30.0, 0.5]))
+    assert np.allclose(far, [0.0, 1.0, 0.5])
+    ring = Reach(np.zeros(3), 0.5, 0.2, planar=True)
+    assert np.allclose(ring.clamp(np.array([3.0, 4.0, 0.0])), [0.3, 0.4, 0.0])
+    assert np.allclose(ring.clamp(np.array([0.0, 0.1, 0.0])), [0.0, 0.2, 0.0])  # out of the hole
+    assert np.linalg.norm(ring.clamp(np.zeros(3))[:2]) == pytest.approx(0.2)
+    with pytest.raises(ValueError, match="finite"):
+        ball.clamp(np.array([np.nan, 0.0, 0.0]))

@@ -10,6 +10,7 @@ and open files stay clean.
 
 from __future__ import annotations
 
+import logging
 import math
 import os
 import socket
@@ -351,16 +352,20 @@ def test_malformed_frames_are_dropped_and_the_connection_survives(app, attacker)
     assert attacker.open
 
 
-def test_reconnect_churn_and_bare_tcp_probes_leave_nothing_behind(app, capfd):
+def test_reconnect_churn_and_bare_tcp_probes_leave_nothing_behind(app, caplog, capfd):
+    caplog.set_level(logging.DEBUG)
     for _ in range(50):
         WireClient(f"ws://127.0.0.1:{app.port}").close()
     for _ in range(20):
         with socket.create_connection(("127.0.0.1", app.port)):
             pass
     assert wait_for(lambda: len(app.server.get_clients()) <= 1, timeout=15)
+    assert wait_for(lambda: app._noise is not None and app._noise.suppressed >= 19)  # 1 reported
     assert len(app.gate._clients) <= 1
+    assert not [r for r in caplog.records if r.exc_info or "handshake" in r.getMessage()]
     out, err = capfd.readouterr()
     assert "Traceback" not in out + err
+    assert err.count("before a websocket handshake") <= 1
 
 
 def test_memory_after_the_attacks_is_flat(app, victim, baseline):
