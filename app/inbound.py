@@ -62,6 +62,11 @@ Refused = Callable[[int, str, str, Any], None]
 """(client id, control label, reason, handle or None) -> None: tell the sender only."""
 
 
+def _scope(owner: int | None) -> str:
+    """The owner stamp viser puts on a scene node: "" (server) or the client id."""
+    return "" if owner is None else str(owner)
+
+
 class Refusal(ValueError):
     """A value a control does not take; the message says what is valid."""
 
@@ -111,6 +116,8 @@ class Control:
     """Returns the value to apply, or raises :class:`Refusal` naming what is valid."""
     handle: Any
     button: bool = False
+    owner: int | None = None
+    """The one client whose updates count (a per-client control), or None for any."""
 
 
 @dataclasses.dataclass
@@ -177,19 +184,33 @@ class Gate:
         self.log = log or (lambda line: print(line, file=sys.stderr, flush=True))
         self.stats = GateStats()
         self._controls: dict[str, Control] = {}
-        self._gizmos: dict[str, float] = {}
+        self._gizmos: dict[tuple[str, str], float] = {}
+        """Bound of each gizmo by (viser owner scope, name)."""
         self._clients: dict[int, _ClientState] = {}
         self._lock = threading.Lock()  # registration comes from other threads
         self._log_stamp = -math.inf
         self._log_suppressed = 0
 
     # ------------------------------------------------------------- registration
-    def register(self, handle: Any, label: str, check: Callable[[Any], Any]) -> None:
-        """Accept value updates of ``handle`` that pass ``check``."""
-        with self._lock:
-            self._controls[handle_uuid(handle)] = Control(label, check, handle)
+    def register(
+        self,
+        handle: Any,
+        label: str,
+        check: Callable[[Any], Any],
+        owner: int | None = None,
+        button: bool = False,
+    ) -> None:
+        """Accept value updates of ``handle`` that pass ``check`` (only from ``owner``, if set).
 
-    def number(self, handle: Any, label: str, lo: float, hi: float) -> None:
+        Updates of a per-client control from any other client are dropped unseen, as if
+        the control did not exist.
+        """
+        with self._lock:
+            self._controls[handle_uuid(handle)] = Control(label, check, handle, button, owner)
+
+    def number(
+        self, handle: Any, label: str, lo: float, hi: float, owner: int | None = None
+    ) -> None:
         """A slider or number box: finite values in [lo, hi]."""
 
         def check(value: Any) -> float:
@@ -198,9 +219,9 @@ class Gate:
                 raise Refusal(f"{quote(value)} is outside {lo:g} to {hi:g}")
             return number
 
-        self.register(handle, label, check)
+        self.register(handle, label, check, owner)
 
-    def choice(self, handle: Any, label: str) -> None:
+    def choice(self, handle: Any, label: str, owner: int | None = None) -> None:
         """A dropdown: one of the options it shows now (compared, never loaded)."""
 
         def check(value: Any) -> str:
@@ -209,9 +230,19 @@ class Gate:
                 raise Refusal(f"{quote(value)} is not one of: {', '.join(options)}")
             return value
 
-        self.register(handle, label, check)
+        self.register(handle, label, check, owner)
 
-    def toggle(self, handle: Any, label: str) -> None:
+    def text(self, handle: Any, label: str, max_len: int, owner: int | None = None) -> None:
+        """A text box: a string of at most ``max_len`` printable characters."""
+
+        def check(value: Any) -> str:
+            if not isinstance(value, str) or len(value) > max_len or not value.isprintable():
+                raise Refusal(f"expected at most {max_len} printable characters")
+            return value
+
+        self.register(handle, label, check, owner)
+
+    def toggle(self, handle: Any, label: str, owner: int | None = None) -> None:
         """A checkbox: True or False."""
 
         def check(value: Any) -> bool:
@@ -219,9 +250,9 @@ class Gate:
                 raise Refusal(f"{quote(value)} is not true or false")
             return value
 
-        self.register(handle, label, check)
+        self.register(handle, label, check, owner)
 
-    def button(self, handle: Any, label: str) -> None:
+    def button(self, handle: Any, label: str, owner: int | None = None) -> None:
         """A button: a press is ``True``."""
 
         def check(value: Any) -> bool:
@@ -229,18 +260,26 @@ class Gate:
                 raise Refusal(f"{quote(value)} is not a press")
             return True
 
-        with self._lock:
-            self._controls[handle_uuid(handle)] = Control(label, check, handle, button=True)
+        self.register(handle, label, check, owner, button=True)
 
-    def gizmo(self, name: str, bound_m: float) -> None:
-        """Transform controls ``name``: finite poses with every coordinate within ±bound."""
+    def gizmo(self, name: str, bound_m: float, owner: int | None = None) -> None:
+        """Transform controls ``name``: finite poses with every coordinate within ±bound.
+
+        ``owner``: a per-client gizmo (``client.scene``), moved only by that client;
+        None: the server-scoped one.
+        """
         with self._lock:
-            self._gizmos[name] = float(bound_m)
+            self._gizmos[(_scope(owner), name)] = float(bound_m)
 
     def unregister(self, handle: Any) -> None:
         """Stop accepting updates of ``handle`` (it was removed)."""
         with self._lock:
             self._controls.pop(handle_uuid(handle), None)
+
+    def unregister_gizmo(self, name: str, owner: int | None = None) -> None:
+        """Stop accepting drags of a gizmo (it was removed)."""
+        with self._lock:
+            self._gizmos.pop((_scope(owner), name), None)
 
     # ------------------------------------------------------------------ gating
     def admit(self, client_id: int, message: Any) -> Any | None:
@@ -288,8 +327,13 @@ class Gate:
         return out
 
     def forget(self, client_id: int) -> None:
-        """Drop what the gate keeps about a client that left."""
+        """Drop what the gate keeps about a client that left, and its own controls."""
         self._clients.pop(client_id, None)
+        with self._lock:
+            for key in [k for k, c in self._controls.items() if c.owner == client_id]:
+                del self._controls[key]
+            for scope_name in [k for k in self._gizmos if k[0] == _scope(client_id)]:
+                del self._gizmos[scope_name]
 
     def refuse_undecodable(self, client_id: int, size: int) -> None:
         """A frame that is not a viser message (or not binary)."""
@@ -306,7 +350,7 @@ class Gate:
         """
         if isinstance(message, _messages.GuiUpdateMessage):
             control = self._controls.get(message.uuid)
-            if control is None:
+            if control is None or control.owner not in (None, client_id):
                 return None
             updates = message.updates
             if not isinstance(updates, dict) or set(updates) != {"value"}:
@@ -316,8 +360,10 @@ class Gate:
             message.updates = {"value": value}
             return message.uuid
         if isinstance(message, _messages.TransformControlsUpdateMessage):
-            bound = self._gizmos.get(message.name)
-            if bound is None or message.owner != "":
+            if message.owner not in ("", _scope(client_id)):
+                return None  # another client's own gizmo
+            bound = self._gizmos.get((message.owner, message.name))
+            if bound is None:
                 return None
             finite_vector(message.position, 3, bound)
             wxyz = finite_vector(message.wxyz, 4, 1.0 + 1e-6)
@@ -331,7 +377,10 @@ class Gate:
                 _messages.TransformControlsDragEndMessage,
             ),
         ):
-            return f"drag:{message.name}" if message.name in self._gizmos else None
+            known = message.owner in ("", _scope(client_id)) and (
+                (message.owner, message.name) in self._gizmos
+            )
+            return f"drag:{message.name}" if known else None
         if isinstance(message, _messages.ViewerCameraMessage):
             for field in ("wxyz", "position", "look_at", "up_direction"):
                 finite_vector(getattr(message, field), len(getattr(message, field)), 1e6)

@@ -108,6 +108,12 @@ class Intent:
         with self._lock:
             self._slowmo = float(min(1.0, max(0.01, factor)))
 
+    @property
+    def slowmo(self) -> float:
+        """Simulated seconds per wall-clock second."""
+        with self._lock:
+            return self._slowmo
+
     def set_want_field(self, on: bool) -> None:
         """Compute the v̄ arrows for display (costs a little, so only when shown)."""
         with self._lock:

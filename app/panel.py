@@ -1,15 +1,27 @@
-"""The GUI panel: scenario and robot, gains, simulation controls, display toggles, lesson.
+"""The presenter's panel (scenario and robot, simulation, gains, display) and the readout.
+
+A :class:`Panel` is built on one GUI scope: a presenter's own (``client.gui``), so only
+that client sees and drives it, or the server's. Every input is registered with the
+inbound gate for its owner, so no other client can drive it. Several presenters' panels
+agree because :meth:`Panel.sync` shows the truth (the running scenario with its pending
+changes, the intent, the class's :class:`Shared` state) a few times a second, sending only
+values that differ, and leaving alone a control its own presenter touched just now.
 
 Callbacks only validate and write intent (:class:`app.session.Session.propose` and
 ``session.intent``). A value the library refuses is answered with a notification to the
 client that sent it and the control snaps back; nothing reaches the session thread.
-Programmatic updates (``event.client is None``: the panel syncing itself to a new
-scenario) are ignored, so syncing never loops back into intent.
+Programmatic updates (``event.client is None``: the panel syncing itself) are ignored, so
+syncing never loops back into intent.
+
+The :class:`Readout` (time, real-time factor, state, viewers, the scenario's description)
+is server-scoped: every viewer sees it.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import threading
+import time
 from collections.abc import Callable
 from typing import Any
 
@@ -17,11 +29,11 @@ import viser
 
 import gyrodemo as gd
 
-from . import lessons
 from .inbound import Gate
 from .scene import Display
 from .session import Session
 from .snapshot import Snapshot
+from .viser_compat import handle_uuid
 
 # field, label, UI low, UI high, step: clipped to gd.PARAM_RANGES below
 GAIN_SLIDERS: tuple[tuple[str, str, float, float, float], ...] = (
@@ -66,33 +78,95 @@ def slider_range(field: str, lo: float, hi: float, value: float) -> tuple[float,
     return max(plo, min(lo, value)), min(phi, max(hi, value))
 
 
+TOUCH_HOLD_S = 1.0
+"""A control its presenter changed this recently is not overwritten by a sync."""
+
+
+@dataclasses.dataclass
+class Shared:
+    """What every presenter's panel shows alike besides the scenario and the intent."""
+
+    display: Display = dataclasses.field(default_factory=Display)
+    locked: bool = False
+    """The "lock class" switch: later parts (sandboxes, quiz) respect it."""
+
+
+@dataclasses.dataclass
+class Readout:
+    """The server-scoped status line and scenario description every viewer sees."""
+
+    status: viser.GuiMarkdownHandle
+    description: viser.GuiMarkdownHandle
+    shown_scenario: str = ""
+
+    @classmethod
+    def build(cls, server: viser.ViserServer) -> Readout:
+        """Add the readout at the top of the server's panel."""
+        return cls(server.gui.add_markdown("t = 0.00 s"), server.gui.add_markdown(""))
+
+    def show(self, snap: Snapshot, viewers: int) -> None:
+        """Simulated time, real-time factor, state, viewers; the scenario when it changes."""
+        rtf = "–" if snap.rtf != snap.rtf else f"{snap.rtf:.2f}"
+        state = "paused" if snap.paused else "running"
+        if snap.replay_in_s is not None and not snap.paused:
+            state = f"settled, replay in {snap.replay_in_s:.1f} s"
+        if snap.status == "diverged":
+            state = "**diverged: press Reset**"
+        warn = "  \n⚠️ **goal out of reach**" if not snap.reachable else ""
+        self.status.content = (
+            f"t = **{snap.t:.2f} s** · real-time ×{rtf} · {state} · {viewers} viewer(s){warn}"
+        )
+        sc = snap.scenario
+        if sc.name != self.shown_scenario:
+            self.shown_scenario = sc.name
+            self.description.content = f"*{sc.description or sc.name}*  \n{snap.robot.description}"
+
+
 @dataclasses.dataclass
 class Panel:
-    """Every GUI handle, by name."""
+    """Every handle of one presenter's panel, by name.
 
-    server: viser.ViserServer
+    Args:
+        gui: The GUI scope it lives in (``client.gui`` of its presenter, or ``server.gui``).
+        session: The class run it drives.
+        gate: The inbound gate; each input is registered for ``owner``.
+        shared: The class's display toggles and lock, shared by every presenter.
+        owner: The presenter's client id (None: the server-scoped panel, any client).
+
+    """
+
+    gui: Any
     session: Session
     gate: Gate
+    shared: Shared
+    owner: int | None = None
     sliders: dict[str, viser.GuiSliderHandle] = dataclasses.field(default_factory=dict)
     dropdowns: dict[str, viser.GuiDropdownHandle] = dataclasses.field(default_factory=dict)
     toggles: dict[str, viser.GuiCheckboxHandle] = dataclasses.field(default_factory=dict)
-    readout: viser.GuiMarkdownHandle | None = None
-    lesson: viser.GuiMarkdownHandle | None = None
-    description: viser.GuiMarkdownHandle | None = None
     play: viser.GuiButtonHandle | None = None
+    slowmo: viser.GuiSliderHandle | None = None
     toggles_friction: viser.GuiCheckboxHandle | None = None
     loop: viser.GuiCheckboxHandle | None = None
+    lock: viser.GuiCheckboxHandle | None = None
+    viewers: viser.GuiMarkdownHandle | None = None
+    folders: list[Any] = dataclasses.field(default_factory=list)
+    _touched: dict[str, float] = dataclasses.field(default_factory=dict)
+    _propose_lock: threading.Lock = dataclasses.field(default_factory=threading.Lock)
 
-    def display(self) -> Display:
-        """The display toggles as a :class:`Display`."""
-        return Display(**{k: bool(h.value) for k, h in self.toggles.items()})
+    def remove(self) -> None:
+        """Take the panel off its presenter's screen."""
+        for folder in self.folders:
+            folder.remove()
+        self.folders.clear()
 
     # ------------------------------------------------------------------ changes
+    def _touch(self, handle: Any) -> None:
+        self._touched[handle_uuid(handle)] = time.monotonic()
+
     def _refuse(self, event: viser.GuiEvent, err: Exception, handle: Any, old: Any) -> None:
         """A value the gate let through that the scenario does not take: put it back.
 
-        viser has already shown it to everyone, so the old value goes to everyone; the
-        notice goes to the sender only, rate-limited by the gate.
+        The notice goes to the sender only, rate-limited by the gate.
         """
         _show(handle, old)
         if event.client is not None:
@@ -105,17 +179,23 @@ class Panel:
         def _(event: viser.GuiEvent) -> None:
             if event.client is None:
                 return
-            try:
-                self.session.propose(**make_changes(handle.value))
-            except Exception as err:  # noqa: BLE001 - refuse anything, never raise
-                self._refuse(event, err, handle, current())
+            self._touch(handle)
+            # viser runs callbacks on a thread pool, in any order: read the value and
+            # propose it under one lock, so whichever callback runs last proposes the
+            # latest value (reading first and proposing later let an older value win)
+            with self._propose_lock:
+                try:
+                    self.session.propose(**make_changes(handle.value))
+                except Exception as err:  # noqa: BLE001 - refuse anything, never raise
+                    self._refuse(event, err, handle, current())
 
     def _add_slider(self, field: str, label: str, lo: float, hi: float, step: float) -> None:
         sc = self.session.scenario
         value = shown_value(getattr(sc, field))
         lo, hi = slider_range(field, lo, hi, value)
-        h = self.server.gui.add_slider(label, min=lo, max=hi, step=step, initial_value=value)
-        self.gate.number(h, label, *gd.PARAM_RANGES[field])  # the library's range, not the UI's
+        h = self.gui.add_slider(label, min=lo, max=hi, step=step, initial_value=value)
+        # the library's range, not the UI's
+        self.gate.number(h, label, *gd.PARAM_RANGES[field], owner=self.owner)
         self.sliders[field] = h
         self._bind(
             h,
@@ -127,49 +207,57 @@ class Panel:
         return gd.with_changes(self.session.scenario, **self.session.intent.pending_changes())
 
     # ------------------------------------------------------------------ sync
-    def sync(self, snap: Snapshot) -> None:
-        """Show a (new) scenario's values; programmatic, so no intent is written."""
-        sc = snap.scenario
+    def _put(self, handle: Any, value: object) -> None:
+        """Show ``value`` unless it is shown already or the presenter is at this control."""
+        if handle.value == value:
+            return
+        touched = self._touched.get(handle_uuid(handle), -1e9)
+        if time.monotonic() - touched < TOUCH_HOLD_S:
+            return
+        _show(handle, value)
+
+    def sync(self, snap: Snapshot, viewers: int = 0) -> None:
+        """Show the class's truth; programmatic, so no intent is written."""
+        try:
+            sc = self._pending_scenario()
+        except ValueError:
+            sc = snap.scenario
         for field, h in self.sliders.items():
             value = shown_value(getattr(sc, field))
             if value > h.max:
                 h.max = value
             if value < h.min:
                 h.min = value
-            _show(h, value)
+            self._put(h, value)
         names = gd.scenario_names()
         dd = self.dropdowns
-        dd["scenario"].options = names if sc.name in names else [*names, sc.name]
-        _show(dd["scenario"], sc.name)
-        _show(dd["robot"], sc.robot)
-        dd["orientation"].options = (
-            ("none", "planar") if snap.robot.planar else ("none", "full", "axis")
-        )
+        options = names if sc.name in names else [*names, sc.name]
+        if tuple(dd["scenario"].options) != tuple(options):
+            dd["scenario"].options = options
+        self._put(dd["scenario"], sc.name)
+        self._put(dd["robot"], sc.robot)
+        orient = ("none", "planar") if snap.robot.planar else ("none", "full", "axis")
+        if tuple(dd["orientation"].options) != orient:
+            dd["orientation"].options = orient
         for key in ("ape", "orientation", "path"):
-            _show(dd[key], getattr(sc, key))
-        assert self.toggles_friction is not None
-        _show(self.toggles_friction, shown_value(sc.coulomb) > 0.0)
-        if self.description is not None:
-            self.description.content = f"*{sc.description or sc.name}*  \n{snap.robot.description}"
-        if self.lesson is not None:
-            self.lesson.content = lessons.text(sc.name)
-
-    def show_status(self, snap: Snapshot, clients: int) -> None:
-        """Update the readout: simulated time, real-time factor, state."""
-        if self.readout is None:
-            return
-        rtf = "–" if snap.rtf != snap.rtf else f"{snap.rtf:.2f}"
-        state = "paused" if snap.paused else "running"
-        if snap.replay_in_s is not None and not snap.paused:
-            state = f"settled, replay in {snap.replay_in_s:.1f} s"
-        if snap.status == "diverged":
-            state = "**diverged: press Reset**"
-        warn = "  \n⚠️ **goal out of reach**" if not snap.reachable else ""
-        self.readout.content = (
-            f"t = **{snap.t:.2f} s** · real-time ×{rtf} · {state} · {clients} viewer(s){warn}"
-        )
+            self._put(dd[key], getattr(sc, key))
+        assert self.toggles_friction is not None and self.loop is not None
+        self._put(self.toggles_friction, shown_value(sc.coulomb) > 0.0)
+        self._put(self.loop, self.session.intent.loop)
+        if self.slowmo is not None:
+            self._put(self.slowmo, round(self.session.intent.slowmo, 2))
+        for key, toggle in self.toggles.items():
+            self._put(toggle, getattr(self.shared.display, key))
+        if self.lock is not None:
+            self._put(self.lock, self.shared.locked)
         if self.play is not None:
-            self.play.label = "Play" if snap.paused else "Pause"
+            label = "Play" if snap.paused else "Pause"
+            if self.play.label != label:
+                self.play.label = label
+        if self.viewers is not None:
+            text = f"**{viewers}** viewer(s) connected"
+            if self.viewers.content != text:
+                self.viewers.content = text
 
 
 def _show(handle: Any, value: object) -> None:
@@ -187,39 +275,83 @@ def _current_of(session: Session, key: str) -> Callable[[], Any]:
     return lambda: getattr(session.scenario, key)
 
 
-def make_panel(server: viser.ViserServer, session: Session, gate: Gate) -> Panel:
-    """Build every folder of the panel and wire its callbacks to ``session``.
+DISPLAY_TOGGLES = (
+    ("ghost", "Ghost arm (k^g = 0)"),
+    ("trails", "Trails"),
+    ("path", "Desired path"),
+    ("field", "Field arrows v̄"),
+    ("forces", "Force arrows at EEF"),
+)
 
-    Every input is registered with ``gate``, which checks each client's value before viser
-    applies it: a control that is not registered takes no input at all.
+
+def make_panel(
+    gui: Any,
+    session: Session,
+    gate: Gate,
+    shared: Shared,
+    owner: int | None = None,
+    classroom: bool = False,
+) -> Panel:
+    """Build every folder of a presenter's panel and wire its callbacks to ``session``.
+
+    Every input is registered with ``gate`` for ``owner``, which checks each value before
+    viser applies it: a control that is not registered takes no input at all.
+
+    Args:
+        gui: ``client.gui`` of the presenter (or ``server.gui``).
+        session: The class run.
+        gate: The inbound gate.
+        shared: The class's display toggles and lock.
+        owner: The presenter's client id (None for a server-scoped panel).
+        classroom: Add the "Class" folder (viewer count, lock).
+
     """
-    gui = server.gui
-    panel = Panel(server, session, gate)
+    panel = Panel(gui, session, gate, shared, owner)
     sc = session.scenario
-    panel.readout = gui.add_markdown("t = 0.00 s")
-    with gui.add_folder("Scenario & robot"):
+    if classroom:
+        with gui.add_folder("Class", expand_by_default=True) as folder:
+            panel.folders.append(folder)
+            panel.viewers = gui.add_markdown("")
+            panel.lock = gui.add_checkbox(
+                "Lock class",
+                initial_value=shared.locked,
+                hint="Pause and hide students' own experiments until unlocked",
+            )
+            gate.toggle(panel.lock, "Lock class", owner=owner)
+
+            @panel.lock.on_update
+            def _(event: viser.GuiEvent) -> None:
+                assert panel.lock is not None
+                if event.client is not None:
+                    panel._touch(panel.lock)
+                    shared.locked = bool(panel.lock.value)
+
+    with gui.add_folder("Scenario & robot") as folder:
+        panel.folders.append(folder)
         names = gd.scenario_names()
         dd_sc = gui.add_dropdown(
             "Scenario", names if sc.name in names else [*names, sc.name], initial_value=sc.name
         )
         dd_robot = gui.add_dropdown("Robot", gd.robot_names(), initial_value=sc.robot)
-        panel.description = gui.add_markdown("")
         panel.dropdowns.update(scenario=dd_sc, robot=dd_robot)
-        gate.choice(dd_sc, "Scenario")
-        gate.choice(dd_robot, "Robot")
+        gate.choice(dd_sc, "Scenario", owner=owner)
+        gate.choice(dd_robot, "Robot", owner=owner)
 
         @dd_sc.on_update
         def _(event: viser.GuiEvent) -> None:
             if event.client is not None and dd_sc.value != session.scenario.name:
+                panel._touch(dd_sc)
                 session.intent.request_switch("scenario", dd_sc.value)
 
         @dd_robot.on_update
         def _(event: viser.GuiEvent) -> None:
             if event.client is not None and dd_robot.value != session.scenario.robot:
+                panel._touch(dd_robot)
                 session.intent.request_switch("robot", dd_robot.value)
 
     _simulation_folder(panel)
-    with gui.add_folder("Gains", expand_by_default=True):
+    with gui.add_folder("Gains", expand_by_default=True) as folder:
+        panel.folders.append(folder)
         for spec in GAIN_SLIDERS:
             panel._add_slider(*spec)
         for key, label, options in (
@@ -232,40 +364,51 @@ def make_panel(server: viser.ViserServer, session: Session, gate: Gate) -> Panel
             ("path", "Path", ("line", "circle", "none")),
         ):
             h = gui.add_dropdown(label, options, initial_value=getattr(sc, key))
-            gate.choice(h, label)
+            gate.choice(h, label, owner=owner)
             panel.dropdowns[key] = h
             panel._bind(h, _change_of(key), _current_of(session, key))
         for spec in PATH_SLIDERS:
             panel._add_slider(*spec)
-    with gui.add_folder("Display"):
-        for key, label, on in (
-            ("ghost", "Ghost arm (k^g = 0)", True),
-            ("trails", "Trails", True),
-            ("path", "Desired path", True),
-            ("field", "Field arrows v̄", False),
-            ("forces", "Force arrows at EEF", True),
-        ):
-            panel.toggles[key] = gui.add_checkbox(label, initial_value=on)
-            gate.toggle(panel.toggles[key], label)
+    with gui.add_folder("Display") as folder:
+        panel.folders.append(folder)
+        for key, label in DISPLAY_TOGGLES:
+            h = gui.add_checkbox(label, initial_value=getattr(shared.display, key))
+            panel.toggles[key] = h
+            gate.toggle(h, label, owner=owner)
+            h.on_update(_display_setter(panel, key, h))
         gui.add_markdown(
             "Arrows: **black** velocity · **green** APE · **purple** damping · "
             "**red** gyroscopic. Trail: green on the path → red off it."
         )
-
-        @panel.toggles["field"].on_update
-        def _(_: viser.GuiEvent) -> None:
-            session.intent.set_want_field(panel.toggles["field"].value)
-
     return panel
 
 
+def _display_setter(panel: Panel, key: str, handle: Any) -> Callable[[viser.GuiEvent], None]:
+    """A display toggle's callback: the class's display changes for every presenter."""
+
+    def on_update(event: viser.GuiEvent) -> None:
+        if event.client is None:
+            return
+        panel._touch(handle)
+        on = bool(handle.value)
+        panel.shared.display = dataclasses.replace(panel.shared.display, **{key: on})
+        if key == "field":
+            panel.session.intent.set_want_field(on)
+
+    return on_update
+
+
 def _simulation_folder(panel: Panel) -> None:
-    gui, session, gate = panel.server.gui, panel.session, panel.gate
-    with gui.add_folder("Simulation"):
+    gui, session, gate, owner = panel.gui, panel.session, panel.gate, panel.owner
+    with gui.add_folder("Simulation") as folder:
+        panel.folders.append(folder)
         panel.play = gui.add_button("Pause")
         step = gui.add_button("Step 10 ms")
         reset = gui.add_button("Reset")
-        slowmo = gui.add_slider("Slow motion ×", min=0.05, max=1.0, step=0.05, initial_value=1.0)
+        slowmo = gui.add_slider(
+            "Slow motion ×", min=0.05, max=1.0, step=0.05, initial_value=session.intent.slowmo
+        )
+        panel.slowmo = slowmo
         for spec in SIM_SLIDERS:
             panel._add_slider(*spec)
         panel.toggles_friction = gui.add_checkbox(
@@ -276,12 +419,12 @@ def _simulation_folder(panel: Panel) -> None:
             initial_value=session.intent.loop,
             hint="Replay from the start once both arms have settled (a demo that keeps going)",
         )
-    gate.button(panel.play, "Play/Pause")
-    gate.button(step, "Step 10 ms")
-    gate.button(reset, "Reset")
-    gate.number(slowmo, "Slow motion ×", 0.05, 1.0)
-    gate.toggle(panel.toggles_friction, "Friction")
-    gate.toggle(panel.loop, "Loop")
+    gate.button(panel.play, "Play/Pause", owner=owner)
+    gate.button(step, "Step 10 ms", owner=owner)
+    gate.button(reset, "Reset", owner=owner)
+    gate.number(slowmo, "Slow motion ×", 0.05, 1.0, owner=owner)
+    gate.toggle(panel.toggles_friction, "Friction", owner=owner)
+    gate.toggle(panel.loop, "Loop", owner=owner)
 
     @panel.play.on_click
     def _(_: viser.GuiEvent) -> None:
@@ -297,13 +440,17 @@ def _simulation_folder(panel: Panel) -> None:
         session.intent.request_reset()
 
     @panel.loop.on_update
-    def _(_: viser.GuiEvent) -> None:
+    def _(event: viser.GuiEvent) -> None:
         assert panel.loop is not None
-        session.intent.set_loop(panel.loop.value)
+        if event.client is not None:
+            panel._touch(panel.loop)
+            session.intent.set_loop(panel.loop.value)
 
     @slowmo.on_update
-    def _(_: viser.GuiEvent) -> None:
-        session.intent.set_slowmo(slowmo.value)
+    def _(event: viser.GuiEvent) -> None:
+        if event.client is not None:
+            panel._touch(slowmo)
+            session.intent.set_slowmo(slowmo.value)
 
     def friction(on: bool) -> dict[str, Any]:
         preset = session.preset.coulomb

@@ -4,6 +4,10 @@ A port scanner, a browser's speculative preconnect or a bare TCP probe that neve
 request makes websockets log "opening handshake failed" with a 30-line traceback per
 connection. :class:`HandshakeNoise` turns those into one line at most every
 :data:`EVERY_S` seconds, with a count, and lets every other record through.
+
+A client that leaves while its own panel is being built makes viser warn once per GUI
+element ("Queued a ... on a closed connection"); the app expects that (the panel is then
+thrown away), so :func:`install` silences exactly that warning.
 """
 
 from __future__ import annotations
@@ -11,6 +15,7 @@ from __future__ import annotations
 import logging
 import math
 import time
+import warnings
 from collections.abc import Callable
 
 EVERY_S = 10.0
@@ -52,6 +57,9 @@ def install(report: Callable[[str], None]) -> HandshakeNoise:
     """Filter websockets' server logger; returns the filter (remove it with ``uninstall``)."""
     noise = HandshakeNoise(report)
     logging.getLogger(LOGGER).addFilter(noise)
+    warnings.filterwarnings(
+        "ignore", message=r"Queued a \w+ on a closed connection", category=UserWarning
+    )
     return noise
 
 

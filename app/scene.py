@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import threading
+import time
 from collections.abc import Callable
 
 import numpy as np
@@ -142,6 +144,16 @@ def _segments(points: np.ndarray) -> np.ndarray:
     return np.stack([points[:-1], points[1:]], axis=1).astype(np.float32)
 
 
+DRAG_HOLD_S = 0.5
+"""A gizmo its presenter moved this recently is not moved to the class goal."""
+
+
+@dataclasses.dataclass
+class _Gizmo:
+    handle: viser.TransformControlsHandle
+    dragged_at: float = -1e9
+
+
 class Scene:
     """Owns every scene node; :meth:`build` per robot, :meth:`draw` per frame.
 
@@ -162,6 +174,10 @@ class Scene:
         self.server = server
         self.on_goal = on_goal
         self.gate = gate
+        self._snap: Snapshot | None = None
+        self._gizmos: dict[int, _Gizmo] = {}
+        self._presenting: dict[int, viser.ClientHandle] = {}
+        self._gizmo_lock = threading.Lock()
         self.version = -1
         self._frames: dict[str, list[viser.FrameHandle]] = {"arm": [], "ghost": []}
         self._frame_count = 0
@@ -239,6 +255,11 @@ class Scene:
             "/goal/badge", "out of reach", position=(0.0, 0.0, 0.08), visible=not snap.reachable
         )
         self._frame_camera(snap)
+        self._snap = snap
+        with self._gizmo_lock:
+            presenting = list(self._presenting.values())
+        for client in presenting:  # the robot changed: new limits, size, rotations
+            self._make_gizmo(client, snap)
         self.version = snap.version
 
     def _add_arm(self, root: str, joint_ids: list[int], parts, ghost: bool):
@@ -270,28 +291,19 @@ class Scene:
         return frames
 
     def _add_goal(self, snap: Snapshot) -> None:
-        planar = snap.robot.planar
-        planar_pose = snap.scenario.orientation == "planar"
-        rot = snap.scenario.orientation in ("full", "axis") or planar_pose
+        """The goal as everyone sees it: a passive marker (ball, axis, badge) at ``/goal``.
+
+        A presenter's own gizmo, also named ``/goal`` but in that client's scope, shadows
+        the marker for that presenter only, and the marker's children ride on it.
+        """
         size = gizmo_size(snap)
-        reach = snap.reach
-        if self.gate is not None:
-            self.gate.gizmo("/goal", reach.bound())
-        free = (-1000.0, 1000.0)  # rotations
-        lim = [(float(c - 1.25 * reach.outer), float(c + 1.25 * reach.outer)) for c in reach.centre]
-        # planar pose: the z ring turns θ; the z arrow is pinned to the arm's plane
-        z_pin = (float(snap.goal[2]), float(snap.goal[2]))
-        self.gizmo = self.server.scene.add_transform_controls(
+        self.marker = self.server.scene.add_frame(
             "/goal",
-            scale=size,
-            disable_rotations=not rot,
-            active_axes=(True, True, planar_pose or not planar),
-            depth_test=False,
-            translation_limits=(lim[0], lim[1], z_pin if planar else lim[2]),
-            rotation_limits=((0.0, 0.0), (0.0, 0.0), free) if planar_pose else (free, free, free),
+            show_axes=False,
             position=snap.goal,
             wxyz=wxyz_from_matrix(snap.goal_rotation),
         )
+        self._marker_goal = (snap.goal.copy(), snap.goal_rotation.copy())
         self.server.scene.add_icosphere("/goal/ball", radius=0.11 * size, color=(240, 160, 0))
         if snap.scenario.orientation == "axis":
             self.server.scene.add_arrows(
@@ -303,14 +315,98 @@ class Scene:
                 head_length=0.14 * size,
             )
 
-        @self.gizmo.on_update
+    # ----------------------------------------------------------- presenters' gizmos
+    def add_gizmo(self, client: viser.ClientHandle) -> None:
+        """Give a presenter a goal gizmo of its own; drags move the class's goal.
+
+        Before the first :meth:`build` the gizmo is made by that build.
+        """
+        with self._gizmo_lock:
+            self._presenting[client.client_id] = client
+        if self._snap is not None:
+            self._make_gizmo(client, self._snap)
+
+    def _make_gizmo(self, client: viser.ClientHandle, snap: Snapshot) -> None:
+        with self._gizmo_lock:
+            old = self._gizmos.pop(client.client_id, None)
+        if old is not None:
+            old.handle.remove()
+        planar = snap.robot.planar
+        planar_pose = snap.scenario.orientation == "planar"
+        rot = snap.scenario.orientation in ("full", "axis") or planar_pose
+        reach = snap.reach
+        free = (-1000.0, 1000.0)  # rotations
+        lim = [(float(c - 1.25 * reach.outer), float(c + 1.25 * reach.outer)) for c in reach.centre]
+        # planar pose: the z ring turns θ; the z arrow is pinned to the arm's plane
+        z_pin = (float(snap.goal[2]), float(snap.goal[2]))
+        handle = client.scene.add_transform_controls(
+            "/goal",
+            scale=gizmo_size(snap),
+            disable_rotations=not rot,
+            active_axes=(True, True, planar_pose or not planar),
+            depth_test=False,
+            translation_limits=(lim[0], lim[1], z_pin if planar else lim[2]),
+            rotation_limits=((0.0, 0.0), (0.0, 0.0), free) if planar_pose else (free, free, free),
+            position=snap.goal,
+            wxyz=wxyz_from_matrix(snap.goal_rotation),
+        )
+        gizmo = _Gizmo(handle)
+        if self.gate is not None:
+            self.gate.gizmo("/goal", reach.bound(), owner=client.client_id)
+
+        @handle.on_update
         def _(event: viser.TransformControlsEvent) -> None:
+            gizmo.dragged_at = time.monotonic()
             g = event.target
             dragged = np.array(g.position, dtype=float)
             goal = reach.clamp(dragged)
             if np.linalg.norm(goal - dragged) > 1e-4:
-                g.position = goal  # show every viewer where the goal really is
+                g.position = goal  # show the presenter where the goal really is
             self.on_goal(goal, gd.rotations.matrix_from_wxyz(g.wxyz))
+
+        with self._gizmo_lock:
+            if client.client_id in self._presenting:
+                self._gizmos[client.client_id] = gizmo
+                return
+        handle.remove()  # it left while this was made
+
+    def remove_gizmo(self, client_id: int) -> None:
+        """A presenter left (or stopped presenting): drop its gizmo."""
+        with self._gizmo_lock:
+            self._presenting.pop(client_id, None)
+            gizmo = self._gizmos.pop(client_id, None)
+        if self.gate is not None:
+            self.gate.unregister_gizmo("/goal", owner=client_id)
+        if gizmo is not None:
+            try:
+                gizmo.handle.remove()
+            except Exception:  # noqa: BLE001 - the client is gone with its scene
+                pass
+
+    def gizmo_of(self, client_id: int) -> viser.TransformControlsHandle | None:
+        """A presenter's goal gizmo (tests and the app read its pose)."""
+        with self._gizmo_lock:
+            gizmo = self._gizmos.get(client_id)
+        return None if gizmo is None else gizmo.handle
+
+    def _follow_goal(self, snap: Snapshot) -> None:
+        """Marker and presenters' gizmos to the class goal (one presenter may have moved it)."""
+        goal, rotation = snap.goal, snap.goal_rotation
+        last_goal, last_rotation = self._marker_goal
+        if np.allclose(goal, last_goal, atol=1e-6) and np.allclose(rotation, last_rotation):
+            return
+        self._marker_goal = (goal.copy(), rotation.copy())
+        wxyz = wxyz_from_matrix(rotation)
+        self.marker.position, self.marker.wxyz = goal, wxyz
+        now = time.monotonic()
+        with self._gizmo_lock:
+            gizmos = list(self._gizmos.values())
+        for gizmo in gizmos:
+            if now - gizmo.dragged_at < DRAG_HOLD_S:
+                continue  # its presenter is dragging it: do not fight the hand
+            if not np.allclose(gizmo.handle.position, goal, atol=1e-4):
+                gizmo.handle.position = goal
+            gizmo.handle.wxyz = wxyz
 
     def _frame_camera(self, snap: Snapshot) -> None:
         """Every viewer's camera onto the arm's workspace: start, goal, path and the arm."""
@@ -347,6 +443,8 @@ class Scene:
                 self.cup.position = snap.main.ee + snap.main.R[:, 2] * 0.06
                 self.cup.wxyz = wxyz_from_matrix(snap.main.R)
             self.badge.visible = not snap.reachable
+            self._follow_goal(snap)
+        self._snap = snap
 
     @staticmethod
     def _pose_arm(frames: list[viser.FrameHandle], arm: ArmView) -> None:

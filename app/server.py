@@ -1,8 +1,9 @@
-"""Serve the app: ``serve()`` builds the viser server, session, scene, panel and plots.
+"""Serve the app: ``serve()`` builds the viser server, session, scene, classroom and plots.
 
 One session thread steps the physics; one render thread draws its snapshots at 30 Hz
-(plots at 10 Hz) and prints a status line every 10 s. viser's share link is hidden and
-its share-URL request refused on the server side, so no client can open a public tunnel.
+(plots at 10 Hz), keeps every presenter's panel in sync and prints a status line every
+10 s. viser's share link is hidden and its share-URL request refused on the server side,
+so no client can open a public tunnel.
 """
 
 from __future__ import annotations
@@ -14,14 +15,17 @@ import sys
 import threading
 import time
 import traceback
+from collections.abc import Sequence
 from typing import Any
 
 import viser
 
-from . import catalog, quiet_logs, viser_compat
+from . import catalog, lessons, quiet_logs, viser_compat
+from .classroom import Classroom, announce, class_urls
 from .inbound import Gate
-from .panel import Panel, make_panel
+from .panel import Panel, Readout
 from .plots import Plots
+from .roles import Roles
 from .scene import Scene
 from .session import NoticeColor, Session
 
@@ -38,7 +42,8 @@ class App:
     server: viser.ViserServer
     session: Session
     scene: Scene
-    panel: Panel
+    classroom: Classroom
+    readout: Readout
     plots: Plots
     host: str
     port: int
@@ -50,11 +55,28 @@ class App:
     frames_drawn: int = 0
     _noise: quiet_logs.HandshakeNoise | None = None
 
+    urls: tuple[str, ...] = ()
+    """Where students open the app (classroom: this machine's network addresses)."""
+
     @property
     def url(self) -> str:
-        """Where to open the app."""
-        host = "localhost" if self.host in ("127.0.0.1", "0.0.0.0") else self.host
+        """Where to open the app on this machine."""
+        host = "localhost" if self.host in ("127.0.0.1", "0.0.0.0", "::") else self.host
         return f"http://{host}:{self.port}"
+
+    @property
+    def roles(self) -> Roles:
+        """Who presents; the passcode."""
+        return self.classroom.roles
+
+    def panel_of(self, client_id: int) -> Panel:
+        """A presenter's own panel.
+
+        Raises:
+            KeyError: ``client_id`` does not present.
+
+        """
+        return self.classroom.panels[client_id]
 
     def status_line(self) -> str:
         """Simulated time, real-time factor, connected clients."""
@@ -84,18 +106,20 @@ class App:
                 snap = self.session.latest()
                 if snap.version != self.scene.version:
                     self.scene.build(snap)
-                    self.panel.sync(snap)
+                    self.classroom.sync(snap)
                     self.plots.build(snap)
+                    self.plots.lesson.content = lessons.text(snap.scenario.name)
                 if snap.serial != serial:
                     serial = snap.serial
-                    self.scene.draw(snap, self.panel.display())
+                    self.scene.draw(snap, self.classroom.shared.display)
                     self.frames_drawn += 1
                     if t0 - last_plot >= PLOT_S:
                         last_plot = t0
                         self.plots.update(snap)
                 if t0 - last_status >= STATUS_S:
                     last_status = t0
-                    self.panel.show_status(snap, len(self.server.get_clients()))
+                    self.readout.show(snap, self.classroom.viewers())
+                    self.classroom.sync(snap)
                 if print_status and t0 - last_print >= PRINT_S:
                     last_print = t0
                     print(self.status_line(), flush=True)
@@ -109,10 +133,13 @@ class App:
 def serve(
     robot: str | None = None,
     scenario: str | None = None,
-    host: str = "127.0.0.1",
+    host: str | None = None,
     port: int = 8080,
     block: bool = True,
     print_status: bool = True,
+    classroom: bool = False,
+    passcode: str | None = None,
+    urls: Sequence[str] = (),
 ) -> App:
     """Start the app.
 
@@ -120,10 +147,15 @@ def serve(
         robot: A robot name (``gd.robot_names()``); default: the scenario's robot.
         scenario: A scenario name (``gd.scenario_names()``); default: ``wam7-gyro-axis``
             (see :data:`gyrodemo.app.catalog.DEFAULT_SCENARIO`), else a preset for ``robot``.
-        host: Interface to bind; 127.0.0.1 unless you mean to share on a network.
+        host: Interface to bind; default 127.0.0.1, or every interface (0.0.0.0) for a
+            classroom.
         port: TCP port.
         block: Serve until Ctrl-C, then stop; False returns the running :class:`App`.
         print_status: Print the URL and a status line every 10 s.
+        classroom: Clients are viewers until they enter the passcode (else all present).
+        passcode: The presenter passcode (classroom); default: a random one.
+        urls: Where students open the app, shown in the join panel (classroom); default:
+            this machine's network addresses.
 
     Raises:
         ValueError: Unknown robot or scenario (the message lists the valid ones).
@@ -131,6 +163,8 @@ def serve(
 
     """
     viser_compat.check()
+    if host is None:
+        host = "0.0.0.0" if classroom else "127.0.0.1"
     sc = catalog.choose(robot, scenario)
     _check_port_free(host, port)
     server = viser.ViserServer(host=host, port=port, label="gyrodemo", verbose=False)
@@ -158,26 +192,31 @@ def serve(
             client.add_notification(title, body, color=color, auto_close_seconds=8.0)
 
     try:
+        roles = Roles(classroom, passcode) if passcode else Roles(classroom)
+        if classroom and not urls:
+            urls = class_urls(host, server.get_port())
         session = Session(sc, notify=notify)
         scene = Scene(server, on_goal=session.intent.set_goal, gate=gate)
-        panel = make_panel(server, session, gate)
+        readout = Readout.build(server)
+        room = Classroom(server, session, gate, scene, roles, urls)
     except Exception:
         server.stop()
         raise
     plots = Plots(server)
-    panel.lesson = plots.lesson
     _replay_for_first_viewer(server, session)
     app = App(
         server,
         session,
         scene,
-        panel,
+        room,
+        readout,
         plots,
         host,
         server.get_port(),
         gate,
         collections.deque(maxlen=100),
         threading.Event(),
+        urls=tuple(urls),
     )
     app._noise = quiet_logs.install(lambda line: print(line, file=sys.stderr, flush=True))
     session.start()
@@ -186,7 +225,18 @@ def serve(
     )
     app._render.start()
     if print_status:
-        print(f"[gyrodemo] serving {sc.name} on {sc.robot}: open {app.url}", flush=True)
+        if classroom:
+            print(f"[gyrodemo] serving {sc.name} on {sc.robot} to a class", flush=True)
+            print(announce(app.urls, roles.passcode), flush=True)
+        else:
+            print(f"[gyrodemo] serving {sc.name} on {sc.robot}: open {app.url}", flush=True)
+        if not classroom and host not in ("127.0.0.1", "localhost", "::1"):
+            print(
+                f"[gyrodemo] warning: serving on {host} without --classroom: anyone who can "
+                "reach this port drives the run; use --classroom for a class",
+                file=sys.stderr,
+                flush=True,
+            )
     if block:
         try:
             while True:

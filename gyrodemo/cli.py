@@ -92,7 +92,14 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 def _cmd_serve(args: argparse.Namespace) -> int:
     from gyrodemo.app.server import serve  # type: ignore[import-not-found]  # app/ is mapped in
 
-    serve(robot=args.robot, scenario=args.scenario, host=args.host, port=args.port)
+    serve(
+        robot=args.robot,
+        scenario=args.scenario,
+        host=args.host,
+        port=args.port,
+        classroom=args.classroom,
+        passcode=args.passcode,
+    )
     return 0
 
 
@@ -109,8 +116,20 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("serve", help="start the browser app")
     p.add_argument("--robot", choices=robot_names(), default=None)
     p.add_argument("--scenario", default=None, help="preset scenario (see `gyrodemo list`)")
-    p.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1)")
+    p.add_argument(
+        "--host",
+        default=None,
+        help="address to bind (default 127.0.0.1; with --classroom every interface)",
+    )
     p.add_argument("--port", type=int, default=8080)
+    p.add_argument(
+        "--classroom",
+        action="store_true",
+        help="a class: students watch, presenters enter the passcode to drive the run",
+    )
+    p.add_argument(
+        "--passcode", default=None, help="the presenter passcode (default: a random one)"
+    )
     p.set_defaults(func=_cmd_serve)
 
     p = sub.add_parser("run", help="simulate one scenario headless")

@@ -42,9 +42,15 @@ def app():
 @pytest.fixture(scope="module")
 def client(app: App):
     c = WireClient(f"ws://127.0.0.1:{app.port}")
-    assert wait_for(lambda: len(app.server.get_clients()) == 1)
+    assert wait_for(lambda: len(app.server.get_clients()) == 1 and len(app.classroom.panels) == 1)
+    assert wait_for(lambda: c.gizmo_owner() is not None)
     yield c
     c.close()
+
+
+def panel(app: App):
+    """The newest presenter's panel (on loopback every client presents)."""
+    return app.panel_of(max(app.classroom.panels))
 
 
 def test_defaults_show_the_effect(app: App):
@@ -76,26 +82,26 @@ def test_dragging_the_goal_moves_the_eef_toward_it(app: App, client: WireClient)
 
 
 def test_a_gain_from_a_client_reaches_the_controller(app: App, client: WireClient):
-    client.set_gui(app.panel.sliders["k_pg"]._impl.uuid, 55.0)
+    client.set_gui(panel(app).sliders["k_pg"]._impl.uuid, 55.0)
     assert wait_for(lambda: app.session.sim.controller.k_pg == 55.0)
     assert app.session.ghost.controller.k_pg == 0.0  # the ghost stays at k^g = 0
 
 
 def test_per_joint_damping_is_scaled_not_flattened(app: App, client: WireClient):
     before = np.asarray(app.session.scenario.C_d, dtype=float)
-    client.set_gui(app.panel.sliders["C_d"]._impl.uuid, 2.0 * before.max())
+    client.set_gui(panel(app).sliders["C_d"]._impl.uuid, 2.0 * before.max())
     assert wait_for(lambda: np.allclose(app.session.scenario.C_d, 2.0 * before))
 
 
 def test_bad_values_are_refused_and_nothing_dies(app: App, client: WireClient):
     K_p = app.session.scenario.K_p
-    client.set_gui(app.panel.sliders["K_p"]._impl.uuid, 1e9)  # beyond PARAM_RANGES
-    client.set_gui(app.panel.dropdowns["orientation"]._impl.uuid, "planar")  # not for a WAM
-    client.set_gui(app.panel.dropdowns["ape"]._impl.uuid, "bogus")
+    client.set_gui(panel(app).sliders["K_p"]._impl.uuid, 1e9)  # beyond PARAM_RANGES
+    client.set_gui(panel(app).dropdowns["orientation"]._impl.uuid, "planar")  # not for a WAM
+    client.set_gui(panel(app).dropdowns["ape"]._impl.uuid, "bogus")
     time.sleep(0.5)
     assert app.session.scenario.K_p == K_p
     assert app.session.scenario.orientation == "axis"
-    assert wait_for(lambda: app.panel.sliders["K_p"].value == K_p)  # the slider snapped back
+    assert wait_for(lambda: panel(app).sliders["K_p"].value == K_p)  # the slider snapped back
     with pytest.raises(ValueError, match="K_p"):
         app.session.propose(K_p=-1.0)
     t = app.session.latest().t
@@ -113,14 +119,14 @@ def test_an_unreachable_goal_is_flagged_and_survived(app: App, client: WireClien
 
 
 def test_switching_robot_rebuilds_scene_and_keeps_running(app: App, client: WireClient):
-    client.set_gui(app.panel.dropdowns["robot"]._impl.uuid, "planar2")
+    client.set_gui(panel(app).dropdowns["robot"]._impl.uuid, "planar2")
     assert wait_for(
         lambda: app.scene.version == app.session.version and app.session.robot.name == "planar2"
     )
     t = app.session.latest().t
     assert wait_for(lambda: app.session.latest().t > t + 0.2)
-    assert app.panel.dropdowns["scenario"].value == app.session.scenario.name
-    client.set_gui(app.panel.dropdowns["scenario"]._impl.uuid, "wam7-gyro-axis")
+    assert panel(app).dropdowns["scenario"].value == app.session.scenario.name
+    client.set_gui(panel(app).dropdowns["scenario"]._impl.uuid, "wam7-gyro-axis")
     assert wait_for(
         lambda: app.session.robot.name == "wam7" and app.scene.version == app.session.version
     )
@@ -291,6 +297,7 @@ def test_turning_the_planar_gizmo_sets_the_goal_theta():
         c = WireClient(f"ws://127.0.0.1:{app.port}")
         assert wait_for(lambda: len(app.server.get_clients()) == 1)
         assert wait_for(lambda: app.session.resets == 1)  # the first viewer's replay is done
+        assert wait_for(lambda: c.gizmo_owner() is not None)  # its own gizmo arrived
         theta = 0.6
         wxyz = (np.cos(theta / 2), 0.0, 0.0, np.sin(theta / 2))
         c.move_gizmo("/goal", (0.1, 0.35, 0.0), wxyz)

@@ -97,3 +97,70 @@ def test_page_loads_sliders_reach_the_server_and_screenshot(tmp_path):
         assert not app.draw_errors and not app.session.errors
     finally:
         app.stop()
+
+
+def test_a_presenter_and_a_viewer_in_two_browsers(tmp_path):
+    sync_api = pytest.importorskip("playwright.sync_api")
+    from gyrodemo.app.server import serve
+
+    app = serve(
+        host="127.0.0.1",
+        port=free_port(),
+        block=False,
+        print_status=False,
+        classroom=True,
+        passcode="correct-horse",
+        urls=("http://192.0.2.7:8080",),
+    )
+    try:
+        with sync_api.sync_playwright() as p:
+            browser = p.chromium.launch(
+                executable_path=CHROMIUM,
+                args=["--no-sandbox", "--disable-gpu", "--disable-background-networking"],
+            )
+            viewer = browser.new_context(viewport={"width": 1280, "height": 720}).new_page()
+            presenter = browser.new_context(viewport={"width": 1600, "height": 900}).new_page()
+            for page in (viewer, presenter):
+                page.goto(app.url)
+                page.wait_for_selector("canvas", timeout=60_000)
+                page.get_by_text("Presenter", exact=True).first.wait_for(timeout=60_000)
+
+            # the presenter opens the Presenter folder, types the passcode, presses Present
+            presenter.get_by_text("Presenter", exact=True).first.evaluate("e => e.click()")
+            row = presenter.get_by_text("Passcode", exact=True).first.locator(
+                "xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]"
+            )
+            box = row.locator("input").first
+            box.fill("correct-horse")
+            box.press("Enter")
+            present = presenter.locator("button:visible").filter(has_text=re.compile(r"^Present$"))
+            present.first.evaluate("e => e.click()")
+            presenter.get_by_text("k_p^g gyro pos", exact=True).first.wait_for(timeout=30_000)
+            assert len(app.classroom.panels) == 1
+
+            # the viewer has no control that changes the class run, and no gizmo
+            time.sleep(1.0)
+            for label in ("k_p^g gyro pos", "Reset", "Scenario", "Lock class"):
+                assert viewer.get_by_text(label, exact=True).count() == 0, label
+            assert app.scene.gizmo_of(next(iter(app.classroom.panels))) is not None
+
+            # the presenter pauses; the viewer's readout says so
+            pause = presenter.locator("button:visible").filter(has_text=re.compile(r"^Pause$"))
+            pause.first.evaluate("e => e.click()")
+            viewer.get_by_text("paused", exact=False).first.wait_for(timeout=20_000)
+            assert app.session.intent.paused
+
+            # the viewer opens the join panel: the URL and its QR code
+            viewer.get_by_text("Join this class", exact=True).first.evaluate("e => e.click()")
+            viewer.get_by_text("http://192.0.2.7:8080", exact=False).first.wait_for(timeout=20_000)
+            time.sleep(1.0)
+            viewer.screenshot(path=str(tmp_path / "viewer.png"), timeout=120_000)
+            presenter.screenshot(path=str(tmp_path / "presenter.png"), timeout=120_000)
+            if os.environ.get("GYRODEMO_UPDATE_SCREENSHOT") == "1":
+                viewer.screenshot(path="/tmp/gyrodemo-viewer.png", timeout=120_000)
+                presenter.screenshot(path="/tmp/gyrodemo-presenter.png", timeout=120_000)
+            browser.close()
+        assert (tmp_path / "viewer.png").stat().st_size > 20_000
+        assert not app.draw_errors and not app.session.errors
+    finally:
+        app.stop()

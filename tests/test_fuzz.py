@@ -28,8 +28,6 @@ from gyrodemo.app import inbound
 from gyrodemo.app.server import App, serve
 
 OPENED: list[str] = []
-CALLBACKS: dict[str, int] = {}
-"""Each control's number of update callbacks before the attacks."""
 
 
 def _audit(event: str, args: tuple) -> None:
@@ -83,14 +81,16 @@ def victim(app: App) -> Iterator[WireClient]:
 @pytest.fixture(scope="module")
 def baseline(app: App, victim: WireClient) -> dict[str, float]:
     time.sleep(1.0)
-    CALLBACKS.update({k: len(c.handle._impl.update_cb) for k, c in app.gate._controls.items()})
     return {"rss_mb": rss_mb()}
 
 
 @pytest.fixture
 def attacker(app: App, victim: WireClient, baseline: dict[str, float]) -> Iterator[WireClient]:
+    before = set(app.server.get_clients())
     c = WireClient(f"ws://127.0.0.1:{app.port}", keep=True)
-    assert wait_for(lambda: len(app.server.get_clients()) >= 2)
+    assert wait_for(lambda: set(app.server.get_clients()) - before)
+    (c.client_id,) = set(app.server.get_clients()) - before  # type: ignore[attr-defined]
+    assert wait_for(lambda: c.client_id in app.classroom.panels and c.gizmo_owner() is not None)
     victim.frames.clear()
     yield c
     if c.open:
@@ -110,16 +110,24 @@ def _the_class_is_fine(app: App, victim: WireClient) -> None:
     for raw in list(victim.frames):
         assert len(raw) < 2_000_000
         assert non_finite_in(raw) == []
-    for key, control in app.gate._controls.items():
+    for control in list(app.gate._controls.values()):
         impl = control.handle._impl
         assert not impl.removed and not getattr(impl, "disabled", False)
-        assert len(impl.update_cb) == CALLBACKS[key], f"{control.label} lost its callback"
-    goal = app.scene.gizmo
-    assert np.isfinite(goal.position).all() and np.isfinite(goal.wxyz).all()
+        assert impl.update_cb, f"{control.label} lost its callback"
+    marker = app.scene.marker
+    assert np.isfinite(marker.position).all() and np.isfinite(marker.wxyz).all()
+    for client_id in list(app.classroom.panels):
+        gizmo = app.scene.gizmo_of(client_id)
+        assert gizmo is None or np.isfinite(gizmo.position).all()
 
 
 def uuid(handle) -> str:
     return handle._impl.uuid
+
+
+def own(app: App, client: WireClient):
+    """The panel of ``client`` (on loopback every client presents, attackers too)."""
+    return app.panel_of(client.client_id)  # type: ignore[attr-defined]
 
 
 def notices(client: WireClient) -> list[str]:
@@ -136,7 +144,7 @@ def test_a_frame_over_the_limit_closes_only_the_senders_connection(app, attacker
 
 
 def test_a_long_string_under_the_limit_is_refused_with_a_short_quote(app, victim, attacker):
-    scenario = app.panel.dropdowns["scenario"]
+    scenario = own(app, attacker).dropdowns["scenario"]
     before = scenario.value
     attacker.set_gui(uuid(scenario), "z" * 60_000)
     assert wait_for(lambda: notices(attacker))
@@ -149,7 +157,7 @@ def test_a_long_string_under_the_limit_is_refused_with_a_short_quote(app, victim
 @pytest.mark.parametrize("name", ["../../pyproject", "/tmp/x/evil", "line-2dof/../../x"])
 def test_a_scenario_name_is_never_a_path(app, victim, attacker, tmp_path, name):
     OPENED.clear()
-    attacker.set_gui(uuid(app.panel.dropdowns["scenario"]), name)
+    attacker.set_gui(uuid(own(app, attacker).dropdowns["scenario"]), name)
     assert wait_for(lambda: notices(attacker))
     assert "is not one of" in notices(attacker)[0]
     assert not [p for p in OPENED if "pyproject" in p or "evil" in p or p.endswith("/x")]
@@ -164,7 +172,7 @@ def test_form_dirty_relays_and_uploads_are_dropped_not_stored(app, victim, attac
     for i in range(200):
         attacker.send(
             "FileTransferStartUpload",
-            source_component_uuid=uuid(app.panel.sliders["K_p"]),
+            source_component_uuid=uuid(own(app, attacker).sliders["K_p"]),
             transfer_uuid=f"t{i}",
             filename="x.bin",
             mime_type="application/octet-stream",
@@ -173,7 +181,7 @@ def test_form_dirty_relays_and_uploads_are_dropped_not_stored(app, victim, attac
         )
         attacker.send(
             "FileTransferPart",
-            source_component_uuid=uuid(app.panel.sliders["K_p"]),
+            source_component_uuid=uuid(own(app, attacker).sliders["K_p"]),
             transfer_uuid=f"t{i}",
             part_index=0,
             content=b"\0" * 50_000,
@@ -195,7 +203,7 @@ def test_scene_node_updates_clicks_and_share_requests_do_nothing(app, victim, at
         attacker.send("ShareUrlRequest")
         attacker.send("ShareUrlDisconnect")
     attacker.send("SceneNodeUpdateMessage", name="/goal", updates={"visible": False}, owner="")
-    attacker.send("GuiButtonHoldMessage", uuid=uuid(app.panel.play), frequency=1000)
+    attacker.send("GuiButtonHoldMessage", uuid=uuid(own(app, attacker).play), frequency=1000)
     assert wait_for(lambda: app.gate.stats.share_requests >= shares + 300)
     assert app.server._share_tunnel is None
 
@@ -213,7 +221,7 @@ def test_scene_node_updates_clicks_and_share_requests_do_nothing(app, victim, at
     ],
 )
 def test_only_the_value_of_a_control_may_change(app, attacker, updates):
-    slider = app.panel.sliders["k_pg"]
+    slider = own(app, attacker).sliders["k_pg"]
     attacker.send("GuiUpdateMessage", uuid=uuid(slider), updates=updates)
     assert wait_for(lambda: notices(attacker))
     assert "only a value may change" in notices(attacker)[0]
@@ -239,11 +247,15 @@ def test_only_the_value_of_a_control_may_change(app, attacker, updates):
 )
 def test_bad_values_are_refused_naming_the_control(app, attacker, control, value, reason):
     handles = {
-        "slowmo": next(c.handle for c in app.gate._controls.values() if "Slow" in c.label),
-        "friction": app.panel.toggles_friction,
-        "reset": next(c.handle for c in app.gate._controls.values() if c.label == "Reset"),
-        **app.panel.sliders,
-        **app.panel.dropdowns,
+        "slowmo": own(app, attacker).slowmo,
+        "friction": own(app, attacker).toggles_friction,
+        "reset": next(
+            c.handle
+            for c in app.gate._controls.values()
+            if c.label == "Reset" and c.owner == attacker.client_id
+        ),
+        **own(app, attacker).sliders,
+        **own(app, attacker).dropdowns,
     }
     handle = handles[control]
     before = handle.value
@@ -252,6 +264,7 @@ def test_bad_values_are_refused_naming_the_control(app, attacker, control, value
     assert wait_for(lambda: notices(attacker))
     (body,) = notices(attacker)
     label = next(c.label for c in app.gate._controls.values() if c.handle is handle)
+    assert handle.value == before
     assert body.startswith(f"{label}: ") and reason in body
     assert handle.value == before and app.session.resets == resets
     # the sender's own control is put back to the server's value
@@ -289,7 +302,8 @@ def test_a_far_goal_is_clamped_onto_the_reach_and_nothing_diverges(app, victim, 
     assert wait_for(lambda: not app.session.latest().reachable)
     goal = app.session.latest().goal
     assert np.linalg.norm(goal - reach.centre) == pytest.approx(reach.outer, rel=1e-6)
-    assert np.allclose(app.scene.gizmo.position, goal, atol=1e-6)  # shown where it is
+    gizmo = app.scene.gizmo_of(attacker.client_id)
+    assert gizmo is not None and np.allclose(gizmo.position, goal, atol=1e-6)  # shown there
     time.sleep(3.0)
     assert app.session.latest().status == "running"
     attacker.move_gizmo("/goal", (-0.5, -0.5, 0.2))
@@ -306,7 +320,7 @@ def test_nan_camera_reports_are_dropped(app, attacker):
 # ------------------------------------------------------------------------ floods
 def test_a_flood_of_bad_names_shows_a_few_notices_to_the_sender_only(app, victim, attacker):
     for i in range(1900):
-        attacker.set_gui(uuid(app.panel.dropdowns["scenario"]), f"no-such-{i}")
+        attacker.set_gui(uuid(own(app, attacker).dropdowns["scenario"]), f"no-such-{i}")
     assert wait_for(lambda: app.gate.stats.refused > 1000 and len(notices(attacker)) >= 2)
     time.sleep(0.5)
     assert len(notices(attacker)) <= inbound.REFUSAL_BURST + 2 * inbound.REFUSALS_PER_S + 2
@@ -314,22 +328,31 @@ def test_a_flood_of_bad_names_shows_a_few_notices_to_the_sender_only(app, victim
 
 
 def test_a_flood_of_valid_values_is_coalesced_latest_wins(app, attacker):
-    slider = app.panel.sliders["k_pg"]
+    slider = own(app, attacker).sliders["k_pg"]
+    admitted, t0 = app.gate.stats.admitted, time.monotonic()
     for i in range(3000):
         attacker.set_gui(uuid(slider), float(i % 250))
     attacker.set_gui(uuid(slider), 77.0)
+    state = app.gate._clients.get(attacker.client_id)  # type: ignore[attr-defined]
     assert wait_for(lambda: app.session.scenario.k_pg == 77.0, timeout=30.0), (
-        app.gate.stats,
         app.session.scenario.k_pg,
         slider.value,
-        notices(attacker)[:3],
+        app.session.intent.pending_changes(),
+        app.gate.stats,
+        state and (list(state.held), state.release_scheduled, state.messages.tokens),
         list(app.session.errors)[-1:],
     )
-    assert app.gate.stats.held > 1000  # most were held and superseded, not all applied
+    # the work done is bounded by the budget, whatever was sent; the last value won
+    budget = inbound.BURST + inbound.MESSAGES_PER_S * (time.monotonic() - t0) + 5
+    assert app.gate.stats.admitted - admitted <= budget
 
 
 def test_thirty_thousand_reset_clicks_cost_a_bounded_number_of_resets(app, attacker):
-    reset = next(c.handle for c in app.gate._controls.values() if c.label == "Reset")
+    reset = next(
+        c.handle
+        for c in app.gate._controls.values()
+        if c.label == "Reset" and c.owner == attacker.client_id
+    )
     resets = app.session.resets
     t0 = time.monotonic()
     for _ in range(30_000):
@@ -347,7 +370,7 @@ def test_malformed_frames_are_dropped_and_the_connection_survives(app, attacker)
     attacker.ws.send(msgspec.msgpack.encode([1, 2, 3]))
     attacker.ws.send("a text frame")
     assert wait_for(lambda: app.gate.stats.dropped >= dropped + 4)
-    attacker.set_gui(uuid(app.panel.sliders["k_pg"]), 33.0)
+    attacker.set_gui(uuid(own(app, attacker).sliders["k_pg"]), 33.0)
     assert wait_for(lambda: app.session.scenario.k_pg == 33.0)
     assert attacker.open
 

@@ -34,12 +34,20 @@ async def _watchers(url: str, n: int, seconds: float, counts: list[int]) -> None
     await asyncio.gather(*(watch(url, seconds, counts) for _ in range(n)))
 
 
-def run(clients: int, seconds: float, scenario: str | None = None) -> dict[str, float]:
-    """Serve, watch with ``clients`` viewers for ``seconds``; return the measurements."""
+def run(
+    clients: int, seconds: float, scenario: str | None = None, classroom: bool = False
+) -> dict[str, float]:
+    """Serve, watch with ``clients`` viewers for ``seconds``; return the measurements.
+
+    ``classroom``: ``serve --classroom`` on loopback, so the clients are viewers (no panel
+    of their own); else every client presents, with its own panel and gizmo.
+    """
     port = _free_port()
     cmd = [sys.executable, "-m", "gyrodemo", "serve", "--port", str(port)]
     if scenario:
         cmd += ["--scenario", scenario]
+    if classroom:
+        cmd += ["--classroom", "--host", "127.0.0.1"]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     lines: list[str] = []
     stdout = proc.stdout
@@ -48,7 +56,7 @@ def run(clients: int, seconds: float, scenario: str | None = None) -> dict[str, 
     reader.start()
     try:
         end = time.monotonic() + 60
-        while not any("open http" in ln for ln in lines) and time.monotonic() < end:
+        while not any("serving" in ln for ln in lines) and time.monotonic() < end:
             time.sleep(0.1)
         counts: list[int] = []
         t0 = time.monotonic()
@@ -74,8 +82,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--clients", type=int, default=25)
     parser.add_argument("--seconds", type=float, default=35.0)
     parser.add_argument("--scenario")
+    parser.add_argument("--classroom", action="store_true", help="clients are viewers")
     args = parser.parse_args(argv)
-    result = run(args.clients, args.seconds, args.scenario)
+    result = run(args.clients, args.seconds, args.scenario, args.classroom)
     print(
         " ".join(f"{k}={v:.3f}" if isinstance(v, float) else f"{k}={v}" for k, v in result.items())
     )

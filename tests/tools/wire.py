@@ -105,7 +105,7 @@ class WireClient:
 
     """
 
-    def __init__(self, url: str, keep: bool = False):
+    def __init__(self, url: str, keep: bool = True):
         self.ws = websockets.sync.client.connect(
             url, subprotocols=[SUBPROTOCOL], max_size=None, open_timeout=10
         )
@@ -134,6 +134,25 @@ class WireClient:
         """Every message of the kept frames, decoded."""
         return [m for raw in list(self.frames) for m in decode_frame(raw)[0]]
 
+    def uuid_of(self, label: str) -> str | None:
+        """The uuid of the latest GUI element labelled ``label`` this client was sent.
+
+        What a browser knows: the elements in its own panel (needs ``keep=True``).
+        """
+        found = None
+        for m in self.messages():
+            if m["type"].startswith("Gui") and m.get("props", {}).get("label") == label:
+                found = m["uuid"]
+        return found
+
+    def gizmo_owner(self, name: str = "/goal") -> str | None:
+        """The owner stamp of the transform controls ``name`` this client was sent."""
+        found = None
+        for m in self.messages():
+            if m["type"] == "TransformControlsMessage" and m.get("name") == name:
+                found = m.get("owner", "")
+        return found
+
     @property
     def open(self) -> bool:
         """The connection is still up."""
@@ -148,17 +167,24 @@ class WireClient:
         name: str,
         position: tuple[float, float, float],
         wxyz: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0),
+        owner: str | None = None,
     ) -> None:
-        """Drag transform controls ``name`` to a pose, as the browser does."""
-        self.send("TransformControlsDragStartMessage", name=name, owner="")
+        """Drag transform controls ``name`` to a pose, as the browser does.
+
+        ``owner``: the scope stamp to echo (a browser echoes the one it was sent); default:
+        the one this client was sent for ``name`` (``keep=True``), else the server's ("").
+        """
+        if owner is None:
+            owner = (self.gizmo_owner(name) if self.keep else None) or ""
+        self.send("TransformControlsDragStartMessage", name=name, owner=owner)
         self.send(
             "TransformControlsUpdateMessage",
             name=name,
             wxyz=[float(c) for c in wxyz],
             position=[float(c) for c in position],
-            owner="",
+            owner=owner,
         )
-        self.send("TransformControlsDragEndMessage", name=name, owner="")
+        self.send("TransformControlsDragEndMessage", name=name, owner=owner)
 
     def set_gui(self, uuid: str, value: Any) -> None:
         """Set a GUI input's value, as typing into it does."""

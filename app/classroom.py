@@ -1,0 +1,241 @@
+"""Who gets which GUI: presenters' panels and gizmos, viewers' login, the join panel.
+
+viser's server-scoped GUI takes an update from any client and re-broadcasts it to all,
+which is why every tab used to drive every tab. Here every control that changes the class
+run is per-client GUI (``client.gui``, ``client.scene``), created only for presenters and
+registered with the inbound gate for that one client; viewers get the server-scoped
+readout, plots, lesson and the passive goal marker, and a passcode box. A viewer that
+replays a presenter's messages, uuids and all, is dropped by the gate (the controls are
+not its own) and by viser (they are not in its GUI scope).
+
+On loopback every client presents from the start (one person at the machine). In a
+classroom the "Join this class" folder, server-scoped so the projector shows it, gives
+the URL and its QR code; the passcode is printed in the terminal only.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import socket
+import threading
+from collections.abc import Sequence
+
+import numpy as np
+import segno
+import viser
+
+from .inbound import Gate
+from .panel import Panel, Shared, make_panel
+from .roles import PASSCODE_MAX, Roles
+from .scene import Scene
+from .session import Session
+from .snapshot import Snapshot
+
+
+def lan_addresses() -> list[str]:
+    """IPv4 addresses of this machine other than loopback, best first.
+
+    The first is the one a default route would use (found by "connecting" a UDP socket,
+    which sends nothing); then every address the host name resolves to.
+    """
+    found: list[str] = []
+    try:
+        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
+            probe.connect(("10.255.255.255", 1))
+            found.append(probe.getsockname()[0])
+    except OSError:
+        pass
+    try:
+        for info in socket.getaddrinfo(socket.gethostname(), None, socket.AF_INET):
+            found.append(str(info[4][0]))
+    except OSError:
+        pass
+    return [a for a in dict.fromkeys(found) if not a.startswith("127.") and a != "0.0.0.0"]
+
+
+def class_urls(host: str, port: int) -> list[str]:
+    """Where students open the app: the bound address, or every LAN address for 0.0.0.0."""
+    if host in ("0.0.0.0", "::", ""):
+        return [f"http://{a}:{port}" for a in lan_addresses()]
+    return [f"http://{host}:{port}"]
+
+
+def announce(urls: Sequence[str], passcode: str) -> str:
+    """What the terminal shows a lecturer: the URL(s), a QR code, the passcode."""
+    if not urls:
+        return (
+            "[gyrodemo] classroom: no network address found; students cannot join "
+            f"(presenter passcode: {passcode})"
+        )
+    lines = [f"[gyrodemo] classroom: students open {urls[0]}"]
+    lines += [f"[gyrodemo]            or {url}" for url in urls[1:]]
+    lines.append(qr_terminal(urls[0]))
+    lines.append(
+        f"[gyrodemo] presenter passcode: {passcode}  (open the panel's Presenter folder and "
+        "enter it; it is shown here only)"
+    )
+    return "\n".join(lines)
+
+
+def qr_image(url: str, scale: int = 6) -> np.ndarray:
+    """The QR code of ``url`` as an RGB image (H, W, 3), black on white, with a quiet zone."""
+    qr = segno.make(url, error="m")
+    dark = np.array([[bool(v) for v in row] for row in qr.matrix], dtype=bool)
+    dark = np.pad(dark, 4)  # the quiet zone QR readers need
+    pixels = np.where(np.kron(dark, np.ones((scale, scale), dtype=bool)), 0, 255)
+    return np.repeat(pixels[:, :, None], 3, axis=2).astype(np.uint8)
+
+
+def qr_terminal(url: str) -> str:
+    """The QR code of ``url`` drawn with block characters for a terminal."""
+    import io
+
+    out = io.StringIO()
+    segno.make(url, error="m").terminal(out=out, compact=True)
+    return out.getvalue()
+
+
+@dataclasses.dataclass
+class _Login:
+    folder: viser.GuiFolderHandle
+
+
+class Classroom:
+    """Presenters and viewers of one class run.
+
+    Args:
+        server: The viser server.
+        session: The class run.
+        gate: The inbound gate (per-client controls are registered for their client).
+        scene: Gives each presenter a goal gizmo.
+        roles: Who presents; the passcode.
+        urls: Where students open the app (shown in the join panel, classroom only).
+
+    """
+
+    def __init__(
+        self,
+        server: viser.ViserServer,
+        session: Session,
+        gate: Gate,
+        scene: Scene,
+        roles: Roles,
+        urls: Sequence[str] = (),
+    ) -> None:
+        self.server, self.session, self.gate, self.scene, self.roles = (
+            server,
+            session,
+            gate,
+            scene,
+            roles,
+        )
+        self.shared = Shared()
+        self.panels: dict[int, Panel] = {}
+        self._logins: dict[int, _Login] = {}
+        self._here: set[int] = set()
+        """Connected clients (a panel built for one that has left is thrown away)."""
+        self._lock = threading.Lock()
+        if roles.classroom:
+            self._join_panel(urls)
+        server.on_client_connect(self._connected)
+        server.on_client_disconnect(self._disconnected)
+
+    # ---------------------------------------------------------------- lifecycle
+    def _connected(self, client: viser.ClientHandle) -> None:
+        with self._lock:
+            self._here.add(client.client_id)
+        if self.roles.joined(client.client_id):
+            self._present(client)
+        else:
+            self._offer_login(client)
+
+    def _disconnected(self, client: viser.ClientHandle) -> None:
+        with self._lock:
+            self._here.discard(client.client_id)
+            self.panels.pop(client.client_id, None)
+            self._logins.pop(client.client_id, None)
+        self.scene.remove_gizmo(client.client_id)
+        self.roles.left(client.client_id)
+        self.gate.forget(client.client_id)
+
+    def _present(self, client: viser.ClientHandle) -> None:
+        panel = make_panel(
+            client.gui,
+            self.session,
+            self.gate,
+            self.shared,
+            owner=client.client_id,
+            classroom=self.roles.classroom,
+        )
+        with self._lock:
+            here = client.client_id in self._here
+            if here:
+                self.panels[client.client_id] = panel
+        if not here:  # it left while its panel was built
+            self.gate.forget(client.client_id)
+            return
+        self.scene.add_gizmo(client)
+        with self._lock:
+            here = client.client_id in self._here
+        if not here:
+            self.scene.remove_gizmo(client.client_id)
+            self.gate.forget(client.client_id)
+
+    def _offer_login(self, client: viser.ClientHandle) -> None:
+        gui, owner = client.gui, client.client_id
+        with gui.add_folder("Presenter", expand_by_default=False) as folder:
+            code = gui.add_text("Passcode", initial_value="")
+            enter = gui.add_button("Present")
+        self.gate.text(code, "Passcode", PASSCODE_MAX, owner=owner)
+        self.gate.button(enter, "Present", owner=owner)
+        with self._lock:
+            self._logins[owner] = _Login(folder)
+
+        @enter.on_click
+        def _(event: viser.GuiEvent) -> None:
+            if event.client is None:
+                return
+            outcome = self.roles.try_passcode(owner, str(code.value))
+            if outcome == "presenter":
+                with self._lock:
+                    login = self._logins.pop(owner, None)
+                if login is not None:
+                    login.folder.remove()
+                client.add_notification(
+                    "Presenting",
+                    "You now drive the class run.",
+                    color="green",
+                    auto_close_seconds=4,
+                )
+                self._present(client)
+                return
+            wait = self.roles.retry_in_s()
+            body = (
+                "Wrong passcode."
+                if outcome == "wrong"
+                else f"Too many attempts; try again in {wait:.0f} s."
+            )
+            client.add_notification("Not a presenter", body, color="red", auto_close_seconds=5)
+
+    def _join_panel(self, urls: Sequence[str]) -> None:
+        gui = self.server.gui
+        with gui.add_folder("Join this class", expand_by_default=False):
+            if not urls:
+                gui.add_markdown("No network address found: students cannot join.")
+            for url in urls[:3]:
+                gui.add_markdown(f"Open **{url}** on your phone or laptop.")
+            if urls:
+                gui.add_image(qr_image(urls[0]), label=urls[0], format="png")
+
+    # ---------------------------------------------------------------- drawing
+    def viewers(self) -> int:
+        """Connected clients that are not presenting."""
+        return max(0, len(self.server.get_clients()) - len(self.roles.presenters()))
+
+    def sync(self, snap: Snapshot) -> None:
+        """Every presenter's panel to the class's truth (a few times a second)."""
+        with self._lock:
+            panels = list(self.panels.values())
+        viewers = self.viewers()
+        for panel in panels:
+            panel.sync(snap, viewers)

@@ -1,0 +1,110 @@
+"""Who may change the class run: presenters (who know the passcode) and viewers.
+
+On loopback (``gyrodemo serve``) there is one person at the machine: every client is a
+presenter. In a classroom (``gyrodemo serve --classroom``) a client is a viewer until it
+enters the presenter passcode. Wrong guesses are throttled for the whole server, not per
+client: a reconnect is a new client id, so a per-client limit would not limit anything.
+A page reload is a new connection and asks for the passcode again; nothing is stored in
+the browser.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hmac
+import math
+import secrets
+import threading
+import time
+from collections.abc import Callable
+from typing import Literal
+
+GUESSES_BURST = 5
+GUESS_EVERY_S = 3.0
+"""Wrong passcodes: 5 at once, then one every 3 s for all clients together (~1 200 an hour)."""
+
+PASSCODE_MAX = 64
+"""Longest passcode the login box takes."""
+
+Attempt = Literal["presenter", "wrong", "throttled"]
+
+
+def new_passcode() -> str:
+    """A random presenter passcode: 12 URL-safe characters (72 bits), easy to type once."""
+    return secrets.token_urlsafe(9)
+
+
+@dataclasses.dataclass
+class Roles:
+    """The class's presenters, its passcode and its lock.
+
+    Args:
+        classroom: Viewers exist (else every client presents).
+        passcode: The presenter passcode (classroom only); default: :func:`new_passcode`.
+        clock: Monotonic seconds (tests pass a fake).
+
+    """
+
+    classroom: bool = False
+    passcode: str = dataclasses.field(default_factory=new_passcode)
+    clock: Callable[[], float] = time.monotonic
+    locked: bool = False
+    """The presenter's "lock class" switch: later parts (sandboxes, quiz) respect it."""
+
+    def __post_init__(self) -> None:
+        if not 4 <= len(self.passcode) <= PASSCODE_MAX or not self.passcode.isprintable():
+            raise ValueError(f"the passcode must be 4 to {PASSCODE_MAX} printable characters")
+        self._presenters: set[int] = set()
+        self._lock = threading.Lock()
+        self._tokens = float(GUESSES_BURST)
+        self._stamp = self.clock()
+        self.wrong_guesses = 0
+
+    def joined(self, client_id: int) -> bool:
+        """A client connected; True if it presents from the start (loopback)."""
+        if not self.classroom:
+            with self._lock:
+                self._presenters.add(client_id)
+            return True
+        return False
+
+    def left(self, client_id: int) -> None:
+        """A client disconnected."""
+        with self._lock:
+            self._presenters.discard(client_id)
+
+    def is_presenter(self, client_id: int) -> bool:
+        """Whether ``client_id`` may change the class run."""
+        with self._lock:
+            return client_id in self._presenters
+
+    def presenters(self) -> set[int]:
+        """The presenting clients' ids (a copy)."""
+        with self._lock:
+            return set(self._presenters)
+
+    def try_passcode(self, client_id: int, guess: str) -> Attempt:
+        """Check a passcode; the right one makes ``client_id`` a presenter.
+
+        Every attempt, right or wrong, spends from one budget for the whole server, so
+        a script that guesses from many connections gets no more tries than one browser.
+        """
+        with self._lock:
+            now = self.clock()
+            self._tokens = min(GUESSES_BURST, self._tokens + (now - self._stamp) / GUESS_EVERY_S)
+            self._stamp = now
+            if self._tokens < 1.0:
+                return "throttled"
+            self._tokens -= 1.0
+            if hmac.compare_digest(guess.encode(), self.passcode.encode()):
+                self._presenters.add(client_id)
+                self._tokens = min(GUESSES_BURST, self._tokens + 1.0)  # a success is free
+                return "presenter"
+            self.wrong_guesses += 1
+            return "wrong"
+
+    def retry_in_s(self) -> float:
+        """Seconds until the next passcode attempt is allowed (0 if now)."""
+        with self._lock:
+            missing = 1.0 - self._tokens - (self.clock() - self._stamp) / GUESS_EVERY_S
+            return max(0.0, missing * GUESS_EVERY_S) if math.isfinite(missing) else 0.0

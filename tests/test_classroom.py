@@ -1,0 +1,229 @@
+"""The classroom over the websocket: presenters in charge, viewers read-only, guessing throttled."""
+
+from __future__ import annotations
+
+import socket
+import time
+from collections.abc import Callable
+
+import numpy as np
+import pytest
+from tools.wire import WireClient
+
+from gyrodemo.app import roles as roles_module
+from gyrodemo.app.classroom import announce, class_urls, qr_image
+from gyrodemo.app.roles import Roles
+from gyrodemo.app.server import App, serve
+
+PASSCODE = "correct-horse"
+
+
+def wait_for(cond: Callable[[], bool], timeout: float = 10.0) -> bool:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if cond():
+            return True
+        time.sleep(0.02)
+    return cond()
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def app():
+    app = serve(
+        host="127.0.0.1",
+        port=free_port(),
+        block=False,
+        print_status=False,
+        classroom=True,
+        passcode=PASSCODE,
+        urls=("http://192.0.2.7:8080",),
+    )
+    yield app
+    app.stop()
+
+
+def connect(app: App) -> WireClient:
+    before = set(app.server.get_clients())
+    c = WireClient(f"ws://127.0.0.1:{app.port}")
+    assert wait_for(lambda: set(app.server.get_clients()) - before)
+    (c.client_id,) = set(app.server.get_clients()) - before  # type: ignore[attr-defined]
+    assert wait_for(lambda: c.uuid_of("Passcode") is not None or c.uuid_of("Scenario"))
+    return c
+
+
+def log_in(app: App, c: WireClient, passcode: str = PASSCODE) -> None:
+    c.set_gui(c.uuid_of("Passcode"), passcode)
+    time.sleep(0.1)
+    c.set_gui(c.uuid_of("Present"), True)
+
+
+def present(app: App) -> WireClient:
+    c = connect(app)
+    log_in(app, c)
+    assert wait_for(lambda: c.client_id in app.classroom.panels)  # type: ignore[attr-defined]
+    assert wait_for(lambda: c.uuid_of("k_p^g gyro pos") is not None and c.gizmo_owner())
+    return c
+
+
+def notices(c: WireClient) -> list[str]:
+    return [m["props"]["body"] for m in c.messages() if m["type"] == "NotificationShowMessage"]
+
+
+def test_a_viewer_sees_the_class_but_no_control_and_no_gizmo(app):
+    viewer = connect(app)
+    try:
+        assert wait_for(lambda: viewer.received > 20)
+        time.sleep(0.5)
+        for label in ("k_p^g gyro pos", "K_p stiffness", "Scenario", "Reset", "Lock class"):
+            assert viewer.uuid_of(label) is None, label
+        assert viewer.gizmo_owner() is None  # a passive marker only
+        assert viewer.uuid_of("Passcode") is not None
+        types = {m["type"] for m in viewer.messages()}
+        assert "GuiUplotMessage" in types  # the live plots
+        assert not app.roles.is_presenter(viewer.client_id)
+    finally:
+        viewer.close()
+
+
+def test_the_passcode_grants_presenter_a_wrong_one_does_not(app):
+    c = connect(app)
+    try:
+        log_in(app, c, "wrong guess")
+        assert wait_for(lambda: notices(c))
+        assert "Wrong passcode" in notices(c)[0]
+        assert c.client_id not in app.classroom.panels
+        log_in(app, c)
+        assert wait_for(lambda: c.client_id in app.classroom.panels)
+        assert wait_for(lambda: c.uuid_of("k_p^g gyro pos") is not None)
+        assert app.roles.is_presenter(c.client_id)
+    finally:
+        c.close()
+    assert wait_for(lambda: c.client_id not in app.classroom.panels)
+    assert not app.roles.is_presenter(c.client_id)
+
+
+def test_a_viewer_replaying_a_presenters_messages_changes_nothing(app):
+    presenter = present(app)
+    viewer = connect(app)
+    try:
+        sc, goal = app.session.scenario, app.session.latest().goal.copy()
+        resets, paused = app.session.resets, app.session.intent.paused
+        owner = presenter.gizmo_owner()
+        for label, value in (
+            ("k_p^g gyro pos", 5.0),
+            ("K_p stiffness", 50.0),
+            ("Scenario", "line-2dof"),
+            ("Robot", "planar2"),
+            ("Reset", True),
+            ("Pause", True),
+            ("Lock class", True),
+            ("Slow motion ×", 0.1),
+        ):
+            viewer.set_gui(presenter.uuid_of(label), value)
+        viewer.move_gizmo("/goal", (-0.3, -0.5, 0.1), owner=owner)
+        viewer.move_gizmo("/goal", (-0.3, -0.5, 0.1), owner="")
+        time.sleep(1.0)
+        assert app.session.scenario == sc
+        assert np.allclose(app.session.latest().goal, goal)
+        assert app.session.resets == resets and app.session.intent.paused == paused
+        assert app.session.intent.slowmo == 1.0 and not app.classroom.shared.locked
+        refusals = [n for n in notices(presenter) + notices(viewer) if "drive the class" not in n]
+        assert refusals == []  # dropped unseen
+    finally:
+        viewer.close()
+        presenter.close()
+
+
+def test_two_presenters_panels_agree_after_either_changes_a_gain(app):
+    a, b = present(app), present(app)
+    try:
+        a.set_gui(a.uuid_of("k_p^g gyro pos"), 123.0)
+        assert wait_for(lambda: app.session.scenario.k_pg == 123.0)
+        panel_b = app.panel_of(b.client_id)  # type: ignore[attr-defined]
+        assert wait_for(lambda: panel_b.sliders["k_pg"].value == 123.0)
+        # b's browser was sent the new value too
+        assert wait_for(
+            lambda: any(
+                m["type"] == "GuiUpdateMessage"
+                and m["uuid"] == b.uuid_of("k_p^g gyro pos")
+                and m["updates"].get("value") == 123.0
+                for m in b.messages()
+            )
+        )
+        b.set_gui(b.uuid_of("Trails"), False)
+        panel_a = app.panel_of(a.client_id)  # type: ignore[attr-defined]
+        assert wait_for(lambda: panel_a.toggles["trails"].value is False), (
+            app.classroom.shared.display,
+            app.gate.stats,
+            list(app.draw_errors)[-1:],
+            list(app.classroom.panels),
+        )
+        assert app.classroom.shared.display.trails is False
+        b.move_gizmo("/goal", (-0.45, -0.4, 0.3))
+        assert wait_for(lambda: np.allclose(app.session.latest().goal, [-0.45, -0.4, 0.3]))
+        gizmo_a = app.scene.gizmo_of(a.client_id)  # type: ignore[attr-defined]
+        assert gizmo_a is not None
+        assert wait_for(lambda: np.allclose(gizmo_a.position, [-0.45, -0.4, 0.3], atol=1e-4))
+        a.set_gui(a.uuid_of("Lock class"), True)
+        assert wait_for(lambda: app.classroom.shared.locked)
+        assert wait_for(lambda: app.panel_of(b.client_id).lock.value is True)  # type: ignore
+        a.set_gui(a.uuid_of("Lock class"), False)
+        b.set_gui(b.uuid_of("Trails"), True)
+    finally:
+        a.close()
+        b.close()
+
+
+def test_guessing_is_throttled_for_the_whole_server_not_per_client(app):
+    wrong_before = app.roles.wrong_guesses
+    outcomes: list[str] = []
+    for _ in range(roles_module.GUESSES_BURST + 4):
+        guesser = connect(app)  # a new connection each time: a new client id
+        log_in(app, guesser, "guess")
+        assert wait_for(lambda c=guesser: bool(notices(c)))
+        outcomes.append(notices(guesser)[0])
+        guesser.close()
+    assert app.roles.wrong_guesses - wrong_before <= roles_module.GUESSES_BURST + 2
+    assert any("Too many attempts" in o for o in outcomes)
+    time.sleep(roles_module.GUESS_EVERY_S * 2)  # the budget refills: the lecturer gets in
+    present(app).close()
+
+
+def test_roles_budget_and_passcodes():
+    now = [0.0]
+    roles = Roles(classroom=True, passcode="abcd", clock=lambda: now[0])
+    results = [roles.try_passcode(i, "nope") for i in range(8)]
+    assert results[: roles_module.GUESSES_BURST] == ["wrong"] * roles_module.GUESSES_BURST
+    assert set(results[roles_module.GUESSES_BURST :]) == {"throttled"}
+    assert roles.try_passcode(99, "abcd") == "throttled"  # even the right one waits
+    now[0] += roles_module.GUESS_EVERY_S
+    assert roles.try_passcode(99, "abcd") == "presenter" and roles.is_presenter(99)
+    assert len(Roles(classroom=True).passcode) >= 12  # random by default
+    with pytest.raises(ValueError, match="passcode"):
+        Roles(classroom=True, passcode="ab")
+    assert Roles(classroom=False).joined(3)  # on loopback everyone presents
+
+
+def test_the_join_panel_shows_the_url_and_a_qr_code(app):
+    viewer = connect(app)
+    try:
+        assert wait_for(lambda: viewer.received > 10)
+        texts = [str(m.get("props", "")) for m in viewer.messages()]
+        assert any("http://192.0.2.7:8080" in t for t in texts)
+        assert any(m["type"] == "GuiImageMessage" for m in viewer.messages())
+    finally:
+        viewer.close()
+    image = qr_image("http://192.0.2.7:8080")
+    assert (
+        image.ndim == 3 and image.shape[0] == image.shape[1] and set(np.unique(image)) == {0, 255}
+    )
+    text = announce(["http://192.0.2.7:8080"], "s3cret")
+    assert "http://192.0.2.7:8080" in text and "s3cret" in text and "localhost" not in text
+    assert class_urls("192.0.2.9", 8080) == ["http://192.0.2.9:8080"]
+    assert all("127.0.0.1" not in u and "localhost" not in u for u in class_urls("0.0.0.0", 80))
