@@ -26,7 +26,10 @@ def rpy_deg(R: np.ndarray) -> np.ndarray:
 
 def wxyz_from_matrix(R: np.ndarray) -> np.ndarray:
     """Quaternion (w, x, y, z) of a rotation matrix, as viser wants it."""
-    x, y, z, w = pin.Quaternion(np.asarray(R, dtype=float)).coeffs()
+    # Column-major on purpose: eigenpy 3.13's Quaternion(matrix) leaks the 72-byte copy it
+    # makes of a row-major (C-order) array, 80 B a call; the scene calls this every frame
+    # (0.14 MB/min, found by the 30-minute soak). tests/test_rotations.py guards it.
+    x, y, z, w = pin.Quaternion(np.asfortranarray(R, dtype=float)).coeffs()
     return np.array([w, x, y, z])
 
 
