@@ -3,25 +3,165 @@
 from __future__ import annotations
 
 import argparse
+import errno
+import ipaddress
 import json
 import math
+import os
+import socket
 import sys
 from collections.abc import Sequence
 from pathlib import Path
 
 from gyrodemo import __version__
+from gyrodemo.messages import quote
 from gyrodemo.robots import ROBOT_SPECS, robot_names
 from gyrodemo.scenario import scenario, scenario_names, with_changes
+
+BENCH_MAX_SECONDS = 60.0
+"""Longest ``bench --seconds``: each sample stores every state it replays."""
 
 
 def _parse_sets(pairs: Sequence[str]) -> dict[str, str]:
     changes: dict[str, str] = {}
     for pair in pairs:
         if "=" not in pair:
-            raise ValueError(f"--set needs KEY=VALUE, got {pair!r}")
+            raise ValueError(f"--set needs KEY=VALUE, got {quote(pair)}")
         key, value = pair.split("=", 1)
         changes[key.strip()] = value
     return changes
+
+
+def port_number(text: str) -> int:
+    """``--port``: a TCP port, 1 to 65535 (an argparse type).
+
+    Raises:
+        argparse.ArgumentTypeError: Not a whole number, or outside 1..65535.
+
+    """
+    try:
+        port = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"must be a whole number from 1 to 65535, got {quote(text)}"
+        ) from None
+    if not 1 <= port <= 65535:
+        raise argparse.ArgumentTypeError(f"must be from 1 to 65535, got {quote(port)}")
+    return port
+
+
+def bench_seconds(text: str) -> float:
+    """``bench --seconds``: a finite time above 0 and at most :data:`BENCH_MAX_SECONDS`.
+
+    Raises:
+        argparse.ArgumentTypeError: Not a number, not finite or out of range.
+
+    """
+    try:
+        seconds = float(text)
+    except ValueError:
+        seconds = math.nan
+    if not 0.0 < seconds <= BENCH_MAX_SECONDS:
+        raise argparse.ArgumentTypeError(
+            f"must be a number of seconds above 0 and at most {BENCH_MAX_SECONDS:g},"
+            f" got {quote(text)}"
+        )
+    return seconds
+
+
+def check_bind(host: str, port: int) -> None:
+    """Check that ``serve`` can listen on ``host``:``port``, before anything starts.
+
+    Args:
+        host: An IPv4 or IPv6 address of this machine, ``0.0.0.0`` (every interface) or a
+            host name that resolves to one.
+        port: TCP port (1..65535, see :func:`port_number`).
+
+    Raises:
+        ValueError: ``port`` is not 1..65535; ``host`` is empty, not a valid address, or a
+            name that does not resolve.
+        OSError: No interface of this machine has that address, the port needs privileges,
+            or it is in use; each with its own message.
+
+    """
+    if not 1 <= port <= 65535:
+        raise ValueError(f"--port must be from 1 to 65535, got {quote(port)}")
+    shown = quote(host)
+    if not host.strip():
+        raise ValueError(
+            "--host is empty; give an address such as 127.0.0.1 (this machine only)"
+            " or 0.0.0.0 (every interface)"
+        )
+    try:
+        family = socket.AF_INET6 if ipaddress.ip_address(host).version == 6 else socket.AF_INET
+        address: tuple[str, int] = (host, port)
+    except ValueError:
+        if all(part.isdigit() for part in host.split(".")):
+            raise ValueError(
+                f"--host {shown} is not a valid IPv4 address; give four numbers from 0 to 255"
+                " (e.g. 127.0.0.1)"
+            ) from None
+        try:
+            infos = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM)
+        except (socket.gaierror, UnicodeError):
+            raise ValueError(
+                f"--host {shown} is neither an IP address nor a host name this machine can"
+                " resolve; give an address such as 127.0.0.1 or 0.0.0.0"
+            ) from None
+        family, address = infos[0][0], (str(infos[0][4][0]), port)
+    with socket.socket(family, socket.SOCK_STREAM) as sock:
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        try:
+            sock.bind(address)
+        except OSError as err:
+            if err.errno == errno.EADDRINUSE:
+                raise OSError(f"port {port} on {shown} is in use; pass --port N") from None
+            if err.errno == errno.EACCES:
+                raise OSError(
+                    f"port {port} needs administrator rights on this machine;"
+                    " pass a port from 1024 to 65535 (e.g. --port 8080)"
+                ) from None
+            if err.errno == errno.EADDRNOTAVAIL:
+                raise OSError(
+                    f"--host {shown}: no network interface of this machine has that address;"
+                    " use 127.0.0.1 (this machine only) or 0.0.0.0 (every interface)"
+                ) from None
+            raise OSError(f"cannot listen on {shown} port {port}: {err.strerror}") from None
+
+
+def check_output_path(option: str, path: str, suffixes: Sequence[str]) -> Path:
+    """Check an output file before the run: known suffix, an existing writable folder.
+
+    Args:
+        option: The option's name for the message (``--out``, ``--plot``).
+        path: The file to write.
+        suffixes: File suffixes the writer knows.
+
+    Returns:
+        The path.
+
+    Raises:
+        ValueError: Unknown suffix, a missing folder (it is not created), a folder in
+            the file's place, or a folder that cannot be written.
+
+    """
+    out = Path(path)
+    shown = quote(path)
+    if out.suffix.lower() not in suffixes:
+        raise ValueError(
+            f"{option} {shown}: unknown file type {quote(out.suffix)};"
+            f" use {', '.join(suffixes[:-1])} or {suffixes[-1]}"
+        )
+    folder = out.parent
+    if not folder.is_dir():
+        raise ValueError(
+            f"{option} {shown}: folder {quote(str(folder))} does not exist; create it first"
+        )
+    if out.is_dir():
+        raise ValueError(f"{option} {shown} is a folder; give a file name")
+    if not os.access(folder, os.W_OK):
+        raise ValueError(f"{option} {shown}: folder {quote(str(folder))} is not writable")
+    return out
 
 
 def _cmd_list(_: argparse.Namespace) -> int:
@@ -37,10 +177,16 @@ def _cmd_list(_: argparse.Namespace) -> int:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from gyrodemo.export import save_trajectory
+    from gyrodemo.export import TRAJECTORY_FORMATS, save_trajectory
     from gyrodemo.simulation import Result, SimulationDiverged, simulate
 
     sc = with_changes(scenario(args.scenario), **_parse_sets(args.set))
+    out = check_output_path("--out", args.out, TRAJECTORY_FORMATS) if args.out else None
+    plot = None
+    if args.plot:
+        from gyrodemo.figures import figure_formats
+
+        plot = check_output_path("--plot", args.plot, figure_formats())
     res: Result | None
     try:
         res = simulate(sc)
@@ -50,12 +196,15 @@ def _cmd_run(args: argparse.Namespace) -> int:
         res, status = err.result, 3
     if res is None:
         return status
-    if args.out:
-        save_trajectory(res, Path(args.out))
-    if args.plot:
+    if (out or plot) and res.t.size == 0:
+        print("no samples to write: the run diverged at its first step", file=sys.stderr)
+        out = plot = None
+    if out:
+        save_trajectory(res, out)
+    if plot:
         from gyrodemo.figures import plot_result
 
-        plot_result(res, Path(args.plot))
+        plot_result(res, plot)
     if args.json:
         clean = {
             k: (None if isinstance(v, float) and math.isnan(v) else v)
@@ -90,9 +239,14 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 def _cmd_serve(args: argparse.Namespace) -> int:
+    check_bind(args.host, args.port)
     from gyrodemo.app.server import serve  # type: ignore[import-not-found]  # app/ is mapped in
+    from gyrodemo.app.viser_compat import ViserMismatch  # type: ignore[import-not-found]
 
-    serve(robot=args.robot, scenario=args.scenario, host=args.host, port=args.port)
+    try:
+        serve(robot=args.robot, scenario=args.scenario, host=args.host, port=args.port)
+    except ViserMismatch as err:  # a one-line error naming the viser it needs
+        raise ValueError(str(err)) from None
     return 0
 
 
@@ -110,7 +264,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--robot", choices=robot_names(), default=None)
     p.add_argument("--scenario", default=None, help="preset scenario (see `gyrodemo list`)")
     p.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1)")
-    p.add_argument("--port", type=int, default=8080)
+    p.add_argument("--port", type=port_number, default=8080, help="TCP port, 1-65535")
     p.set_defaults(func=_cmd_serve)
 
     p = sub.add_parser("run", help="simulate one scenario headless")
@@ -136,7 +290,12 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("bench", help="time the physics step against bare Pinocchio calls")
     p.add_argument("--json", help="write the results to this file")
     p.add_argument("--robots", nargs="*", help="subset of robots")
-    p.add_argument("--seconds", type=float, default=1.0, help="simulated seconds per sample")
+    p.add_argument(
+        "--seconds",
+        type=bench_seconds,
+        default=1.0,
+        help=f"simulated seconds per sample (at most {BENCH_MAX_SECONDS:g})",
+    )
     p.set_defaults(func=_cmd_bench)
 
     p = sub.add_parser("list", help="list robots and scenarios")

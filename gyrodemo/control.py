@@ -22,6 +22,7 @@ import pinocchio as pin
 
 from gyrodemo import kernels
 from gyrodemo.fields import CircleField, Floats, LineField, circle_through
+from gyrodemo.messages import quote
 from gyrodemo.robots import Robot
 from gyrodemo.scenario import Scenario, validate
 
@@ -206,13 +207,15 @@ class Controller:
         pos = np.asarray(position, dtype=float).ravel()
         want = 2 if self.robot.planar else 3
         if pos.size != want or not np.all(np.isfinite(pos)):
-            raise ValueError(f"goal position must be {want} finite numbers, got {position!r}")
+            raise ValueError(f"goal position must be {want} finite numbers, got {quote(position)}")
         R_new = (
             getattr(self, "R_goal", np.eye(3)) if rotation is None else np.asarray(rotation, float)
         )
         if R_new.shape != (3, 3) or not np.all(np.isfinite(R_new)):
             raise ValueError("goal rotation must be a finite 3x3 matrix")
-        u, _, vt = np.linalg.svd(R_new)
+        u, sing, vt = np.linalg.svd(R_new)
+        if sing[-1] < 1e-6 * max(sing[0], 1e-300):
+            raise ValueError("goal rotation must be a rotation matrix; this one is singular")
         R_new = u @ vt  # project to SO(3) so drift or rounding never breaks the APE
         if np.linalg.det(R_new) < 0:
             raise ValueError("goal rotation must be a rotation (det = +1)")
@@ -376,6 +379,43 @@ class Controller:
             return None
         return pin.computeGeneralizedGravity(self.model, self.data, q)
 
+    def checked_state(self, q: Floats, v: Floats) -> tuple[np.ndarray, np.ndarray]:
+        """``(q, v)`` as float arrays, after checking their shapes and that they are finite.
+
+        One compiled pass over both arrays (``kernels.all_finite``, a fraction of a
+        microsecond): the public evaluations of the law call it, the simulator's own step
+        does not (its state is checked after every step).
+
+        Args:
+            q: Joint configuration (nq,).
+            v: Joint velocity (nv,).
+
+        Returns:
+            The two float arrays.
+
+        Raises:
+            ValueError: Not numbers, the wrong shape, or a NaN or infinite entry; the
+                message names the argument and the shape it needs.
+
+        """
+        nq, nv = self.model.nq, self.nv
+        try:
+            q_arr = np.asarray(q, dtype=float)
+            v_arr = np.asarray(v, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError(
+                f"q and v must be arrays of {nq} and {nv} finite numbers,"
+                f" got q={quote(q)}, v={quote(v)}"
+            ) from None
+        if q_arr.shape != (nq,):
+            raise ValueError(f"q must have shape ({nq},), got {q_arr.shape}")
+        if v_arr.shape != (nv,):
+            raise ValueError(f"v must have shape ({nv},), got {v_arr.shape}")
+        if not kernels.all_finite(q_arr, v_arr):
+            bad, arr = ("q", q_arr) if not np.isfinite(q_arr).all() else ("v", v_arr)
+            raise ValueError(f"{bad} must be finite (no NaN or inf), got {quote(arr)}")
+        return q_arr, v_arr
+
     def held_torque(
         self, q: np.ndarray, v: np.ndarray, v_true: np.ndarray | None = None
     ) -> np.ndarray:
@@ -384,8 +424,15 @@ class Controller:
         The simulator adds damping itself, implicitly, so that stiff light joints stay
         stable at any damping; :meth:`torque` adds it explicitly. ``v_true`` (default
         ``v``) is the real velocity, used only to report the gyroscopic power.
+
+        Raises:
+            ValueError: ``q``, ``v`` or ``v_true`` has the wrong shape or is not finite.
+
         """
-        return self._run_law(np.asarray(q, float), np.asarray(v, float), v_true).copy()
+        q, v = self.checked_state(q, v)
+        if v_true is not None:
+            v_true = self.checked_state(q, v_true)[1]
+        return self._run_law(q, v, v_true).copy()
 
     def torque(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """Full control torque and each of its terms.
@@ -402,9 +449,11 @@ class Controller:
             gravity, ape_position, ape_orientation, damping, gyro_position,
             gyro_orientation and gyro_joint (Appendix A law), each (nv,).
 
+        Raises:
+            ValueError: ``q`` or ``v`` has the wrong shape or is not finite.
+
         """
-        q = np.asarray(q, dtype=float)
-        v = np.asarray(v, dtype=float)
+        q, v = self.checked_state(q, v)
         self._run_law(q, v)
         g = self._gravity(q)
         terms = {name: np.zeros(self.nv) for name in TERM_NAMES}
@@ -430,9 +479,12 @@ class Controller:
         force) and damping (the EEF force whose Jᵀ-image best matches −C_d q̇, least squares).
         Planar arms get z = 0; the θ part of the planar pose task is left out. Updates
         :attr:`last` like :meth:`torque`.
+
+        Raises:
+            ValueError: ``q`` or ``v`` has the wrong shape or is not finite.
+
         """
-        q = np.asarray(q, dtype=float)
-        v = np.asarray(v, dtype=float)
+        q, v = self.checked_state(q, v)
         out: dict[str, np.ndarray] = {}
         if self.joint_law:
             data = self._aux_data

@@ -7,7 +7,11 @@ from pathlib import Path
 
 import numpy as np
 
+from gyrodemo.messages import quote
 from gyrodemo.simulation import Result
+
+TRAJECTORY_FORMATS = (".csv", ".npz")
+"""File suffixes :func:`save_trajectory` writes."""
 
 
 def trajectory_columns(res: Result) -> dict[str, np.ndarray]:
@@ -59,4 +63,6 @@ def save_trajectory(res: Result, path: Path) -> None:
             scenario=res.scenario.name,
         )
     else:
-        raise ValueError(f"unknown output format {path.suffix!r}; use .csv or .npz")
+        raise ValueError(
+            f"unknown output format {quote(path.suffix)}; use {' or '.join(TRAJECTORY_FORMATS)}"
+        )

@@ -18,6 +18,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
+from matplotlib.backend_bases import FigureCanvasBase  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from gyrodemo.control import Controller  # noqa: E402
@@ -43,6 +44,11 @@ def desired_path(res: Result) -> np.ndarray | None:
     ctrl = Controller(_robot(sc.robot), sc)
     field = ctrl.field
     return None if field is None else field.polyline(200 if sc.path == "circle" else 2)
+
+
+def figure_formats() -> tuple[str, ...]:
+    """File suffixes a figure can be saved as (``.png``, ``.pdf``, ``.svg``, ...)."""
+    return tuple(sorted(f".{ext}" for ext in FigureCanvasBase.get_supported_filetypes()))
 
 
 def _save(fig: Figure, path: Path) -> None:
@@ -229,7 +235,13 @@ def plot_result(res: Result, path: Path) -> None:
     Planar arms get the planar path (start ×, goal ○, desired path); others the 3-D path.
     The right panel shows the distance to the goal, and the orientation error if the run
     controls orientation.
+
+    Raises:
+        ValueError: The run has no samples (it diverged at its first step).
+
     """
+    if res.t.size == 0:
+        raise ValueError("the run has no samples to plot")
     planar = _robot(res.scenario.robot).planar
     fig = plt.figure(figsize=(11.0, 4.6))
     if planar:

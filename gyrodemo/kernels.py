@@ -393,3 +393,19 @@ def euler_update(
             return math.nan
         speed = max(speed, abs(vi))
     return speed
+
+
+@njit(cache=_CACHE)
+def all_finite(a: np.ndarray, b: np.ndarray) -> bool:
+    """True when every entry of both 1-D arrays is finite (no NaN, no inf).
+
+    A compiled loop: ``np.isfinite(a).all()`` costs about a microsecond per array, this
+    about a fifth of that for both, so the public evaluations of the law can afford it.
+    """
+    for x in a:
+        if not math.isfinite(x):
+            return False
+    for x in b:
+        if not math.isfinite(x):
+            return False
+    return True

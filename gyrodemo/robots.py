@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from gyrodemo.messages import quote
 from gyrodemo.paths import example_robot_data_dir, robots_dir
 
 
@@ -185,7 +186,7 @@ def _check_frame(model: pin.Model, frame: str, offered: Sequence[str]) -> None:
     valid = [f.name for f in model.frames]
     if frame not in valid:
         raise ValueError(
-            f"unknown end-effector frame {frame!r}; offered frames: {', '.join(offered)}; "
+            f"unknown end-effector frame {quote(frame)}; offered frames: {', '.join(offered)}; "
             f"all frames of the model: {', '.join(valid)}"
         )
 
@@ -222,7 +223,7 @@ def load_robot(
     if urdf is not None:
         return _load_custom(Path(urdf), ee_frame, package_dirs, q_home, gravity)
     if name not in ROBOT_SPECS:
-        raise ValueError(f"unknown robot {name!r}; valid robots: {', '.join(ROBOT_SPECS)}")
+        raise ValueError(f"unknown robot {quote(name)}; valid robots: {', '.join(ROBOT_SPECS)}")
     return _load_preset(name, ee_frame)
 
 

@@ -11,11 +11,15 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 import sys
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, TypeGuard, get_origin, get_type_hints
 
+import numpy as np
+
+from gyrodemo.messages import quote
 from gyrodemo.paths import scenarios_dir
 
 if sys.version_info >= (3, 11):
@@ -171,49 +175,195 @@ _CHOICES: dict[str, tuple[str, ...]] = {
 }
 
 FIELD_NAMES: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(Scenario))
+SETTABLE_FIELDS: tuple[str, ...] = tuple(f for f in FIELD_NAMES if f not in ("name", "thesis"))
+"""The fields :func:`with_changes` (and ``gyrodemo run --set``) may change."""
+
+Kind = Literal[
+    "text",
+    "choice",
+    "number",
+    "whole",
+    "flag",
+    "gain",
+    "vector",
+    "optional_vector",
+    "rotation",
+    "table",
+]
+"""What a field holds, read off its annotation: it decides how a field is parsed and checked.
+
+text: a string; choice: one of a few strings; number: one real number; whole: an integer;
+flag: True or False; gain: one number or a tuple of them (one per axis or joint); vector: a
+tuple of numbers (``()`` = the default); optional_vector: None or a tuple of numbers;
+rotation: None or a 3x3 matrix as 3 rows; table: a mapping of metric names to numbers.
+"""
+
+_KIND_OF_TYPE: dict[object, Kind] = {
+    str: "text",
+    float: "number",
+    int: "whole",
+    bool: "flag",
+    float | Vec: "gain",
+    Vec: "vector",
+    Vec | None: "optional_vector",
+    tuple[Vec, ...] | None: "rotation",
+    Mapping[str, float]: "table",
+}
 
 
-def _numbers(value: Any) -> list[float]:
-    if isinstance(value, (int, float)) and not isinstance(value, bool):
-        return [float(value)]
-    if isinstance(value, (tuple, list)):
-        out: list[float] = []
-        for item in value:
-            out.extend(_numbers(item))
-        return out
-    return []
+def _kind_of(name: str, hint: object) -> Kind:
+    if get_origin(hint) is Literal:
+        return "choice"
+    try:
+        return _KIND_OF_TYPE[hint]
+    except KeyError:
+        raise TypeError(f"Scenario.{name}: no validation rule for type {hint}") from None
+
+
+#: The kind of every field (a new field whose type has no rule fails at import).
+FIELD_KINDS: dict[str, Kind] = {
+    name: _kind_of(name, hint) for name, hint in get_type_hints(Scenario).items()
+}
+
+#: Allowed entry counts of the vector fields whose length does not depend on the robot.
+_LENGTHS: dict[str, tuple[int, ...]] = {
+    "goal_position": (0, 2, 3),
+    "goal_axis": (3,),
+    "circle_center": (2, 3),
+    "circle_stretch": (2,),
+}
+_GOAL_POSITION_LIMIT_M = 10.0
+_NONE_WORDS = ("none", "")
+
+
+def _is_number(x: object) -> TypeGuard[float]:
+    """A real number (int, float, numpy scalar) but not a bool."""
+    return isinstance(x, numbers.Real) and not isinstance(x, bool)
+
+
+def _is_finite(x: float) -> bool:
+    # math.isfinite overflows on a huge int; every int is finite
+    return isinstance(x, numbers.Integral) or math.isfinite(x)
+
+
+def _is_numbers(value: object) -> TypeGuard[Sequence[float]]:
+    """A tuple or list of real numbers (not a string, array or mapping)."""
+    return isinstance(value, (tuple, list)) and all(_is_number(x) for x in value)
+
+
+def _range_text(name: str) -> str:
+    lo, hi = PARAM_RANGES[name]
+    return f"[{lo:g}, {hi:g}]"
+
+
+def _check_range(name: str, x: float) -> None:
+    lo, hi = PARAM_RANGES[name]
+    if not _is_finite(x) or not lo <= x <= hi:
+        raise ValueError(f"{name}={quote(x)} is out of range; valid range is {_range_text(name)}")
+
+
+def _check_lengths(name: str, value: Sequence[float]) -> None:
+    lengths = _LENGTHS.get(name)
+    if lengths is not None and len(value) not in lengths:
+        want = " or ".join(str(n) for n in lengths if n)
+        default = " (or none, for the default)" if 0 in lengths else ""
+        raise ValueError(f"{name} must have {want} entries{default}, got {len(value)}")
+
+
+def _check_vector(name: str, value: object, optional: bool) -> None:
+    if value is None and optional:
+        return
+    if not _is_numbers(value):
+        what = "None or a tuple" if optional else "a tuple"
+        raise ValueError(f"{name} must be {what} of finite numbers, got {quote(value)}")
+    _check_lengths(name, value)
+    if name in PARAM_RANGES:
+        for x in value:
+            _check_range(name, x)
+    elif not all(_is_finite(x) for x in value):
+        raise ValueError(f"{name} must be finite numbers, got {quote(value)}")
+
+
+def _check_field(name: str, kind: Kind, value: object) -> None:
+    """Raise a ValueError naming ``name`` and what is valid unless ``value`` fits ``kind``."""
+    if kind == "text":
+        if not isinstance(value, str):
+            raise ValueError(f"{name} must be a string, got {quote(value)}")
+    elif kind == "choice":
+        choices = _CHOICES[name]
+        if not isinstance(value, str) or value not in choices:
+            raise ValueError(
+                f"{name}={quote(value)} is not valid; choose one of {', '.join(choices)}"
+            )
+    elif kind == "flag":
+        if not isinstance(value, (bool, np.bool_)):
+            raise ValueError(f"{name} must be True or False, got {quote(value)}")
+    elif kind == "number":
+        if not _is_number(value):
+            raise ValueError(f"{name} must be a number in {_range_text(name)}, got {quote(value)}")
+        _check_range(name, value)
+    elif kind == "whole":
+        if not isinstance(value, numbers.Integral) or isinstance(value, bool):
+            valid = f"in {_range_text(name)}" if name in PARAM_RANGES else ">= 0"
+            raise ValueError(f"{name} must be a whole number {valid}, got {quote(value)}")
+        if name in PARAM_RANGES:
+            _check_range(name, int(value))
+        elif int(value) < 0:
+            raise ValueError(f"{name}={quote(value)} is out of range; valid: a whole number >= 0")
+    elif kind == "gain":
+        if _is_number(value):
+            _check_range(name, value)
+        elif _is_numbers(value) and len(value) > 0:
+            for x in value:
+                _check_range(name, x)
+        else:
+            raise ValueError(
+                f"{name} must be a number in {_range_text(name)} or a non-empty tuple of"
+                f" them (one per axis or joint), got {quote(value)}"
+            )
+    elif kind in ("vector", "optional_vector"):
+        _check_vector(name, value, optional=kind == "optional_vector")
+    elif kind == "rotation":
+        if value is None:
+            return
+        if (
+            not isinstance(value, (tuple, list))
+            or len(value) != 3
+            or not all(_is_numbers(row) and len(row) == 3 for row in value)
+            or not all(_is_finite(x) for row in value for x in row)
+        ):
+            raise ValueError(
+                f"{name} must be None or a 3x3 rotation matrix (3 rows of 3 finite numbers),"
+                f" got {quote(value)}"
+            )
+    elif kind == "table":
+        if not isinstance(value, Mapping):
+            raise ValueError(
+                f"{name} must be a mapping of metric name to number, got {quote(value)}"
+            )
 
 
 def validate(sc: Scenario) -> Scenario:
     """Check every field of ``sc``; return it unchanged when valid.
 
+    Each field must have its annotated type (a float field takes any real number but not
+    a bool, None, a string, a tuple or a dict), be finite, lie in :data:`PARAM_RANGES`
+    and be one of its choices. Entry counts that depend on the robot (q0, v0, per-joint
+    gains) are checked when the :class:`~gyrodemo.control.Controller` is built.
+
     Raises:
-        ValueError: A field is out of its range, not finite, or not one of its choices.
-            The message names the field and what is valid.
+        ValueError: A field has the wrong type, is out of its range, not finite, or not one
+            of its choices. The message names the field and what is valid, and quotes at
+            most 40 characters of the bad value.
 
     """
-    for name, choices in _CHOICES.items():
-        if getattr(sc, name) not in choices:
-            raise ValueError(
-                f"{name}={getattr(sc, name)!r} is not valid; choose one of {', '.join(choices)}"
-            )
-    for name, (lo, hi) in PARAM_RANGES.items():
-        for x in _numbers(getattr(sc, name)):
-            if not math.isfinite(x) or not lo <= x <= hi:
-                raise ValueError(f"{name}={x!r} is out of range; valid range is [{lo:g}, {hi:g}]")
-    for name in ("q0", "v0", "goal_position", "goal_axis", "circle_center", "q_bar"):
-        for x in _numbers(getattr(sc, name)):
-            if not math.isfinite(x):
-                raise ValueError(f"{name} must be finite numbers, got {getattr(sc, name)!r}")
-    for x in _numbers(sc.goal_position):
-        if abs(x) > 10.0:
-            raise ValueError(f"goal_position {sc.goal_position} is out of range; |x_i| <= 10 m")
-    if sc.goal_rotation is not None:
-        rot = sc.goal_rotation
-        if len(rot) != 3 or any(len(r) != 3 for r in rot):
-            raise ValueError("goal_rotation must be a 3x3 rotation matrix (3 rows of 3)")
-    if sc.goal_axis is not None and len(sc.goal_axis) != 3:
-        raise ValueError("goal_axis must have 3 entries")
+    for name, kind in FIELD_KINDS.items():
+        _check_field(name, kind, getattr(sc, name))
+    if any(abs(x) > _GOAL_POSITION_LIMIT_M for x in sc.goal_position):
+        raise ValueError(
+            f"goal_position {quote(sc.goal_position)} is out of range;"
+            f" |x_i| <= {_GOAL_POSITION_LIMIT_M:g} m"
+        )
     return sc
 
 
@@ -222,44 +372,128 @@ def with_changes(sc: Scenario, **changes: Any) -> Scenario:
 
     Args:
         sc: The scenario to change.
-        **changes: Field name to new value. Strings are parsed as numbers, comma-separated
-            tuples or choices, so CLI ``--set k_pg=50`` and ``--set C_d=1,2,3`` work.
+        **changes: Field name to new value. Strings are parsed by the field's kind, so CLI
+            ``--set k_pg=50``, ``--set C_d=1,2,3``, ``--set q0=none`` (back to the default)
+            and ``--set goal_rotation=1,0,0,0,1,0,0,0,1`` (rows) work. Lists and numpy
+            arrays become tuples; a whole float (``16.0``) for an int field becomes an int.
 
     Raises:
-        ValueError: Unknown field (the message lists the valid ones) or invalid value.
+        ValueError: Unknown field (the message lists the valid ones), a string that does
+            not parse, or an invalid value (see :func:`validate`).
 
     """
     parsed: dict[str, Any] = {}
     for key, value in changes.items():
-        if key not in FIELD_NAMES or key in ("name", "thesis"):
-            settable = [f for f in FIELD_NAMES if f not in ("name", "thesis")]
-            raise ValueError(f"unknown scenario field {key!r}; valid fields: {', '.join(settable)}")
-        parsed[key] = _parse_value(key, value, getattr(sc, key))
+        if key not in SETTABLE_FIELDS:
+            raise ValueError(
+                f"unknown scenario field {quote(key)}; valid fields: {', '.join(SETTABLE_FIELDS)}"
+            )
+        kind = FIELD_KINDS[key]
+        parsed[key] = (
+            _parse_text(key, kind, value) if isinstance(value, str) else _convert(kind, value)
+        )
     return validate(dataclasses.replace(sc, **parsed))
 
 
-def _parse_value(key: str, value: Any, current: Any) -> Any:
-    if not isinstance(value, str):
-        return _freeze(value)
+def _convert(kind: Kind, value: Any) -> Any:
+    """A library value in the form the dataclass holds: tuples, not lists or arrays."""
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    value = _freeze(value)
+    if kind == "whole" and isinstance(value, float) and value.is_integer():
+        return int(value)
+    return value
+
+
+def _valid_text(key: str, kind: Kind) -> str:
+    """What a ``--set`` value of this field may be, for an error message."""
+    if kind == "number":
+        return f"a number in {_range_text(key)}"
+    if kind == "whole":
+        return (
+            f"a whole number in {_range_text(key)}"
+            if key in PARAM_RANGES
+            else "a whole number >= 0"
+        )
+    if kind == "gain":
+        return f"a number in {_range_text(key)} or comma-separated numbers (one per axis or joint)"
+    if kind == "rotation":
+        return "none or 9 comma-separated numbers (a 3x3 rotation matrix, by rows)"
+    lengths = _LENGTHS.get(key)
+    count = f" ({' or '.join(str(n) for n in lengths if n)} of them)" if lengths else ""
+    if kind == "optional_vector":
+        return f"none or comma-separated numbers{count}"
+    if lengths is not None and 0 not in lengths:
+        return f"comma-separated numbers{count}"
+    return f"none (the default) or comma-separated numbers{count}"
+
+
+def _not_valid(key: str, kind: Kind, text: str) -> ValueError:
+    what = {"number": "a number", "whole": "a whole number", "gain": "a number"}.get(
+        kind, "a list of numbers"
+    )
+    return ValueError(f"{key}={quote(text)} is not {what}; give {_valid_text(key, kind)}")
+
+
+def _parse_float(key: str, kind: Kind, text: str, whole: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise _not_valid(key, kind, whole) from None
+
+
+def _parse_floats(key: str, kind: Kind, text: str) -> tuple[float, ...]:
+    parts = [p.strip() for p in text.split(",")]
+    if any(not p for p in parts):
+        raise ValueError(f"{key}={quote(text)} has an empty entry; give {_valid_text(key, kind)}")
+    return tuple(_parse_float(key, kind, p, text) for p in parts)
+
+
+def _parse_text(key: str, kind: Kind, value: str) -> Any:
+    """Parse a ``--set`` string by the kind of its field."""
     text = value.strip()
-    if key in _CHOICES or isinstance(current, str):
+    if kind in ("text", "choice"):
         return text
-    if isinstance(current, bool):
+    if kind == "flag":
         if text.lower() in ("1", "true", "yes", "on"):
             return True
         if text.lower() in ("0", "false", "no", "off"):
             return False
-        raise ValueError(f"{key} must be true or false, got {value!r}")
-    try:
-        if text.lower() in ("none", ""):
-            return None if current is None or key.startswith("goal_") else ()
+        raise ValueError(f"{key} must be true or false, got {quote(value)}")
+    if kind == "number":
         if "," in text:
-            return tuple(float(p) for p in text.split(",") if p.strip())
-        if isinstance(current, int):
+            raise ValueError(
+                f"{key} takes one number, got {quote(value)}; give {_valid_text(key, kind)}"
+            )
+        return _parse_float(key, kind, text, value)
+    if kind == "whole":
+        try:
             return int(text)
-        return float(text)
-    except ValueError:
-        raise ValueError(f"{key}={value!r} is not a number (or comma-separated numbers)") from None
+        except ValueError:
+            number = _parse_float(key, kind, text, value)
+            if not number.is_integer():
+                raise _not_valid(key, kind, value) from None
+            return int(number)
+    none = text.lower() in _NONE_WORDS
+    if kind == "gain":
+        if none:
+            raise _not_valid(key, kind, value)
+        entries = _parse_floats(key, kind, text)
+        return entries[0] if len(entries) == 1 else entries
+    if kind == "vector":
+        return () if none else _parse_floats(key, kind, text)
+    if kind == "optional_vector":
+        return None if none else _parse_floats(key, kind, text)
+    if kind == "rotation":
+        if none:
+            return None
+        entries = _parse_floats(key, kind, text)
+        if len(entries) != 9:
+            raise ValueError(
+                f"{key}={quote(value)} has {len(entries)} numbers; give {_valid_text(key, kind)}"
+            )
+        return (entries[0:3], entries[3:6], entries[6:9])
+    raise ValueError(f"{key} cannot be set from text")
 
 
 def _freeze(value: Any) -> Any:
@@ -285,8 +519,7 @@ def scenario(name: str) -> Scenario:
     """
     names = scenario_names()
     if name not in names:
-        shown = name if len(name) <= 40 else name[:40] + "..."
-        raise ValueError(f"unknown scenario {shown!r}; valid scenarios: {', '.join(names)}")
+        raise ValueError(f"unknown scenario {quote(name)}; valid scenarios: {', '.join(names)}")
     return load_scenario_file(scenarios_dir() / f"{name}.toml")
 
 
@@ -326,7 +559,9 @@ def load_scenario_file(path: str | Path) -> Scenario:
         raise ValueError(
             f"{path.name}: unknown keys {unknown}; valid keys: {', '.join(FIELD_NAMES)}"
         )
-    fields: dict[str, Any] = {k: (dict(v) if k == "thesis" else _freeze(v)) for k, v in raw.items()}
+    fields: dict[str, Any] = {
+        k: (dict(v) if isinstance(v, dict) else _convert(FIELD_KINDS[k], v)) for k, v in raw.items()
+    }
     try:
         return validate(Scenario(**fields))
     except ValueError as err:

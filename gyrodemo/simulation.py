@@ -19,6 +19,7 @@ from __future__ import annotations
 import collections
 import dataclasses
 import math
+import os
 
 import numpy as np
 import pinocchio as pin
@@ -30,6 +31,17 @@ from gyrodemo.scenario import Scenario, validate
 
 MAX_JOINT_SPEED = 100.0
 """rad/s; a faster joint means the run has blown up."""
+
+LOG_BUDGET_BYTES = 2 * 1024**3
+"""Most memory one :func:`simulate` run may hold (2 GiB); see :func:`memory_budget_bytes`."""
+
+_WORK_FLOATS_PER_SAMPLE = 24
+"""Floats per sample :func:`simulate` allocates beyond its logs: the energies of ``Result``
+(kinetic, potential, their sum and a temporary) and the metrics' temporaries (errors,
+deviations, angles, reached indices; at most about 20 alive at once)."""
+
+_MAX_STEPS_PER_CONTROL = 2**53
+"""Cap on physics steps per control step, so a rate of 1e-300 Hz cannot overflow."""
 
 
 class SimulationDiverged(RuntimeError):
@@ -73,7 +85,9 @@ class Simulator:
         nv = self.model.nv
         self.dt = float(sc.dt_s)
         if sc.control_rate_hz > 0:
-            self.steps_per_control = max(1, int(round(1.0 / (sc.control_rate_hz * self.dt))))
+            # (1/rate)/dt, not 1/(rate*dt): the product of two tiny numbers underflows to 0
+            steps = 1.0 / sc.control_rate_hz / self.dt
+            self.steps_per_control = max(1, int(round(min(steps, _MAX_STEPS_PER_CONTROL))))
         else:
             self.steps_per_control = 1
         self.C_d = per_axis(sc.C_d, nv, "C_d")
@@ -302,7 +316,10 @@ def simulate(scenario: Scenario, robot: Robot | None = None) -> Result:
         The sampled trajectory with its metrics.
 
     Raises:
-        ValueError: Invalid scenario (the message names the field and its range).
+        ValueError: Invalid scenario (the message names the field and its range), a
+            duration shorter than one step, or a run whose logs would not fit in
+            :func:`memory_budget_bytes` (the message names the longest duration that fits
+            at that step). Both are refused before anything is allocated.
         SimulationDiverged: The run blew up; ``err.result`` holds it up to then.
 
     """
@@ -315,9 +332,9 @@ def simulate(scenario: Scenario, robot: Robot | None = None) -> Result:
         robot = robot.with_ee_frame(scenario.ee_frame)
     sim = Simulator(robot, scenario)
     ctrl = sim.controller
-    n_steps = int(round(scenario.duration_s / sim.dt))
-    n_log = n_steps // sim.steps_per_control + 2
+    n_steps, n_log = _log_size(sim)
     nq, nv, dim = robot.model.nq, robot.model.nv, len(ctrl.goal_task)
+    _check_fits(sim, n_log, run_bytes(1, nq, nv, dim))
     log_t = np.empty(n_log)
     log_q = np.empty((n_log, nq))
     log_v = np.empty((n_log, nv))
@@ -360,6 +377,82 @@ def simulate(scenario: Scenario, robot: Robot | None = None) -> Result:
     return result
 
 
+def memory_budget_bytes() -> int:
+    """Most memory one :func:`simulate` run may hold for its logs and results.
+
+    :data:`LOG_BUDGET_BYTES` (2 GiB), or a quarter of the machine's physical memory
+    (``os.sysconf``) if that is less, so that a run plus a CSV export of it (a copy of its
+    columns) stays within half the machine. Where ``os.sysconf`` cannot tell, 2 GiB.
+    """
+    try:
+        physical = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (AttributeError, OSError, ValueError):
+        return LOG_BUDGET_BYTES
+    return min(LOG_BUDGET_BYTES, physical // 4) if physical > 0 else LOG_BUDGET_BYTES
+
+
+def run_bytes(n_samples: int, nq: int, nv: int, dim: int) -> int:
+    """Estimated peak bytes :func:`simulate` holds for a run of ``n_samples`` samples.
+
+    Args:
+        n_samples: Logged samples (one per control step, plus two).
+        nq: Configuration size of the robot.
+        nv: Velocity size of the robot.
+        dim: Task dimension (2 or 3).
+
+    Returns:
+        The preallocated logs (t, q, v, tau, x, R, p, v_bar, gyro power, tau_gyro) plus
+        what the results and metrics add per sample, in bytes.
+
+    """
+    logged = 1 + nq + 3 * nv + 3 + 9 + 2 * dim + 1
+    return 8 * n_samples * (logged + _WORK_FLOATS_PER_SAMPLE)
+
+
+def _log_size(sim: Simulator) -> tuple[int, int]:
+    """(physics steps, log rows) of a run; a run must take at least one step."""
+    sc = sim.scenario
+    n_steps = int(round(sc.duration_s / sim.dt))
+    if n_steps < 1:
+        raise ValueError(
+            f"duration_s={sc.duration_s:g} is shorter than one step of dt_s={sim.dt:g};"
+            f" give duration_s >= {sim.dt:g}"
+        )
+    return n_steps, n_steps // sim.steps_per_control + 2
+
+
+def _check_fits(sim: Simulator, n_log: int, sample_bytes: int) -> None:
+    """Refuse a run whose logs would not fit, naming the longest duration that would."""
+    budget = memory_budget_bytes()
+    need = n_log * sample_bytes
+    if need <= budget:
+        return
+    sc, dt, per_control = sim.scenario, sim.dt, sim.steps_per_control
+    gib = 1024.0**3
+    # the largest n_steps with n_steps // per_control + 2 <= budget // sample_bytes
+    max_steps = (budget // sample_bytes - 1) * per_control - 1
+    longest = _round_down(max_steps * dt)
+    fits = (
+        f"at dt_s={dt:g} the longest duration that fits is duration_s={longest:g}"
+        if longest >= dt
+        else f"no duration fits at dt_s={dt:g}"
+    )
+    rate = " or a lower control_rate_hz" if sc.control_rate_hz > 0 else ""
+    raise ValueError(
+        f"duration_s={sc.duration_s:g} at dt_s={dt:g} would log {n_log:,} samples, about"
+        f" {need / gib:.1f} GiB, over the {budget / gib:.1f} GiB memory budget of one run;"
+        f" {fits} (a larger dt_s{rate} logs fewer samples)"
+    )
+
+
+def _round_down(x: float, digits: int = 3) -> float:
+    """``x`` rounded down to ``digits`` significant digits (0 for x <= 0)."""
+    if x <= 0:
+        return 0.0
+    step = 10.0 ** (math.floor(math.log10(x)) - digits + 1)
+    return math.floor(x / step * (1.0 + 1e-12)) * step
+
+
 def _finish(robot, ctrl, scenario, t, q, v, tau, x, R, p, vb, pw, diverged) -> Result:
     if ctrl.joint_law:
         # Appendix A runs carry no APE; fill the task arrays from kinematics
@@ -371,14 +464,21 @@ def _finish(robot, ctrl, scenario, t, q, v, tau, x, R, p, vb, pw, diverged) -> R
             p[i] = ctrl.task_point(x[i], R[i])
             vb[i] = 0.0
     data = robot.model.createData()
-    kinetic = np.array(
-        [pin.computeKineticEnergy(robot.model, data, qi, vi) for qi, vi in zip(q, v)]
+    n = len(t)
+    # np.fromiter with a count fills one array: no list of Python floats on the way
+    kinetic = np.fromiter(
+        (pin.computeKineticEnergy(robot.model, data, qi, vi) for qi, vi in zip(q, v)), float, n
     )
-    potential = np.array([sum(ctrl.ape_potentials(xi, Ri)) for xi, Ri in zip(x, R)])
     if ctrl.joint_law:
-        potential[:] = 0.0
+        potential = np.zeros(n)
+    else:
+        potential = np.fromiter(
+            (sum(ctrl.ape_potentials(xi, Ri)) for xi, Ri in zip(x, R)), float, n
+        )
     if robot.has_gravity and not ctrl.gravity_compensation:
-        potential += np.array([pin.computePotentialEnergy(robot.model, data, qi) for qi in q])
+        potential += np.fromiter(
+            (pin.computePotentialEnergy(robot.model, data, qi) for qi in q), float, n
+        )
     return Result(
         t=t,
         q=q,
