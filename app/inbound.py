@@ -34,6 +34,8 @@ from typing import Any
 
 from viser import _messages
 
+from gyrodemo.messages import quote
+
 from .viser_compat import handle_uuid
 
 MAX_MESSAGE_BYTES = 64 * 1024
@@ -43,9 +45,6 @@ viser itself accepts 50 MiB per message (for renders and uploads the app does no
 
 MAX_TEXT = 200
 """Longest string accepted in any message."""
-
-QUOTE = 40
-"""Characters of a refused value quoted back to its sender."""
 
 MESSAGES_PER_S = 60.0
 BURST = 120.0
@@ -64,12 +63,6 @@ Refused = Callable[[int, str, str, Any], None]
 
 class Refusal(ValueError):
     """A value a control does not take; the message says what is valid."""
-
-
-def quote(value: object) -> str:
-    """A short, safe rendering of a client's value for a message or a log line."""
-    text = repr(value) if not isinstance(value, str) else repr(value[: QUOTE + 1])
-    return text if len(text) <= QUOTE else text[:QUOTE] + "…"
 
 
 def finite_number(value: object) -> float:
@@ -206,7 +199,10 @@ class Gate:
         def check(value: Any) -> str:
             options: Sequence[str] = tuple(handle.options)
             if not isinstance(value, str) or len(value) > MAX_TEXT or value not in options:
-                raise Refusal(f"{quote(value)} is not one of: {', '.join(options)}")
+                shown = ", ".join(options[:6]) + (
+                    f", … ({len(options) - 6} more)" * (len(options) > 6)
+                )
+                raise Refusal(f"{quote(value)} is not one of: {shown}")
             return value
 
         self.register(handle, label, check)
@@ -247,12 +243,19 @@ class Gate:
         """The message to hand to viser, or None to drop it (refusals are reported).
 
         Over-budget messages are held (latest per control) and come back through
-        :meth:`release`; the caller schedules that after :meth:`hold_wait_s`.
+        :meth:`release`; the caller schedules that after :meth:`hold_wait_s`. Never
+        raises: a message the checks cannot even read is dropped.
         """
         try:
             key = self._check(client_id, message)
         except Refusal as err:
             self._refuse(client_id, message, str(err))
+            return None
+        except Exception as err:  # noqa: BLE001 - a malformed message, whatever it is
+            self.stats.dropped += 1
+            self._log_line(
+                f"client {client_id}: dropped a malformed message ({type(err).__name__})"
+            )
             return None
         if key is None:
             self._drop(client_id, message)
@@ -304,6 +307,9 @@ class Gate:
             Refusal: A message for a control of the app with a value it does not take.
 
         """
+        for field in ("uuid", "name", "owner"):  # viser's decoder does not check types
+            if not isinstance(getattr(message, field, ""), str):
+                return None
         if isinstance(message, _messages.GuiUpdateMessage):
             control = self._controls.get(message.uuid)
             if control is None:

@@ -8,7 +8,10 @@ thread takes everything pending between physics steps.
 from __future__ import annotations
 
 import dataclasses
+import math
 import threading
+import time
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -34,10 +37,22 @@ class Pending:
     """Replay from the start once both arms have settled."""
 
 
-class Intent:
-    """Lock-guarded user intent: goal, gains, reset, pause, steps, slow motion, switching."""
+SWITCH_EVERY_S = 1.0
+"""At most one scenario or robot switch a second, whoever asks: each resends every mesh to
+every viewer (MBs), so a flood of valid switches is held, the latest request winning."""
 
-    def __init__(self) -> None:
+
+class Intent:
+    """Lock-guarded user intent: goal, gains, reset, pause, steps, slow motion, switching.
+
+    Args:
+        clock: Monotonic seconds (tests pass a fake).
+
+    """
+
+    def __init__(self, clock: Callable[[], float] = time.monotonic) -> None:
+        self._clock = clock
+        self._switched_at = -math.inf
         self._lock = threading.Lock()
         self._goal: tuple[np.ndarray, np.ndarray | None] | None = None
         self._changes: dict[str, Any] = {}
@@ -125,19 +140,27 @@ class Intent:
             return self._loop
 
     def take(self) -> Pending:
-        """Everything pending; clears the one-shot requests."""
+        """Everything pending; clears the one-shot requests.
+
+        A switch comes out at most every :data:`SWITCH_EVERY_S`; until then it stays
+        pending (a later request replaces it).
+        """
         with self._lock:
+            switch, now = self._switch, self._clock()
+            if switch is not None and now - self._switched_at < SWITCH_EVERY_S:
+                switch = None  # held: the next take after the interval brings it
+            elif switch is not None:
+                self._switched_at, self._switch = now, None
             out = Pending(
                 self._goal,
                 self._changes,
                 self._reset,
                 self._steps,
-                self._switch,
+                switch,
                 self._paused,
                 self._slowmo,
                 self._want_field,
                 self._loop,
             )
             self._goal, self._changes, self._reset, self._steps = None, {}, False, 0
-            self._switch = None
             return out

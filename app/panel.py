@@ -210,12 +210,12 @@ def make_panel(server: viser.ViserServer, session: Session, gate: Gate) -> Panel
 
         @dd_sc.on_update
         def _(event: viser.GuiEvent) -> None:
-            if event.client is not None and dd_sc.value != session.scenario.name:
+            if event.client is not None:  # even to the current one: it cancels a held switch
                 session.intent.request_switch("scenario", dd_sc.value)
 
         @dd_robot.on_update
         def _(event: viser.GuiEvent) -> None:
-            if event.client is not None and dd_robot.value != session.scenario.robot:
+            if event.client is not None:
                 session.intent.request_switch("robot", dd_robot.value)
 
     _simulation_folder(panel)

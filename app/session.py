@@ -291,8 +291,9 @@ class Session:
         worth keeping). The status and the pause then agree again: running.
         """
         diverged = self.status == "diverged"
-        if p.switch is not None:
-            kind, name = p.switch
+        kind, name = p.switch or ("", "")
+        here = self._scenario.name if kind == "scenario" else self._robot.name
+        if p.switch is not None and name != here:  # (a request for here cancels a held one)
             sc = gd.scenario(name) if kind == "scenario" else catalog.scenario_for_robot(name)
             try:
                 self._load(sc)

@@ -352,3 +352,18 @@ def test_reach_clamp_projects_onto_the_ball_or_the_annulus():
     assert np.linalg.norm(ring.clamp(np.zeros(3))[:2]) == pytest.approx(0.2)
     with pytest.raises(ValueError, match="finite"):
         ball.clamp(np.array([np.nan, 0.0, 0.0]))
+
+
+def test_switches_are_held_to_one_a_second_the_latest_winning():
+    from gyrodemo.app.intent import SWITCH_EVERY_S, Intent
+
+    now = [100.0]
+    intent = Intent(clock=lambda: now[0])
+    intent.request_switch("scenario", "line-2dof")
+    assert intent.take().switch == ("scenario", "line-2dof")
+    intent.request_switch("scenario", "line-3dof")
+    intent.request_switch("robot", "planar2")
+    assert intent.take().switch is None  # too soon: held
+    now[0] += SWITCH_EVERY_S
+    assert intent.take().switch == ("robot", "planar2")  # the latest request
+    assert intent.take().switch is None

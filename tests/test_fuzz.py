@@ -352,6 +352,42 @@ def test_malformed_frames_are_dropped_and_the_connection_survives(app, attacker)
     assert attacker.open
 
 
+def test_wrong_field_types_are_dropped_without_a_traceback(app, attacker, capfd):
+    dropped = app.gate.stats.dropped
+    for bad in ([1, 2], {"a": 1}, 7, None):
+        attacker.send("GuiUpdateMessage", uuid=bad, updates={"value": 1.0})
+        attacker.send("TransformControlsDragStartMessage", name=bad, owner="")
+        attacker.send(
+            "TransformControlsUpdateMessage",
+            name=bad,
+            wxyz=[1.0, 0.0, 0.0, 0.0],
+            position=[0.0, 0.0, 0.0],
+            owner=bad,
+        )
+    assert wait_for(lambda: app.gate.stats.dropped >= dropped + 8)
+    time.sleep(0.3)
+    assert attacker.open
+    out, err = capfd.readouterr()
+    assert "Traceback" not in out + err
+
+
+def test_a_flood_of_valid_switches_costs_one_switch_a_second(app, attacker):
+    from gyrodemo.app.intent import SWITCH_EVERY_S
+
+    scenario = app.panel.dropdowns["scenario"]
+    version, t0 = app.session.version, time.monotonic()
+    names = ["line-2dof", "line-3dof", "wam7-gyro-axis"]
+    for i in range(120):
+        attacker.set_gui(uuid(scenario), names[i % 3])
+        time.sleep(0.01)
+    attacker.set_gui(uuid(scenario), "wam7-gyro-axis")
+    assert wait_for(lambda: app.session.scenario.name == "wam7-gyro-axis", timeout=15)
+    time.sleep(SWITCH_EVERY_S + 0.5)
+    assert app.session.scenario.name == "wam7-gyro-axis"  # the latest request won
+    switches = app.session.version - version
+    assert switches <= (time.monotonic() - t0) / SWITCH_EVERY_S + 1
+
+
 def test_reconnect_churn_and_bare_tcp_probes_leave_nothing_behind(app, caplog, capfd):
     caplog.set_level(logging.DEBUG)
     for _ in range(50):
@@ -360,7 +396,6 @@ def test_reconnect_churn_and_bare_tcp_probes_leave_nothing_behind(app, caplog, c
         with socket.create_connection(("127.0.0.1", app.port)):
             pass
     assert wait_for(lambda: len(app.server.get_clients()) <= 1, timeout=15)
-    assert wait_for(lambda: app._noise is not None and app._noise.suppressed >= 19)  # 1 reported
     assert len(app.gate._clients) <= 1
     assert not [r for r in caplog.records if r.exc_info or "handshake" in r.getMessage()]
     out, err = capfd.readouterr()
@@ -371,3 +406,21 @@ def test_reconnect_churn_and_bare_tcp_probes_leave_nothing_behind(app, caplog, c
 def test_memory_after_the_attacks_is_flat(app, victim, baseline):
     """Runs last in this module: RSS within +50 MB of before the first attack."""
     assert rss_mb() - baseline["rss_mb"] < 50
+
+
+def test_handshake_noise_becomes_one_counted_line_every_ten_seconds():
+    from gyrodemo.app.quiet_logs import EVERY_S, HandshakeNoise
+
+    now, lines = [0.0], []
+    noise = HandshakeNoise(lines.append, clock=lambda: now[0])
+
+    def record(message: str) -> logging.LogRecord:
+        return logging.LogRecord("websockets.server", logging.ERROR, "", 0, message, (), None)
+
+    assert noise.filter(record("connection rejected (500)"))  # other records pass
+    for _ in range(50):
+        assert not noise.filter(record("opening handshake failed"))
+    assert len(lines) == 1 and "1 connection(s)" in lines[0]
+    now[0] += EVERY_S
+    assert not noise.filter(record("opening handshake failed"))
+    assert len(lines) == 2 and "50 connection(s)" in lines[1]
