@@ -339,13 +339,13 @@ def make_panel(
 
         @dd_sc.on_update
         def _(event: viser.GuiEvent) -> None:
-            if event.client is not None and dd_sc.value != session.scenario.name:
+            if event.client is not None:  # even to the current one: it cancels a held switch
                 panel._touch(dd_sc)
                 session.intent.request_switch("scenario", dd_sc.value)
 
         @dd_robot.on_update
         def _(event: viser.GuiEvent) -> None:
-            if event.client is not None and dd_robot.value != session.scenario.robot:
+            if event.client is not None:
                 panel._touch(dd_robot)
                 session.intent.request_switch("robot", dd_robot.value)
 

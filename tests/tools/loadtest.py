@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import asyncio
+import os
 import re
 import socket
 import subprocess
@@ -28,6 +29,13 @@ def _free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
+
+
+def _cpu_s(pid: int) -> float:
+    """User + system CPU seconds of process ``pid`` so far (Linux /proc)."""
+    with open(f"/proc/{pid}/stat") as stat:
+        fields = stat.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
 async def _watchers(url: str, n: int, seconds: float, counts: list[int]) -> None:
@@ -59,9 +67,9 @@ def run(
         while not any("serving" in ln for ln in lines) and time.monotonic() < end:
             time.sleep(0.1)
         counts: list[int] = []
-        t0 = time.monotonic()
+        t0, cpu0 = time.monotonic(), _cpu_s(proc.pid)
         asyncio.run(_watchers(f"ws://127.0.0.1:{port}", clients, seconds, counts))
-        wall = time.monotonic() - t0
+        wall, cpu = time.monotonic() - t0, _cpu_s(proc.pid) - cpu0
     finally:
         proc.terminate()
         proc.wait(10)
@@ -73,6 +81,7 @@ def run(
         "rtf_mean": sum(loaded) / len(loaded) if loaded else float("nan"),
         "rtf_samples": len(loaded),
         "mbytes_per_client_per_s": sum(counts) / max(1, len(counts)) / wall / 1e6,
+        "server_cpu_percent": 100.0 * cpu / wall,
     }
 
 
