@@ -14,6 +14,7 @@ import socket
 import subprocess
 import sys
 import sysconfig
+import threading
 import time
 import urllib.request
 from pathlib import Path
@@ -79,6 +80,10 @@ def main(repo: Path) -> int:
         stderr=subprocess.STDOUT,
         text=True,
     )
+    lines: list[str] = []
+    stdout = server.stdout
+    assert stdout is not None
+    threading.Thread(target=lambda: lines.extend(iter(stdout.readline, "")), daemon=True).start()
     try:
         body, deadline = "", time.monotonic() + 120.0
         while time.monotonic() < deadline and server.poll() is None:
@@ -89,14 +94,19 @@ def main(repo: Path) -> int:
             except OSError:
                 time.sleep(0.5)
         check("<html" in body.lower(), f"gyrodemo serve answers HTTP on port {port}")
+        # the HTTP server is up before the session: wait for the line saying what it serves
+        while time.monotonic() < deadline and not any("serving" in ln for ln in lines):
+            time.sleep(0.2)
+        check(
+            any("serving wam7-gyro-axis" in ln for ln in lines),
+            "serve started on its built-in default",
+        )
     finally:
         server.terminate()
         try:
-            out, _ = server.communicate(timeout=15)
+            server.wait(timeout=15)
         except subprocess.TimeoutExpired:
             server.kill()
-            out, _ = server.communicate()
-    check("serving wam7-gyro-axis" in out, "serve started on its built-in default")
     return 0
 
 
