@@ -10,6 +10,7 @@ scenario) are ignored, so syncing never loops back into intent.
 from __future__ import annotations
 
 import dataclasses
+import threading
 from collections.abc import Callable
 from typing import Any
 
@@ -82,6 +83,7 @@ class Panel:
     play: viser.GuiButtonHandle | None = None
     toggles_friction: viser.GuiCheckboxHandle | None = None
     loop: viser.GuiCheckboxHandle | None = None
+    _propose_lock: threading.Lock = dataclasses.field(default_factory=threading.Lock)
 
     def display(self) -> Display:
         """The display toggles as a :class:`Display`."""
@@ -105,10 +107,14 @@ class Panel:
         def _(event: viser.GuiEvent) -> None:
             if event.client is None:
                 return
-            try:
-                self.session.propose(**make_changes(handle.value))
-            except Exception as err:  # noqa: BLE001 - refuse anything, never raise
-                self._refuse(event, err, handle, current())
+            # viser runs callbacks on a thread pool, in any order: read the value and
+            # propose it under one lock, so whichever callback runs last proposes the
+            # latest value (reading first and proposing later let an older value win)
+            with self._propose_lock:
+                try:
+                    self.session.propose(**make_changes(handle.value))
+                except Exception as err:  # noqa: BLE001 - refuse anything, never raise
+                    self._refuse(event, err, handle, current())
 
     def _add_slider(self, field: str, label: str, lo: float, hi: float, step: float) -> None:
         sc = self.session.scenario
