@@ -8,6 +8,7 @@ import time
 
 import numpy as np
 import pytest
+from tools.waits import free_port, wait_for
 from tools.wire import WireClient
 
 import gyrodemo as gd
@@ -15,21 +16,6 @@ from gyrodemo.app.plots import UNITS, pick_unit
 from gyrodemo.app.scene import ASPECT, VFOV_RAD, camera_view
 from gyrodemo.app.server import App, serve
 from gyrodemo.app.session import Session
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def wait_for(cond, timeout: float = 10.0, dt: float = 0.05) -> bool:
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if cond():
-            return True
-        time.sleep(dt)
-    return False
 
 
 @pytest.fixture(scope="module")

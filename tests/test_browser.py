@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import os
 import re
-import socket
 import time
 from pathlib import Path
 
 import pytest
+from tools.waits import free_port
 
 CHROMIUM = "/usr/bin/chromium"
 README_PICTURE = Path(__file__).resolve().parents[1] / "docs" / "screenshot.png"
@@ -18,12 +18,6 @@ pytestmark = [
     pytest.mark.browser,
     pytest.mark.skipif(not os.path.exists(CHROMIUM), reason="needs /usr/bin/chromium"),
 ]
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def test_page_loads_sliders_reach_the_server_and_screenshot(tmp_path):

@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import socket
 import time
-from collections.abc import Callable
 
 import numpy as np
 import pytest
+from tools.waits import free_port, wait_for
 from tools.wire import WireClient
 
 from gyrodemo.app import roles as roles_module
@@ -16,21 +15,6 @@ from gyrodemo.app.roles import Roles
 from gyrodemo.app.server import App, serve
 
 PASSCODE = "correct-horse"
-
-
-def wait_for(cond: Callable[[], bool], timeout: float = 10.0) -> bool:
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if cond():
-            return True
-        time.sleep(0.02)
-    return cond()
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 @pytest.fixture(scope="module")
