@@ -35,6 +35,8 @@ class Pending:
     want_field: bool
     loop: bool = True
     """Replay from the start once both arms have settled."""
+    restore_goal: bool = False
+    """Put the goal back where the scenario puts it."""
 
 
 SWITCH_EVERY_S = 1.0
@@ -63,6 +65,7 @@ class Intent:
         self._slowmo = 1.0
         self._want_field = False
         self._loop = True
+        self._restore_goal = False
 
     def set_goal(self, position: np.ndarray, rotation: np.ndarray | None = None) -> None:
         """Ask for a new goal pose (world position (3,), rotation (3, 3) or None).
@@ -79,6 +82,7 @@ class Intent:
             raise ValueError("the goal rotation must be a finite 3x3 matrix")
         with self._lock:
             self._goal = (p, R)
+            self._restore_goal = False  # the latest wins
 
     def change(self, **changes: Any) -> None:
         """Ask for scenario field changes (validate them first: see Session.propose)."""
@@ -95,17 +99,28 @@ class Intent:
         with self._lock:
             self._reset = True
 
+    def request_goal_restore(self) -> None:
+        """Ask to put the goal back at the scenario's preset goal (a drag is dropped)."""
+        with self._lock:
+            self._restore_goal = True
+            self._goal = None
+
+    def request_reload(self) -> None:
+        """Ask to reload the preset scenario whole: gains, goal and start (held like a switch)."""
+        self.request_switch("reload", "")
+
     def request_step(self, n: int = 1) -> None:
         """Ask for ``n`` physics steps (used while paused)."""
         with self._lock:
             self._steps += max(0, int(n))
 
     def request_switch(self, kind: str, name: str) -> None:
-        """Ask to switch to scenario or robot ``name`` (kind: "scenario" or "robot")."""
+        """Ask to switch to scenario or robot ``name`` (kind: "scenario", "robot" or "reload")."""
         with self._lock:
             self._switch = (kind, name)
             self._changes.clear()
             self._goal = None
+            self._restore_goal = False
 
     def set_paused(self, paused: bool) -> None:
         """Pause or resume real-time stepping."""
@@ -167,6 +182,8 @@ class Intent:
                 self._slowmo,
                 self._want_field,
                 self._loop,
+                self._restore_goal,
             )
             self._goal, self._changes, self._reset, self._steps = None, {}, False, 0
+            self._restore_goal = False
             return out

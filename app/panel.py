@@ -20,6 +20,8 @@ is server-scoped: every viewer sees it.
 from __future__ import annotations
 
 import dataclasses
+import math
+import re
 import threading
 import time
 from collections.abc import Callable
@@ -28,6 +30,7 @@ from typing import Any
 import viser
 
 import gyrodemo as gd
+from gyrodemo.messages import quote
 
 from .inbound import Gate
 from .scene import Display
@@ -55,6 +58,55 @@ SIM_SLIDERS: tuple[tuple[str, str, float, float, float], ...] = (
     ("control_rate_hz", "control [Hz] 0=all", 0.0, 2000.0, 10.0),
     ("velocity_noise", "vel. noise [rad/s]", 0.0, 0.5, 0.005),
 )
+
+
+LABELS: dict[str, str] = {
+    field: label for field, label, *_ in (*GAIN_SLIDERS, *PATH_SLIDERS, *SIM_SLIDERS)
+}
+"""Each slider's scenario field and the label the student sees."""
+
+
+def in_labels(message: str) -> str:
+    """A library message in the panel's words.
+
+    ``k_pg=-5 is out of range`` becomes ``-5 is out of range`` (the notice's title names
+    the control), and a field named elsewhere in it gets its label, in quotes.
+    """
+    for field, label in LABELS.items():
+        message = re.sub(rf"\b{re.escape(field)}=", "", message, count=1)
+        message = re.sub(rf"\b{re.escape(field)}\b", f"“{label}”", message)
+    return message
+
+
+EXACT_LABEL = "Exact value"
+EXACT_MAX_CHARS = 64
+
+
+def parse_exact(text: str) -> tuple[str, float]:
+    """Parse an "Exact value" entry, ``NAME = NUMBER``, to (scenario field, value).
+
+    NAME is a scenario field (``k_pg``) or a slider's label (``k_p^g gyro pos``), any
+    case; NUMBER is any finite float Python reads (``1000``, ``1e3``, ``2.5e1``).
+
+    Raises:
+        ValueError: Not of that form, an unknown name or not a finite number; the message
+            says what is valid.
+
+    """
+    name, sep, number = text.rpartition("=")  # a label may hold "=" ("0=all")
+    if not sep:
+        raise ValueError("type NAME = NUMBER, e.g. k_pg = 1000")
+    key = " ".join(name.split()).casefold()
+    fields = {f.casefold(): f for f in LABELS} | {lb.casefold(): f for f, lb in LABELS.items()}
+    if key not in fields:
+        raise ValueError(f"{quote(name.strip())} is not a slider; use one of {', '.join(LABELS)}")
+    try:
+        value = float(number.strip())
+    except ValueError:
+        raise ValueError(f"{quote(number.strip())} is not a number (e.g. 1000 or 1e3)") from None
+    if not math.isfinite(value):
+        raise ValueError(f"{quote(number.strip())} is not a finite number")
+    return fields[key], value
 
 
 def shown_value(value: float | tuple[float, ...]) -> float:
@@ -106,7 +158,10 @@ class Readout:
 
     def show(self, snap: Snapshot, viewers: int) -> None:
         """Simulated time, real-time factor, state, viewers; the scenario when it changes."""
-        rtf = "–" if snap.rtf != snap.rtf else f"{snap.rtf:.2f}"
+        rtf = "–" if math.isnan(snap.rtf) else f"{snap.rtf:.2f}"
+        speed = "" if math.isnan(snap.playback) else f"speed ×{snap.playback:.2f} · "
+        if snap.rtf < 0.95:
+            rtf = f"**{rtf}: falling behind**"
         state = "paused" if snap.paused else "running"
         if snap.replay_in_s is not None and not snap.paused:
             state = f"settled, replay in {snap.replay_in_s:.1f} s"
@@ -114,7 +169,8 @@ class Readout:
             state = "**diverged: press Reset**"
         warn = "  \n⚠️ **goal out of reach**" if not snap.reachable else ""
         self.status.content = (
-            f"t = **{snap.t:.2f} s** · real-time ×{rtf} · {state} · {viewers} viewer(s){warn}"
+            f"t = **{snap.t:.2f} s** · {speed}keeping up ×{rtf} · {state} · "
+            f"{viewers} viewer(s){warn}"
         )
         sc = snap.scenario
         if sc.name != self.shown_scenario:
@@ -170,7 +226,7 @@ class Panel:
         """
         _show(handle, old)
         if event.client is not None:
-            self.gate.tell(event.client.client_id, handle.label, str(err))
+            self.gate.tell(event.client.client_id, handle.label, in_labels(str(err)))
 
     def _bind(
         self, handle: Any, make_changes: Callable[[Any], dict[str, Any]], current: Callable[[], Any]
@@ -369,6 +425,7 @@ def make_panel(
             panel._bind(h, _change_of(key), _current_of(session, key))
         for spec in PATH_SLIDERS:
             panel._add_slider(*spec)
+        _exact_value_box(panel)
     with gui.add_folder("Display") as folder:
         panel.folders.append(folder)
         for key, label in DISPLAY_TOGGLES:
@@ -381,6 +438,31 @@ def make_panel(
             "**red** gyroscopic. Trail: green on the path → red off it."
         )
     return panel
+
+
+def _exact_value_box(panel: Panel) -> None:
+    """A text field the server parses: exact and large values a slider's box mangles."""
+    box = panel.gui.add_text(
+        EXACT_LABEL,
+        initial_value="",
+        hint="NAME = NUMBER, e.g. k_pg = 1000 or rho = 2.5e1 (a slider's box reads 1e9 as 19)",
+    )
+    panel.gate.text(box, EXACT_LABEL, EXACT_MAX_CHARS, owner=panel.owner)
+
+    @box.on_update
+    def _(event: viser.GuiEvent) -> None:
+        text = box.value
+        if event.client is None or not text.strip():
+            return
+        with panel._propose_lock:
+            try:
+                field, value = parse_exact(text)
+                current = getattr(panel._pending_scenario(), field)
+                panel.session.propose(**{field: scaled(current, value)})
+            except Exception as err:  # noqa: BLE001 - refuse anything, never raise
+                panel.gate.tell(event.client.client_id, EXACT_LABEL, in_labels(str(err)))
+                return  # the text stays, so it can be corrected
+        _show(box, "")  # applied: the slider shows the value (widened to it)
 
 
 def _display_setter(panel: Panel, key: str, handle: Any) -> Callable[[viser.GuiEvent], None]:
@@ -404,7 +486,13 @@ def _simulation_folder(panel: Panel) -> None:
         panel.folders.append(folder)
         panel.play = gui.add_button("Pause")
         step = gui.add_button("Step 10 ms")
-        reset = gui.add_button("Reset")
+        reset = gui.add_button("Reset", hint="Both arms back to the start; the goal stays")
+        reset_goal = gui.add_button(
+            "Reset goal", hint="Put the goal back where the scenario puts it (undo drags)"
+        )
+        reload = gui.add_button(
+            "Reload preset", hint="The whole scenario as shipped: gains, goal, start"
+        )
         slowmo = gui.add_slider(
             "Slow motion ×", min=0.05, max=1.0, step=0.05, initial_value=session.intent.slowmo
         )
@@ -422,6 +510,8 @@ def _simulation_folder(panel: Panel) -> None:
     gate.button(panel.play, "Play/Pause", owner=owner)
     gate.button(step, "Step 10 ms", owner=owner)
     gate.button(reset, "Reset", owner=owner)
+    gate.button(reset_goal, "Reset goal", owner=owner)
+    gate.button(reload, "Reload preset", owner=owner)
     gate.number(slowmo, "Slow motion ×", 0.05, 1.0, owner=owner)
     gate.toggle(panel.toggles_friction, "Friction", owner=owner)
     gate.toggle(panel.loop, "Loop", owner=owner)
@@ -438,6 +528,14 @@ def _simulation_folder(panel: Panel) -> None:
     @reset.on_click
     def _(_: viser.GuiEvent) -> None:
         session.intent.request_reset()
+
+    @reset_goal.on_click
+    def _(_: viser.GuiEvent) -> None:
+        session.intent.request_goal_restore()
+
+    @reload.on_click
+    def _(_: viser.GuiEvent) -> None:
+        session.intent.request_reload()
 
     @panel.loop.on_update
     def _(event: viser.GuiEvent) -> None:

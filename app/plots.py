@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 import viser
 import viser.uplot as up
 
-from .probe import COL
+import gyrodemo as gd
+
+from . import probe
 from .snapshot import Snapshot
 
 MAIN, GHOST = "#d62728", "#5b8def"
@@ -17,7 +20,10 @@ TORQUE_COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b
 Series = tuple[str, str | int, str]
 """(label, column name or index, colour) of one plotted line."""
 
-# title ({unit} filled in), [series]
+ENERGY_TITLE = "Energy V = T + Û [{unit}]: falls unless the goal moves"
+ENERGY_TITLE_SAMPLED = "Energy V = T + Û [{unit}]: a sampled or noisy law may raise it"
+
+# title ({unit} filled in), [series]: the task-space law (Ch. 3)
 CHARTS: dict[str, tuple[str, list[Series]]] = {
     "deviation": (
         "Path deviation [{unit}]",
@@ -28,7 +34,7 @@ CHARTS: dict[str, tuple[str, list[Series]]] = {
         [("gyro", "orient", MAIN), ("ghost", "orient_ghost", GHOST)],
     ),
     "energy": (
-        "Energy V = T + Û [{unit}] (never rises)",
+        ENERGY_TITLE,
         [
             ("V", "V", "#000000"),
             ("T", "T", "#ff7f0e"),
@@ -45,12 +51,27 @@ CHARTS: dict[str, tuple[str, list[Series]]] = {
         ],
     ),
 }
+# the joint-space law (Appendix A): no goal and no path, a direction q̄ in joint space
+JOINT_CHARTS: dict[str, tuple[str, list[Series]]] = {
+    "theta": (
+        "θ = angle(q̇, q̄) [{unit}]: settles in a band ∝ 1/k_g",
+        [("gyro", "theta", MAIN), ("ghost", "theta_ghost", GHOST)],
+    ),
+    "kinetic": (
+        "Kinetic energy T [{unit}]: the law does no work",
+        [("T", "T", "#ff7f0e"), ("T ghost", "T_ghost", GHOST)],
+    ),
+    "power": ("Power of the gyro term [{unit}] (≈0)", [("gyro", "p_gyro", MAIN)]),
+}
 UNITS: dict[str, tuple[tuple[str, float], ...]] = {
     "deviation": (("cm", 1e2), ("mm", 1e3), ("µm", 1e6)),  # data in m
     "orientation": (("deg", 1.0), ("arcmin", 60.0), ("arcsec", 3600.0)),  # data in deg
     "energy": (("J", 1.0), ("mJ", 1e3), ("µJ", 1e6)),
     "power": (("W", 1.0), ("mW", 1e3), ("µW", 1e6)),
     "torque": (("N·m", 1.0), ("mN·m", 1e3), ("µN·m", 1e6)),
+    "theta": (("deg", 1.0), ("arcmin", 60.0), ("arcsec", 3600.0)),
+    "kinetic": (("J", 1.0), ("mJ", 1e3), ("µJ", 1e6)),
+    "velocity": (("rad/s", 1.0), ("mrad/s", 1e3)),
 }
 """Each chart's units, largest first, with the factor from the data's unit.
 
@@ -76,13 +97,64 @@ def pick_unit(units: tuple[tuple[str, float], ...], current: int, peak: float) -
     return current
 
 
+def charts_for(snap: Snapshot) -> dict[str, tuple[str, list[Series]]]:
+    """The charts of the snapshot's law, with one torque (and, joint law, velocity) per joint."""
+    nv = snap.robot.nv
+    joint = snap.scenario.law == "joint"
+    charts = dict(JOINT_CHARTS if joint else CHARTS)
+    first = len(probe.columns(snap.scenario.law))  # the per-joint columns follow the named
+    charts["torque"] = (
+        "Joint torques [{unit}]",
+        [(f"τ{i + 1}", first + i, TORQUE_COLORS[i % 7]) for i in range(nv)],
+    )
+    if joint:
+        charts["velocity"] = (
+            "Joint velocities q̇ [{unit}]",
+            [(f"q̇{i + 1}", first + nv + i, TORQUE_COLORS[i % 7]) for i in range(nv)],
+        )
+    if not joint and snap.scenario.orientation == "none":
+        del charts["orientation"]
+    return charts
+
+
+def energy_title(sc: gd.Scenario) -> str:
+    """The energy chart's title: say when V may rise (the thesis's Remark 5)."""
+    sampled = (
+        sc.control_rate_hz > 0
+        or sc.velocity_noise > 0
+        or sc.encoder_bits > 0
+        or sc.control_delay_s > 0
+        or sc.digital_damping
+    )
+    return ENERGY_TITLE_SAMPLED if sampled else ENERGY_TITLE
+
+
+def latest_label(label: str, value: float, unit: str) -> str:
+    """A series label with its latest value, e.g. "gyro 0.42 cm".
+
+    uPlot's legend shows values only under the cursor, and its formatters are JavaScript.
+    """
+    if not math.isfinite(value):
+        return label
+    text = f"{value:.3g}".replace("-", "−")
+    return f"{label} {text} {unit}"
+
+
+AXIS_FONT_PX = 13
+LABELS_EVERY_S = 0.5
+"""Latest values in the legend are refreshed this often: a new label rebuilds the chart."""
+
+
 class Plots:
-    """The plot folder; :meth:`build` per robot, :meth:`update` at 10 Hz."""
+    """The plot panel (live plots, lesson); :meth:`build` per run, :meth:`update` at 10 Hz."""
 
     def __init__(self, server: viser.ViserServer):
         self.server = server
         self.handles: dict[str, viser.GuiUplotHandle] = {}
+        self.charts: dict[str, tuple[str, list[Series]]] = {}
+        self.units: dict[str, int] = {}
         self.folder: viser.GuiFolderHandle | None = None
+        self._labels_at = 0.0
         # a panel docked left: plots and lesson beside the 3-D view, controls on the right
         self.side = server.gui.add_panel()
         self.tab_plots = self.side.add_tab("Live plots", viser.Icon.CHART_LINE)
@@ -93,50 +165,66 @@ class Plots:
             self.lesson = server.gui.add_markdown("")
 
     def build(self, snap: Snapshot) -> None:
-        """(Re)create the charts for the snapshot's robot (one torque series per joint)."""
+        """(Re)create the charts for the snapshot's robot and law."""
         if self.folder is not None:
             self.folder.remove()
         self.handles = {}
-        nv = snap.robot.nv
-        charts = dict(CHARTS)
-        charts["torque"] = (
-            "Joint torques [{unit}]",
-            [(f"τ{i + 1}", len(COL) + i, TORQUE_COLORS[i % 7]) for i in range(nv)],
-        )
-        self.charts = charts
-        self.units = {key: 0 for key in charts}
+        self.charts = charts_for(snap)
+        self.units = {key: 0 for key in self.charts}
+        axis = up.Axis(font=f"{AXIS_FONT_PX}px sans-serif", size=64)  # room for "−2,000"
         with self.tab_plots, self.server.gui.add_folder("Live plots") as folder:
             self.folder = folder
-            for key, (title, series) in charts.items():
+            for key, (title, series) in self.charts.items():
+                if key == "energy":
+                    title = energy_title(snap.scenario)
                 empty = tuple(np.zeros(2) for _ in range(len(series) + 1))
                 self.handles[key] = self.server.gui.add_uplot(
                     data=empty,
-                    series=(
-                        up.Series(label="t [s]"),
-                        *(up.Series(label=s[0], stroke=s[2], width=2) for s in series),
-                    ),
+                    series=self._series(series, [math.nan] * len(series), ""),
                     title=title.format(unit=UNITS[key][0][0]),
                     scales={"x": up.Scale(time=False, auto=True)},
-                    legend=up.Legend(show=True),
+                    axes=(up.Axis(font=f"{AXIS_FONT_PX}px sans-serif"), axis),
+                    legend=up.Legend(show=True, live=False),
                     aspect=2.6,
                 )
-        self.handles["orientation"].visible = snap.scenario.orientation != "none"
+
+    @staticmethod
+    def _series(series: list[Series], latest: list[float], unit: str) -> tuple[up.Series, ...]:
+        return (
+            up.Series(label="t [s]"),
+            *(
+                up.Series(label=latest_label(s[0], v, unit), stroke=s[2], width=2)
+                for s, v in zip(series, latest)
+            ),
+        )
 
     def update(self, snap: Snapshot) -> None:
-        """Send the rolling window to every chart."""
+        """Send the rolling window to every chart; the latest values to the legends."""
         rows = snap.plots
-        if len(rows) < 2:
+        if len(rows) < 2 or not self.charts:
             return
-        t = rows[:, COL["t"]].astype(np.float64)
-        want = snap.scenario.orientation != "none"
-        if self.handles["orientation"].visible != want:
-            self.handles["orientation"].visible = want
+        names = probe.columns(snap.scenario.law)
+        col = {name: i for i, name in enumerate(names)}
+        t = rows[:, col["t"]].astype(np.float64)
+        now = time.monotonic()
+        relabel = now - self._labels_at >= LABELS_EVERY_S
+        if relabel:
+            self._labels_at = now
         for key, (title, series) in self.charts.items():
-            idx = [COL[col] if isinstance(col, str) else col for _, col, _ in series]
+            if key == "energy":
+                title = energy_title(snap.scenario)
+            idx = [col[c] if isinstance(c, str) else c for _, c, _ in series]
             ys = np.nan_to_num(rows[:, idx].T)
             units = UNITS[key]
             k = pick_unit(units, self.units[key], float(np.max(np.abs(ys))))
+            handle = self.handles[key]
             if k != self.units[key]:
                 self.units[key] = k
-                self.handles[key].title = title.format(unit=units[k][0])
-            self.handles[key].data = (t, *(ys * units[k][1]))
+            shown = title.format(unit=units[k][0])
+            if handle.title != shown:
+                handle.title = shown
+            scaled = ys * units[k][1]
+            handle.data = (t, *scaled)
+            if relabel:
+                latest = [float(v) for v in rows[-1, idx] * units[k][1]]
+                handle.series = self._series(series, latest, units[k][0])

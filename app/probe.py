@@ -12,9 +12,11 @@ import numpy as np
 
 import gyrodemo as gd
 from gyrodemo.fields import CircleField
+from gyrodemo.metrics import signed_angle_deg
 from gyrodemo.rotations import rotation_angle_deg
 
-#: Columns of a plot sample row, before the joint torques (one column per joint follows).
+#: Columns of a task-law plot sample row; one joint torque and then one joint velocity per
+#: joint follow.
 PLOT_COLUMNS: tuple[str, ...] = (
     "t",
     "dev",
@@ -30,6 +32,21 @@ PLOT_COLUMNS: tuple[str, ...] = (
     "p_gyro",
 )
 COL = {name: i for i, name in enumerate(PLOT_COLUMNS)}
+
+#: Columns of a joint-law plot sample row (Appendix A: no goal, no path); joint torques and
+#: joint velocities follow, as for the task law.
+JOINT_COLUMNS: tuple[str, ...] = ("t", "theta", "theta_ghost", "T", "T_ghost", "p_gyro")
+JOINT_COL = {name: i for i, name in enumerate(JOINT_COLUMNS)}
+
+
+def columns(law: str) -> tuple[str, ...]:
+    """The named columns of a plot row under ``law`` ('task' or 'joint')."""
+    return JOINT_COLUMNS if law == "joint" else PLOT_COLUMNS
+
+
+def row_width(law: str, nv: int) -> int:
+    """Length of a plot row: the named columns, then nv torques and nv velocities."""
+    return len(columns(law)) + 2 * nv
 
 
 def to_world(p: np.ndarray | list[float], planar: bool) -> np.ndarray:
@@ -75,8 +92,32 @@ def energy(sim: gd.Simulator) -> tuple[float, float]:
     return sim.energies()
 
 
+def direction_error_deg(sim: gd.Simulator) -> float:
+    """θ: the angle of q̇ from the joint law's direction q̄, signed for 2 DoF [deg]."""
+    q_bar = np.asarray(sim.controller.q_bar, dtype=float)
+    return float(signed_angle_deg(np.asarray(sim.v, dtype=float)[None], q_bar)[0])
+
+
+def joint_plot_row(sim: gd.Simulator, ghost: gd.Simulator | None) -> list[float]:
+    """One joint-law sample: θ of arm and ghost, kinetic energies, gyro power, τ, q̇."""
+    row = [math.nan] * len(JOINT_COLUMNS)
+    row[JOINT_COL["t"]] = sim.t
+    row[JOINT_COL["theta"]] = direction_error_deg(sim)
+    row[JOINT_COL["T"]] = energy(sim)[0]
+    row[JOINT_COL["p_gyro"]] = float(sim.gyro_power)
+    if ghost is not None:
+        row[JOINT_COL["theta_ghost"]] = direction_error_deg(ghost)
+        row[JOINT_COL["T_ghost"]] = energy(ghost)[0]
+    return row + [float(t) for t in sim.tau] + [float(w) for w in sim.v]
+
+
 def plot_row(sim: gd.Simulator, ghost: gd.Simulator | None) -> list[float]:
-    """One plot sample: errors, energies, term powers and joint torques."""
+    """One plot sample of the simulator's law (see :func:`columns`).
+
+    Task law: errors, energies, term powers, then joint torques and velocities.
+    """
+    if sim.controller.joint_law:
+        return joint_plot_row(sim, ghost)
     ctrl = sim.controller
     q, v = sim.q, sim.v
     tau, terms = ctrl.torque(q, v)
@@ -96,7 +137,7 @@ def plot_row(sim: gd.Simulator, ghost: gd.Simulator | None) -> list[float]:
         row[COL["dev_ghost"]] = path_deviation(ghost.controller, gl.x)
         row[COL["orient_ghost"]] = orientation_error_deg(ghost.controller, gl.R)
         row[COL["V_ghost"]] = sum(energy(ghost))
-    return row + [float(t) for t in sim.tau]
+    return row + [float(t) for t in sim.tau] + [float(w) for w in v]
 
 
 def path_points(ctrl: gd.Controller) -> np.ndarray:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import collections
 import dataclasses
+import math
 import socket
 import sys
 import threading
@@ -79,10 +80,15 @@ class App:
         return self.classroom.panels[client_id]
 
     def status_line(self) -> str:
-        """Simulated time, real-time factor, connected clients."""
+        """Simulated time, playback speed, real-time factor and connected clients.
+
+        The real-time factor counts slow motion: 1.0 means the computation keeps up.
+        """
         snap = self.session.latest()
+        rtf = "  –  " if math.isnan(snap.rtf) else f"{snap.rtf:5.3f}"
+        speed = "  –  " if math.isnan(snap.playback) else f"{snap.playback:5.3f}"
         return (
-            f"[gyrodemo] t_sim = {snap.t:8.2f} s  real-time factor = {snap.rtf:5.3f}  "
+            f"[gyrodemo] t_sim = {snap.t:8.2f} s  speed = {speed}  real-time factor = {rtf}  "
             f"clients = {len(self.server.get_clients())}  "
             f"({snap.robot.name}, {snap.scenario.name}, {snap.status})"
         )
@@ -98,7 +104,8 @@ class App:
             quiet_logs.uninstall(self._noise)
 
     def _render_loop(self, print_status: bool) -> None:
-        last_plot = last_status = last_print = 0.0
+        last_plot = last_status = 0.0
+        last_print = time.perf_counter()  # the first line once there is a real-time factor
         serial = -1
         while not self._stop.is_set():
             t0 = time.perf_counter()

@@ -71,16 +71,19 @@ class _Arm:
         return ArmView(wxyz, pos, x, R, self.trail.rows(), self.trail_version)
 
     def push_trail(self) -> None:
-        last = self.sim.controller.last
-        if last is None:
+        ctrl = self.sim.controller
+        last = ctrl.last
+        if last is not None:
+            x = last.x
+        elif ctrl.joint_law:  # no task-space state: the EEF from the joint angles
+            x = self.sim.robot.ee_placement(self.sim.q).translation.copy()
+        else:
             return
-        if self._trail_last is not None and (
-            np.linalg.norm(last.x - self._trail_last) < TRAIL_STEP_M
-        ):
+        if self._trail_last is not None and (np.linalg.norm(x - self._trail_last) < TRAIL_STEP_M):
             return
-        dev = probe.path_deviation(self.sim.controller, last.x)
-        self.trail.push([*last.x, 0.0 if math.isnan(dev) else dev])
-        self._trail_last = last.x.copy()
+        dev = probe.path_deviation(ctrl, x) if last is not None else math.nan
+        self.trail.push([*x, 0.0 if math.isnan(dev) else dev])
+        self._trail_last = x.copy()
         self.trail_version += 1
 
     def clear_trail(self) -> None:
@@ -104,6 +107,9 @@ class Session:
         self.version = 0
         self.status = "running"
         self.rtf = math.nan
+        """Real-time factor: simulated time over the time asked for (slow motion counted)."""
+        self.playback = math.nan
+        """Simulated seconds per wall-clock second actually achieved (the slow-motion speed)."""
         self.errors: collections.deque[str] = collections.deque(maxlen=50)
         """The latest errors' tracebacks (bounded)."""
         self._snapshot: Snapshot | None = None
@@ -121,6 +127,8 @@ class Session:
         """Simulated time at which the last reset ended the run [s]."""
         self._robot: gd.Robot
         self._scenario: gd.Scenario
+        self.preset: gd.Scenario
+        """The scenario as loaded (Reload preset returns to it)."""
         self._main: _Arm
         self._ghost: _Arm
         self._dt: float
@@ -182,6 +190,27 @@ class Session:
             self._thread.join(timeout)
             self._thread = None
 
+    def run_headless(self, seconds: float) -> Snapshot:
+        """Step ``seconds`` of simulated time on this thread, publishing as the thread does.
+
+        For tests and headless checks: the session thread must not be running.
+
+        Raises:
+            RuntimeError: The session thread is running.
+
+        """
+        if self.alive:
+            raise RuntimeError("run_headless needs the session thread stopped")
+        pending = self.intent.take()
+        self._guard(self._apply, pending)
+        every = max(1, round(PUBLISH_S / self._dt))
+        for _ in range(max(1, round(seconds / self._dt / every))):
+            if self.status != "running":
+                break
+            self._guard(self._advance, every)
+            self._guard(self._publish, pending)
+        return self.latest()
+
     @property
     def simulated_s(self) -> float:
         """Simulated seconds stepped since the session started (resets do not rewind it)."""
@@ -196,7 +225,8 @@ class Session:
     def _run(self) -> None:
         last = next_tick = last_pub = time.perf_counter()
         owed = 0.0
-        window = [last, self._simulated_s, 0.0]  # wall start, simulated so far, running wall
+        # wall start, simulated so far, wall time asked for (x slow motion), wall time running
+        window = [last, self._simulated_s, 0.0, 0.0]
         pending: Pending
         while not self._stop.is_set():
             now = time.perf_counter()
@@ -213,6 +243,7 @@ class Session:
                 self._guard(self._advance, n)
                 owed -= n * self._dt
                 window[2] += wall * pending.slowmo
+                window[3] += wall
                 if pending.loop:
                     self._guard(self._maybe_replay, wall)
             if not (running and pending.loop):
@@ -224,7 +255,8 @@ class Session:
             if now - window[0] >= 1.0:
                 sim_dt = self._simulated_s - window[1]  # resets and replays don't count
                 self.rtf = sim_dt / window[2] if window[2] > 0.05 else math.nan
-                window[:] = [now, self._simulated_s, 0.0]
+                self.playback = sim_dt / window[3] if window[3] > 0.05 else math.nan
+                window[:] = [now, self._simulated_s, 0.0, 0.0]
             if now - last_pub >= PUBLISH_S or pending.steps:
                 last_pub = now
                 self._guard(self._publish, pending)
@@ -293,8 +325,14 @@ class Session:
         diverged = self.status == "diverged"
         kind, name = p.switch or ("", "")
         here = self._scenario.name if kind == "scenario" else self._robot.name
-        if p.switch is not None and name != here:  # (a request for here cancels a held one)
-            sc = gd.scenario(name) if kind == "scenario" else catalog.scenario_for_robot(name)
+        if kind == "reload" or (p.switch is not None and name != here):
+            # (a request for here cancels a held switch)
+            if kind == "reload":
+                sc = self.preset
+            elif kind == "scenario":
+                sc = gd.scenario(name)
+            else:
+                sc = catalog.scenario_for_robot(name)
             try:
                 self._load(sc)
             except Exception as err:
@@ -305,16 +343,31 @@ class Session:
             return
         if p.changes:
             sc = gd.with_changes(self._scenario, **p.changes)
+            if sc.law != self._scenario.law:  # other plots: a new history, a rebuilt scene
+                self._plots = Ring(PLOT_LEN, probe.row_width(sc.law, self._robot.nv))
+                self.version += 1
             self._main.sim.set_scenario(sc)
             self._ghost.sim.set_scenario(catalog.ghost_of(sc))
             self._scenario = sc
             self._dt = self._main.sim.dt
             self._trail_every = max(1, round(TRAIL_DT_S / self._dt))
             self._settled_s = 0.0
-        if p.reset or (diverged and (p.changes or p.goal is not None)):
+        if p.reset or (diverged and (p.changes or p.goal is not None or p.restore_goal)):
             self._reset()
         if p.goal is not None:
             self._set_goal(*p.goal)
+        elif p.restore_goal:
+            self._restore_goal()
+
+    def _restore_goal(self) -> None:
+        """Both arms retarget the scenario's own goal from where they are."""
+        preset = gd.Controller(self._robot, self._scenario)  # the goal the scenario sets
+        for arm in (self._main, self._ghost):
+            arm.sim.controller.set_goal(
+                preset.goal_position, preset.R_goal, preset.goal_axis, theta=preset.goal_theta
+            )
+        self._motion_t0 = self._main.sim.t
+        self._settled_s = 0.0
 
     def _set_goal(self, position: np.ndarray, rotation: np.ndarray | None) -> None:
         position = self.reach.clamp(position)  # a far drag aims at the edge of the reach
@@ -355,7 +408,7 @@ class Session:
         self.reach = reach_estimate(robot)
         self._dt = main.sim.dt
         self._trail_every = max(1, round(TRAIL_DT_S / self._dt))
-        self._plots = Ring(PLOT_LEN, len(probe.PLOT_COLUMNS) + robot.nv)
+        self._plots = Ring(PLOT_LEN, probe.row_width(sc.law, robot.nv))
         self._plots_due = True
         self.preset = sc
         self._motion_t0 = 0.0
@@ -367,11 +420,12 @@ class Session:
     def _publish(self, p: Pending) -> None:
         main, ghost = self._main, self._ghost
         ctrl = main.sim.controller
-        if self._plots_due and ctrl.last is not None:
+        controlled = ctrl.last is not None or ctrl.joint_law  # the law has run (or needs none)
+        if self._plots_due and controlled:
             self._plots.push(probe.plot_row(main.sim, ghost.sim))
             self._plots_due = False
         view = main.view()
-        forces = ctrl.task_forces(main.sim.q, main.sim.v) if ctrl.last is not None else {}
+        forces = ctrl.task_forces(main.sim.q, main.sim.v) if controlled else {}
         theta = ctrl.task_point(view.ee, view.R)[-1] if ctrl.planar_pose else 0.0
         goal = probe.to_world(ctrl.goal_position, self._robot.planar)[0]
         self._serial += 1
@@ -382,6 +436,7 @@ class Session:
             scenario=self._scenario,
             t=main.sim.t,
             rtf=self.rtf,
+            playback=self.playback,
             paused=p.paused or self.status != "running",
             status=self.status,
             main=view,
@@ -389,7 +444,8 @@ class Session:
             path=probe.path_points(ctrl),
             goal=goal,
             goal_rotation=goal_frame(ctrl),
-            reachable=bool(np.linalg.norm(goal - self.reach.centre) <= 0.98 * self.reach.outer),
+            reachable=ctrl.joint_law
+            or bool(np.linalg.norm(goal - self.reach.centre) <= 0.98 * self.reach.outer),
             reach=self.reach,
             forces=forces,
             field=probe.field_arrows(ctrl, view.ee, theta) if p.want_field else None,

@@ -42,7 +42,8 @@ class Snapshot:
     t: float
     """Simulated time [s]."""
     rtf: float
-    """Real-time factor measured over the last second (nan while paused)."""
+    """Real-time factor over the last second: simulated time / the time asked for, slow motion
+    counted (1.0: the computation keeps up; nan while paused)."""
     paused: bool
     status: str
     """'running' or 'diverged'."""
@@ -63,5 +64,7 @@ class Snapshot:
     """v̄ arrows (N, 2, 3), or None when not requested."""
     plots: np.ndarray
     """Plot history rows (see app.probe.PLOT_COLUMNS, then one torque per joint)."""
+    playback: float = float("nan")
+    """Simulated seconds per wall-clock second achieved (nan while paused)."""
     replay_in_s: float | None = None
     """Seconds until the loop replays the run (None: the motion is not over)."""

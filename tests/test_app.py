@@ -360,3 +360,85 @@ def test_switches_are_held_to_one_a_second_the_latest_winning():
     now[0] += SWITCH_EVERY_S
     assert intent.take().switch == ("robot", "planar2")  # the latest request
     assert intent.take().switch is None
+
+
+def test_reset_goal_and_reload_preset_restore_what_the_scenario_sets():
+    sc = gd.scenario("wam7-gyro-axis")
+    session = Session(sc)
+    session.run_headless(0.2)
+    preset = np.array(session.sim.controller.goal_position, dtype=float)
+    session.intent.set_goal(preset + np.array([0.1, -0.1, 0.05]))
+    session.propose(k_pg=5.0)
+    session.run_headless(0.3)
+    assert not np.allclose(session.sim.controller.goal_position, preset)
+    # Reset goal: the goal comes back, the gains and the motion stay
+    session.intent.request_goal_restore()
+    t = session.run_headless(0.1).t
+    for sim in (session.sim, session.ghost):
+        assert np.allclose(sim.controller.goal_position, preset)
+    assert session.scenario.k_pg == 5.0 and t > 0.5
+    # Reload preset: gains, goal and start as shipped (re-selecting the dropdown fires nothing)
+    session.intent.set_goal(preset + np.array([0.0, 0.1, 0.0]))
+    session.run_headless(0.1)
+    session.intent.request_reload()
+    snap = session.run_headless(0.05)
+    assert session.scenario == sc and snap.t < 0.1
+    assert np.allclose(session.sim.controller.goal_position, preset)
+    assert not session.errors
+
+
+def test_slow_motion_reads_as_playback_speed_not_as_falling_behind():
+    session = Session(gd.scenario("line-2dof"))
+    session.intent.set_slowmo(0.1)
+    session.start()
+    try:
+        assert wait_for(lambda: session.latest().playback == session.latest().playback, 5.0)
+        time.sleep(1.2)  # a whole measurement window at 0.1x
+        snap = session.latest()
+        assert 0.05 < snap.playback < 0.15  # the readout says "speed x0.10"
+        assert snap.rtf > 0.5  # keeping up: slow motion is not lag (it read "x1.00" before)
+    finally:
+        session.stop()
+
+
+def test_exact_values_are_typed_as_text_and_refused_by_their_label(app: App, client: WireClient):
+    from gyrodemo.app.panel import EXACT_LABEL
+
+    box = client.uuid_of(EXACT_LABEL)
+    assert box is not None
+    slider = panel(app).sliders["k_pg"]
+    client.set_gui(box, "k_p^g gyro pos = 1e3")  # what a slider's number box turns into 13
+    assert wait_for(lambda: app.session.sim.controller.k_pg == 1000.0)
+    assert wait_for(lambda: slider.max >= 1000.0 and slider.value == 1000.0)  # widened to it
+    seen = len(client.messages())
+    client.set_gui(box, "k_pg = 1e9")
+    client.set_gui(box, "nonsense = 3")
+    time.sleep(0.6)
+    assert app.session.sim.controller.k_pg == 1000.0
+    text = " ".join(
+        m["props"]["body"]
+        for m in client.messages()[seen:]
+        if m["type"] == "NotificationShowMessage" and "Exact value" in m["props"]["body"]
+    )
+    assert "out of range" in text and "k_pg=" not in text  # in the student's words
+    client.set_gui(box, "k_pg = 30")
+    assert wait_for(lambda: app.session.sim.controller.k_pg == 30.0)
+
+
+def test_parse_exact_reads_names_labels_and_scientific_notation():
+    from gyrodemo.app.panel import in_labels, parse_exact
+
+    assert parse_exact("k_pg = 1000") == ("k_pg", 1000.0)
+    assert parse_exact("  RHO   FIELD=2.5e1") == ("rho", 25.0)
+    assert parse_exact("control [Hz] 0=all = 400")[0] == "control_rate_hz"
+    for bad, says in (
+        ("k_pg", "NAME = NUMBER"),
+        ("x = 1", "not a slider"),
+        ("rho = abc", "not a number"),
+        ("rho = inf", "finite"),
+    ):
+        with pytest.raises(ValueError, match=says):
+            parse_exact(bad)
+    assert in_labels("k_pg=1e9 is out of range; valid range is [0, 1000]") == (
+        "1e9 is out of range; valid range is [0, 1000]"
+    )

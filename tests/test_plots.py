@@ -1,0 +1,68 @@
+"""Every scenario's live plots receive data: non-empty, finite, and about what its lesson shows."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import gyrodemo as gd
+from gyrodemo.app import probe
+from gyrodemo.app.plots import charts_for, energy_title, latest_label
+from gyrodemo.app.session import Session
+
+
+def _chart_columns(snap, series) -> np.ndarray:
+    col = {name: i for i, name in enumerate(probe.columns(snap.scenario.law))}
+    idx = [col[c] if isinstance(c, str) else c for _, c, _ in series]
+    return snap.plots[:, idx]
+
+
+@pytest.mark.parametrize("name", gd.scenario_names())
+def test_every_scenario_plots_finite_data_in_every_chart(name):
+    session = Session(gd.scenario(name))
+    snap = session.run_headless(0.6)
+    assert not session.errors, session.errors[-1]
+    assert len(snap.plots) >= 10
+    assert snap.plots.shape[1] == probe.row_width(snap.scenario.law, snap.robot.nv)
+    charts = charts_for(snap)
+    for key, (_, series) in charts.items():
+        ys = _chart_columns(snap, series)
+        # a series may start as nan (nothing controlled yet) but must then carry data
+        assert np.isfinite(ys[-5:]).all(), f"{name}: chart {key} ends with non-finite values"
+    # the first chart is what the lesson is about: it moves (a flat zero means no data)
+    first = _chart_columns(snap, next(iter(charts.values()))[1])
+    assert np.ptp(np.nan_to_num(first)) > 0.0, f"{name}: the first chart is flat"
+    assert len(snap.main.trail) >= 2, f"{name}: no trail"
+
+
+def test_the_joint_law_plots_theta_and_a_conserved_kinetic_energy():
+    session = Session(gd.scenario("joint-gyro"))
+    snap = session.run_headless(3.0)
+    charts = charts_for(snap)
+    assert set(charts) == {"theta", "kinetic", "power", "torque", "velocity"}
+    col = {name: i for i, name in enumerate(probe.JOINT_COLUMNS)}
+    theta, T = snap.plots[:, col["theta"]], snap.plots[:, col["T"]]
+    # q̇(t0) is 45 degrees off q̄ and turns toward it; the law does no work
+    assert abs(theta[0]) > 30.0 and abs(theta[-1]) < 15.0
+    assert np.ptp(T) < 1e-3 * T[0]
+    assert np.max(np.abs(snap.plots[:, col["p_gyro"]])) < 1e-9
+    # the gyro force is what turns it: the k_g = 0 ghost keeps drifting away from q̄
+    assert np.max(np.abs(snap.plots[-20:, col["theta_ghost"]])) > 15.0
+
+
+def test_task_law_scenarios_without_orientation_have_no_orientation_chart():
+    snap = Session(gd.scenario("line-2dof")).run_headless(0.1)
+    assert "orientation" not in charts_for(snap)
+    snap = Session(gd.scenario("wam7-gyro-axis")).run_headless(0.1)
+    assert "orientation" in charts_for(snap)
+
+
+def test_the_energy_title_says_when_v_may_rise():
+    assert "unless the goal moves" in energy_title(gd.scenario("line-3dof"))
+    assert "may raise" in energy_title(gd.scenario("line-2dof-chatter"))
+
+
+def test_legend_labels_carry_the_latest_value_with_a_true_minus():
+    assert latest_label("gyro", -2000.0, "J") == "gyro −2e+03 J"
+    assert latest_label("gyro", 0.0123, "cm") == "gyro 0.0123 cm"
+    assert latest_label("gyro", float("nan"), "cm") == "gyro"
