@@ -7,11 +7,13 @@ checks in callbacks come too late. :class:`Gate` runs first, on viser's event lo
 decoded message (``viser_compat.install_gate`` puts it in front of viser's dispatch):
 
 - only the message types the app uses pass: GUI updates of the controls the app registered,
-  drags of its goal gizmo and camera reports; everything else (form-dirty relays, file
-  uploads, scene-node updates and clicks, share requests, ...) is dropped;
+  drags of its goal gizmo, triggers of its keyboard shortcuts and camera reports; everything
+  else (form-dirty relays, file uploads, scene-node updates and clicks, share requests, ...)
+  is dropped;
 - a GUI update may carry only ``value``; a number must be finite and inside the control's
   range, a dropdown value one of its options (compared, never loaded), a checkbox a bool, a
-  button press ``True``; a gizmo pose finite and within its bound; a camera report finite;
+  button press ``True``; a gizmo pose finite and within its bound; a camera report finite,
+  with a whole-number canvas size;
 - each client has a budget of messages per second; beyond it the latest message per
   control is held and delivered when the budget allows (latest value wins, nothing lost),
   so a flood of valid values cannot starve the session thread;
@@ -45,6 +47,9 @@ viser itself accepts 50 MiB per message (for renders and uploads the app does no
 
 MAX_TEXT = 200
 """Longest string accepted in any message."""
+
+MAX_CANVAS_PX = 65_536
+"""Largest canvas width or height a camera report may claim (an 8K screen at 4x is 30 720)."""
 
 MESSAGES_PER_S = 60.0
 BURST = 120.0
@@ -178,6 +183,8 @@ class Gate:
         self.stats = GateStats()
         self._controls: dict[str, Control] = {}
         self._gizmos: dict[tuple[str, str], float] = {}
+        self._commands: dict[str, tuple[str, int | None]] = {}
+        """Command palette entries (keyboard shortcuts): uuid -> (label, owner)."""
         """Bound of each gizmo by (viser owner scope, name)."""
         self._clients: dict[int, _ClientState] = {}
         self._lock = threading.Lock()  # registration comes from other threads
@@ -267,10 +274,16 @@ class Gate:
         with self._lock:
             self._gizmos[(_scope(owner), name)] = float(bound_m)
 
+    def command(self, handle: Any, label: str, owner: int | None = None) -> None:
+        """A command (keyboard shortcut): its trigger passes, from ``owner`` only if set."""
+        with self._lock:
+            self._commands[handle_uuid(handle)] = (label, owner)
+
     def unregister(self, handle: Any) -> None:
         """Stop accepting updates of ``handle`` (it was removed)."""
         with self._lock:
             self._controls.pop(handle_uuid(handle), None)
+            self._commands.pop(handle_uuid(handle), None)
 
     def unregister_gizmo(self, name: str, owner: int | None = None) -> None:
         """Stop accepting drags of a gizmo (it was removed)."""
@@ -335,6 +348,8 @@ class Gate:
         with self._lock:
             for key in [k for k, c in self._controls.items() if c.owner == client_id]:
                 del self._controls[key]
+            for key in [k for k, (_, o) in self._commands.items() if o == client_id]:
+                del self._commands[key]
             for scope_name in [k for k in self._gizmos if k[0] == _scope(client_id)]:
                 del self._gizmos[scope_name]
 
@@ -392,7 +407,19 @@ class Gate:
                 finite_vector(getattr(message, field), len(getattr(message, field)), 1e6)
             for field in ("fov", "near", "far"):
                 finite_number(getattr(message, field))
+            for field in ("image_width", "image_height"):  # the layout reads them
+                size = getattr(message, field)
+                if isinstance(size, bool) or not isinstance(size, int):
+                    raise Refusal(f"{field} {quote(size)} is not a whole number")
+                if not 0 <= size <= MAX_CANVAS_PX:
+                    raise Refusal(f"{field} {quote(size)} is outside 0 to {MAX_CANVAS_PX}")
             return "camera"
+        if isinstance(message, _messages.CommandTriggerMessage):
+            with self._lock:
+                command = self._commands.get(message.uuid)
+            if command is None or command[1] not in (None, client_id):
+                return None
+            return f"command:{message.uuid}"
         if isinstance(message, _messages.ShareUrlRequest):
             self.stats.share_requests += 1
         return None
@@ -406,6 +433,10 @@ class Gate:
             return "Goal", None
         if isinstance(message, _messages.ViewerCameraMessage):
             return "Camera", None
+        if isinstance(message, _messages.CommandTriggerMessage):
+            with self._lock:
+                command = self._commands.get(message.uuid)
+            return (command[0] if command else "Shortcut"), None
         return type(message).__name__, None
 
     def tell(self, client_id: int, label: str, reason: str, handle: Any = None) -> None:

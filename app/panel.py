@@ -20,12 +20,13 @@ is server-scoped: every viewer sees it.
 from __future__ import annotations
 
 import dataclasses
+import html
 import math
 import re
 import threading
 import time
 from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import viser
 
@@ -37,6 +38,9 @@ from .scene import Display
 from .session import Session
 from .snapshot import Snapshot
 from .viser_compat import handle_uuid
+
+if TYPE_CHECKING:
+    from viser._messages import HotkeyKey
 
 # field, label, UI low, UI high, step: clipped to gd.PARAM_RANGES below
 GAIN_SLIDERS: tuple[tuple[str, str, float, float, float], ...] = (
@@ -145,37 +149,52 @@ class Shared:
 
 @dataclasses.dataclass
 class Readout:
-    """The server-scoped status line and scenario description every viewer sees."""
+    """The server-scoped status line and scenario description every viewer sees.
 
-    status: viser.GuiMarkdownHandle
-    description: viser.GuiMarkdownHandle
+    HTML with the class ``gd-readout``, which presentation mode enlarges per client.
+    """
+
+    status: viser.GuiHtmlHandle
+    description: viser.GuiHtmlHandle
     shown_scenario: str = ""
 
     @classmethod
     def build(cls, server: viser.ViserServer) -> Readout:
         """Add the readout at the top of the server's panel."""
-        return cls(server.gui.add_markdown("t = 0.00 s"), server.gui.add_markdown(""))
+        return cls(
+            server.gui.add_html(_readout_html("t = 0.00 s")), server.gui.add_html(_readout_html(""))
+        )
 
-    def show(self, snap: Snapshot, viewers: int) -> None:
-        """Simulated time, real-time factor, state, viewers; the scenario when it changes."""
+    def show(self, snap: Snapshot, viewers: int | None) -> None:
+        """Time, playback speed, real-time factor, state, viewers (a class); the scenario."""
         rtf = "–" if math.isnan(snap.rtf) else f"{snap.rtf:.2f}"
-        speed = "" if math.isnan(snap.playback) else f"speed ×{snap.playback:.2f} · "
         if snap.rtf < 0.95:
-            rtf = f"**{rtf}: falling behind**"
+            rtf += " <b>(falling behind)</b>"
+        speed = "" if math.isnan(snap.playback) else f"speed ×{snap.playback:.2f} · "
         state = "paused" if snap.paused else "running"
         if snap.replay_in_s is not None and not snap.paused:
             state = f"settled, replay in {snap.replay_in_s:.1f} s"
         if snap.status == "diverged":
-            state = "**diverged: press Reset**"
-        warn = "  \n⚠️ **goal out of reach**" if not snap.reachable else ""
-        self.status.content = (
-            f"t = **{snap.t:.2f} s** · {speed}keeping up ×{rtf} · {state} · "
-            f"{viewers} viewer(s){warn}"
+            state = "<b>diverged: press Reset</b>"
+        who = "" if viewers is None else f" · {viewers} viewer(s)"
+        warn = "<br>⚠️ <b>goal out of reach</b>" if not snap.reachable else ""
+        content = _readout_html(
+            f"t = <b>{snap.t:.2f} s</b> · {speed}keeping up ×{rtf} · {state}{who}{warn}"
         )
+        if self.status.content != content:
+            self.status.content = content
         sc = snap.scenario
         if sc.name != self.shown_scenario:
             self.shown_scenario = sc.name
-            self.description.content = f"*{sc.description or sc.name}*  \n{snap.robot.description}"
+            text = html.escape(sc.description or sc.name)
+            self.description.content = _readout_html(
+                f"<i>{text}</i><br>{html.escape(snap.robot.description)}"
+            )
+
+
+def _readout_html(inner: str) -> str:
+    style = "font-size:15px;margin:2px 0 6px 0;padding:0 0.6em"
+    return f'<div class="gd-readout" style="{style}">{inner}</div>'
 
 
 @dataclasses.dataclass
@@ -206,6 +225,8 @@ class Panel:
     lock: viser.GuiCheckboxHandle | None = None
     viewers: viser.GuiMarkdownHandle | None = None
     folders: list[Any] = dataclasses.field(default_factory=list)
+    commands: list[Any] = dataclasses.field(default_factory=list)
+    """Keyboard shortcuts (viser's command palette entries)."""
     _touched: dict[str, float] = dataclasses.field(default_factory=dict)
     _propose_lock: threading.Lock = dataclasses.field(default_factory=threading.Lock)
 
@@ -214,6 +235,9 @@ class Panel:
         for folder in self.folders:
             folder.remove()
         self.folders.clear()
+        for command in self.commands:
+            command.remove()
+        self.commands.clear()
 
     # ------------------------------------------------------------------ changes
     def _touch(self, handle: Any) -> None:
@@ -465,6 +489,11 @@ def _exact_value_box(panel: Panel) -> None:
         _show(box, "")  # applied: the slider shows the value (widened to it)
 
 
+def _run(action: Callable[[], None]) -> Callable[[Any], None]:
+    """A click or shortcut callback that runs ``action`` (the event says nothing more)."""
+    return lambda _event: action()
+
+
 def _display_setter(panel: Panel, key: str, handle: Any) -> Callable[[viser.GuiEvent], None]:
     """A display toggle's callback: the class's display changes for every presenter."""
 
@@ -516,26 +545,27 @@ def _simulation_folder(panel: Panel) -> None:
     gate.toggle(panel.toggles_friction, "Friction", owner=owner)
     gate.toggle(panel.loop, "Loop", owner=owner)
 
-    @panel.play.on_click
-    def _(_: viser.GuiEvent) -> None:
+    def play_pause() -> None:
         session.intent.set_paused(not session.intent.paused)
 
-    @step.on_click
-    def _(_: viser.GuiEvent) -> None:
+    def step_once() -> None:
         session.intent.set_paused(True)
         session.intent.request_step(max(1, round(0.01 / session.sim.dt)))
 
-    @reset.on_click
-    def _(_: viser.GuiEvent) -> None:
-        session.intent.request_reset()
-
-    @reset_goal.on_click
-    def _(_: viser.GuiEvent) -> None:
-        session.intent.request_goal_restore()
-
-    @reload.on_click
-    def _(_: viser.GuiEvent) -> None:
-        session.intent.request_reload()
+    actions: tuple[tuple[Any, str, HotkeyKey | None, Callable[[], None]], ...] = (
+        (panel.play, "Play / pause", "space", play_pause),
+        (step, "Step 10 ms", "S", step_once),
+        (reset, "Reset", "R", session.intent.request_reset),
+        (reset_goal, "Reset goal", "G", session.intent.request_goal_restore),
+        (reload, "Reload preset", None, session.intent.request_reload),
+    )
+    for button, label, key, action in actions:
+        button.on_click(_run(action))
+        if key is not None:
+            command = gui.add_command(label, hotkey=key, description=button.hint)
+            gate.command(command, label, owner=owner)
+            command.on_trigger(_run(action))
+            panel.commands.append(command)
 
     @panel.loop.on_update
     def _(event: viser.GuiEvent) -> None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import html
 import math
 import time
 
@@ -15,22 +16,24 @@ from . import probe
 from .snapshot import Snapshot
 
 MAIN, GHOST = "#d62728", "#5b8def"
+BAND = "#999999"
+"""Reference lines: a band the thesis reports."""
 TORQUE_COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2")
 
 Series = tuple[str, str | int, str]
 """(label, column name or index, colour) of one plotted line."""
 
-ENERGY_TITLE = "Energy V = T + Û [{unit}]: falls unless the goal moves"
-ENERGY_TITLE_SAMPLED = "Energy V = T + Û [{unit}]: a sampled or noisy law may raise it"
+ENERGY_TITLE = "Energy V = T + Û: falls unless the goal moves"
+ENERGY_TITLE_SAMPLED = "Energy V = T + Û: a sampled or noisy law may raise it"
 
-# title ({unit} filled in), [series]: the task-space law (Ch. 3)
+# title, [series]: the task-space law (Ch. 3); each chart's unit is in its legend
 CHARTS: dict[str, tuple[str, list[Series]]] = {
     "deviation": (
-        "Path deviation [{unit}]",
+        "Path deviation",
         [("gyro", "dev", MAIN), ("ghost", "dev_ghost", GHOST)],
     ),
     "orientation": (
-        "Orientation error / tilt [{unit}]",
+        "Orientation error / tilt",
         [("gyro", "orient", MAIN), ("ghost", "orient_ghost", GHOST)],
     ),
     "energy": (
@@ -43,7 +46,7 @@ CHARTS: dict[str, tuple[str, list[Series]]] = {
         ],
     ),
     "power": (
-        "Power of each term [{unit}]",
+        "Power of each term",
         [
             ("APE", "p_ape", "#2ca02c"),
             ("damping", "p_damping", "#9467bd"),
@@ -54,14 +57,19 @@ CHARTS: dict[str, tuple[str, list[Series]]] = {
 # the joint-space law (Appendix A): no goal and no path, a direction q̄ in joint space
 JOINT_CHARTS: dict[str, tuple[str, list[Series]]] = {
     "theta": (
-        "θ = angle(q̇, q̄) [{unit}]: settles in a band ∝ 1/k_g",
-        [("gyro", "theta", MAIN), ("ghost", "theta_ghost", GHOST)],
+        "θ = angle(q̇, q̄): settles in a band ∝ 1/k_g",
+        [
+            ("gyro", "theta", MAIN),
+            ("ghost", "theta_ghost", GHOST),
+            ("thesis band", "band_lo", BAND),
+            ("", "band_hi", BAND),
+        ],
     ),
     "kinetic": (
-        "Kinetic energy T [{unit}]: the law does no work",
+        "Kinetic energy T: the law does no work",
         [("T", "T", "#ff7f0e"), ("T ghost", "T_ghost", GHOST)],
     ),
-    "power": ("Power of the gyro term [{unit}] (≈0)", [("gyro", "p_gyro", MAIN)]),
+    "power": ("Power of the gyro term (≈0)", [("gyro", "p_gyro", MAIN)]),
 }
 UNITS: dict[str, tuple[tuple[str, float], ...]] = {
     "deviation": (("cm", 1e2), ("mm", 1e3), ("µm", 1e6)),  # data in m
@@ -104,14 +112,17 @@ def charts_for(snap: Snapshot) -> dict[str, tuple[str, list[Series]]]:
     charts = dict(JOINT_CHARTS if joint else CHARTS)
     first = len(probe.columns(snap.scenario.law))  # the per-joint columns follow the named
     charts["torque"] = (
-        "Joint torques [{unit}]",
+        "Joint torques",
         [(f"τ{i + 1}", first + i, TORQUE_COLORS[i % 7]) for i in range(nv)],
     )
     if joint:
         charts["velocity"] = (
-            "Joint velocities q̇ [{unit}]",
+            "Joint velocities q̇",
             [(f"q̇{i + 1}", first + nv + i, TORQUE_COLORS[i % 7]) for i in range(nv)],
         )
+    if joint and "theta_min_deg" not in snap.scenario.thesis:  # no band to show
+        title, series = charts["theta"]
+        charts["theta"] = (title, [s for s in series if not str(s[1]).startswith("band")])
     if not joint and snap.scenario.orientation == "none":
         del charts["orientation"]
     return charts
@@ -129,20 +140,57 @@ def energy_title(sc: gd.Scenario) -> str:
     return ENERGY_TITLE_SAMPLED if sampled else ENERGY_TITLE
 
 
-def latest_label(label: str, value: float, unit: str) -> str:
-    """A series label with its latest value, e.g. "gyro 0.42 cm".
+def number_text(value: float, peak: float = math.nan) -> str:
+    """A value as the legend prints it, with a true minus sign.
 
-    uPlot's legend shows values only under the cursor, and its formatters are JavaScript.
+    Given the chart's largest magnitude ``peak``, as many decimals as the chart resolves
+    (peak 7.5: "0.26"; peak 0.02: "0.0042"), so values never turn into "1.6e−05" beside an
+    axis that reads 0 to 5; without a peak, three significant digits.
     """
     if not math.isfinite(value):
-        return label
-    text = f"{value:.3g}".replace("-", "−")
-    return f"{label} {text} {unit}"
+        return "–"
+    if math.isfinite(peak) and peak > 0.0:
+        decimals = min(6, max(0, 2 - math.floor(math.log10(peak))))
+        text = f"{value:.{decimals}f}"
+        if float(text) == 0.0:
+            text = text.lstrip("-")  # no "−0.00"
+    else:
+        text = f"{value:.3g}"
+    return text.replace("-", "−")
+
+
+def legend_html(
+    series: list[Series], latest: list[float], unit: str, font_px: int, peak: float = math.nan
+) -> str:
+    """The legend under a chart: each series' colour, label and latest value, and the unit.
+
+    uPlot's own legend shows values only under the cursor ("--" otherwise), its formatters
+    are JavaScript, and a changed series label or title rebuilds the chart in the browser;
+    so the legend is a separate HTML element and the titles never change.
+    """
+    items = " &nbsp; ".join(
+        f'<span style="color:{color}">■</span> {html.escape(label)} <b>{number_text(v, peak)}</b>'
+        for (label, _, color), v in zip(series, latest)
+        if label  # a second line of a band shares the first one's entry
+    )
+    style = f"font-size:{font_px}px;line-height:1.3;margin:-4px 0 8px 8px"
+    return (
+        f'<div class="gd-legend" style="{style}">'
+        f'{items} &nbsp; <span style="color:#666">[{html.escape(unit)}]</span></div>'
+    )
 
 
 AXIS_FONT_PX = 13
-LABELS_EVERY_S = 0.5
-"""Latest values in the legend are refreshed this often: a new label rebuilds the chart."""
+
+
+def axes_for(font_px: int) -> tuple[up.Axis, up.Axis]:
+    """The x and y axes with tick labels of ``font_px``; the y axis wide enough for "−2,000"."""
+    font = f"{font_px}px sans-serif"
+    return up.Axis(font=font), up.Axis(font=font, size=round(5 * font_px))
+
+
+LEGEND_EVERY_S = 0.5
+"""The latest values under each chart are refreshed this often."""
 
 
 class Plots:
@@ -151,10 +199,11 @@ class Plots:
     def __init__(self, server: viser.ViserServer):
         self.server = server
         self.handles: dict[str, viser.GuiUplotHandle] = {}
+        self.legends: dict[str, viser.GuiHtmlHandle] = {}
         self.charts: dict[str, tuple[str, list[Series]]] = {}
         self.units: dict[str, int] = {}
         self.folder: viser.GuiFolderHandle | None = None
-        self._labels_at = 0.0
+        self._legends_at = 0.0
         # a panel docked left: plots and lesson beside the 3-D view, controls on the right
         self.side = server.gui.add_panel()
         self.tab_plots = self.side.add_tab("Live plots", viser.Icon.CHART_LINE)
@@ -162,16 +211,16 @@ class Plots:
         self.side.dock_left()
         self.side.set_width(460)
         with self.tab_lesson:
-            self.lesson = server.gui.add_markdown("")
+            self.lesson = server.gui.add_html("")
+            """The lesson (:func:`gyrodemo.app.lessons.html`): text, typeset equations, steps."""
 
     def build(self, snap: Snapshot) -> None:
         """(Re)create the charts for the snapshot's robot and law."""
         if self.folder is not None:
             self.folder.remove()
-        self.handles = {}
+        self.handles, self.legends = {}, {}
         self.charts = charts_for(snap)
         self.units = {key: 0 for key in self.charts}
-        axis = up.Axis(font=f"{AXIS_FONT_PX}px sans-serif", size=64)  # room for "−2,000"
         with self.tab_plots, self.server.gui.add_folder("Live plots") as folder:
             self.folder = folder
             for key, (title, series) in self.charts.items():
@@ -180,23 +229,20 @@ class Plots:
                 empty = tuple(np.zeros(2) for _ in range(len(series) + 1))
                 self.handles[key] = self.server.gui.add_uplot(
                     data=empty,
-                    series=self._series(series, [math.nan] * len(series), ""),
-                    title=title.format(unit=UNITS[key][0][0]),
+                    series=(
+                        up.Series(label="t [s]"),
+                        *(up.Series(label=s[0], stroke=s[2], width=2) for s in series),
+                    ),
+                    title=title,
                     scales={"x": up.Scale(time=False, auto=True)},
-                    axes=(up.Axis(font=f"{AXIS_FONT_PX}px sans-serif"), axis),
-                    legend=up.Legend(show=True, live=False),
+                    axes=axes_for(AXIS_FONT_PX),  # no legend: see legend_html
+                    legend=up.Legend(show=False),
                     aspect=2.6,
+                    padding=(12, 24, 0, 0),  # room above the top tick label
                 )
-
-    @staticmethod
-    def _series(series: list[Series], latest: list[float], unit: str) -> tuple[up.Series, ...]:
-        return (
-            up.Series(label="t [s]"),
-            *(
-                up.Series(label=latest_label(s[0], v, unit), stroke=s[2], width=2)
-                for s, v in zip(series, latest)
-            ),
-        )
+                self.legends[key] = self.server.gui.add_html(
+                    legend_html(series, [math.nan] * len(series), UNITS[key][0][0], AXIS_FONT_PX)
+                )
 
     def update(self, snap: Snapshot) -> None:
         """Send the rolling window to every chart; the latest values to the legends."""
@@ -207,24 +253,20 @@ class Plots:
         col = {name: i for i, name in enumerate(names)}
         t = rows[:, col["t"]].astype(np.float64)
         now = time.monotonic()
-        relabel = now - self._labels_at >= LABELS_EVERY_S
-        if relabel:
-            self._labels_at = now
-        for key, (title, series) in self.charts.items():
-            if key == "energy":
-                title = energy_title(snap.scenario)
+        refresh = now - self._legends_at >= LEGEND_EVERY_S
+        if refresh:
+            self._legends_at = now
+        for key, (_, series) in self.charts.items():
             idx = [col[c] if isinstance(c, str) else c for _, c, _ in series]
             ys = np.nan_to_num(rows[:, idx].T)
             units = UNITS[key]
-            k = pick_unit(units, self.units[key], float(np.max(np.abs(ys))))
-            handle = self.handles[key]
-            if k != self.units[key]:
-                self.units[key] = k
-            shown = title.format(unit=units[k][0])
-            if handle.title != shown:
-                handle.title = shown
-            scaled = ys * units[k][1]
-            handle.data = (t, *scaled)
-            if relabel:
-                latest = [float(v) for v in rows[-1, idx] * units[k][1]]
-                handle.series = self._series(series, latest, units[k][0])
+            peak = float(np.max(np.abs(ys)))
+            k = pick_unit(units, self.units[key], peak)
+            changed = k != self.units[key]
+            self.units[key] = k
+            self.handles[key].data = (t, *(ys * units[k][1]))
+            if refresh or changed:
+                latest = [float(v) * units[k][1] for v in rows[-1, idx]]
+                content = legend_html(series, latest, units[k][0], AXIS_FONT_PX, peak * units[k][1])
+                if self.legends[key].content != content:
+                    self.legends[key].content = content

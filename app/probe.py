@@ -35,7 +35,16 @@ COL = {name: i for i, name in enumerate(PLOT_COLUMNS)}
 
 #: Columns of a joint-law plot sample row (Appendix A: no goal, no path); joint torques and
 #: joint velocities follow, as for the task law.
-JOINT_COLUMNS: tuple[str, ...] = ("t", "theta", "theta_ghost", "T", "T_ghost", "p_gyro")
+JOINT_COLUMNS: tuple[str, ...] = (
+    "t",
+    "theta",
+    "theta_ghost",
+    "band_lo",
+    "band_hi",
+    "T",
+    "T_ghost",
+    "p_gyro",
+)
 JOINT_COL = {name: i for i, name in enumerate(JOINT_COLUMNS)}
 
 
@@ -99,12 +108,18 @@ def direction_error_deg(sim: gd.Simulator) -> float:
 
 
 def joint_plot_row(sim: gd.Simulator, ghost: gd.Simulator | None) -> list[float]:
-    """One joint-law sample: θ of arm and ghost, kinetic energies, gyro power, τ, q̇."""
+    """One joint-law sample: θ of arm and ghost, the thesis's θ band, kinetic energies.
+
+    Then the gyro power, the torques τ and the joint velocities q̇.
+    """
     row = [math.nan] * len(JOINT_COLUMNS)
     row[JOINT_COL["t"]] = sim.t
     row[JOINT_COL["theta"]] = direction_error_deg(sim)
     row[JOINT_COL["T"]] = energy(sim)[0]
     row[JOINT_COL["p_gyro"]] = float(sim.gyro_power)
+    thesis = sim.scenario.thesis  # the θ band of Table A.1, for reference
+    row[JOINT_COL["band_lo"]] = float(thesis.get("theta_min_deg", math.nan))
+    row[JOINT_COL["band_hi"]] = float(thesis.get("theta_max_deg", math.nan))
     if ghost is not None:
         row[JOINT_COL["theta_ghost"]] = direction_error_deg(ghost)
         row[JOINT_COL["T_ghost"]] = energy(ghost)[0]

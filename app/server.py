@@ -29,6 +29,7 @@ from .plots import Plots
 from .roles import Roles
 from .scene import Scene
 from .session import NoticeColor, Session
+from .views import Views
 
 FRAME_S = 1.0 / 30.0
 PLOT_S = 0.1
@@ -46,6 +47,7 @@ class App:
     classroom: Classroom
     readout: Readout
     plots: Plots
+    views: Views
     host: str
     port: int
     gate: Gate
@@ -115,7 +117,8 @@ class App:
                     self.scene.build(snap)
                     self.classroom.sync(snap)
                     self.plots.build(snap)
-                    self.plots.lesson.content = lessons.text(snap.scenario.name)
+                    self.plots.lesson.content = lessons.html(snap.scenario.name)
+                    self.views.rebuilt(snap.scenario.name)
                 if snap.serial != serial:
                     serial = snap.serial
                     self.scene.draw(snap, self.classroom.shared.display)
@@ -125,7 +128,8 @@ class App:
                         self.plots.update(snap)
                 if t0 - last_status >= STATUS_S:
                     last_status = t0
-                    self.readout.show(snap, self.classroom.viewers())
+                    viewers = self.classroom.viewers() if self.roles.classroom else None
+                    self.readout.show(snap, viewers)
                     self.classroom.sync(snap)
                 if print_status and t0 - last_print >= PRINT_S:
                     last_print = t0
@@ -210,6 +214,17 @@ def serve(
         server.stop()
         raise
     plots = Plots(server)
+    views = Views(
+        server,
+        gate,
+        plots,
+        presenter_folders=lambda client_id: (
+            list(room.panels[client_id].folders) if client_id in room.panels else []
+        ),
+        reframe=getattr(scene, "frame_for", None),
+        column_hides=(readout.description,),
+        scenario_name=lambda: session.scenario.name,
+    )
     _replay_for_first_viewer(server, session)
     app = App(
         server,
@@ -218,6 +233,7 @@ def serve(
         room,
         readout,
         plots,
+        views,
         host,
         server.get_port(),
         gate,

@@ -14,7 +14,7 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 import viser
-from viser import _messages
+from viser import _gui_api, _gui_handles, _messages
 from viser.infra import _infra
 
 if TYPE_CHECKING:
@@ -29,6 +29,11 @@ INTERNALS = (
     ("viser.infra.WebsockServer", "register_handler"),
     ("viser.infra.WebsockServer", "unregister_handler"),
     ("viser._messages", "ShareUrlRequest"),
+    ("viser._messages", "CommandTriggerMessage"),
+    ("viser._messages", "GuiSetPanelPositionMessage"),
+    ("viser._messages", "GuiSetPanelWidthMessage"),
+    ("viser._gui_api.GuiApi", "_next_layout_counter"),
+    ("viser._gui_handles", "CONTROL_PANEL_ID"),
 )
 """(owner, attribute) pairs the app uses that are not viser's public API."""
 
@@ -53,6 +58,8 @@ def missing_internals(server: viser.ViserServer | None = None) -> list[str]:
         "viser.infra._infra": _infra,
         "viser.infra.WebsockServer": viser.infra.WebsockServer,
         "viser._messages": _messages,
+        "viser._gui_api.GuiApi": _gui_api.GuiApi,
+        "viser._gui_handles": _gui_handles,
     }
     missing = [f"{o}.{a}" for o, a in INTERNALS if not hasattr(owners[o], a)]
     if server is not None:
@@ -206,3 +213,47 @@ def send_to(server: viser.ViserServer, client_id: int, message: Any) -> bool:
         raise ViserMismatch(f"viser {viser.__version__}: ClientHandle has no _websock_connection")
     connection.queue_message(message)
     return True
+
+
+# ---------------------------------------------------------------------- per-client layout
+def place_panel_for(
+    client: viser.ClientHandle,
+    panel: viser.PanelHandle,
+    position: dict[str, Any],
+    width: float | None = None,
+) -> None:
+    """Place a server-scoped panel differently for one client.
+
+    viser's placement commands on a server-scoped panel go to every client; a classroom's
+    clients have screens of every size. The same messages, stamped with the client's own
+    GUI scope (its run id and layout counter, so the browser takes them as fresh commands),
+    go to that client only. ``position`` is viser's placement: ``{"kind": "edge", "edge":
+    "left"}``, or ``{"kind": "split", "anchor_uuid": MAIN_PANEL, "side": "below"}``.
+    """
+    api: Any = client.gui
+    run_id = getattr(api, "_layout_run_id", None)
+    connection = getattr(client, "_websock_connection", None)
+    if run_id is None or connection is None:
+        raise ViserMismatch(f"viser {viser.__version__}: no per-client panel placement")
+    uuid = handle_uuid(panel)
+    counter = api._next_layout_counter()
+    connection.queue_message(
+        _messages.GuiSetPanelPositionMessage(uuid, position, counter=counter, run_id=run_id)  # type: ignore[arg-type]
+    )
+    if width is not None:
+        connection.queue_message(
+            _messages.GuiSetPanelWidthMessage(uuid, width, counter=counter, run_id=run_id)
+        )
+
+
+MAIN_PANEL: str = _gui_handles.CONTROL_PANEL_ID
+"""The uuid viser gives the main control panel (an anchor for a split placement)."""
+
+
+def set_props_for(server: viser.ViserServer, client_id: int, handle: Any, **props: Any) -> bool:
+    """Give one client's copy of a server-scoped GUI element other props (e.g. hide it).
+
+    The server's own later updates of the same props reach that client too, so use this
+    only for props the server never changes afterwards. False if the client left.
+    """
+    return send_to(server, client_id, _messages.GuiUpdateMessage(handle_uuid(handle), props))

@@ -410,17 +410,23 @@ def test_exact_values_are_typed_as_text_and_refused_by_their_label(app: App, cli
     client.set_gui(box, "k_p^g gyro pos = 1e3")  # what a slider's number box turns into 13
     assert wait_for(lambda: app.session.sim.controller.k_pg == 1000.0)
     assert wait_for(lambda: slider.max >= 1000.0 and slider.value == 1000.0)  # widened to it
-    seen = len(client.messages())
-    client.set_gui(box, "k_pg = 1e9")
-    client.set_gui(box, "nonsense = 3")
-    time.sleep(0.6)
+
+    def notice_after(seen: int) -> str:
+        bodies = [
+            m["props"]["body"]
+            for m in client.messages()[seen:]
+            if m["type"] == "NotificationShowMessage" and "Exact value" in m["props"]["body"]
+        ]
+        return bodies[0] if bodies else ""
+
+    time.sleep(1.0)  # earlier tests' refusals spent this client's notice budget
+    for text, says in (("k_pg = 1e9", "out of range"), ("nonsense = 3", "not a slider")):
+        seen = len(client.messages())
+        client.set_gui(box, text)
+        assert wait_for(lambda s=seen, w=says: w in notice_after(s)), text
+        assert "k_pg=" not in notice_after(seen)  # in the student's words
+        time.sleep(0.6)
     assert app.session.sim.controller.k_pg == 1000.0
-    text = " ".join(
-        m["props"]["body"]
-        for m in client.messages()[seen:]
-        if m["type"] == "NotificationShowMessage" and "Exact value" in m["props"]["body"]
-    )
-    assert "out of range" in text and "k_pg=" not in text  # in the student's words
     client.set_gui(box, "k_pg = 30")
     assert wait_for(lambda: app.session.sim.controller.k_pg == 30.0)
 

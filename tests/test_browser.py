@@ -158,3 +158,72 @@ def test_a_presenter_and_a_viewer_in_two_browsers(tmp_path):
         assert not app.draw_errors and not app.session.errors
     finally:
         app.stop()
+
+
+SHOTS = Path("/tmp/gyrodemo-shots")
+"""Where the layout test leaves its screenshots for a person to look at."""
+
+
+def _canvas_and_readout(page) -> tuple[float, bool, float]:
+    """(canvas width / viewport width, readout fully on screen, readout font size px)."""
+    return page.evaluate(
+        """() => {
+        const c = document.querySelector('canvas').getBoundingClientRect();
+        const r = document.querySelector('.gd-readout').getBoundingClientRect();
+        const px = parseFloat(getComputedStyle(document.querySelector('.gd-readout')).fontSize);
+        const onScreen = r.width > 0 && r.top >= 0 && r.bottom <= innerHeight
+            && r.left >= 0 && r.right <= innerWidth + 1;
+        return [c.width / innerWidth, onScreen, px];
+    }"""
+    )
+
+
+@pytest.mark.parametrize("width, height", [(1280, 720), (1024, 768), (1600, 900)])
+def test_the_3d_view_keeps_most_of_a_projector_or_tablet_screen(width, height):
+    sync_api = pytest.importorskip("playwright.sync_api")
+    from gyrodemo.app.server import serve
+    from gyrodemo.app.views import COMPACT, WIDE
+
+    app = serve(port=free_port(), block=False, print_status=False)
+    try:
+        with sync_api.sync_playwright() as p:
+            browser = p.chromium.launch(
+                executable_path=CHROMIUM,
+                args=["--no-sandbox", "--disable-gpu", "--disable-background-networking"],
+            )
+            page = browser.new_page(viewport={"width": width, "height": height})
+            page.goto(app.url)
+            page.wait_for_selector(".gd-readout", timeout=60_000)
+            want = WIDE if width >= 1600 else COMPACT
+            deadline = time.monotonic() + 30
+            while time.monotonic() < deadline:
+                views = list(app.views.views.values())
+                if views and views[0].layout == want and _canvas_and_readout(page)[0] > 0.45:
+                    break
+                time.sleep(0.2)
+            time.sleep(2.0)  # the panels settle
+            fraction, readout_visible, font_px = _canvas_and_readout(page)
+            SHOTS.mkdir(exist_ok=True)
+            page.screenshot(path=str(SHOTS / f"layout-{width}x{height}.png"), timeout=120_000)
+            assert fraction >= (0.45 if want == WIDE else 0.60), fraction
+            assert readout_visible
+
+            # presentation mode (the P key): large text for the back row, this client only
+            page.mouse.click(width // 4, height // 2)
+            page.keyboard.press("p")
+            assert _wait(lambda: _canvas_and_readout(page)[2] >= 22.0)
+            page.screenshot(path=str(SHOTS / f"present-{width}x{height}.png"), timeout=120_000)
+            assert _canvas_and_readout(page)[1]
+            browser.close()
+        assert not app.draw_errors and not app.session.errors
+    finally:
+        app.stop()
+
+
+def _wait(cond, timeout: float = 20.0) -> bool:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if cond():
+            return True
+        time.sleep(0.2)
+    return False

@@ -303,6 +303,45 @@ def test_nan_camera_reports_are_dropped(app, attacker):
     assert notices(attacker) == []  # the camera is the client's own business
 
 
+# (viser's decoder coerces 1.5, "720" and True to whole numbers: those are sizes like any)
+@pytest.mark.parametrize("size", [-1, 10**9, None, "wide", [720]])
+def test_absurd_canvas_sizes_are_dropped_and_change_no_layout(app, attacker, size):
+    assert wait_for(lambda: attacker.client_id in app.views.views)
+    stats = app.gate.stats
+    before = stats.refused + stats.dropped
+    view = app.views.views[attacker.client_id]
+    layout = view.layout
+    attacker.send("ViewerCameraMessage", **{**CAMERA, "image_width": size})
+    # refused by the gate, or (a wrong type) already undecodable for viser
+    assert wait_for(lambda: stats.refused + stats.dropped > before)
+    time.sleep(0.2)
+    assert view.layout == layout and notices(attacker) == []
+
+
+def _victim_id(app: App, attacker: WireClient) -> int:
+    (victim_id,) = set(app.server.get_clients()) - {attacker.client_id}  # type: ignore[attr-defined]
+    return victim_id
+
+
+def test_a_canvas_report_lays_out_only_its_own_client(app, victim, attacker):
+    attacker.send("ViewerCameraMessage", **{**CAMERA, "image_width": 300, "image_height": 700})
+    assert wait_for(lambda: app.views.views[attacker.client_id].layout == "one column")
+    assert app.views.views[_victim_id(app, attacker)].layout == "side by side"
+
+
+def test_shortcuts_fire_only_for_their_own_client(app, victim, attacker):
+    """A client may trigger its own keyboard shortcuts, never another client's."""
+    victims = app.classroom.panels[_victim_id(app, attacker)].commands
+    reset = next(c for c in victims if c.label == "Reset")
+    resets = app.session.resets
+    attacker.send("CommandTriggerMessage", uuid=uuid(reset))  # the victim's Reset key
+    time.sleep(0.5)
+    assert app.session.resets == resets
+    mine = next(c for c in app.classroom.panels[attacker.client_id].commands if c.label == "Reset")
+    attacker.send("CommandTriggerMessage", uuid=uuid(mine))
+    assert wait_for(lambda: app.session.resets > resets)
+
+
 # ------------------------------------------------------------------------ floods
 def test_a_flood_of_bad_names_shows_a_few_notices_to_the_sender_only(app, victim, attacker):
     for i in range(1900):

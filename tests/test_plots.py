@@ -7,7 +7,7 @@ import pytest
 
 import gyrodemo as gd
 from gyrodemo.app import probe
-from gyrodemo.app.plots import charts_for, energy_title, latest_label
+from gyrodemo.app.plots import charts_for, energy_title, legend_html, number_text
 from gyrodemo.app.session import Session
 
 
@@ -62,7 +62,14 @@ def test_the_energy_title_says_when_v_may_rise():
     assert "may raise" in energy_title(gd.scenario("line-2dof-chatter"))
 
 
-def test_legend_labels_carry_the_latest_value_with_a_true_minus():
-    assert latest_label("gyro", -2000.0, "J") == "gyro −2e+03 J"
-    assert latest_label("gyro", 0.0123, "cm") == "gyro 0.0123 cm"
-    assert latest_label("gyro", float("nan"), "cm") == "gyro"
+def test_the_legend_shows_latest_values_with_a_true_minus_and_the_unit():
+    assert number_text(-2000.0) == "−2e+03" and number_text(0.0123) == "0.0123"
+    assert number_text(float("nan")) == "–"
+    # as many decimals as the chart's range resolves: no 1.6e−05 beside a 0-to-5 axis
+    assert number_text(1.58e-5, peak=4.7) == "0.00" and number_text(-1e-5, peak=4.7) == "0.00"
+    assert number_text(0.262, peak=10.0) == "0.3" and number_text(-0.0042, peak=0.02) == "−0.0042"
+    text = legend_html(
+        [("gyro", "dev", "#d62728"), ("ghost <b>", "x", "#000")], [0.5, -1.0], "cm", 13
+    )
+    assert "gyro <b>0.5</b>" in text and "<b>−1</b>" in text and "[cm]" in text
+    assert "ghost &lt;b&gt;" in text  # labels are escaped

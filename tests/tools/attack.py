@@ -65,7 +65,9 @@ INPUTS = ("GuiSliderMessage", "GuiDropdownMessage", "GuiButtonMessage", "GuiChec
 STATUS = re.compile(
     r"real-time factor =\s*([0-9.na]+)\s+clients = (\d+)\s+\(([^,]+), ([^,]+), (\w+)\)"
 )
-READOUT = re.compile(r"t = \*\*([-0-9.]+) s\*\* · real-time ×(\S+) · (.*?) · (\d+) viewer")
+READOUT = re.compile(
+    r"t = <b>([-0-9.]+) s</b> · (?:speed ×\S+ · )?keeping up ×(\S+) .*?· (.*?) · (\d+) viewer"
+)
 MiB = 1 << 20
 
 SCENARIO, ROBOT, KPG, APE, TRAILS = "Scenario", "Robot", "k_p^g gyro pos", "APE shape", "Trails"
@@ -266,12 +268,13 @@ class Watcher(WireClient):
                 self.options[uuid] = list(props["options"])
             if "min" in props and "max" in props:
                 self.ranges[uuid] = (float(props["min"]), float(props["max"]))
-        elif kind == "GuiMarkdownMessage" and str(props.get("_markdown", "")).startswith("t ="):
-            self.readout_uuid = uuid
+        elif kind == "GuiHtmlMessage" and "gd-readout" in str(props.get("content", "")):
+            if "t = " in str(props.get("content")):
+                self.readout_uuid = uuid
         elif kind == "GuiUpdateMessage" and isinstance(m.get("updates"), dict):
             updates = m["updates"]
-            if uuid == self.readout_uuid and "_markdown" in updates:
-                found = READOUT.search(str(updates["_markdown"]))
+            if uuid == self.readout_uuid and "content" in updates:
+                found = READOUT.search(str(updates["content"]))
                 if found:
                     t, rtf, state = float(found[1]), _float(found[2]), found[3]
                     self.readouts.append((stamp, t, rtf, state))

@@ -1,0 +1,277 @@
+"""Each client's own view of the class run: a layout that fits its screen, presentation mode.
+
+viser has no media queries, and the plot panel, the readout and the lesson are server-scoped
+(drawn once for everyone). Each client reports its canvas size with every camera message;
+from its aspect the server picks that client's layout and places the plot panel for that
+client alone (:func:`gyrodemo.app.viser_compat.place_panel_for`):
+
+- **side by side** (wide screens): plots and lesson docked left, controls right;
+- **one column** (a projector's 1280×720, a tablet): plots and lesson docked below the
+  controls on the right, so the 3-D view keeps most of the width and the readout stays at
+  the top of the column.
+
+"auto" switches with hysteresis (the aspect is measured under the layout in force, so the
+thresholds differ by direction). **Presentation mode** (the P key) enlarges the readout,
+legends, chart titles and ticks, and the lesson for that client only (a client-scoped style
+sheet, plus the charts' tick fonts), and hides a presenter's less essential folders.
+
+Every client gets a "View" folder; its inputs are registered with the gate for that client.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import threading
+from collections.abc import Callable
+from typing import Any
+
+import viser
+
+from . import lessons
+from .inbound import Gate
+from .plots import AXIS_FONT_PX, Plots, axes_for
+from .viser_compat import MAIN_PANEL, place_panel_for, set_props_for
+
+AUTO, WIDE, COMPACT = "auto", "side by side", "one column"
+LAYOUTS = (AUTO, WIDE, COMPACT)
+
+PLOTS_WIDTH_PX = 460
+"""The plot panel docked left (side by side)."""
+MAIN_WIDTH_PX = 384
+"""The control panel: viser's "large" control width, 24 em."""
+COLUMN_WIDTH_PX = 380
+"""The one column of controls above plots."""
+
+TOO_NARROW = 0.75
+"""Canvas width / height, side by side, below which "auto" goes to one column.
+
+1600×900 gives 0.84 (stays), 1280×720 0.6 and 1024×768 0.23 (one column)."""
+ROOM_FOR_SIDE_BY_SIDE = 1.9
+"""Canvas width / height, in one column, above which "auto" goes back to side by side
+(at 900 px of height: a window wider than ~2100 px)."""
+
+PRESENTATION_CSS = """<style>
+.gd-readout { font-size: 24px !important; line-height: 1.35 !important; }
+.gd-legend { font-size: 20px !important; }
+.u-title { font-size: 22px !important; }
+</style>"""
+"""What presentation mode restyles, for one client (the classes the app's HTML carries)."""
+PRESENTATION_AXIS_PX = 20
+SHOWN_IN_PRESENTATION = ("Simulation", "Gains")
+"""A presenter's folders kept in presentation mode; the others are hidden."""
+KEYS_TEXT = (
+    "Keys: **Space** play/pause · **S** step · **R** reset · **G** reset goal · "
+    "**P** presentation mode (or Ctrl+K for all commands)"
+)
+
+
+def next_layout(current: str, aspect: float) -> str:
+    """The layout "auto" picks for a canvas of ``aspect`` (width / height) under ``current``."""
+    if current == WIDE and aspect < TOO_NARROW:
+        return COMPACT
+    if current == COMPACT and aspect > ROOM_FOR_SIDE_BY_SIDE:
+        return WIDE
+    return current
+
+
+@dataclasses.dataclass
+class ClientView:
+    """One client's view settings and the handles of its "View" folder."""
+
+    client: viser.ClientHandle
+    choice: str = AUTO
+    layout: str = WIDE
+    """The layout in force (the server default is side by side)."""
+    presentation: bool = False
+    aspect: float = 0.0
+    """The last reported canvas width / height."""
+    reframe_due: bool = True
+    """Frame the camera on the next camera report (the first one, or after a layout change)."""
+    layout_box: viser.GuiDropdownHandle | None = None
+    presentation_box: viser.GuiCheckboxHandle | None = None
+    style: viser.GuiHtmlHandle | None = None
+    lesson: viser.GuiHtmlHandle | None = None
+    """This client's large lesson (presentation mode), in place of the server's."""
+
+
+class Views:
+    """Every client's view: its layout, presentation mode and the P shortcut.
+
+    Args:
+        server: The viser server.
+        gate: The inbound gate (each client's View inputs are registered for it).
+        plots: The server-scoped plot panel the layouts place.
+        presenter_folders: A client's presenter folders (empty for a viewer), to reduce in
+            presentation mode.
+        reframe: Frames one client's camera for a canvas aspect (width / height).
+        column_hides: Server-scoped elements a one-column layout hides for its client (the
+            scenario's description: the lesson has it), to keep the controls in view.
+        scenario_name: The scenario running (whose lesson presentation mode enlarges).
+
+    """
+
+    def __init__(
+        self,
+        server: viser.ViserServer,
+        gate: Gate,
+        plots: Plots,
+        presenter_folders: Callable[[int], list[Any]] = lambda client_id: [],
+        reframe: Callable[[viser.ClientHandle, float], None] | None = None,
+        column_hides: tuple[Any, ...] = (),
+        scenario_name: Callable[[], str] = lambda: "",
+    ) -> None:
+        self.server, self.gate, self.plots = server, gate, plots
+        self.column_hides = column_hides
+        self.scenario_name = scenario_name
+        self.presenter_folders = presenter_folders
+        self.reframe = reframe
+        self.views: dict[int, ClientView] = {}
+        self._lock = threading.Lock()
+        server.on_client_connect(self._connected)
+        server.on_client_disconnect(self._disconnected)
+
+    # ---------------------------------------------------------------- lifecycle
+    def _connected(self, client: viser.ClientHandle) -> None:
+        view = ClientView(client)
+        gui, owner = client.gui, client.client_id
+        with gui.add_folder("View", expand_by_default=False, order=1e6):
+            view.layout_box = gui.add_dropdown("Layout", LAYOUTS, initial_value=AUTO)
+            view.presentation_box = gui.add_checkbox(
+                "Presentation mode",
+                initial_value=False,
+                hint="Large text for the back row, fewer controls (key P)",
+            )
+            gui.add_markdown(KEYS_TEXT)
+        self.gate.choice(view.layout_box, "Layout", owner=owner)
+        self.gate.toggle(view.presentation_box, "Presentation mode", owner=owner)
+        toggle = gui.add_command(
+            "Presentation mode", description="Large text for the back row", hotkey="P"
+        )
+        self.gate.command(toggle, "Presentation mode", owner=owner)
+        with self._lock:
+            self.views[owner] = view
+
+        @view.layout_box.on_update
+        def _(event: viser.GuiEvent) -> None:
+            assert view.layout_box is not None
+            if event.client is not None:
+                self.choose_layout(owner, str(view.layout_box.value))
+
+        @view.presentation_box.on_update
+        def _(event: viser.GuiEvent) -> None:
+            assert view.presentation_box is not None
+            if event.client is not None:
+                self.set_presentation(owner, bool(view.presentation_box.value))
+
+        @toggle.on_trigger
+        def _(_: Any) -> None:
+            self.set_presentation(owner, not view.presentation)
+
+        @client.camera.on_update
+        def _(camera: viser.CameraHandle) -> None:
+            self._camera_reported(owner, camera.image_width, camera.image_height)
+
+    def _disconnected(self, client: viser.ClientHandle) -> None:
+        with self._lock:
+            self.views.pop(client.client_id, None)
+
+    def _view(self, client_id: int) -> ClientView | None:
+        with self._lock:
+            return self.views.get(client_id)
+
+    # ---------------------------------------------------------------- layout
+    def _camera_reported(self, client_id: int, width: int, height: int) -> None:
+        view = self._view(client_id)
+        if view is None or width <= 0 or height <= 0:
+            return
+        with self._lock:
+            view.aspect = width / height
+            target = next_layout(view.layout, view.aspect) if view.choice == AUTO else view.layout
+            changed = target != view.layout
+            reframe = view.reframe_due and not changed
+            if reframe:
+                view.reframe_due = False
+        if changed:
+            self._apply_layout(view, target)
+        elif reframe and self.reframe is not None:
+            self.reframe(view.client, view.aspect)
+
+    def choose_layout(self, client_id: int, choice: str) -> None:
+        """Set a client's layout: "auto", "side by side" or "one column"."""
+        view = self._view(client_id)
+        if view is None or choice not in LAYOUTS:
+            return
+        view.choice = choice
+        target = choice if choice != AUTO else next_layout(view.layout, view.aspect)
+        if target != view.layout:
+            self._apply_layout(view, target)
+
+    def _apply_layout(self, view: ClientView, layout: str) -> None:
+        client = view.client
+        wide_px = PLOTS_WIDTH_PX + 100 * view.presentation
+        if layout == COMPACT:
+            client.gui.main_panel.set_width(COLUMN_WIDTH_PX + 60 * view.presentation)
+            split = {"kind": "split", "anchor_uuid": MAIN_PANEL, "side": "below"}
+            place_panel_for(client, self.plots.side, split)
+        else:
+            client.gui.main_panel.set_width(MAIN_WIDTH_PX)
+            place_panel_for(client, self.plots.side, {"kind": "edge", "edge": "left"}, wide_px)
+        for handle in self.column_hides:
+            set_props_for(self.server, client.client_id, handle, visible=layout != COMPACT)
+        with self._lock:
+            view.layout = layout
+            view.reframe_due = True  # once the canvas has its new size
+
+    # ---------------------------------------------------------------- presentation
+    def set_presentation(self, client_id: int, on: bool) -> None:
+        """Presentation mode on or off for one client."""
+        view = self._view(client_id)
+        if view is None:
+            return
+        view.presentation = on
+        box: Any = view.presentation_box  # (viser's typing hides the value setter)
+        if box is not None and box.value != on:
+            box.value = on  # programmatic: its callback ignores it
+        client = view.client
+        if on and view.style is None:
+            view.style = client.gui.add_html(PRESENTATION_CSS, order=-1e6)
+            with self.plots.tab_lesson:  # the client's own copy, in the server's tab
+                view.lesson = client.gui.add_html(lessons.html(self.scenario_name(), large=True))
+        elif not on and view.style is not None:
+            view.style.remove()
+            view.style = None
+            if view.lesson is not None:
+                view.lesson.remove()
+                view.lesson = None
+        set_props_for(self.server, client_id, self.plots.lesson, visible=not on)
+        self.restyle_charts(client_id)
+        for folder in self.presenter_folders(client_id):
+            folder.visible = (not on) or folder.label in SHOWN_IN_PRESENTATION
+        self._apply_layout(view, view.layout)  # wider panels for larger text
+
+    def rebuilt(self, scenario_name: str) -> None:
+        """The plots and lesson were rebuilt for ``scenario_name``: restyle for presenters."""
+        self.restyle_charts()
+        with self._lock:
+            views = [v for v in self.views.values() if v.presentation]
+        for view in views:
+            if view.lesson is not None:
+                view.lesson.content = lessons.html(scenario_name, large=True)
+            set_props_for(self.server, view.client.client_id, self.plots.lesson, visible=False)
+
+    def restyle_charts(self, client_id: int | None = None) -> None:
+        """Give the charts their tick fonts for each presenting client (after a rebuild)."""
+        with self._lock:
+            views = [v for cid, v in self.views.items() if client_id in (None, cid)]
+        for view in views:
+            px = PRESENTATION_AXIS_PX if view.presentation else AXIS_FONT_PX
+            if client_id is None and not view.presentation:
+                continue  # a rebuild already has the normal fonts
+            axes = axes_for(px)
+            for handle in list(self.plots.handles.values()):
+                set_props_for(self.server, view.client.client_id, handle, axes=axes)
+
+    def presenting(self) -> list[int]:
+        """Clients in presentation mode."""
+        with self._lock:
+            return [cid for cid, v in self.views.items() if v.presentation]
