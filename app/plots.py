@@ -204,12 +204,16 @@ class Plots:
         self.units: dict[str, int] = {}
         self.folder: viser.GuiFolderHandle | None = None
         self._legends_at = 0.0
-        # a panel docked left: plots and lesson beside the 3-D view, controls on the right
+        # plots and lesson beside the 3-D view, both visible at once: the lesson asks to
+        # compare curves while reading. Side by side: a left column, plots above the
+        # lesson; app.views re-docks both per client for narrow screens.
         self.side = server.gui.add_panel()
         self.tab_plots = self.side.add_tab("Live plots", viser.Icon.CHART_LINE)
-        self.tab_lesson = self.side.add_tab("Lesson", viser.Icon.SCHOOL)
+        self.lesson_panel = server.gui.add_panel()
+        self.tab_lesson = self.lesson_panel.add_tab("Lesson", viser.Icon.SCHOOL)
         self.side.dock_left()
         self.side.set_width(460)
+        self.lesson_panel.dock_below(self.side)
         with self.tab_lesson:
             self.lesson = server.gui.add_html("")
             """The lesson (:func:`gyrodemo.app.lessons.html`): text, typeset equations, steps."""

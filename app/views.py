@@ -5,10 +5,10 @@ viser has no media queries, and the plot panel, the readout and the lesson are s
 from its aspect the server picks that client's layout and places the plot panel for that
 client alone (:func:`gyrodemo.app.viser_compat.place_panel_for`):
 
-- **side by side** (wide screens): plots and lesson docked left, controls right;
-- **one column** (a projector's 1280×720, a tablet): plots and lesson docked below the
-  controls on the right, so the 3-D view keeps most of the width and the readout stays at
-  the top of the column.
+- **side by side** (wide screens): plots above the lesson docked left, controls right;
+- **one column** (a projector's 1280×720, a tablet): plots and then the lesson docked
+  below the controls on the right, so the 3-D view keeps most of the width and the readout
+  stays at the top of the column.
 
 "auto" switches with hysteresis (the aspect is measured under the layout in force, so the
 thresholds differ by direction). **Presentation mode** (the P key) enlarges the readout,
@@ -30,7 +30,7 @@ import viser
 from . import lessons
 from .inbound import Gate
 from .plots import AXIS_FONT_PX, Plots, axes_for
-from .viser_compat import MAIN_PANEL, place_panel_for, set_props_for
+from .viser_compat import MAIN_PANEL, handle_uuid, place_panel_for, set_props_for
 
 AUTO, WIDE, COMPACT = "auto", "side by side", "one column"
 LAYOUTS = (AUTO, WIDE, COMPACT)
@@ -209,6 +209,11 @@ class Views:
     def _apply_layout(self, view: ClientView, layout: str) -> None:
         client = view.client
         wide_px = PLOTS_WIDTH_PX + 100 * view.presentation
+        below_plots = {
+            "kind": "split",
+            "anchor_uuid": handle_uuid(self.plots.side),
+            "side": "below",
+        }
         if layout == COMPACT:
             client.gui.main_panel.set_width(COLUMN_WIDTH_PX + 60 * view.presentation)
             split = {"kind": "split", "anchor_uuid": MAIN_PANEL, "side": "below"}
@@ -216,6 +221,7 @@ class Views:
         else:
             client.gui.main_panel.set_width(MAIN_WIDTH_PX)
             place_panel_for(client, self.plots.side, {"kind": "edge", "edge": "left"}, wide_px)
+        place_panel_for(client, self.plots.lesson_panel, below_plots)
         for handle in self.column_hides:
             set_props_for(self.server, client.client_id, handle, visible=layout != COMPACT)
         with self._lock:
