@@ -111,3 +111,42 @@ def reach_estimate(robot: gd.Robot, samples: int = 1500, seed: int = 0) -> Reach
         radius, closest = max(radius, distance), min(closest, distance)
     inner = max(closest, 0.25 * radius) if robot.planar else 0.0
     return Reach(centre, radius, inner, robot.planar)
+
+
+def follow(
+    robot: gd.Robot, q0: np.ndarray, points: np.ndarray, iters: int = 40, damping: float = 0.05
+) -> list[np.ndarray]:
+    """Configurations that carry the end effector through ``points`` in turn, from ``q0``.
+
+    Damped least squares on the position only, each point from the last solution, joint
+    limits kept: a guess at the poses the arm passes through on its way (the controller's
+    own redundancy resolution differs), for choosing where to look from.
+
+    Args:
+        robot: The arm.
+        q0: Where it starts (nq,).
+        points: Targets (n, 3) in the world [m].
+        iters: Newton steps per point at most.
+        damping: Damping of the least-squares step [m].
+
+    Returns:
+        One configuration (nq,) per point.
+
+    """
+    model = robot.model
+    data = model.createData()
+    fid = robot.ee_frame_id
+    lo, hi = model.lowerPositionLimit, model.upperPositionLimit
+    q = np.asarray(q0, dtype=float).copy()
+    out = []
+    for p in np.asarray(points, dtype=float).reshape(-1, 3):
+        for _ in range(iters):
+            pin.framesForwardKinematics(model, data, q)
+            err = p - data.oMf[fid].translation
+            if float(np.linalg.norm(err)) < 1e-3:
+                break
+            J = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL_WORLD_ALIGNED)[:3]
+            step = J.T @ np.linalg.solve(J @ J.T + damping**2 * np.eye(3), err)
+            q = np.clip(pin.integrate(model, q, step), lo, hi)
+        out.append(q.copy())
+    return out

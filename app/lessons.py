@@ -341,6 +341,15 @@ def html(scenario: str, large: bool = False) -> str:
     return _render(lesson_name(scenario), large)
 
 
+def wrapped(scenario: str, large: bool = False) -> str:
+    """:func:`html` inside a ``<div class="gd-lesson">``.
+
+    By that class the app's views and tests tell the lesson (whose steps name controls)
+    from the controls themselves.
+    """
+    return f'<div class="gd-lesson">{html(scenario, large)}</div>'
+
+
 def text(scenario: str) -> str:
     """The lesson of ``scenario`` as plain markdown; equations as their mathtext source.
 

@@ -15,7 +15,7 @@ import numpy as np
 import pinocchio as pin
 import trimesh
 
-from gyrodemo.rotations import wxyz_from_matrix
+from gyrodemo.rotations import matrix_from_wxyz, wxyz_from_matrix
 
 
 @dataclasses.dataclass(frozen=True)
@@ -85,3 +85,47 @@ def visual_parts(geom_model: pin.GeometryModel) -> list[VisualPart]:
             )
         )
     return parts
+
+
+def inflated(mesh: trimesh.Trimesh, by_m: float) -> trimesh.Trimesh:
+    """A copy of ``mesh`` with every vertex moved ``by_m`` along its normal.
+
+    Vertices at the same place (to 1e-6 m) share one normal, the area-weighted mean of the
+    faces around them, so the shell stays closed where the mesh was.
+    """
+    vertices = np.asarray(mesh.vertices, dtype=float)
+    faces = np.asarray(mesh.faces, dtype=np.int64)
+    _, place = np.unique(np.round(vertices / 1e-6).astype(np.int64), axis=0, return_inverse=True)
+    place = place.ravel()
+    a, b, c = (vertices[faces[:, i]] for i in range(3))
+    face_normals = np.cross(b - a, c - a)  # length: twice the face's area
+    normals = np.zeros((place.max() + 1 if len(place) else 0, 3))
+    for i in range(3):
+        np.add.at(normals, place[faces[:, i]], face_normals)
+    length = np.linalg.norm(normals, axis=1, keepdims=True)
+    normals = np.divide(normals, length, out=np.zeros_like(normals), where=length > 0)
+    return trimesh.Trimesh(vertices + by_m * normals[place], faces, process=False)
+
+
+def surface_samples(
+    parts: list[VisualPart], spacing_m: float = 0.02, max_per_part: int = 3000, seed: int = 0
+) -> list[tuple[int, np.ndarray]]:
+    """Points spread over each part's surface, in its joint's frame.
+
+    Args:
+        parts: What to sample (see :func:`visual_parts`).
+        spacing_m: About one point per ``spacing_m``² of surface [m].
+        max_per_part: At most this many points on one part.
+        seed: The same seed gives the same points.
+
+    Returns:
+        One (joint id, points (n, 3) [m] in that joint's frame) per part.
+
+    """
+    out = []
+    for part in parts:
+        count = int(np.clip(part.mesh.area / spacing_m**2, 8, max_per_part))
+        points, _ = trimesh.sample.sample_surface(part.mesh, count, seed=seed)
+        R = matrix_from_wxyz(part.wxyz)
+        out.append((part.joint_id, np.asarray(points) @ R.T + part.position))
+    return out

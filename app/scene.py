@@ -19,13 +19,22 @@ import viser
 import gyrodemo as gd
 from gyrodemo.rotations import wxyz_from_matrix
 
+from .catalog import ghost_of
 from .inbound import Gate
-from .kinematics import LinkPoser
-from .meshes import visual_parts
+from .kinematics import LinkPoser, follow
+from .meshes import VisualPart, inflated, surface_samples, visual_parts
 from .snapshot import ArmView, Snapshot
 
 GHOST_RGB = (60, 120, 255)
 GHOST_OPACITY = 0.4
+GHOST_INFLATE_M = 0.002
+"""The ghost's shell lies this far outside the arm's surface: where the two coincide the
+ghost tints the arm instead of z-fighting it (viser has no depth offset or render order)."""
+GHOST_SAME_M = 1e-3
+"""The ghost duplicates the arm when no joint or trail point of the two is farther apart."""
+GOAL_RGB = (240, 160, 0)
+WRIST_MAX_M = 0.08
+"""The goal ring clears the last link up to this radius (longer last links: their tip)."""
 ARROW_RGB = {  # velocity, APE, damping, gyroscopic
     "velocity": (30, 30, 30),
     "ape": (40, 160, 60),
@@ -46,6 +55,14 @@ FRAME_MID_Y = -0.12
 """Where the workspace sits vertically (NDC): a little low, clear of the top-left toast."""
 TRAIL_DEV_RED_M = 0.05
 """Path deviation drawn fully red."""
+ELEVATION_RAD = math.atan(0.6)
+"""The 3-D arms' preferred camera elevation (31 deg)."""
+SAMPLE_SPACING_M = 0.02
+"""One arm surface point per this length squared, to find what hides the path."""
+OCCLUDER_SEP_M = 0.06
+"""Arm surface this near a path point does not count as hiding it (the wrist sits on it)."""
+TRAIL_FRAME_POINTS = 200
+"""At most this many points of each trail enter the framing."""
 
 
 @dataclasses.dataclass
@@ -66,16 +83,49 @@ def ground_height(robot: gd.Robot) -> float:
     return -0.05 if robot.planar else 0.0
 
 
-def _workspace_points(snap: Snapshot) -> np.ndarray:
+def goal_matters(sc: gd.Scenario) -> bool:
+    """False under the joint-space law: it steers joint velocities, there is no goal or path."""
+    return sc.law != "joint"
+
+
+def _reach_points(snap: Snapshot) -> np.ndarray:
+    """Where the end effector may wander (joint law): the reach circle, or the ball's poles."""
+    reach = snap.reach
+    if reach.planar:
+        a = np.linspace(0.0, 2.0 * np.pi, 24, endpoint=False)
+        ring = np.stack([np.cos(a), np.sin(a), np.zeros_like(a)], axis=1)
+        return reach.centre + reach.outer * ring
+    return reach.centre + reach.outer * np.vstack([np.eye(3), -np.eye(3)])
+
+
+def _thin(points: np.ndarray, n: int) -> np.ndarray:
+    return points if len(points) <= n else points[np.linspace(0, len(points) - 1, n).astype(int)]
+
+
+def _workspace_points(snap: Snapshot, trails: bool = False) -> np.ndarray:
     # links are bulky around their joint origins: pad each joint by a link radius
     pad = LINK_RADIUS_M * np.vstack([np.eye(3), -np.eye(3)])
     joints = (snap.main.joint_position[:, None, :] + pad[None]).reshape(-1, 3)
-    return np.vstack([joints, snap.main.ee[None], snap.goal[None], snap.path.reshape(-1, 3)])
+    if goal_matters(snap.scenario):
+        task = np.vstack([snap.goal[None], snap.path.reshape(-1, 3)])
+    else:
+        task = _reach_points(snap)
+    pts = [joints, snap.main.ee[None], task]
+    if trails:
+        pts += [_thin(arm.trail[:, :3], TRAIL_FRAME_POINTS) for arm in (snap.main, snap.ghost)]
+    return np.vstack(pts)
 
 
-def workspace(snap: Snapshot) -> tuple[np.ndarray, float]:
-    """Centre and radius [m] of what the class must see: the arm, start, goal and path."""
-    pts = _workspace_points(snap)
+def workspace(snap: Snapshot, trails: bool = False) -> tuple[np.ndarray, float]:
+    """Centre and radius [m] of what the class must see.
+
+    Args:
+        snap: The run: the arm, its start and, unless the law is joint-space, goal and path
+            (joint law: the end effector's reach instead).
+        trails: Also the two arms' trails as they are now.
+
+    """
+    pts = _workspace_points(snap, trails)
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     return 0.5 * (lo + hi), max(0.2, 0.5 * float(np.linalg.norm(hi - lo)))
 
@@ -85,40 +135,183 @@ def gizmo_size(snap: Snapshot) -> float:
     return float(np.clip(0.25 * workspace(snap)[1], 0.1, 0.22))
 
 
-def camera_view(
-    snap: Snapshot, vfov_rad: float = VFOV_RAD, aspect: float = ASPECT
-) -> tuple[np.ndarray, np.ndarray]:
-    """(look_at, eye) that fit the workspace's projection in the view.
+_ARM_SAMPLES: dict[str, tuple[object, np.ndarray, np.ndarray]] = {}
+_ARM_SAMPLES_LOCK = threading.Lock()
 
-    Planar arms are seen from above at an angle; 3-D arms from the side of the desired
-    line (broadside, so a bow off it shows), a little from above, from the side the line
-    is on, so the arm does not hide it.
+
+def _local_samples(robot: gd.Robot) -> tuple[np.ndarray, np.ndarray]:
+    """Arm surface points: index of their geometry joint (n,), position in its frame (n, 3)."""
+    with _ARM_SAMPLES_LOCK:
+        cached = _ARM_SAMPLES.get(robot.name)
+    if cached is not None and cached[0] is robot.visual_model:
+        return cached[1], cached[2]
+    index = {j: k for k, j in enumerate(LinkPoser(robot).joint_ids)}
+    samples = surface_samples(visual_parts(robot.visual_model), SAMPLE_SPACING_M)
+    k = np.concatenate([np.full(len(p), index[j]) for j, p in samples] + [np.zeros(0, int)])
+    local = np.vstack([p for _, p in samples] + [np.zeros((0, 3))])
+    with _ARM_SAMPLES_LOCK:
+        _ARM_SAMPLES[robot.name] = (robot.visual_model, k, local)
+    return k, local
+
+
+def arm_surface(robot: gd.Robot, joint_wxyz: np.ndarray, joint_position: np.ndarray) -> np.ndarray:
+    """Points spread over the arm's visual surface in the world, (n, 3) [m].
+
+    Args:
+        robot: The arm.
+        joint_wxyz: World orientation of each geometry-carrying joint (see :class:`ArmView`).
+        joint_position: World position of each geometry-carrying joint [m].
+
     """
-    centre, radius = workspace(snap)
+    k, local = _local_samples(robot)
+    R = np.stack([gd.rotations.matrix_from_wxyz(q) for q in joint_wxyz] + [np.eye(3)])
+    return np.einsum("nij,nj->ni", R[k], local) + np.asarray(joint_position)[k]
+
+
+def _along(path: np.ndarray, n: int = 40) -> np.ndarray:
+    """``n`` points evenly spaced along a polyline (n, 3)."""
+    if len(path) < 2:
+        return path.reshape(-1, 3)
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
+    if s[-1] <= 0.0:
+        return path[:1]
+    at = np.linspace(0.0, s[-1], n)
+    return np.stack([np.interp(at, s, path[:, i]) for i in range(3)], axis=1)
+
+
+def hidden_share(targets: np.ndarray, occluders: np.ndarray, views: np.ndarray) -> np.ndarray:
+    """Share of ``targets`` behind ``occluders`` seen from far along each of ``views``.
+
+    Each view projects the occluders onto a grid of :data:`SAMPLE_SPACING_M` cells and keeps
+    the nearest one per cell; a target is hidden when its cell or a neighbour holds an
+    occluder more than :data:`OCCLUDER_SEP_M` nearer the eye than the target.
+
+    Args:
+        targets: Points that should show (m, 3) [m].
+        occluders: Points on the surfaces in the way (n, 3) [m].
+        views: Unit vectors toward the eye (k, 3).
+
+    Returns:
+        The hidden share per view (k,), each in [0, 1].
+
+    """
+    views = np.atleast_2d(views)
+    out = np.zeros(len(views))
+    if len(targets) == 0 or len(occluders) == 0:
+        return out
+    span = 1 << 20
+    near_cells = np.array([(i, j) for i in (-1, 0, 1) for j in (-1, 0, 1)])
+    for k, view in enumerate(views):
+        right = np.cross(view, [0.0, 0.0, 1.0])
+        if np.linalg.norm(right) < 1e-6:
+            right = np.array([1.0, 0.0, 0.0])
+        right /= np.linalg.norm(right)
+        basis = np.stack([right, np.cross(view, right), view])
+        o, t = occluders @ basis.T, targets @ basis.T
+        cell = np.floor(o[:, :2] / SAMPLE_SPACING_M).astype(np.int64)
+        key = cell[:, 0] * span + cell[:, 1]
+        order = np.argsort(key, kind="stable")
+        keys, first = np.unique(key[order], return_index=True)
+        nearest = np.maximum.reduceat(o[order, 2], first)  # largest depth: nearest the eye
+        tc = np.floor(t[:, :2] / SAMPLE_SPACING_M).astype(np.int64)[:, None, :] + near_cells
+        want = tc[..., 0] * span + tc[..., 1]  # (m, 9)
+        at = np.clip(np.searchsorted(keys, want), 0, len(keys) - 1)
+        hides = (keys[at] == want) & (nearest[at] > t[:, 2:3] + OCCLUDER_SEP_M)
+        out[k] = hides.any(axis=1).mean()
+    return out
+
+
+def _preferred_azimuth(snap: Snapshot) -> float:
+    """Broadside to the desired line (so a bow off it shows), from the side the line is on."""
+    view = np.array([1.0, -1.25, 0.0])
+    if len(snap.path) >= 2 and goal_matters(snap.scenario):
+        u = snap.path[-1] - snap.path[0]
+        side = np.array([u[1], -u[0], 0.0])
+        if np.linalg.norm(side) > 0.05:
+            away = 0.5 * (snap.path[0] + snap.path[-1]) - snap.main.joint_position[0]
+            view = side if side @ away >= 0 else -side
+    return math.atan2(view[1], view[0])
+
+
+def _direction(azimuth: float, elevation: float) -> np.ndarray:
+    c = math.cos(elevation)
+    return np.array([c * math.cos(azimuth), c * math.sin(azimuth), math.sin(elevation)])
+
+
+def _poses_on_the_way(snap: Snapshot) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Joint poses (wxyz, position): now, and a third, two thirds and all the way along.
+
+    The later ones by inverse kinematics (:func:`follow`) from the scenario's start.
+    """
+    robot, sc = snap.robot, snap.scenario
+    poses = [(snap.main.joint_wxyz, snap.main.joint_position)]
+    q0 = np.asarray(sc.q0, dtype=float) if sc.q0 else robot.q_home
+    if q0.shape != (robot.nq,):
+        return poses
+    poser = LinkPoser(robot)
+    points = _along(snap.path, 4)[1:]
+    return poses + [poser.poses(q) for q in follow(robot, q0, points)]
+
+
+def view_direction(snap: Snapshot) -> np.ndarray:
+    """Unit vector from what the class watches toward the camera.
+
+    Planar arms are seen from above at an angle. 3-D arms from the side of the desired line,
+    a little from above. Among views up to 90 deg around and 15-65 deg up, the one that
+    hides least of the path behind the arm's surface, at the start and at poses the arm
+    will pass through, with a small price on turning away from the preferred broadside
+    view at 31 deg up.
+    """
     if snap.robot.planar:
         view = np.array([0.0, -0.6, 1.0])
-    else:
-        view = np.array([1.0, -1.25, 0.0])
-        if len(snap.path) >= 2:
-            u = snap.path[-1] - snap.path[0]
-            side = np.array([u[1], -u[0], 0.0])
-            if np.linalg.norm(side) > 0.05:
-                side /= np.linalg.norm(side)
-                base = snap.main.joint_position[0]
-                away = 0.5 * (snap.path[0] + snap.path[-1]) - base
-                view = side if side @ away >= 0 else -side
-        view = view / np.linalg.norm(view) + np.array([0.0, 0.0, 0.6])
-    view = view / np.linalg.norm(view)
-    pts = _workspace_points(snap)
+        return view / np.linalg.norm(view)
+    az0 = _preferred_azimuth(snap)
+    if not goal_matters(snap.scenario) or len(snap.path) < 2:
+        return _direction(az0, ELEVATION_RAD)
+    turns = np.radians(np.arange(-90.0, 91.0, 15.0))
+    ups = ELEVATION_RAD + np.radians(np.arange(-20.0, 31.0, 10.0))
+    turn, up = (a.ravel() for a in np.meshgrid(turns, ups))
+    views = np.stack([_direction(az0 + t, e) for t, e in zip(turn, up)])
+    targets = np.vstack([_along(snap.path, 25), snap.goal[None]])
+    hidden = np.mean(
+        [
+            hidden_share(targets, arm_surface(snap.robot, wxyz, pos), views)
+            for wxyz, pos in _poses_on_the_way(snap)
+        ],
+        axis=0,
+    )
+    cost = hidden + 0.3 * (turn / (0.5 * np.pi)) ** 2 + 0.2 * ((up - ELEVATION_RAD) / 0.5) ** 2
+    return views[int(np.argmin(cost))]
+
+
+def fit_view(
+    points: np.ndarray, view: np.ndarray, vfov_rad: float = VFOV_RAD, aspect: float = ASPECT
+) -> tuple[np.ndarray, np.ndarray]:
+    """(look_at, eye) looking along ``-view`` so that ``points`` fill the canvas.
+
+    Args:
+        points: What must be in view (n, 3) [m].
+        view: Unit vector toward the eye.
+        vfov_rad: Vertical field of view.
+        aspect: Canvas width / height.
+
+    The projection's larger half-extent ends at :data:`FRAME_FILL` of the view, its middle
+    at :data:`FRAME_MID_Y` (normalised device coordinates).
+
+    """
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    centre, radius = 0.5 * (lo + hi), max(0.2, 0.5 * float(np.linalg.norm(hi - lo)))
     tan_v = math.tan(vfov_rad / 2)
     tan_h = tan_v * aspect
     look_at, distance = centre, radius / math.sin(min(vfov_rad / 2, math.atan(tan_h)))
     right = np.cross(-view, [0.0, 0.0, 1.0])
+    if np.linalg.norm(right) < 1e-6:  # straight down: image up is +y
+        right = np.array([1.0, 0.0, 0.0])
     right /= np.linalg.norm(right)
     up = np.cross(right, -view)
-    for _ in range(6):  # perspective: near points spread, so fit the projection itself
+    for _ in range(8):  # perspective: near points spread, so fit the projection itself
         eye = look_at + view * distance
-        rel = pts - eye
+        rel = points - eye
         depth = np.maximum(rel @ -view, 1e-3)
         x, y = (rel @ right) / depth / tan_h, (rel @ up) / depth / tan_v
         mid_x, mid_y = 0.5 * (x.max() + x.min()), 0.5 * (y.max() + y.min())
@@ -130,6 +323,55 @@ def camera_view(
         extent = max(0.5 * (x.max() - x.min()), 0.5 * (y.max() - y.min()))
         distance *= float(np.clip(extent / FRAME_FILL, 0.5, 2.0))
     return look_at, look_at + view * distance
+
+
+def camera_view(
+    snap: Snapshot,
+    vfov_rad: float = VFOV_RAD,
+    aspect: float = ASPECT,
+    view: np.ndarray | None = None,
+    trails: bool = False,
+) -> tuple[np.ndarray, np.ndarray]:
+    """(look_at, eye) that fit the workspace's projection in the view.
+
+    Args:
+        snap: The run to frame (see :func:`workspace`).
+        vfov_rad: Vertical field of view.
+        aspect: Canvas width / height.
+        view: Direction toward the eye; default :func:`view_direction`.
+        trails: Fit the trails as they are now too.
+
+    """
+    if view is None:
+        view = view_direction(snap)
+    return fit_view(_workspace_points(snap, trails), view, vfov_rad, aspect)
+
+
+def ghost_duplicates_arm(snap: Snapshot) -> bool:
+    """True when the ghost shows nothing the arm does not: same run, same place, same trail.
+
+    The scenario must equal its own k^g = 0 ghost (every gyroscopic gain zero, as in the
+    ``-kg0`` twins); and the two arms must agree, because a gain set back to zero leaves the
+    arm where the gyroscopic law took it until the run is reset.
+    """
+    if ghost_of(snap.scenario) != snap.scenario:
+        return False
+    a, b = snap.main, snap.ghost
+    if a.joint_position.shape != b.joint_position.shape or a.trail.shape != b.trail.shape:
+        return False
+    return bool(
+        np.allclose(a.joint_position, b.joint_position, rtol=0.0, atol=GHOST_SAME_M)
+        and np.allclose(a.trail[:, :3], b.trail[:, :3], rtol=0.0, atol=GHOST_SAME_M)
+    )
+
+
+def wrist_radius(robot: gd.Robot, arm: ArmView) -> float:
+    """How far the last link's surface reaches from the end effector [m], at most 0.08."""
+    k, _ = _local_samples(robot)
+    pts = arm_surface(robot, arm.joint_wxyz, arm.joint_position)[k == len(arm.joint_position) - 1]
+    if len(pts) == 0:
+        return 0.0
+    return float(min(np.percentile(np.linalg.norm(pts - arm.ee, axis=1), 90), WRIST_MAX_M))
 
 
 def _deviation_colors(dev: np.ndarray) -> np.ndarray:
@@ -181,8 +423,20 @@ class Scene:
         self.version = -1
         self._frames: dict[str, list[viser.FrameHandle]] = {"arm": [], "ghost": []}
         self._frame_count = 0
+        self._view: np.ndarray | None = None
+        self._aspects: dict[int, float] = {}
+        self._own_ghost: tuple[gd.Scenario | None, bool] = (None, False)
+        self.ghost_shown = True
+        """Whether the ghost (and its trail) is drawn: asked for, and not a duplicate."""
+        self.goal_shown = True
+        """Whether goal, path and gizmos are drawn (not under the joint-space law)."""
         server.scene.set_up_direction("+z")
         server.scene.configure_default_lights()
+
+        @server.on_client_disconnect
+        def _(client: viser.ClientHandle) -> None:
+            with self._gizmo_lock:
+                self._aspects.pop(client.client_id, None)
 
     # ------------------------------------------------------------------ building
     def build(self, snap: Snapshot) -> None:
@@ -226,6 +480,7 @@ class Scene:
         )
         self._path_drawn = snap.path.copy()
         self._trails_drawn: dict[str, int] = {}
+        self.goal_shown = goal_matters(snap.scenario)
         self._add_goal(snap)
         self.arrows = scene.add_arrows(
             "/arrows/forces",
@@ -251,69 +506,100 @@ class Scene:
             color=(250, 250, 250),
             visible=snap.scenario.orientation == "axis",
         )
-        self.badge = scene.add_label(
-            "/goal/badge", "out of reach", position=(0.0, 0.0, 0.08), visible=not snap.reachable
-        )
-        self._frame_camera(snap)
+        self._view = view_direction(snap)
         self._snap = snap
+        self._frame_camera(snap)
         with self._gizmo_lock:
             presenting = list(self._presenting.values())
         for client in presenting:  # the robot changed: new limits, size, rotations
             self._make_gizmo(client, snap)
         self.version = snap.version
 
-    def _add_arm(self, root: str, joint_ids: list[int], parts, ghost: bool):
+    def _add_arm(
+        self, root: str, joint_ids: list[int], parts: list[VisualPart], ghost: bool
+    ) -> list[viser.FrameHandle]:
         scene = self.server.scene
         frames = [scene.add_frame(f"{root}/j{j}", show_axes=False) for j in joint_ids]
         index = {j: k for k, j in enumerate(joint_ids)}
         for i, part in enumerate(parts):
             name = f"{root}/j{part.joint_id}/g{i}"
-            pose = {"wxyz": part.wxyz, "position": part.position}
+            wxyz, position = part.wxyz, part.position
             k = index[part.joint_id]
             if ghost:
+                shell = inflated(part.mesh, GHOST_INFLATE_M)
                 scene.add_mesh_simple(
                     name,
-                    part.mesh.vertices,
-                    part.mesh.faces,
+                    shell.vertices,
+                    shell.faces,
                     color=GHOST_RGB,
                     opacity=GHOST_OPACITY,
                     cast_shadow=False,
-                    **pose,
+                    wxyz=wxyz,
+                    position=position,
                 )
             elif part.textured:
-                scene.add_mesh_trimesh(name, part.mesh, **pose)
+                scene.add_mesh_trimesh(name, part.mesh, wxyz=wxyz, position=position)
             else:
                 rgb = (200, 205, 215) if k % 2 == 0 else (70, 80, 100)
                 if part.rgba[:3] != (0.3499999940395355, 0.3499999940395355, 0.3799999952316284):
                     r, g, b = (int(255 * c) for c in part.rgba[:3])
                     rgb = (r, g, b)
-                scene.add_mesh_simple(name, part.mesh.vertices, part.mesh.faces, color=rgb, **pose)
+                scene.add_mesh_simple(
+                    name,
+                    part.mesh.vertices,
+                    part.mesh.faces,
+                    color=rgb,
+                    wxyz=wxyz,
+                    position=position,
+                )
         return frames
 
     def _add_goal(self, snap: Snapshot) -> None:
-        """The goal as everyone sees it: a passive marker (ball, axis, badge) at ``/goal``.
+        """The goal as everyone sees it: a passive marker at ``/goal``.
 
-        A presenter's own gizmo, also named ``/goal`` but in that client's scope, shadows
-        the marker for that presenter only, and the marker's children ride on it.
+        A ball (and the goal axis), a ring wider than the wrist, so that part of it shows
+        when the arm has arrived, and a "goal" tag drawn on top of everything. A presenter's
+        own gizmo, also named ``/goal`` but in that client's scope, shadows the marker for
+        that presenter only, and the marker's children ride on it. None under the joint law.
         """
         size = gizmo_size(snap)
-        self.marker = self.server.scene.add_frame(
+        scene = self.server.scene
+        self.marker = scene.add_frame(
             "/goal",
             show_axes=False,
             position=snap.goal,
             wxyz=wxyz_from_matrix(snap.goal_rotation),
+            visible=self.goal_shown,
         )
         self._marker_goal = (snap.goal.copy(), snap.goal_rotation.copy())
-        self.server.scene.add_icosphere("/goal/ball", radius=0.11 * size, color=(240, 160, 0))
+        scene.add_icosphere("/goal/ball", radius=0.11 * size, color=GOAL_RGB)
         if snap.scenario.orientation == "axis":
-            self.server.scene.add_arrows(
+            scene.add_arrows(
                 "/goal/axis",
                 np.array([[[0, 0, 0], [0, 0, 0.67 * size]]]),
-                (240, 160, 0),
+                GOAL_RGB,
                 shaft_radius=0.022 * size,
                 head_radius=0.067 * size,
                 head_length=0.14 * size,
             )
+        radius = self.ring_radius = max(0.6 * size, wrist_radius(snap.robot, snap.main) + 0.015)
+        a = np.linspace(0.0, 2.0 * np.pi, 49)
+        circle = radius * np.stack([np.cos(a), np.sin(a), np.zeros_like(a)], axis=1)
+        scene.add_line_segments(
+            "/goal/ring", _segments(circle), GOAL_RGB, thickness=3.0, thickness_units="screen"
+        )
+        self.badge = scene.add_label(
+            "/goal/badge",
+            self._badge_text(snap),
+            position=(0.0, 0.0, radius),
+            anchor="bottom-center",
+            font_screen_scale=0.9,
+            depth_test=False,
+        )
+
+    @staticmethod
+    def _badge_text(snap: Snapshot) -> str:
+        return "goal" if snap.reachable else "goal: out of reach"
 
     # ----------------------------------------------------------- presenters' gizmos
     def add_gizmo(self, client: viser.ClientHandle) -> None:
@@ -331,6 +617,10 @@ class Scene:
             old = self._gizmos.pop(client.client_id, None)
         if old is not None:
             old.handle.remove()
+        if not goal_matters(snap.scenario):  # the joint law has no goal to drag
+            if self.gate is not None:
+                self.gate.unregister_gizmo("/goal", owner=client.client_id)
+            return
         planar = snap.robot.planar
         planar_pose = snap.scenario.orientation == "planar"
         rot = snap.scenario.orientation in ("full", "axis") or planar_pose
@@ -409,17 +699,67 @@ class Scene:
             gizmo.handle.wxyz = wxyz
 
     def _frame_camera(self, snap: Snapshot) -> None:
-        """Every viewer's camera onto the arm's workspace: start, goal, path and the arm."""
-        centre, eye = camera_view(snap)
+        """Every viewer's camera onto the arm's workspace: start, goal, path and the arm.
+
+        New clients get the framing for :data:`ASPECT`; connected ones for their canvas (as
+        told to :meth:`frame_for`, else as their camera reports it).
+        """
+        centre, eye = camera_view(snap, view=self._view)
         cam = self.server.initial_camera
         cam.position, cam.look_at = eye, centre
         for client in self.server.get_clients().values():
-            try:
-                # position first: viser's position setter drags look_at along with it
-                client.camera.position = eye
-                client.camera.look_at = centre
-            except AssertionError:  # a client that has not reported its camera yet
-                pass
+            self._frame(client, snap, None)
+
+    def frame_for(self, client: viser.ClientHandle, aspect: float | None = None) -> None:
+        """Frame one client's camera so the workspace fills its canvas.
+
+        The workspace: the arm, path, goal and both trails as they are now (see
+        :func:`workspace`); the view direction stays the one chosen at the last build.
+
+        Args:
+            client: Whose camera.
+            aspect: That client's canvas width / height; default: as its camera reports
+                (``image_width / image_height``), else :data:`ASPECT`. Remembered for the
+                next rebuild (another scenario or robot).
+
+        """
+        if aspect is not None:
+            if not (math.isfinite(aspect) and aspect > 0.0):
+                raise ValueError(f"aspect must be a positive number, not {aspect!r}")
+            with self._gizmo_lock:
+                self._aspects[client.client_id] = float(aspect)
+        snap = self._snap
+        if snap is None:
+            return
+        self._frame(client, snap, aspect, trails=True)
+
+    def _frame(
+        self,
+        client: viser.ClientHandle,
+        snap: Snapshot,
+        aspect: float | None,
+        trails: bool = False,
+    ) -> None:
+        with self._gizmo_lock:
+            told = self._aspects.get(client.client_id)
+        cam = client.camera
+        fov = VFOV_RAD
+        try:
+            fov = cam.fov or VFOV_RAD
+            if aspect is None and told is None and cam.image_height > 0:
+                aspect = cam.image_width / cam.image_height
+        except AssertionError:  # a client that has not reported its camera yet
+            pass
+        aspect = aspect or told or ASPECT
+        if self._view is None:
+            self._view = view_direction(snap)
+        look_at, eye = camera_view(snap, fov, aspect, view=self._view, trails=trails)
+        try:
+            # position first: viser's position setter drags look_at along with it
+            cam.position = eye
+            cam.look_at = look_at
+        except AssertionError:
+            pass
 
     # ------------------------------------------------------------------ drawing
     def draw(self, snap: Snapshot, show: Display) -> None:
@@ -427,24 +767,38 @@ class Scene:
         self._frame_count += 1
         with self.server.atomic():
             self._pose_arm(self._frames["arm"], snap.main)
+            self.ghost_shown = show.ghost and not self._ghost_duplicates(snap)
             for f in self._frames["ghost"]:
-                f.visible = show.ghost
-            if show.ghost:
+                f.visible = self.ghost_shown
+            if self.ghost_shown:
                 self._pose_arm(self._frames["ghost"], snap.ghost)
+            self.trail_ghost.visible = show.trails and self.ghost_shown
             if self._frame_count % 3 == 0:  # 10 Hz: trails are the bulk of the bytes
                 self._draw_trails(snap, show)
             if not np.array_equal(snap.path, self._path_drawn):
                 self.path.points = _segments(snap.path)
                 self._path_drawn = snap.path.copy()
-            self.path.visible = show.path
+            self.goal_shown = goal_matters(snap.scenario)
+            self.path.visible = show.path and self.goal_shown
+            self.marker.visible = self.goal_shown
             self._draw_arrows(snap, show)
             self.cup.visible = snap.scenario.orientation == "axis"
             if self.cup.visible:
                 self.cup.position = snap.main.ee + snap.main.R[:, 2] * 0.06
                 self.cup.wxyz = wxyz_from_matrix(snap.main.R)
-            self.badge.visible = not snap.reachable
+            text = self._badge_text(snap)
+            if self.badge.text != text:
+                self.badge.text = text
             self._follow_goal(snap)
         self._snap = snap
+
+    def _ghost_duplicates(self, snap: Snapshot) -> bool:
+        """:func:`ghost_duplicates_arm`, with the scenario test remembered per scenario."""
+        sc, own = self._own_ghost
+        if sc is not snap.scenario:
+            own = ghost_of(snap.scenario) == snap.scenario
+            self._own_ghost = (snap.scenario, own)
+        return own and ghost_duplicates_arm(snap)
 
     @staticmethod
     def _pose_arm(frames: list[viser.FrameHandle], arm: ArmView) -> None:
@@ -454,7 +808,6 @@ class Scene:
     def _draw_trails(self, snap: Snapshot, show: Display) -> None:
         """Send a trail only when it changed (an arm at rest costs nothing)."""
         self.trail.visible = show.trails
-        self.trail_ghost.visible = show.trails and show.ghost
         drawn = self._trails_drawn
         if not show.trails:
             drawn.clear()
@@ -465,7 +818,7 @@ class Scene:
             seg_colors = _deviation_colors(tr[:, 3]) if len(tr) >= 2 else np.zeros((2, 3), np.uint8)
             self.trail.points = _segments(tr[:, :3])
             self.trail.colors = np.stack([seg_colors[:-1], seg_colors[1:]], axis=1)
-        if not show.ghost:
+        if not self.ghost_shown:
             drawn.pop("ghost", None)
         elif drawn.get("ghost") != snap.ghost.trail_version:
             drawn["ghost"] = snap.ghost.trail_version

@@ -117,7 +117,7 @@ class App:
                     self.scene.build(snap)
                     self.classroom.sync(snap)
                     self.plots.build(snap)
-                    self.plots.lesson.content = lessons.html(snap.scenario.name)
+                    self.plots.lesson.content = lessons.wrapped(snap.scenario.name)
                     self.views.rebuilt(snap.scenario.name)
                 if snap.serial != serial:
                     serial = snap.serial

@@ -20,8 +20,10 @@ Every client gets a "View" folder; its inputs are registered with the gate for t
 
 from __future__ import annotations
 
+import collections
 import dataclasses
 import threading
+import traceback
 from collections.abc import Callable
 from typing import Any
 
@@ -49,6 +51,9 @@ TOO_NARROW = 0.75
 ROOM_FOR_SIDE_BY_SIDE = 1.9
 """Canvas width / height, in one column, above which "auto" goes back to side by side
 (at 900 px of height: a window wider than ~2100 px)."""
+
+REFRAME_AFTER_S = 1.0
+"""The camera is framed this long after the canvas report that asks for it."""
 
 PRESENTATION_CSS = """<style>
 .gd-readout { font-size: 24px !important; line-height: 1.35 !important; }
@@ -126,6 +131,8 @@ class Views:
         self.presenter_folders = presenter_folders
         self.reframe = reframe
         self.views: dict[int, ClientView] = {}
+        self.errors: collections.deque[str] = collections.deque(maxlen=20)
+        """The latest errors of camera framing (bounded; the app keeps running)."""
         self._lock = threading.Lock()
         server.on_client_connect(self._connected)
         server.on_client_disconnect(self._disconnected)
@@ -194,7 +201,19 @@ class Views:
         if changed:
             self._apply_layout(view, target)
         elif reframe and self.reframe is not None:
-            self.reframe(view.client, view.aspect)
+            # not on this very report: the browser is still settling its canvas and camera
+            # (framing on a client's first report left some views zoomed in too far)
+            timer = threading.Timer(REFRAME_AFTER_S, self._reframe_now, args=(client_id,))
+            timer.daemon = True
+            timer.start()
+
+    def _reframe_now(self, client_id: int) -> None:
+        view = self._view(client_id)
+        if view is not None and self.reframe is not None and view.aspect > 0:
+            try:
+                self.reframe(view.client, view.aspect)
+            except Exception:  # noqa: BLE001 - a client that left mid-way, or a bad aspect
+                self.errors.append(traceback.format_exc())
 
     def choose_layout(self, client_id: int, choice: str) -> None:
         """Set a client's layout: "auto", "side by side" or "one column"."""
@@ -242,7 +261,7 @@ class Views:
         if on and view.style is None:
             view.style = client.gui.add_html(PRESENTATION_CSS, order=-1e6)
             with self.plots.tab_lesson:  # the client's own copy, in the server's tab
-                view.lesson = client.gui.add_html(lessons.html(self.scenario_name(), large=True))
+                view.lesson = client.gui.add_html(lessons.wrapped(self.scenario_name(), large=True))
         elif not on and view.style is not None:
             view.style.remove()
             view.style = None
@@ -262,7 +281,7 @@ class Views:
             views = [v for v in self.views.values() if v.presentation]
         for view in views:
             if view.lesson is not None:
-                view.lesson.content = lessons.html(scenario_name, large=True)
+                view.lesson.content = lessons.wrapped(scenario_name, large=True)
             set_props_for(self.server, view.client.client_id, self.plots.lesson, visible=False)
 
     def restyle_charts(self, client_id: int | None = None) -> None:

@@ -14,6 +14,15 @@ CHROMIUM = "/usr/bin/chromium"
 README_PICTURE = Path(__file__).resolve().parents[1] / "docs" / "screenshot.png"
 """Rewritten only when GYRODEMO_UPDATE_SCREENSHOT=1, so a test run leaves the tree clean."""
 
+
+def control(page, label: str):
+    """Elements reading exactly ``label`` outside the lesson (whose steps name controls)."""
+    return page.locator(
+        "xpath=//*[not(ancestor-or-self::*[contains(@class,'gd-lesson')])]"
+        f"[normalize-space(.)='{label}']"
+    )
+
+
 pytestmark = [
     pytest.mark.browser,
     pytest.mark.skipif(not os.path.exists(CHROMIUM), reason="needs /usr/bin/chromium"),
@@ -44,11 +53,11 @@ def test_page_loads_sliders_reach_the_server_and_screenshot(tmp_path):
                 "gamma rot APE",
                 "Slow motion ×",
             ):
-                page.get_by_text(label, exact=True).first.wait_for(timeout=60_000)
+                control(page, label).first.wait_for(timeout=60_000)
             assert page.locator(".uplot").count() >= 4  # live plots rendered
 
             # type into k_p^g's number box and press Enter, as a user does
-            label = page.get_by_text("k_p^g gyro pos", exact=True).first
+            label = control(page, "k_p^g gyro pos").first
             row = label.locator("xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]")
             box = row.locator("input.mantine-NumberInput-input")
             box.fill("42")
@@ -129,13 +138,13 @@ def test_a_presenter_and_a_viewer_in_two_browsers(tmp_path):
             box.press("Enter")
             present = presenter.locator("button:visible").filter(has_text=re.compile(r"^Present$"))
             present.first.evaluate("e => e.click()")
-            presenter.get_by_text("k_p^g gyro pos", exact=True).first.wait_for(timeout=30_000)
+            control(presenter, "k_p^g gyro pos").first.wait_for(timeout=30_000)
             assert len(app.classroom.panels) == 1
 
             # the viewer has no control that changes the class run, and no gizmo
             time.sleep(1.0)
             for label in ("k_p^g gyro pos", "Reset", "Scenario", "Lock class"):
-                assert viewer.get_by_text(label, exact=True).count() == 0, label
+                assert control(viewer, label).count() == 0, label
             assert app.scene.gizmo_of(next(iter(app.classroom.panels))) is not None
 
             # the presenter pauses; the viewer's readout says so
