@@ -72,16 +72,14 @@ class _Arm:
 
     def push_trail(self) -> None:
         ctrl = self.sim.controller
-        last = ctrl.last
-        if last is not None:
-            x = last.x
-        elif ctrl.joint_law:  # no task-space state: the EEF from the joint angles
-            x = self.sim.robot.ee_placement(self.sim.q).translation.copy()
-        else:
-            return
+        if ctrl.last is None and not ctrl.joint_law:
+            return  # not controlled yet
+        # the EEF now, from the joint angles: the controller's last state is as old as its
+        # last control step (sampled control), and drawing it would offset arm and ghost
+        x = self.sim.robot.ee_placement(self.sim.q).translation.copy()
         if self._trail_last is not None and (np.linalg.norm(x - self._trail_last) < TRAIL_STEP_M):
             return
-        dev = probe.path_deviation(ctrl, x) if last is not None else math.nan
+        dev = math.nan if ctrl.joint_law else probe.path_deviation(ctrl, x)
         self.trail.push([*x, 0.0 if math.isnan(dev) else dev])
         self._trail_last = x.copy()
         self.trail_version += 1
@@ -254,7 +252,8 @@ class Session:
                     self._guard(self._advance, pending.steps)
             if now - window[0] >= 1.0:
                 sim_dt = self._simulated_s - window[1]  # resets and replays don't count
-                self.rtf = sim_dt / window[2] if window[2] > 0.05 else math.nan
+                # over half a second of running: slow motion at 0.02 still gets a factor
+                self.rtf = sim_dt / window[2] if window[3] > 0.5 and window[2] > 0 else math.nan
                 self.playback = sim_dt / window[3] if window[3] > 0.05 else math.nan
                 window[:] = [now, self._simulated_s, 0.0, 0.0]
             if now - last_pub >= PUBLISH_S or pending.steps:

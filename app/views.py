@@ -6,9 +6,9 @@ from its aspect the server picks that client's layout and places the plot panel 
 client alone (:func:`gyrodemo.app.viser_compat.place_panel_for`):
 
 - **side by side** (wide screens): plots above the lesson docked left, controls right;
-- **one column** (a projector's 1280×720, a tablet): plots and then the lesson docked
-  below the controls on the right, so the 3-D view keeps most of the width and the readout
-  stays at the top of the column.
+- **one column** (a projector's 1280×720, a tablet): the plots docked below the controls on
+  the right, so the 3-D view keeps most of the width and the readout stays at the top of the
+  column; the lesson is a minimized rail on the left edge that opens beside the plots.
 
 "auto" switches with hysteresis (the aspect is measured under the layout in force, so the
 thresholds differ by direction). **Presentation mode** (the P key) enlarges the readout,
@@ -41,8 +41,8 @@ PLOTS_WIDTH_PX = 460
 """The plot panel docked left (side by side)."""
 MAIN_WIDTH_PX = 384
 """The control panel: viser's "large" control width, 24 em."""
-COLUMN_WIDTH_PX = 380
-"""The one column of controls above plots."""
+COLUMN_WIDTH_PX = 340
+"""The one column of controls above plots (1024 px wide: 62 % left for the 3-D view)."""
 
 TOO_NARROW = 0.75
 """Canvas width / height, side by side, below which "auto" goes to one column.
@@ -92,6 +92,10 @@ class ClientView:
     """The last reported canvas width / height."""
     reframe_due: bool = True
     """Frame the camera on the next camera report (the first one, or after a layout change)."""
+    framed_aspect: float = 0.0
+    """The aspect the camera was last framed for."""
+    refits: int = 0
+    """Reports that may still re-frame for a canvas whose size arrived late."""
     layout_box: viser.GuiDropdownHandle | None = None
     presentation_box: viser.GuiCheckboxHandle | None = None
     style: viser.GuiHtmlHandle | None = None
@@ -195,8 +199,13 @@ class Views:
             view.aspect = width / height
             target = next_layout(view.layout, view.aspect) if view.choice == AUTO else view.layout
             changed = target != view.layout
-            reframe = view.reframe_due and not changed
+            # a browser reports a resized canvas's old size first (its resize observer fires
+            # before the renderer resizes): framing the camera makes it report again, so
+            # a framing for a stale aspect is redone once the true one arrives
+            stale = view.framed_aspect > 0 and abs(view.aspect / view.framed_aspect - 1) > 0.05
+            reframe = not changed and (view.reframe_due or (stale and view.refits > 0))
             if reframe:
+                view.refits = view.refits - 1 if not view.reframe_due else 2
                 view.reframe_due = False
         if changed:
             self._apply_layout(view, target)
@@ -211,6 +220,7 @@ class Views:
         view = self._view(client_id)
         if view is not None and self.reframe is not None and view.aspect > 0:
             try:
+                view.framed_aspect = view.aspect
                 self.reframe(view.client, view.aspect)
             except Exception:  # noqa: BLE001 - a client that left mid-way, or a bad aspect
                 self.errors.append(traceback.format_exc())
@@ -228,19 +238,20 @@ class Views:
     def _apply_layout(self, view: ClientView, layout: str) -> None:
         client = view.client
         wide_px = PLOTS_WIDTH_PX + 100 * view.presentation
-        below_plots = {
-            "kind": "split",
-            "anchor_uuid": handle_uuid(self.plots.side),
-            "side": "below",
-        }
+        left = {"kind": "edge", "edge": "left"}
         if layout == COMPACT:
             client.gui.main_panel.set_width(COLUMN_WIDTH_PX + 60 * view.presentation)
+            # the lesson on demand: a rail on the left edge that opens beside the plots
+            # (out of the plots' stack first, or it would move with them)
+            place_panel_for(client, self.plots.lesson_panel, left, wide_px, collapsed=True)
             split = {"kind": "split", "anchor_uuid": MAIN_PANEL, "side": "below"}
             place_panel_for(client, self.plots.side, split)
         else:
             client.gui.main_panel.set_width(MAIN_WIDTH_PX)
-            place_panel_for(client, self.plots.side, {"kind": "edge", "edge": "left"}, wide_px)
-        place_panel_for(client, self.plots.lesson_panel, below_plots)
+            place_panel_for(client, self.plots.side, left, wide_px)
+            below_plots = {"kind": "split", "anchor_uuid": handle_uuid(self.plots.side)}
+            below_plots["side"] = "below"
+            place_panel_for(client, self.plots.lesson_panel, below_plots, collapsed=False)
         for handle in self.column_hides:
             set_props_for(self.server, client.client_id, handle, visible=layout != COMPACT)
         with self._lock:

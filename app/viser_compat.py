@@ -32,6 +32,7 @@ INTERNALS = (
     ("viser._messages", "CommandTriggerMessage"),
     ("viser._messages", "GuiSetPanelPositionMessage"),
     ("viser._messages", "GuiSetPanelWidthMessage"),
+    ("viser._messages", "GuiSetPanelCollapsedMessage"),
     ("viser._gui_api.GuiApi", "_next_layout_counter"),
     ("viser._gui_handles", "CONTROL_PANEL_ID"),
 )
@@ -221,8 +222,9 @@ def place_panel_for(
     panel: viser.PanelHandle,
     position: dict[str, Any],
     width: float | None = None,
+    collapsed: bool | None = None,
 ) -> None:
-    """Place a server-scoped panel differently for one client.
+    """Place a server-scoped panel differently for one client (and minimize or expand it).
 
     viser's placement commands on a server-scoped panel go to every client; a classroom's
     clients have screens of every size. The same messages, stamped with the client's own
@@ -243,6 +245,10 @@ def place_panel_for(
     if width is not None:
         connection.queue_message(
             _messages.GuiSetPanelWidthMessage(uuid, width, counter=counter, run_id=run_id)
+        )
+    if collapsed is not None:
+        connection.queue_message(
+            _messages.GuiSetPanelCollapsedMessage(uuid, collapsed, counter=counter, run_id=run_id)
         )
 
 
