@@ -5,6 +5,7 @@ from __future__ import annotations
 import html
 import math
 import time
+from typing import Any, cast
 
 import numpy as np
 import viser
@@ -77,7 +78,7 @@ UNITS: dict[str, tuple[tuple[str, float], ...]] = {
     "energy": (("J", 1.0), ("mJ", 1e3), ("µJ", 1e6)),
     "power": (("W", 1.0), ("mW", 1e3), ("µW", 1e6)),
     "torque": (("N·m", 1.0), ("mN·m", 1e3), ("µN·m", 1e6)),
-    "theta": (("deg", 1.0), ("arcmin", 60.0), ("arcsec", 3600.0)),
+    "theta": (("deg", 1.0),),  # on a fixed range: see Y_SCALES
     "kinetic": (("J", 1.0), ("mJ", 1e3), ("µJ", 1e6)),
     "velocity": (("rad/s", 1.0), ("mrad/s", 1e3)),
 }
@@ -103,6 +104,17 @@ def pick_unit(units: tuple[tuple[str, float], ...], current: int, peak: float) -
     if ideal < current and peak * units[ideal][1] >= 1.0:
         return ideal
     return current
+
+
+THETA_RANGE_DEG = 15.0
+Y_SCALES: dict[str, dict[str, Any]] = {
+    # the arm's band (about ±1°) and the thesis's (±4°) must show: the free ghost swings by
+    # ±100°, which autoscaling would make the whole chart of
+    "theta": {"auto": False, "range": (-THETA_RANGE_DEG, THETA_RANGE_DEG)},
+    # from zero: a 0.1 % drift of an autoscaled T would look like a law that does work
+    "kinetic": {"range": {"min": {"pad": 0.1, "soft": 0, "mode": 1}, "max": {"pad": 0.1}}},
+}
+"""y scales that are not autoscaled to the data (uPlot scale options)."""
 
 
 def charts_for(snap: Snapshot) -> dict[str, tuple[str, list[Series]]]:
@@ -238,10 +250,13 @@ class Plots:
                         *(up.Series(label=s[0], stroke=s[2], width=2) for s in series),
                     ),
                     title=title,
-                    scales={"x": up.Scale(time=False, auto=True)},
+                    scales={
+                        "x": up.Scale(time=False, auto=True),
+                        **({"y": cast(up.Scale, Y_SCALES[key])} if key in Y_SCALES else {}),
+                    },
                     axes=axes_for(AXIS_FONT_PX),  # no legend: see legend_html
                     legend=up.Legend(show=False),
-                    aspect=2.6,
+                    aspect=3.0,
                     padding=(12, 24, 0, 0),  # room above the top tick label
                 )
                 self.legends[key] = self.server.gui.add_html(
@@ -265,6 +280,8 @@ class Plots:
             ys = np.nan_to_num(rows[:, idx].T)
             units = UNITS[key]
             peak = float(np.max(np.abs(ys)))
+            if key == "theta":
+                peak = min(peak, THETA_RANGE_DEG)  # the legend's decimals, for the range shown
             k = pick_unit(units, self.units[key], peak)
             changed = k != self.units[key]
             self.units[key] = k
