@@ -40,6 +40,7 @@ import importlib.resources
 import io
 import re
 import sys
+import threading
 from collections.abc import Mapping
 from typing import Any
 
@@ -257,6 +258,10 @@ def _inline(text: str) -> str:
     return re.sub(r"\*(.+?)\*", r"<em>\1</em>", out)
 
 
+_TYPESETTING = threading.Lock()
+"""One equation typeset at a time: the render thread and GUI callbacks both ask for them."""
+
+
 @functools.lru_cache(maxsize=256)
 def equation_png(tex: str, size_pt: float) -> tuple[bytes, int, int]:
     """An equation typeset by matplotlib's mathtext (a bare Figure, saved by Agg; no pyplot).
@@ -275,9 +280,15 @@ def equation_png(tex: str, size_pt: float) -> tuple[bytes, int, int]:
     """
     buf = io.BytesIO()
     try:
-        mathtext.math_to_image(
-            f"${tex}$", buf, prop=FontProperties(size=size_pt), dpi=_DPI, format="png", color=_INK
-        )
+        with _TYPESETTING:  # matplotlib's mathtext parser is not thread-safe
+            mathtext.math_to_image(
+                f"${tex}$",
+                buf,
+                prop=FontProperties(size=size_pt),
+                dpi=_DPI,
+                format="png",
+                color=_INK,
+            )
     except ValueError as err:
         raise ValueError(f"cannot typeset {tex!r}: {err}") from err
     png = buf.getvalue()

@@ -1,0 +1,79 @@
+"""Each client's own view: layout by its canvas, presentation mode for it alone."""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+from tools.waits import free_port, wait_for
+from tools.wire import CAMERA, WireClient
+
+from gyrodemo.app.server import serve
+from gyrodemo.app.views import COMPACT, TOO_NARROW, WIDE, next_layout
+
+
+def test_auto_layout_switches_with_hysteresis():
+    assert next_layout(WIDE, 0.84) == WIDE  # 1600x900 side by side
+    assert next_layout(WIDE, 0.60) == COMPACT  # 1280x720
+    assert next_layout(WIDE, 0.23) == COMPACT  # 1024x768
+    assert next_layout(COMPACT, 1.24) == COMPACT  # 1280x720 in one column stays
+    assert next_layout(COMPACT, 0.5) == COMPACT
+    assert next_layout(COMPACT, 2.2) == WIDE  # a window made much wider goes back
+    assert next_layout(WIDE, TOO_NARROW) == WIDE
+
+
+@pytest.fixture(scope="module")
+def app():
+    app = serve(port=free_port(), block=False, print_status=False)
+    yield app
+    app.stop()
+
+
+def _styles(client: WireClient) -> list[str]:
+    return [
+        str(m["props"]["content"])
+        for m in client.messages()
+        if m["type"] == "GuiHtmlMessage" and "<style>" in str(m["props"].get("content", ""))
+    ]
+
+
+def test_presentation_mode_restyles_only_its_own_client(app):
+    a = WireClient(f"ws://127.0.0.1:{app.port}")
+    b = WireClient(f"ws://127.0.0.1:{app.port}")
+    try:
+        assert wait_for(lambda: len(app.views.views) == 2 and len(app.classroom.panels) == 2)
+        id_a, id_b = sorted(app.views.views)
+        app.views.set_presentation(id_a, True)
+        assert wait_for(lambda: _styles(a))
+        assert "gd-readout" in _styles(a)[0]
+        time.sleep(0.5)
+        assert _styles(b) == []  # the other client's text stays as it was
+        assert app.views.presenting() == [id_a]
+        # a presenter's panel shrinks to the essentials in presentation mode
+        folders = {f.label: f.visible for f in app.classroom.panels[id_a].folders}
+        assert folders["Simulation"] and folders["Gains"] and not folders["Display"]
+        assert all(f.visible for f in app.classroom.panels[id_b].folders)
+        app.views.set_presentation(id_a, False)
+        assert all(f.visible for f in app.classroom.panels[id_a].folders)
+        assert app.views.presenting() == []
+    finally:
+        a.close()
+        b.close()
+
+
+def test_a_narrow_canvas_gets_one_column_and_a_chosen_layout_sticks(app):
+    c = WireClient(f"ws://127.0.0.1:{app.port}")
+    try:
+        assert wait_for(lambda: len(app.views.views) >= 1)
+        cid = max(app.views.views)
+        view = app.views.views[cid]
+        c.send("ViewerCameraMessage", **{**CAMERA, "image_width": 420, "image_height": 720})
+        assert wait_for(lambda: view.layout == COMPACT)
+        app.views.choose_layout(cid, WIDE)  # the View folder's choice beats "auto"
+        c.send("ViewerCameraMessage", **{**CAMERA, "image_width": 400, "image_height": 720})
+        time.sleep(0.5)
+        assert view.layout == WIDE
+        app.views.choose_layout(cid, "auto")
+        assert view.layout == COMPACT
+    finally:
+        c.close()
