@@ -11,9 +11,8 @@ import math
 import numpy as np
 
 import gyrodemo as gd
+from gyrodemo import measures
 from gyrodemo.fields import CircleField
-from gyrodemo.metrics import signed_angle_deg
-from gyrodemo.rotations import rotation_angle_deg
 
 #: Columns of a task-law plot sample row; one joint torque and then one joint velocity per
 #: joint follow.
@@ -76,23 +75,19 @@ def path_deviation(ctrl: gd.Controller, x: np.ndarray) -> float:
         pt = x[:2] if len(field.center) == 2 else x
         return float(field.contour_error(np.asarray(pt)[None])[0])
     n = 2 if planar else 3
-    a, b = np.asarray(ctrl.anchor[:n]), np.asarray(ctrl.goal_task[:n])
-    p = x[:n]
-    seg = b - a
-    s = 0.0 if seg @ seg < 1e-18 else float(np.clip((p - a) @ seg / (seg @ seg), 0.0, 1.0))
-    return float(np.linalg.norm(p - (a + s * seg)))
+    return float(measures.segment_deviation(x[:n], ctrl.anchor[:n], ctrl.goal_task[:n]))
 
 
 def orientation_error_deg(ctrl: gd.Controller, R: np.ndarray) -> float:
     """Tilt of the EEF axis (one-axis), rotation angle (full) or θ error (planar), degrees."""
     mode = ctrl.orientation
     if mode == "axis":
-        c = float(np.clip(ctrl.goal_axis @ R[:, 2], -1.0, 1.0))
-        return math.degrees(math.acos(c))
+        return float(measures.tilt_deg(R[:, 2], ctrl.goal_axis))
     if mode == "full":
-        return rotation_angle_deg(R, ctrl.R_goal)
+        return float(measures.rotation_error_deg(R, ctrl.R_goal))
     if mode == "planar":
-        return abs(math.degrees(ctrl.goal_theta - ctrl.task_point(np.zeros(3), R)[2]))
+        theta = ctrl.task_point(np.zeros(3), R)[2]
+        return float(measures.heading_error_deg(theta, ctrl.goal_theta))
     return math.nan
 
 
@@ -104,7 +99,7 @@ def energy(sim: gd.Simulator) -> tuple[float, float]:
 def direction_error_deg(sim: gd.Simulator) -> float:
     """θ: the angle of q̇ from the joint law's direction q̄, signed for 2 DoF [deg]."""
     q_bar = np.asarray(sim.controller.q_bar, dtype=float)
-    return float(signed_angle_deg(np.asarray(sim.v, dtype=float)[None], q_bar)[0])
+    return float(measures.signed_angle_deg(np.asarray(sim.v, dtype=float)[None], q_bar)[0])
 
 
 def joint_plot_row(sim: gd.Simulator, ghost: gd.Simulator | None) -> list[float]:

@@ -12,6 +12,7 @@ The public API::
 __version__ = "0.1.0"
 
 from gyrodemo.control import TERM_NAMES, Controller
+from gyrodemo.errors import GyrodemoError, InvalidScenario, SimulationDiverged
 from gyrodemo.robots import Robot, load_robot, robot_names
 from gyrodemo.scenario import (
     PARAM_RANGES,
@@ -22,13 +23,15 @@ from gyrodemo.scenario import (
     validate,
     with_changes,
 )
-from gyrodemo.simulation import Result, SimulationDiverged, Simulator, simulate
+from gyrodemo.simulation import Result, Simulator, simulate
 
 __all__ = [
     "__version__",
     "PARAM_RANGES",
     "TERM_NAMES",
     "Controller",
+    "GyrodemoError",
+    "InvalidScenario",
     "Result",
     "Robot",
     "Scenario",

@@ -228,9 +228,7 @@ class Controller:
             raise ValueError("goal theta must be finite")
         self.goal_position = pos
         self.R_goal = R_new
-        self.R_goal_rows = R_new.tolist()
         self.goal_axis = ax / n
-        self.goal_axis_list = self.goal_axis.tolist()
         if theta is not None:
             self.goal_theta = float(theta)
         self.goal_task = pos.tolist() + ([self.goal_theta] if self.planar_pose else [])
@@ -368,11 +366,6 @@ class Controller:
             return None
         kernels.task_gyro_factors(self._J, self._st, self._mode, kp, self.k_og, self._U, self._V)
         return self._U, self._V
-
-    def gyro_matrix(self, v: np.ndarray) -> np.ndarray | None:
-        """The skew-symmetric A = U Vᵀ with τ_g = A q̇ (see :meth:`gyro_factors`)."""
-        factors = self.gyro_factors(v)
-        return None if factors is None else factors[0] @ factors[1].T
 
     def _gravity(self, q: np.ndarray) -> np.ndarray | None:
         if not self.gravity_compensation:

@@ -13,6 +13,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from gyrodemo import kernels
+from gyrodemo.measures import segment_deviation
 
 Floats = Sequence[float] | np.ndarray
 """A vector given as a sequence of floats or a NumPy array."""
@@ -59,9 +60,7 @@ class LineField:
         start, goal = np.array(self.start), np.array(self.goal)
         if self.degenerate:
             return np.linalg.norm(points - goal, axis=1)
-        seg = goal - start
-        s = np.clip((points - start) @ seg / (seg @ seg), 0.0, 1.0)
-        return np.linalg.norm(points - (start + s[:, None] * seg), axis=1)
+        return np.atleast_1d(segment_deviation(points, start, goal))
 
     def polyline(self, n: int = 2) -> np.ndarray:
         """Points along the desired path, start to goal (n, dim)."""

@@ -21,6 +21,7 @@ from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.backend_bases import FigureCanvasBase  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
+from gyrodemo import measures  # noqa: E402
 from gyrodemo.control import Controller  # noqa: E402
 from gyrodemo.robots import Robot, load_robot  # noqa: E402
 from gyrodemo.simulation import Result  # noqa: E402
@@ -111,10 +112,9 @@ def _error_series(res: Result, quantity: str) -> np.ndarray:
     """Orientation APE per unit γ ('ape') or tilt of the EEF z axis in degrees ('tilt')."""
     ctrl = Controller(_robot(res.scenario.robot), res.scenario)
     if quantity == "ape":
-        traces = np.einsum("ij,nij->n", ctrl.R_goal, res.R)
-        return 0.5 * (3.0 - traces)
+        return measures.orientation_ape(res.R, ctrl.R_goal)
     axis = ctrl.goal_axis if res.scenario.orientation == "axis" else ctrl.R_goal[:, 2]
-    return np.degrees(np.arccos(np.clip(res.R[:, :, 2] @ axis, -1.0, 1.0)))
+    return measures.tilt_deg(res.R[:, :, 2], axis)
 
 
 def plot_wam(gyro: Result, twin: Result, quantity: str, path: Path, title: str = "") -> None:
@@ -258,9 +258,7 @@ def plot_result(res: Result, path: Path) -> None:
         ax3.set_title("end-effector path", fontsize=10)
     ax = fig.add_subplot(1, 2, 2)
     if res.scenario.law == "joint":
-        from gyrodemo.metrics import signed_angle_deg
-
-        ax.plot(res.t, signed_angle_deg(res.v, np.asarray(res.scenario.q_bar)), lw=1.0)
+        ax.plot(res.t, measures.signed_angle_deg(res.v, np.asarray(res.scenario.q_bar)), lw=1.0)
         ax.set_ylabel("θ = angle(q̇, q̄) (deg)")
     else:
         dim = 2 if planar else 3

@@ -3,12 +3,50 @@
 from __future__ import annotations
 
 import math
+from typing import Protocol
 
 import numpy as np
 
 from gyrodemo.control import Controller
-from gyrodemo.fields import CircleField, LineField
-from gyrodemo.simulation import Result
+from gyrodemo.fields import CircleField
+from gyrodemo.measures import (
+    heading_error_deg,
+    orientation_ape,
+    rotation_error_deg,
+    segment_deviation,
+    signed_angle_deg,
+    tilt_deg,
+)
+from gyrodemo.scenario import Scenario
+
+
+class Run(Protocol):
+    """The samples of a run that :func:`compute_metrics` reads.
+
+    :class:`gyrodemo.simulation.Result` is one; naming the fields here keeps this module
+    below the simulation (which calls it) in the import graph.
+    """
+
+    scenario: Scenario
+    """The scenario that ran."""
+    t: np.ndarray
+    """Sample times [s], (N,)."""
+    v: np.ndarray
+    """Joint velocities [rad/s or m/s], (N, nv)."""
+    tau: np.ndarray
+    """Applied joint torques [N m], (N, nv)."""
+    x: np.ndarray
+    """EEF positions in the world [m], (N, 3)."""
+    R: np.ndarray
+    """EEF rotations, (N, 3, 3)."""
+    p: np.ndarray
+    """Task points, (N, dim): (x, y), (x, y, z) [m] or (x, y [m], θ [rad])."""
+    gyro_power_w: np.ndarray
+    """q̇ᵀ τ_g [W], (N,)."""
+    energy_j: np.ndarray
+    """V = T + Û [J], (N,)."""
+    anchor: np.ndarray
+    """Start of the desired path (a task point)."""
 
 
 def energy_increase(energy: np.ndarray) -> float:
@@ -18,21 +56,7 @@ def energy_increase(energy: np.ndarray) -> float:
     return float(np.max(energy - np.minimum.accumulate(energy)))
 
 
-def signed_angle_deg(v: np.ndarray, ref: np.ndarray) -> np.ndarray:
-    """Angle of each row of ``v`` from ``ref``: signed for 2-D, unsigned otherwise (deg)."""
-    ref = np.asarray(ref, dtype=float)
-    dots = v @ ref
-    norms = np.linalg.norm(v, axis=1) * np.linalg.norm(ref)
-    safe = np.where(norms > 1e-12, norms, 1.0)
-    if v.shape[1] == 2:
-        crosses = ref[0] * v[:, 1] - ref[1] * v[:, 0]
-        ang = np.degrees(np.arctan2(crosses, dots))
-    else:
-        ang = np.degrees(np.arccos(np.clip(dots / safe, -1.0, 1.0)))
-    return np.where(norms > 1e-12, ang, 0.0)
-
-
-def compute_metrics(res: Result, ctrl: Controller) -> dict[str, float]:
+def compute_metrics(res: Run, ctrl: Controller) -> dict[str, float]:
     """Every metric that applies to the run's law, path and orientation mode."""
     sc = res.scenario
     m: dict[str, float] = {"duration_s": float(res.t[-1]) if res.t.size else 0.0}
@@ -59,28 +83,23 @@ def compute_metrics(res: Result, ctrl: Controller) -> dict[str, float]:
         return m
     anchor = np.asarray(res.anchor[:dim_pos])
     if sc.path == "line" or sc.path == "none":
-        line = LineField(anchor, goal_pos, sc.rho)
-        m["path_length_desired_m"] = float(line.length)
-        m["max_path_deviation_m"] = float(np.max(line.deviation(pos)))
+        m["path_length_desired_m"] = float(np.linalg.norm(goal_pos - anchor))
+        m["max_path_deviation_m"] = float(np.max(segment_deviation(pos, anchor, goal_pos)))
     if sc.path == "circle" and isinstance(ctrl.field, CircleField):
         m["max_contour_error_m"] = float(np.max(ctrl.field.contour_error(res.p[:, :dim_pos])))
     if ctrl.planar_pose:
-        theta_err = np.degrees(np.abs(res.p[:, 2] - ctrl.goal_theta))
+        theta_err = heading_error_deg(res.p[:, 2], ctrl.goal_theta)
         m["max_orientation_error_deg"] = float(np.max(theta_err))
         m["final_orientation_error_deg"] = float(theta_err[-1])
     elif sc.orientation == "full" or (sc.orientation == "none" and not ctrl.robot.planar):
-        traces = np.einsum("ij,nij->n", ctrl.R_goal, res.R)
-        cos_angle = np.clip((traces - 1.0) / 2.0, -1.0, 1.0)
-        angle = np.degrees(np.arccos(cos_angle))
-        # ½ tr(I − R̄ᵀR) = 1 − cos(angle): the orientation APE per unit γ
-        ape = 0.5 * (3.0 - traces)
+        angle = rotation_error_deg(res.R, ctrl.R_goal)
+        ape = orientation_ape(res.R, ctrl.R_goal)
         m["max_orientation_ape"] = float(np.max(ape))
         m["max_orientation_error_deg"] = float(np.max(angle))
         m["final_orientation_error_deg"] = float(angle[-1])
     if sc.orientation in ("axis", "full"):
         axis = np.asarray(ctrl.goal_axis if sc.orientation == "axis" else ctrl.R_goal[:, 2])
-        cos_tilt = np.clip(res.R[:, :, 2] @ axis, -1.0, 1.0)
-        tilt = np.degrees(np.arccos(cos_tilt))
+        tilt = tilt_deg(res.R[:, :, 2], axis)
         m["max_tilt_deg"] = float(np.max(tilt))
         m["final_tilt_deg"] = float(tilt[-1])
     return m

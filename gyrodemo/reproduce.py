@@ -22,43 +22,23 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from tqdm import tqdm
 
+from gyrodemo.report import build_sections, write_report
+from gyrodemo.report.sweeps import (
+    EXTRA_STARTS_3DOF,
+    K_JG_SWEEP,
+    K_PG_SWEEP_2DOF,
+    K_PG_SWEEP_WAM4,
+    RHO_SWEEP_2DOF,
+    planar3_links_m,
+)
 from gyrodemo.scenario import Scenario, scenario
 from gyrodemo.simulation import Result, SimulationDiverged, simulate
 
-K_PG_SWEEP_2DOF = (0.0, 10.0, 20.0, 40.0, 60.0, 100.0)
-"""Fig 3.7(a): k_p^g at ρ = 100."""
-RHO_SWEEP_2DOF = (3.0, 10.0, 30.0, 60.0, 100.0)
-"""Fig 3.7(b): ρ at k_p^g = 100."""
-K_PG_SWEEP_WAM4 = (0.0, 10.0, 25.0, 50.0)
-"""Figs 3.11/3.12: k_p^g at ρ = 50 (the thesis sweeps "up to 50")."""
-K_JG_SWEEP = (0.5, 1.0, 2.0, 4.0, 20.0)
-"""Table A.1: joint-space gyroscopic gains."""
-TABLE_A1 = {
-    0.5: (-20.02, 13.65),
-    1.0: (-9.14, 7.66),
-    2.0: (-4.38, 4.02),
-    4.0: (-2.14, 2.05),
-    20.0: (-0.42, 0.42),
-}
-"""Table A.1: (θ_min, θ_max) in degrees after 20 s."""
-
-EXTRA_STARTS_3DOF: tuple[tuple[tuple[float, float], float, bool], ...] = (
-    ((-0.52, 0.35), 0.75 * math.pi, False),
-    ((0.55, 0.25), 0.3, True),
-    ((0.30, -0.45), -0.6, True),
-)
-"""Fig 3.2/3.8: three more starts of the 3-DoF arm toward the tj-starts goal (0.15, 0.35) m:
-((x₁, x₂) of the EEF in m, its orientation θ in rad, elbow sign of q₂ > 0). The first is
-the one start the thesis prints, x = (−0.52, 0.35) m ("closer to a quasi-straight line");
-the other two are ours: one close to the goal on its right, one below the base, so the
-four paths differ in length (0.41–0.67 m), direction and arm posture."""
-
-_PLANAR3_LINKS = (0.32, 0.21, 0.21)
-
 
 def planar3_ik(x: tuple[float, float], theta: float, elbow_up: bool) -> tuple[float, float, float]:
-    """Closed-form inverse kinematics of the 3-DoF planar arm (links 0.32, 0.21, 0.21 m).
+    """Closed-form inverse kinematics of the 3-DoF planar arm (link lengths from its URDF).
 
     Args:
         x: EEF position (m).
@@ -72,7 +52,7 @@ def planar3_ik(x: tuple[float, float], theta: float, elbow_up: bool) -> tuple[fl
         ValueError: The wrist point is out of reach.
 
     """
-    l1, l2, l3 = _PLANAR3_LINKS
+    l1, l2, l3 = planar3_links_m()
     wx, wy = x[0] - l3 * math.cos(theta), x[1] - l3 * math.sin(theta)
     c2 = (wx * wx + wy * wy - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)
     if abs(c2) > 1.0:
@@ -194,16 +174,6 @@ def _run_one(item: tuple[str, Scenario]) -> tuple[str, Result, float]:
     return run_id, res, time.perf_counter() - start
 
 
-def _progress(done: int, total: int, label: str, elapsed: float) -> None:
-    width = 30
-    filled = int(width * done / max(total, 1))
-    bar = "#" * filled + "-" * (width - filled)
-    sys.stderr.write(f"\r[{bar}] {done:3d}/{total} {elapsed:6.1f} s  {label[:40]:40s}")
-    if done == total:
-        sys.stderr.write("\n")
-    sys.stderr.flush()
-
-
 def run_all(jobs: Mapping[str, Scenario], workers: int | None = None) -> dict[str, Result]:
     """Simulate every job, printing a progress bar on stderr.
 
@@ -218,18 +188,18 @@ def run_all(jobs: Mapping[str, Scenario], workers: int | None = None) -> dict[st
     workers = workers or min(4, os.cpu_count() or 1)
     items = sorted(jobs.items(), key=lambda kv: -kv[1].duration_s / kv[1].dt_s)  # long first
     results: dict[str, Result] = {}
-    start = time.perf_counter()
-    _progress(0, len(items), "", 0.0)
-    if workers <= 1:
-        stream = map(_run_one, items)
-        for n, (run_id, res, _) in enumerate(stream, start=1):
-            results[run_id] = res
-            _progress(n, len(items), run_id, time.perf_counter() - start)
-    else:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            for n, (run_id, res, _) in enumerate(pool.map(_run_one, items), start=1):
+    with tqdm(total=len(items), desc="runs", unit="run", file=sys.stderr) as bar:
+        if workers <= 1:
+            for run_id, res, _ in map(_run_one, items):
                 results[run_id] = res
-                _progress(n, len(items), run_id, time.perf_counter() - start)
+                bar.set_postfix_str(run_id[:40], refresh=False)
+                bar.update()
+        else:
+            with ProcessPoolExecutor(max_workers=workers) as pool:
+                for run_id, res, _ in pool.map(_run_one, items):
+                    results[run_id] = res
+                    bar.set_postfix_str(run_id[:40], refresh=False)
+                    bar.update()
     return {run_id: results[run_id] for run_id in jobs}
 
 
@@ -300,8 +270,6 @@ def run_reproduce(
         The JSON document, plus ``"sections"`` (the report's rows) and ``"wall_time_s"``.
 
     """
-    from gyrodemo.report import build_sections, write_report
-
     start = time.perf_counter()
     results = run_all(plan(quick), workers)
     sim_time = time.perf_counter() - start

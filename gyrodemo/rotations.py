@@ -6,17 +6,17 @@ quaternions as (w, x, y, z), Pinocchio stores (x, y, z, w); convert only here.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 
 import numpy as np
 import pinocchio as pin
 
+from gyrodemo import measures
+
 
 def rotation_angle_deg(R: np.ndarray, R_goal: np.ndarray) -> float:
-    """Geodesic angle between two rotations, degrees."""
-    c = (float(np.trace(np.asarray(R_goal).T @ np.asarray(R))) - 1.0) / 2.0
-    return math.degrees(math.acos(max(-1.0, min(1.0, c))))
+    """Geodesic angle between two rotations, degrees (:func:`measures.rotation_error_deg`)."""
+    return float(measures.rotation_error_deg(R, R_goal))
 
 
 def rpy_deg(R: np.ndarray) -> np.ndarray:

@@ -19,6 +19,7 @@ from typing import Any, Literal, TypeGuard, get_origin, get_type_hints
 
 import numpy as np
 
+from gyrodemo.errors import InvalidScenario
 from gyrodemo.messages import quote
 from gyrodemo.paths import scenarios_dir
 
@@ -259,7 +260,9 @@ def _range_text(name: str) -> str:
 def _check_range(name: str, x: float) -> None:
     lo, hi = PARAM_RANGES[name]
     if not _is_finite(x) or not lo <= x <= hi:
-        raise ValueError(f"{name}={quote(x)} is out of range; valid range is {_range_text(name)}")
+        raise InvalidScenario(
+            f"{name}={quote(x)} is out of range; valid range is {_range_text(name)}"
+        )
 
 
 def _check_lengths(name: str, value: Sequence[float]) -> None:
@@ -267,7 +270,7 @@ def _check_lengths(name: str, value: Sequence[float]) -> None:
     if lengths is not None and len(value) not in lengths:
         want = " or ".join(str(n) for n in lengths if n)
         default = " (or none, for the default)" if 0 in lengths else ""
-        raise ValueError(f"{name} must have {want} entries{default}, got {len(value)}")
+        raise InvalidScenario(f"{name} must have {want} entries{default}, got {len(value)}")
 
 
 def _check_vector(name: str, value: object, optional: bool) -> None:
@@ -275,41 +278,45 @@ def _check_vector(name: str, value: object, optional: bool) -> None:
         return
     if not _is_numbers(value):
         what = "None or a tuple" if optional else "a tuple"
-        raise ValueError(f"{name} must be {what} of finite numbers, got {quote(value)}")
+        raise InvalidScenario(f"{name} must be {what} of finite numbers, got {quote(value)}")
     _check_lengths(name, value)
     if name in PARAM_RANGES:
         for x in value:
             _check_range(name, x)
     elif not all(_is_finite(x) for x in value):
-        raise ValueError(f"{name} must be finite numbers, got {quote(value)}")
+        raise InvalidScenario(f"{name} must be finite numbers, got {quote(value)}")
 
 
 def _check_field(name: str, kind: Kind, value: object) -> None:
-    """Raise a ValueError naming ``name`` and what is valid unless ``value`` fits ``kind``."""
+    """Raise InvalidScenario naming ``name`` and what is valid unless ``value`` fits ``kind``."""
     if kind == "text":
         if not isinstance(value, str):
-            raise ValueError(f"{name} must be a string, got {quote(value)}")
+            raise InvalidScenario(f"{name} must be a string, got {quote(value)}")
     elif kind == "choice":
         choices = _CHOICES[name]
         if not isinstance(value, str) or value not in choices:
-            raise ValueError(
+            raise InvalidScenario(
                 f"{name}={quote(value)} is not valid; choose one of {', '.join(choices)}"
             )
     elif kind == "flag":
         if not isinstance(value, (bool, np.bool_)):
-            raise ValueError(f"{name} must be True or False, got {quote(value)}")
+            raise InvalidScenario(f"{name} must be True or False, got {quote(value)}")
     elif kind == "number":
         if not _is_number(value):
-            raise ValueError(f"{name} must be a number in {_range_text(name)}, got {quote(value)}")
+            raise InvalidScenario(
+                f"{name} must be a number in {_range_text(name)}, got {quote(value)}"
+            )
         _check_range(name, value)
     elif kind == "whole":
         if not isinstance(value, numbers.Integral) or isinstance(value, bool):
             valid = f"in {_range_text(name)}" if name in PARAM_RANGES else ">= 0"
-            raise ValueError(f"{name} must be a whole number {valid}, got {quote(value)}")
+            raise InvalidScenario(f"{name} must be a whole number {valid}, got {quote(value)}")
         if name in PARAM_RANGES:
             _check_range(name, int(value))
         elif int(value) < 0:
-            raise ValueError(f"{name}={quote(value)} is out of range; valid: a whole number >= 0")
+            raise InvalidScenario(
+                f"{name}={quote(value)} is out of range; valid: a whole number >= 0"
+            )
     elif kind == "gain":
         if _is_number(value):
             _check_range(name, value)
@@ -317,7 +324,7 @@ def _check_field(name: str, kind: Kind, value: object) -> None:
             for x in value:
                 _check_range(name, x)
         else:
-            raise ValueError(
+            raise InvalidScenario(
                 f"{name} must be a number in {_range_text(name)} or a non-empty tuple of"
                 f" them (one per axis or joint), got {quote(value)}"
             )
@@ -332,13 +339,13 @@ def _check_field(name: str, kind: Kind, value: object) -> None:
             or not all(_is_numbers(row) and len(row) == 3 for row in value)
             or not all(_is_finite(x) for row in value for x in row)
         ):
-            raise ValueError(
+            raise InvalidScenario(
                 f"{name} must be None or a 3x3 rotation matrix (3 rows of 3 finite numbers),"
                 f" got {quote(value)}"
             )
     elif kind == "table":
         if not isinstance(value, Mapping):
-            raise ValueError(
+            raise InvalidScenario(
                 f"{name} must be a mapping of metric name to number, got {quote(value)}"
             )
 
@@ -352,7 +359,7 @@ def validate(sc: Scenario) -> Scenario:
     gains) are checked when the :class:`~gyrodemo.control.Controller` is built.
 
     Raises:
-        ValueError: A field has the wrong type, is out of its range, not finite, or not one
+        InvalidScenario: A field has the wrong type, is out of its range, not finite, or not one
             of its choices. The message names the field and what is valid, and quotes at
             most 40 characters of the bad value.
 
@@ -360,7 +367,7 @@ def validate(sc: Scenario) -> Scenario:
     for name, kind in FIELD_KINDS.items():
         _check_field(name, kind, getattr(sc, name))
     if any(abs(x) > _GOAL_POSITION_LIMIT_M for x in sc.goal_position):
-        raise ValueError(
+        raise InvalidScenario(
             f"goal_position {quote(sc.goal_position)} is out of range;"
             f" |x_i| <= {_GOAL_POSITION_LIMIT_M:g} m"
         )
@@ -378,14 +385,14 @@ def with_changes(sc: Scenario, **changes: Any) -> Scenario:
             arrays become tuples; a whole float (``16.0``) for an int field becomes an int.
 
     Raises:
-        ValueError: Unknown field (the message lists the valid ones), a string that does
+        InvalidScenario: Unknown field (the message lists the valid ones), a string that does
             not parse, or an invalid value (see :func:`validate`).
 
     """
     parsed: dict[str, Any] = {}
     for key, value in changes.items():
         if key not in SETTABLE_FIELDS:
-            raise ValueError(
+            raise InvalidScenario(
                 f"unknown scenario field {quote(key)}; valid fields: {', '.join(SETTABLE_FIELDS)}"
             )
         kind = FIELD_KINDS[key]
@@ -428,11 +435,11 @@ def _valid_text(key: str, kind: Kind) -> str:
     return f"none (the default) or comma-separated numbers{count}"
 
 
-def _not_valid(key: str, kind: Kind, text: str) -> ValueError:
+def _not_valid(key: str, kind: Kind, text: str) -> InvalidScenario:
     what = {"number": "a number", "whole": "a whole number", "gain": "a number"}.get(
         kind, "a list of numbers"
     )
-    return ValueError(f"{key}={quote(text)} is not {what}; give {_valid_text(key, kind)}")
+    return InvalidScenario(f"{key}={quote(text)} is not {what}; give {_valid_text(key, kind)}")
 
 
 def _parse_float(key: str, kind: Kind, text: str, whole: str) -> float:
@@ -445,7 +452,9 @@ def _parse_float(key: str, kind: Kind, text: str, whole: str) -> float:
 def _parse_floats(key: str, kind: Kind, text: str) -> tuple[float, ...]:
     parts = [p.strip() for p in text.split(",")]
     if any(not p for p in parts):
-        raise ValueError(f"{key}={quote(text)} has an empty entry; give {_valid_text(key, kind)}")
+        raise InvalidScenario(
+            f"{key}={quote(text)} has an empty entry; give {_valid_text(key, kind)}"
+        )
     return tuple(_parse_float(key, kind, p, text) for p in parts)
 
 
@@ -459,10 +468,10 @@ def _parse_text(key: str, kind: Kind, value: str) -> Any:
             return True
         if text.lower() in ("0", "false", "no", "off"):
             return False
-        raise ValueError(f"{key} must be true or false, got {quote(value)}")
+        raise InvalidScenario(f"{key} must be true or false, got {quote(value)}")
     if kind == "number":
         if "," in text:
-            raise ValueError(
+            raise InvalidScenario(
                 f"{key} takes one number, got {quote(value)}; give {_valid_text(key, kind)}"
             )
         return _parse_float(key, kind, text, value)
@@ -489,11 +498,11 @@ def _parse_text(key: str, kind: Kind, value: str) -> Any:
             return None
         entries = _parse_floats(key, kind, text)
         if len(entries) != 9:
-            raise ValueError(
+            raise InvalidScenario(
                 f"{key}={quote(value)} has {len(entries)} numbers; give {_valid_text(key, kind)}"
             )
         return (entries[0:3], entries[3:6], entries[6:9])
-    raise ValueError(f"{key} cannot be set from text")
+    raise InvalidScenario(f"{key} cannot be set from text")
 
 
 def _freeze(value: Any) -> Any:
@@ -514,12 +523,14 @@ def scenario(name: str) -> Scenario:
     a path (use :func:`load_scenario_file` for a file of your own).
 
     Raises:
-        ValueError: No such scenario; the message lists the valid names.
+        InvalidScenario: No such scenario; the message lists the valid names.
 
     """
     names = scenario_names()
     if name not in names:
-        raise ValueError(f"unknown scenario {quote(name)}; valid scenarios: {', '.join(names)}")
+        raise InvalidScenario(
+            f"unknown scenario {quote(name)}; valid scenarios: {', '.join(names)}"
+        )
     return load_scenario_file(scenarios_dir() / f"{name}.toml")
 
 
@@ -531,12 +542,12 @@ def _read_toml(path: Path, depth: int = 0) -> dict[str, Any]:
     if base is None:
         return raw
     if depth > 4:
-        raise ValueError(f"{path.name}: 'extends' chain too deep")
+        raise InvalidScenario(f"{path.name}: 'extends' chain too deep")
     if not isinstance(base, str) or not base.replace("-", "").replace("_", "").isalnum():
-        raise ValueError(f"{path.name}: 'extends' must name a scenario in the same folder")
+        raise InvalidScenario(f"{path.name}: 'extends' must name a scenario in the same folder")
     base_path = path.with_name(f"{base}.toml")
     if not base_path.is_file():
-        raise ValueError(f"{path.name}: extends unknown scenario {base!r}")
+        raise InvalidScenario(f"{path.name}: extends unknown scenario {base!r}")
     merged = _read_toml(base_path, depth + 1)
     for key in ("name", "thesis", "notes", "description"):
         merged.pop(key, None)
@@ -548,7 +559,7 @@ def load_scenario_file(path: str | Path) -> Scenario:
     """Load a scenario from a TOML file (top-level keys = :class:`Scenario` fields).
 
     Raises:
-        ValueError: Unknown keys or invalid values, naming the file.
+        InvalidScenario: Unknown keys or invalid values, naming the file.
 
     """
     path = Path(path)
@@ -556,7 +567,7 @@ def load_scenario_file(path: str | Path) -> Scenario:
     raw["name"] = raw.get("name", path.stem)
     unknown = sorted(set(raw) - set(FIELD_NAMES))
     if unknown:
-        raise ValueError(
+        raise InvalidScenario(
             f"{path.name}: unknown keys {unknown}; valid keys: {', '.join(FIELD_NAMES)}"
         )
     fields: dict[str, Any] = {
@@ -565,4 +576,4 @@ def load_scenario_file(path: str | Path) -> Scenario:
     try:
         return validate(Scenario(**fields))
     except ValueError as err:
-        raise ValueError(f"{path.name}: {err}") from None
+        raise InvalidScenario(f"{path.name}: {err}") from None

@@ -26,6 +26,8 @@ import pinocchio as pin
 
 from gyrodemo import kernels
 from gyrodemo.control import Controller, per_axis
+from gyrodemo.errors import SimulationDiverged
+from gyrodemo.metrics import compute_metrics
 from gyrodemo.robots import Robot, load_robot
 from gyrodemo.scenario import Scenario, validate
 
@@ -42,21 +44,6 @@ deviations, angles, reached indices; at most about 20 alive at once)."""
 
 _MAX_STEPS_PER_CONTROL = 2**53
 """Cap on physics steps per control step, so a rate of 1e-300 Hz cannot overflow."""
-
-
-class SimulationDiverged(RuntimeError):
-    """A run produced a non-finite state or a runaway speed.
-
-    Attributes:
-        result: The trajectory up to the last good state (``Result``), or None.
-        time_s: Simulated time at which it diverged.
-
-    """
-
-    def __init__(self, message: str, result: Result | None = None, time_s: float = math.nan):
-        super().__init__(message)
-        self.result = result
-        self.time_s = time_s
 
 
 class Simulator:
@@ -323,8 +310,6 @@ def simulate(scenario: Scenario, robot: Robot | None = None) -> Result:
         SimulationDiverged: The run blew up; ``err.result`` holds it up to then.
 
     """
-    from gyrodemo.metrics import compute_metrics
-
     validate(scenario)
     if robot is None:
         robot = load_robot(scenario.robot)

@@ -7,8 +7,9 @@ from pathlib import Path
 import numpy as np
 
 from gyrodemo import figures
+from gyrodemo.measures import signed_angle_deg
 from gyrodemo.report.rows import Extra, Row, Runs, Section, m
-from gyrodemo.reproduce import (
+from gyrodemo.report.sweeps import (
     K_JG_SWEEP,
     TABLE_A1,
 )
@@ -24,8 +25,6 @@ def band_fit(gains: list[float], half_bands: list[float]) -> float:
 
 def section_joint_gyro(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
     """Table A.1 / Fig A.2: the θ band of the joint-space law against k_g."""
-    from gyrodemo.metrics import signed_angle_deg
-
     ours = [
         (m(r, "theta_min_deg"), m(r, "theta_max_deg"))
         for r in (runs[f"joint-gyro/k_jg={k:g}"] for k in K_JG_SWEEP)

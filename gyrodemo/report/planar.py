@@ -10,11 +10,11 @@ from gyrodemo import figures
 from gyrodemo.control import Controller
 from gyrodemo.fields import CircleField
 from gyrodemo.report.rows import Extra, Row, Runs, Section, cm, kpg_sweep_row, m, start_label
-from gyrodemo.reproduce import (
-    _PLANAR3_LINKS,
+from gyrodemo.report.sweeps import (
     EXTRA_STARTS_3DOF,
     K_PG_SWEEP_2DOF,
     RHO_SWEEP_2DOF,
+    planar3_links_m,
 )
 from gyrodemo.robots import load_robot
 from gyrodemo.simulation import Result
@@ -60,7 +60,7 @@ def section_tj_starts(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
     body = (
         "Quadratic APE K_p = 5 I, C_d = 0.7 I, no gyroscopic force. The thesis prints neither the "
         "goal nor three of the starts: the goal (0.15, 0.35) m and the starts other than "
-        "(−0.52, 0.35) m are ours (`EXTRA_STARTS_3DOF` in `gyrodemo/reproduce.py`, start poses "
+        "(−0.52, 0.35) m are ours (`EXTRA_STARTS_3DOF` in `gyrodemo/report/sweeps.py`, start poses "
         "solved by closed-form IK)."
     )
     return Section(
@@ -486,7 +486,7 @@ def section_se2(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
 
 def _se2_min_wrist_distance(res: Result) -> tuple[float, float]:
     """Closest approach (m) of the desired line's wrist point to the shoulder, and where (0..1)."""
-    l3 = _PLANAR3_LINKS[2]
+    l3 = planar3_links_m()[2]
     s = np.linspace(0.0, 1.0, 20001)
     h = res.anchor[None, :] + s[:, None] * (res.goal - res.anchor)[None, :]
     d = np.hypot(h[:, 0] - l3 * np.cos(h[:, 2]), h[:, 1] - l3 * np.sin(h[:, 2]))
@@ -496,6 +496,6 @@ def _se2_min_wrist_distance(res: Result) -> tuple[float, float]:
 
 def _elbow_deg(wrist_distance: float) -> float:
     """|q₂| (deg) that puts the 3-DoF arm's wrist point at ``wrist_distance`` from the shoulder."""
-    l1, l2, _ = _PLANAR3_LINKS
+    l1, l2, _ = planar3_links_m()
     c2 = (wrist_distance**2 - l1**2 - l2**2) / (2 * l1 * l2)
     return float(np.degrees(np.arccos(np.clip(c2, -1.0, 1.0))))

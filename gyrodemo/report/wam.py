@@ -9,9 +9,9 @@ import numpy as np
 
 from gyrodemo import figures
 from gyrodemo.control import Controller
-from gyrodemo.fields import LineField
+from gyrodemo.measures import orientation_ape, segment_deviation
 from gyrodemo.report.rows import Extra, Row, Runs, Section, cm, kpg_sweep_row, m
-from gyrodemo.reproduce import (
+from gyrodemo.report.sweeps import (
     K_PG_SWEEP_WAM4,
 )
 from gyrodemo.robots import load_robot
@@ -53,8 +53,7 @@ def section_wam4(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
 # ------------------------------------------------------------------------- WAM 7, Figs 4.3-4.6
 def _rpy_at_max_ape(res: Result) -> tuple[float, float, float, float]:
     ctrl = Controller(load_robot(res.scenario.robot), res.scenario)
-    traces = np.einsum("ij,nij->n", ctrl.R_goal, res.R)
-    i = int(np.argmax(0.5 * (3.0 - traces)))
+    i = int(np.argmax(orientation_ape(res.R, ctrl.R_goal)))
     rpy = rpy_deg(ctrl.R_goal.T @ res.R[i])
     return float(rpy[0]), float(rpy[1]), float(rpy[2]), float(res.t[i])
 
@@ -154,8 +153,7 @@ def section_wam7_full(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
 
 
 def _wam7_dev_note(gy: Result, tj: Result) -> str:
-    line = LineField(gy.anchor, gy.goal, gy.scenario.rho)
-    dev = line.deviation(gy.x)
+    dev = segment_deviation(gy.x, gy.anchor, gy.goal)
     i = int(np.argmax(dev))
     return (
         f"Peak at t = {gy.t[i]:.2f} s (k^g = 0: {cm(m(tj, 'max_path_deviation_m'))} cm). ρ "

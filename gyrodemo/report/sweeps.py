@@ -1,0 +1,57 @@
+"""The sweeps, extra starts and thesis table that the plan runs and the sections report.
+
+Both :mod:`gyrodemo.reproduce` (which plans the runs) and the section builders (which look
+the runs up by these values) import them from here, so the sections never import the module
+that imports them.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+
+import numpy as np
+
+K_PG_SWEEP_2DOF = (0.0, 10.0, 20.0, 40.0, 60.0, 100.0)
+"""Fig 3.7(a): k_p^g at ρ = 100."""
+RHO_SWEEP_2DOF = (3.0, 10.0, 30.0, 60.0, 100.0)
+"""Fig 3.7(b): ρ at k_p^g = 100."""
+K_PG_SWEEP_WAM4 = (0.0, 10.0, 25.0, 50.0)
+"""Figs 3.11/3.12: k_p^g at ρ = 50 (the thesis sweeps "up to 50")."""
+K_JG_SWEEP = (0.5, 1.0, 2.0, 4.0, 20.0)
+"""Table A.1: joint-space gyroscopic gains."""
+TABLE_A1 = {
+    0.5: (-20.02, 13.65),
+    1.0: (-9.14, 7.66),
+    2.0: (-4.38, 4.02),
+    4.0: (-2.14, 2.05),
+    20.0: (-0.42, 0.42),
+}
+"""Table A.1: (θ_min, θ_max) in degrees after 20 s."""
+
+EXTRA_STARTS_3DOF: tuple[tuple[tuple[float, float], float, bool], ...] = (
+    ((-0.52, 0.35), 0.75 * math.pi, False),
+    ((0.55, 0.25), 0.3, True),
+    ((0.30, -0.45), -0.6, True),
+)
+"""Fig 3.2/3.8: three more starts of the 3-DoF arm toward the tj-starts goal (0.15, 0.35) m:
+((x₁, x₂) of the EEF in m, its orientation θ in rad, elbow sign of q₂ > 0). The first is
+the one start the thesis prints, x = (−0.52, 0.35) m ("closer to a quasi-straight line");
+the other two are ours: one close to the goal on its right, one below the base, so the
+four paths differ in length (0.41–0.67 m), direction and arm posture."""
+
+
+@functools.lru_cache(maxsize=1)
+def planar3_links_m() -> tuple[float, float, float]:
+    """Link lengths of the 3-DoF planar arm (m), for its closed-form IK and wrist geometry.
+
+    Read from its URDF (the offsets of joints 2 and 3 and of the tip frame), so the report
+    never disagrees with the model it simulates.
+    """
+    from gyrodemo.robots import load_robot
+
+    robot = load_robot("planar3")
+    model = robot.model
+    l1, l2 = (float(np.linalg.norm(model.jointPlacements[j].translation)) for j in (2, 3))
+    l3 = float(np.linalg.norm(model.frames[robot.ee_frame_id].placement.translation))
+    return l1, l2, l3
