@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 import gyrodemo as gd
+from gyrodemo.measures import segment_deviation
 
 from . import catalog
 
@@ -58,12 +59,10 @@ def _line_and_goal(res: gd.Result) -> tuple[np.ndarray, np.ndarray, int]:
     """
     dim = 2 if gd.load_robot(res.scenario.robot).planar else 3
     a, b, p = res.anchor[:dim], res.goal[:dim], res.x[:, :dim]
-    seg = b - a
-    s = np.clip((p - a) @ seg / max(float(seg @ seg), 1e-18), 0.0, 1.0)
     to_goal = np.linalg.norm(p - b, axis=1)
     reached = np.nonzero(to_goal < res.scenario.goal_tolerance_m)[0]
     first = int(reached[0]) if reached.size else len(to_goal)
-    return np.linalg.norm(p - (a + s[:, None] * seg), axis=1), to_goal, first
+    return np.atleast_1d(segment_deviation(p, a, b)), to_goal, first
 
 
 def _deviation_until_goal(arm: gd.Result) -> float:

@@ -347,6 +347,12 @@ def camera_view(
     return fit_view(_workspace_points(snap, trails), view, vfov_rad, aspect)
 
 
+def _set_visible(handle: viser.SceneNodeHandle, on: bool) -> None:
+    """Show or hide a node, touching viser only on a change (its setters are not free)."""
+    if handle.visible != on:
+        handle.visible = on
+
+
 def ghost_duplicates_arm(snap: Snapshot) -> bool:
     """True when the ghost shows nothing the arm does not: same run, same place, same trail.
 
@@ -769,20 +775,20 @@ class Scene:
             self._pose_arm(self._frames["arm"], snap.main)
             self.ghost_shown = show.ghost and not self._ghost_duplicates(snap)
             for f in self._frames["ghost"]:
-                f.visible = self.ghost_shown
+                _set_visible(f, self.ghost_shown)
             if self.ghost_shown:
                 self._pose_arm(self._frames["ghost"], snap.ghost)
-            self.trail_ghost.visible = show.trails and self.ghost_shown
+            _set_visible(self.trail_ghost, show.trails and self.ghost_shown)
             if self._frame_count % 3 == 0:  # 10 Hz: trails are the bulk of the bytes
                 self._draw_trails(snap, show)
             if not np.array_equal(snap.path, self._path_drawn):
                 self.path.points = _segments(snap.path)
                 self._path_drawn = snap.path.copy()
             self.goal_shown = goal_matters(snap.scenario)
-            self.path.visible = show.path and self.goal_shown
-            self.marker.visible = self.goal_shown
+            _set_visible(self.path, show.path and self.goal_shown)
+            _set_visible(self.marker, self.goal_shown)
             self._draw_arrows(snap, show)
-            self.cup.visible = snap.scenario.orientation == "axis"
+            _set_visible(self.cup, snap.scenario.orientation == "axis")
             if self.cup.visible:
                 self.cup.position = snap.main.ee + snap.main.R[:, 2] * 0.06
                 self.cup.wxyz = wxyz_from_matrix(snap.main.R)
@@ -807,7 +813,7 @@ class Scene:
 
     def _draw_trails(self, snap: Snapshot, show: Display) -> None:
         """Send a trail only when it changed (an arm at rest costs nothing)."""
-        self.trail.visible = show.trails
+        _set_visible(self.trail, show.trails)
         drawn = self._trails_drawn
         if not show.trails:
             drawn.clear()
@@ -825,7 +831,7 @@ class Scene:
             self.trail_ghost.points = _segments(snap.ghost.trail[:, :3])
 
     def _draw_arrows(self, snap: Snapshot, show: Display) -> None:
-        self.arrows.visible = show.forces and bool(snap.forces)
+        _set_visible(self.arrows, show.forces and bool(snap.forces))
         if self.arrows.visible:
             ends = []
             for kind in ARROW_RGB:
@@ -836,6 +842,6 @@ class Scene:
                 ends.append([snap.main.ee, snap.main.ee + vec])
             self.arrows.points = np.asarray(ends, dtype=np.float32)
         field = snap.field
-        self.field.visible = show.field and field is not None and len(field) > 0
+        _set_visible(self.field, show.field and field is not None and len(field) > 0)
         if field is not None and self.field.visible and self._frame_count % 3 == 0:
             self.field.points = field.astype(np.float32)

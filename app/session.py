@@ -72,11 +72,16 @@ class _Arm:
 
     def push_trail(self) -> None:
         ctrl = self.sim.controller
-        if ctrl.last is None and not ctrl.joint_law:
+        last = ctrl.last
+        if last is None and not ctrl.joint_law:
             return  # not controlled yet
-        # the EEF now, from the joint angles: the controller's last state is as old as its
-        # last control step (sampled control), and drawing it would offset arm and ghost
-        x = self.sim.robot.ee_placement(self.sim.q).translation.copy()
+        if last is not None and self.sim.scenario.control_rate_hz == 0:
+            x = last.x  # controlled every step: the EEF one step ago, for both arms alike
+        else:
+            # sampled control: the last state is as old as the last control step, and the
+            # display's own evaluations refresh only the arm's, which would offset its trail
+            # from the ghost's; the EEF from the joint angles now is the same for both
+            x = self.sim.robot.ee_placement(self.sim.q).translation.copy()
         if self._trail_last is not None and (np.linalg.norm(x - self._trail_last) < TRAIL_STEP_M):
             return
         dev = math.nan if ctrl.joint_law else probe.path_deviation(ctrl, x)

@@ -22,6 +22,7 @@ import pinocchio as pin
 
 from gyrodemo import kernels
 from gyrodemo.fields import CircleField, Floats, LineField, circle_through
+from gyrodemo.measures import wrap_angle
 from gyrodemo.messages import quote
 from gyrodemo.robots import Robot
 from gyrodemo.scenario import Scenario, validate
@@ -176,8 +177,7 @@ class Controller:
     def _theta(self, R) -> float:
         theta = math.atan2(R[1][0], R[0][0])
         # unwrap near the goal so that θ̄ − θ is the short way round
-        ref = getattr(self, "goal_theta", 0.0)
-        return ref + (theta - ref + math.pi) % (2.0 * math.pi) - math.pi
+        return float(wrap_angle(theta, getattr(self, "goal_theta", 0.0)))
 
     def set_goal(
         self,
