@@ -40,11 +40,6 @@ from gyrodemo.messages import quote
 
 from .viser_compat import handle_uuid
 
-MAX_MESSAGE_BYTES = 64 * 1024
-"""Largest client message accepted; a camera report or a GUI update is well under 1 kB.
-
-viser itself accepts 50 MiB per message (for renders and uploads the app does not use)."""
-
 MAX_TEXT = 200
 """Longest string accepted in any message."""
 

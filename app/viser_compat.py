@@ -11,14 +11,39 @@ from __future__ import annotations
 import asyncio
 import weakref
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 import viser
 from viser import _gui_api, _gui_handles, _messages
 from viser.infra import _infra
 
-if TYPE_CHECKING:
-    from .inbound import Gate
+
+class Gate(Protocol):
+    """What the gated receive loop needs of the app's :class:`gyrodemo.app.inbound.Gate`.
+
+    (A protocol, so this module, which the gate imports, never imports the gate.)
+    """
+
+    def admit(self, client_id: int, message: Any) -> Any | None:
+        """The message to dispatch, or None to drop it."""
+
+    def release(self, client_id: int) -> list[Any]:
+        """Held messages whose budget has come."""
+
+    def hold_wait_s(self, client_id: int) -> float | None:
+        """Seconds until held messages may go (None: no release to schedule)."""
+
+    def forget(self, client_id: int) -> None:
+        """The client left."""
+
+    def refuse_undecodable(self, client_id: int, size: int) -> None:
+        """A frame that is not a viser message."""
+
+
+MAX_MESSAGE_BYTES = 64 * 1024
+"""Largest client message accepted; a camera report or a GUI update is well under 1 kB.
+
+viser itself accepts 50 MiB per message (for renders and uploads the app does not use)."""
 
 SUPPORTED_MINOR = (1, 1)
 """The viser minor version whose internals this module was written against."""
@@ -122,7 +147,7 @@ def install_gate(server: viser.ViserServer, gate: Gate) -> None:
     for a gated server's connection:
 
     - lowers the websocket's message limit from viser's 50 MiB to
-      :data:`~gyrodemo.app.inbound.MAX_MESSAGE_BYTES` (a larger frame closes that one
+      :data:`MAX_MESSAGE_BYTES` (a larger frame closes that one
       connection with code 1009, "message too big");
     - drops frames that are not binary or do not decode, instead of ending the connection
       with a traceback;
@@ -149,8 +174,6 @@ async def _gated_consumer(
     websocket: Any, handle_message: Callable[[Any], None], message_class: type[Any]
 ) -> None:
     """Receive, gate and dispatch one connection's messages (see :func:`install_gate`)."""
-    from .inbound import MAX_MESSAGE_BYTES
-
     found = _gate_of(websocket)
     if found is None:  # a server without a gate (not the app's): viser's own loop
         await _VISER_CONSUMER(websocket, handle_message, message_class)
