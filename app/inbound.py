@@ -179,6 +179,8 @@ class Gate:
         self._controls: dict[str, Control] = {}
         self._gizmos: dict[tuple[str, str], float] = {}
         self._commands: dict[str, tuple[str, int | None]] = {}
+        self._input_at: dict[tuple[int, str], float] = {}
+        """When each client last sent an acceptable value for each control (monotonic s)."""
         """Command palette entries (keyboard shortcuts): uuid -> (label, owner)."""
         """Bound of each gizmo by (viser owner scope, name)."""
         self._clients: dict[int, _ClientState] = {}
@@ -307,6 +309,9 @@ class Gate:
         if key is None:
             self._drop(client_id, message)
             return None
+        # stamped before viser applies the value: a sync from another thread must not
+        # overwrite it in the moment before the app's callback reads it
+        self._input_at[(client_id, key)] = time.monotonic()
         state = self._state(client_id)
         if not state.held and state.messages.take(self.clock()):
             self.stats.admitted += 1
@@ -337,9 +342,20 @@ class Gate:
         self.stats.admitted += len(out)
         return out
 
+    def input_at(self, client_id: int | None, key: str) -> float:
+        """When ``client_id`` (None: any client) last sent a value for control ``key``.
+
+        ``key``: a GUI handle's uuid, or ``"gizmo:NAME"``. Monotonic seconds; -inf if never.
+        """
+        if client_id is not None:
+            return self._input_at.get((client_id, key), -math.inf)
+        return max((t for (_, k), t in list(self._input_at.items()) if k == key), default=-math.inf)
+
     def forget(self, client_id: int) -> None:
         """Drop what the gate keeps about a client that left, and its own controls."""
         self._clients.pop(client_id, None)
+        for entry in [e for e in list(self._input_at) if e[0] == client_id]:
+            self._input_at.pop(entry, None)
         with self._lock:
             for key in [k for k, c in self._controls.items() if c.owner == client_id]:
                 del self._controls[key]

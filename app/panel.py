@@ -291,7 +291,9 @@ class Panel:
         """Show ``value`` unless it is shown already or the presenter is at this control."""
         if handle.value == value:
             return
-        touched = self._touched.get(handle_uuid(handle), -1e9)
+        uuid = handle_uuid(handle)
+        # the gate's stamp comes first: viser applies a value before the callback runs
+        touched = max(self._touched.get(uuid, -1e9), self.gate.input_at(self.owner, uuid))
         if time.monotonic() - touched < TOUCH_HOLD_S:
             return
         _show(handle, value)

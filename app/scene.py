@@ -696,9 +696,14 @@ class Scene:
         self.marker.position, self.marker.wxyz = goal, wxyz
         now = time.monotonic()
         with self._gizmo_lock:
-            gizmos = list(self._gizmos.values())
-        for gizmo in gizmos:
-            if now - gizmo.dragged_at < DRAG_HOLD_S:
+            gizmos = list(self._gizmos.items())
+        for client_id, gizmo in gizmos:
+            # the gate's stamp comes first: viser applies a drag before the callback runs,
+            # and moving the gizmo in between would make the callback read the old pose
+            dragged = gizmo.dragged_at
+            if self.gate is not None:
+                dragged = max(dragged, self.gate.input_at(client_id, "gizmo:/goal"))
+            if now - dragged < DRAG_HOLD_S:
                 continue  # its presenter is dragging it: do not fight the hand
             if not np.allclose(gizmo.handle.position, goal, atol=1e-4):
                 gizmo.handle.position = goal
