@@ -8,7 +8,7 @@ import time
 from pathlib import Path
 
 import pytest
-from tools.waits import free_port
+from tools.waits import free_port, wait_for
 
 CHROMIUM = "/usr/bin/chromium"
 README_PICTURE = Path(__file__).resolve().parents[1] / "docs" / "screenshot.png"
@@ -20,6 +20,14 @@ def control(page, label: str):
     return page.locator(
         "xpath=//*[not(ancestor-or-self::*[contains(@class,'gd-lesson')])]"
         f"[normalize-space(.)='{label}']"
+    )
+
+
+def launch(playwright):
+    """Headless system Chromium with software WebGL, as every test here opens it."""
+    return playwright.chromium.launch(
+        executable_path=CHROMIUM,
+        args=["--no-sandbox", "--disable-gpu", "--disable-background-networking"],
     )
 
 
@@ -36,10 +44,7 @@ def test_page_loads_sliders_reach_the_server_and_screenshot(tmp_path):
     app = serve(port=free_port(), block=False, print_status=False)
     try:
         with sync_api.sync_playwright() as p:
-            browser = p.chromium.launch(
-                executable_path=CHROMIUM,
-                args=["--no-sandbox", "--disable-gpu", "--disable-background-networking"],
-            )
+            browser = launch(p)
             page = browser.new_page(viewport={"width": 1600, "height": 900})
             page.goto(app.url)
             page.wait_for_selector("canvas", timeout=60_000)
@@ -117,10 +122,7 @@ def test_a_presenter_and_a_viewer_in_two_browsers(tmp_path):
     )
     try:
         with sync_api.sync_playwright() as p:
-            browser = p.chromium.launch(
-                executable_path=CHROMIUM,
-                args=["--no-sandbox", "--disable-gpu", "--disable-background-networking"],
-            )
+            browser = launch(p)
             viewer = browser.new_context(viewport={"width": 1280, "height": 720}).new_page()
             presenter = browser.new_context(viewport={"width": 1600, "height": 900}).new_page()
             for page in (viewer, presenter):
@@ -196,10 +198,7 @@ def test_the_3d_view_keeps_most_of_a_projector_or_tablet_screen(width, height):
     app = serve(port=free_port(), block=False, print_status=False)
     try:
         with sync_api.sync_playwright() as p:
-            browser = p.chromium.launch(
-                executable_path=CHROMIUM,
-                args=["--no-sandbox", "--disable-gpu", "--disable-background-networking"],
-            )
+            browser = launch(p)
             page = browser.new_page(viewport={"width": width, "height": height})
             page.goto(app.url)
             page.wait_for_selector(".gd-readout", timeout=60_000)
@@ -220,19 +219,10 @@ def test_the_3d_view_keeps_most_of_a_projector_or_tablet_screen(width, height):
             # presentation mode (the P key): large text for the back row, this client only
             page.mouse.click(width // 4, height // 2)
             page.keyboard.press("p")
-            assert _wait(lambda: _canvas_and_readout(page)[2] >= 22.0)
+            assert wait_for(lambda: _canvas_and_readout(page)[2] >= 22.0, timeout=20.0)
             page.screenshot(path=str(SHOTS / f"present-{width}x{height}.png"), timeout=120_000)
             assert _canvas_and_readout(page)[1]
             browser.close()
         assert not app.draw_errors and not app.session.errors
     finally:
         app.stop()
-
-
-def _wait(cond, timeout: float = 20.0) -> bool:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if cond():
-            return True
-        time.sleep(0.2)
-    return False
