@@ -150,12 +150,12 @@ class Classroom:
             self._offer_login(client)
 
     def _disconnected(self, client: viser.ClientHandle) -> None:
+        self.roles.left(client.client_id)  # first: no moment with a panel gone, a role kept
         with self._lock:
             self._here.discard(client.client_id)
             self.panels.pop(client.client_id, None)
             self._logins.pop(client.client_id, None)
         self.scene.remove_gizmo(client.client_id)
-        self.roles.left(client.client_id)
         self.gate.forget(client.client_id)
 
     def _present(self, client: viser.ClientHandle) -> None:
