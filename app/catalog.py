@@ -40,7 +40,7 @@ def adapt(sc: gd.Scenario, robot: str) -> gd.Scenario:
         orientation = "none"
     if not spec.planar and orientation == "planar":
         orientation = "none"
-    return gd.validate(
+    return gd.with_changes(
         dataclasses.replace(
             sc,
             name=f"{sc.name}@{robot}",
@@ -57,9 +57,9 @@ def adapt(sc: gd.Scenario, robot: str) -> gd.Scenario:
             viscous=0.0,
             torque_limit=0.0,
             q_bar=(),
-            circle_center=None,
             law="task",
-        )
+        ),
+        circle_center=None,  # the start moved: put the circle through the new one
     )
 
 
@@ -72,17 +72,17 @@ def scenario_for_robot(robot: str) -> gd.Scenario:
         sc = gd.scenario(name)
         if sc.robot == robot and not name.endswith("-kg0"):
             return sc
-    return gd.Scenario(
+    line = gd.Scenario(
         name=f"{robot}-line",
         robot=robot,
         description=f"{robot}: straight line to the default goal with gyroscopic steering",
         K_p=10.0,
         C_d=1.0,
         k_pg=30.0,
-        rho=50.0,
         duration_s=10.0,
         dt_s=1e-3,
     )
+    return gd.with_changes(line, rho=50.0)
 
 
 def ghost_of(sc: gd.Scenario) -> gd.Scenario:

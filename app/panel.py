@@ -31,6 +31,7 @@ from typing import TYPE_CHECKING, Any
 import viser
 
 import gyrodemo as gd
+from gyrodemo import paths
 from gyrodemo.messages import quote
 
 from .inbound import Gate
@@ -48,16 +49,17 @@ GAIN_SLIDERS: tuple[tuple[str, str, float, float, float], ...] = (
     ("C_d", "C_d damping", 0.0, 10.0, 0.05),
     ("k_pg", "k_p^g gyro pos", 0.0, 300.0, 1.0),
     ("k_og", "k_o^g gyro rot", 0.0, 100.0, 0.5),
-    ("rho", "rho field", 0.0, 200.0, 1.0),
     ("lam", "lambda logcosh", 0.5, 100.0, 0.5),
     ("gamma", "gamma rot APE", 0.0, 20.0, 0.1),
     ("k_jg", "k_g joint gyro", 0.0, 50.0, 0.5),
 )
-PATH_SLIDERS: tuple[tuple[str, str, float, float, float], ...] = (
-    ("circle_radius", "r radius [m]", 0.02, 0.5, 0.01),
-    ("alpha", "alpha pull", 0.0, 300.0, 1.0),
-    ("beta", "beta travel", -20.0, 20.0, 0.5),
+PATH_SLIDERS: tuple[tuple[str, str, float, float, float], ...] = tuple(
+    (name, p.slider.label, p.slider.low, p.slider.high, p.slider.step)
+    for name, p in paths.path_params().items()
+    if p.slider is not None
 )
+"""Every registered path's sliders, from the parameters each path declares."""
+PATH_FIELDS = frozenset(field for field, *_ in PATH_SLIDERS)
 SIM_SLIDERS: tuple[tuple[str, str, float, float, float], ...] = (
     ("control_rate_hz", "control [Hz] 0=all", 0.0, 2000.0, 10.0),
     ("velocity_noise", "vel. noise [rad/s]", 0.0, 0.5, 0.005),
@@ -271,7 +273,7 @@ class Panel:
 
     def _add_slider(self, field: str, label: str, lo: float, hi: float, step: float) -> None:
         sc = self.session.scenario
-        value = shown_value(getattr(sc, field))
+        value = shown_value(sc.value(field))
         lo, hi = slider_range(field, lo, hi, value)
         h = self.gui.add_slider(label, min=lo, max=hi, step=step, initial_value=value)
         # the library's range, not the UI's
@@ -279,8 +281,8 @@ class Panel:
         self.sliders[field] = h
         self._bind(
             h,
-            lambda v: {field: scaled(getattr(self._pending_scenario(), field), v)},
-            lambda: shown_value(getattr(self.session.scenario, field)),
+            lambda v: {field: scaled(self._pending_scenario().value(field), v)},
+            lambda: shown_value(self.session.scenario.value(field)),
         )
 
     def _pending_scenario(self) -> gd.Scenario:
@@ -304,8 +306,13 @@ class Panel:
             sc = self._pending_scenario()
         except ValueError:
             sc = snap.scenario
+        own = {p.name for p in paths.path_type(sc.path).params_declared}
         for field, h in self.sliders.items():
-            value = shown_value(getattr(sc, field))
+            if field in PATH_FIELDS:
+                visible = field in own
+                if h.visible != visible:
+                    h.visible = visible
+            value = shown_value(sc.value(field))
             if value > h.max:
                 h.max = value
             if value < h.min:
@@ -443,7 +450,7 @@ def make_panel(
                 "Orientation",
                 ("none", "full", "axis") if not session.robot.planar else ("none", "planar"),
             ),
-            ("path", "Path", ("line", "circle", "none")),
+            ("path", "Path", paths.path_kinds()),
         ):
             h = gui.add_dropdown(label, options, initial_value=getattr(sc, key))
             gate.choice(h, label, owner=owner)

@@ -12,7 +12,6 @@ import numpy as np
 
 import gyrodemo as gd
 from gyrodemo import measures
-from gyrodemo.fields import CircleField
 
 #: Columns of a task-law plot sample row; one joint torque and then one joint velocity per
 #: joint follow.
@@ -66,16 +65,12 @@ def to_world(p: np.ndarray | list[float], planar: bool) -> np.ndarray:
 
 
 def path_deviation(ctrl: gd.Controller, x: np.ndarray) -> float:
-    """Distance [m] of the EEF position ``x`` from the desired line or circle (nan: no path)."""
-    field = ctrl.field
-    planar = ctrl.robot.planar
-    if field is None:
+    """Distance [m] of the EEF position ``x`` from the desired path (nan: no path)."""
+    path = ctrl.path
+    if not path.steers:
         return math.nan
-    if isinstance(field, CircleField):
-        pt = x[:2] if len(field.center) == 2 else x
-        return float(field.contour_error(np.asarray(pt)[None])[0])
-    n = 2 if planar else 3
-    return float(measures.segment_deviation(x[:n], ctrl.anchor[:n], ctrl.goal_task[:n]))
+    n = 2 if ctrl.robot.planar else 3
+    return float(path.deviation(np.asarray(x, dtype=float)[None, :n])[0])
 
 
 def orientation_error_deg(ctrl: gd.Controller, R: np.ndarray) -> float:
@@ -152,31 +147,32 @@ def plot_row(sim: gd.Simulator, ghost: gd.Simulator | None) -> list[float]:
 
 def path_points(ctrl: gd.Controller) -> np.ndarray:
     """The desired path in the world, (n, 3); empty when there is none."""
-    field = ctrl.field
-    if field is None:
+    path = ctrl.path
+    if not path.steers:
         return np.zeros((0, 3))
-    n = 128 if isinstance(field, CircleField) else 2
-    pts = field.polyline(n)
-    if isinstance(field, CircleField) and pts.shape[1] == 2 and not ctrl.robot.planar:
+    pts = path.polyline()
+    if pts.shape[1] == 2 and not ctrl.robot.planar:
         pts = np.column_stack([pts, np.zeros(len(pts))])
     return to_world(pts, ctrl.robot.planar)
 
 
 def field_arrows(ctrl: gd.Controller, x: np.ndarray, theta: float) -> np.ndarray:
     """Arrows of v̄ on a plane through the EEF, (N, 2, 3) start/end points in the world."""
-    field = ctrl.field
-    if field is None:
+    path = ctrl.path
+    curve = path_points(ctrl)
+    if len(curve) < 2:
         return np.zeros((0, 2, 3))
     planar = ctrl.robot.planar
-    if isinstance(field, CircleField):
-        c = to_world(field.center, planar)[0] if len(field.center) >= 2 else np.zeros(3)
-        r = field.radius * max(field.stretch) * 1.6
+    if np.linalg.norm(curve[0] - curve[-1]) < 1e-9:
+        # a closed curve: a square grid about its centre, in its (horizontal) plane
+        c = curve[:-1].mean(axis=0)
+        r = float(np.max(np.linalg.norm(curve - c, axis=1))) * 1.6
         s = np.linspace(-r, r, 9)
         grid = [c + np.array([a, b, 0.0]) for a in s for b in s]
         size = 2 * r
     else:
-        a = to_world(ctrl.anchor, planar)[0]
-        g = to_world(ctrl.goal_task, planar)[0]
+        # an open path: a grid along its chord, from its start to its end
+        a, g = curve[0], curve[-1]
         u = g - a
         length = float(np.linalg.norm(u))
         if length < 1e-6:
@@ -197,7 +193,7 @@ def field_arrows(ctrl: gd.Controller, x: np.ndarray, theta: float) -> np.ndarray
     out = []
     for p in grid:
         tp = [p[0], p[1]] + ([theta] if ctrl.planar_pose else []) if planar else list(p)
-        vb = np.asarray(field(tp), dtype=float)
+        vb = np.asarray(path(tp), dtype=float)
         vb3 = to_world(vb, planar)[0] if planar else vb[:3]
         norm = float(np.linalg.norm(vb3))
         if norm < 1e-9:

@@ -11,7 +11,7 @@ The public API::
 
 __version__ = "0.1.0"
 
-from gyrodemo.control import TERM_NAMES, Controller
+from gyrodemo.control import TERM_NAMES, Controller, ControlStep
 from gyrodemo.errors import GyrodemoError, InvalidScenario, SimulationDiverged
 from gyrodemo.robots import Robot, load_robot, robot_names
 from gyrodemo.scenario import (
@@ -29,6 +29,7 @@ __all__ = [
     "__version__",
     "PARAM_RANGES",
     "TERM_NAMES",
+    "ControlStep",
     "Controller",
     "GyrodemoError",
     "InvalidScenario",

@@ -7,12 +7,14 @@ and gyroscopic forces F^g = k^g ẋ × (v̄ × ẋ) = k^g (v̄ ‖ẋ‖² − �
 velocity toward the desired field v̄ while doing no work (q̇ᵀ Jᵀ F^g = ẋᵀ F^g = 0).
 
 The task-space parts are summed into one world-frame wrench W and mapped once by Jᵀ, in
-one compiled call (``gyrodemo.kernels.task_law``), so a control step costs one Jacobian,
-one gravity call and that kernel.
+one compiled call (the path's ``task_step``, built on ``gyrodemo.kernels.task_begin``), so a
+control step costs one Jacobian, one gravity call and that kernel. Its outputs are read
+through :class:`ControlStep`.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Sequence
 from typing import NamedTuple
@@ -20,10 +22,10 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
-from gyrodemo import kernels
-from gyrodemo.fields import CircleField, Floats, LineField, circle_through
+from gyrodemo import kernels, paths
 from gyrodemo.measures import wrap_angle
 from gyrodemo.messages import quote
+from gyrodemo.paths.base import Floats, Path
 from gyrodemo.robots import Robot
 from gyrodemo.scenario import Scenario, validate
 
@@ -69,6 +71,59 @@ class TaskState(NamedTuple):
     """Desired angular velocity."""
 
 
+@dataclasses.dataclass(frozen=True)
+class ControlStep:
+    """What one evaluation of the law produced: named views of the controller's buffers.
+
+    The arrays are live: the next evaluation overwrites them (copy what you keep). Task
+    vectors are (x, y), (x, y, z) or (x, y, θ), padded with zeros to 3 entries.
+    """
+
+    tau: np.ndarray
+    """The held torque: every term but joint damping (nv,)."""
+    tau_gyro: np.ndarray
+    """Its gyroscopic part (nv,), which does no work."""
+    p: np.ndarray
+    """Task point (3,)."""
+    p_dot: np.ndarray
+    """Task velocity (3,)."""
+    v_bar: np.ndarray
+    """Desired task velocity v̄(p) (3,)."""
+    omega: np.ndarray
+    """End-effector angular velocity, world frame (3,)."""
+    omega_bar: np.ndarray
+    """Desired angular velocity ω̄ (3,)."""
+    wrench: np.ndarray
+    """(4, 6): APE position, APE orientation, gyro position, gyro orientation, each
+    (force, torque) in the world frame."""
+    _state: np.ndarray = dataclasses.field(repr=False)
+
+    @property
+    def gyro_power(self) -> float:
+        """Power of the gyroscopic torque with the true velocity (W): zero up to rounding."""
+        return float(self._state[kernels.ST_POWER])
+
+    @classmethod
+    def over(cls, out: np.ndarray, nv: int) -> ControlStep:
+        """Views into a task-law ``out`` buffer of length ``kernels.out_size(nv)``."""
+        st = out[: kernels.ST_SIZE]
+
+        def three(at: int) -> np.ndarray:
+            return st[at : at + 3]
+
+        return cls(
+            tau=out[kernels.OUT_TAU : kernels.OUT_TAU + nv],
+            tau_gyro=out[kernels.OUT_TAU + nv : kernels.OUT_TAU + 2 * nv],
+            p=three(kernels.ST_P),
+            p_dot=three(kernels.ST_P_DOT),
+            v_bar=three(kernels.ST_V_BAR),
+            omega=three(kernels.ST_OMEGA),
+            omega_bar=three(kernels.ST_OMEGA_BAR),
+            wrench=out[kernels.OUT_W : kernels.OUT_W + 24].reshape(4, 6),
+            _state=st,
+        )
+
+
 class Controller:
     """Torque law for one robot and one scenario; the goal can move online.
 
@@ -88,7 +143,7 @@ class Controller:
         self.data = self.model.createData()
         self._aux_data = self.model.createData()  # for queries that must not touch ``data``
         self.frame_id = robot.ee_frame_id
-        # live views of the end-effector placement in ``data``: _run_law reads them without
+        # live views of the end-effector placement in ``data``: compute reads them without
         # building Python SE3 objects (which cost microseconds a call)
         self._oMf = self.data.oMf[self.frame_id]
         self._x = self._oMf.translation
@@ -103,6 +158,14 @@ class Controller:
             )
         self.q0 = q0
         pose0 = robot.ee_placement(q0)
+        self._law = np.zeros(kernels.LAW_SIZE)
+        self._out = np.zeros(kernels.out_size(self.nv))
+        self.step = ControlStep.over(self._out, self.nv)
+        """The last evaluation of the law (live views; see :class:`ControlStep`)."""
+        self._J = np.zeros((6, self.nv))
+        self._zeros = np.zeros(self.nv)
+        self._U = np.zeros((self.nv, 4))
+        self._V = np.zeros((self.nv, 4))
         self._apply_gains(scenario)
         goal = np.asarray(scenario.goal_position, dtype=float)
         if goal.size == 0:
@@ -114,6 +177,9 @@ class Controller:
         )
         axis = scenario.goal_axis if scenario.goal_axis is not None else (0.0, 0.0, 1.0)
         self._fresh = False
+        self.R_goal = R_goal
+        self.goal_axis = np.array([0.0, 0.0, 1.0])
+        self.goal_theta = float(scenario.goal_theta)
         self.set_goal(goal, R_goal, axis, anchor_q=q0, theta=scenario.goal_theta)
 
     # ------------------------------------------------------------------ set-up
@@ -137,26 +203,26 @@ class Controller:
         self.k_jg = float(sc.k_jg)
         self.q_bar = per_axis(sc.q_bar or (1.0,) * nv, nv, "q_bar").tolist()
         self.gravity_compensation = sc.gravity_compensation and self._gravity_on
-        self._K = np.array(self.K, dtype=float)
         self._q_bar = np.array(self.q_bar, dtype=float)
-        self._mode = (
+        mode = (
             kernels.MODE_PLANAR_POSE
             if self.planar_pose
             else kernels.MODE_PLANAR
             if robot.planar
             else kernels.MODE_SPATIAL
         )
-        self._ori = {"full": kernels.ORI_FULL, "axis": kernels.ORI_AXIS}.get(
+        ori = {"full": kernels.ORI_FULL, "axis": kernels.ORI_AXIS}.get(
             sc.orientation, kernels.ORI_NONE
         )
-        self._st = np.zeros(kernels.ST_SIZE)
-        self._W = np.zeros((4, 6))
-        self._tau = np.zeros(nv)
-        self._tau_gyro = np.zeros(nv)
-        self._zeros = np.zeros(nv)
-        self._U = np.zeros((nv, 4))
-        self._V = np.zeros((nv, 4))
-        self.gyro_power = 0.0
+        law = self._law
+        law[kernels.LAW_MODE] = mode
+        law[kernels.LAW_ORI] = ori
+        law[kernels.LAW_SHAPE] = kernels.SHAPE_LOGCOSH if self.logcosh else kernels.SHAPE_QUADRATIC
+        law[kernels.LAW_LAM] = self.lam
+        law[kernels.LAW_GAMMA] = self.gamma
+        law[kernels.LAW_K_OG] = self.k_og
+        law[kernels.LAW_K : kernels.LAW_K + 3] = 0.0
+        law[kernels.LAW_K : kernels.LAW_K + self.dim] = self.K
 
     def set_gains(self, scenario: Scenario) -> None:
         """Take every gain and field shape from ``scenario``; keep the goal and anchor."""
@@ -177,7 +243,7 @@ class Controller:
     def _theta(self, R) -> float:
         theta = math.atan2(R[1][0], R[0][0])
         # unwrap near the goal so that θ̄ − θ is the short way round
-        return float(wrap_angle(theta, getattr(self, "goal_theta", 0.0)))
+        return float(wrap_angle(theta, self.goal_theta))
 
     def set_goal(
         self,
@@ -208,9 +274,7 @@ class Controller:
         want = 2 if self.robot.planar else 3
         if pos.size != want or not np.all(np.isfinite(pos)):
             raise ValueError(f"goal position must be {want} finite numbers, got {quote(position)}")
-        R_new = (
-            getattr(self, "R_goal", np.eye(3)) if rotation is None else np.asarray(rotation, float)
-        )
+        R_new = self.R_goal if rotation is None else np.asarray(rotation, float)
         if R_new.shape != (3, 3) or not np.all(np.isfinite(R_new)):
             raise ValueError("goal rotation must be a finite 3x3 matrix")
         u, sing, vt = np.linalg.svd(R_new)
@@ -219,7 +283,7 @@ class Controller:
         R_new = u @ vt  # project to SO(3) so drift or rounding never breaks the APE
         if np.linalg.det(R_new) < 0:
             raise ValueError("goal rotation must be a rotation (det = +1)")
-        ax = getattr(self, "goal_axis", np.array([0.0, 0.0, 1.0])) if axis is None else axis
+        ax = self.goal_axis if axis is None else axis
         ax = np.asarray(ax, dtype=float)
         n = float(np.linalg.norm(ax))
         if ax.shape != (3,) or not math.isfinite(n) or n < 1e-9:
@@ -232,13 +296,16 @@ class Controller:
         if theta is not None:
             self.goal_theta = float(theta)
         self.goal_task = pos.tolist() + ([self.goal_theta] if self.planar_pose else [])
-        self._goal = np.zeros(3)
-        self._goal[: len(self.goal_task)] = self.goal_task
+        law = self._law
+        law[kernels.LAW_GOAL : kernels.LAW_GOAL + 3] = 0.0
+        law[kernels.LAW_GOAL : kernels.LAW_GOAL + len(self.goal_task)] = self.goal_task
+        law[kernels.LAW_R_GOAL : kernels.LAW_R_GOAL + 9] = R_new.ravel()
+        law[kernels.LAW_AXIS : kernels.LAW_AXIS + 3] = self.goal_axis
         if anchor_p is None:
             if anchor_q is not None:
                 pose = self.robot.ee_placement(anchor_q)
                 anchor_p = self.task_point(pose.translation, pose.rotation)
-            elif getattr(self, "_fresh", False):
+            elif self._fresh:
                 anchor_p = self.task_point(self._x, self._R)
             else:
                 pose = self.robot.ee_placement(self.q0)
@@ -249,29 +316,12 @@ class Controller:
     def _build_field(self, anchor: list[float]) -> None:
         sc = self.scenario
         self._anchor = anchor
-        if sc.path == "circle":
-            if sc.circle_center is not None:
-                center = list(sc.circle_center)
-                if len(center) < len(anchor):
-                    center += list(anchor[len(center) :])
-            else:
-                center = circle_through(anchor, self.goal_task, sc.circle_radius, sc.beta)
-            self.field: LineField | CircleField | None = CircleField(
-                center[: self.dim],
-                sc.circle_radius,
-                sc.alpha,
-                sc.beta,
-                sc.circle_stretch,
-                sc.circle_angle_rad,
-            )
-        elif sc.path == "line":
-            self.field = LineField(anchor, self.goal_task, sc.rho)
-        else:
-            self.field = None
-        if self.field is None:
-            self._field_kind, self._fp = kernels.FIELD_NONE, np.zeros(kernels.FIELD_PARAM_SIZE)
-        else:
-            self._field_kind, self._fp = self.field.kind, self.field.params
+        kind = paths.path_type(sc.path)
+        values = {param.name: sc.value(param.name) for param in kind.params_declared}
+        self.path: Path = kind.build(values, anchor, self.goal_task, planar=self.robot.planar)
+        """The desired path, placed from the anchor to the goal."""
+        self._task_step = kind.task_step
+        self._law[kernels.LAW_K_PG] = self.k_pg if kind.steers else 0.0
 
     @property
     def anchor(self) -> list[float]:
@@ -279,67 +329,53 @@ class Controller:
         return list(self._anchor)
 
     # ------------------------------------------------------------------ the law
-    def _run_law(
+    def compute(
         self, q: np.ndarray, v: np.ndarray, v_true: np.ndarray | None = None
-    ) -> np.ndarray:
-        """Kinematics, then every term but damping in one kernel call; fills the buffers.
+    ) -> ControlStep:
+        """Evaluate the law at (q, v): kinematics, then every term but damping, compiled.
 
-        Returns the held torque (a view into an internal buffer: copy to keep it).
+        The simulator's fast path: the inputs are not checked (use :meth:`held_torque` or
+        :meth:`torque` for checked evaluations). ``v_true`` (default ``v``) is the real
+        velocity, used only for the gyroscopic power. Updates :attr:`last`.
+
+        Returns:
+            :attr:`step`, whose arrays now hold this evaluation.
+
         """
         v_true = v if v_true is None else v_true
         g = self._gravity(q)
         g = self._zeros if g is None else g
+        step = self.step
         if self.joint_law:
-            self.gyro_power = kernels.joint_law(
-                v, v_true, self._q_bar, self.k_jg, g, self._tau_gyro, self._tau
+            self._out[kernels.ST_POWER] = kernels.joint_law(
+                v, v_true, self._q_bar, self.k_jg, g, step.tau_gyro, step.tau
             )
-            self._v_used = v
-            return self._tau
+            return step
         J = pin.computeFrameJacobian(self.model, self.data, q, self.frame_id, _LWA)
         self._J = J  # self._x, self._R are live views of data.oMf[frame_id], now updated
-        kernels.task_law(
-            J,
-            self._x,
-            self._R,
-            v,
-            v_true,
-            g,
-            self._mode,
-            self._K,
-            self._goal,
-            self.logcosh,
-            self.lam,
-            self.k_pg,
-            self._ori,
-            self.gamma,
-            self.k_og,
-            self.R_goal,
-            self.goal_axis,
-            self._field_kind,
-            self._fp,
-            self._W,
-            self._st,
-            self._tau,
-            self._tau_gyro,
-        )
-        self.gyro_power = float(self._st[15])
+        self._task_step(J, self._x, self._R, v, v_true, g, self._law, self.path.params, self._out)
         self._fresh = True
-        return self._tau
+        return step
+
+    @property
+    def gyro_power(self) -> float:
+        """Gyroscopic power of the last evaluation with the true velocity (W)."""
+        return self.step.gyro_power
 
     @property
     def last(self) -> TaskState | None:
         """Task-space state of the last control step (None before the first)."""
-        if not getattr(self, "_fresh", False):
+        if not self._fresh:
             return None
-        st, dim = self._st, self.dim
+        step, dim = self.step, self.dim
         return TaskState(
             self._x.copy(),
             self._R.copy(),
-            st[0:dim].tolist(),
-            st[3 : 3 + dim].tolist(),
-            st[6 : 6 + dim].tolist(),
-            st[9:12].tolist(),
-            st[12:15].tolist(),
+            step.p[:dim].tolist(),
+            step.p_dot[:dim].tolist(),
+            step.v_bar[:dim].tolist(),
+            step.omega.tolist(),
+            step.omega_bar.tolist(),
         )
 
     @last.setter
@@ -361,10 +397,10 @@ class Controller:
                 np.asarray(v, float), self._q_bar, self.k_jg, self._U, self._V
             )
             return self._U, self._V
-        kp = self.k_pg if self.field is not None else 0.0
-        if not getattr(self, "_fresh", False) or (kp == 0.0 and self.k_og == 0.0):
+        kp = self._law[kernels.LAW_K_PG]
+        if not self._fresh or (kp == 0.0 and self.k_og == 0.0):
             return None
-        kernels.task_gyro_factors(self._J, self._st, self._mode, kp, self.k_og, self._U, self._V)
+        kernels.task_gyro_factors(self._J, self._law, self._out, self._U, self._V)
         return self._U, self._V
 
     def _gravity(self, q: np.ndarray) -> np.ndarray | None:
@@ -425,7 +461,7 @@ class Controller:
         q, v = self.checked_state(q, v)
         if v_true is not None:
             v_true = self.checked_state(q, v_true)[1]
-        return self._run_law(q, v, v_true).copy()
+        return self.compute(q, v, v_true).tau.copy()
 
     def torque(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """Full control torque and each of its terms.
@@ -447,7 +483,7 @@ class Controller:
 
         """
         q, v = self.checked_state(q, v)
-        self._run_law(q, v)
+        step = self.compute(q, v)
         g = self._gravity(q)
         terms = {name: np.zeros(self.nv) for name in TERM_NAMES}
         terms["gyro_joint"] = np.zeros(self.nv)
@@ -455,11 +491,12 @@ class Controller:
             terms["gravity"] = g.copy()
         terms["damping"] = -self.C_d * v
         if self.joint_law:
-            terms["gyro_joint"] = self._tau_gyro.copy()
+            terms["gyro_joint"] = step.tau_gyro.copy()
         else:
             Jt = self._J.T
             for name, row in zip(
-                ("ape_position", "ape_orientation", "gyro_position", "gyro_orientation"), self._W
+                ("ape_position", "ape_orientation", "gyro_position", "gyro_orientation"),
+                step.wrench,
             ):
                 terms[name] = Jt @ row
         tau = sum(terms.values(), np.zeros(self.nv))
@@ -487,13 +524,17 @@ class Controller:
             zero = np.zeros(3)
             out.update(velocity=J[:3] @ v, v_bar=zero, ape=zero, gyro=zero.copy())
         else:
-            self._run_law(q, v)
+            step = self.compute(q, v)
             J = self._J
-            vb = self._st[6:9].copy()
+            vb = step.v_bar.copy()
             if self.planar_pose:
                 vb[2] = 0.0
+            W = step.wrench
             out.update(
-                velocity=J[:3] @ v, v_bar=vb, ape=self._W[0, :3].copy(), gyro=self._W[2, :3].copy()
+                velocity=J[:3] @ v,
+                v_bar=vb,
+                ape=W[kernels.W_APE_POSITION, :3].copy(),
+                gyro=W[kernels.W_GYRO_POSITION, :3].copy(),
             )
         out["damping"] = np.linalg.lstsq(J[:3].T, -self.C_d * v, rcond=None)[0]
         return out

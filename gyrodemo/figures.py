@@ -40,11 +40,10 @@ def _robot(name: str) -> Robot:
 def desired_path(res: Result) -> np.ndarray | None:
     """Points of the run's desired path in task coordinates (n, dim), or None."""
     sc = res.scenario
-    if sc.law == "joint" or sc.path == "none":
+    if sc.law == "joint":
         return None
-    ctrl = Controller(_robot(sc.robot), sc)
-    field = ctrl.field
-    return None if field is None else field.polyline(200 if sc.path == "circle" else 2)
+    path = Controller(_robot(sc.robot), sc).path
+    return path.polyline(200) if path.steers else None
 
 
 def figure_formats() -> tuple[str, ...]:

@@ -2,18 +2,29 @@
 
 The simulator calls the law thousands of times a second; written with NumPy calls it costs
 ~20x the Pinocchio dynamics it drives (each small-array NumPy call is a microsecond or
-more, ``np.cross`` several). These kernels do the same arithmetic in one compiled call each.
-They are the single implementation of the law: ``Controller`` (and through it the app,
-the tests and the CLI) only packs parameters and unpacks results.
+more, ``np.cross`` several). These kernels do the same arithmetic in compiled code. They
+are the single implementation of the law: ``Controller`` (and through it the app, the
+tests and the CLI) only packs parameters and unpacks results.
 
-Task modes: MODE_PLANAR (x, y), MODE_PLANAR_POSE (x, y, θ) using Jacobian rows 0, 1, 5,
-MODE_SPATIAL (x, y, z). Orientation modes: ORI_NONE, ORI_FULL (R̄), ORI_AXIS (ā).
-Field kinds: FIELD_NONE, FIELD_LINE, FIELD_CIRCLE.
+The task-space law is composed of one small compiled function per term
+(:func:`task_kinematics`, :func:`ape_wrench`, :func:`orientation_ape`,
+:func:`gyro_wrench`, :func:`joint_torques`, run in order by :func:`task_begin` and
+:func:`task_finish`) and of the desired-velocity function of the path, which every path
+module compiles in between the two (``gyrodemo.paths``): each path's ``task_step`` is one
+compiled (and cached) function, so a control step is one compiled call, with no Python
+dispatch.
 
-The state buffer ``st`` (length ST_SIZE) returns, in the world frame: p[0:3], p_dot[3:6],
-v_bar[6:9], ω[9:12], ω̄[12:15], gyro power with the true velocity [15].
-The wrench buffer ``W`` (4, 6) returns the four task-space parts as (force, torque) rows:
-APE position, APE orientation, gyro position, gyro orientation.
+Layouts, by named index:
+
+- ``law`` (:data:`LAW_SIZE` floats): the task mode, orientation mode and APE shape (whole
+  numbers stored as floats), λ, k_p^g, γ, k_o^g, K (3), the goal task point (3), the goal
+  rotation R̄ by rows (9) and the goal axis ā (3). See the ``LAW_*`` constants.
+- ``out`` (:func:`out_size` floats): the task state (``ST_*``, world frame), then the wrench
+  W (4 rows of (force, torque), ``W_*``), the twists, then the held torque and its
+  gyroscopic part. The step allocates nothing: Numba cannot cache a kernel that is
+  specialised on a function argument and allocates.
+- A path's parameter array is its own (see its module); its velocity function has the
+  signature ``velocity(params, p, dim, out)`` and may keep state in ``params``.
 """
 
 from __future__ import annotations
@@ -24,52 +35,46 @@ import numpy as np
 from numba import njit
 
 MODE_PLANAR, MODE_PLANAR_POSE, MODE_SPATIAL = 0, 1, 2
+"""Task modes: (x, y); (x, y, θ) from Jacobian rows 0, 1, 5; (x, y, z)."""
 ORI_NONE, ORI_FULL, ORI_AXIS = 0, 1, 2
-FIELD_NONE, FIELD_LINE, FIELD_CIRCLE = 0, 1, 2
+"""Orientation modes: none, a full goal rotation R̄, a goal direction ā of the EEF z axis."""
+SHAPE_QUADRATIC, SHAPE_LOGCOSH = 0, 1
+"""APE shapes: ½ K e² or K/λ log cosh(λ e)."""
+
+LAW_MODE, LAW_ORI, LAW_SHAPE, LAW_LAM, LAW_K_PG, LAW_GAMMA, LAW_K_OG = 0, 1, 2, 3, 4, 5, 6
+LAW_K = 7
+"""K (3): the APE stiffness per task axis."""
+LAW_GOAL = 10
+"""The goal task point (3)."""
+LAW_R_GOAL = 13
+"""R̄ by rows (9)."""
+LAW_AXIS = 22
+"""ā (3)."""
+LAW_SIZE = 25
+
+ST_P, ST_P_DOT, ST_V_BAR, ST_OMEGA, ST_OMEGA_BAR, ST_POWER = 0, 3, 6, 9, 12, 15
+"""Task state: p, ṗ, v̄, ω, ω̄ (3 each, world frame), gyroscopic power with the true velocity."""
 ST_SIZE = 16
-#: Line field parameters: [length, rho, goal(3), unit(3)].
-#: Circle field parameters: [radius, alpha, beta, sx, sy, cos a, sin a, centre(3)].
-FIELD_PARAM_SIZE = 10
+W_APE_POSITION, W_APE_ORIENTATION, W_GYRO_POSITION, W_GYRO_ORIENTATION = 0, 1, 2, 3
+"""Rows of the wrench W, each (force, torque) in the world frame."""
+OUT_W = ST_SIZE
+OUT_TWIST = OUT_W + 24
+"""The twist J q̇ (6), then the true twist J q̇_true (6): scratch of the step."""
+OUT_TAU = OUT_TWIST + 12
+
+
+def out_size(nv: int) -> int:
+    """Length of the ``out`` buffer for an arm with ``nv`` joints."""
+    return OUT_TAU + 2 * nv
+
 
 _CACHE = True
 
-
-@njit(cache=_CACHE)
-def field_eval(kind: int, fp: np.ndarray, p: np.ndarray, dim: int, out: np.ndarray) -> None:
-    """Desired velocity v̄(p) into out[:dim] (see gyrodemo.fields for the formulas)."""
-    for i in range(dim):
-        out[i] = 0.0
-    if kind == FIELD_LINE:
-        length, rho = fp[0], fp[1]
-        if length < 1e-9:
-            return
-        along = 0.0
-        for i in range(dim):
-            along += (p[i] - fp[2 + i]) / length * fp[5 + i]
-        perp2 = 0.0
-        for i in range(dim):
-            z = (p[i] - fp[2 + i]) / length - along * fp[5 + i]
-            out[i] = z
-            perp2 += z * z
-        scale = 1.0 / math.sqrt(1.0 + rho * rho * perp2)
-        for i in range(dim):
-            out[i] = (-fp[5 + i] - rho * out[i]) * scale
-    elif kind == FIELD_CIRCLE:
-        radius, alpha, beta, sx, sy, ca, sa = fp[0], fp[1], fp[2], fp[3], fp[4], fp[5], fp[6]
-        dx, dy = p[0] - fp[7], p[1] - fp[8]
-        e1 = (ca * dx + sa * dy) / sx
-        e2 = (-sa * dx + ca * dy) / sy
-        norm = math.sqrt(e1 * e1 + e2 * e2)
-        v1 = 0.0
-        v2 = 0.0
-        if norm > 1e-12:
-            pull = alpha * (1.0 - radius / norm)
-            v1 = (-beta * e2 - pull * e1) * sx
-            v2 = (beta * e1 - pull * e2) * sy
-        out[0] = ca * v1 - sa * v2
-        out[1] = sa * v1 + ca * v2
-        if dim == 3:
-            out[2] = -alpha * (p[2] - fp[9])
+Arr = np.ndarray
+Kin = tuple[np.ndarray, np.ndarray, np.ndarray]
+"""(J, x, R): the frame Jacobian (6, nv), the EEF position (3,) and rotation (3, 3)."""
+Vel = tuple[np.ndarray, np.ndarray, np.ndarray]
+"""(v, v_true, g): measured and true joint velocity, gravity compensation, each (nv,)."""
 
 
 @njit(cache=_CACHE)
@@ -79,40 +84,28 @@ def wrap_angle(theta: float, ref: float) -> float:
 
 
 @njit(cache=_CACHE)
-def task_law(
-    J: np.ndarray,
-    x: np.ndarray,
-    R: np.ndarray,
-    v: np.ndarray,
-    v_true: np.ndarray,
-    g: np.ndarray,
-    mode: int,
-    K: np.ndarray,
-    goal: np.ndarray,
-    logcosh: bool,
-    lam: float,
-    k_pg: float,
-    ori: int,
-    gamma: float,
-    k_og: float,
-    R_goal: np.ndarray,
-    axis: np.ndarray,
-    field_kind: int,
-    fp: np.ndarray,
-    W: np.ndarray,
-    st: np.ndarray,
-    tau: np.ndarray,
-    tau_g: np.ndarray,
-) -> None:
-    """One control step of the task-space law (Table 4.1, signs corrected).
+def task_rows(mode: int) -> tuple[int, int, int, int]:
+    """(dim, row of axis 0, 1, 2): which Jacobian rows the task point's axes are."""
+    if mode == MODE_PLANAR_POSE:
+        return 3, 0, 1, 5
+    if mode == MODE_PLANAR:
+        return 2, 0, 1, 2
+    return 3, 0, 1, 2
 
-    tau = g + Jᵀ (W_ape_p + W_ape_o + W_gyro_p + W_gyro_o), tau_g = Jᵀ (W_gyro_p + W_gyro_o), with
-    APE force K (x̄ − x) or K tanh(λ (x̄ − x)); orientation APE γ e_o (full) or
-    γ a × ā (axis); gyroscopic forces k (v̄ ‖ẋ‖² − ẋ (ẋ·v̄)) and k_o (ω̄ ‖ω‖² − ω (ω·ω̄)).
+
+@njit(cache=_CACHE)
+def task_kinematics(kin: Kin, vel: Vel, law: Arr, st: Arr, twists: Arr) -> int:
+    """Task point p, ṗ and ω into ``st``, J q̇ and J q̇_true into ``twists`` (12); returns dim.
+
+    ``kin`` is (J, x, R), ``vel`` is (v, v_true, g).
     """
+    J, x, R = kin
+    v, v_true, _ = vel
+    mode = int(law[LAW_MODE])
+    dim, r0, r1, r2 = task_rows(mode)
     nv = J.shape[1]
-    tw = np.zeros(6)
-    twt = np.zeros(6)
+    tw = twists[0:6]
+    twist_true = twists[6:12]
     for r in range(6):
         s = 0.0
         st_ = 0.0
@@ -120,101 +113,175 @@ def task_law(
             s += J[r, c] * v[c]
             st_ += J[r, c] * v_true[c]
         tw[r] = s
-        twt[r] = st_
-    for i in range(4):
-        for j in range(6):
-            W[i, j] = 0.0
-    rows = np.empty(3, dtype=np.int64)
-    if mode == MODE_PLANAR_POSE:
-        dim = 3
-        rows[0], rows[1], rows[2] = 0, 1, 5
-    elif mode == MODE_PLANAR:
-        dim = 2
-        rows[0], rows[1], rows[2] = 0, 1, 2
-    else:
-        dim = 3
-        rows[0], rows[1], rows[2] = 0, 1, 2
-    p = st[0:3]
-    pd = st[3:6]
-    vb = st[6:9]
+        twist_true[r] = st_
+    rows = (r0, r1, r2)
     for i in range(3):
-        p[i] = 0.0
-        pd[i] = 0.0
+        st[ST_P + i] = 0.0
+        st[ST_P_DOT + i] = 0.0
     for i in range(dim):
-        p[i] = x[i]
-        pd[i] = tw[rows[i]]
+        st[ST_P + i] = x[i]
+        st[ST_P_DOT + i] = tw[rows[i]]
     if mode == MODE_PLANAR_POSE:
-        p[2] = wrap_angle(math.atan2(R[1, 0], R[0, 0]), goal[2])
-    # APE: −∂Û_p/∂x
+        st[ST_P + 2] = wrap_angle(math.atan2(R[1, 0], R[0, 0]), law[LAW_GOAL + 2])
+    for i in range(3):
+        st[ST_OMEGA + i] = tw[3 + i]
+    return dim
+
+
+@njit(cache=_CACHE)
+def ape_wrench(law: Arr, st: Arr, dim: int, W: Arr) -> None:
+    """The position APE force −∂Û_p/∂x into W (θ's part as a torque about z, planar pose)."""
+    mode = int(law[LAW_MODE])
+    _, r0, r1, r2 = task_rows(mode)
+    rows = (r0, r1, r2)
+    logcosh = int(law[LAW_SHAPE]) == SHAPE_LOGCOSH
+    lam = law[LAW_LAM]
     for i in range(dim):
-        e = goal[i] - p[i]
-        f = K[i] * math.tanh(lam * e) if logcosh else K[i] * e
+        e = law[LAW_GOAL + i] - st[ST_P + i]
+        k = law[LAW_K + i]
+        f = k * math.tanh(lam * e) if logcosh else k * e
         if mode == MODE_PLANAR_POSE and i == 2:
-            W[1, 5] = f
+            W[W_APE_ORIENTATION, 5] = f
         else:
-            W[0, rows[i]] = f
-    # gyroscopic force on the task point
-    field_eval(field_kind, fp, p, dim, vb)
-    if k_pg != 0.0 and field_kind != FIELD_NONE:
-        s2 = 0.0
-        dot = 0.0
-        for i in range(dim):
-            s2 += pd[i] * pd[i]
-            dot += pd[i] * vb[i]
-        for i in range(dim):
-            W[2, rows[i]] = k_pg * (vb[i] * s2 - pd[i] * dot)
-    om = st[9:12]
-    omb = st[12:15]
+            W[W_APE_POSITION, rows[i]] = f
+
+
+@njit(cache=_CACHE)
+def _goal_times_rt(g: Arr, R: Arr, i: int, j: int) -> float:
+    """(R̄ Rᵀ)[i, j] with R̄ given by rows in ``g``."""
+    return g[3 * i] * R[j, 0] + g[3 * i + 1] * R[j, 1] + g[3 * i + 2] * R[j, 2]
+
+
+@njit(cache=_CACHE)
+def orientation_ape(law: Arr, R: Arr, st: Arr, W: Arr) -> None:
+    """The orientation APE torque into W and the desired angular velocity ω̄ into ``st``.
+
+    Full: e_o = ½ Σ_i R[:, i] × R̄[:, i], torque γ e_o, ω̄ = vee(skew(R̄ Rᵀ)).
+    Axis: torque γ a × ā with a the EEF z axis, ω̄ = a × ā.
+    """
+    ori = int(law[LAW_ORI])
+    gamma = law[LAW_GAMMA]
     for i in range(3):
-        om[i] = tw[3 + i]
-        omb[i] = 0.0
+        st[ST_OMEGA_BAR + i] = 0.0
     if ori == ORI_FULL:
-        # e_o = ½ Σ_i R[:, i] × R̄[:, i];  ω̄ = vee(skew(R̄ Rᵀ))
+        g = law[LAW_R_GOAL : LAW_R_GOAL + 9]
         ex = 0.0
         ey = 0.0
         ez = 0.0
         for i in range(3):
             a0, a1, a2 = R[0, i], R[1, i], R[2, i]
-            b0, b1, b2 = R_goal[0, i], R_goal[1, i], R_goal[2, i]
+            b0, b1, b2 = g[i], g[3 + i], g[6 + i]
             ex += a1 * b2 - a2 * b1
             ey += a2 * b0 - a0 * b2
             ez += a0 * b1 - a1 * b0
-        W[1, 3] = 0.5 * gamma * ex
-        W[1, 4] = 0.5 * gamma * ey
-        W[1, 5] = 0.5 * gamma * ez
-        d = np.zeros((3, 3))
-        for i in range(3):
-            for j in range(3):
-                d[i, j] = R_goal[i, 0] * R[j, 0] + R_goal[i, 1] * R[j, 1] + R_goal[i, 2] * R[j, 2]
-        omb[0] = 0.5 * (d[2, 1] - d[1, 2])
-        omb[1] = 0.5 * (d[0, 2] - d[2, 0])
-        omb[2] = 0.5 * (d[1, 0] - d[0, 1])
+        W[W_APE_ORIENTATION, 3] = 0.5 * gamma * ex
+        W[W_APE_ORIENTATION, 4] = 0.5 * gamma * ey
+        W[W_APE_ORIENTATION, 5] = 0.5 * gamma * ez
+        st[ST_OMEGA_BAR] = 0.5 * (_goal_times_rt(g, R, 2, 1) - _goal_times_rt(g, R, 1, 2))
+        st[ST_OMEGA_BAR + 1] = 0.5 * (_goal_times_rt(g, R, 0, 2) - _goal_times_rt(g, R, 2, 0))
+        st[ST_OMEGA_BAR + 2] = 0.5 * (_goal_times_rt(g, R, 1, 0) - _goal_times_rt(g, R, 0, 1))
     elif ori == ORI_AXIS:
         a0, a1, a2 = R[0, 2], R[1, 2], R[2, 2]
-        b0, b1, b2 = axis[0], axis[1], axis[2]
-        omb[0] = a1 * b2 - a2 * b1
-        omb[1] = a2 * b0 - a0 * b2
-        omb[2] = a0 * b1 - a1 * b0
+        b0, b1, b2 = law[LAW_AXIS], law[LAW_AXIS + 1], law[LAW_AXIS + 2]
+        st[ST_OMEGA_BAR] = a1 * b2 - a2 * b1
+        st[ST_OMEGA_BAR + 1] = a2 * b0 - a0 * b2
+        st[ST_OMEGA_BAR + 2] = a0 * b1 - a1 * b0
         for i in range(3):
-            W[1, 3 + i] = gamma * omb[i]
-    if k_og != 0.0 and ori != ORI_NONE:
-        s2 = om[0] * om[0] + om[1] * om[1] + om[2] * om[2]
-        dot = om[0] * omb[0] + om[1] * omb[1] + om[2] * omb[2]
+            W[W_APE_ORIENTATION, 3 + i] = gamma * st[ST_OMEGA_BAR + i]
+
+
+@njit(cache=_CACHE)
+def gyro_scalars(u: Arr, u_bar: Arr, n: int) -> tuple[float, float]:
+    """(‖u‖², u·ū) over the first n entries: the force k (ū ‖u‖² − u (u·ū)) is built of them.
+
+    That force is k u × (ū × u) (in 3-D), so it is orthogonal to u and does no work.
+    """
+    s2 = 0.0
+    dot = 0.0
+    for i in range(n):
+        s2 += u[i] * u[i]
+        dot += u[i] * u_bar[i]
+    return s2, dot
+
+
+@njit(cache=_CACHE)
+def gyro_wrench(law: Arr, st: Arr, dim: int, W: Arr) -> None:
+    """The gyroscopic forces on the task point and on the rotation into W."""
+    mode = int(law[LAW_MODE])
+    _, r0, r1, r2 = task_rows(mode)
+    k_pg = law[LAW_K_PG]
+    if k_pg != 0.0:
+        pd, vb = st[ST_P_DOT : ST_P_DOT + 3], st[ST_V_BAR : ST_V_BAR + 3]
+        s2, dot = gyro_scalars(pd, vb, dim)
+        rows = (r0, r1, r2)
+        for i in range(dim):
+            W[W_GYRO_POSITION, rows[i]] = k_pg * (vb[i] * s2 - pd[i] * dot)
+    k_og = law[LAW_K_OG]
+    if k_og != 0.0 and int(law[LAW_ORI]) != ORI_NONE:
+        om, omb = st[ST_OMEGA : ST_OMEGA + 3], st[ST_OMEGA_BAR : ST_OMEGA_BAR + 3]
+        s2, dot = gyro_scalars(om, omb, 3)
         for i in range(3):
-            W[3, 3 + i] = k_og * (omb[i] * s2 - om[i] * dot)
-    # gyroscopic power with the true velocity (zero unless noise breaks it)
-    power = 0.0
-    for j in range(6):
-        power += twt[j] * (W[2, j] + W[3, j])
-    st[15] = power
-    for c in range(nv):
+            W[W_GYRO_ORIENTATION, 3 + i] = k_og * (omb[i] * s2 - om[i] * dot)
+
+
+@njit(cache=_CACHE)
+def joint_torques(J: Arr, g: Arr, W: Arr, tau: Arr, tau_g: Arr) -> None:
+    """Tau = g + Jᵀ Σ W rows, tau_g = Jᵀ (the gyroscopic rows)."""
+    for c in range(J.shape[1]):
         s = g[c]
         sg = 0.0
         for r in range(6):
-            s += J[r, c] * (W[0, r] + W[1, r])
-            sg += J[r, c] * (W[2, r] + W[3, r])
+            s += J[r, c] * (W[W_APE_POSITION, r] + W[W_APE_ORIENTATION, r])
+            sg += J[r, c] * (W[W_GYRO_POSITION, r] + W[W_GYRO_ORIENTATION, r])
         tau[c] = s + sg
         tau_g[c] = sg
+
+
+@njit(cache=_CACHE)
+def task_begin(kin: Kin, vel: Vel, law: Arr, out: Arr) -> int:
+    """The first half of a task-law step: kinematics and the position APE; returns dim.
+
+    A path's ``task_step`` then writes v̄(p) into ``out[ST_V_BAR:ST_V_BAR + 3]`` (cleared
+    here) and calls :func:`task_finish`. Together they are Table 4.1's law (signs
+    corrected): tau = g + Jᵀ (W_ape_p + W_ape_o + W_gyro_p + W_gyro_o) and
+    tau_g = Jᵀ (W_gyro_p + W_gyro_o), with APE force K (x̄ − x) or K tanh(λ (x̄ − x)),
+    orientation APE γ e_o (full) or γ a × ā (axis), gyroscopic forces
+    k (v̄ ‖ẋ‖² − ẋ (ẋ·v̄)) and k_o (ω̄ ‖ω‖² − ω (ω·ω̄)).
+
+    Args:
+        kin: (J (6, nv) world-aligned frame Jacobian, x (3), R (3, 3)).
+        vel: (v measured, v_true, g gravity compensation), each (nv,).
+        law: Gains, modes and goal (``LAW_*``).
+        out: Task state, wrench, twists and torques (``ST_*``, ``OUT_*``).
+
+    """
+    st = out[0:ST_SIZE]
+    W = out[OUT_W : OUT_W + 24].reshape((4, 6))
+    for i in range(4):
+        for j in range(6):
+            W[i, j] = 0.0
+    dim = task_kinematics(kin, vel, law, st, out[OUT_TWIST : OUT_TWIST + 12])
+    ape_wrench(law, st, dim, W)
+    for i in range(3):
+        st[ST_V_BAR + i] = 0.0
+    return dim
+
+
+@njit(cache=_CACHE)
+def task_finish(kin: Kin, vel: Vel, law: Arr, out: Arr, dim: int) -> None:
+    """The second half of a task-law step, once v̄ is in ``out``: orientation, gyro, torques."""
+    J, _, R = kin
+    nv = J.shape[1]
+    st = out[0:ST_SIZE]
+    W = out[OUT_W : OUT_W + 24].reshape((4, 6))
+    orientation_ape(law, R, st, W)
+    gyro_wrench(law, st, dim, W)
+    # gyroscopic power with the true velocity (zero unless noise breaks it)
+    power = 0.0
+    for j in range(6):
+        power += out[OUT_TWIST + 6 + j] * (W[W_GYRO_POSITION, j] + W[W_GYRO_ORIENTATION, j])
+    st[ST_POWER] = power
+    joint_torques(J, vel[2], W, out[OUT_TAU : OUT_TAU + nv], out[OUT_TAU + nv : OUT_TAU + 2 * nv])
 
 
 @njit(cache=_CACHE)
@@ -243,25 +310,28 @@ def joint_law(
 
 
 @njit(cache=_CACHE)
-def task_gyro_factors(
-    J: np.ndarray, st: np.ndarray, mode: int, k_pg: float, k_og: float, U: np.ndarray, V: np.ndarray
-) -> None:
-    """U, V (nv × 4) with τ_g = U Vᵀ q̇ = Σ k (g hᵀ − h gᵀ) q̇, g = Jᵀ v̄, h = Jᵀ ẋ."""
+def task_gyro_factors(J: Arr, law: Arr, out: Arr, U: Arr, V: Arr) -> None:
+    """U, V (nv × 4) with τ_g = U Vᵀ q̇ = Σ k (g hᵀ − h gᵀ) q̇, g = Jᵀ v̄, h = Jᵀ ẋ.
+
+    Reads the task state the last :func:`task_law` left in ``out``.
+    """
     nv = J.shape[1]
-    if mode == MODE_PLANAR_POSE:
-        r0, r1, r2, dim = 0, 1, 5, 3
-    elif mode == MODE_PLANAR:
-        r0, r1, r2, dim = 0, 1, 2, 2
-    else:
-        r0, r1, r2, dim = 0, 1, 2, 3
+    dim, r0, r1, r2 = task_rows(int(law[LAW_MODE]))
+    k_pg, k_og = law[LAW_K_PG], law[LAW_K_OG]
+    if int(law[LAW_ORI]) == ORI_NONE:
+        k_og = 0.0
+    st = out
     for c in range(nv):
-        g = J[r0, c] * st[6] + J[r1, c] * st[7]
-        h = J[r0, c] * st[3] + J[r1, c] * st[4]
+        g = J[r0, c] * st[ST_V_BAR] + J[r1, c] * st[ST_V_BAR + 1]
+        h = J[r0, c] * st[ST_P_DOT] + J[r1, c] * st[ST_P_DOT + 1]
         if dim == 3:
-            g += J[r2, c] * st[8]
-            h += J[r2, c] * st[5]
-        go = J[3, c] * st[12] + J[4, c] * st[13] + J[5, c] * st[14]
-        ho = J[3, c] * st[9] + J[4, c] * st[10] + J[5, c] * st[11]
+            g += J[r2, c] * st[ST_V_BAR + 2]
+            h += J[r2, c] * st[ST_P_DOT + 2]
+        go = 0.0
+        ho = 0.0
+        for i in range(3):
+            go += J[3 + i, c] * st[ST_OMEGA_BAR + i]
+            ho += J[3 + i, c] * st[ST_OMEGA + i]
         U[c, 0] = k_pg * g
         U[c, 1] = -k_pg * h
         U[c, 2] = k_og * go

@@ -8,12 +8,10 @@ from typing import Protocol
 import numpy as np
 
 from gyrodemo.control import Controller
-from gyrodemo.fields import CircleField
 from gyrodemo.measures import (
     heading_error_deg,
     orientation_ape,
     rotation_error_deg,
-    segment_deviation,
     signed_angle_deg,
     tilt_deg,
 )
@@ -81,12 +79,11 @@ def compute_metrics(res: Run, ctrl: Controller) -> dict[str, float]:
         m["theta_max_deg"] = float(np.max(theta[tail]))
         m["theta_band_deg"] = float(np.max(np.abs(theta[tail])))
         return m
-    anchor = np.asarray(res.anchor[:dim_pos])
-    if sc.path == "line" or sc.path == "none":
-        m["path_length_desired_m"] = float(np.linalg.norm(goal_pos - anchor))
-        m["max_path_deviation_m"] = float(np.max(segment_deviation(pos, anchor, goal_pos)))
-    if sc.path == "circle" and isinstance(ctrl.field, CircleField):
-        m["max_contour_error_m"] = float(np.max(ctrl.field.contour_error(res.p[:, :dim_pos])))
+    path = ctrl.path
+    desired = path.desired_length(dim_pos)
+    if desired is not None:
+        m["path_length_desired_m"] = desired
+    m[path.deviation_metric] = float(np.max(path.deviation(res.p[:, :dim_pos])))
     if ctrl.planar_pose:
         theta_err = heading_error_deg(res.p[:, 2], ctrl.goal_theta)
         m["max_orientation_error_deg"] = float(np.max(theta_err))

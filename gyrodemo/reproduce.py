@@ -33,7 +33,7 @@ from gyrodemo.report.sweeps import (
     RHO_SWEEP_2DOF,
     planar3_links_m,
 )
-from gyrodemo.scenario import Scenario, scenario
+from gyrodemo.scenario import FIELD_NAMES, Scenario, scenario, with_changes
 from gyrodemo.simulation import Result, SimulationDiverged, simulate
 
 
@@ -86,7 +86,7 @@ def plan(quick: bool = False) -> dict[str, Scenario]:
     jobs: dict[str, Scenario] = {}
 
     def add(run_id: str, base: str, **changes: Any) -> None:
-        sc = dataclasses.replace(scenario(base), **changes) if changes else scenario(base)
+        sc = with_changes(scenario(base), **changes) if changes else scenario(base)
         jobs[run_id] = _shorten(sc, quick)
 
     add("tj-starts", "tj-starts")
@@ -230,9 +230,9 @@ def to_json(
     out: dict[str, Any] = {}
     for run_id, res in results.items():
         params = {
-            f.name: getattr(res.scenario, f.name)
-            for f in dataclasses.fields(res.scenario)
-            if f.name not in ("thesis", "notes", "description")
+            name: res.scenario.value(name)
+            for name in FIELD_NAMES
+            if name not in ("thesis", "notes", "description")
         }
         metrics = dict(res.metrics)
         metrics.update(extra.get(run_id, {}))

@@ -16,7 +16,7 @@ import numpy as np
 import pinocchio as pin
 
 from gyrodemo.messages import quote
-from gyrodemo.paths import example_robot_data_dir, robots_dir
+from gyrodemo.resources import example_robot_data_dir, robots_dir
 
 
 @dataclasses.dataclass(frozen=True)

@@ -19,9 +19,12 @@ from typing import Any, Literal, TypeGuard, get_origin, get_type_hints
 
 import numpy as np
 
+from gyrodemo import paths
 from gyrodemo.errors import InvalidScenario
 from gyrodemo.messages import quote
-from gyrodemo.paths import scenarios_dir
+from gyrodemo.params import Param
+from gyrodemo.params import Value as ParamValue
+from gyrodemo.resources import scenarios_dir
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -31,7 +34,8 @@ else:  # pragma: no cover
 Vec = tuple[float, ...]
 Orientation = Literal["none", "full", "axis", "planar"]
 ApeShape = Literal["quadratic", "logcosh"]
-PathKind = Literal["line", "circle", "none"]
+PathKind = str
+"""A registered path kind (:func:`gyrodemo.paths.path_kinds`)."""
 Law = Literal["task", "joint"]
 
 
@@ -80,19 +84,11 @@ class Scenario:
     k_og: float = 0.0
     """Orientation gyroscopic gain k_o^g."""
     path: PathKind = "line"
-    rho: float = 100.0
-    """Rectilinear field sharpness ρ: how hard the field points back at the line."""
-    circle_center: Vec | None = None
-    """Circle centre (None = the centre that puts start and goal on the circle, short arc)."""
-    circle_radius: float = 0.18
-    alpha: float = 100.0
-    """Circle field pull onto the circle."""
-    beta: float = 5.0
-    """Circle field travel rate (sign = direction)."""
-    circle_stretch: Vec = (1.0, 1.0)
-    """Ellipse: stretch of the circle along its local x and y."""
-    circle_angle_rad: float = 0.0
-    """Ellipse: rotation of the stretch axes about the plane normal."""
+    """The desired path: a kind registered in :mod:`gyrodemo.paths` (line, circle, none, ...)."""
+    path_params: tuple[tuple[str, ParamValue], ...] = ()
+    """The path parameters this scenario sets, as sorted (flat name, value) pairs; the rest
+    take their declared defaults. Read one with :meth:`value`; set them by their flat names
+    (``rho``, ``circle_radius``, ...) in TOML, ``--set`` or :func:`with_changes`."""
     q_bar: Vec = ()
     """Joint-space desired velocity direction q̄ (law='joint')."""
     k_jg: float = 0.0
@@ -132,10 +128,23 @@ class Scenario:
     twin_of: str = ""
     """For a k^g = 0 twin: the gyroscopic scenario it mirrors."""
 
+    def value(self, name: str) -> Any:
+        """The value of the field or path parameter with flat name ``name``.
+
+        Raises:
+            InvalidScenario: No field or path parameter has that name.
+
+        """
+        if name in _DATACLASS_FIELDS:
+            return getattr(self, name)
+        param = paths.path_params().get(name)
+        if param is None:
+            raise InvalidScenario(f"unknown scenario field {quote(name)}")
+        return dict(self.path_params).get(name, param.default)
+
 
 ORIENTATIONS = ("none", "full", "axis", "planar")
 APE_SHAPES = ("quadratic", "logcosh")
-PATH_KINDS = ("line", "circle", "none")
 LAWS = ("task", "joint")
 
 #: Valid ranges of the numeric fields: sliders use them, ``validate`` enforces them.
@@ -148,12 +157,6 @@ PARAM_RANGES: dict[str, tuple[float, float]] = {
     "C_d": (0.0, 50.0),
     "k_pg": (0.0, 1000.0),
     "k_og": (0.0, 1000.0),
-    "rho": (0.0, 1000.0),
-    "circle_radius": (0.01, 2.0),
-    "alpha": (0.0, 1000.0),
-    "beta": (-50.0, 50.0),
-    "circle_stretch": (0.1, 10.0),
-    "circle_angle_rad": (-math.pi, math.pi),
     "k_jg": (0.0, 1000.0),
     "dt_s": (1e-5, 0.01),
     "control_rate_hz": (0.0, 100_000.0),
@@ -168,16 +171,28 @@ PARAM_RANGES: dict[str, tuple[float, float]] = {
     "goal_tolerance_m": (1e-5, 1.0),
 }
 
+PARAM_RANGES.update({name: (p.low, p.high) for name, p in paths.path_params().items()})
+
 _CHOICES: dict[str, tuple[str, ...]] = {
     "orientation": ORIENTATIONS,
     "ape": APE_SHAPES,
-    "path": PATH_KINDS,
     "law": LAWS,
 }
 
-FIELD_NAMES: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(Scenario))
+
+def _choices(name: str) -> tuple[str, ...]:
+    return paths.path_kinds() if name == "path" else _CHOICES[name]
+
+
+_DATACLASS_FIELDS: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(Scenario))
+_PATH_PARAM_NAMES: tuple[str, ...] = tuple(paths.path_params())
+FIELD_NAMES: tuple[str, ...] = (
+    *(f for f in _DATACLASS_FIELDS if f != "path_params"),
+    *_PATH_PARAM_NAMES,
+)
+"""Every flat name a scenario file may set: the fields and the registered path parameters."""
 SETTABLE_FIELDS: tuple[str, ...] = tuple(f for f in FIELD_NAMES if f not in ("name", "thesis"))
-"""The fields :func:`with_changes` (and ``gyrodemo run --set``) may change."""
+"""The flat names :func:`with_changes` (and ``gyrodemo run --set``) may change."""
 
 Kind = Literal[
     "text",
@@ -190,13 +205,15 @@ Kind = Literal[
     "optional_vector",
     "rotation",
     "table",
+    "params",
 ]
 """What a field holds, read off its annotation: it decides how a field is parsed and checked.
 
 text: a string; choice: one of a few strings; number: one real number; whole: an integer;
 flag: True or False; gain: one number or a tuple of them (one per axis or joint); vector: a
 tuple of numbers (``()`` = the default); optional_vector: None or a tuple of numbers;
-rotation: None or a 3x3 matrix as 3 rows; table: a mapping of metric names to numbers.
+rotation: None or a 3x3 matrix as 3 rows; table: a mapping of metric names to numbers;
+params: the path parameters, checked by their own declarations.
 """
 
 _KIND_OF_TYPE: dict[object, Kind] = {
@@ -209,10 +226,13 @@ _KIND_OF_TYPE: dict[object, Kind] = {
     Vec | None: "optional_vector",
     tuple[Vec, ...] | None: "rotation",
     Mapping[str, float]: "table",
+    tuple[tuple[str, ParamValue], ...]: "params",
 }
 
 
 def _kind_of(name: str, hint: object) -> Kind:
+    if name == "path":
+        return "choice"
     if get_origin(hint) is Literal:
         return "choice"
     try:
@@ -226,13 +246,25 @@ FIELD_KINDS: dict[str, Kind] = {
     name: _kind_of(name, hint) for name, hint in get_type_hints(Scenario).items()
 }
 
+
+def _param_kind(param: Param) -> Kind:
+    if not param.is_vector:
+        return "number"
+    return "optional_vector" if param.optional else "vector"
+
+
+def _kind_of_name(name: str) -> Kind:
+    """The kind of a flat name: a field's, or a path parameter's from its declaration."""
+    param = paths.path_params().get(name)
+    return FIELD_KINDS[name] if param is None else _param_kind(param)
+
+
 #: Allowed entry counts of the vector fields whose length does not depend on the robot.
 _LENGTHS: dict[str, tuple[int, ...]] = {
     "goal_position": (0, 2, 3),
     "goal_axis": (3,),
-    "circle_center": (2, 3),
-    "circle_stretch": (2,),
 }
+_LENGTHS.update({n: p.lengths for n, p in paths.path_params().items() if p.is_vector})
 _GOAL_POSITION_LIMIT_M = 10.0
 _NONE_WORDS = ("none", "")
 
@@ -293,7 +325,7 @@ def _check_field(name: str, kind: Kind, value: object) -> None:
         if not isinstance(value, str):
             raise InvalidScenario(f"{name} must be a string, got {quote(value)}")
     elif kind == "choice":
-        choices = _CHOICES[name]
+        choices = _choices(name)
         if not isinstance(value, str) or value not in choices:
             raise InvalidScenario(
                 f"{name}={quote(value)} is not valid; choose one of {', '.join(choices)}"
@@ -348,6 +380,40 @@ def _check_field(name: str, kind: Kind, value: object) -> None:
             raise InvalidScenario(
                 f"{name} must be a mapping of metric name to number, got {quote(value)}"
             )
+    elif kind == "params":
+        _check_path_params(value)
+
+
+def _check_path_params(value: object) -> None:
+    declared = paths.path_params()
+    if not isinstance(value, tuple) or not all(
+        isinstance(pair, tuple) and len(pair) == 2 and isinstance(pair[0], str) for pair in value
+    ):
+        raise InvalidScenario(
+            f"path_params must be (name, value) pairs, got {quote(value)}; set path"
+            " parameters by their own names"
+        )
+    for name, item in value:
+        param = declared.get(name)
+        if param is None:
+            raise InvalidScenario(
+                f"unknown path parameter {quote(name)}; valid: {', '.join(declared)}"
+            )
+        param.check(item)
+
+
+def _with_path_params(sc: Scenario, changes: Mapping[str, Any]) -> Scenario:
+    """``sc`` with the path parameters in ``changes`` set (checked; defaults dropped)."""
+    declared = paths.path_params()
+    merged = dict(sc.path_params)
+    for name, item in changes.items():
+        param = declared[name]
+        checked = param.check(item)
+        if checked == param.default:
+            merged.pop(name, None)
+        else:
+            merged[name] = checked
+    return dataclasses.replace(sc, path_params=tuple(sorted(merged.items())))
 
 
 def validate(sc: Scenario) -> Scenario:
@@ -390,16 +456,19 @@ def with_changes(sc: Scenario, **changes: Any) -> Scenario:
 
     """
     parsed: dict[str, Any] = {}
+    path_changes: dict[str, Any] = {}
+    declared = paths.path_params()
     for key, value in changes.items():
-        if key not in SETTABLE_FIELDS:
+        if key not in SETTABLE_FIELDS and key not in declared:
             raise InvalidScenario(
                 f"unknown scenario field {quote(key)}; valid fields: {', '.join(SETTABLE_FIELDS)}"
             )
-        kind = FIELD_KINDS[key]
-        parsed[key] = (
+        kind = _kind_of_name(key)
+        converted = (
             _parse_text(key, kind, value) if isinstance(value, str) else _convert(kind, value)
         )
-    return validate(dataclasses.replace(sc, **parsed))
+        (path_changes if key in declared else parsed)[key] = converted
+    return validate(_with_path_params(dataclasses.replace(sc, **parsed), path_changes))
 
 
 def _convert(kind: Kind, value: Any) -> Any:
@@ -565,15 +634,19 @@ def load_scenario_file(path: str | Path) -> Scenario:
     path = Path(path)
     raw = _read_toml(path)
     raw["name"] = raw.get("name", path.stem)
-    unknown = sorted(set(raw) - set(FIELD_NAMES))
+    declared = paths.path_params()
+    unknown = sorted(set(raw) - set(FIELD_NAMES) - set(declared))
     if unknown:
         raise InvalidScenario(
             f"{path.name}: unknown keys {unknown}; valid keys: {', '.join(FIELD_NAMES)}"
         )
     fields: dict[str, Any] = {
-        k: (dict(v) if isinstance(v, dict) else _convert(FIELD_KINDS[k], v)) for k, v in raw.items()
+        k: (dict(v) if isinstance(v, dict) else _convert(FIELD_KINDS[k], v))
+        for k, v in raw.items()
+        if k not in declared
     }
+    path_values = {k: _convert(_kind_of_name(k), v) for k, v in raw.items() if k in declared}
     try:
-        return validate(Scenario(**fields))
+        return validate(_with_path_params(Scenario(**fields), path_values))
     except ValueError as err:
         raise InvalidScenario(f"{path.name}: {err}") from None

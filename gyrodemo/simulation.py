@@ -148,6 +148,8 @@ class Simulator:
         self.rng = np.random.default_rng(sc.seed)
         self.gyro_power = 0.0
         self.controlled = False
+        self.q_before, self.v_before = self.q, self.v
+        """The state at the start of the last step (what a control step then measured)."""
 
     # ------------------------------------------------------------------ stepping
     def _measure(self) -> tuple[np.ndarray, np.ndarray]:
@@ -170,7 +172,7 @@ class Simulator:
     def _control(self) -> None:
         q, v = self._measure()
         ctrl = self.controller
-        tau = ctrl._run_law(q, v, self.v)
+        tau = ctrl.compute(q, v, self.v).tau
         if self.digital_damping:
             tau = tau - self.C_d * v
         self.gyro_power = ctrl.gyro_power
@@ -233,7 +235,7 @@ class Simulator:
                 time_s=self.t,
             )
         self.tau = tau
-        self._q_prev, self._v_prev = q, v
+        self.q_before, self.v_before = q, v
         self.q = pin.integrate(self.model, q, dq)
         self.v = v_new
         self.t += dt
@@ -331,6 +333,7 @@ def simulate(scenario: Scenario, robot: Robot | None = None) -> Result:
     log_pw = np.empty(n_log)
     log_tg = np.empty((n_log, nv))
     k = 0
+    step = ctrl.step
     diverged: SimulationDiverged | None = None
     for _ in range(n_steps):
         try:
@@ -342,15 +345,15 @@ def simulate(scenario: Scenario, robot: Robot | None = None) -> Result:
             # the state the controller saw, and what it computed from it
             log_t[k] = sim.t - sim.dt
             log_pw[k] = sim.gyro_power
-            log_q[k] = sim._q_prev
-            log_v[k] = sim._v_prev
+            log_q[k] = sim.q_before
+            log_v[k] = sim.v_before
             log_tau[k] = sim.tau
-            log_tg[k] = ctrl._tau_gyro
+            log_tg[k] = step.tau_gyro
             if not ctrl.joint_law:
                 log_x[k] = ctrl._x
                 log_R[k] = ctrl._R
-                log_p[k] = ctrl._st[0:dim]
-                log_vb[k] = ctrl._st[6 : 6 + dim]
+                log_p[k] = step.p[:dim]
+                log_vb[k] = step.v_bar[:dim]
             k += 1
     arrays = (log_t, log_q, log_v, log_tau, log_x, log_R, log_p, log_vb, log_pw, log_tg)
     t, q, v, tau, x, R, p, vb, pw, tg = (a[:k] for a in arrays)

@@ -14,7 +14,7 @@ ROBOTS = gd.robot_names()
 
 
 def gyro_scenario(robot: gd.Robot, orientation: str) -> gd.Scenario:
-    return gd.Scenario(
+    sc = gd.Scenario(
         name="test",
         robot=robot.name,
         orientation=orientation,
@@ -24,8 +24,8 @@ def gyro_scenario(robot: gd.Robot, orientation: str) -> gd.Scenario:
         C_d=0.3,
         k_pg=40.0,
         k_og=15.0,
-        rho=20.0,
     )
+    return gd.with_changes(sc, rho=20.0)
 
 
 def random_state(robot: gd.Robot, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
@@ -134,7 +134,7 @@ def test_orientation_terms_follow_the_rotation_vector_for_small_errors(orientati
         expected = w - (w @ R[:, 2]) * R[:, 2]  # rotation about the axis itself is free
     ctrl = gd.Controller(robot, sc)
     ctrl.torque(q, np.zeros(robot.nv))
-    torque = ctrl._W[1, 3:6]
+    torque = ctrl.step.wrench[1, 3:6]
     assert np.allclose(torque, 2.0 * expected, rtol=2e-3, atol=1e-10)
     assert np.allclose(ctrl.last.omega_bar, expected, rtol=2e-3, atol=1e-10)
 
@@ -145,7 +145,7 @@ def test_gyroscopic_force_turns_velocity_toward_field(side: float) -> None:
     # (rho = 0): the angle between ẋ and v̄ must shrink from 60°, from either side. The
     # misprinted sign (ẋ v̄ᵀ − v̄ ẋᵀ) ẋ would turn it away; without the force it stays.
     robot = gd.load_robot("planar2")
-    base = dataclasses.replace(
+    base = gd.with_changes(
         gd.scenario("line-2dof"),
         K_p=0.0,
         C_d=0.0,
@@ -159,7 +159,7 @@ def test_gyroscopic_force_turns_velocity_toward_field(side: float) -> None:
     data = robot.model.createData()
     frame, lwa = robot.ee_frame_id, pin.LOCAL_WORLD_ALIGNED
     J0 = pin.computeFrameJacobian(robot.model, data, ctrl.q0, frame, lwa)[:2]
-    v_bar = ctrl.field(robot.ee_position(ctrl.q0))
+    v_bar = ctrl.path(robot.ee_position(ctrl.q0))
     c, s = np.cos(np.radians(60)), side * np.sin(np.radians(60))
     xdot = 0.3 * np.array([c * v_bar[0] - s * v_bar[1], s * v_bar[0] + c * v_bar[1]])
     v0 = np.linalg.solve(J0, xdot)
@@ -237,7 +237,7 @@ def test_goal_moves_and_line_reanchors_at_current_position() -> None:
     here = sim.controller.last.x
     sim.controller.set_goal([-0.4, 0.2, 0.1])
     assert np.allclose(sim.controller.anchor, here)
-    assert np.allclose(sim.controller.field.goal, [-0.4, 0.2, 0.1])
+    assert np.allclose(sim.controller.path.goal, [-0.4, 0.2, 0.1])
 
 
 @pytest.mark.parametrize(

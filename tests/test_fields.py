@@ -5,7 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gyrodemo.fields import CircleField, LineField, circle_through
+from gyrodemo.paths.circle import CirclePath as CircleField
+from gyrodemo.paths.circle import circle_through
+from gyrodemo.paths.line import LinePath as LineField
 
 
 @pytest.mark.parametrize("dim", [2, 3])

@@ -12,7 +12,7 @@ import pytest
 
 import gyrodemo as gd
 from gyrodemo.app import lessons, viser_compat
-from gyrodemo.paths import robots_dir, scenarios_dir
+from gyrodemo.resources import robots_dir, scenarios_dir
 
 REPO = Path(__file__).resolve().parents[1]
 

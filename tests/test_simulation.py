@@ -223,8 +223,8 @@ def test_velocity_filter_smooths_noise() -> None:
     for _ in range(1000):
         noisy.step()
         filtered.step()
-        err_noisy.append(noisy.v_measured - noisy._v_prev)
-        err_filtered.append(filtered.v_measured - filtered._v_prev)
+        err_noisy.append(noisy.v_measured - noisy.v_before)
+        err_filtered.append(filtered.v_measured - filtered.v_before)
     assert np.std(err_filtered) < 0.5 * np.std(err_noisy)
 
 
@@ -300,7 +300,7 @@ def test_digital_damping_is_held_by_the_controller() -> None:
     for _ in range(21):  # control steps at 0, 10 and 20 ms
         sim.step()
     held = sim.tau_hold.copy()
-    q20, v20 = sim._q_prev, sim.v_measured
+    q20, v20 = sim.q_before, sim.v_measured
     assert np.linalg.norm(v20) > 1e-3
-    expected = sim.controller._run_law(q20, v20).copy() - 0.5 * v20
+    expected = sim.controller.compute(q20, v20).tau.copy() - 0.5 * v20
     assert np.allclose(held, expected)

@@ -8,7 +8,7 @@ import numpy as np
 
 from gyrodemo import figures
 from gyrodemo.control import Controller
-from gyrodemo.fields import CircleField
+from gyrodemo.paths.circle import CirclePath
 from gyrodemo.report.rows import Extra, Row, Runs, Section, cm, kpg_sweep_row, m, start_label
 from gyrodemo.report.sweeps import (
     EXTRA_STARTS_3DOF,
@@ -327,10 +327,10 @@ def section_circle(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
         fig_dir / "circle-3dof.png",
     )
     ctrl = Controller(load_robot("planar3"), g.scenario)
-    assert isinstance(ctrl.field, CircleField)  # the preset's path is a circle
-    err = ctrl.field.contour_error(g.p)
+    assert isinstance(ctrl.path, CirclePath)  # the preset's path is a circle
+    err = ctrl.path.deviation(g.p)
     t_max = float(g.t[int(np.argmax(err))])
-    c = np.asarray(ctrl.field.center[:2])
+    c = np.asarray(ctrl.path.center[:2])
     tangent_angle = _chord_tangent_angle(g.anchor[:2], g.goal[:2], c)
     extra.setdefault("circle-3dof", {})["time_of_max_contour_error_s"] = t_max
     rows = [

@@ -61,6 +61,7 @@ def _rpy_at_max_ape(res: Result) -> tuple[float, float, float, float]:
 def section_wam7_full(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
     """Figs 4.3/4.5: the 7-DoF WAM with full orientation, k^g = 0 vs gyroscopic."""
     tj, gy = runs["wam7-tj-full"], runs["wam7-gyro-full"]
+    rho = gy.scenario.value("rho")
     figures.plot_wam(
         gy,
         tj,
@@ -134,7 +135,7 @@ def section_wam7_full(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
         "q₀ = (−3.11, 2.28, −1.44, 2.18, −0.91, 1.27, 2.10), wrist centre as the end point, "
         "shoulder "
         "base frame; quadratic K_p = 10 I, K_o = I, C_d = diag(2.5, 2.5, 0.5, 0.5, 0.1, 0.1, 0.1); "
-        f"gyroscopic k_p^g = 30, k_o^g = 10, full ω̄ (4.15). ρ = {gy.scenario.rho:g} is ours "
+        f"gyroscopic k_p^g = 30, k_o^g = 10, full ω̄ (4.15). ρ = {rho:g} is ours "
         "(not printed)."
     )
     return Section(
@@ -155,10 +156,11 @@ def section_wam7_full(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
 def _wam7_dev_note(gy: Result, tj: Result) -> str:
     dev = segment_deviation(gy.x, gy.anchor, gy.goal)
     i = int(np.argmax(dev))
+    rho = gy.scenario.value("rho")
     return (
         f"Peak at t = {gy.t[i]:.2f} s (k^g = 0: {cm(m(tj, 'max_path_deviation_m'))} cm). ρ "
         "is not printed "
-        f"for Figs 4.5/4.6 (ours {gy.scenario.rho:g}); full pose: ρ = 50 gives 4.7 cm, 100 "
+        f"for Figs 4.5/4.6 (ours {rho:g}); full pose: ρ = 50 gives 4.7 cm, 100 "
         "4.0 cm, 200 3.8 cm, "
         "so ρ alone does not close the gap; the rest we attribute to the WAM model (link "
         "inertias from libbarrett, no rotor inertia; "
