@@ -17,6 +17,7 @@ BUILT_IN: tuple[str, ...] = (
     "gyrodemo.paths.line",
     "gyrodemo.paths.circle",
     "gyrodemo.paths.no_path",
+    "gyrodemo.paths.ellipse",
 )
 """The shipped path modules, each exposing its class as ``PATH``: one line per path."""
 
