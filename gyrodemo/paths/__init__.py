@@ -18,6 +18,7 @@ BUILT_IN: tuple[str, ...] = (
     "gyrodemo.paths.circle",
     "gyrodemo.paths.no_path",
     "gyrodemo.paths.ellipse",
+    "gyrodemo.paths.polyline",
 )
 """The shipped path modules, each exposing its class as ``PATH``: one line per path."""
 
