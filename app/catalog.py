@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 
 import gyrodemo as gd
+from gyrodemo import orientations
 
 DEFAULT_SCENARIO = "wam7-gyro-axis"
 """The 7-DoF WAM carrying a 'cup' along a straight line: the ghost (k^g = 0) visibly
@@ -35,11 +36,8 @@ def adapt(sc: gd.Scenario, robot: str) -> gd.Scenario:
     if sc.robot == robot:
         return sc
     spec = gd.load_robot(robot)
-    orientation = sc.orientation
-    if spec.planar and orientation in ("full", "axis"):
-        orientation = "none"
-    if not spec.planar and orientation == "planar":
-        orientation = "none"
+    takes = orientations.modes_for(planar=spec.planar)
+    orientation = sc.orientation if sc.orientation in takes else "none"
     return gd.with_changes(
         dataclasses.replace(
             sc,

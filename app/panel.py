@@ -31,7 +31,7 @@ from typing import TYPE_CHECKING, Any
 import viser
 
 import gyrodemo as gd
-from gyrodemo import paths
+from gyrodemo import orientations, paths
 from gyrodemo.messages import quote
 
 from .inbound import Gate
@@ -325,7 +325,7 @@ class Panel:
             dd["scenario"].options = options
         self._put(dd["scenario"], sc.name)
         self._put(dd["robot"], sc.robot)
-        orient = ("none", "planar") if snap.robot.planar else ("none", "full", "axis")
+        orient = orientations.modes_for(planar=snap.robot.planar)
         if tuple(dd["orientation"].options) != orient:
             dd["orientation"].options = orient
         for key in ("ape", "orientation", "path"):
@@ -448,7 +448,7 @@ def make_panel(
             (
                 "orientation",
                 "Orientation",
-                ("none", "full", "axis") if not session.robot.planar else ("none", "planar"),
+                orientations.modes_for(planar=session.robot.planar),
             ),
             ("path", "Path", paths.path_kinds()),
         ):

@@ -135,7 +135,7 @@ def charts_for(snap: Snapshot) -> dict[str, tuple[str, list[Series]]]:
     if joint and "theta_min_deg" not in snap.scenario.thesis:  # no band to show
         title, series = charts["theta"]
         charts["theta"] = (title, [s for s in series if not str(s[1]).startswith("band")])
-    if not joint and snap.scenario.orientation == "none":
+    if not joint and gd.orientation_mode(snap.scenario.orientation).goal_kind == "none":
         del charts["orientation"]
     return charts
 

@@ -74,16 +74,12 @@ def path_deviation(ctrl: gd.Controller, x: np.ndarray) -> float:
 
 
 def orientation_error_deg(ctrl: gd.Controller, R: np.ndarray) -> float:
-    """Tilt of the EEF axis (one-axis), rotation angle (full) or θ error (planar), degrees."""
-    mode = ctrl.orientation
-    if mode == "axis":
-        return float(measures.tilt_deg(R[:, 2], ctrl.goal_axis))
-    if mode == "full":
-        return float(measures.rotation_error_deg(R, ctrl.R_goal))
-    if mode == "planar":
-        theta = ctrl.task_point(np.zeros(3), R)[2]
-        return float(measures.heading_error_deg(theta, ctrl.goal_theta))
-    return math.nan
+    """The orientation mode's error, degrees: tilt (axis), rotation angle (full), θ (planar).
+
+    nan when the mode has no goal.
+    """
+    theta = ctrl.task_point(np.zeros(3), R)[2] if ctrl.planar_pose else math.nan
+    return float(ctrl.mode.error_deg(R, np.asarray(theta), ctrl.orientation_goal))
 
 
 def energy(sim: gd.Simulator) -> tuple[float, float]:

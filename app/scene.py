@@ -17,6 +17,7 @@ import numpy as np
 import viser
 
 import gyrodemo as gd
+from gyrodemo.orientations.base import GoalKind
 from gyrodemo.rotations import wxyz_from_matrix
 
 from .catalog import ghost_of
@@ -81,6 +82,11 @@ def ground_height(robot: gd.Robot) -> float:
     if robot.name.startswith("wam"):
         return -0.346
     return -0.05 if robot.planar else 0.0
+
+
+def goal_kind(snap: Snapshot) -> GoalKind:
+    """What the orientation goal is (none, rotation, axis, angle): it shapes the gizmo."""
+    return gd.orientation_mode(snap.scenario.orientation).goal_kind
 
 
 def goal_matters(sc: gd.Scenario) -> bool:
@@ -510,7 +516,7 @@ class Scene:
             radius=0.035,
             height=0.08,
             color=(250, 250, 250),
-            visible=snap.scenario.orientation == "axis",
+            visible=goal_kind(snap) == "axis",
         )
         self._view = view_direction(snap)
         self._snap = snap
@@ -579,7 +585,7 @@ class Scene:
         )
         self._marker_goal = (snap.goal.copy(), snap.goal_rotation.copy())
         scene.add_icosphere("/goal/ball", radius=0.11 * size, color=GOAL_RGB)
-        if snap.scenario.orientation == "axis":
+        if goal_kind(snap) == "axis":
             scene.add_arrows(
                 "/goal/axis",
                 np.array([[[0, 0, 0], [0, 0, 0.67 * size]]]),
@@ -628,8 +634,9 @@ class Scene:
                 self.gate.unregister_gizmo("/goal", owner=client.client_id)
             return
         planar = snap.robot.planar
-        planar_pose = snap.scenario.orientation == "planar"
-        rot = snap.scenario.orientation in ("full", "axis") or planar_pose
+        kind = goal_kind(snap)
+        planar_pose = kind == "angle"
+        rot = kind != "none"
         reach = snap.reach
         free = (-1000.0, 1000.0)  # rotations
         lim = [(float(c - 1.25 * reach.outer), float(c + 1.25 * reach.outer)) for c in reach.centre]

@@ -20,6 +20,7 @@ from typing import Literal
 import numpy as np
 
 import gyrodemo as gd
+from gyrodemo.orientations.base import FrameGoal
 
 from . import catalog, probe
 from .intent import Intent, Pending
@@ -376,17 +377,11 @@ class Session:
     def _set_goal(self, position: np.ndarray, rotation: np.ndarray | None) -> None:
         position = self.reach.clamp(position)  # a far drag aims at the edge of the reach
         pos = position[:2] if self._robot.planar else position
-        mode = self._scenario.orientation
-        rot = rotation if mode == "full" else None
-        axis = rotation[:, 2] if (mode == "axis" and rotation is not None) else None
-        # planar pose: the gizmo's yaw is the goal θ
-        theta = (
-            math.atan2(rotation[1, 0], rotation[0, 0])
-            if mode == "planar" and rotation is not None
-            else None
-        )
+        # the mode says what a turned gizmo sets: R̄ (full), ā (axis), θ̄ (planar pose)
+        mode = gd.orientation_mode(self._scenario.orientation)
+        goal = mode.from_frame(rotation) if rotation is not None else FrameGoal()
         for arm in (self._main, self._ghost):
-            arm.sim.controller.set_goal(pos, rot, axis, theta=theta)
+            arm.sim.controller.set_goal(pos, goal.rotation, goal.axis, theta=goal.theta)
         # retargeted online: a new motion starts here, the loop waits for it to settle
         self._motion_t0 = self._main.sim.t
         self._settled_s = 0.0
@@ -474,20 +469,5 @@ def _settled(sim: gd.Simulator) -> bool:
 
 
 def goal_frame(ctrl: gd.Controller) -> np.ndarray:
-    """The goal gizmo's frame: the goal rotation, or (one-axis mode) a frame on the axis."""
-    if ctrl.orientation == "axis":
-        return _axis_frame(ctrl.goal_axis, ctrl.R_goal)
-    if ctrl.planar_pose:
-        c, s = math.cos(ctrl.goal_theta), math.sin(ctrl.goal_theta)
-        return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    return ctrl.R_goal
-
-
-def _axis_frame(axis: np.ndarray, R: np.ndarray) -> np.ndarray:
-    """A rotation whose z column is ``axis``, as close to ``R`` as possible."""
-    z = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
-    x = R[:, 0] - (R[:, 0] @ z) * z
-    if np.linalg.norm(x) < 1e-6:
-        x = np.cross([0.0, 1.0, 0.0], z)
-    x /= np.linalg.norm(x)
-    return np.column_stack([x, np.cross(z, x), z])
+    """The goal gizmo's frame: the goal rotation, or a frame on the axis or the angle."""
+    return ctrl.mode.frame(ctrl.orientation_goal)

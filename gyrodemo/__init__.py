@@ -13,6 +13,8 @@ __version__ = "0.1.0"
 
 from gyrodemo.control import TERM_NAMES, Controller, ControlStep
 from gyrodemo.errors import GyrodemoError, InvalidScenario, SimulationDiverged
+from gyrodemo.orientations import orientation_kinds, orientation_mode
+from gyrodemo.paths import path_kinds, path_type
 from gyrodemo.robots import Robot, load_robot, robot_names
 from gyrodemo.scenario import (
     PARAM_RANGES,
@@ -40,6 +42,10 @@ __all__ = [
     "Simulator",
     "load_robot",
     "load_scenario_file",
+    "orientation_kinds",
+    "orientation_mode",
+    "path_kinds",
+    "path_type",
     "robot_names",
     "scenario",
     "scenario_names",

@@ -7,7 +7,7 @@ and gyroscopic forces F^g = k^g ẋ × (v̄ × ẋ) = k^g (v̄ ‖ẋ‖² − �
 velocity toward the desired field v̄ while doing no work (q̇ᵀ Jᵀ F^g = ẋᵀ F^g = 0).
 
 The task-space parts are summed into one world-frame wrench W and mapped once by Jᵀ, in
-one compiled call (the path's ``task_step``, built on ``gyrodemo.kernels.task_begin``), so a
+one compiled call (the step kernel of its path and orientation mode, ``gyrodemo.compose``), so a
 control step costs one Jacobian, one gravity call and that kernel. Its outputs are read
 through :class:`ControlStep`.
 """
@@ -22,9 +22,10 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
-from gyrodemo import kernels, paths
+from gyrodemo import compose, kernels, orientations, paths
 from gyrodemo.measures import wrap_angle
 from gyrodemo.messages import quote
+from gyrodemo.orientations.base import OrientationGoal, OrientationMode
 from gyrodemo.paths.base import Floats, Path
 from gyrodemo.robots import Robot
 from gyrodemo.scenario import Scenario, validate
@@ -185,11 +186,15 @@ class Controller:
     # ------------------------------------------------------------------ set-up
     def _apply_gains(self, sc: Scenario) -> None:
         robot, nv = self.robot, self.nv
-        self.planar_pose = robot.planar and sc.orientation == "planar"
-        if sc.orientation == "planar" and not robot.planar:
-            raise ValueError("orientation='planar' needs a planar arm (planar2, planar3)")
-        if robot.planar and sc.orientation in ("full", "axis"):
-            raise ValueError("planar arms take orientation 'none' or 'planar'")
+        mode = orientations.orientation_mode(sc.orientation)
+        if robot.planar and not mode.planar_arms:
+            takes = " or ".join(repr(k) for k in orientations.modes_for(planar=True))
+            raise ValueError(f"planar arms take orientation {takes}")
+        if not robot.planar and not mode.spatial_arms:
+            raise ValueError(f"orientation={mode.kind!r} needs a planar arm (planar2, planar3)")
+        self.mode: OrientationMode = mode
+        """The orientation mode."""
+        self.planar_pose = robot.planar and mode.angle_in_task
         self.dim = 3 if (self.planar_pose or not robot.planar) else 2
         self.K = per_axis(sc.K_p, self.dim, "K_p").tolist()
         self.C_d = per_axis(sc.C_d, nv, "C_d")
@@ -197,26 +202,22 @@ class Controller:
         self.lam = float(sc.lam)
         self.gamma = float(sc.gamma)
         self.k_pg = float(sc.k_pg)
-        self.k_og = float(sc.k_og) if sc.orientation in ("full", "axis") else 0.0
+        self.k_og = float(sc.k_og) if mode.steers else 0.0
         self.orientation = sc.orientation
         self.joint_law = sc.law == "joint"
         self.k_jg = float(sc.k_jg)
         self.q_bar = per_axis(sc.q_bar or (1.0,) * nv, nv, "q_bar").tolist()
         self.gravity_compensation = sc.gravity_compensation and self._gravity_on
         self._q_bar = np.array(self.q_bar, dtype=float)
-        mode = (
+        task_mode = (
             kernels.MODE_PLANAR_POSE
             if self.planar_pose
             else kernels.MODE_PLANAR
             if robot.planar
             else kernels.MODE_SPATIAL
         )
-        ori = {"full": kernels.ORI_FULL, "axis": kernels.ORI_AXIS}.get(
-            sc.orientation, kernels.ORI_NONE
-        )
         law = self._law
-        law[kernels.LAW_MODE] = mode
-        law[kernels.LAW_ORI] = ori
+        law[kernels.LAW_MODE] = task_mode
         law[kernels.LAW_SHAPE] = kernels.SHAPE_LOGCOSH if self.logcosh else kernels.SHAPE_QUADRATIC
         law[kernels.LAW_LAM] = self.lam
         law[kernels.LAW_GAMMA] = self.gamma
@@ -229,7 +230,8 @@ class Controller:
         old = self.scenario
         self.scenario = validate(scenario)
         self._apply_gains(scenario)
-        if (scenario.orientation == "planar") != (old.orientation == "planar"):
+        angle_before = orientations.orientation_mode(old.orientation).angle_in_task
+        if self.mode.angle_in_task != angle_before:
             self.set_goal(self.goal_position, self.R_goal, self.goal_axis, anchor_p=None)
         else:
             self._build_field(self._anchor)
@@ -320,8 +322,13 @@ class Controller:
         values = {param.name: sc.value(param.name) for param in kind.params_declared}
         self.path: Path = kind.build(values, anchor, self.goal_task, planar=self.robot.planar)
         """The desired path, placed from the anchor to the goal."""
-        self._task_step = kind.task_step
+        self._task_step = compose.step_kernel(kind.__module__, type(self.mode).__module__)
         self._law[kernels.LAW_K_PG] = self.k_pg if kind.steers else 0.0
+
+    @property
+    def orientation_goal(self) -> OrientationGoal:
+        """The goal rotation R̄, axis ā and angle θ̄ (the mode reads the one it uses)."""
+        return OrientationGoal(self.R_goal, self.goal_axis, self.goal_theta)
 
     @property
     def anchor(self) -> list[float]:
@@ -550,16 +557,7 @@ class Controller:
             terms = [0.5 * k * ei * ei for k, ei in zip(self.K, e)]
         if self.planar_pose:
             return float(terms[0] + terms[1]), float(terms[2])
-        u_p = float(sum(terms))
-        if self.orientation == "full":
-            # Û_o = ½ tr(K_o (I − R̄ᵀR)), K_o = γ I
-            u_o = 0.5 * self.gamma * (3.0 - float(np.trace(self.R_goal.T @ R)))
-        elif self.orientation == "axis":
-            # Û_o = γ (1 − āᵀa): the potential whose force is γ J_oᵀ (a × ā), eq. 4.12
-            u_o = self.gamma * (1.0 - float(self.goal_axis @ R[:, 2]))
-        else:
-            u_o = 0.0
-        return u_p, u_o
+        return float(sum(terms)), self.mode.potential(R, self.orientation_goal, self.gamma)
 
     def potential(self, q: np.ndarray) -> float:
         """Û(q) = Û_p + Û_o at a configuration (J)."""

@@ -112,7 +112,7 @@ def _error_series(res: Result, quantity: str) -> np.ndarray:
     ctrl = Controller(_robot(res.scenario.robot), res.scenario)
     if quantity == "ape":
         return measures.orientation_ape(res.R, ctrl.R_goal)
-    axis = ctrl.goal_axis if res.scenario.orientation == "axis" else ctrl.R_goal[:, 2]
+    axis = ctrl.mode.frame(ctrl.orientation_goal)[:, 2]  # ā, or R̄'s z axis
     return measures.tilt_deg(res.R[:, :, 2], axis)
 
 
@@ -262,15 +262,11 @@ def plot_result(res: Result, path: Path) -> None:
     else:
         dim = 2 if planar else 3
         ax.plot(res.t, np.linalg.norm(res.x[:, :dim] - res.goal[:dim], axis=1), label="|x − x̄| (m)")
-        if res.scenario.orientation in ("full", "axis"):
-            q = "ape" if res.scenario.orientation == "full" else "tilt"
-            ax.plot(
-                res.t,
-                _error_series(res, q),
-                label="orientation APE" if q == "ape" else "tilt (deg)",
-            )
-        if res.scenario.orientation == "planar":
-            ax.plot(res.t, np.degrees(res.p[:, 2] - res.goal[2]), label="θ − θ̄ (deg)")
+        ctrl = Controller(_robot(res.scenario.robot), res.scenario)
+        if ctrl.mode.goal_kind != "none":
+            theta = res.p[:, 2] if ctrl.planar_pose else np.full(len(res.t), np.nan)
+            error = ctrl.mode.error_deg(res.R, theta, ctrl.orientation_goal)
+            ax.plot(res.t, error, label=f"{ctrl.mode.kind} orientation error (deg)")
         ax.legend(fontsize=8)
     ax.set_xlabel("t (s)")
     ax.grid(True, alpha=0.3)

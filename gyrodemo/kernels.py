@@ -7,18 +7,18 @@ are the single implementation of the law: ``Controller`` (and through it the app
 tests and the CLI) only packs parameters and unpacks results.
 
 The task-space law is composed of one small compiled function per term
-(:func:`task_kinematics`, :func:`ape_wrench`, :func:`orientation_ape`,
-:func:`gyro_wrench`, :func:`joint_torques`, run in order by :func:`task_begin` and
-:func:`task_finish`) and of the desired-velocity function of the path, which every path
-module compiles in between the two (``gyrodemo.paths``): each path's ``task_step`` is one
-compiled (and cached) function, so a control step is one compiled call, with no Python
-dispatch.
+(:func:`task_kinematics`, :func:`ape_wrench`, :func:`gyro_wrench`, :func:`joint_torques`,
+run in order by :func:`task_begin` and :func:`task_finish`), of the desired-velocity
+function of the path (``gyrodemo.paths``) and of the orientation mode's APE and ω̄
+(``gyrodemo.orientations``), which :mod:`gyrodemo.compose` puts between the two into one
+compiled (and cached) step kernel per (path, orientation) pair: a control step is one
+compiled call, with no Python dispatch.
 
 Layouts, by named index:
 
-- ``law`` (:data:`LAW_SIZE` floats): the task mode, orientation mode and APE shape (whole
-  numbers stored as floats), λ, k_p^g, γ, k_o^g, K (3), the goal task point (3), the goal
-  rotation R̄ by rows (9) and the goal axis ā (3). See the ``LAW_*`` constants.
+- ``law`` (:data:`LAW_SIZE` floats): the task mode and APE shape (whole numbers stored as
+  floats), λ, k_p^g, γ, k_o^g, K (3), the goal task point (3), the goal rotation R̄ by rows
+  (9) and the goal axis ā (3). See the ``LAW_*`` constants.
 - ``out`` (:func:`out_size` floats): the task state (``ST_*``, world frame), then the wrench
   W (4 rows of (force, torque), ``W_*``), the twists, then the held torque and its
   gyroscopic part. The step allocates nothing: Numba cannot cache a kernel that is
@@ -36,21 +36,19 @@ from numba import njit
 
 MODE_PLANAR, MODE_PLANAR_POSE, MODE_SPATIAL = 0, 1, 2
 """Task modes: (x, y); (x, y, θ) from Jacobian rows 0, 1, 5; (x, y, z)."""
-ORI_NONE, ORI_FULL, ORI_AXIS = 0, 1, 2
-"""Orientation modes: none, a full goal rotation R̄, a goal direction ā of the EEF z axis."""
 SHAPE_QUADRATIC, SHAPE_LOGCOSH = 0, 1
 """APE shapes: ½ K e² or K/λ log cosh(λ e)."""
 
-LAW_MODE, LAW_ORI, LAW_SHAPE, LAW_LAM, LAW_K_PG, LAW_GAMMA, LAW_K_OG = 0, 1, 2, 3, 4, 5, 6
-LAW_K = 7
+LAW_MODE, LAW_SHAPE, LAW_LAM, LAW_K_PG, LAW_GAMMA, LAW_K_OG = 0, 1, 2, 3, 4, 5
+LAW_K = 6
 """K (3): the APE stiffness per task axis."""
-LAW_GOAL = 10
+LAW_GOAL = 9
 """The goal task point (3)."""
-LAW_R_GOAL = 13
+LAW_R_GOAL = 12
 """R̄ by rows (9)."""
-LAW_AXIS = 22
+LAW_AXIS = 21
 """ā (3)."""
-LAW_SIZE = 25
+LAW_SIZE = 24
 
 ST_P, ST_P_DOT, ST_V_BAR, ST_OMEGA, ST_OMEGA_BAR, ST_POWER = 0, 3, 6, 9, 12, 15
 """Task state: p, ṗ, v̄, ω, ω̄ (3 each, world frame), gyroscopic power with the true velocity."""
@@ -147,50 +145,6 @@ def ape_wrench(law: Arr, st: Arr, dim: int, W: Arr) -> None:
 
 
 @njit(cache=_CACHE)
-def _goal_times_rt(g: Arr, R: Arr, i: int, j: int) -> float:
-    """(R̄ Rᵀ)[i, j] with R̄ given by rows in ``g``."""
-    return g[3 * i] * R[j, 0] + g[3 * i + 1] * R[j, 1] + g[3 * i + 2] * R[j, 2]
-
-
-@njit(cache=_CACHE)
-def orientation_ape(law: Arr, R: Arr, st: Arr, W: Arr) -> None:
-    """The orientation APE torque into W and the desired angular velocity ω̄ into ``st``.
-
-    Full: e_o = ½ Σ_i R[:, i] × R̄[:, i], torque γ e_o, ω̄ = vee(skew(R̄ Rᵀ)).
-    Axis: torque γ a × ā with a the EEF z axis, ω̄ = a × ā.
-    """
-    ori = int(law[LAW_ORI])
-    gamma = law[LAW_GAMMA]
-    for i in range(3):
-        st[ST_OMEGA_BAR + i] = 0.0
-    if ori == ORI_FULL:
-        g = law[LAW_R_GOAL : LAW_R_GOAL + 9]
-        ex = 0.0
-        ey = 0.0
-        ez = 0.0
-        for i in range(3):
-            a0, a1, a2 = R[0, i], R[1, i], R[2, i]
-            b0, b1, b2 = g[i], g[3 + i], g[6 + i]
-            ex += a1 * b2 - a2 * b1
-            ey += a2 * b0 - a0 * b2
-            ez += a0 * b1 - a1 * b0
-        W[W_APE_ORIENTATION, 3] = 0.5 * gamma * ex
-        W[W_APE_ORIENTATION, 4] = 0.5 * gamma * ey
-        W[W_APE_ORIENTATION, 5] = 0.5 * gamma * ez
-        st[ST_OMEGA_BAR] = 0.5 * (_goal_times_rt(g, R, 2, 1) - _goal_times_rt(g, R, 1, 2))
-        st[ST_OMEGA_BAR + 1] = 0.5 * (_goal_times_rt(g, R, 0, 2) - _goal_times_rt(g, R, 2, 0))
-        st[ST_OMEGA_BAR + 2] = 0.5 * (_goal_times_rt(g, R, 1, 0) - _goal_times_rt(g, R, 0, 1))
-    elif ori == ORI_AXIS:
-        a0, a1, a2 = R[0, 2], R[1, 2], R[2, 2]
-        b0, b1, b2 = law[LAW_AXIS], law[LAW_AXIS + 1], law[LAW_AXIS + 2]
-        st[ST_OMEGA_BAR] = a1 * b2 - a2 * b1
-        st[ST_OMEGA_BAR + 1] = a2 * b0 - a0 * b2
-        st[ST_OMEGA_BAR + 2] = a0 * b1 - a1 * b0
-        for i in range(3):
-            W[W_APE_ORIENTATION, 3 + i] = gamma * st[ST_OMEGA_BAR + i]
-
-
-@njit(cache=_CACHE)
 def gyro_scalars(u: Arr, u_bar: Arr, n: int) -> tuple[float, float]:
     """(‖u‖², u·ū) over the first n entries: the force k (ū ‖u‖² − u (u·ū)) is built of them.
 
@@ -217,7 +171,7 @@ def gyro_wrench(law: Arr, st: Arr, dim: int, W: Arr) -> None:
         for i in range(dim):
             W[W_GYRO_POSITION, rows[i]] = k_pg * (vb[i] * s2 - pd[i] * dot)
     k_og = law[LAW_K_OG]
-    if k_og != 0.0 and int(law[LAW_ORI]) != ORI_NONE:
+    if k_og != 0.0:
         om, omb = st[ST_OMEGA : ST_OMEGA + 3], st[ST_OMEGA_BAR : ST_OMEGA_BAR + 3]
         s2, dot = gyro_scalars(om, omb, 3)
         for i in range(3):
@@ -241,8 +195,10 @@ def joint_torques(J: Arr, g: Arr, W: Arr, tau: Arr, tau_g: Arr) -> None:
 def task_begin(kin: Kin, vel: Vel, law: Arr, out: Arr) -> int:
     """The first half of a task-law step: kinematics and the position APE; returns dim.
 
-    A path's ``task_step`` then writes v̄(p) into ``out[ST_V_BAR:ST_V_BAR + 3]`` (cleared
-    here) and calls :func:`task_finish`. Together they are Table 4.1's law (signs
+    The step kernel (:mod:`gyrodemo.compose`) then has the path write v̄(p) into
+    ``out[ST_V_BAR:ST_V_BAR + 3]`` and the orientation mode its torque into W and ω̄ into
+    ``out[ST_OMEGA_BAR:ST_OMEGA_BAR + 3]`` (both cleared here), and calls
+    :func:`task_finish`. Together they are Table 4.1's law (signs
     corrected): tau = g + Jᵀ (W_ape_p + W_ape_o + W_gyro_p + W_gyro_o) and
     tau_g = Jᵀ (W_gyro_p + W_gyro_o), with APE force K (x̄ − x) or K tanh(λ (x̄ − x)),
     orientation APE γ e_o (full) or γ a × ā (axis), gyroscopic forces
@@ -264,17 +220,17 @@ def task_begin(kin: Kin, vel: Vel, law: Arr, out: Arr) -> int:
     ape_wrench(law, st, dim, W)
     for i in range(3):
         st[ST_V_BAR + i] = 0.0
+        st[ST_OMEGA_BAR + i] = 0.0
     return dim
 
 
 @njit(cache=_CACHE)
 def task_finish(kin: Kin, vel: Vel, law: Arr, out: Arr, dim: int) -> None:
-    """The second half of a task-law step, once v̄ is in ``out``: orientation, gyro, torques."""
-    J, _, R = kin
+    """The second half of a task-law step, once v̄ and ω̄ are in ``out``: gyro, torques."""
+    J = kin[0]
     nv = J.shape[1]
     st = out[0:ST_SIZE]
     W = out[OUT_W : OUT_W + 24].reshape((4, 6))
-    orientation_ape(law, R, st, W)
     gyro_wrench(law, st, dim, W)
     # gyroscopic power with the true velocity (zero unless noise breaks it)
     power = 0.0
@@ -318,8 +274,6 @@ def task_gyro_factors(J: Arr, law: Arr, out: Arr, U: Arr, V: Arr) -> None:
     nv = J.shape[1]
     dim, r0, r1, r2 = task_rows(int(law[LAW_MODE]))
     k_pg, k_og = law[LAW_K_PG], law[LAW_K_OG]
-    if int(law[LAW_ORI]) == ORI_NONE:
-        k_og = 0.0
     st = out
     for c in range(nv):
         g = J[r0, c] * st[ST_V_BAR] + J[r1, c] * st[ST_V_BAR + 1]

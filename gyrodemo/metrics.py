@@ -9,11 +9,7 @@ import numpy as np
 
 from gyrodemo.control import Controller
 from gyrodemo.measures import (
-    heading_error_deg,
-    orientation_ape,
-    rotation_error_deg,
     signed_angle_deg,
-    tilt_deg,
 )
 from gyrodemo.scenario import Scenario
 
@@ -84,19 +80,7 @@ def compute_metrics(res: Run, ctrl: Controller) -> dict[str, float]:
     if desired is not None:
         m["path_length_desired_m"] = desired
     m[path.deviation_metric] = float(np.max(path.deviation(res.p[:, :dim_pos])))
-    if ctrl.planar_pose:
-        theta_err = heading_error_deg(res.p[:, 2], ctrl.goal_theta)
-        m["max_orientation_error_deg"] = float(np.max(theta_err))
-        m["final_orientation_error_deg"] = float(theta_err[-1])
-    elif sc.orientation == "full" or (sc.orientation == "none" and not ctrl.robot.planar):
-        angle = rotation_error_deg(res.R, ctrl.R_goal)
-        ape = orientation_ape(res.R, ctrl.R_goal)
-        m["max_orientation_ape"] = float(np.max(ape))
-        m["max_orientation_error_deg"] = float(np.max(angle))
-        m["final_orientation_error_deg"] = float(angle[-1])
-    if sc.orientation in ("axis", "full"):
-        axis = np.asarray(ctrl.goal_axis if sc.orientation == "axis" else ctrl.R_goal[:, 2])
-        tilt = tilt_deg(res.R[:, :, 2], axis)
-        m["max_tilt_deg"] = float(np.max(tilt))
-        m["final_tilt_deg"] = float(tilt[-1])
+    theta = res.p[:, 2] if ctrl.planar_pose else np.full(len(res.t), np.nan)
+    spatial = not ctrl.robot.planar
+    m.update(ctrl.mode.metrics(res.R, theta, ctrl.orientation_goal, spatial=spatial))
     return m

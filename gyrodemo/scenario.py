@@ -19,7 +19,7 @@ from typing import Any, Literal, TypeGuard, get_origin, get_type_hints
 
 import numpy as np
 
-from gyrodemo import paths
+from gyrodemo import orientations, paths
 from gyrodemo.errors import InvalidScenario
 from gyrodemo.messages import quote
 from gyrodemo.params import Param
@@ -32,7 +32,8 @@ else:  # pragma: no cover
     import tomli as tomllib
 
 Vec = tuple[float, ...]
-Orientation = Literal["none", "full", "axis", "planar"]
+Orientation = str
+"""A registered orientation mode (:func:`gyrodemo.orientations.orientation_kinds`)."""
 ApeShape = Literal["quadratic", "logcosh"]
 PathKind = str
 """A registered path kind (:func:`gyrodemo.paths.path_kinds`)."""
@@ -143,7 +144,6 @@ class Scenario:
         return dict(self.path_params).get(name, param.default)
 
 
-ORIENTATIONS = ("none", "full", "axis", "planar")
 APE_SHAPES = ("quadratic", "logcosh")
 LAWS = ("task", "joint")
 
@@ -174,14 +174,17 @@ PARAM_RANGES: dict[str, tuple[float, float]] = {
 PARAM_RANGES.update({name: (p.low, p.high) for name, p in paths.path_params().items()})
 
 _CHOICES: dict[str, tuple[str, ...]] = {
-    "orientation": ORIENTATIONS,
     "ape": APE_SHAPES,
     "law": LAWS,
 }
 
 
 def _choices(name: str) -> tuple[str, ...]:
-    return paths.path_kinds() if name == "path" else _CHOICES[name]
+    if name == "path":
+        return paths.path_kinds()
+    if name == "orientation":
+        return orientations.orientation_kinds()
+    return _CHOICES[name]
 
 
 _DATACLASS_FIELDS: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(Scenario))
@@ -231,7 +234,7 @@ _KIND_OF_TYPE: dict[object, Kind] = {
 
 
 def _kind_of(name: str, hint: object) -> Kind:
-    if name == "path":
+    if name in ("path", "orientation"):
         return "choice"
     if get_origin(hint) is Literal:
         return "choice"

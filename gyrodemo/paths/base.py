@@ -6,15 +6,12 @@ what drawing and metrics need. One module per path holds:
 - a compiled ``velocity(params, p, dim, out)`` that writes v̄(p) into ``out[:dim]``
   (``params`` is the path's own array; the function may keep state in it, e.g. the active
   segment of a polyline);
-- a compiled ``task_step(J, x, R, v, v_true, g, law, params, out)``: three lines that run
-  :func:`gyrodemo.kernels.task_begin`, the velocity and :func:`gyrodemo.kernels.task_finish`,
-  so Numba builds (and caches) one step kernel per path and a control step stays one
-  compiled call;
 - a class meeting :class:`Path` (an instance: one path placed in the task space) whose
   ``build`` classmethod places it from its parameters, the anchor (where the end effector
   starts) and the goal.
 
-Its module is registered with one line in :mod:`gyrodemo.paths`.
+Its module is registered with one line in :mod:`gyrodemo.paths`. :mod:`gyrodemo.compose`
+puts the velocity into one compiled step kernel with the law and the orientation mode.
 """
 
 from __future__ import annotations
@@ -28,9 +25,6 @@ from gyrodemo.params import Param, Value
 
 Floats = Sequence[float] | np.ndarray
 """A vector given as a sequence of floats or a NumPy array."""
-
-StepKernel = Callable[..., None]
-"""A path's compiled ``task_step(J, x, R, v, v_true, g, law, params, out)``."""
 
 VelocityKernel = Callable[[np.ndarray, np.ndarray, int, np.ndarray], None]
 """A path's compiled ``velocity(params, p, dim, out)``."""
@@ -50,8 +44,6 @@ class Path(Protocol):
     """The metric its :meth:`deviation` feeds: max_path_deviation_m or max_contour_error_m."""
     steers: ClassVar[bool]
     """False when there is no field (v̄ = 0): the gyroscopic position term is then off."""
-    task_step: ClassVar[StepKernel]
-    """The compiled control step with this path's field."""
 
     params: np.ndarray
     """The packed parameters (and state) its compiled velocity reads."""

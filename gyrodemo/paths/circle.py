@@ -18,8 +18,6 @@ from typing import ClassVar
 import numpy as np
 from numba import njit
 
-from gyrodemo import kernels
-from gyrodemo.kernels import Arr
 from gyrodemo.params import Param, Slider, Value
 from gyrodemo.paths.base import Floats, evaluate
 
@@ -103,17 +101,6 @@ def velocity(fp: np.ndarray, p: np.ndarray, dim: int, out: np.ndarray) -> None:
         out[2] = -alpha * (p[2] - fp[_CENTER + 2])
 
 
-@njit(cache=True)
-def task_step(
-    J: Arr, x: Arr, R: Arr, v: Arr, v_true: Arr, g: Arr, law: Arr, params: Arr, out: Arr
-) -> None:
-    """One control step with the circle field (see :func:`gyrodemo.kernels.task_begin`)."""
-    kin, vel = (J, x, R), (v, v_true, g)
-    dim = kernels.task_begin(kin, vel, law, out)
-    velocity(params, out[kernels.ST_P : kernels.ST_P + 3], dim, out[kernels.ST_V_BAR :])
-    kernels.task_finish(kin, vel, law, out, dim)
-
-
 def circle_through(start: Floats, goal: Floats, radius: float, beta: float) -> list[float]:
     """Centre of the circle of ``radius`` through start and goal, travelled the short way.
 
@@ -142,7 +129,6 @@ class CirclePath:
     params_declared: ClassVar[tuple[Param, ...]] = (RADIUS, ALPHA, BETA, CENTER, STRETCH, ANGLE)
     deviation_metric: ClassVar[str] = "max_contour_error_m"
     steers: ClassVar[bool] = True
-    task_step = task_step
 
     def __init__(
         self,

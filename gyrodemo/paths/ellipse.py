@@ -22,8 +22,6 @@ from typing import ClassVar
 import numpy as np
 from numba import njit
 
-from gyrodemo import kernels
-from gyrodemo.kernels import Arr
 from gyrodemo.params import Param, Slider, Value
 from gyrodemo.paths.base import Floats, evaluate
 from gyrodemo.paths.circle import ALPHA, BETA, circle_through
@@ -82,17 +80,6 @@ def velocity(fp: np.ndarray, p: np.ndarray, dim: int, out: np.ndarray) -> None:
         out[2] = -alpha * (p[2] - fp[_CENTER + 2])
 
 
-@njit(cache=True)
-def task_step(
-    J: Arr, x: Arr, R: Arr, v: Arr, v_true: Arr, g: Arr, law: Arr, params: Arr, out: Arr
-) -> None:
-    """One control step with the ellipse field (see :func:`gyrodemo.kernels.task_begin`)."""
-    kin, vel = (J, x, R), (v, v_true, g)
-    dim = kernels.task_begin(kin, vel, law, out)
-    velocity(params, out[kernels.ST_P : kernels.ST_P + 3], dim, out[kernels.ST_V_BAR :])
-    kernels.task_finish(kin, vel, law, out, dim)
-
-
 class EllipsePath:
     """An ellipse with semi-axes a, b at an angle, in the x-y plane at the centre's height."""
 
@@ -100,7 +87,6 @@ class EllipsePath:
     params_declared: ClassVar[tuple[Param, ...]] = (SEMI_AXIS_A, SEMI_AXIS_B, ANGLE, ALPHA, BETA)
     deviation_metric: ClassVar[str] = "max_contour_error_m"
     steers: ClassVar[bool] = True
-    task_step = task_step
 
     def __init__(
         self, center: Floats, a: float, b: float, angle_rad: float, alpha: float, beta: float

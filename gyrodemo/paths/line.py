@@ -20,8 +20,6 @@ from typing import ClassVar
 import numpy as np
 from numba import njit
 
-from gyrodemo import kernels
-from gyrodemo.kernels import Arr
 from gyrodemo.measures import segment_deviation
 from gyrodemo.params import Param, Slider, Value
 from gyrodemo.paths.base import Floats, evaluate
@@ -59,17 +57,6 @@ def velocity(fp: np.ndarray, p: np.ndarray, dim: int, out: np.ndarray) -> None:
         out[i] = (-fp[_UNIT + i] - rho * out[i]) * scale
 
 
-@njit(cache=True)
-def task_step(
-    J: Arr, x: Arr, R: Arr, v: Arr, v_true: Arr, g: Arr, law: Arr, params: Arr, out: Arr
-) -> None:
-    """One control step with the line field (see :func:`gyrodemo.kernels.task_begin`)."""
-    kin, vel = (J, x, R), (v, v_true, g)
-    dim = kernels.task_begin(kin, vel, law, out)
-    velocity(params, out[kernels.ST_P : kernels.ST_P + 3], dim, out[kernels.ST_V_BAR :])
-    kernels.task_finish(kin, vel, law, out, dim)
-
-
 class LinePath:
     """The segment from ``start`` to ``goal`` with field sharpness ρ."""
 
@@ -77,7 +64,6 @@ class LinePath:
     params_declared: ClassVar[tuple[Param, ...]] = (RHO,)
     deviation_metric: ClassVar[str] = "max_path_deviation_m"
     steers: ClassVar[bool] = True
-    task_step = task_step
 
     def __init__(self, start: Floats, goal: Floats, rho: float):
         self.start = [float(s) for s in start]

@@ -12,8 +12,6 @@ from typing import ClassVar
 import numpy as np
 from numba import njit
 
-from gyrodemo import kernels
-from gyrodemo.kernels import Arr
 from gyrodemo.measures import segment_deviation
 from gyrodemo.params import Param, Value
 from gyrodemo.paths.base import Floats
@@ -24,17 +22,6 @@ def velocity(fp: np.ndarray, p: np.ndarray, dim: int, out: np.ndarray) -> None:
     """v̄ = 0 (``out`` is left as the law cleared it)."""
 
 
-@njit(cache=True)
-def task_step(
-    J: Arr, x: Arr, R: Arr, v: Arr, v_true: Arr, g: Arr, law: Arr, params: Arr, out: Arr
-) -> None:
-    """One control step with no field (see :func:`gyrodemo.kernels.task_begin`)."""
-    kin, vel = (J, x, R), (v, v_true, g)
-    dim = kernels.task_begin(kin, vel, law, out)
-    velocity(params, out[kernels.ST_P : kernels.ST_P + 3], dim, out[kernels.ST_V_BAR :])
-    kernels.task_finish(kin, vel, law, out, dim)
-
-
 class NoPath:
     """No field; the start-to-goal segment as the reference for deviation."""
 
@@ -42,7 +29,6 @@ class NoPath:
     params_declared: ClassVar[tuple[Param, ...]] = ()
     deviation_metric: ClassVar[str] = "max_path_deviation_m"
     steers: ClassVar[bool] = False
-    task_step = task_step
 
     def __init__(self, start: Floats, goal: Floats):
         self.start = [float(s) for s in start]

@@ -26,8 +26,6 @@ from typing import ClassVar
 import numpy as np
 from numba import njit
 
-from gyrodemo import kernels
-from gyrodemo.kernels import Arr
 from gyrodemo.measures import segment_deviation
 from gyrodemo.params import Param, Value
 from gyrodemo.paths.base import Floats, evaluate
@@ -84,17 +82,6 @@ def velocity(fp: np.ndarray, p: np.ndarray, dim: int, out: np.ndarray) -> None:
         out[k] = (-unit - rho * out[k]) * scale
 
 
-@njit(cache=True)
-def task_step(
-    J: Arr, x: Arr, R: Arr, v: Arr, v_true: Arr, g: Arr, law: Arr, params: Arr, out: Arr
-) -> None:
-    """One control step with the polyline field (see :func:`gyrodemo.kernels.task_begin`)."""
-    kin, vel = (J, x, R), (v, v_true, g)
-    dim = kernels.task_begin(kin, vel, law, out)
-    velocity(params, out[kernels.ST_P : kernels.ST_P + 3], dim, out[kernels.ST_V_BAR :])
-    kernels.task_finish(kin, vel, law, out, dim)
-
-
 def across(chord: np.ndarray, planar: bool) -> np.ndarray:
     """The unit vector n that offsets are measured along (see the module docstring)."""
     n = np.zeros(len(chord))
@@ -118,7 +105,6 @@ class PolylinePath:
     params_declared: ClassVar[tuple[Param, ...]] = (RHO, OFFSETS)
     deviation_metric: ClassVar[str] = "max_path_deviation_m"
     steers: ClassVar[bool] = True
-    task_step = task_step
 
     def __init__(self, vertices: np.ndarray, rho: float):
         vertices = np.asarray(vertices, dtype=float)
