@@ -83,9 +83,18 @@ def scenario_for_robot(robot: str) -> gd.Scenario:
     return gd.with_changes(line, rho=50.0)
 
 
+GHOST_ZEROS = {"k_pg": 0.0, "k_og": 0.0, "k_jg": 0.0}
+"""What the ghost changes: every gyroscopic gain to zero."""
+
+
 def ghost_of(sc: gd.Scenario) -> gd.Scenario:
     """The same run with every gyroscopic gain zero."""
-    return gd.with_changes(sc, k_pg=0.0, k_og=0.0, k_jg=0.0)
+    return gd.with_changes(sc, **GHOST_ZEROS)
+
+
+def ghost_changes(changes: dict[str, object]) -> dict[str, object]:
+    """A change of the class run as the ghost takes it: its gyroscopic gains stay zero."""
+    return {k: v for k, v in changes.items() if k not in GHOST_ZEROS}
 
 
 def choose(robot: str | None, scenario: str | None) -> gd.Scenario:

@@ -169,9 +169,12 @@ class Session:
                 take; nothing is queued.
 
         """
-        base = gd.with_changes(self._scenario, **self.intent.pending_changes())
-        candidate = gd.with_changes(base, **changes)
-        gd.Controller(self._robot, candidate)  # own Data: safe off the session thread
+        pending = self.intent.pending_changes()
+        base = gd.with_changes(self._scenario, **pending) if pending else self._scenario
+        candidate = gd.with_changes(base, **changes)  # checks only the changed fields
+        if not gd.LAW_ONLY_SETTINGS.issuperset(changes) or not _scalar(candidate, changes):
+            # what depends on the arm (entry counts, modes it takes) needs a controller
+            gd.Controller(self._robot, candidate)  # own Data: safe off the session thread
         self.intent.change(**changes)
         return candidate
 
@@ -347,12 +350,12 @@ class Session:
                 self.intent.set_paused(False)
             return
         if p.changes:
-            sc = gd.with_changes(self._scenario, **p.changes)
-            if sc.law != self._scenario.law:  # other plots: a new history, a rebuilt scene
+            law_before = self._scenario.law
+            sc = self._main.sim.apply_changes(**p.changes)  # checks only what changed
+            self._ghost.sim.apply_changes(**catalog.ghost_changes(p.changes))
+            if sc.law != law_before:  # other plots: a new history, a rebuilt scene
                 self._plots = Ring(PLOT_LEN, probe.row_width(sc.law, self._robot.nv))
                 self.version += 1
-            self._main.sim.set_scenario(sc)
-            self._ghost.sim.set_scenario(catalog.ghost_of(sc))
             self._scenario = sc
             self._dt = self._main.sim.dt
             self._trail_every = max(1, round(TRAIL_DT_S / self._dt))
@@ -466,6 +469,11 @@ def _settled(sim: gd.Simulator) -> bool:
     speed = float(np.linalg.norm(np.asarray(last.p_dot[:n])))
     gap = float(np.linalg.norm(last.x[:n] - np.asarray(sim.controller.goal_position[:n])))
     return speed < SETTLED_SPEED_MPS and gap < SETTLED_GOAL_M
+
+
+def _scalar(sc: gd.Scenario, changes: dict[str, object]) -> bool:
+    """Every changed setting of ``sc`` is one number: its range check says all there is."""
+    return all(isinstance(sc.value(name), float) for name in changes)
 
 
 def goal_frame(ctrl: gd.Controller) -> np.ndarray:

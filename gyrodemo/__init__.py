@@ -11,7 +11,7 @@ The public API::
 
 __version__ = "0.1.0"
 
-from gyrodemo.control import TERM_NAMES, Controller, ControlStep
+from gyrodemo.control import LAW_ONLY_SETTINGS, TERM_NAMES, Controller, ControlStep
 from gyrodemo.errors import GyrodemoError, InvalidScenario, SimulationDiverged
 from gyrodemo.orientations import orientation_kinds, orientation_mode
 from gyrodemo.paths import path_kinds, path_type
@@ -29,6 +29,7 @@ from gyrodemo.simulation import Result, Simulator, simulate
 
 __all__ = [
     "__version__",
+    "LAW_ONLY_SETTINGS",
     "PARAM_RANGES",
     "TERM_NAMES",
     "ControlStep",

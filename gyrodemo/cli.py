@@ -17,19 +17,10 @@ from gyrodemo import __version__
 from gyrodemo.messages import quote
 from gyrodemo.robots import ROBOT_SPECS, robot_names
 from gyrodemo.scenario import scenario, scenario_names, with_changes
+from gyrodemo.settings_text import parse_assignments
 
 BENCH_MAX_SECONDS = 60.0
 """Longest ``bench --seconds``: each sample stores every state it replays."""
-
-
-def _parse_sets(pairs: Sequence[str]) -> dict[str, str]:
-    changes: dict[str, str] = {}
-    for pair in pairs:
-        if "=" not in pair:
-            raise ValueError(f"--set needs KEY=VALUE, got {quote(pair)}")
-        key, value = pair.split("=", 1)
-        changes[key.strip()] = value
-    return changes
 
 
 def port_number(text: str) -> int:
@@ -180,7 +171,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from gyrodemo.export import TRAJECTORY_FORMATS, save_trajectory
     from gyrodemo.simulation import Result, SimulationDiverged, simulate
 
-    sc = with_changes(scenario(args.scenario), **_parse_sets(args.set))
+    sc = with_changes(scenario(args.scenario), **parse_assignments(args.set))
     out = check_output_path("--out", args.out, TRAJECTORY_FORMATS) if args.out else None
     plot = None
     if args.plot:

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 from typing import NamedTuple
 
 import numpy as np
@@ -41,6 +41,12 @@ TERM_NAMES = (
 """Keys of the ``terms`` dict returned by :meth:`Controller.torque` (plus ``gyro_joint``)."""
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+LAW_ONLY_SETTINGS = frozenset(
+    ("K_p", "lam", "gamma", "C_d", "k_pg", "k_og", "k_jg", "ape", "q_bar", "gravity_compensation")
+)
+"""Settings that only change numbers in the law, not the path: a change of one of them
+leaves the path (and a polyline's active segment) as it is."""
 
 
 def per_axis(value: float | Sequence[float], n: int, name: str) -> np.ndarray:
@@ -203,6 +209,7 @@ class Controller:
         self.gamma = float(sc.gamma)
         self.k_pg = float(sc.k_pg)
         self.k_og = float(sc.k_og) if mode.steers else 0.0
+        steers = paths.path_type(sc.path).steers
         self.orientation = sc.orientation
         self.joint_law = sc.law == "joint"
         self.k_jg = float(sc.k_jg)
@@ -222,18 +229,28 @@ class Controller:
         law[kernels.LAW_LAM] = self.lam
         law[kernels.LAW_GAMMA] = self.gamma
         law[kernels.LAW_K_OG] = self.k_og
+        law[kernels.LAW_K_PG] = self.k_pg if steers else 0.0
         law[kernels.LAW_K : kernels.LAW_K + 3] = 0.0
         law[kernels.LAW_K : kernels.LAW_K + self.dim] = self.K
 
-    def set_gains(self, scenario: Scenario) -> None:
-        """Take every gain and field shape from ``scenario``; keep the goal and anchor."""
+    def set_gains(self, scenario: Scenario, changed: Collection[str] | None = None) -> None:
+        """Take every gain and field shape from ``scenario``; keep the goal and anchor.
+
+        Args:
+            scenario: The new settings.
+            changed: The flat names that differ from the current scenario, already checked
+                (``gd.with_changes`` checks them): then ``scenario`` is not validated
+                again, and the path is rebuilt only if a path setting changed. None:
+                validate everything and rebuild.
+
+        """
         old = self.scenario
-        self.scenario = validate(scenario)
+        self.scenario = validate(scenario) if changed is None else scenario
         self._apply_gains(scenario)
         angle_before = orientations.orientation_mode(old.orientation).angle_in_task
         if self.mode.angle_in_task != angle_before:
             self.set_goal(self.goal_position, self.R_goal, self.goal_axis, anchor_p=None)
-        else:
+        elif changed is None or not LAW_ONLY_SETTINGS.issuperset(changed):
             self._build_field(self._anchor)
 
     def task_point(self, x: Floats, R: np.ndarray | Sequence[Sequence[float]]) -> list[float]:
@@ -323,7 +340,6 @@ class Controller:
         self.path: Path = kind.build(values, anchor, self.goal_task, planar=self.robot.planar)
         """The desired path, placed from the anchor to the goal."""
         self._task_step = compose.step_kernel(kind.__module__, type(self.mode).__module__)
-        self._law[kernels.LAW_K_PG] = self.k_pg if kind.steers else 0.0
 
     @property
     def orientation_goal(self) -> OrientationGoal:

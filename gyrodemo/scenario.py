@@ -2,9 +2,8 @@
 
 Each preset lives in ``assets/scenarios/<name>.toml`` (installed as ``gyrodemo.assets``). A
 scenario names its robot, start, goal, the parts of the control law that are on and every
-gain. Use
-``dataclasses.replace(sc, k_pg=0.0)`` (or :func:`with_changes`, which validates and parses
-strings) to vary it.
+gain. Vary it with :func:`with_changes` (flat names, each change checked); text such as
+``--set k_pg=50`` is parsed by :mod:`gyrodemo.settings_text`.
 """
 
 from __future__ import annotations
@@ -256,7 +255,7 @@ def _param_kind(param: Param) -> Kind:
     return "optional_vector" if param.optional else "vector"
 
 
-def _kind_of_name(name: str) -> Kind:
+def kind_of(name: str) -> Kind:
     """The kind of a flat name: a field's, or a path parameter's from its declaration."""
     param = paths.path_params().get(name)
     return FIELD_KINDS[name] if param is None else _param_kind(param)
@@ -268,8 +267,14 @@ _LENGTHS: dict[str, tuple[int, ...]] = {
     "goal_axis": (3,),
 }
 _LENGTHS.update({n: p.lengths for n, p in paths.path_params().items() if p.is_vector})
+
+
+def entry_counts(name: str) -> tuple[int, ...] | None:
+    """The allowed entry counts of a vector setting whose length is fixed (0 = default)."""
+    return _LENGTHS.get(name)
+
+
 _GOAL_POSITION_LIMIT_M = 10.0
-_NONE_WORDS = ("none", "")
 
 
 def _is_number(x: object) -> TypeGuard[float]:
@@ -287,7 +292,8 @@ def _is_numbers(value: object) -> TypeGuard[Sequence[float]]:
     return isinstance(value, (tuple, list)) and all(_is_number(x) for x in value)
 
 
-def _range_text(name: str) -> str:
+def range_text(name: str) -> str:
+    """The valid range of a numeric setting as ``[low, high]``."""
     lo, hi = PARAM_RANGES[name]
     return f"[{lo:g}, {hi:g}]"
 
@@ -296,7 +302,7 @@ def _check_range(name: str, x: float) -> None:
     lo, hi = PARAM_RANGES[name]
     if not _is_finite(x) or not lo <= x <= hi:
         raise InvalidScenario(
-            f"{name}={quote(x)} is out of range; valid range is {_range_text(name)}"
+            f"{name}={quote(x)} is out of range; valid range is {range_text(name)}"
         )
 
 
@@ -339,12 +345,12 @@ def _check_field(name: str, kind: Kind, value: object) -> None:
     elif kind == "number":
         if not _is_number(value):
             raise InvalidScenario(
-                f"{name} must be a number in {_range_text(name)}, got {quote(value)}"
+                f"{name} must be a number in {range_text(name)}, got {quote(value)}"
             )
         _check_range(name, value)
     elif kind == "whole":
         if not isinstance(value, numbers.Integral) or isinstance(value, bool):
-            valid = f"in {_range_text(name)}" if name in PARAM_RANGES else ">= 0"
+            valid = f"in {range_text(name)}" if name in PARAM_RANGES else ">= 0"
             raise InvalidScenario(f"{name} must be a whole number {valid}, got {quote(value)}")
         if name in PARAM_RANGES:
             _check_range(name, int(value))
@@ -360,7 +366,7 @@ def _check_field(name: str, kind: Kind, value: object) -> None:
                 _check_range(name, x)
         else:
             raise InvalidScenario(
-                f"{name} must be a number in {_range_text(name)} or a non-empty tuple of"
+                f"{name} must be a number in {range_text(name)} or a non-empty tuple of"
                 f" them (one per axis or joint), got {quote(value)}"
             )
     elif kind in ("vector", "optional_vector"):
@@ -433,29 +439,42 @@ def validate(sc: Scenario) -> Scenario:
             most 40 characters of the bad value.
 
     """
-    for name, kind in FIELD_KINDS.items():
-        _check_field(name, kind, getattr(sc, name))
-    if any(abs(x) > _GOAL_POSITION_LIMIT_M for x in sc.goal_position):
+    for name in FIELD_KINDS:
+        check_field(sc, name)
+    return sc
+
+
+def check_field(sc: Scenario, name: str) -> None:
+    """Check one field of ``sc`` (a dataclass field, not a path parameter).
+
+    Raises:
+        InvalidScenario: As :func:`validate`, for this field.
+
+    """
+    _check_field(name, FIELD_KINDS[name], getattr(sc, name))
+    if name == "goal_position" and any(abs(x) > _GOAL_POSITION_LIMIT_M for x in sc.goal_position):
         raise InvalidScenario(
             f"goal_position {quote(sc.goal_position)} is out of range;"
             f" |x_i| <= {_GOAL_POSITION_LIMIT_M:g} m"
         )
-    return sc
 
 
 def with_changes(sc: Scenario, **changes: Any) -> Scenario:
-    """``dataclasses.replace`` that parses strings, checks names and validates the result.
+    """``dataclasses.replace`` that parses strings, checks names and validates the changes.
+
+    Only the changed fields are checked (each by its own rule, once): ``sc`` is taken to
+    be valid already, as every scenario from :func:`scenario`, :func:`load_scenario_file`
+    and this function is. Check a hand-built one with :func:`validate`.
 
     Args:
         sc: The scenario to change.
-        **changes: Field name to new value. Strings are parsed by the field's kind, so CLI
-            ``--set k_pg=50``, ``--set C_d=1,2,3``, ``--set q0=none`` (back to the default)
-            and ``--set goal_rotation=1,0,0,0,1,0,0,0,1`` (rows) work. Lists and numpy
-            arrays become tuples; a whole float (``16.0``) for an int field becomes an int.
+        **changes: Flat name to new value, typed (text from a command line is parsed by
+            :mod:`gyrodemo.settings_text` first). Lists and numpy arrays become tuples; a
+            whole float (``16.0``) for an int field becomes an int.
 
     Raises:
-        InvalidScenario: Unknown field (the message lists the valid ones), a string that does
-            not parse, or an invalid value (see :func:`validate`).
+        InvalidScenario: Unknown field (the message lists the valid ones) or an invalid
+            value (see :func:`validate`).
 
     """
     parsed: dict[str, Any] = {}
@@ -466,12 +485,12 @@ def with_changes(sc: Scenario, **changes: Any) -> Scenario:
             raise InvalidScenario(
                 f"unknown scenario field {quote(key)}; valid fields: {', '.join(SETTABLE_FIELDS)}"
             )
-        kind = _kind_of_name(key)
-        converted = (
-            _parse_text(key, kind, value) if isinstance(value, str) else _convert(kind, value)
-        )
+        converted = _convert(kind_of(key), value)
         (path_changes if key in declared else parsed)[key] = converted
-    return validate(_with_path_params(dataclasses.replace(sc, **parsed), path_changes))
+    changed = dataclasses.replace(sc, **parsed) if parsed else sc
+    for key in parsed:
+        check_field(changed, key)
+    return _with_path_params(changed, path_changes) if path_changes else changed
 
 
 def _convert(kind: Kind, value: Any) -> Any:
@@ -482,99 +501,6 @@ def _convert(kind: Kind, value: Any) -> Any:
     if kind == "whole" and isinstance(value, float) and value.is_integer():
         return int(value)
     return value
-
-
-def _valid_text(key: str, kind: Kind) -> str:
-    """What a ``--set`` value of this field may be, for an error message."""
-    if kind == "number":
-        return f"a number in {_range_text(key)}"
-    if kind == "whole":
-        return (
-            f"a whole number in {_range_text(key)}"
-            if key in PARAM_RANGES
-            else "a whole number >= 0"
-        )
-    if kind == "gain":
-        return f"a number in {_range_text(key)} or comma-separated numbers (one per axis or joint)"
-    if kind == "rotation":
-        return "none or 9 comma-separated numbers (a 3x3 rotation matrix, by rows)"
-    lengths = _LENGTHS.get(key)
-    count = f" ({' or '.join(str(n) for n in lengths if n)} of them)" if lengths else ""
-    if kind == "optional_vector":
-        return f"none or comma-separated numbers{count}"
-    if lengths is not None and 0 not in lengths:
-        return f"comma-separated numbers{count}"
-    return f"none (the default) or comma-separated numbers{count}"
-
-
-def _not_valid(key: str, kind: Kind, text: str) -> InvalidScenario:
-    what = {"number": "a number", "whole": "a whole number", "gain": "a number"}.get(
-        kind, "a list of numbers"
-    )
-    return InvalidScenario(f"{key}={quote(text)} is not {what}; give {_valid_text(key, kind)}")
-
-
-def _parse_float(key: str, kind: Kind, text: str, whole: str) -> float:
-    try:
-        return float(text)
-    except ValueError:
-        raise _not_valid(key, kind, whole) from None
-
-
-def _parse_floats(key: str, kind: Kind, text: str) -> tuple[float, ...]:
-    parts = [p.strip() for p in text.split(",")]
-    if any(not p for p in parts):
-        raise InvalidScenario(
-            f"{key}={quote(text)} has an empty entry; give {_valid_text(key, kind)}"
-        )
-    return tuple(_parse_float(key, kind, p, text) for p in parts)
-
-
-def _parse_text(key: str, kind: Kind, value: str) -> Any:
-    """Parse a ``--set`` string by the kind of its field."""
-    text = value.strip()
-    if kind in ("text", "choice"):
-        return text
-    if kind == "flag":
-        if text.lower() in ("1", "true", "yes", "on"):
-            return True
-        if text.lower() in ("0", "false", "no", "off"):
-            return False
-        raise InvalidScenario(f"{key} must be true or false, got {quote(value)}")
-    if kind == "number":
-        if "," in text:
-            raise InvalidScenario(
-                f"{key} takes one number, got {quote(value)}; give {_valid_text(key, kind)}"
-            )
-        return _parse_float(key, kind, text, value)
-    if kind == "whole":
-        try:
-            return int(text)
-        except ValueError:
-            number = _parse_float(key, kind, text, value)
-            if not number.is_integer():
-                raise _not_valid(key, kind, value) from None
-            return int(number)
-    none = text.lower() in _NONE_WORDS
-    if kind == "gain":
-        if none:
-            raise _not_valid(key, kind, value)
-        entries = _parse_floats(key, kind, text)
-        return entries[0] if len(entries) == 1 else entries
-    if kind == "vector":
-        return () if none else _parse_floats(key, kind, text)
-    if kind == "optional_vector":
-        return None if none else _parse_floats(key, kind, text)
-    if kind == "rotation":
-        if none:
-            return None
-        entries = _parse_floats(key, kind, text)
-        if len(entries) != 9:
-            raise InvalidScenario(
-                f"{key}={quote(value)} has {len(entries)} numbers; give {_valid_text(key, kind)}"
-            )
-        return (entries[0:3], entries[3:6], entries[6:9])
-    raise InvalidScenario(f"{key} cannot be set from text")
 
 
 def _freeze(value: Any) -> Any:
@@ -648,7 +574,7 @@ def load_scenario_file(path: str | Path) -> Scenario:
         for k, v in raw.items()
         if k not in declared
     }
-    path_values = {k: _convert(_kind_of_name(k), v) for k, v in raw.items() if k in declared}
+    path_values = {k: _convert(kind_of(k), v) for k, v in raw.items() if k in declared}
     try:
         return validate(_with_path_params(Scenario(**fields), path_values))
     except ValueError as err:

@@ -20,16 +20,17 @@ import collections
 import dataclasses
 import math
 import os
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
 from gyrodemo import kernels
-from gyrodemo.control import Controller, per_axis
+from gyrodemo.control import LAW_ONLY_SETTINGS, Controller, per_axis
 from gyrodemo.errors import SimulationDiverged
 from gyrodemo.metrics import compute_metrics
 from gyrodemo.robots import Robot, load_robot
-from gyrodemo.scenario import Scenario, validate
+from gyrodemo.scenario import Scenario, validate, with_changes
 
 MAX_JOINT_SPEED = 100.0
 """rad/s; a faster joint means the run has blown up."""
@@ -121,6 +122,24 @@ class Simulator:
         self.controller.set_gains(scenario)
         self.scenario = scenario
         self._configure_plant(scenario)
+
+    def apply_changes(self, **changes: Any) -> Scenario:
+        """Change settings by flat name without resetting the state; returns the new scenario.
+
+        One slider's worth of work: only the changed fields are checked
+        (:func:`gyrodemo.scenario.with_changes`), the law's numbers are updated in place, and
+        the path and the plant are rebuilt only if one of their settings changed.
+
+        Raises:
+            InvalidScenario: An unknown name or an invalid value; nothing changes.
+
+        """
+        scenario = with_changes(self.scenario, **changes)
+        self.controller.set_gains(scenario, changed=set(changes))
+        self.scenario = scenario
+        if not LAW_ONLY_SETTINGS.issuperset(changes) or "C_d" in changes:
+            self._configure_plant(scenario)
+        return scenario
 
     def reset(self, q0: np.ndarray | None = None) -> None:
         """Back to the scenario's start (or ``q0``) at rest, time zero.

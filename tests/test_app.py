@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 import math
 import socket
 import time
@@ -448,3 +449,23 @@ def test_parse_exact_reads_names_labels_and_scientific_notation():
     assert in_labels("k_pg=1e9 is out of range; valid range is [0, 1000]") == (
         "1e9 is out of range; valid range is [0, 1000]"
     )
+
+
+def test_a_slider_event_checks_its_one_field_once_per_hop(monkeypatch):
+    scenario_module = importlib.import_module("gyrodemo.scenario")  # gd.scenario is the loader
+    checked: list[str] = []
+    check = scenario_module._check_field
+
+    def counting(name, kind, value):
+        checked.append(name)
+        check(name, kind, value)
+
+    session = Session(gd.scenario("wam7-gyro-axis"))
+    path = session.sim.controller.path
+    monkeypatch.setattr(scenario_module, "_check_field", counting)
+    session.propose(k_pg=60.0)  # what the panel's slider callback calls
+    session.run_headless(0.02)  # the session thread applies it
+    # checked once when proposed, once when applied; the ghost's k^g stays 0 untouched
+    assert checked == ["k_pg", "k_pg"]
+    assert session.sim.controller.k_pg == 60.0 and session.ghost.controller.k_pg == 0.0
+    assert session.sim.controller.path is path

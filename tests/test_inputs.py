@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from tools.settings import with_text
 
 import gyrodemo as gd
 from gyrodemo import cli
@@ -72,17 +73,17 @@ def test_set_value_quotes_at_most_40_characters(capsys: pytest.CaptureFixture[st
 
 
 def test_set_rotation_takes_nine_numbers_by_rows() -> None:
-    sc = gd.with_changes(gd.scenario("wam7-gyro-full"), goal_rotation="0,-1,0, 1,0,0, 0,0,1")
+    sc = with_text(gd.scenario("wam7-gyro-full"), goal_rotation="0,-1,0, 1,0,0, 0,0,1")
     assert sc.goal_rotation == ((0.0, -1.0, 0.0), (1.0, 0.0, 0.0), (0.0, 0.0, 1.0))
 
 
 def test_set_none_restores_a_vector_default() -> None:
-    sc = gd.with_changes(gd.scenario("line-2dof"), q0="none", goal_position="none")
+    sc = with_text(gd.scenario("line-2dof"), q0="none", goal_position="none")
     assert sc.q0 == () and sc.goal_position == ()
 
 
 def test_singular_goal_rotation_is_refused() -> None:
-    sc = gd.with_changes(gd.scenario("wam7-gyro-full"), goal_rotation="0,0,0,0,0,0,0,0,0")
+    sc = with_text(gd.scenario("wam7-gyro-full"), goal_rotation="0,0,0,0,0,0,0,0,0")
     with pytest.raises(ValueError, match="singular"):
         gd.Controller(gd.load_robot("wam7"), sc)
 

@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from tools.settings import with_text
 
 import gyrodemo as gd
 from gyrodemo import paths
@@ -15,16 +16,12 @@ from gyrodemo.paths.ellipse import EllipsePath
 
 def circle_3dof_as_ellipse(a: float = 0.2, b: float = 0.12) -> gd.Scenario:
     """circle-3dof's start and goal on an ellipse whose long axis is along the chord."""
-    sc = gd.scenario("circle-3dof")
-    ctrl = gd.Controller(gd.load_robot("planar3"), sc)
-    chord = np.subtract(ctrl.goal_task[:2], ctrl.anchor[:2])
-    angle = math.atan2(chord[1], chord[0])
-    return gd.with_changes(sc, path="ellipse", ellipse_a=a, ellipse_b=b, ellipse_angle_rad=angle)
+    return gd.with_changes(gd.scenario("circle-3dof"), path="ellipse", ellipse_a=a, ellipse_b=b)
 
 
 def test_the_ellipse_is_registered_and_set_by_its_flat_names() -> None:
     assert paths.path_type("ellipse") is EllipsePath
-    sc = gd.with_changes(gd.scenario("circle-3dof"), path="ellipse", ellipse_a="0.3")
+    sc = with_text(gd.scenario("circle-3dof"), path="ellipse", ellipse_a="0.3")
     assert sc.value("ellipse_a") == 0.3
     with pytest.raises(gd.InvalidScenario, match=r"ellipse_b=0 is out of range"):
         gd.with_changes(sc, ellipse_b=0)
@@ -41,10 +38,18 @@ def test_with_equal_axes_the_ellipse_is_the_circle() -> None:
     assert np.allclose(ellipse.deviation(pts), circle.deviation(pts), rtol=0, atol=1e-12)
 
 
-def test_the_ellipse_passes_through_the_start_and_the_goal() -> None:
+def test_the_ellipse_passes_through_the_start_and_the_goal_along_the_chord() -> None:
     ctrl = gd.Controller(gd.load_robot("planar3"), circle_3dof_as_ellipse())
     ends = np.array([ctrl.anchor[:2], ctrl.goal_task[:2]])
     assert np.max(ctrl.path.deviation(ends)) < 1e-12
+    chord = ends[1] - ends[0]
+    assert ctrl.path.cos_a * chord[1] - ctrl.path.sin_a * chord[0] == pytest.approx(0.0, abs=1e-12)
+    turned = gd.Controller(
+        gd.load_robot("planar3"), gd.with_changes(circle_3dof_as_ellipse(), ellipse_angle_rad=0.3)
+    )
+    assert math.atan2(turned.path.sin_a, turned.path.cos_a) == pytest.approx(
+        math.atan2(chord[1], chord[0]) + 0.3
+    )
 
 
 @pytest.mark.parametrize("beta", [5.0, -5.0])

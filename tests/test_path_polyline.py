@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from tools.settings import with_text
 
 import gyrodemo as gd
 from gyrodemo import paths
@@ -17,7 +18,7 @@ def polyline_scenario(base: str = "line-3dof", **changes: object) -> gd.Scenario
 
 def test_the_polyline_is_registered_and_its_offsets_parse_from_text() -> None:
     assert paths.path_type("polyline") is PolylinePath
-    sc = polyline_scenario(polyline_offsets="0.3, 0.05, 0.7, -0.05")
+    sc = with_text(polyline_scenario(), polyline_offsets="0.3, 0.05, 0.7, -0.05")
     assert sc.value("polyline_offsets") == (0.3, 0.05, 0.7, -0.05)
     with pytest.raises(gd.InvalidScenario, match="polyline_offsets must have 2 or 4 or"):
         polyline_scenario(polyline_offsets=(0.5, 0.1, 0.9))

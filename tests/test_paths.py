@@ -11,6 +11,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+from tools.settings import with_text
 
 import gyrodemo as gd
 from gyrodemo import paths
@@ -115,7 +116,7 @@ def test_the_registry_refuses_a_taken_kind_and_a_clashing_parameter() -> None:
 
 
 def test_path_parameters_keep_their_flat_names_everywhere() -> None:
-    sc = gd.with_changes(gd.scenario("line-2dof"), rho="30", circle_radius=0.25)
+    sc = gd.with_changes(with_text(gd.scenario("line-2dof"), rho="30"), circle_radius=0.25)
     assert sc.value("rho") == 30.0 and sc.value("circle_radius") == 0.25
     assert sc.value("alpha") == paths.path_params()["alpha"].default
     with pytest.raises(gd.InvalidScenario, match=r"rho=-1.0 is out of range; valid range is \[0"):

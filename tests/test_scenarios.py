@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 
 import pytest
+from tools.settings import with_text
 
 import gyrodemo as gd
 
@@ -86,16 +87,16 @@ def test_unknown_scenario_lists_names() -> None:
 )
 def test_bad_changes_name_the_valid_range(changes: dict, message: str) -> None:
     with pytest.raises(ValueError, match=message):
-        gd.with_changes(gd.scenario("line-2dof"), **changes)
+        with_text(gd.scenario("line-2dof"), **changes)
 
 
 def test_with_changes_parses_strings() -> None:
-    sc = gd.with_changes(gd.scenario("line-3dof"), k_pg="50", C_d="1,2,3", ape="logcosh")
+    sc = with_text(gd.scenario("line-3dof"), k_pg="50", C_d="1,2,3", ape="logcosh")
     assert sc.k_pg == 50.0 and sc.C_d == (1.0, 2.0, 3.0) and sc.ape == "logcosh"
 
 
 def test_wrong_gain_length_is_a_clear_error() -> None:
-    sc = gd.with_changes(gd.scenario("line-3dof"), C_d="1,2")
+    sc = with_text(gd.scenario("line-3dof"), C_d="1,2")
     with pytest.raises(ValueError, match="C_d needs 1 or 3 entries"):
         gd.Controller(gd.load_robot("planar3"), sc)
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import importlib
 
 import numpy as np
 import pytest
@@ -304,3 +305,31 @@ def test_digital_damping_is_held_by_the_controller() -> None:
     assert np.linalg.norm(v20) > 1e-3
     expected = sim.controller.compute(q20, v20).tau.copy() - 0.5 * v20
     assert np.allclose(held, expected)
+
+
+def test_one_gain_change_checks_one_field_and_keeps_the_path(monkeypatch) -> None:
+    scenario_module = importlib.import_module("gyrodemo.scenario")  # gd.scenario is the loader
+    checked: list[str] = []
+    check = scenario_module._check_field
+    monkeypatch.setattr(
+        scenario_module,
+        "_check_field",
+        lambda name, kind, value: (checked.append(name), check(name, kind, value)),
+    )
+    sim = gd.Simulator(gd.load_robot("wam7"), gd.scenario("wam7-gyro-axis"))
+    for _ in range(50):
+        sim.step()
+    path = sim.controller.path
+    checked.clear()
+    sim.apply_changes(k_pg=80.0)
+    assert checked == ["k_pg"]  # not the whole scenario
+    assert sim.controller.path is path  # the law's numbers changed in place
+    fresh = gd.Controller(sim.robot, gd.with_changes(gd.scenario("wam7-gyro-axis"), k_pg=80.0))
+    fresh.set_goal(sim.controller.goal_position, anchor_p=sim.controller.anchor)
+    q, v = sim.q.copy(), sim.v.copy()
+    assert np.allclose(
+        sim.controller.torque(q, v)[0], fresh.torque(q, v)[0], rtol=1e-12, atol=1e-12
+    )
+    sim.apply_changes(rho=20.0)  # a path setting: the path is placed again, same anchor
+    assert sim.controller.path is not path and sim.controller.path.rho == 20.0
+    assert sim.controller.anchor == fresh.anchor

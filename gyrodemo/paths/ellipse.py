@@ -1,6 +1,8 @@
 """An ellipse through the start and the goal: eq. (3.17)'s circle field on stretched axes.
 
-With Q the rotation by ``ellipse_angle_rad`` and S = diag(a, b) the semi-axes, the local
+With Q the rotation by the chord's direction plus ``ellipse_angle_rad`` (so at 0 the
+semi-axis a lies along the start-to-goal chord, and the ellipse turns with a dragged goal)
+and S = diag(a, b) the semi-axes, the local
 coordinates ξ = S⁻¹ Qᵀ (x − c) turn the ellipse into the unit circle, and the field is the
 circle's there, mapped back:
 
@@ -50,7 +52,7 @@ ANGLE = Param(
     -math.pi,
     math.pi,
     "rad",
-    "Angle of the ellipse's local x axis from the world x axis.",
+    "Angle of the ellipse's local x axis (semi-axis a) from the start-to-goal chord.",
     slider=Slider("ellipse angle [rad]", -3.14, 3.14, 0.05),
 )
 
@@ -111,10 +113,12 @@ class EllipsePath:
         planar: bool,
     ) -> EllipsePath:
         """The ellipse through the anchor and the goal, the short way round for β's sign."""
-        a, b, angle = values["ellipse_a"], values["ellipse_b"], values["ellipse_angle_rad"]
+        a, b, turn = values["ellipse_a"], values["ellipse_b"], values["ellipse_angle_rad"]
         alpha, beta = values["alpha"], values["beta"]
-        assert isinstance(a, float) and isinstance(b, float) and isinstance(angle, float)
+        assert isinstance(a, float) and isinstance(b, float) and isinstance(turn, float)
         assert isinstance(alpha, float) and isinstance(beta, float)
+        dx, dy = goal[0] - anchor[0], goal[1] - anchor[1]
+        angle = (math.atan2(dy, dx) if math.hypot(dx, dy) > 1e-12 else 0.0) + turn
         c, s = math.cos(angle), math.sin(angle)
 
         def to_unit(x: Sequence[float]) -> list[float]:
