@@ -232,11 +232,12 @@ def to_json(
         params = {
             name: res.scenario.value(name)
             for name in FIELD_NAMES
-            if name not in ("thesis", "notes", "description")
+            if name not in ("thesis", "thesis_runs", "notes", "description")
         }
         metrics = dict(res.metrics)
         metrics.update(extra.get(run_id, {}))
-        thesis = dict(res.scenario.thesis) if "/" not in run_id else {}
+        variant = run_id.split("/", 1)[1] if "/" in run_id else ""
+        thesis = dict(res.scenario.thesis_runs.get(variant, {}) if variant else res.scenario.thesis)
         out[run_id] = {
             "metrics": metrics,
             "thesis": thesis,

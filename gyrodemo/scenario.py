@@ -125,6 +125,12 @@ class Scenario:
     """Distance that counts as having reached the goal (time_to_goal_s)."""
     thesis: Mapping[str, float] = dataclasses.field(default_factory=dict, compare=False)
     """Numbers the thesis reports for this run (metric name -> value)."""
+    thesis_runs: Mapping[str, Mapping[str, float]] = dataclasses.field(
+        default_factory=dict, compare=False
+    )
+    """Numbers the thesis reports for variants of this run: variant (the part after '/' of
+    a report run id, e.g. 'k_jg=0.5' or 'quadratic') -> metric name -> value. In TOML,
+    ``[thesis_runs."k_jg=0.5"]`` tables."""
     twin_of: str = ""
     """For a k^g = 0 twin: the gyroscopic scenario it mirrors."""
 
@@ -193,7 +199,9 @@ FIELD_NAMES: tuple[str, ...] = (
     *_PATH_PARAM_NAMES,
 )
 """Every flat name a scenario file may set: the fields and the registered path parameters."""
-SETTABLE_FIELDS: tuple[str, ...] = tuple(f for f in FIELD_NAMES if f not in ("name", "thesis"))
+SETTABLE_FIELDS: tuple[str, ...] = tuple(
+    f for f in FIELD_NAMES if f not in ("name", "thesis", "thesis_runs")
+)
 """The flat names :func:`with_changes` (and ``gyrodemo run --set``) may change."""
 
 Kind = Literal[
@@ -207,6 +215,7 @@ Kind = Literal[
     "optional_vector",
     "rotation",
     "table",
+    "tables",
     "params",
 ]
 """What a field holds, read off its annotation: it decides how a field is parsed and checked.
@@ -215,6 +224,7 @@ text: a string; choice: one of a few strings; number: one real number; whole: an
 flag: True or False; gain: one number or a tuple of them (one per axis or joint); vector: a
 tuple of numbers (``()`` = the default); optional_vector: None or a tuple of numbers;
 rotation: None or a 3x3 matrix as 3 rows; table: a mapping of metric names to numbers;
+tables: variant name -> such a mapping;
 params: the path parameters, checked by their own declarations.
 """
 
@@ -228,6 +238,7 @@ _KIND_OF_TYPE: dict[object, Kind] = {
     Vec | None: "optional_vector",
     tuple[Vec, ...] | None: "rotation",
     Mapping[str, float]: "table",
+    Mapping[str, Mapping[str, float]]: "tables",
     tuple[tuple[str, ParamValue], ...]: "params",
 }
 
@@ -389,6 +400,13 @@ def _check_field(name: str, kind: Kind, value: object) -> None:
             raise InvalidScenario(
                 f"{name} must be a mapping of metric name to number, got {quote(value)}"
             )
+    elif kind == "tables":
+        if not isinstance(value, Mapping) or not all(
+            isinstance(k, str) and isinstance(v, Mapping) for k, v in value.items()
+        ):
+            raise InvalidScenario(
+                f"{name} must map variant names to tables of metric numbers, got {quote(value)}"
+            )
     elif kind == "params":
         _check_path_params(value)
 
@@ -547,7 +565,7 @@ def _read_toml(path: Path, depth: int = 0) -> dict[str, Any]:
     if not base_path.is_file():
         raise InvalidScenario(f"{path.name}: extends unknown scenario {base!r}")
     merged = _read_toml(base_path, depth + 1)
-    for key in ("name", "thesis", "notes", "description"):
+    for key in ("name", "thesis", "thesis_runs", "notes", "description"):
         merged.pop(key, None)
     merged.update(raw)
     return merged

@@ -163,3 +163,32 @@ def test_log_cosh_beats_quadratic_under_friction(report: tuple[Path, dict[str, A
     for arm in ("line-2dof", "line-wam4"):
         quad = _metric(doc, f"{arm}/quadratic", "final_position_error_m")
         assert _metric(doc, f"{arm}/logcosh", "final_position_error_m") < quad
+
+
+def test_the_report_takes_every_thesis_number_from_the_scenario_files() -> None:
+    # a Row's thesis value is a name or a call (rows.thesis reads the scenario's [thesis]
+    # or [thesis_runs] table), never a number typed into the report's code
+    import ast
+    from pathlib import Path
+
+    import gyrodemo.report
+
+    typed = []
+    for module in Path(gyrodemo.report.__file__).parent.glob("*.py"):
+        tree = ast.parse(module.read_text())
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Call) and getattr(node.func, "id", None) == "Row":
+                assert not node.args, f"{module.name}:{node.lineno}: Row takes keywords only"
+                for kw in node.keywords:
+                    value = kw.value
+                    if isinstance(value, ast.UnaryOp):
+                        value = value.operand
+                    if (
+                        kw.arg == "thesis"
+                        and isinstance(value, ast.Constant)
+                        and value.value is not None
+                    ):
+                        typed.append(f"{module.name}:{node.lineno}")
+    assert typed == []
+    with pytest.raises(TypeError):
+        gyrodemo.report.rows.Row("s", "ref", "q", 1.0, 1.0)  # type: ignore[misc]

@@ -75,13 +75,13 @@ def section_chatter(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
     c, e, f = (meas[i] for i, _ in ids)
     rows = [
         Row(
-            "line-2dof-chatter",
-            "Remark 5",
-            "HF gyro torque RMS: 400 Hz encoder / exact / 1 kHz filtered",
-            None,
-            None,
-            "N m",
-            f"Measurement is the cause: 400 Hz unfiltered is "
+            scenario="line-2dof-chatter",
+            ref="Remark 5",
+            quantity="HF gyro torque RMS: 400 Hz encoder / exact / 1 kHz filtered",
+            thesis=None,
+            ours=None,
+            unit="N m",
+            note=f"Measurement is the cause: 400 Hz unfiltered is "
             f"{c['gyro_hf_rms_nm'] / max(f['gyro_hf_rms_nm'], 1e-12):.1f}× the 1 kHz filtered "
             f"level and {c['gyro_hf_rms_nm'] / max(e['gyro_hf_rms_nm'], 1e-12):.0f}× the "
             "exact-velocity run. Ours stays bounded (the thesis saw unstable chattering "
@@ -90,24 +90,24 @@ def section_chatter(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
             ours_text=" / ".join(f"{m['gyro_hf_rms_nm']:.3f}" for m in (c, e, f)),
         ),
         Row(
-            "line-2dof-chatter",
-            "Remark 5",
-            "gyro torque sign changes per second (joint 1, moving)",
-            None,
-            None,
-            "1/s",
-            "",
+            scenario="line-2dof-chatter",
+            ref="Remark 5",
+            quantity="gyro torque sign changes per second (joint 1, moving)",
+            thesis=None,
+            ours=None,
+            unit="1/s",
+            note="",
             thesis_text="chattering / — / none",
             ours_text=" / ".join(f"{m['gyro_sign_changes_per_s']:.0f}" for m in (c, e, f)),
         ),
         Row(
-            "line-2dof-chatter",
-            "Remark 5",
-            "max |gyroscopic power| (zero for an ideal gyroscopic force)",
-            None,
-            None,
-            "W",
-            "Encoder differentiation noise, latency and the hold make the gyroscopic force "
+            scenario="line-2dof-chatter",
+            ref="Remark 5",
+            quantity="max |gyroscopic power| (zero for an ideal gyroscopic force)",
+            thesis=None,
+            ours=None,
+            unit="W",
+            note="Encoder differentiation noise, latency and the hold make the gyroscopic force "
             "do work.",
             thesis_text="energy-conserving property broken",
             ours_text=" / ".join(f"{m['max_gyro_power_w']:.3f}" for m in (c, e, f)),

@@ -8,10 +8,9 @@ import numpy as np
 
 from gyrodemo import figures
 from gyrodemo.measures import signed_angle_deg
-from gyrodemo.report.rows import Extra, Row, Runs, Section, m
+from gyrodemo.report.rows import Extra, Row, Runs, Section, m, thesis
 from gyrodemo.report.sweeps import (
     K_JG_SWEEP,
-    TABLE_A1,
 )
 
 
@@ -29,11 +28,14 @@ def section_joint_gyro(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
         (m(r, "theta_min_deg"), m(r, "theta_max_deg"))
         for r in (runs[f"joint-gyro/k_jg={k:g}"] for k in K_JG_SWEEP)
     ]
-    thesis = [TABLE_A1[k] for k in K_JG_SWEEP]
+    table = [
+        (thesis(runs[run], run, "theta_min_deg"), thesis(runs[run], run, "theta_max_deg"))
+        for run in (f"joint-gyro/k_jg={k:g}" for k in K_JG_SWEEP)
+    ]
     c_ours = band_fit(list(K_JG_SWEEP), [max(abs(a), abs(b)) for a, b in ours])
-    c_th = band_fit(list(K_JG_SWEEP), [max(abs(a), abs(b)) for a, b in thesis])
+    c_th = band_fit(list(K_JG_SWEEP), [max(abs(a), abs(b)) for a, b in table])
     extra.setdefault("joint-gyro", {}).update({"band_fit_c_deg": c_ours})
-    figures.plot_band(list(K_JG_SWEEP), ours, thesis, c_ours, fig_dir / "joint-gyro-band.png")
+    figures.plot_band(list(K_JG_SWEEP), ours, table, c_ours, fig_dir / "joint-gyro-band.png")
     series = []
     for k in K_JG_SWEEP:
         r = runs[f"joint-gyro/k_jg={k:g}"]
@@ -54,62 +56,62 @@ def section_joint_gyro(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
         "for ‖q̄‖ ≈ 0.3 (next rows)."
     )
     rows = []
-    for k, (lo, hi), (tlo, thi) in zip(K_JG_SWEEP, ours, thesis):
+    for k, (lo, hi), (tlo, thi) in zip(K_JG_SWEEP, ours, table):
         short = "q̄ and q̇(t₀) are ours; see the fit row below."
         rows.append(
             Row(
-                "joint-gyro",
-                "Table A.1",
-                f"θ min after settling, k_g = {k:g}",
-                tlo,
-                lo,
-                "deg",
-                short,
+                scenario="joint-gyro",
+                ref="Table A.1",
+                quantity=f"θ min after settling, k_g = {k:g}",
+                thesis=tlo,
+                ours=lo,
+                unit="deg",
+                note=short,
             )
         )
         rows.append(
             Row(
-                "joint-gyro",
-                "Table A.1",
-                f"θ max after settling, k_g = {k:g}",
-                thi,
-                hi,
-                "deg",
-                short,
+                scenario="joint-gyro",
+                ref="Table A.1",
+                quantity=f"θ max after settling, k_g = {k:g}",
+                thesis=thi,
+                ours=hi,
+                unit="deg",
+                note=short,
             )
         )
     rows.append(
         Row(
-            "joint-gyro",
-            "Table A.1",
-            "c of the fit half-band ≈ c / k_g",
-            c_th,
-            c_ours,
-            "deg",
-            scale,
+            scenario="joint-gyro",
+            ref="Table A.1",
+            quantity="c of the fit half-band ≈ c / k_g",
+            thesis=c_th,
+            ours=c_ours,
+            unit="deg",
+            note=scale,
         )
     )
     alt = runs["joint-gyro/k_jg=2,|q_bar|=0.3"]
     rows.append(
         Row(
-            "joint-gyro",
-            "Table A.1",
-            "θ min, k_g = 2 with ‖q̄‖ = 0.3 (sensitivity)",
-            -4.38,
-            m(alt, "theta_min_deg"),
-            "deg",
-            "Same direction of q̄, 0.3× its length.",
+            scenario="joint-gyro",
+            ref="Table A.1",
+            quantity="θ min, k_g = 2 with ‖q̄‖ = 0.3 (sensitivity)",
+            thesis=thesis(runs["joint-gyro"], "joint-gyro", "theta_min_deg"),
+            ours=m(alt, "theta_min_deg"),
+            unit="deg",
+            note="Same direction of q̄, 0.3× its length.",
         )
     )
     rows.append(
         Row(
-            "joint-gyro",
-            "Table A.1",
-            "θ max, k_g = 2 with ‖q̄‖ = 0.3 (sensitivity)",
-            4.02,
-            m(alt, "theta_max_deg"),
-            "deg",
-            "Same direction of q̄, 0.3× its length.",
+            scenario="joint-gyro",
+            ref="Table A.1",
+            quantity="θ max, k_g = 2 with ‖q̄‖ = 0.3 (sensitivity)",
+            thesis=thesis(runs["joint-gyro"], "joint-gyro", "theta_max_deg"),
+            ours=m(alt, "theta_max_deg"),
+            unit="deg",
+            note="Same direction of q̄, 0.3× its length.",
         )
     )
     z = runs["joint-gyro-kg0"]

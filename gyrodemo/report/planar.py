@@ -9,7 +9,17 @@ import numpy as np
 from gyrodemo import figures
 from gyrodemo.control import Controller
 from gyrodemo.paths.circle import CirclePath
-from gyrodemo.report.rows import Extra, Row, Runs, Section, cm, kpg_sweep_row, m, start_label
+from gyrodemo.report.rows import (
+    Extra,
+    Row,
+    Runs,
+    Section,
+    cm,
+    kpg_sweep_row,
+    m,
+    start_label,
+    thesis,
+)
 from gyrodemo.report.sweeps import (
     EXTRA_STARTS_3DOF,
     K_PG_SWEEP_2DOF,
@@ -34,24 +44,27 @@ def section_tj_starts(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
     thesis_start = tj[1]
     rows = [
         Row(
-            "tj-starts",
-            "Fig 3.2",
-            "max deviation from the straight line, 4 starts",
-            None,
-            None,
-            "cm",
-            f"Same gains, very different paths: a spread of {cm(min(devs))}–{cm(max(devs))} cm.",
+            scenario="tj-starts",
+            ref="Fig 3.2",
+            quantity="max deviation from the straight line, 4 starts",
+            thesis=None,
+            ours=None,
+            unit="cm",
+            note=(
+                f"Same gains, very different paths: a spread of {cm(min(devs))}–{cm(max(devs))} cm."
+            ),
             thesis_text="paths differ wildly",
             ours_text=", ".join(cm(d) for d in devs),
         ),
         Row(
-            "tj-starts",
-            "Fig 3.2",
-            "deviation of the start x = (−0.52, 0.35) m",
-            None,
-            m(thesis_start, "max_path_deviation_m") * 100,
-            "cm",
-            "The thesis calls this start's path the one closest to a straight line; ours is the "
+            scenario="tj-starts",
+            ref="Fig 3.2",
+            quantity="deviation of the start x = (−0.52, 0.35) m",
+            thesis=None,
+            ours=m(thesis_start, "max_path_deviation_m") * 100,
+            unit="cm",
+            note="The thesis calls this start's path the one closest to a straight line; ours is "
+            "the "
             f"{'straightest' if devs[1] == min(devs) else 'not the straightest'} of the four "
             "(the goal, which the thesis does not print, is ours: (0.15, 0.35) m).",
             thesis_text="closest to a straight line",
@@ -91,35 +104,35 @@ def section_line_3dof(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
     over = [_overshoot(r) for r in gy]
     rows = [
         Row(
-            "line-3dof",
-            "Fig 3.8",
-            "max line deviation per start, k^g = 100 (vs k^g = 0)",
-            None,
-            None,
-            "cm",
-            f"Straighter for {sum(a < b for a, b in zip(d1, d0))} of {n} starts.",
+            scenario="line-3dof",
+            ref="Fig 3.8",
+            quantity="max line deviation per start, k^g = 100 (vs k^g = 0)",
+            thesis=None,
+            ours=None,
+            unit="cm",
+            note=f"Straighter for {sum(a < b for a, b in zip(d1, d0))} of {n} starts.",
             thesis_text="much straighter",
             ours_text=", ".join(f"{cm(a)} ({cm(b)})" for a, b in zip(d1, d0)),
         ),
         Row(
-            "line-3dof",
-            "Fig 3.8",
-            "overshoot past the goal along the line, per start",
-            None,
-            None,
-            "cm",
-            "Overshoot = how far the EEF passes the goal along the line direction.",
+            scenario="line-3dof",
+            ref="Fig 3.8",
+            quantity="overshoot past the goal along the line, per start",
+            thesis=None,
+            ours=None,
+            unit="cm",
+            note="Overshoot = how far the EEF passes the goal along the line direction.",
             thesis_text="some overshoot",
             ours_text=", ".join(cm(o) for o in over),
         ),
         Row(
-            "line-3dof",
-            "Sec 3.4",
-            "time to reach the goal (1 cm), k^g = 100 (vs 0)",
-            None,
-            None,
-            "s",
-            "The thesis notes the gyroscopic runs reach the target sooner (shorter path).",
+            scenario="line-3dof",
+            ref="Sec 3.4",
+            quantity="time to reach the goal (1 cm), k^g = 100 (vs 0)",
+            thesis=None,
+            ours=None,
+            unit="s",
+            note="The thesis notes the gyroscopic runs reach the target sooner (shorter path).",
             thesis_text="shorter",
             ours_text=", ".join(f"{a:.1f} ({b:.1f})" for a, b in zip(t1, t0)),
         ),
@@ -170,26 +183,26 @@ def section_line_2dof(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
             "shrinks with k; on the line for k > 60 except near x̄",
         ),
         Row(
-            "line-2dof",
-            "Fig 3.7(b)",
-            "max line deviation for ρ = " + ", ".join(f"{r:g}" for r in RHO_SWEEP_2DOF),
-            None,
-            None,
-            "cm",
-            f"Range {cm(max(dr) - min(dr))} cm over ρ against {cm(dk[0] - dk[-1])} cm over "
+            scenario="line-2dof",
+            ref="Fig 3.7(b)",
+            quantity="max line deviation for ρ = " + ", ".join(f"{r:g}" for r in RHO_SWEEP_2DOF),
+            thesis=None,
+            ours=None,
+            unit="cm",
+            note=f"Range {cm(max(dr) - min(dr))} cm over ρ against {cm(dk[0] - dk[-1])} cm over "
             "k_p^g; "
             f"ρ = 60 vs 100 differ by {cm(abs(dr[-2] - dr[-1]))} cm.",
             thesis_text="small effect next to k; 60 ≈ 100",
             ours_text=", ".join(cm(d) for d in dr),
         ),
         Row(
-            "line-2dof",
-            "Sec 3.3",
-            "final distance to the goal (log-cosh APE, k^g = 100)",
-            1.5,
-            fin * 100,
-            "cm",
-            "With our Coulomb friction (0.05, 0.02) N m, 400 Hz control.",
+            scenario="line-2dof",
+            ref="Sec 3.3",
+            quantity="final distance to the goal (log-cosh APE, k^g = 100)",
+            thesis=thesis(res, "line-2dof", "final_position_error_m", 100),
+            ours=fin * 100,
+            unit="cm",
+            note="With our Coulomb friction (0.05, 0.02) N m, 400 Hz control.",
             thesis_text="≤ 1.5",
             bound=True,
         ),
@@ -243,6 +256,12 @@ def section_friction(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
         fig_dir / "friction-wam4.png",
         "4-DoF WAM, k^g = 0: steady-state error from Coulomb friction",
     )
+    q2_run, l2_run, qw_run, lw_run = (
+        "line-2dof/quadratic",
+        "line-2dof/logcosh",
+        "line-wam4/quadratic",
+        "line-wam4/logcosh",
+    )
     q2, l2, n2 = (
         m(runs[i], "final_position_error_m")
         for i in ("line-2dof/quadratic", "line-2dof/logcosh", "line-2dof/quadratic-nofriction")
@@ -254,44 +273,44 @@ def section_friction(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
     ours = "Friction level is ours (the thesis gives none)"
     rows = [
         Row(
-            "line-2dof",
-            "Sec 3.3",
-            "steady-state error, quadratic APE, Coulomb friction",
-            5.0,
-            q2 * 100,
-            "cm",
-            f"{ours}: (0.05, 0.02) N m; {cm(n2)} cm without friction.",
+            scenario="line-2dof",
+            ref="Sec 3.3",
+            quantity="steady-state error, quadratic APE, Coulomb friction",
+            thesis=thesis(runs[q2_run], q2_run, "final_position_error_m", 100),
+            ours=q2 * 100,
+            unit="cm",
+            note=f"{ours}: (0.05, 0.02) N m; {cm(n2)} cm without friction.",
         ),
         Row(
-            "line-2dof",
-            "Sec 3.3",
-            "steady-state error, log-cosh APE, Coulomb friction",
-            1.5,
-            l2 * 100,
-            "cm",
-            "Same friction; log-cosh keeps the APE force near K_p when close to the goal.",
+            scenario="line-2dof",
+            ref="Sec 3.3",
+            quantity="steady-state error, log-cosh APE, Coulomb friction",
+            thesis=thesis(runs[l2_run], l2_run, "final_position_error_m", 100),
+            ours=l2 * 100,
+            unit="cm",
+            note="Same friction; log-cosh keeps the APE force near K_p when close to the goal.",
             thesis_text="≤ 1.5",
             bound=True,
         ),
         Row(
-            "line-wam4",
-            "Sec 3.5",
-            "steady-state error, quadratic APE, Coulomb friction",
-            10.0,
-            qw * 100,
-            "cm",
-            f"{ours}: 0.3 N m per joint; {cm(nw)} cm without friction.",
+            scenario="line-wam4",
+            ref="Sec 3.5",
+            quantity="steady-state error, quadratic APE, Coulomb friction",
+            thesis=thesis(runs[qw_run], qw_run, "final_position_error_m", 100),
+            ours=qw * 100,
+            unit="cm",
+            note=f"{ours}: 0.3 N m per joint; {cm(nw)} cm without friction.",
             thesis_text="up to 10",
             bound=True,
         ),
         Row(
-            "line-wam4",
-            "Sec 3.5",
-            "steady-state error, log-cosh APE, Coulomb friction",
-            3.0,
-            lw * 100,
-            "cm",
-            "Same friction, λ = 40.",
+            scenario="line-wam4",
+            ref="Sec 3.5",
+            quantity="steady-state error, log-cosh APE, Coulomb friction",
+            thesis=thesis(runs[lw_run], lw_run, "final_position_error_m", 100),
+            ours=lw * 100,
+            unit="cm",
+            note="Same friction, λ = 40.",
             thesis_text="≤ 3",
             bound=True,
         ),
@@ -335,13 +354,13 @@ def section_circle(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
     extra.setdefault("circle-3dof", {})["time_of_max_contour_error_s"] = t_max
     rows = [
         Row(
-            "circle-3dof",
-            "Fig 3.9",
-            "max contour error",
-            1.2,
-            m(g, "max_contour_error_m") * 100,
-            "cm",
-            f"Peak at t = {t_max:.2f} s, at the start, as in the thesis: the APE pulls along "
+            scenario="circle-3dof",
+            ref="Fig 3.9",
+            quantity="max contour error",
+            thesis=thesis(g, "circle-3dof", "max_contour_error_m", 100),
+            ours=m(g, "max_contour_error_m") * 100,
+            unit="cm",
+            note=f"Peak at t = {t_max:.2f} s, at the start, as in the thesis: the APE pulls along "
             "the chord "
             f"start→goal, {tangent_angle:.0f}° off the circle's tangent, while the EEF is too "
             "slow for "
@@ -416,53 +435,54 @@ def section_se2(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
     )
     rows = [
         Row(
-            "se2-3dof",
-            "Fig 4.2",
-            "max deviation from the line",
-            1.2,
-            m(g, "max_path_deviation_m") * 100,
-            "cm",
-            geo,
+            scenario="se2-3dof",
+            ref="Fig 4.2",
+            quantity="max deviation from the line",
+            thesis=thesis(g, "se2-3dof", "max_path_deviation_m", 100),
+            ours=m(g, "max_path_deviation_m") * 100,
+            unit="cm",
+            note=geo,
         ),
         Row(
-            "se2-3dof",
-            "Fig 4.2",
-            "max orientation error",
-            0.2,
-            m(g, "max_orientation_error_deg"),
-            "deg",
-            "Same cause: holding θ while folding through the near-singular posture; k^g = 0 gives "
+            scenario="se2-3dof",
+            ref="Fig 4.2",
+            quantity="max orientation error",
+            thesis=thesis(g, "se2-3dof", "max_orientation_error_deg"),
+            ours=m(g, "max_orientation_error_deg"),
+            unit="deg",
+            note="Same cause: holding θ while folding through the near-singular posture; k^g = 0 "
+            "gives "
             f"{m(z, 'max_orientation_error_deg'):.1f}°.",
         ),
         Row(
-            "se2-3dof",
-            "Fig 4.2",
-            "max joint torque, gyroscopic",
-            2.84,
-            m(g, "max_abs_torque_nm"),
-            "N m",
-            "Our peak is at t = 0 for both runs (see the next row).",
+            scenario="se2-3dof",
+            ref="Fig 4.2",
+            quantity="max joint torque, gyroscopic",
+            thesis=thesis(g, "se2-3dof", "max_abs_torque_nm"),
+            ours=m(g, "max_abs_torque_nm"),
+            unit="N m",
+            note="Our peak is at t = 0 for both runs (see the next row).",
         ),
         Row(
-            "se2-3dof-kg0",
-            "Fig 4.2",
-            "max joint torque, k^g = 0",
-            2.25,
-            m(z, "max_abs_torque_nm"),
-            "N m",
-            "At rest τ(0) = Jᵀ K (h̄ − h₀) depends only on the printed q₀, h̄, K: 1.62 N m at "
+            scenario="se2-3dof-kg0",
+            ref="Fig 4.2",
+            quantity="max joint torque, k^g = 0",
+            thesis=thesis(z, "se2-3dof-kg0", "max_abs_torque_nm"),
+            ours=m(z, "max_abs_torque_nm"),
+            unit="N m",
+            note="At rest τ(0) = Jᵀ K (h̄ − h₀) depends only on the printed q₀, h̄, K: 1.62 N m at "
             "joint 2. "
             "The thesis's 2.25 N m must occur during the motion, from its own dynamics model "
             "(a damping or torque convention we cannot recover).",
         ),
         Row(
-            "se2-3dof",
-            "Fig 4.2",
-            "time to within 1 cm of the goal",
-            None,
-            m(g, "time_to_goal_s"),
-            "s",
-            f"Duration ours ({g.scenario.duration_s:g} s; not printed). "
+            scenario="se2-3dof",
+            ref="Fig 4.2",
+            quantity="time to within 1 cm of the goal",
+            thesis=None,
+            ours=m(g, "time_to_goal_s"),
+            unit="s",
+            note=f"Duration ours ({g.scenario.duration_s:g} s; not printed). "
             f"k^g = 0: {m(z, 'time_to_goal_s'):.1f} s.",
             thesis_text="not printed",
         ),

@@ -6,6 +6,7 @@ import dataclasses
 import math
 from collections.abc import Mapping
 
+from gyrodemo.scenario import Scenario, scenario
 from gyrodemo.simulation import Result
 
 Runs = Mapping[str, Result]
@@ -15,9 +16,9 @@ TOLERANCE = 0.30
 """Relative difference from the thesis above which a row needs a cause in its note."""
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(kw_only=True)
 class Row:
-    """One reported number: the thesis's value beside ours."""
+    """One reported number: the thesis's value beside ours (every field by name)."""
 
     scenario: str
     ref: str
@@ -69,6 +70,39 @@ def m(res: Result, key: str) -> float:
     return float(res.metrics.get(key, math.nan))
 
 
+def thesis(res: Result, run_id: str, key: str, scale: float = 1.0) -> float:
+    """The thesis's number for metric ``key`` of run ``run_id``, from its scenario file.
+
+    A preset's run reads the scenario's ``[thesis]`` table; a variant ``preset/variant``
+    reads ``[thesis_runs."variant"]``, and falls back to ``[thesis]`` when the variant is
+    the preset itself: a sweep point ``name=value`` at the preset's own value. ``scale``
+    converts the unit (100: metres to centimetres).
+
+    Raises:
+        KeyError: The scenario file has no such number; the message names the table.
+
+    """
+    sc = res.scenario
+    table: Mapping[str, float] = sc.thesis
+    if "/" in run_id:
+        preset, variant = run_id.split("/", 1)
+        table = sc.thesis_runs.get(variant, {})
+        if key not in table and _is_the_preset(scenario(preset), variant):
+            table = sc.thesis
+    if key not in table:
+        raise KeyError(f"no thesis number {key!r} for {run_id} in its scenario file")
+    return float(table[key]) * scale
+
+
+def _is_the_preset(preset: Scenario, variant: str) -> bool:
+    """True when ``variant`` is ``name=value`` pairs that the preset already has."""
+    try:
+        pairs = [part.split("=", 1) for part in variant.split(",")]
+        return all(float(preset.value(name)) == float(value) for name, value in pairs)
+    except (ValueError, TypeError):  # not name=value, an unknown name, or not a number
+        return False
+
+
 def cm(x: float) -> str:
     """Metres as a centimetre string with one decimal."""
     return f"{100 * x:.1f}"
@@ -89,13 +123,13 @@ def kpg_sweep_row(
     """The row of a k_p^g sweep: max line deviation per gain, and whether it is monotone."""
     monotone = all(a >= b for a, b in zip(deviations, deviations[1:]))
     return Row(
-        scenario,
-        ref,
-        "max line deviation for k_p^g = " + ", ".join(f"{k:g}" for k in gains),
-        None,
-        None,
-        "cm",
-        "Monotone in k_p^g" if monotone else "Not monotone in k_p^g",
+        scenario=scenario,
+        ref=ref,
+        quantity="max line deviation for k_p^g = " + ", ".join(f"{k:g}" for k in gains),
+        thesis=None,
+        ours=None,
+        unit="cm",
+        note="Monotone in k_p^g" if monotone else "Not monotone in k_p^g",
         thesis_text=thesis_text,
         ours_text=", ".join(cm(d) for d in deviations),
     )

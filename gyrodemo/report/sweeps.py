@@ -20,15 +20,6 @@ K_PG_SWEEP_WAM4 = (0.0, 10.0, 25.0, 50.0)
 """Figs 3.11/3.12: k_p^g at ρ = 50 (the thesis sweeps "up to 50")."""
 K_JG_SWEEP = (0.5, 1.0, 2.0, 4.0, 20.0)
 """Table A.1: joint-space gyroscopic gains."""
-TABLE_A1 = {
-    0.5: (-20.02, 13.65),
-    1.0: (-9.14, 7.66),
-    2.0: (-4.38, 4.02),
-    4.0: (-2.14, 2.05),
-    20.0: (-0.42, 0.42),
-}
-"""Table A.1: (θ_min, θ_max) in degrees after 20 s."""
-
 EXTRA_STARTS_3DOF: tuple[tuple[tuple[float, float], float, bool], ...] = (
     ((-0.52, 0.35), 0.75 * math.pi, False),
     ((0.55, 0.25), 0.3, True),

@@ -10,7 +10,7 @@ import numpy as np
 from gyrodemo import figures
 from gyrodemo.control import Controller
 from gyrodemo.measures import orientation_ape, segment_deviation
-from gyrodemo.report.rows import Extra, Row, Runs, Section, cm, kpg_sweep_row, m
+from gyrodemo.report.rows import Extra, Row, Runs, Section, cm, kpg_sweep_row, m, thesis
 from gyrodemo.report.sweeps import (
     K_PG_SWEEP_WAM4,
 )
@@ -86,24 +86,24 @@ def section_wam7_full(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
         ape_th = res.scenario.thesis.get("max_orientation_ape", math.nan)
         rows.append(
             Row(
-                run_id,
-                ref,
-                "max orientation APE ½tr(I − R̄ᵀR)",
-                ape_th,
-                m(res, "max_orientation_ape"),
-                "",
-                f"At t = {t:.2f} s.",
+                scenario=run_id,
+                ref=ref,
+                quantity="max orientation APE ½tr(I − R̄ᵀR)",
+                thesis=ape_th,
+                ours=m(res, "max_orientation_ape"),
+                unit="",
+                note=f"At t = {t:.2f} s.",
             )
         )
         rows.append(
             Row(
-                run_id,
-                ref,
-                "roll, pitch, yaw at the max APE",
-                None,
-                None,
-                "deg",
-                "The split over the axes depends on the path the arm takes; compare the total "
+                scenario=run_id,
+                ref=ref,
+                quantity="roll, pitch, yaw at the max APE",
+                thesis=None,
+                ours=None,
+                unit="deg",
+                note="The split over the axes depends on the path the arm takes; compare the total "
                 "angle (APE row).",
                 thesis_text=", ".join(f"{v:g}" for v in rpy_th),
                 ours_text=f"{r:.1f}, {p:.1f}, {y:.1f}",
@@ -111,24 +111,24 @@ def section_wam7_full(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
         )
     rows.append(
         Row(
-            "wam7-gyro-full",
-            "Fig 4.5",
-            "max line deviation",
-            2.63,
-            m(gy, "max_path_deviation_m") * 100,
-            "cm",
-            _wam7_dev_note(gy, tj),
+            scenario="wam7-gyro-full",
+            ref="Fig 4.5",
+            quantity="max line deviation",
+            thesis=thesis(gy, "wam7-gyro-full", "max_path_deviation_m", 100),
+            ours=m(gy, "max_path_deviation_m") * 100,
+            unit="cm",
+            note=_wam7_dev_note(gy, tj),
         )
     )
     rows.append(
         Row(
-            "wam7-gyro-full",
-            "Fig 4.5",
-            "length of the desired path",
-            96.7,
-            m(gy, "path_length_desired_m") * 100,
-            "cm",
-            "From the printed start and goal.",
+            scenario="wam7-gyro-full",
+            ref="Fig 4.5",
+            quantity="length of the desired path",
+            thesis=thesis(gy, "wam7-gyro-full", "path_length_desired_m", 100),
+            ours=m(gy, "path_length_desired_m") * 100,
+            unit="cm",
+            note="From the printed start and goal.",
         )
     )
     body = (
@@ -189,31 +189,31 @@ def section_wam7_axis(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
     )
     rows = [
         Row(
-            "wam7-tj-axis",
-            "Fig 4.4",
-            "max tilt of the EEF z axis",
-            20.9,
-            m(tj, "max_tilt_deg"),
-            "deg",
-            "",
+            scenario="wam7-tj-axis",
+            ref="Fig 4.4",
+            quantity="max tilt of the EEF z axis",
+            thesis=thesis(tj, "wam7-tj-axis", "max_tilt_deg"),
+            ours=m(tj, "max_tilt_deg"),
+            unit="deg",
+            note="",
         ),
         Row(
-            "wam7-gyro-axis",
-            "Fig 4.6",
-            "max tilt of the EEF z axis",
-            1.9,
-            m(gy, "max_tilt_deg"),
-            "deg",
-            note,
+            scenario="wam7-gyro-axis",
+            ref="Fig 4.6",
+            quantity="max tilt of the EEF z axis",
+            thesis=thesis(gy, "wam7-gyro-axis", "max_tilt_deg"),
+            ours=m(gy, "max_tilt_deg"),
+            unit="deg",
+            note=note,
         ),
         Row(
-            "wam7-gyro-axis",
-            "Fig 4.6",
-            "max line deviation",
-            2.04,
-            m(gy, "max_path_deviation_m") * 100,
-            "cm",
-            _wam7_dev_note(gy, tj),
+            scenario="wam7-gyro-axis",
+            ref="Fig 4.6",
+            quantity="max line deviation",
+            thesis=thesis(gy, "wam7-gyro-axis", "max_path_deviation_m", 100),
+            ours=m(gy, "max_path_deviation_m") * 100,
+            unit="cm",
+            note=_wam7_dev_note(gy, tj),
         ),
     ]
     body = (
