@@ -20,6 +20,7 @@ from typing import Literal
 import numpy as np
 
 import gyrodemo as gd
+from gyrodemo import diagnostics
 from gyrodemo.orientations.base import FrameGoal
 
 from . import catalog, probe
@@ -352,7 +353,9 @@ class Session:
         if p.changes:
             law_before = self._scenario.law
             sc = self._main.sim.apply_changes(**p.changes)  # checks only what changed
-            self._ghost.sim.apply_changes(**catalog.ghost_changes(p.changes))
+            ghost_changes = catalog.ghost_changes(p.changes)
+            if ghost_changes:  # the ghost keeps its gyroscopic gains at zero
+                self._ghost.sim.apply_changes(**ghost_changes)
             if sc.law != law_before:  # other plots: a new history, a rebuilt scene
                 self._plots = Ring(PLOT_LEN, probe.row_width(sc.law, self._robot.nv))
                 self.version += 1
@@ -427,7 +430,7 @@ class Session:
             self._plots.push(probe.plot_row(main.sim, ghost.sim))
             self._plots_due = False
         view = main.view()
-        forces = ctrl.task_forces(main.sim.q, main.sim.v) if controlled else {}
+        forces = diagnostics.task_forces(ctrl, main.sim.q, main.sim.v) if controlled else {}
         theta = ctrl.task_point(view.ee, view.R)[-1] if ctrl.planar_pose else 0.0
         goal = probe.to_world(ctrl.goal_position, self._robot.planar)[0]
         self._serial += 1

@@ -23,6 +23,7 @@ import numpy as np
 import pinocchio as pin
 
 from gyrodemo import compose, kernels, orientations, paths
+from gyrodemo.goal import Goal
 from gyrodemo.measures import wrap_angle
 from gyrodemo.messages import quote
 from gyrodemo.orientations.base import OrientationGoal, OrientationMode
@@ -148,7 +149,8 @@ class Controller:
         self.robot = robot
         self.model = robot.model
         self.data = self.model.createData()
-        self._aux_data = self.model.createData()  # for queries that must not touch ``data``
+        self.aux_data = self.model.createData()
+        """A second Pinocchio Data, for queries that must not disturb the law's (diagnostics)."""
         self.frame_id = robot.ee_frame_id
         # live views of the end-effector placement in ``data``: compute reads them without
         # building Python SE3 objects (which cost microseconds a call)
@@ -184,10 +186,7 @@ class Controller:
         )
         axis = scenario.goal_axis if scenario.goal_axis is not None else (0.0, 0.0, 1.0)
         self._fresh = False
-        self.R_goal = R_goal
-        self.goal_axis = np.array([0.0, 0.0, 1.0])
-        self.goal_theta = float(scenario.goal_theta)
-        self.set_goal(goal, R_goal, axis, anchor_q=q0, theta=scenario.goal_theta)
+        self._place(goal, R_goal, axis, float(scenario.goal_theta), anchor_q=q0)
 
     # ------------------------------------------------------------------ set-up
     def _apply_gains(self, sc: Scenario) -> None:
@@ -249,20 +248,27 @@ class Controller:
         self._apply_gains(scenario)
         angle_before = orientations.orientation_mode(old.orientation).angle_in_task
         if self.mode.angle_in_task != angle_before:
-            self.set_goal(self.goal_position, self.R_goal, self.goal_axis, anchor_p=None)
+            goal = self.goal
+            self._place(goal.position, goal.rotation, goal.axis, goal.theta)
         elif changed is None or not LAW_ONLY_SETTINGS.issuperset(changed):
-            self._build_field(self._anchor)
+            self._build_field()
 
-    def task_point(self, x: Floats, R: np.ndarray | Sequence[Sequence[float]]) -> list[float]:
-        """Task coordinates of a pose: (x, y), (x, y, z) or (x, y, θ)."""
+    def task_point(
+        self,
+        x: Floats,
+        R: np.ndarray | Sequence[Sequence[float]],
+        theta_goal: float | None = None,
+    ) -> list[float]:
+        """Task coordinates of a pose: (x, y), (x, y, z) or (x, y, θ).
+
+        θ is unwrapped to within π of ``theta_goal`` (default: the goal's θ̄), so that
+        θ̄ − θ is the short way round.
+        """
         if self.planar_pose:
-            return [float(x[0]), float(x[1]), self._theta(R)]
+            ref = self.goal.theta if theta_goal is None else theta_goal
+            theta = float(wrap_angle(math.atan2(R[1][0], R[0][0]), ref))
+            return [float(x[0]), float(x[1]), theta]
         return [float(c) for c in x[: self.dim]]
-
-    def _theta(self, R) -> float:
-        theta = math.atan2(R[1][0], R[0][0])
-        # unwrap near the goal so that θ̄ − θ is the short way round
-        return float(wrap_angle(theta, self.goal_theta))
 
     def set_goal(
         self,
@@ -289,67 +295,96 @@ class Controller:
             ValueError: Wrong sizes or non-finite numbers (the old goal is kept).
 
         """
-        pos = np.asarray(position, dtype=float).ravel()
-        want = 2 if self.robot.planar else 3
-        if pos.size != want or not np.all(np.isfinite(pos)):
-            raise ValueError(f"goal position must be {want} finite numbers, got {quote(position)}")
-        R_new = self.R_goal if rotation is None else np.asarray(rotation, float)
-        if R_new.shape != (3, 3) or not np.all(np.isfinite(R_new)):
-            raise ValueError("goal rotation must be a finite 3x3 matrix")
-        u, sing, vt = np.linalg.svd(R_new)
-        if sing[-1] < 1e-6 * max(sing[0], 1e-300):
-            raise ValueError("goal rotation must be a rotation matrix; this one is singular")
-        R_new = u @ vt  # project to SO(3) so drift or rounding never breaks the APE
-        if np.linalg.det(R_new) < 0:
-            raise ValueError("goal rotation must be a rotation (det = +1)")
-        ax = self.goal_axis if axis is None else axis
-        ax = np.asarray(ax, dtype=float)
-        n = float(np.linalg.norm(ax))
-        if ax.shape != (3,) or not math.isfinite(n) or n < 1e-9:
-            raise ValueError("goal axis must be a non-zero finite 3-vector")
-        if theta is not None and not math.isfinite(float(theta)):
-            raise ValueError("goal theta must be finite")
-        self.goal_position = pos
-        self.R_goal = R_new
-        self.goal_axis = ax / n
-        if theta is not None:
-            self.goal_theta = float(theta)
-        self.goal_task = pos.tolist() + ([self.goal_theta] if self.planar_pose else [])
-        law = self._law
-        law[kernels.LAW_GOAL : kernels.LAW_GOAL + 3] = 0.0
-        law[kernels.LAW_GOAL : kernels.LAW_GOAL + len(self.goal_task)] = self.goal_task
-        law[kernels.LAW_R_GOAL : kernels.LAW_R_GOAL + 9] = R_new.ravel()
-        law[kernels.LAW_AXIS : kernels.LAW_AXIS + 3] = self.goal_axis
+        goal = self.goal
+        self._place(
+            position,
+            goal.rotation if rotation is None else rotation,
+            goal.axis if axis is None else axis,
+            goal.theta if theta is None else float(theta),
+            anchor_q=anchor_q,
+            anchor_p=anchor_p,
+        )
+
+    def _place(
+        self,
+        position: Floats,
+        rotation: Floats | np.ndarray,
+        axis: Floats,
+        theta: float,
+        *,
+        anchor_q: np.ndarray | None = None,
+        anchor_p: Floats | None = None,
+    ) -> None:
         if anchor_p is None:
             if anchor_q is not None:
                 pose = self.robot.ee_placement(anchor_q)
-                anchor_p = self.task_point(pose.translation, pose.rotation)
+                anchor_p = self.task_point(pose.translation, pose.rotation, theta)
             elif self._fresh:
-                anchor_p = self.task_point(self._x, self._R)
+                anchor_p = self.task_point(self._x, self._R, theta)
             else:
                 pose = self.robot.ee_placement(self.q0)
-                anchor_p = self.task_point(pose.translation, pose.rotation)
-        self._anchor = [float(a) for a in anchor_p]
-        self._build_field(self._anchor)
+                anchor_p = self.task_point(pose.translation, pose.rotation, theta)
+        goal = Goal.checked(
+            position,
+            rotation,
+            axis,
+            theta,
+            planar=self.robot.planar,
+            angle_in_task=self.planar_pose,
+            anchor=anchor_p,
+        )
+        self.goal = goal
+        """The goal: position, rotation, axis, angle and the path's anchor (immutable)."""
+        law = self._law
+        law[kernels.LAW_GOAL : kernels.LAW_GOAL + 3] = 0.0
+        law[kernels.LAW_GOAL : kernels.LAW_GOAL + len(goal.task)] = goal.task
+        law[kernels.LAW_R_GOAL : kernels.LAW_R_GOAL + 9] = goal.rotation.ravel()
+        law[kernels.LAW_AXIS : kernels.LAW_AXIS + 3] = goal.axis
+        self._build_field()
 
-    def _build_field(self, anchor: list[float]) -> None:
+    def _build_field(self) -> None:
         sc = self.scenario
-        self._anchor = anchor
         kind = paths.path_type(sc.path)
         values = {param.name: sc.value(param.name) for param in kind.params_declared}
-        self.path: Path = kind.build(values, anchor, self.goal_task, planar=self.robot.planar)
+        goal = self.goal
+        self.path: Path = kind.build(values, goal.anchor, goal.task, planar=self.robot.planar)
         """The desired path, placed from the anchor to the goal."""
         self._task_step = compose.step_kernel(kind.__module__, type(self.mode).__module__)
 
     @property
     def orientation_goal(self) -> OrientationGoal:
         """The goal rotation R̄, axis ā and angle θ̄ (the mode reads the one it uses)."""
-        return OrientationGoal(self.R_goal, self.goal_axis, self.goal_theta)
+        return self.goal.orientation
 
     @property
     def anchor(self) -> list[float]:
         """Start point of the current desired path (task coordinates)."""
-        return list(self._anchor)
+        return list(self.goal.anchor)
+
+    @property
+    def goal_position(self) -> np.ndarray:
+        """x̄ (see :attr:`goal`)."""
+        return self.goal.position
+
+    @property
+    def R_goal(self) -> np.ndarray:
+        """R̄ (see :attr:`goal`)."""
+        return self.goal.rotation
+
+    @property
+    def goal_axis(self) -> np.ndarray:
+        """ā (see :attr:`goal`)."""
+        return self.goal.axis
+
+    @property
+    def goal_theta(self) -> float:
+        """θ̄ (see :attr:`goal`)."""
+        return self.goal.theta
+
+    @property
+    def goal_task(self) -> list[float]:
+        """The goal task point (see :attr:`goal`)."""
+        return list(self.goal.task)
 
     # ------------------------------------------------------------------ the law
     def compute(
@@ -379,6 +414,11 @@ class Controller:
         self._task_step(J, self._x, self._R, v, v_true, g, self._law, self.path.params, self._out)
         self._fresh = True
         return step
+
+    @property
+    def jacobian(self) -> np.ndarray:
+        """The world-aligned frame Jacobian (6, nv) of the last task-law evaluation."""
+        return self._J
 
     @property
     def gyro_power(self) -> float:
@@ -524,65 +564,3 @@ class Controller:
                 terms[name] = Jt @ row
         tau = sum(terms.values(), np.zeros(self.nv))
         return tau, terms
-
-    def task_forces(self, q: np.ndarray, v: np.ndarray) -> dict[str, np.ndarray]:
-        """World-frame 3-vectors at the end effector, for drawing arrows.
-
-        Keys: velocity (ẋ), v_bar (desired velocity), ape (APE force), gyro (gyroscopic
-        force) and damping (the EEF force whose Jᵀ-image best matches −C_d q̇, least squares).
-        Planar arms get z = 0; the θ part of the planar pose task is left out. Updates
-        :attr:`last` like :meth:`torque`.
-
-        Raises:
-            ValueError: ``q`` or ``v`` has the wrong shape or is not finite.
-
-        """
-        q, v = self.checked_state(q, v)
-        out: dict[str, np.ndarray] = {}
-        if self.joint_law:
-            data = self._aux_data
-            pin.computeJointJacobians(self.model, data, q)
-            pin.framesForwardKinematics(self.model, data, q)
-            J = pin.getFrameJacobian(self.model, data, self.frame_id, _LWA)
-            zero = np.zeros(3)
-            out.update(velocity=J[:3] @ v, v_bar=zero, ape=zero, gyro=zero.copy())
-        else:
-            step = self.compute(q, v)
-            J = self._J
-            vb = step.v_bar.copy()
-            if self.planar_pose:
-                vb[2] = 0.0
-            W = step.wrench
-            out.update(
-                velocity=J[:3] @ v,
-                v_bar=vb,
-                ape=W[kernels.W_APE_POSITION, :3].copy(),
-                gyro=W[kernels.W_GYRO_POSITION, :3].copy(),
-            )
-        out["damping"] = np.linalg.lstsq(J[:3].T, -self.C_d * v, rcond=None)[0]
-        return out
-
-    # ------------------------------------------------------------------ potentials
-    def ape_potentials(self, x: np.ndarray, R: np.ndarray) -> tuple[float, float]:
-        """(Û_p, Û_o) of an end-effector pose: the artificial potential energies (J)."""
-        p = self.task_point(x, R)
-        e = [g - c for g, c in zip(self.goal_task, p)]
-        if self.logcosh:
-            terms = [k / self.lam * _log_cosh(self.lam * ei) for k, ei in zip(self.K, e)]
-        else:
-            terms = [0.5 * k * ei * ei for k, ei in zip(self.K, e)]
-        if self.planar_pose:
-            return float(terms[0] + terms[1]), float(terms[2])
-        return float(sum(terms)), self.mode.potential(R, self.orientation_goal, self.gamma)
-
-    def potential(self, q: np.ndarray) -> float:
-        """Û(q) = Û_p + Û_o at a configuration (J)."""
-        data = self._aux_data
-        pin.framesForwardKinematics(self.model, data, np.asarray(q, dtype=float))
-        oMf = data.oMf[self.frame_id]
-        return sum(self.ape_potentials(oMf.translation, oMf.rotation))
-
-
-def _log_cosh(z: float) -> float:
-    a = abs(z)
-    return a + math.log1p(math.exp(-2.0 * a)) - math.log(2.0)

@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from gyrodemo import kernels
+from gyrodemo import diagnostics, kernels
 from gyrodemo.control import LAW_ONLY_SETTINGS, Controller, per_axis
 from gyrodemo.errors import SimulationDiverged
 from gyrodemo.metrics import compute_metrics
@@ -262,7 +262,7 @@ class Simulator:
 
     def energies(self) -> tuple[float, float]:
         """(T, Û) of the current state: kinetic and artificial potential energy (J)."""
-        return self.kinetic_energy(), self.controller.potential(self.q)
+        return self.kinetic_energy(), diagnostics.potential(self.controller, self.q)
 
     def kinetic_energy(self) -> float:
         """T = ½ q̇ᵀ M(q) q̇ of the current state (J), with the true inertia."""
@@ -480,7 +480,7 @@ def _finish(robot, ctrl, scenario, t, q, v, tau, x, R, p, vb, pw, diverged) -> R
         potential = np.zeros(n)
     else:
         potential = np.fromiter(
-            (sum(ctrl.ape_potentials(xi, Ri)) for xi, Ri in zip(x, R)), float, n
+            (sum(diagnostics.ape_potentials(ctrl, xi, Ri)) for xi, Ri in zip(x, R)), float, n
         )
     if robot.has_gravity and not ctrl.gravity_compensation:
         potential += np.fromiter(

@@ -9,6 +9,7 @@ import pinocchio as pin
 import pytest
 
 import gyrodemo as gd
+from gyrodemo import diagnostics
 
 ROBOTS = gd.robot_names()
 
@@ -74,7 +75,7 @@ def fd_gradient(ctrl: gd.Controller, q: np.ndarray, part: int, eps: float = 1e-6
     def potential(qq: np.ndarray) -> float:
         pin.framesForwardKinematics(model, data, qq)
         pose = data.oMf[ctrl.frame_id]
-        return ctrl.ape_potentials(pose.translation, pose.rotation)[part]
+        return diagnostics.ape_potentials(ctrl, pose.translation, pose.rotation)[part]
 
     grad = np.zeros(model.nv)
     for i in range(model.nv):
@@ -179,7 +180,7 @@ def test_gyroscopic_force_formula_is_the_cross_product_form() -> None:
     ctrl = gd.Controller(robot, dataclasses.replace(gyro_scenario(robot, "none"), K_p=0.0))
     rng = np.random.default_rng(5)
     q, v = random_state(robot, rng)
-    forces = ctrl.task_forces(q, v)
+    forces = diagnostics.task_forces(ctrl, q, v)
     xd, vb = forces["velocity"], forces["v_bar"]
     expected = ctrl.k_pg * np.cross(xd, np.cross(vb, xd))
     assert np.allclose(forces["gyro"], expected)

@@ -16,7 +16,7 @@ import pytest
 from tools.settings import with_text
 
 import gyrodemo as gd
-from gyrodemo import cli
+from gyrodemo import cli, diagnostics
 from gyrodemo.cli import main
 
 simulation = importlib.import_module("gyrodemo.simulation")
@@ -253,7 +253,7 @@ def test_torque_rejects_bad_state(
     with pytest.raises(ValueError, match=message):
         ctrl.torque(q, v)  # type: ignore[arg-type]
     with pytest.raises(ValueError, match=message):
-        ctrl.task_forces(q, v)  # type: ignore[arg-type]
+        diagnostics.task_forces(ctrl, q, v)  # type: ignore[arg-type]
     with pytest.raises(ValueError, match=message):
         ctrl.held_torque(q, v)  # type: ignore[arg-type]
 

@@ -1,0 +1,86 @@
+"""What the law is doing, for drawing and energy plots: arrows and potentials.
+
+The arrows at the end effector and the artificial potentials, as functions of a
+:class:`~gyrodemo.control.Controller`, kept out of it so the law stays the law.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pinocchio as pin
+
+from gyrodemo import kernels
+from gyrodemo.control import Controller
+
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+def task_forces(ctrl: Controller, q: np.ndarray, v: np.ndarray) -> dict[str, np.ndarray]:
+    """World-frame 3-vectors at the end effector, for drawing arrows.
+
+    Keys: velocity (ẋ), v_bar (desired velocity), ape (APE force), gyro (gyroscopic
+    force) and damping (the EEF force whose Jᵀ-image best matches −C_d q̇, least squares).
+    Planar arms get z = 0; the θ part of the planar pose task is left out. Evaluates the
+    law at (q, v) like :meth:`Controller.torque` (and so updates ``ctrl.last``).
+
+    Raises:
+        ValueError: ``q`` or ``v`` has the wrong shape or is not finite.
+
+    """
+    q, v = ctrl.checked_state(q, v)
+    out: dict[str, np.ndarray] = {}
+    if ctrl.joint_law:
+        model, data = ctrl.model, ctrl.aux_data
+        pin.computeJointJacobians(model, data, q)
+        pin.framesForwardKinematics(model, data, q)
+        J = pin.getFrameJacobian(model, data, ctrl.frame_id, _LWA)
+        zero = np.zeros(3)
+        out.update(velocity=J[:3] @ v, v_bar=zero, ape=zero, gyro=zero.copy())
+    else:
+        step = ctrl.compute(q, v)
+        J = ctrl.jacobian
+        vb = step.v_bar.copy()
+        if ctrl.planar_pose:
+            vb[2] = 0.0
+        W = step.wrench
+        out.update(
+            velocity=J[:3] @ v,
+            v_bar=vb,
+            ape=W[kernels.W_APE_POSITION, :3].copy(),
+            gyro=W[kernels.W_GYRO_POSITION, :3].copy(),
+        )
+    out["damping"] = np.linalg.lstsq(J[:3].T, -ctrl.C_d * v, rcond=None)[0]
+    return out
+
+
+def ape_potentials(ctrl: Controller, x: np.ndarray, R: np.ndarray) -> tuple[float, float]:
+    """(Û_p, Û_o) of an end-effector pose: the artificial potential energies (J).
+
+    Û_p = Σ ½ K_i e_i² (quadratic) or Σ K_i/λ log cosh(λ e_i) over the task error e; for
+    the planar pose task the θ term is Û_o. Otherwise Û_o is the orientation mode's.
+    """
+    p = ctrl.task_point(x, R)
+    e = [g - c for g, c in zip(ctrl.goal_task, p)]
+    if ctrl.logcosh:
+        terms = [k / ctrl.lam * _log_cosh(ctrl.lam * ei) for k, ei in zip(ctrl.K, e)]
+    else:
+        terms = [0.5 * k * ei * ei for k, ei in zip(ctrl.K, e)]
+    if ctrl.planar_pose:
+        return float(terms[0] + terms[1]), float(terms[2])
+    return float(sum(terms)), ctrl.mode.potential(R, ctrl.orientation_goal, ctrl.gamma)
+
+
+def potential(ctrl: Controller, q: np.ndarray) -> float:
+    """Û(q) = Û_p + Û_o at a configuration (J)."""
+    data = ctrl.aux_data
+    pin.framesForwardKinematics(ctrl.model, data, np.asarray(q, dtype=float))
+    oMf = data.oMf[ctrl.frame_id]
+    return sum(ape_potentials(ctrl, oMf.translation, oMf.rotation))
+
+
+def _log_cosh(z: float) -> float:
+    """Log cosh z without overflow: |z| + log1p(e^(−2|z|)) − log 2."""
+    a = abs(z)
+    return a + math.log1p(math.exp(-2.0 * a)) - math.log(2.0)
