@@ -87,6 +87,10 @@ class ControlStep:
     vectors are (x, y), (x, y, z) or (x, y, θ), padded with zeros to 3 entries.
     """
 
+    x: np.ndarray
+    """End-effector position, world frame (3,)."""
+    R: np.ndarray
+    """End-effector rotation (3, 3)."""
     tau: np.ndarray
     """The held torque: every term but joint damping (nv,)."""
     tau_gyro: np.ndarray
@@ -112,14 +116,19 @@ class ControlStep:
         return float(self._state[kernels.ST_POWER])
 
     @classmethod
-    def over(cls, out: np.ndarray, nv: int) -> ControlStep:
-        """Views into a task-law ``out`` buffer of length ``kernels.out_size(nv)``."""
+    def over(cls, out: np.ndarray, nv: int, x: np.ndarray, R: np.ndarray) -> ControlStep:
+        """Views into a task-law ``out`` buffer of length ``kernels.out_size(nv)``.
+
+        ``x`` and ``R`` are the live views of the end-effector placement the law reads.
+        """
         st = out[: kernels.ST_SIZE]
 
         def three(at: int) -> np.ndarray:
             return st[at : at + 3]
 
         return cls(
+            x=x,
+            R=R,
             tau=out[kernels.OUT_TAU : kernels.OUT_TAU + nv],
             tau_gyro=out[kernels.OUT_TAU + nv : kernels.OUT_TAU + 2 * nv],
             p=three(kernels.ST_P),
@@ -169,7 +178,7 @@ class Controller:
         pose0 = robot.ee_placement(q0)
         self._law = np.zeros(kernels.LAW_SIZE)
         self._out = np.zeros(kernels.out_size(self.nv))
-        self.step = ControlStep.over(self._out, self.nv)
+        self.step = ControlStep.over(self._out, self.nv, self._x, self._R)
         """The last evaluation of the law (live views; see :class:`ControlStep`)."""
         self._J = np.zeros((6, self.nv))
         self._zeros = np.zeros(self.nv)

@@ -370,16 +370,16 @@ def woodbury_step(
         a[i] = s
 
 
+PLANT_DAMPING, PLANT_COULOMB, PLANT_LIMIT, PLANT_ARMATURE_IMPLICIT, PLANT_ARMATURE = range(5)
+"""Rows of the ``plant`` array (5, nv) of :func:`plant_torque`."""
+
+
 @njit(cache=_CACHE)
 def plant_torque(
     tau_hold: np.ndarray,
-    damping: np.ndarray,
     v: np.ndarray,
-    coulomb: np.ndarray,
+    plant: np.ndarray,
     eps: float,
-    limit: np.ndarray,
-    arm_implicit: np.ndarray,
-    arm0: np.ndarray,
     dt: float,
     tau: np.ndarray,
     arm: np.ndarray,
@@ -387,8 +387,11 @@ def plant_torque(
     """Applied torque and the armature that makes damping and friction implicit.
 
     tau = clip(τ_hold − D q̇ − c tanh(q̇/ε)); arm = arm0 + Δt (D + c/ε sech²(q̇/ε)), or arm0
-    on a saturated joint (its torque no longer depends on q̇).
+    on a saturated joint (its torque no longer depends on q̇). ``plant`` holds, by rows
+    (``PLANT_*``): D, c, the torque limit, arm0 + Δt D, and arm0.
     """
+    damping, coulomb, limit = plant[PLANT_DAMPING], plant[PLANT_COULOMB], plant[PLANT_LIMIT]
+    arm_implicit, arm0 = plant[PLANT_ARMATURE_IMPLICIT], plant[PLANT_ARMATURE]
     for i in range(v.shape[0]):
         th = math.tanh(v[i] / eps)
         t = tau_hold[i] - damping[i] * v[i] - coulomb[i] * th

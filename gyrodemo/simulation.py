@@ -113,6 +113,10 @@ class Simulator:
         self.model_sim.armature = self._implicit
         self._tau_buf = np.zeros(nv)
         self._arm_buf = self._implicit.copy()
+        # rows by kernels.PLANT_*: what plant_torque reads every step
+        self._plant = np.vstack(
+            [self.damping, self.coulomb, self.torque_limit, self._implicit, self._armature0]
+        )
         self._a_buf = np.zeros(nv)
         self._dq_buf = np.zeros(nv)
 
@@ -221,17 +225,7 @@ class Simulator:
         q, v, dt = self.q, self.v, self.dt
         tau = self._tau_buf
         kernels.plant_torque(
-            self.tau_hold,
-            self.damping,
-            v,
-            self.coulomb,
-            self.coulomb_eps,
-            self.torque_limit,
-            self._implicit,
-            self._armature0,
-            dt,
-            tau,
-            self._arm_buf,
+            self.tau_hold, v, self._plant, self.coulomb_eps, dt, tau, self._arm_buf
         )
         if self.has_coulomb or self.has_limit:
             self.model_sim.armature = self._arm_buf
@@ -341,16 +335,7 @@ def simulate(scenario: Scenario, robot: Robot | None = None) -> Result:
     n_steps, n_log = _log_size(sim)
     nq, nv, dim = robot.model.nq, robot.model.nv, len(ctrl.goal_task)
     _check_fits(sim, n_log, run_bytes(1, nq, nv, dim))
-    log_t = np.empty(n_log)
-    log_q = np.empty((n_log, nq))
-    log_v = np.empty((n_log, nv))
-    log_tau = np.empty((n_log, nv))
-    log_x = np.empty((n_log, 3))
-    log_R = np.empty((n_log, 3, 3))
-    log_p = np.empty((n_log, dim))
-    log_vb = np.empty((n_log, dim))
-    log_pw = np.empty(n_log)
-    log_tg = np.empty((n_log, nv))
+    log = _Log.empty(n_log, nq, nv, dim)
     k = 0
     step = ctrl.step
     diverged: SimulationDiverged | None = None
@@ -362,22 +347,19 @@ def simulate(scenario: Scenario, robot: Robot | None = None) -> Result:
             break
         if sim.controlled:
             # the state the controller saw, and what it computed from it
-            log_t[k] = sim.t - sim.dt
-            log_pw[k] = sim.gyro_power
-            log_q[k] = sim.q_before
-            log_v[k] = sim.v_before
-            log_tau[k] = sim.tau
-            log_tg[k] = step.tau_gyro
+            log.t[k] = sim.t - sim.dt
+            log.power[k] = sim.gyro_power
+            log.q[k] = sim.q_before
+            log.v[k] = sim.v_before
+            log.tau[k] = sim.tau
+            log.tau_gyro[k] = step.tau_gyro
             if not ctrl.joint_law:
-                log_x[k] = ctrl._x
-                log_R[k] = ctrl._R
-                log_p[k] = step.p[:dim]
-                log_vb[k] = step.v_bar[:dim]
+                log.x[k] = step.x
+                log.R[k] = step.R
+                log.p[k] = step.p[:dim]
+                log.v_bar[k] = step.v_bar[:dim]
             k += 1
-    arrays = (log_t, log_q, log_v, log_tau, log_x, log_R, log_p, log_vb, log_pw, log_tg)
-    t, q, v, tau, x, R, p, vb, pw, tg = (a[:k] for a in arrays)
-    result = _finish(robot, ctrl, scenario, t, q, v, tau, x, R, p, vb, pw, diverged is not None)
-    result.tau_gyro = tg
+    result = _finish(robot, ctrl, scenario, log.first(k), diverged is not None)
     result.metrics = compute_metrics(result, ctrl)
     if diverged is not None:
         raise SimulationDiverged(str(diverged), result=result, time_s=diverged.time_s)
@@ -460,7 +442,45 @@ def _round_down(x: float, digits: int = 3) -> float:
     return math.floor(x / step * (1.0 + 1e-12)) * step
 
 
-def _finish(robot, ctrl, scenario, t, q, v, tau, x, R, p, vb, pw, diverged) -> Result:
+@dataclasses.dataclass(frozen=True)
+class _Log:
+    """The per-control-step samples :func:`simulate` records, preallocated."""
+
+    t: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    tau: np.ndarray
+    x: np.ndarray
+    R: np.ndarray
+    p: np.ndarray
+    v_bar: np.ndarray
+    power: np.ndarray
+    tau_gyro: np.ndarray
+
+    @classmethod
+    def empty(cls, n: int, nq: int, nv: int, dim: int) -> _Log:
+        return cls(
+            t=np.empty(n),
+            q=np.empty((n, nq)),
+            v=np.empty((n, nv)),
+            tau=np.empty((n, nv)),
+            x=np.empty((n, 3)),
+            R=np.empty((n, 3, 3)),
+            p=np.empty((n, dim)),
+            v_bar=np.empty((n, dim)),
+            power=np.empty(n),
+            tau_gyro=np.empty((n, nv)),
+        )
+
+    def first(self, k: int) -> _Log:
+        """The first ``k`` samples (views)."""
+        return _Log(**{f.name: getattr(self, f.name)[:k] for f in dataclasses.fields(self)})
+
+
+def _finish(
+    robot: Robot, ctrl: Controller, scenario: Scenario, log: _Log, diverged: bool
+) -> Result:
+    t, q, v, x, R, p, vb = log.t, log.q, log.v, log.x, log.R, log.p, log.v_bar
     if ctrl.joint_law:
         # Appendix A runs carry no APE; fill the task arrays from kinematics
         data = robot.model.createData()
@@ -490,12 +510,13 @@ def _finish(robot, ctrl, scenario, t, q, v, tau, x, R, p, vb, pw, diverged) -> R
         t=t,
         q=q,
         v=v,
-        tau=tau,
+        tau=log.tau,
         x=x,
         R=R,
         p=p,
         v_bar=vb,
-        gyro_power_w=pw,
+        gyro_power_w=log.power,
+        tau_gyro=log.tau_gyro,
         kinetic_j=kinetic,
         potential_j=potential,
         energy_j=kinetic + potential,
