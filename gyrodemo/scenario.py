@@ -14,7 +14,7 @@ import numbers
 import sys
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any, Literal, TypeGuard, get_origin, get_type_hints
+from typing import Any, Literal, TypeGuard, TypeVar, get_origin, get_type_hints
 
 import numpy as np
 
@@ -31,12 +31,37 @@ else:  # pragma: no cover
     import tomli as tomllib
 
 Vec = tuple[float, ...]
+_REQUIRED: Any = object()
+"""Marks a setting without a default."""
 Orientation = str
 """A registered orientation mode (:func:`gyrodemo.orientations.orientation_kinds`)."""
 ApeShape = Literal["quadratic", "logcosh"]
 PathKind = str
 """A registered path kind (:func:`gyrodemo.paths.path_kinds`)."""
 Law = Literal["task", "joint"]
+
+
+_T = TypeVar("_T")
+
+
+def setting(
+    default: _T = _REQUIRED,
+    *,
+    section: str,
+    range: tuple[float, float] | None = None,  # noqa: A002 - the word the declarations read
+    unit: str = "",
+) -> _T:
+    """A Scenario field declared with its section, valid range and unit.
+
+    The range and unit live with the field; :data:`PARAM_RANGES`, :data:`UNITS` and
+    :data:`SECTIONS` are read from these declarations.
+    """
+    metadata: dict[str, Any] = {"section": section, "unit": unit}
+    if range is not None:
+        metadata["range"] = range
+    if default is _REQUIRED:
+        return dataclasses.field(metadata=metadata)
+    return dataclasses.field(default=default, metadata=metadata)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -46,92 +71,94 @@ class Scenario:
     Gains given as a float apply to every axis (or joint); a tuple gives one per axis.
     """
 
-    name: str
-    robot: str
-    description: str = ""
-    thesis_ref: str = ""
-    notes: str = ""
+    name: str = setting(section="run")
+    robot: str = setting(section="run")
+    description: str = setting("", section="run")
+    thesis_ref: str = setting("", section="run")
+    notes: str = setting("", section="run")
     """The choices this scenario makes where the thesis is silent, and why."""
-    ee_frame: str = ""
+    ee_frame: str = setting("", section="start")
     """End-effector frame ('' = the robot's default)."""
-    q0: Vec = ()
+    q0: Vec = setting((), section="start", unit="rad")
     """Start configuration ('()' = the robot's home)."""
-    v0: Vec = ()
+    v0: Vec = setting((), section="start", unit="rad/s")
     """Start joint velocity ('()' = at rest)."""
-    duration_s: float = 5.0
-    law: Law = "task"
+    duration_s: float = setting(5.0, section="run", range=(0.001, 600.0), unit="s")
+    law: Law = setting("task", section="law")
     """'task': Table 4.1's task-space law; 'joint': Appendix A's joint-space gyroscopic law."""
-    goal_position: Vec = ()
+    goal_position: Vec = setting((), section="goal", unit="m")
     """Goal position: 2 entries for planar arms, 3 otherwise ('()' = the robot's default)."""
-    goal_rotation: tuple[Vec, ...] | None = None
+    goal_rotation: tuple[Vec, ...] | None = setting(None, section="goal")
     """Goal rotation matrix, rows (None = the start orientation)."""
-    goal_axis: Vec | None = None
+    goal_axis: Vec | None = setting(None, section="goal")
     """Goal direction of the EEF z axis for one-axis orientation (None = world +z)."""
-    goal_theta: float = 0.0
+    goal_theta: float = setting(0.0, section="goal", range=(-math.pi, math.pi), unit="rad")
     """Goal planar orientation θ (rad), orientation='planar' only."""
-    orientation: Orientation = "none"
-    ape: ApeShape = "quadratic"
-    K_p: float | Vec = 5.0
+    orientation: Orientation = setting("none", section="orientation")
+    ape: ApeShape = setting("quadratic", section="law")
+    K_p: float | Vec = setting(5.0, section="law", range=(0.0, 2000.0), unit="N/m")
     """Position APE stiffness (N/m); for orientation='planar' the third entry acts on θ."""
-    lam: float = 5.0
+    lam: float = setting(5.0, section="law", range=(0.1, 500.0), unit="1/m")
     """Log-cosh APE sharpness λ (1/m)."""
-    gamma: float = 1.0
+    gamma: float = setting(1.0, section="law", range=(0.0, 100.0), unit="N m")
     """Orientation APE gain γ (N m)."""
-    C_d: float | Vec = 0.5
+    C_d: float | Vec = setting(0.5, section="law", range=(0.0, 50.0), unit="N m s/rad")
     """Joint damping (N m s/rad)."""
-    k_pg: float = 0.0
+    k_pg: float = setting(0.0, section="law", range=(0.0, 1000.0), unit="N s²/m²")
     """Position gyroscopic gain k_p^g (N s²/m² per unit field)."""
-    k_og: float = 0.0
+    k_og: float = setting(0.0, section="law", range=(0.0, 1000.0), unit="N m s²")
     """Orientation gyroscopic gain k_o^g."""
-    path: PathKind = "line"
+    path: PathKind = setting("line", section="path")
     """The desired path: a kind registered in :mod:`gyrodemo.paths` (line, circle, none, ...)."""
-    path_params: tuple[tuple[str, ParamValue], ...] = ()
+    path_params: tuple[tuple[str, ParamValue], ...] = setting((), section="path")
     """The path parameters this scenario sets, as sorted (flat name, value) pairs; the rest
     take their declared defaults. Read one with :meth:`value`; set them by their flat names
     (``rho``, ``circle_radius``, ...) in TOML, ``--set`` or :func:`with_changes`."""
-    q_bar: Vec = ()
+    q_bar: Vec = setting((), section="law")
     """Joint-space desired velocity direction q̄ (law='joint')."""
-    k_jg: float = 0.0
+    k_jg: float = setting(0.0, section="law", range=(0.0, 1000.0), unit="N m s²")
     """Joint-space gyroscopic gain k_g (law='joint')."""
-    gravity_compensation: bool = True
-    dt_s: float = 1e-3
+    gravity_compensation: bool = setting(True, section="law")
+    dt_s: float = setting(1e-3, section="run", range=(1e-5, 0.01), unit="s")
     """Physics step (s)."""
-    control_rate_hz: float = 0.0
+    control_rate_hz: float = setting(0.0, section="plant", range=(0.0, 100_000.0), unit="Hz")
     """Controller update rate, zero-order hold between updates (0 = every physics step)."""
-    coulomb: float | Vec = 0.0
+    coulomb: float | Vec = setting(0.0, section="plant", range=(0.0, 50.0), unit="N m")
     """Coulomb friction per joint (N m), smoothed by tanh(v / coulomb_smoothing)."""
-    coulomb_smoothing: float = 0.01
+    coulomb_smoothing: float = setting(0.01, section="plant", range=(1e-4, 1.0), unit="rad/s")
     """Velocity scale of the Coulomb smoothing (rad/s)."""
-    viscous: float | Vec = 0.0
+    viscous: float | Vec = setting(0.0, section="plant", range=(0.0, 50.0), unit="N m s/rad")
     """Viscous joint friction (N m s/rad)."""
-    velocity_noise: float = 0.0
+    velocity_noise: float = setting(0.0, section="plant", range=(0.0, 10.0), unit="rad/s")
     """Standard deviation of the joint-velocity measurement noise (rad/s)."""
-    velocity_filter_hz: float = 0.0
+    velocity_filter_hz: float = setting(0.0, section="plant", range=(0.0, 10_000.0), unit="Hz")
     """Cut-off of a first-order low-pass filter on measured velocity (0 = unfiltered)."""
-    encoder_bits: int = 0
+    encoder_bits: int = setting(0, section="plant", range=(0, 32), unit="bit")
     """Encoder resolution: 0 = exact angles and velocity; N = angles quantised to 2π/2^N and
     velocity by backward difference of them over a control period (how the thesis's rigs
     measured it)."""
-    control_delay_s: float = 0.0
+    control_delay_s: float = setting(0.0, section="plant", range=(0.0, 0.1), unit="s")
     """Latency from measurement to applied torque (s), rounded to physics steps."""
-    digital_damping: bool = False
+    digital_damping: bool = setting(False, section="plant")
     """False: the joint damping C_d acts like an analog damper (integrated implicitly, stable
     for any value). True: the controller computes −C_d q̇ from the measured velocity and holds
     it with the other terms, as a digital controller does (can chatter or go unstable)."""
-    torque_limit: float | Vec = 0.0
+    torque_limit: float | Vec = setting(0.0, section="plant", range=(0.0, 10_000.0), unit="N m")
     """Per-joint torque saturation (N m, 0 = none)."""
-    seed: int = 0
-    goal_tolerance_m: float = 0.01
+    seed: int = setting(0, section="run")
+    goal_tolerance_m: float = setting(0.01, section="run", range=(1e-5, 1.0), unit="m")
     """Distance that counts as having reached the goal (time_to_goal_s)."""
-    thesis: Mapping[str, float] = dataclasses.field(default_factory=dict, compare=False)
+    thesis: Mapping[str, float] = dataclasses.field(
+        default_factory=dict, compare=False, metadata={"section": "thesis"}
+    )
     """Numbers the thesis reports for this run (metric name -> value)."""
     thesis_runs: Mapping[str, Mapping[str, float]] = dataclasses.field(
-        default_factory=dict, compare=False
+        default_factory=dict, compare=False, metadata={"section": "thesis"}
     )
     """Numbers the thesis reports for variants of this run: variant (the part after '/' of
     a report run id, e.g. 'k_jg=0.5' or 'quadratic') -> metric name -> value. In TOML,
     ``[thesis_runs."k_jg=0.5"]`` tables."""
-    twin_of: str = ""
+    twin_of: str = setting("", section="run")
     """For a k^g = 0 twin: the gyroscopic scenario it mirrors."""
 
     def value(self, name: str) -> Any:
@@ -153,30 +180,22 @@ APE_SHAPES = ("quadratic", "logcosh")
 LAWS = ("task", "joint")
 
 #: Valid ranges of the numeric fields: sliders use them, ``validate`` enforces them.
+#: Valid ranges of the numeric settings, from their declarations (the fields' and the
+#: paths'): sliders use them, validation enforces them.
 PARAM_RANGES: dict[str, tuple[float, float]] = {
-    "duration_s": (0.001, 600.0),
-    "goal_theta": (-math.pi, math.pi),
-    "K_p": (0.0, 2000.0),
-    "lam": (0.1, 500.0),
-    "gamma": (0.0, 100.0),
-    "C_d": (0.0, 50.0),
-    "k_pg": (0.0, 1000.0),
-    "k_og": (0.0, 1000.0),
-    "k_jg": (0.0, 1000.0),
-    "dt_s": (1e-5, 0.01),
-    "control_rate_hz": (0.0, 100_000.0),
-    "coulomb": (0.0, 50.0),
-    "coulomb_smoothing": (1e-4, 1.0),
-    "viscous": (0.0, 50.0),
-    "velocity_noise": (0.0, 10.0),
-    "velocity_filter_hz": (0.0, 10_000.0),
-    "encoder_bits": (0, 32),
-    "control_delay_s": (0.0, 0.1),
-    "torque_limit": (0.0, 10_000.0),
-    "goal_tolerance_m": (1e-5, 1.0),
+    f.name: f.metadata["range"] for f in dataclasses.fields(Scenario) if "range" in f.metadata
 }
 
 PARAM_RANGES.update({name: (p.low, p.high) for name, p in paths.path_params().items()})
+
+#: The unit of each numeric setting, from its declaration ('' = dimensionless).
+UNITS: dict[str, str] = {f.name: f.metadata.get("unit", "") for f in dataclasses.fields(Scenario)}
+UNITS.update({name: p.unit for name, p in paths.path_params().items()})
+
+#: Which part of the run each flat name sets: run, start, goal, law, orientation, path,
+#: plant (the sensing and actuation model) or thesis. Path parameters are in "path".
+SECTIONS: dict[str, str] = {f.name: f.metadata["section"] for f in dataclasses.fields(Scenario)}
+SECTIONS.update({name: "path" for name in paths.path_params()})
 
 _CHOICES: dict[str, tuple[str, ...]] = {
     "ape": APE_SHAPES,
