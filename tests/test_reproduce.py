@@ -192,3 +192,19 @@ def test_the_report_takes_every_thesis_number_from_the_scenario_files() -> None:
     assert typed == []
     with pytest.raises(TypeError):
         gyrodemo.report.rows.Row("s", "ref", "q", 1.0, 1.0)  # type: ignore[misc]
+
+
+def test_every_paragraph_of_the_report_prose_is_used_and_none_is_missing() -> None:
+    import re
+    from pathlib import Path
+
+    import gyrodemo.report
+    from gyrodemo.report import prose
+
+    folder = Path(gyrodemo.report.__file__).parent
+    code = "\n".join(p.read_text() for p in folder.glob("*.py"))
+    used = set(re.findall(r'prose\.text\(\s*"([\w-]+)"', code))
+    blocks = set(re.findall(r"^<!-- ([\w-]+) -->$", (folder / "prose.md").read_text(), re.M))
+    assert used == blocks
+    with pytest.raises(KeyError, match="c_th"):
+        prose.text("joint-gyro-scale", c_ours=1.0)  # a field left out is an error, not blank

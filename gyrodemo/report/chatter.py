@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from gyrodemo import figures
+from gyrodemo.report import prose
 from gyrodemo.report.rows import Extra, Row, Runs, Section, m
 from gyrodemo.simulation import Result
 
@@ -113,16 +114,7 @@ def section_chatter(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
             ours_text=" / ".join(f"{m['max_gyro_power_w']:.3f}" for m in (c, e, f)),
         ),
     ]
-    body = (
-        "k_p^g = 200 with the line-2dof gains, on a digital controller fed as the rig was: "
-        "16-bit encoder angles (stated in Sec. 3.3), velocity by backward difference over one "
-        "control period (0.038 rad/s steps at 400 Hz), damping computed from it and held, one "
-        "period of latency (ours). line-2dof-filtered runs the same sensors at 1 kHz through a "
-        "20 Hz low-pass filter (cut-off ours), as the WAM was run. Chattering measures: the RMS "
-        "of the gyroscopic torque's high-frequency part (torque minus its 25 ms moving "
-        "average) and the rate of sign changes of the joint-1 gyroscopic torque while the arm "
-        "moves."
-    )
+    body = prose.text("line-2dof-chatter")
     return Section(
         "chatter",
         "Gyroscopic chattering at k^g = 200 (400 Hz, unfiltered velocity)",

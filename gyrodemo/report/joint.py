@@ -8,6 +8,7 @@ import numpy as np
 
 from gyrodemo import figures
 from gyrodemo.measures import signed_angle_deg
+from gyrodemo.report import prose
 from gyrodemo.report.rows import Extra, Row, Runs, Section, m, thesis
 from gyrodemo.report.sweeps import (
     K_JG_SWEEP,
@@ -46,15 +47,7 @@ def section_joint_gyro(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
         fig_dir / "joint-gyro-theta.png",
         "Fig A.2: direction error under the joint-space gyroscopic law",
     )
-    scale = (
-        "Both follow 1/k_g. The band depends on k_g ‖q̄‖ and the arm's inertia, not on the "
-        "speed (the law "
-        "has no time scale: 3× q̇(t₀) gives the same band); q̄ and q̇(t₀) are not printed, ours are "
-        "q̄ = (1, 1)/√2, q̇(t₀) = (1, 0) rad/s. "
-        f"Our band × k_g = {c_ours:.2f}° vs the thesis's {c_th:.2f}°: the thesis's band "
-        "matches ours "
-        "for ‖q̄‖ ≈ 0.3 (next rows)."
-    )
+    scale = prose.text("joint-gyro-scale", c_ours=c_ours, c_th=c_th)
     rows = []
     for k, (lo, hi), (tlo, thi) in zip(K_JG_SWEEP, ours, table):
         short = "q̄ and q̇(t₀) are ours; see the fit row below."
@@ -115,12 +108,10 @@ def section_joint_gyro(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
         )
     )
     z = runs["joint-gyro-kg0"]
-    body = (
-        "Law (A.1) alone on the 2-DoF arm, 20 s; θ band = min/max of θ over the last quarter "
-        "of the "
-        "run. Without the gyroscopic force (k_g = 0) θ wanders over "
-        f"{m(z, 'theta_min_deg'):.0f}° … "
-        f"{m(z, 'theta_max_deg'):.0f}°."
+    body = prose.text(
+        "joint-gyro",
+        theta_min_kg0=m(z, "theta_min_deg"),
+        theta_max_kg0=m(z, "theta_max_deg"),
     )
     return Section(
         "joint-gyro",

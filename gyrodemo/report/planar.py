@@ -9,6 +9,7 @@ import numpy as np
 from gyrodemo import figures
 from gyrodemo.control import Controller
 from gyrodemo.paths.circle import CirclePath
+from gyrodemo.report import prose
 from gyrodemo.report.rows import (
     Extra,
     Row,
@@ -70,12 +71,7 @@ def section_tj_starts(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
             thesis_text="closest to a straight line",
         ),
     ]
-    body = (
-        "Quadratic APE K_p = 5 I, C_d = 0.7 I, no gyroscopic force. The thesis prints neither the "
-        "goal nor three of the starts: the goal (0.15, 0.35) m and the starts other than "
-        "(−0.52, 0.35) m are ours (`EXTRA_STARTS_3DOF` in `gyrodemo/report/sweeps.py`, start poses "
-        "solved by closed-form IK)."
-    )
+    body = prose.text("tj-starts")
     return Section(
         "tj-starts",
         "3-DoF arm, transpose-Jacobian control from several starts",
@@ -137,7 +133,7 @@ def section_line_3dof(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
             ours_text=", ".join(f"{a:.1f} ({b:.1f})" for a, b in zip(t1, t0)),
         ),
     ]
-    body = "As tj-starts plus the rectilinear field, ρ = 100, k_p^g = 100; same four starts."
+    body = prose.text("line-3dof")
     return Section(
         "line-3dof",
         "3-DoF arm, gyroscopic steering onto straight lines",
@@ -207,11 +203,7 @@ def section_line_2dof(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
             bound=True,
         ),
     ]
-    body = (
-        "Log-cosh APE K_p = 3 I, λ = 5, C_d = 0.5 I, 400 Hz control, Coulomb friction (ours: "
-        "0.05 and 0.02 N m; the thesis gives no number). The thesis's curves are experiments on "
-        "hardware; ours are simulations of its model (Table 3.1)."
-    )
+    body = prose.text("line-2dof")
     return Section(
         "line-2dof",
         "2-DoF arm, k_p^g and ρ sweeps",
@@ -315,13 +307,7 @@ def section_friction(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
             bound=True,
         ),
     ]
-    body = (
-        "The experiments' steady-state error comes from Coulomb friction, which the thesis does "
-        "not quantify. We add a smoothed Coulomb term (2-DoF: 0.05/0.02 N m; WAM: 0.3 N m per "
-        "joint; smoothing 0.01 rad/s) and run the transpose-Jacobian law (k^g = 0) with the "
-        "quadratic APE (same K_p) and with the log-cosh APE. The error level scales with our "
-        "friction choice; the claim reproduced is the mechanism and the ordering."
-    )
+    body = prose.text("friction")
     return Section(
         "friction",
         "Coulomb friction: quadratic vs log-cosh APE",
@@ -370,10 +356,7 @@ def section_circle(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
             f"k^g = 0 gives {cm(m(z, 'max_contour_error_m'))} cm.",
         )
     ]
-    body = (
-        "q₀ = (−π/2, π/4, π/4), x̄ = (0.38, −0.14) m, r = 0.18 m, α = 100, β = 5, K_p = 5, "
-        f"C_d = 0.7, k^g = 100. Circle centre (ours): ({c[0]:.3f}, {c[1]:.3f}) m."
-    )
+    body = prose.text("circle-3dof", cx=c[0], cy=c[1])
     return Section(
         "circle-3dof",
         "3-DoF arm, circular path",
@@ -414,24 +397,12 @@ def section_se2(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
     extra.setdefault("se2-3dof", {}).update(
         {"min_wrist_distance_on_line_m": d_min, "max_q2_deg": q2_ours}
     )
-    geo = (
-        "Geometry, not a library bug: at θ = 0 the desired line needs the wrist point (tip − "
-        "l₃ (cos θ, sin θ)) "
-        f"to pass {1000 * d_min:.3f} mm from the shoulder at {100 * s_need:.0f} % of the way, "
-        "and the wrist cannot "
-        "come closer than |l₁ − l₂| = 110 mm: the line is just out of reach from the printed "
-        "q₀ (in reach by "
-        "0.06 mm from the rounded h₀ = (0.475, −0.095)), so it runs through the q₂ = 180° "
-        "singularity, where "
-        "Jᵀ-forces cannot act along the folding direction. Staying within the thesis's 1.2 cm "
-        "needs "
-        f"q₂ ≈ {q2_thesis:.0f}°; our arm stops folding at q₂ = {q2_ours:.0f}° and bulges off "
-        "the line. Converged "
-        "in dt (1e-4 s gives the same), and the printed sign of (4.5) makes it 19 cm. How far "
-        "an arm folds "
-        "here depends on its dynamics (the thesis's Appendix B model), to which this singular "
-        "path is very "
-        "sensitive."
+    geo = prose.text(
+        "se2-3dof-geometry",
+        d_min_mm=1000 * d_min,
+        s_need_pct=100 * s_need,
+        q2_thesis=q2_thesis,
+        q2_ours=q2_ours,
     )
     rows = [
         Row(
@@ -487,10 +458,7 @@ def section_se2(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
             thesis_text="not printed",
         ),
     ]
-    body = (
-        "q₀ = (−π/3, 2π/3, −π/3), h₀ = (0.475, −0.095, 0), h̄ = (0.0475, 0.3, 0), K = 8 I, "
-        "C_d = diag(1, 0.6, 0.6), ρ = 100, k^g = 200; the 3-D line field acts on h = (x₁, x₂, θ)."
-    )
+    body = prose.text("se2-3dof")
     return Section(
         "se2-3dof",
         "3-DoF arm, position and orientation on SE(2)",

@@ -10,6 +10,7 @@ import numpy as np
 from gyrodemo import figures
 from gyrodemo.control import Controller
 from gyrodemo.measures import orientation_ape, segment_deviation
+from gyrodemo.report import prose
 from gyrodemo.report.rows import Extra, Row, Runs, Section, cm, kpg_sweep_row, m, thesis
 from gyrodemo.report.sweeps import (
     K_PG_SWEEP_WAM4,
@@ -38,13 +39,7 @@ def section_wam4(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
                 goal, ref, K_PG_SWEEP_WAM4, d, "straighter with larger k; 50 works for both goals"
             )
         )
-    body = (
-        "Log-cosh APE K_p = 15 I, λ = 40, C_d = diag(0.3, 4, 2, 4), ρ = 50, 1 kHz control, "
-        "Coulomb friction 0.3 N m per joint (ours). Base frame: the shoulder (DH frame 0), ours: "
-        "the thesis's start position (−0.358, 0.019, 0.288) m is not reproduced by any base "
-        "convention tried, so our start is (0.339, 0, −0.365) m and the paths differ in shape "
-        "from Figs 3.11/3.12; the ordering in k_p^g is the claim compared."
-    )
+    body = prose.text("line-wam4")
     return Section(
         "line-wam4", "4-DoF WAM, k_p^g sweeps for two goals", "Figs 3.11, 3.12", body, rows, figs
     )
@@ -131,13 +126,7 @@ def section_wam7_full(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
             note="From the printed start and goal.",
         )
     )
-    body = (
-        "q₀ = (−3.11, 2.28, −1.44, 2.18, −0.91, 1.27, 2.10), wrist centre as the end point, "
-        "shoulder "
-        "base frame; quadratic K_p = 10 I, K_o = I, C_d = diag(2.5, 2.5, 0.5, 0.5, 0.1, 0.1, 0.1); "
-        f"gyroscopic k_p^g = 30, k_o^g = 10, full ω̄ (4.15). ρ = {rho:g} is ours "
-        "(not printed)."
-    )
+    body = prose.text("wam7-full", rho=rho)
     return Section(
         "wam7-full",
         "7-DoF WAM, full pose",
@@ -216,10 +205,7 @@ def section_wam7_axis(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
             note=_wam7_dev_note(gy, tj),
         ),
     ]
-    body = (
-        "As the full-pose runs with the one-axis APE γ J_oᵀ (a × ā), ā = (0, 0, 1), γ = 1, and the "
-        "one-axis ω̄ = a × ā (4.24)."
-    )
+    body = prose.text("wam7-axis")
     return Section(
         "wam7-axis",
         "7-DoF WAM, one axis (keep a cup upright)",
