@@ -31,7 +31,7 @@ from typing import TYPE_CHECKING, Any
 import viser
 
 import gyrodemo as gd
-from gyrodemo import orientations, paths
+from gyrodemo import ape, orientations, paths
 from gyrodemo.messages import quote
 
 from .inbound import Gate
@@ -444,7 +444,7 @@ def make_panel(
         for spec in GAIN_SLIDERS:
             panel._add_slider(*spec)
         for key, label, options in (
-            ("ape", "APE shape", ("quadratic", "logcosh")),
+            ("ape", "APE shape", ape.ape_kinds()),
             (
                 "orientation",
                 "Orientation",

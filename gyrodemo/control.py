@@ -22,7 +22,7 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
-from gyrodemo import compose, kernels, orientations, paths
+from gyrodemo import ape, compose, kernels, orientations, paths
 from gyrodemo.goal import Goal
 from gyrodemo.measures import wrap_angle
 from gyrodemo.messages import quote
@@ -212,7 +212,8 @@ class Controller:
         self.dim = 3 if (self.planar_pose or not robot.planar) else 2
         self.K = per_axis(sc.K_p, self.dim, "K_p").tolist()
         self.C_d = per_axis(sc.C_d, nv, "C_d")
-        self.logcosh = sc.ape == "logcosh"
+        self.ape = ape.ape_shape(sc.ape)
+        """The position APE shape."""
         self.lam = float(sc.lam)
         self.gamma = float(sc.gamma)
         self.k_pg = float(sc.k_pg)
@@ -233,13 +234,17 @@ class Controller:
         )
         law = self._law
         law[kernels.LAW_MODE] = task_mode
-        law[kernels.LAW_SHAPE] = kernels.SHAPE_LOGCOSH if self.logcosh else kernels.SHAPE_QUADRATIC
         law[kernels.LAW_LAM] = self.lam
         law[kernels.LAW_GAMMA] = self.gamma
         law[kernels.LAW_K_OG] = self.k_og
         law[kernels.LAW_K_PG] = self.k_pg if steers else 0.0
         law[kernels.LAW_K : kernels.LAW_K + 3] = 0.0
         law[kernels.LAW_K : kernels.LAW_K + self.dim] = self.K
+        self._task_step = compose.step_kernel(
+            paths.path_type(sc.path).__module__,
+            type(self.mode).__module__,
+            type(self.ape).__module__,
+        )
 
     def set_gains(self, scenario: Scenario, changed: Collection[str] | None = None) -> None:
         """Take every gain and field shape from ``scenario``; keep the goal and anchor.
@@ -358,7 +363,6 @@ class Controller:
         goal = self.goal
         self.path: Path = kind.build(values, goal.anchor, goal.task, planar=self.robot.planar)
         """The desired path, placed from the anchor to the goal."""
-        self._task_step = compose.step_kernel(kind.__module__, type(self.mode).__module__)
 
     @property
     def orientation_goal(self) -> OrientationGoal:

@@ -6,8 +6,6 @@ The arrows at the end effector and the artificial potentials, as functions of a
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pinocchio as pin
 
@@ -58,15 +56,12 @@ def task_forces(ctrl: Controller, q: np.ndarray, v: np.ndarray) -> dict[str, np.
 def ape_potentials(ctrl: Controller, x: np.ndarray, R: np.ndarray) -> tuple[float, float]:
     """(Û_p, Û_o) of an end-effector pose: the artificial potential energies (J).
 
-    Û_p = Σ ½ K_i e_i² (quadratic) or Σ K_i/λ log cosh(λ e_i) over the task error e; for
-    the planar pose task the θ term is Û_o. Otherwise Û_o is the orientation mode's.
+    Û_p = Σᵢ U(eᵢ; Kᵢ, λ) over the task error e, with U the APE shape's; for the planar
+    pose task the θ term is Û_o. Otherwise Û_o is the orientation mode's.
     """
     p = ctrl.task_point(x, R)
     e = [g - c for g, c in zip(ctrl.goal_task, p)]
-    if ctrl.logcosh:
-        terms = [k / ctrl.lam * _log_cosh(ctrl.lam * ei) for k, ei in zip(ctrl.K, e)]
-    else:
-        terms = [0.5 * k * ei * ei for k, ei in zip(ctrl.K, e)]
+    terms = [ctrl.ape.potential(ei, k, ctrl.lam) for k, ei in zip(ctrl.K, e)]
     if ctrl.planar_pose:
         return float(terms[0] + terms[1]), float(terms[2])
     return float(sum(terms)), ctrl.mode.potential(R, ctrl.orientation_goal, ctrl.gamma)
@@ -78,9 +73,3 @@ def potential(ctrl: Controller, q: np.ndarray) -> float:
     pin.framesForwardKinematics(ctrl.model, data, np.asarray(q, dtype=float))
     oMf = data.oMf[ctrl.frame_id]
     return sum(ape_potentials(ctrl, oMf.translation, oMf.rotation))
-
-
-def _log_cosh(z: float) -> float:
-    """Log cosh z without overflow: |z| + log1p(e^(−2|z|)) − log 2."""
-    a = abs(z)
-    return a + math.log1p(math.exp(-2.0 * a)) - math.log(2.0)

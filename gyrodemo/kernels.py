@@ -7,18 +7,18 @@ are the single implementation of the law: ``Controller`` (and through it the app
 tests and the CLI) only packs parameters and unpacks results.
 
 The task-space law is composed of one small compiled function per term
-(:func:`task_kinematics`, :func:`ape_wrench`, :func:`gyro_wrench`, :func:`joint_torques`,
-run in order by :func:`task_begin` and :func:`task_finish`), of the desired-velocity
-function of the path (``gyrodemo.paths``) and of the orientation mode's APE and ω̄
-(``gyrodemo.orientations``), which :mod:`gyrodemo.compose` puts between the two into one
-compiled (and cached) step kernel per (path, orientation) pair: a control step is one
+(:func:`task_kinematics`, :func:`gyro_wrench`, :func:`joint_torques`, run by
+:func:`task_begin` and :func:`task_finish`), of the APE shape's force (``gyrodemo.ape``),
+the desired-velocity function of the path (``gyrodemo.paths``) and the orientation mode's
+APE and ω̄ (``gyrodemo.orientations``), which :mod:`gyrodemo.compose` puts between the two
+into one compiled (and cached) step kernel per combination in use: a control step is one
 compiled call, with no Python dispatch.
 
 Layouts, by named index:
 
-- ``law`` (:data:`LAW_SIZE` floats): the task mode and APE shape (whole numbers stored as
-  floats), λ, k_p^g, γ, k_o^g, K (3), the goal task point (3), the goal rotation R̄ by rows
-  (9) and the goal axis ā (3). See the ``LAW_*`` constants.
+- ``law`` (:data:`LAW_SIZE` floats): the task mode (a whole number stored as a float),
+  λ, k_p^g, γ, k_o^g, K (3), the goal task point (3), the goal rotation R̄ by rows (9) and
+  the goal axis ā (3). See the ``LAW_*`` constants.
 - ``out`` (:func:`out_size` floats): the task state (``ST_*``, world frame), then the wrench
   W (4 rows of (force, torque), ``W_*``), the twists, then the held torque and its
   gyroscopic part. The step allocates nothing: Numba cannot cache a kernel that is
@@ -36,19 +36,17 @@ from numba import njit
 
 MODE_PLANAR, MODE_PLANAR_POSE, MODE_SPATIAL = 0, 1, 2
 """Task modes: (x, y); (x, y, θ) from Jacobian rows 0, 1, 5; (x, y, z)."""
-SHAPE_QUADRATIC, SHAPE_LOGCOSH = 0, 1
-"""APE shapes: ½ K e² or K/λ log cosh(λ e)."""
 
-LAW_MODE, LAW_SHAPE, LAW_LAM, LAW_K_PG, LAW_GAMMA, LAW_K_OG = 0, 1, 2, 3, 4, 5
-LAW_K = 6
+LAW_MODE, LAW_LAM, LAW_K_PG, LAW_GAMMA, LAW_K_OG = 0, 1, 2, 3, 4
+LAW_K = 5
 """K (3): the APE stiffness per task axis."""
-LAW_GOAL = 9
+LAW_GOAL = 8
 """The goal task point (3)."""
-LAW_R_GOAL = 12
+LAW_R_GOAL = 11
 """R̄ by rows (9)."""
-LAW_AXIS = 21
+LAW_AXIS = 20
 """ā (3)."""
-LAW_SIZE = 24
+LAW_SIZE = 23
 
 ST_P, ST_P_DOT, ST_V_BAR, ST_OMEGA, ST_OMEGA_BAR, ST_POWER = 0, 3, 6, 9, 12, 15
 """Task state: p, ṗ, v̄, ω, ω̄ (3 each, world frame), gyroscopic power with the true velocity."""
@@ -127,21 +125,14 @@ def task_kinematics(kin: Kin, vel: Vel, law: Arr, st: Arr, twists: Arr) -> int:
 
 
 @njit(cache=_CACHE)
-def ape_wrench(law: Arr, st: Arr, dim: int, W: Arr) -> None:
-    """The position APE force −∂Û_p/∂x into W (θ's part as a torque about z, planar pose)."""
+def place_task_force(law: Arr, i: int, f: float, W: Arr) -> None:
+    """Put the APE force f on task axis i into W: a force, or θ's torque about z."""
     mode = int(law[LAW_MODE])
     _, r0, r1, r2 = task_rows(mode)
-    rows = (r0, r1, r2)
-    logcosh = int(law[LAW_SHAPE]) == SHAPE_LOGCOSH
-    lam = law[LAW_LAM]
-    for i in range(dim):
-        e = law[LAW_GOAL + i] - st[ST_P + i]
-        k = law[LAW_K + i]
-        f = k * math.tanh(lam * e) if logcosh else k * e
-        if mode == MODE_PLANAR_POSE and i == 2:
-            W[W_APE_ORIENTATION, 5] = f
-        else:
-            W[W_APE_POSITION, rows[i]] = f
+    if mode == MODE_PLANAR_POSE and i == 2:
+        W[W_APE_ORIENTATION, 5] = f
+    else:
+        W[W_APE_POSITION, (r0, r1, r2)[i]] = f
 
 
 @njit(cache=_CACHE)
@@ -193,12 +184,13 @@ def joint_torques(J: Arr, g: Arr, W: Arr, tau: Arr, tau_g: Arr) -> None:
 
 @njit(cache=_CACHE)
 def task_begin(kin: Kin, vel: Vel, law: Arr, out: Arr) -> int:
-    """The first half of a task-law step: kinematics and the position APE; returns dim.
+    """The first half of a task-law step: clear W, v̄ and ω̄, compute the kinematics; dim.
 
-    The step kernel (:mod:`gyrodemo.compose`) then has the path write v̄(p) into
+    The step kernel (:mod:`gyrodemo.compose`) then puts the APE shape's force on each task
+    axis (:func:`place_task_force`), has the path write v̄(p) into
     ``out[ST_V_BAR:ST_V_BAR + 3]`` and the orientation mode its torque into W and ω̄ into
-    ``out[ST_OMEGA_BAR:ST_OMEGA_BAR + 3]`` (both cleared here), and calls
-    :func:`task_finish`. Together they are Table 4.1's law (signs
+    ``out[ST_OMEGA_BAR:ST_OMEGA_BAR + 3]``, and calls :func:`task_finish`. Together they are
+    Table 4.1's law (signs
     corrected): tau = g + Jᵀ (W_ape_p + W_ape_o + W_gyro_p + W_gyro_o) and
     tau_g = Jᵀ (W_gyro_p + W_gyro_o), with APE force K (x̄ − x) or K tanh(λ (x̄ − x)),
     orientation APE γ e_o (full) or γ a × ā (axis), gyroscopic forces
@@ -217,7 +209,6 @@ def task_begin(kin: Kin, vel: Vel, law: Arr, out: Arr) -> int:
         for j in range(6):
             W[i, j] = 0.0
     dim = task_kinematics(kin, vel, law, st, out[OUT_TWIST : OUT_TWIST + 12])
-    ape_wrench(law, st, dim, W)
     for i in range(3):
         st[ST_V_BAR + i] = 0.0
         st[ST_OMEGA_BAR + i] = 0.0

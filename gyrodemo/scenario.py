@@ -18,7 +18,7 @@ from typing import Any, Literal, TypeGuard, TypeVar, get_origin, get_type_hints
 
 import numpy as np
 
-from gyrodemo import orientations, paths
+from gyrodemo import ape, orientations, paths
 from gyrodemo.errors import InvalidScenario
 from gyrodemo.messages import quote
 from gyrodemo.params import Param
@@ -35,7 +35,8 @@ _REQUIRED: Any = object()
 """Marks a setting without a default."""
 Orientation = str
 """A registered orientation mode (:func:`gyrodemo.orientations.orientation_kinds`)."""
-ApeShape = Literal["quadratic", "logcosh"]
+ApeShape = str
+"""A registered APE shape (:func:`gyrodemo.ape.ape_kinds`)."""
 PathKind = str
 """A registered path kind (:func:`gyrodemo.paths.path_kinds`)."""
 Law = Literal["task", "joint"]
@@ -176,7 +177,6 @@ class Scenario:
         return dict(self.path_params).get(name, param.default)
 
 
-APE_SHAPES = ("quadratic", "logcosh")
 LAWS = ("task", "joint")
 
 #: Valid ranges of the numeric fields: sliders use them, ``validate`` enforces them.
@@ -198,7 +198,6 @@ SECTIONS: dict[str, str] = {f.name: f.metadata["section"] for f in dataclasses.f
 SECTIONS.update({name: "path" for name in paths.path_params()})
 
 _CHOICES: dict[str, tuple[str, ...]] = {
-    "ape": APE_SHAPES,
     "law": LAWS,
 }
 
@@ -208,6 +207,8 @@ def _choices(name: str) -> tuple[str, ...]:
         return paths.path_kinds()
     if name == "orientation":
         return orientations.orientation_kinds()
+    if name == "ape":
+        return ape.ape_kinds()
     return _CHOICES[name]
 
 
@@ -263,7 +264,7 @@ _KIND_OF_TYPE: dict[object, Kind] = {
 
 
 def _kind_of(name: str, hint: object) -> Kind:
-    if name in ("path", "orientation"):
+    if name in ("path", "orientation", "ape"):
         return "choice"
     if get_origin(hint) is Literal:
         return "choice"

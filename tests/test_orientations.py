@@ -14,7 +14,7 @@ import pinocchio as pin
 import pytest
 
 import gyrodemo as gd
-from gyrodemo import kernels, orientations
+from gyrodemo import orientations
 from gyrodemo.compose import step_kernel
 from gyrodemo.orientations.base import OrientationGoal
 
@@ -28,15 +28,11 @@ def random_rotation(rng: np.random.Generator) -> np.ndarray:
 def torque_and_omega_bar(kind: str, R: np.ndarray, goal: OrientationGoal, gamma: float):
     """The mode's compiled part, run alone: (APE torque, ω̄)."""
     module = importlib.import_module(type(orientations.orientation_mode(kind)).__module__)
-    law = np.zeros(kernels.LAW_SIZE)
-    law[kernels.LAW_GAMMA] = gamma
-    law[kernels.LAW_R_GOAL : kernels.LAW_R_GOAL + 9] = goal.rotation.ravel()
-    law[kernels.LAW_AXIS : kernels.LAW_AXIS + 3] = goal.axis
-    st = np.zeros(kernels.ST_SIZE)
-    W = np.zeros((4, 6))
-    module.orientation(law, np.ascontiguousarray(R), st, W)
-    at = kernels.ST_OMEGA_BAR
-    return W[kernels.W_APE_ORIENTATION, 3:6].copy(), st[at : at + 3].copy()
+    omega_bar, torque = np.zeros(3), np.zeros(3)
+    module.orientation(
+        gamma, goal.rotation.ravel(), goal.axis, np.ascontiguousarray(R), omega_bar, torque
+    )
+    return torque, omega_bar
 
 
 @pytest.mark.parametrize("kind", KINDS)
@@ -106,9 +102,9 @@ def test_an_arm_refuses_a_mode_it_cannot_take_and_names_those_it_can(kind: str) 
     assert kind in orientations.modes_for(planar=True) + orientations.modes_for(planar=False)
 
 
-def test_every_path_and_mode_pair_compiles_to_one_cached_step() -> None:
-    first = step_kernel("gyrodemo.paths.line", "gyrodemo.orientations.full")
-    again = step_kernel("gyrodemo.paths.line", "gyrodemo.orientations.full")
-    assert first is again
-    other = step_kernel("gyrodemo.paths.circle", "gyrodemo.orientations.full")
+def test_every_combination_compiles_to_one_cached_step() -> None:
+    parts = ("gyrodemo.paths.line", "gyrodemo.orientations.full", "gyrodemo.ape.quadratic")
+    first = step_kernel(*parts)
+    assert step_kernel(*parts) is first
+    other = step_kernel("gyrodemo.paths.circle", *parts[1:])
     assert other is not first

@@ -12,22 +12,27 @@ from typing import ClassVar
 import numpy as np
 from numba import njit
 
-from gyrodemo import kernels, measures
+from gyrodemo import measures
 from gyrodemo.orientations.base import FrameGoal, GoalKind, OrientationGoal
 
 
 @njit(cache=True)
-def orientation(law: np.ndarray, R: np.ndarray, st: np.ndarray, W: np.ndarray) -> None:
-    """ω̄ = a × ā into ``st``, torque γ ω̄ into W's orientation row."""
-    gamma = law[kernels.LAW_GAMMA]
+def orientation(
+    gamma: float,
+    g: np.ndarray,
+    axis: np.ndarray,
+    R: np.ndarray,
+    omega_bar: np.ndarray,
+    torque: np.ndarray,
+) -> None:
+    """ω̄ = a × ā and the torque γ ω̄ (a: the EEF z axis, ā: ``axis``)."""
     a0, a1, a2 = R[0, 2], R[1, 2], R[2, 2]
-    b0, b1, b2 = law[kernels.LAW_AXIS], law[kernels.LAW_AXIS + 1], law[kernels.LAW_AXIS + 2]
-    at = kernels.ST_OMEGA_BAR
-    st[at] = a1 * b2 - a2 * b1
-    st[at + 1] = a2 * b0 - a0 * b2
-    st[at + 2] = a0 * b1 - a1 * b0
+    b0, b1, b2 = axis[0], axis[1], axis[2]
+    omega_bar[0] = a1 * b2 - a2 * b1
+    omega_bar[1] = a2 * b0 - a0 * b2
+    omega_bar[2] = a0 * b1 - a1 * b0
     for i in range(3):
-        W[kernels.W_APE_ORIENTATION, 3 + i] = gamma * st[at + i]
+        torque[i] = gamma * omega_bar[i]
 
 
 def axis_frame(axis: np.ndarray, R: np.ndarray) -> np.ndarray:

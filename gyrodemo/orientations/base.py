@@ -2,9 +2,10 @@
 
 An orientation mode says what the end effector's rotation should do: nothing, match a
 goal rotation R̄, point its z axis along ā, or (planar arms) reach a goal angle θ̄. One
-module per mode holds a compiled ``orientation(law, R, st, W)`` (by that name) that writes the
-orientation APE torque into W's orientation row and the desired angular velocity ω̄ into
-``st`` (see :mod:`gyrodemo.kernels` for the layouts), and a class meeting
+module per mode holds a compiled ``orientation(gamma, g, axis, R, omega_bar, torque)`` (by
+that name): from γ, R̄ by rows (``g``, 9), ā and the EEF rotation R it writes the desired
+angular velocity ω̄ and the orientation APE torque (world frame, 3 each; both arrive
+zeroed). It depends on no layout of the law's buffers. And a class meeting
 :class:`OrientationMode`. Its module is registered with one line in
 :mod:`gyrodemo.orientations`; :mod:`gyrodemo.compose` builds the step kernel of each
 (path, orientation) pair from the two modules' compiled functions.

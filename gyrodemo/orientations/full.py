@@ -11,7 +11,7 @@ from typing import ClassVar
 import numpy as np
 from numba import njit
 
-from gyrodemo import kernels, measures
+from gyrodemo import measures
 from gyrodemo.orientations.base import FrameGoal, GoalKind, OrientationGoal
 
 
@@ -22,10 +22,15 @@ def _goal_times_rt(g: np.ndarray, R: np.ndarray, i: int, j: int) -> float:
 
 
 @njit(cache=True)
-def orientation(law: np.ndarray, R: np.ndarray, st: np.ndarray, W: np.ndarray) -> None:
-    """Torque γ e_o into W's orientation row, ω̄ = vee(skew(R̄ Rᵀ)) into ``st``."""
-    gamma = law[kernels.LAW_GAMMA]
-    g = law[kernels.LAW_R_GOAL : kernels.LAW_R_GOAL + 9]
+def orientation(
+    gamma: float,
+    g: np.ndarray,
+    axis: np.ndarray,
+    R: np.ndarray,
+    omega_bar: np.ndarray,
+    torque: np.ndarray,
+) -> None:
+    """Torque γ e_o and ω̄ = vee(skew(R̄ Rᵀ)), with R̄ by rows in ``g`` (9)."""
     ex = 0.0
     ey = 0.0
     ez = 0.0
@@ -35,14 +40,12 @@ def orientation(law: np.ndarray, R: np.ndarray, st: np.ndarray, W: np.ndarray) -
         ex += a1 * b2 - a2 * b1
         ey += a2 * b0 - a0 * b2
         ez += a0 * b1 - a1 * b0
-    row = kernels.W_APE_ORIENTATION
-    W[row, 3] = 0.5 * gamma * ex
-    W[row, 4] = 0.5 * gamma * ey
-    W[row, 5] = 0.5 * gamma * ez
-    at = kernels.ST_OMEGA_BAR
-    st[at] = 0.5 * (_goal_times_rt(g, R, 2, 1) - _goal_times_rt(g, R, 1, 2))
-    st[at + 1] = 0.5 * (_goal_times_rt(g, R, 0, 2) - _goal_times_rt(g, R, 2, 0))
-    st[at + 2] = 0.5 * (_goal_times_rt(g, R, 1, 0) - _goal_times_rt(g, R, 0, 1))
+    torque[0] = 0.5 * gamma * ex
+    torque[1] = 0.5 * gamma * ey
+    torque[2] = 0.5 * gamma * ez
+    omega_bar[0] = 0.5 * (_goal_times_rt(g, R, 2, 1) - _goal_times_rt(g, R, 1, 2))
+    omega_bar[1] = 0.5 * (_goal_times_rt(g, R, 0, 2) - _goal_times_rt(g, R, 2, 0))
+    omega_bar[2] = 0.5 * (_goal_times_rt(g, R, 1, 0) - _goal_times_rt(g, R, 0, 1))
 
 
 class FullOrientation:

@@ -16,8 +16,15 @@ from gyrodemo.orientations.base import FrameGoal, GoalKind, OrientationGoal
 
 
 @njit(cache=True)
-def orientation(law: np.ndarray, R: np.ndarray, st: np.ndarray, W: np.ndarray) -> None:
-    """Nothing: the law cleared the orientation row and ω̄."""
+def orientation(
+    gamma: float,
+    g: np.ndarray,
+    axis: np.ndarray,
+    R: np.ndarray,
+    omega_bar: np.ndarray,
+    torque: np.ndarray,
+) -> None:
+    """Nothing: no torque, no ω̄ (the law cleared both)."""
 
 
 class NoOrientation:

@@ -17,8 +17,15 @@ from gyrodemo.orientations.base import FrameGoal, GoalKind, OrientationGoal
 
 
 @njit(cache=True)
-def orientation(law: np.ndarray, R: np.ndarray, st: np.ndarray, W: np.ndarray) -> None:
-    """Nothing: θ's torque is the position APE's third row (see kernels.ape_wrench)."""
+def orientation(
+    gamma: float,
+    g: np.ndarray,
+    axis: np.ndarray,
+    R: np.ndarray,
+    omega_bar: np.ndarray,
+    torque: np.ndarray,
+) -> None:
+    """Nothing: θ's torque is the position APE's third axis (kernels.place_task_force)."""
 
 
 class PlanarPose:
