@@ -57,6 +57,7 @@ import msgspec
 import numpy as np
 import websockets
 
+from .waits import free_port, wait_for
 from .wire import CAMERA, SUBPROTOCOL, WireClient, decode_frame, encode, non_finite_in, watch
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -94,23 +95,6 @@ class Sizes:
 
 FULL = Sizes((8, 16, 48), 50_000, 1_800, 1_900, 20.0, 300, 30_000, 20_000, 8.0, 3.0, 1.5, 2.0)
 QUICK = Sizes((8,), 3_000, 100, 150, 1.0, 15, 1_500, 800, 1.0, 0.6, 0.35, 0.2)
-
-
-def wait_for(cond: Callable[[], bool], timeout: float, step: float = 0.02) -> bool:
-    """Poll ``cond`` until it holds or ``timeout`` seconds pass; its last value."""
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if cond():
-            return True
-        time.sleep(step)
-    return cond()
-
-
-def free_port() -> int:
-    """A free TCP port on the loopback."""
-    with socket.socket() as s:
-        s.bind((HOST, 0))
-        return int(s.getsockname()[1])
 
 
 def machine_busy_s() -> float:
