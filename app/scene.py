@@ -800,7 +800,7 @@ class Scene:
             _set_visible(self.path, show.path and self.goal_shown)
             _set_visible(self.marker, self.goal_shown)
             self._draw_arrows(snap, show)
-            _set_visible(self.cup, snap.scenario.orientation == "axis")
+            _set_visible(self.cup, goal_kind(snap) == "axis")
             if self.cup.visible:
                 self.cup.position = snap.main.ee + snap.main.R[:, 2] * 0.06
                 self.cup.wxyz = wxyz_from_matrix(snap.main.R)
