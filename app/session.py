@@ -21,6 +21,7 @@ import numpy as np
 
 import gyrodemo as gd
 from gyrodemo import diagnostics
+from gyrodemo.control import only_law
 from gyrodemo.orientations.base import FrameGoal
 
 from . import catalog, probe
@@ -173,7 +174,7 @@ class Session:
         pending = self.intent.pending_changes()
         base = gd.with_changes(self._scenario, **pending) if pending else self._scenario
         candidate = gd.with_changes(base, **changes)  # checks only the changed fields
-        if not gd.LAW_ONLY_SETTINGS.issuperset(changes) or not _scalar(candidate, changes):
+        if not only_law(changes) or not _scalar(candidate, changes):
             # what depends on the arm (entry counts, modes it takes) needs a controller
             gd.Controller(self._robot, candidate)  # own Data: safe off the session thread
         self.intent.change(**changes)

@@ -20,7 +20,7 @@ from collections.abc import Collection, Sequence
 import numpy as np
 import pinocchio as pin
 
-from gyrodemo import ape, compose, kernels, orientations, paths
+from gyrodemo import ape, compose, gains, kernels, orientations, params, paths
 from gyrodemo.control_step import ControlStep, TaskState
 from gyrodemo.goal import Goal
 from gyrodemo.measures import wrap_angle
@@ -43,10 +43,22 @@ TERM_NAMES = (
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 LAW_ONLY_SETTINGS = frozenset(
-    ("K_p", "lam", "gamma", "C_d", "k_pg", "k_og", "k_jg", "ape", "q_bar", "gravity_compensation")
+    (
+        *("K_p", "lam", "gamma", "C_d", "k_pg", "k_og", "k_jg", "ape", "q_bar"),
+        *("gravity_compensation", "k_pg_mode"),
+    )
 )
 """Settings that only change numbers in the law, not the path: a change of one of them
-leaves the path (and a polyline's active segment) as it is."""
+leaves the path (and a polyline's active segment) as it is. So do the parameters of the
+plug-ins in the law's section (a gain schedule's); see :func:`only_law`."""
+
+
+def only_law(names: Collection[str]) -> bool:
+    """True when every setting in ``names`` changes only the law's numbers."""
+    return all(
+        n in LAW_ONLY_SETTINGS or (n in params.declared() and params.declared_section(n) == "law")
+        for n in names
+    )
 
 
 def per_axis(value: float | Sequence[float], n: int, name: str) -> np.ndarray:
@@ -157,10 +169,15 @@ class Controller:
         law[kernels.LAW_K_PG] = self.k_pg if steers else 0.0
         law[kernels.LAW_K : kernels.LAW_K + 3] = 0.0
         law[kernels.LAW_K : kernels.LAW_K + self.dim] = self.K
+        schedule = gains.gain_schedule(sc.k_pg_mode)
+        law[kernels.LAW_GAIN : kernels.LAW_GAIN + gains.MAX_PARAMS] = 0.0
+        for i, param in enumerate(schedule.params_declared):
+            law[kernels.LAW_GAIN + i] = sc.value(param.name)
         self._task_step = compose.step_kernel(
             paths.path_type(sc.path).__module__,
             type(self.mode).__module__,
             type(self.ape).__module__,
+            schedule.__module__,
         )
 
     def set_gains(self, scenario: Scenario, changed: Collection[str] | None = None) -> None:
@@ -181,7 +198,7 @@ class Controller:
         if self.mode.angle_in_task != angle_before:
             goal = self.goal
             self._place(goal.position, goal.rotation, goal.axis, goal.theta)
-        elif changed is None or not LAW_ONLY_SETTINGS.issuperset(changed):
+        elif changed is None or not only_law(changed):
             self._build_field()
 
     def task_point(

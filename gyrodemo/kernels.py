@@ -17,8 +17,8 @@ compiled call, with no Python dispatch.
 Layouts, by named index:
 
 - ``law`` (:data:`LAW_SIZE` floats): the task mode (a whole number stored as a float),
-  λ, k_p^g, γ, k_o^g, K (3), the goal task point (3), the goal rotation R̄ by rows (9) and
-  the goal axis ā (3). See the ``LAW_*`` constants.
+  λ, k_p^g, γ, k_o^g, K (3), the goal task point (3), the goal rotation R̄ by rows (9), the
+  goal axis ā (3) and the gain schedule's parameters (4). See the ``LAW_*`` constants.
 - ``out`` (:func:`out_size` floats): the task state (``ST_*``, world frame), then the wrench
   W (4 rows of (force, torque), ``W_*``), the twists, then the held torque and its
   gyroscopic part. The step allocates nothing: Numba cannot cache a kernel that is
@@ -46,11 +46,14 @@ LAW_R_GOAL = 11
 """R̄ by rows (9)."""
 LAW_AXIS = 20
 """ā (3)."""
-LAW_SIZE = 23
+LAW_GAIN = 23
+"""The gain schedule's parameters (4, in declared order; see gyrodemo.gains)."""
+LAW_SIZE = 27
 
-ST_P, ST_P_DOT, ST_V_BAR, ST_OMEGA, ST_OMEGA_BAR, ST_POWER = 0, 3, 6, 9, 12, 15
-"""Task state: p, ṗ, v̄, ω, ω̄ (3 each, world frame), gyroscopic power with the true velocity."""
-ST_SIZE = 16
+ST_P, ST_P_DOT, ST_V_BAR, ST_OMEGA, ST_OMEGA_BAR, ST_POWER, ST_K_PG = 0, 3, 6, 9, 12, 15, 16
+"""Task state: p, ṗ, v̄, ω, ω̄ (3 each, world frame), gyroscopic power with the true velocity,
+and the position gyroscopic gain the step used (after its schedule)."""
+ST_SIZE = 17
 W_APE_POSITION, W_APE_ORIENTATION, W_GYRO_POSITION, W_GYRO_ORIENTATION = 0, 1, 2, 3
 """Rows of the wrench W, each (force, torque) in the world frame."""
 OUT_W = ST_SIZE
@@ -150,11 +153,11 @@ def gyro_scalars(u: Arr, u_bar: Arr, n: int) -> tuple[float, float]:
 
 
 @njit(cache=_CACHE)
-def gyro_wrench(law: Arr, st: Arr, dim: int, W: Arr) -> None:
-    """The gyroscopic forces on the task point and on the rotation into W."""
+def gyro_wrench(law: Arr, st: Arr, dim: int, W: Arr, k_pg: float) -> None:
+    """The gyroscopic forces on the task point (gain k_pg) and on the rotation into W."""
     mode = int(law[LAW_MODE])
     _, r0, r1, r2 = task_rows(mode)
-    k_pg = law[LAW_K_PG]
+    st[ST_K_PG] = k_pg
     if k_pg != 0.0:
         pd, vb = st[ST_P_DOT : ST_P_DOT + 3], st[ST_V_BAR : ST_V_BAR + 3]
         s2, dot = gyro_scalars(pd, vb, dim)
@@ -216,13 +219,16 @@ def task_begin(kin: Kin, vel: Vel, law: Arr, out: Arr) -> int:
 
 
 @njit(cache=_CACHE)
-def task_finish(kin: Kin, vel: Vel, law: Arr, out: Arr, dim: int) -> None:
-    """The second half of a task-law step, once v̄ and ω̄ are in ``out``: gyro, torques."""
+def task_finish(kin: Kin, vel: Vel, law: Arr, out: Arr, dim: int, k_pg: float) -> None:
+    """The second half of a task-law step, once v̄ and ω̄ are in ``out``: gyro, torques.
+
+    ``k_pg`` is the position gyroscopic gain for this step, as its schedule gives it.
+    """
     J = kin[0]
     nv = J.shape[1]
     st = out[0:ST_SIZE]
     W = out[OUT_W : OUT_W + 24].reshape((4, 6))
-    gyro_wrench(law, st, dim, W)
+    gyro_wrench(law, st, dim, W, k_pg)
     # gyroscopic power with the true velocity (zero unless noise breaks it)
     power = 0.0
     for j in range(6):
@@ -260,11 +266,11 @@ def joint_law(
 def task_gyro_factors(J: Arr, law: Arr, out: Arr, U: Arr, V: Arr) -> None:
     """U, V (nv × 4) with τ_g = U Vᵀ q̇ = Σ k (g hᵀ − h gᵀ) q̇, g = Jᵀ v̄, h = Jᵀ ẋ.
 
-    Reads the task state the last :func:`task_law` left in ``out``.
+    Reads the task state (and the scheduled gain) the last step left in ``out``.
     """
     nv = J.shape[1]
     dim, r0, r1, r2 = task_rows(int(law[LAW_MODE]))
-    k_pg, k_og = law[LAW_K_PG], law[LAW_K_OG]
+    k_pg, k_og = out[ST_K_PG], law[LAW_K_OG]
     st = out
     for c in range(nv):
         g = J[r0, c] * st[ST_V_BAR] + J[r1, c] * st[ST_V_BAR + 1]

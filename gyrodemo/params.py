@@ -119,3 +119,36 @@ def _is_number(x: object) -> bool:
 def by_name(params: Sequence[Param]) -> dict[str, Param]:
     """``{name: param}``."""
     return {p.name: p for p in params}
+
+
+_DECLARED: dict[str, Param] = {}
+_SECTION: dict[str, str] = {}
+
+
+def declare(params: Sequence[Param], section: str, owner: str) -> None:
+    """Register the parameters a plug-in module brings (a path, a gain schedule, ...).
+
+    They become settings with flat names, stored in ``Scenario.plugin_params``. A name two
+    plug-ins share must be declared the same way by both: a flat name means one thing.
+
+    Raises:
+        ValueError: A name clashes with a different declaration; nothing is registered.
+
+    """
+    for param in params:
+        known = _DECLARED.get(param.name)
+        if known is not None and known != param:
+            raise ValueError(f"{owner} declares {param.name!r} differently from another plug-in")
+    for param in params:
+        _DECLARED[param.name] = param
+        _SECTION[param.name] = section
+
+
+def declared() -> dict[str, Param]:
+    """Every plug-in parameter by flat name."""
+    return dict(_DECLARED)
+
+
+def declared_section(name: str) -> str:
+    """The part of the run a plug-in parameter sets (path, law, ...)."""
+    return _SECTION[name]

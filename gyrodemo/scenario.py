@@ -18,7 +18,7 @@ from typing import Any, Literal, TypeGuard, TypeVar, get_origin, get_type_hints
 
 import numpy as np
 
-from gyrodemo import ape, orientations, paths
+from gyrodemo import ape, gains, orientations, params, paths
 from gyrodemo.errors import InvalidScenario
 from gyrodemo.messages import quote
 from gyrodemo.params import Param
@@ -38,6 +38,8 @@ Orientation = str
 ApeShape = str
 """A registered APE shape (:func:`gyrodemo.ape.ape_kinds`)."""
 PathKind = str
+GainSchedule = str
+"""A registered gain schedule (:func:`gyrodemo.gains.gain_kinds`)."""
 """A registered path kind (:func:`gyrodemo.paths.path_kinds`)."""
 Law = Literal["task", "joint"]
 
@@ -109,12 +111,15 @@ class Scenario:
     """Position gyroscopic gain k_p^g (N s²/m² per unit field)."""
     k_og: float = setting(0.0, section="law", range=(0.0, 1000.0), unit="N m s²")
     """Orientation gyroscopic gain k_o^g."""
+    k_pg_mode: GainSchedule = setting("constant", section="law")
+    """How k_p^g is scheduled: a kind registered in :mod:`gyrodemo.gains` (constant, ...)."""
     path: PathKind = setting("line", section="path")
     """The desired path: a kind registered in :mod:`gyrodemo.paths` (line, circle, none, ...)."""
-    path_params: tuple[tuple[str, ParamValue], ...] = setting((), section="path")
-    """The path parameters this scenario sets, as sorted (flat name, value) pairs; the rest
-    take their declared defaults. Read one with :meth:`value`; set them by their flat names
-    (``rho``, ``circle_radius``, ...) in TOML, ``--set`` or :func:`with_changes`."""
+    plugin_params: tuple[tuple[str, ParamValue], ...] = setting((), section="plugins")
+    """The plug-ins' parameters (of paths, gain schedules, ...) this scenario sets, as
+    sorted (flat name, value) pairs; the rest take their declared defaults. Read one with
+    :meth:`value`; set them by their flat names (``rho``, ``circle_radius``, ...) in TOML,
+    ``--set`` or :func:`with_changes`."""
     q_bar: Vec = setting((), section="law")
     """Joint-space desired velocity direction q̄ (law='joint')."""
     k_jg: float = setting(0.0, section="law", range=(0.0, 1000.0), unit="N m s²")
@@ -171,10 +176,10 @@ class Scenario:
         """
         if name in _DATACLASS_FIELDS:
             return getattr(self, name)
-        param = paths.path_params().get(name)
+        param = params.declared().get(name)
         if param is None:
             raise InvalidScenario(f"unknown scenario field {quote(name)}")
-        return dict(self.path_params).get(name, param.default)
+        return dict(self.plugin_params).get(name, param.default)
 
 
 LAWS = ("task", "joint")
@@ -186,16 +191,17 @@ PARAM_RANGES: dict[str, tuple[float, float]] = {
     f.name: f.metadata["range"] for f in dataclasses.fields(Scenario) if "range" in f.metadata
 }
 
-PARAM_RANGES.update({name: (p.low, p.high) for name, p in paths.path_params().items()})
+PARAM_RANGES.update({name: (p.low, p.high) for name, p in params.declared().items()})
 
 #: The unit of each numeric setting, from its declaration ('' = dimensionless).
 UNITS: dict[str, str] = {f.name: f.metadata.get("unit", "") for f in dataclasses.fields(Scenario)}
-UNITS.update({name: p.unit for name, p in paths.path_params().items()})
+UNITS.update({name: p.unit for name, p in params.declared().items()})
 
 #: Which part of the run each flat name sets: run, start, goal, law, orientation, path,
-#: plant (the sensing and actuation model) or thesis. Path parameters are in "path".
+#: plant (the sensing and actuation model) or thesis; a plug-in's parameters are in the
+#: section its kind belongs to (a path's in "path", a gain schedule's in "law").
 SECTIONS: dict[str, str] = {f.name: f.metadata["section"] for f in dataclasses.fields(Scenario)}
-SECTIONS.update({name: "path" for name in paths.path_params()})
+SECTIONS.update({name: params.declared_section(name) for name in params.declared()})
 
 _CHOICES: dict[str, tuple[str, ...]] = {
     "law": LAWS,
@@ -209,13 +215,15 @@ def _choices(name: str) -> tuple[str, ...]:
         return orientations.orientation_kinds()
     if name == "ape":
         return ape.ape_kinds()
+    if name == "k_pg_mode":
+        return gains.gain_kinds()
     return _CHOICES[name]
 
 
 _DATACLASS_FIELDS: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(Scenario))
-_PATH_PARAM_NAMES: tuple[str, ...] = tuple(paths.path_params())
+_PATH_PARAM_NAMES: tuple[str, ...] = tuple(params.declared())
 FIELD_NAMES: tuple[str, ...] = (
-    *(f for f in _DATACLASS_FIELDS if f != "path_params"),
+    *(f for f in _DATACLASS_FIELDS if f != "plugin_params"),
     *_PATH_PARAM_NAMES,
 )
 """Every flat name a scenario file may set: the fields and the registered path parameters."""
@@ -264,7 +272,7 @@ _KIND_OF_TYPE: dict[object, Kind] = {
 
 
 def _kind_of(name: str, hint: object) -> Kind:
-    if name in ("path", "orientation", "ape"):
+    if name in ("path", "orientation", "ape", "k_pg_mode"):
         return "choice"
     if get_origin(hint) is Literal:
         return "choice"
@@ -288,7 +296,7 @@ def _param_kind(param: Param) -> Kind:
 
 def kind_of(name: str) -> Kind:
     """The kind of a flat name: a field's, or a path parameter's from its declaration."""
-    param = paths.path_params().get(name)
+    param = params.declared().get(name)
     return FIELD_KINDS[name] if param is None else _param_kind(param)
 
 
@@ -297,7 +305,7 @@ _LENGTHS: dict[str, tuple[int, ...]] = {
     "goal_position": (0, 2, 3),
     "goal_axis": (3,),
 }
-_LENGTHS.update({n: p.lengths for n, p in paths.path_params().items() if p.is_vector})
+_LENGTHS.update({n: p.lengths for n, p in params.declared().items() if p.is_vector})
 
 
 def entry_counts(name: str) -> tuple[int, ...] | None:
@@ -428,16 +436,16 @@ def _check_field(name: str, kind: Kind, value: object) -> None:
                 f"{name} must map variant names to tables of metric numbers, got {quote(value)}"
             )
     elif kind == "params":
-        _check_path_params(value)
+        _check_plugin_params(value)
 
 
-def _check_path_params(value: object) -> None:
-    declared = paths.path_params()
+def _check_plugin_params(value: object) -> None:
+    declared = params.declared()
     if not isinstance(value, tuple) or not all(
         isinstance(pair, tuple) and len(pair) == 2 and isinstance(pair[0], str) for pair in value
     ):
         raise InvalidScenario(
-            f"path_params must be (name, value) pairs, got {quote(value)}; set path"
+            f"plugin_params must be (name, value) pairs, got {quote(value)}; set plug-in"
             " parameters by their own names"
         )
     for name, item in value:
@@ -449,10 +457,10 @@ def _check_path_params(value: object) -> None:
         param.check(item)
 
 
-def _with_path_params(sc: Scenario, changes: Mapping[str, Any]) -> Scenario:
+def _with_plugin_params(sc: Scenario, changes: Mapping[str, Any]) -> Scenario:
     """``sc`` with the path parameters in ``changes`` set (checked; defaults dropped)."""
-    declared = paths.path_params()
-    merged = dict(sc.path_params)
+    declared = params.declared()
+    merged = dict(sc.plugin_params)
     for name, item in changes.items():
         param = declared[name]
         checked = param.check(item)
@@ -460,7 +468,7 @@ def _with_path_params(sc: Scenario, changes: Mapping[str, Any]) -> Scenario:
             merged.pop(name, None)
         else:
             merged[name] = checked
-    return dataclasses.replace(sc, path_params=tuple(sorted(merged.items())))
+    return dataclasses.replace(sc, plugin_params=tuple(sorted(merged.items())))
 
 
 def validate(sc: Scenario) -> Scenario:
@@ -517,7 +525,7 @@ def with_changes(sc: Scenario, **changes: Any) -> Scenario:
     """
     parsed: dict[str, Any] = {}
     path_changes: dict[str, Any] = {}
-    declared = paths.path_params()
+    declared = params.declared()
     for key, value in changes.items():
         if key not in SETTABLE_FIELDS and key not in declared:
             raise InvalidScenario(
@@ -528,7 +536,7 @@ def with_changes(sc: Scenario, **changes: Any) -> Scenario:
     changed = dataclasses.replace(sc, **parsed) if parsed else sc
     for key in parsed:
         check_field(changed, key)
-    return _with_path_params(changed, path_changes) if path_changes else changed
+    return _with_plugin_params(changed, path_changes) if path_changes else changed
 
 
 def _convert(kind: Kind, value: Any) -> Any:
@@ -601,7 +609,7 @@ def load_scenario_file(path: str | Path) -> Scenario:
     path = Path(path)
     raw = _read_toml(path)
     raw["name"] = raw.get("name", path.stem)
-    declared = paths.path_params()
+    declared = params.declared()
     unknown = sorted(set(raw) - set(FIELD_NAMES) - set(declared))
     if unknown:
         raise InvalidScenario(
@@ -614,6 +622,6 @@ def load_scenario_file(path: str | Path) -> Scenario:
     }
     path_values = {k: _convert(kind_of(k), v) for k, v in raw.items() if k in declared}
     try:
-        return validate(_with_path_params(Scenario(**fields), path_values))
+        return validate(_with_plugin_params(Scenario(**fields), path_values))
     except ValueError as err:
         raise InvalidScenario(f"{path.name}: {err}") from None

@@ -26,7 +26,7 @@ import numpy as np
 import pinocchio as pin
 
 from gyrodemo import diagnostics, kernels
-from gyrodemo.control import LAW_ONLY_SETTINGS, Controller, per_axis
+from gyrodemo.control import Controller, only_law, per_axis
 from gyrodemo.errors import SimulationDiverged
 from gyrodemo.metrics import compute_metrics
 from gyrodemo.robots import Robot, load_robot
@@ -141,7 +141,7 @@ class Simulator:
         scenario = with_changes(self.scenario, **changes)
         self.controller.set_gains(scenario, changed=set(changes))
         self.scenario = scenario
-        if not LAW_ONLY_SETTINGS.issuperset(changes) or "C_d" in changes:
+        if not only_law(changes) or "C_d" in changes:
             self._configure_plant(scenario)
         return scenario
 

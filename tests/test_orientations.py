@@ -103,7 +103,12 @@ def test_an_arm_refuses_a_mode_it_cannot_take_and_names_those_it_can(kind: str) 
 
 
 def test_every_combination_compiles_to_one_cached_step() -> None:
-    parts = ("gyrodemo.paths.line", "gyrodemo.orientations.full", "gyrodemo.ape.quadratic")
+    parts = (
+        "gyrodemo.paths.line",
+        "gyrodemo.orientations.full",
+        "gyrodemo.ape.quadratic",
+        "gyrodemo.gains.constant",
+    )
     first = step_kernel(*parts)
     assert step_kernel(*parts) is first
     other = step_kernel("gyrodemo.paths.circle", *parts[1:])

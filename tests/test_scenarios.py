@@ -123,6 +123,7 @@ def test_every_setting_is_declared_with_its_section_and_every_number_with_its_ra
             "path",
             "plant",
             "thesis",
+            "plugins",
         }, f.name
     for name, kind in FIELD_KINDS.items():
         if kind in ("number", "gain") or (kind == "whole" and name != "seed"):
@@ -130,6 +131,6 @@ def test_every_setting_is_declared_with_its_section_and_every_number_with_its_ra
     # the README lists every flat name under its section, so the mapping stays documented
     readme = (Path(__file__).parents[1] / "README.md").read_text()
     for name, section in SECTIONS.items():
-        if name != "path_params":
+        if name != "plugin_params":
             line = next(ln for ln in readme.splitlines() if ln.startswith(f"- **{section}**:"))
             assert f"`{name}`" in line, (name, section)

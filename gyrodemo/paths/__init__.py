@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import importlib
 
+from gyrodemo import params
 from gyrodemo.params import Param
 from gyrodemo.paths.base import Path
 
@@ -39,12 +40,7 @@ def register(path: type[Path]) -> type[Path]:
     taken = _REGISTRY.get(path.kind)
     if taken is not None and taken is not path:
         raise ValueError(f"path kind {path.kind!r} is already registered by {taken.__name__}")
-    for param in path.params_declared:
-        known = _PARAMS.get(param.name)
-        if known is not None and known != param:
-            raise ValueError(
-                f"{path.__name__} declares {param.name!r} differently from another path"
-            )
+    params.declare(path.params_declared, section="path", owner=path.__name__)
     _REGISTRY[path.kind] = path
     for param in path.params_declared:
         _PARAMS[param.name] = param
