@@ -105,3 +105,21 @@ def test_a_running_server_has_the_internals_the_app_uses():
         assert viser_compat.missing_internals(server) == []
     finally:
         server.stop()
+
+
+def test_every_library_package_is_listed_for_the_wheel() -> None:
+    try:
+        import tomllib
+    except ImportError:  # Python 3.10
+        import tomli as tomllib  # type: ignore[no-redef]
+
+    root = Path(__file__).parents[1]
+    listed = set(
+        tomllib.loads((root / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"]
+    )
+    found = {
+        ".".join(init.parent.relative_to(root).parts)
+        for init in (root / "gyrodemo").rglob("__init__.py")
+        if "__pycache__" not in init.parts
+    }
+    assert found <= listed, found - listed
