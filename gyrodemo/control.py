@@ -140,19 +140,20 @@ class Controller:
         """The orientation mode."""
         self.planar_pose = robot.planar and mode.angle_in_task
         self.dim = 3 if (self.planar_pose or not robot.planar) else 2
-        self.K = per_axis(sc.K_p, self.dim, "K_p").tolist()
-        self.C_d = per_axis(sc.C_d, nv, "C_d")
-        self.ape = ape.ape_shape(sc.ape)
+        law = sc.law_settings
+        self.K = per_axis(law.K_p, self.dim, "K_p").tolist()
+        self.C_d = per_axis(law.C_d, nv, "C_d")
+        self.ape = ape.ape_shape(law.ape)
         """The position APE shape."""
-        self.lam = float(sc.lam)
-        self.gamma = float(sc.gamma)
-        self.k_pg = float(sc.k_pg)
-        self.k_og = float(sc.k_og) if mode.steers else 0.0
+        self.lam = float(law.lam)
+        self.gamma = float(law.gamma)
+        self.k_pg = float(law.k_pg)
+        self.k_og = float(law.k_og) if mode.steers else 0.0
         steers = paths.path_type(sc.path).steers
-        self.joint_law = sc.law == "joint"
-        self.k_jg = float(sc.k_jg)
-        self.q_bar = per_axis(sc.q_bar or (1.0,) * nv, nv, "q_bar").tolist()
-        self.gravity_compensation = sc.gravity_compensation and self._gravity_on
+        self.joint_law = law.law == "joint"
+        self.k_jg = float(law.k_jg)
+        self.q_bar = per_axis(law.q_bar or (1.0,) * nv, nv, "q_bar").tolist()
+        self.gravity_compensation = law.gravity_compensation and self._gravity_on
         self._q_bar = np.array(self.q_bar, dtype=float)
         task_mode = (
             kernels.MODE_PLANAR_POSE
@@ -161,18 +162,18 @@ class Controller:
             if robot.planar
             else kernels.MODE_SPATIAL
         )
-        law = self._law
-        law[kernels.LAW_MODE] = task_mode
-        law[kernels.LAW_LAM] = self.lam
-        law[kernels.LAW_GAMMA] = self.gamma
-        law[kernels.LAW_K_OG] = self.k_og
-        law[kernels.LAW_K_PG] = self.k_pg if steers else 0.0
-        law[kernels.LAW_K : kernels.LAW_K + 3] = 0.0
-        law[kernels.LAW_K : kernels.LAW_K + self.dim] = self.K
-        schedule = gains.gain_schedule(sc.k_pg_mode)
-        law[kernels.LAW_GAIN : kernels.LAW_GAIN + gains.MAX_PARAMS] = 0.0
+        law_array = self._law
+        law_array[kernels.LAW_MODE] = task_mode
+        law_array[kernels.LAW_LAM] = self.lam
+        law_array[kernels.LAW_GAMMA] = self.gamma
+        law_array[kernels.LAW_K_OG] = self.k_og
+        law_array[kernels.LAW_K_PG] = self.k_pg if steers else 0.0
+        law_array[kernels.LAW_K : kernels.LAW_K + 3] = 0.0
+        law_array[kernels.LAW_K : kernels.LAW_K + self.dim] = self.K
+        schedule = gains.gain_schedule(law.k_pg_mode)
+        law_array[kernels.LAW_GAIN : kernels.LAW_GAIN + gains.MAX_PARAMS] = 0.0
         for i, param in enumerate(schedule.params_declared):
-            law[kernels.LAW_GAIN + i] = sc.value(param.name)
+            law_array[kernels.LAW_GAIN + i] = sc.value(param.name)
         self._task_step = compose.step_kernel(
             paths.path_type(sc.path).__module__,
             type(self.mode).__module__,

@@ -24,6 +24,13 @@ from gyrodemo.messages import quote
 from gyrodemo.params import Param
 from gyrodemo.params import Value as ParamValue
 from gyrodemo.resources import scenarios_dir
+from gyrodemo.sections import (
+    GoalSettings,
+    LawSettings,
+    PlantSettings,
+    RunSettings,
+    StartSettings,
+)
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -45,6 +52,11 @@ Law = Literal["task", "joint"]
 
 
 _T = TypeVar("_T")
+
+
+def _view(sc: Any, cls: type[_T]) -> _T:
+    """A section class filled from the scenario's flat fields of the same names."""
+    return cls(**{f.name: getattr(sc, f.name) for f in dataclasses.fields(cls)})  # type: ignore[arg-type]
 
 
 def setting(
@@ -74,11 +86,11 @@ class Scenario:
     Gains given as a float apply to every axis (or joint); a tuple gives one per axis.
     """
 
-    name: str = setting(section="run")
-    robot: str = setting(section="run")
-    description: str = setting("", section="run")
-    thesis_ref: str = setting("", section="run")
-    notes: str = setting("", section="run")
+    name: str = setting(section="about")
+    robot: str = setting(section="start")
+    description: str = setting("", section="about")
+    thesis_ref: str = setting("", section="about")
+    notes: str = setting("", section="about")
     """The choices this scenario makes where the thesis is silent, and why."""
     ee_frame: str = setting("", section="start")
     """End-effector frame ('' = the robot's default)."""
@@ -164,8 +176,33 @@ class Scenario:
     """Numbers the thesis reports for variants of this run: variant (the part after '/' of
     a report run id, e.g. 'k_jg=0.5' or 'quadratic') -> metric name -> value. In TOML,
     ``[thesis_runs."k_jg=0.5"]`` tables."""
-    twin_of: str = setting("", section="run")
+    twin_of: str = setting("", section="about")
     """For a k^g = 0 twin: the gyroscopic scenario it mirrors."""
+
+    @property
+    def run_settings(self) -> RunSettings:
+        """The run section (duration, step, seed, goal tolerance)."""
+        return _view(self, RunSettings)
+
+    @property
+    def start_settings(self) -> StartSettings:
+        """The start section (q0, v0, end-effector frame)."""
+        return _view(self, StartSettings)
+
+    @property
+    def goal_settings(self) -> GoalSettings:
+        """The goal section (position, rotation, axis, θ)."""
+        return _view(self, GoalSettings)
+
+    @property
+    def law_settings(self) -> LawSettings:
+        """The law section (law, APE, damping, gyroscopic gains)."""
+        return _view(self, LawSettings)
+
+    @property
+    def plant_settings(self) -> PlantSettings:
+        """The plant section (sampling, friction, noise, encoders, latency, saturation)."""
+        return _view(self, PlantSettings)
 
     def value(self, name: str) -> Any:
         """The value of the field or path parameter with flat name ``name``.
@@ -197,9 +234,10 @@ PARAM_RANGES.update({name: (p.low, p.high) for name, p in params.declared().item
 UNITS: dict[str, str] = {f.name: f.metadata.get("unit", "") for f in dataclasses.fields(Scenario)}
 UNITS.update({name: p.unit for name, p in params.declared().items()})
 
-#: Which part of the run each flat name sets: run, start, goal, law, orientation, path,
-#: plant (the sensing and actuation model) or thesis; a plug-in's parameters are in the
-#: section its kind belongs to (a path's in "path", a gain schedule's in "law").
+#: Which part of the run each flat name sets: about (names and notes), run, start, goal,
+#: law, orientation, path, plant (the sensing and actuation model) or thesis; a plug-in's
+#: parameters are in the section its kind belongs to (a path's in "path", a gain
+#: schedule's in "law").
 SECTIONS: dict[str, str] = {f.name: f.metadata["section"] for f in dataclasses.fields(Scenario)}
 SECTIONS.update({name: params.declared_section(name) for name in params.declared()})
 

@@ -70,39 +70,41 @@ class Simulator:
 
     # ------------------------------------------------------------------ settings
     def _configure_plant(self, sc: Scenario) -> None:
-        nv = self.model.nv
-        self.dt = float(sc.dt_s)
-        if sc.control_rate_hz > 0:
+        plant, nv = sc.plant_settings, self.model.nv
+        self.dt = float(sc.run_settings.dt_s)
+        if plant.control_rate_hz > 0:
             # (1/rate)/dt, not 1/(rate*dt): the product of two tiny numbers underflows to 0
-            steps = 1.0 / sc.control_rate_hz / self.dt
+            steps = 1.0 / plant.control_rate_hz / self.dt
             self.steps_per_control = max(1, int(round(min(steps, _MAX_STEPS_PER_CONTROL))))
         else:
             self.steps_per_control = 1
-        self.C_d = per_axis(sc.C_d, nv, "C_d")
-        self.digital_damping = bool(sc.digital_damping)
-        viscous = per_axis(sc.viscous, nv, "viscous")
+        self.C_d = per_axis(sc.law_settings.C_d, nv, "C_d")  # the analog damper
+        self.digital_damping = bool(plant.digital_damping)
+        viscous = per_axis(plant.viscous, nv, "viscous")
         # the plant's implicit damping: friction, plus C_d unless the controller applies it
         self.damping = viscous if self.digital_damping else self.C_d + viscous
-        self.coulomb = per_axis(sc.coulomb, nv, "coulomb")
+        self.coulomb = per_axis(plant.coulomb, nv, "coulomb")
         self.has_coulomb = bool(np.any(self.coulomb > 0))
-        self.coulomb_eps = float(sc.coulomb_smoothing)
-        limit = per_axis(sc.torque_limit, nv, "torque_limit")
+        self.coulomb_eps = float(plant.coulomb_smoothing)
+        limit = per_axis(plant.torque_limit, nv, "torque_limit")
         self.torque_limit = np.where(limit > 0, limit, np.inf)
         self.has_limit = bool(np.any(limit > 0))
-        self.noise = float(sc.velocity_noise)
+        self.noise = float(plant.velocity_noise)
         control_dt = self.dt * self.steps_per_control
         self.control_dt = control_dt
-        self.encoder_res = 2.0 * math.pi / 2.0**sc.encoder_bits if sc.encoder_bits > 0 else 0.0
+        self.encoder_res = (
+            2.0 * math.pi / 2.0**plant.encoder_bits if plant.encoder_bits > 0 else 0.0
+        )
         if self.encoder_res > 0 and self.model.nq != self.model.nv:
             raise ValueError("encoder_bits needs an arm of revolute joints only (nq == nv)")
-        self.delay_steps = int(round(sc.control_delay_s / self.dt))
-        fc = float(sc.velocity_filter_hz)
+        self.delay_steps = int(round(plant.control_delay_s / self.dt))
+        fc = float(plant.velocity_filter_hz)
         self.filter_gain = 1.0 - math.exp(-2.0 * math.pi * fc * control_dt) if fc > 0 else 1.0
         # a continuous-time law (control every step, exact velocity) treats the gyroscopic
         # force implicitly; a sampled-data controller holds it, as hardware would
         self.implicit_gyro = (
             self.steps_per_control == 1
-            and sc.control_rate_hz == 0
+            and plant.control_rate_hz == 0
             and self.noise == 0.0
             and self.filter_gain == 1.0
             and self.encoder_res == 0.0

@@ -124,6 +124,7 @@ def test_every_setting_is_declared_with_its_section_and_every_number_with_its_ra
             "plant",
             "thesis",
             "plugins",
+            "about",
         }, f.name
     for name, kind in FIELD_KINDS.items():
         if kind in ("number", "gain") or (kind == "whole" and name != "seed"):
@@ -134,3 +135,17 @@ def test_every_setting_is_declared_with_its_section_and_every_number_with_its_ra
         if name != "plugin_params":
             line = next(ln for ln in readme.splitlines() if ln.startswith(f"- **{section}**:"))
             assert f"`{name}`" in line, (name, section)
+
+
+def test_each_section_view_holds_exactly_its_section_s_settings() -> None:
+    from gyrodemo.scenario import SECTIONS
+    from gyrodemo.sections import SECTION_CLASSES
+
+    fields = {f.name for f in dataclasses.fields(gd.Scenario)}
+    sc = gd.with_changes(gd.scenario("line-2dof-chatter"), k_pg=12.0)
+    for section, cls in SECTION_CLASSES.items():
+        declared = {name for name, s in SECTIONS.items() if s == section and name in fields}
+        assert {f.name for f in dataclasses.fields(cls)} == declared, section
+        view = getattr(sc, f"{section}_settings")
+        assert all(getattr(view, n) == getattr(sc, n) for n in declared)
+    assert sc.law_settings.k_pg == 12.0 and sc.plant_settings.encoder_bits == sc.encoder_bits
