@@ -73,3 +73,19 @@ def potential(ctrl: Controller, q: np.ndarray) -> float:
     pin.framesForwardKinematics(ctrl.model, data, np.asarray(q, dtype=float))
     oMf = data.oMf[ctrl.frame_id]
     return sum(ape_potentials(ctrl, oMf.translation, oMf.rotation))
+
+
+def term_powers(ctrl: Controller, q: np.ndarray, v: np.ndarray) -> dict[str, float]:
+    """The power q̇ᵀτ of each term of the law at (q, q̇) (W), by the names of ``torque``.
+
+    The energy budget term by term: the APE terms' power is −dÛ/dt (they are the
+    potential's forces), damping's is ≤ 0, the gyroscopic terms' is 0 (they do no work),
+    gravity compensation's cancels gravity's. Evaluates the law like ``torque``.
+
+    Raises:
+        ValueError: ``q`` or ``v`` has the wrong shape or is not finite.
+
+    """
+    _, terms = ctrl.torque(q, v)
+    v = np.asarray(v, dtype=float)
+    return {name: float(v @ tau) for name, tau in terms.items()}

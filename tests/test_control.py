@@ -255,3 +255,29 @@ def test_bad_goal_raises_and_keeps_the_old_goal(bad: list[float]) -> None:
     with pytest.raises(ValueError, match="goal position"):
         ctrl.set_goal(bad)
     assert np.allclose(ctrl.goal_position, before)
+
+
+@pytest.mark.parametrize("name", ["planar3", "wam7"])
+def test_each_term_s_power_is_its_share_of_the_energy_budget(name: str) -> None:
+    # APE: q̇ᵀτ = −dÛ/dt (finite differences along q̇); damping ≤ 0; gyroscopic: 0
+    robot = gd.load_robot(name)
+    sc = gd.with_changes(
+        gd.scenario("circle-3dof" if name == "planar3" else "wam7-gyro-full"), k_pg=60.0
+    )
+    ctrl = gd.Controller(robot, sc)
+    rng = np.random.default_rng(12)
+    for _ in range(10):
+        q = robot.q_home + rng.uniform(-0.5, 0.5, robot.nv)
+        v = rng.normal(0.0, 1.0, robot.nv)
+        powers = diagnostics.term_powers(ctrl, q, v)
+        h = 1e-6
+        rate = (
+            diagnostics.potential(ctrl, pin.integrate(robot.model, q, h * v))
+            - diagnostics.potential(ctrl, pin.integrate(robot.model, q, -h * v))
+        ) / (2 * h)
+        ape_power = powers["ape_position"] + powers["ape_orientation"]
+        assert ape_power == pytest.approx(-rate, rel=1e-5, abs=1e-7)
+        assert powers["damping"] <= 0.0
+        scale = max(1.0, abs(ape_power))
+        assert abs(powers["gyro_position"]) < 1e-12 * scale * 1e3
+        assert abs(powers["gyro_orientation"]) < 1e-12 * scale * 1e3
