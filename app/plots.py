@@ -15,6 +15,7 @@ import gyrodemo as gd
 
 from . import probe
 from .snapshot import Snapshot
+from .viser_compat import set_uplot_data
 
 MAIN, GHOST = "#d62728", "#5b8def"
 BAND = "#999999"
@@ -202,6 +203,19 @@ def axes_for(font_px: int) -> tuple[up.Axis, up.Axis]:
 
 
 LEGEND_EVERY_S = 0.5
+
+PLOT_POINTS = 100
+"""Samples each chart draws of its window (at most; the window holds up to 300 rows, 10 s
+at 30 a second). The charts are resent whole at 5 Hz (viser's uPlot has no append), so
+this, the rate and float32 are what keep the plots' share of a viewer's wire small."""
+
+
+def thinned(rows: np.ndarray, points: int = PLOT_POINTS) -> np.ndarray:
+    """At most about ``points`` rows, evenly spaced, always ending with the newest."""
+    step = max(1, -(-len(rows) // points))
+    return rows[(len(rows) - 1) % step :: step]
+
+
 """The latest values under each chart are refreshed this often."""
 
 
@@ -270,14 +284,15 @@ class Plots:
             return
         names = probe.columns(snap.scenario.law)
         col = {name: i for i, name in enumerate(names)}
-        t = rows[:, col["t"]].astype(np.float64)
+        drawn = thinned(rows)
+        t = drawn[:, col["t"]].astype(np.float32)
         now = time.monotonic()
         refresh = now - self._legends_at >= LEGEND_EVERY_S
         if refresh:
             self._legends_at = now
         for key, (_, series) in self.charts.items():
             idx = [col[c] if isinstance(c, str) else c for _, c, _ in series]
-            ys = np.nan_to_num(rows[:, idx].T)
+            ys = np.nan_to_num(drawn[:, idx].T)
             units = UNITS[key]
             peak = float(np.max(np.abs(ys)))
             if key == "theta":
@@ -285,7 +300,7 @@ class Plots:
             k = pick_unit(units, self.units[key], peak)
             changed = k != self.units[key]
             self.units[key] = k
-            self.handles[key].data = (t, *(ys * units[k][1]))
+            set_uplot_data(self.handles[key], (t, *(ys * units[k][1])))
             if refresh or changed:
                 latest = [float(v) * units[k][1] for v in rows[-1, idx]]
                 content = legend_html(series, latest, units[k][0], AXIS_FONT_PX, peak * units[k][1])

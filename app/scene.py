@@ -12,6 +12,7 @@ import math
 import threading
 import time
 from collections.abc import Callable
+from typing import Protocol
 
 import numpy as np
 import viser
@@ -25,6 +26,7 @@ from .inbound import Gate
 from .kinematics import LinkPoser, follow
 from .meshes import VisualPart, inflated, surface_samples, visual_parts
 from .snapshot import ArmView, Snapshot
+from .trails import ChunkedTrail
 
 GHOST_RGB = (60, 120, 255)
 GHOST_OPACITY = 0.4
@@ -353,7 +355,13 @@ def camera_view(
     return fit_view(_workspace_points(snap, trails), view, vfov_rad, aspect)
 
 
-def _set_visible(handle: viser.SceneNodeHandle, on: bool) -> None:
+class _Showable(Protocol):
+    """A scene node, or a group of them, that can be shown and hidden."""
+
+    visible: bool
+
+
+def _set_visible(handle: _Showable, on: bool) -> None:
     """Show or hide a node, touching viser only on a change (its setters are not free)."""
     if handle.visible != on:
         handle.visible = on
@@ -473,25 +481,12 @@ class Scene:
             "arm": self._add_arm("/arm", joint_ids, parts, ghost=False),
             "ghost": self._add_arm("/ghost", joint_ids, parts, ghost=True),
         }
-        self.trail = scene.add_line_segments(
-            "/trail/main",
-            _segments(np.zeros((0, 3))),
-            (20, 170, 70),
-            thickness=4.0,
-            thickness_units="screen",
-        )
-        self.trail_ghost = scene.add_line_segments(
-            "/trail/ghost",
-            _segments(np.zeros((0, 3))),
-            GHOST_RGB,
-            thickness=3.0,
-            thickness_units="screen",
-        )
+        self.trail = ChunkedTrail(scene, "/trail/main", (20, 170, 70), 4.0, _deviation_colors)
+        self.trail_ghost = ChunkedTrail(scene, "/trail/ghost", GHOST_RGB, 3.0)
         self.path = scene.add_line_segments(
             "/path", _segments(snap.path), (240, 160, 0), thickness=3.0, thickness_units="screen"
         )
         self._path_drawn = snap.path.copy()
-        self._trails_drawn: dict[str, int] = {}
         self.goal_shown = goal_matters(snap.scenario)
         self._add_goal(snap)
         self.arrows = scene.add_arrows(
@@ -824,23 +819,14 @@ class Scene:
             f.wxyz, f.position = q, p
 
     def _draw_trails(self, snap: Snapshot, show: Display) -> None:
-        """Send a trail only when it changed (an arm at rest costs nothing)."""
+        """Send what is new of each trail (an arm at rest costs nothing; see ChunkedTrail)."""
         _set_visible(self.trail, show.trails)
-        drawn = self._trails_drawn
         if not show.trails:
-            drawn.clear()
             return
-        tr = snap.main.trail
-        if drawn.get("main") != snap.main.trail_version:
-            drawn["main"] = snap.main.trail_version
-            seg_colors = _deviation_colors(tr[:, 3]) if len(tr) >= 2 else np.zeros((2, 3), np.uint8)
-            self.trail.points = _segments(tr[:, :3])
-            self.trail.colors = np.stack([seg_colors[:-1], seg_colors[1:]], axis=1)
-        if not self.ghost_shown:
-            drawn.pop("ghost", None)
-        elif drawn.get("ghost") != snap.ghost.trail_version:
-            drawn["ghost"] = snap.ghost.trail_version
-            self.trail_ghost.points = _segments(snap.ghost.trail[:, :3])
+        main, ghost = snap.main, snap.ghost
+        self.trail.draw(main.trail, main.trail_count, main.trail_epoch)
+        if self.ghost_shown:
+            self.trail_ghost.draw(ghost.trail, ghost.trail_count, ghost.trail_epoch)
 
     def _draw_arrows(self, snap: Snapshot, show: Display) -> None:
         _set_visible(self.arrows, show.forces and bool(snap.forces))

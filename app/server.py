@@ -32,7 +32,7 @@ from .session import NoticeColor, Session
 from .views import Views
 
 FRAME_S = 1.0 / 30.0
-PLOT_S = 0.1
+PLOT_S = 0.2
 STATUS_S = 0.25
 PRINT_S = 10.0
 

@@ -61,6 +61,8 @@ class _Arm:
         self.poser = LinkPoser(robot)
         self.trail = Ring(TRAIL_LEN, 4)
         self.trail_version = 0
+        self.trail_count = 0
+        self.trail_epoch = 0
         self._trail_last: np.ndarray | None = None
 
     def view(self) -> ArmView:
@@ -71,7 +73,16 @@ class _Arm:
             x, R = T.translation.copy(), T.rotation.copy()
         else:
             x, R = last.x, last.R
-        return ArmView(wxyz, pos, x, R, self.trail.rows(), self.trail_version)
+        return ArmView(
+            wxyz,
+            pos,
+            x,
+            R,
+            self.trail.rows(),
+            self.trail_version,
+            self.trail_count,
+            self.trail_epoch,
+        )
 
     def push_trail(self) -> None:
         ctrl = self.sim.controller
@@ -91,11 +102,14 @@ class _Arm:
         self.trail.push([*x, 0.0 if math.isnan(dev) else dev])
         self._trail_last = x.copy()
         self.trail_version += 1
+        self.trail_count += 1
 
     def clear_trail(self) -> None:
         self.trail.clear()
         self._trail_last = None
         self.trail_version += 1
+        self.trail_count = 0
+        self.trail_epoch += 1
 
 
 class Session:

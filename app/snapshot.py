@@ -27,6 +27,10 @@ class ArmView:
     """Past EEF positions and their path deviation, (N, 4): x, y, z [m], deviation [m]."""
     trail_version: int = 0
     """Changes whenever the trail does (nothing to redraw while it stays)."""
+    trail_count: int = 0
+    """Points pushed since the trail was last cleared (the ring keeps the newest)."""
+    trail_epoch: int = 0
+    """Changes whenever the trail is cleared."""
 
 
 @dataclasses.dataclass(frozen=True)

@@ -13,6 +13,7 @@ import weakref
 from collections.abc import Callable
 from typing import Any, Protocol
 
+import numpy as np
 import viser
 from viser import _gui_api, _gui_handles, _messages
 from viser.infra import _infra
@@ -60,6 +61,7 @@ INTERNALS = (
     ("viser._messages", "GuiSetPanelCollapsedMessage"),
     ("viser._gui_api.GuiApi", "_next_layout_counter"),
     ("viser._gui_handles", "CONTROL_PANEL_ID"),
+    ("viser._gui_handles.GuiUplotHandle", "_queue_update"),
 )
 """(owner, attribute) pairs the app uses that are not viser's public API."""
 
@@ -86,6 +88,7 @@ def missing_internals(server: viser.ViserServer | None = None) -> list[str]:
         "viser._messages": _messages,
         "viser._gui_api.GuiApi": _gui_api.GuiApi,
         "viser._gui_handles": _gui_handles,
+        "viser._gui_handles.GuiUplotHandle": _gui_handles.GuiUplotHandle,
     }
     missing = [f"{o}.{a}" for o, a in INTERNALS if not hasattr(owners[o], a)]
     if server is not None:
@@ -277,6 +280,18 @@ def place_panel_for(
 
 MAIN_PANEL: str = _gui_handles.CONTROL_PANEL_ID
 """The uuid viser gives the main control panel (an anchor for a split placement)."""
+
+
+def set_uplot_data(handle: Any, data: tuple[np.ndarray, ...]) -> None:
+    """A chart's data as float32 on the wire (half of viser's float64), for every client.
+
+    viser casts a uPlot's ``data`` to float64 on assignment; its client decodes any dtype
+    into the matching typed array, and uPlot draws Float32Array as well. So the arrays are
+    stored and queued as given, through the handle's own update path.
+    """
+    arrays = tuple(np.ascontiguousarray(a, dtype=np.float32) for a in data)
+    handle._impl.props.data = arrays
+    handle._queue_update("data", arrays)
 
 
 def set_props_for(server: viser.ViserServer, client_id: int, handle: Any, **props: Any) -> bool:

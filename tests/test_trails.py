@@ -1,0 +1,85 @@
+"""Chunked trails and thinned plots: what keeps a viewer's wire lean draws the same."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from gyrodemo.app.plots import thinned
+from gyrodemo.app.ring import Ring
+from gyrodemo.app.trails import CHUNK, ChunkedTrail
+
+
+class FakeHandle:
+    def __init__(self, scene: FakeScene, name: str, points: np.ndarray, visible: bool):
+        self.scene, self.name, self.visible, self.removed = scene, name, visible, False
+        self.colors = None
+        self.points = points
+
+    def __setattr__(self, key: str, value: object) -> None:
+        if key == "points":
+            self.scene.segments_sent += len(value)  # type: ignore[arg-type]
+        object.__setattr__(self, key, value)
+
+    def remove(self) -> None:
+        self.removed = True
+        self.scene.live.pop(self.name)
+
+
+class FakeScene:
+    def __init__(self) -> None:
+        self.live: dict[str, FakeHandle] = {}
+        self.added: list[str] = []
+        self.segments_sent = 0
+
+    def add_line_segments(self, name, points, colors, **kw):  # type: ignore[no-untyped-def]
+        handle = FakeHandle(self, name, points, kw.get("visible", True))
+        self.live[name] = handle
+        self.added.append(name)
+        return handle
+
+
+def as_keys(points: np.ndarray) -> set[tuple[float, ...]]:
+    return {tuple(p) for p in np.round(np.asarray(points, dtype=np.float32), 5)}
+
+
+def drawn_points(scene: FakeScene) -> set[tuple[float, ...]]:
+    return as_keys(np.concatenate([h.points.reshape(-1, 3) for h in scene.live.values()]))
+
+
+def test_a_chunked_trail_draws_the_ring_and_sends_each_point_about_once() -> None:
+    scene = FakeScene()
+    trail = ChunkedTrail(scene, "/trail/main", (0, 200, 0), 4.0)  # type: ignore[arg-type]
+    ring = Ring(120, 4)
+    rng = np.random.default_rng(1)
+    for count in range(1, 1001):
+        ring.push([*rng.normal(size=3), 0.0])
+        trail.draw(ring.rows(), count, epoch=0)
+        # everything the ring holds is drawn, and at most one chunk more of older points
+        if count >= 2:
+            assert as_keys(ring.rows()[:, :3]) <= drawn_points(scene)
+        assert trail.chunks <= 120 // CHUNK + 2
+    frozen = [n for n in scene.added if not n.endswith("/live")]
+    assert len(frozen) == len(set(frozen))  # each chunk was sent once
+    # the live chunk is resent while it grows: about CHUNK/2 segments a draw, not the ring
+    assert scene.segments_sent / 1000 < CHUNK
+    assert len(scene.live) <= 120 // CHUNK + 3
+
+
+def test_clearing_the_trail_removes_every_chunk() -> None:
+    scene = FakeScene()
+    trail = ChunkedTrail(scene, "/trail/main", (0, 200, 0), 4.0)  # type: ignore[arg-type]
+    rows = np.column_stack([np.arange(200.0), np.zeros((200, 3))])
+    trail.draw(rows, 200, epoch=0)
+    assert trail.chunks == 199 // CHUNK
+    trail.draw(rows[:1], 1, epoch=1)
+    assert trail.chunks == 0 and list(scene.live) == ["/trail/main/live"]
+    trail.visible = False
+    assert not scene.live["/trail/main/live"].visible
+
+
+def test_thinned_plots_keep_the_newest_sample_and_the_window() -> None:
+    rows = np.arange(300.0)[:, None]
+    out = thinned(rows, 100)
+    assert len(out) <= 100 and out[-1, 0] == 299.0 and out[0, 0] <= 2.0
+    assert np.all(np.diff(out[:, 0]) == 3.0)
+    assert len(thinned(rows[:50], 100)) == 50  # short windows are sent whole
