@@ -414,6 +414,18 @@ class Controller:
         kernels.task_gyro_factors(self._J, self._law, self._out, self._U, self._V)
         return self._U, self._V
 
+    def gyro_operands(self) -> kernels.GyroOperands | None:
+        """(J, law, out, U, V) for a compiled step that builds :meth:`gyro_factors` itself.
+
+        None when :meth:`gyro_factors` would be: the joint law, no evaluation yet, or no
+        gyroscopic gain. The arrays are the controller's buffers (read them, don't keep).
+        """
+        if self.joint_law or not self._fresh:
+            return None
+        if self._law[kernels.LAW_K_PG] == 0.0 and self.k_og == 0.0:
+            return None
+        return (self._J, self._law, self._out, self._U, self._V)
+
     def _gravity(self, q: np.ndarray) -> np.ndarray | None:
         if not self.gravity_compensation:
             return None

@@ -419,6 +419,58 @@ def euler_update(
     return speed
 
 
+Dyn = tuple[np.ndarray, np.ndarray]
+"""(M'⁻¹ (nv, nv), b (nv,)): the inverse of the mass matrix with the implicit armature and
+the nonlinear effects C(q, q̇) q̇ + g(q)."""
+GyroOperands = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+"""(J, law, out, U, V): what :func:`task_gyro_factors` reads and fills."""
+
+
+@njit(cache=_CACHE)
+def implicit_step(
+    dyn: Dyn,
+    state: tuple[np.ndarray, np.ndarray, np.ndarray],
+    gyro: GyroOperands,
+    outs: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    dt: float,
+) -> float:
+    """One physics step after the dynamics' two Pinocchio calls, in one compiled call.
+
+    The plant's torque τ = τ_hold − D q̇ (no Coulomb friction, no saturation: the only case
+    this path serves), a₀ = M'⁻¹ (τ − b) (what ABA computes, up to rounding), the
+    gyroscopic factors U, V of the last control step, the Woodbury solve of the implicit
+    gyroscopic force, and the semi-implicit Euler update. Returns max |q̇⁺| (NaN if not
+    finite), as :func:`euler_update`.
+
+    Args:
+        dyn: (M'⁻¹, b).
+        state: (τ_hold, q̇, the plant array of ``PLANT_*`` rows).
+        gyro: (J, law, out, U, V) of the controller.
+        outs: (τ applied, a, q̇⁺, Δq), written.
+        dt: The physics step (s).
+
+    """
+    Minv, b = dyn
+    tau_hold, v, plant = state
+    J, law, out, U, V = gyro
+    tau, a, v_new, dq = outs
+    n = v.shape[0]
+    damping = plant[PLANT_DAMPING]
+    r = np.empty(n)
+    for i in range(n):
+        tau[i] = tau_hold[i] - damping[i] * v[i]  # plant_torque without friction or limit
+        r[i] = tau[i] - b[i]
+    a0 = np.empty(n)
+    for i in range(n):
+        s = 0.0
+        for j in range(n):
+            s += Minv[i, j] * r[j]
+        a0[i] = s
+    task_gyro_factors(J, law, out, U, V)
+    woodbury_step(Minv, U, V, a0, dt, a)
+    return euler_update(v, a, dt, v_new, dq)
+
+
 @njit(cache=_CACHE)
 def all_finite(a: np.ndarray, b: np.ndarray) -> bool:
     """True when every entry of both 1-D arrays is finite (no NaN, no inf).

@@ -115,6 +115,8 @@ class Simulator:
         self.model_sim.armature = self._implicit
         self._tau_buf = np.zeros(nv)
         self._arm_buf = self._implicit.copy()
+        self._one_call = self.implicit_gyro and not (self.has_coulomb or self.has_limit)
+        """The physics step may use kernels.implicit_step (see step)."""
         # rows by kernels.PLANT_*: what plant_torque reads every step
         self._plant = np.vstack(
             [self.damping, self.coulomb, self.torque_limit, self._implicit, self._armature0]
@@ -226,21 +228,19 @@ class Simulator:
             self.tau_hold = pending.popleft()[1]
         q, v, dt = self.q, self.v, self.dt
         tau = self._tau_buf
-        kernels.plant_torque(
-            self.tau_hold, v, self._plant, self.coulomb_eps, dt, tau, self._arm_buf
-        )
-        if self.has_coulomb or self.has_limit:
-            self.model_sim.armature = self._arm_buf
-        a = pin.aba(self.model_sim, self.data_sim, q, v, tau)
-        if self.implicit_gyro:
-            factors = self.controller.gyro_factors(v)
-            if factors is not None:
-                Minv = pin.computeMinverse(self.model_sim, self.data_sim, q)
-                kernels.woodbury_step(Minv, factors[0], factors[1], a, dt, self._a_buf)
-                a = self._a_buf
         v_new = np.empty_like(v)
         dq = self._dq_buf
-        speed = kernels.euler_update(v, a, dt, v_new, dq)
+        operands = self.controller.gyro_operands() if self._one_call else None
+        if operands is not None:
+            # continuous control, no friction or saturation: M'⁻¹ and b from Pinocchio,
+            # then the plant torque, a = M'⁻¹(τ − b), the implicit gyroscopic force and the
+            # Euler update in one compiled call (equal to the general path to rounding)
+            model, data = self.model_sim, self.data_sim
+            dyn = (pin.computeMinverse(model, data, q), pin.nonLinearEffects(model, data, q, v))
+            outs = (tau, self._a_buf, v_new, dq)
+            speed = kernels.implicit_step(dyn, (self.tau_hold, v, self._plant), operands, outs, dt)
+        else:
+            speed = self._general_step(q, v, tau, v_new, dq)
         if speed != speed:  # NaN
             raise SimulationDiverged(f"non-finite state at t = {self.t:.4f} s", time_s=self.t)
         if speed > MAX_JOINT_SPEED:
@@ -255,6 +255,25 @@ class Simulator:
         self.v = v_new
         self.t += dt
         self.step_count += 1
+
+    def _general_step(
+        self, q: np.ndarray, v: np.ndarray, tau: np.ndarray, v_new: np.ndarray, dq: np.ndarray
+    ) -> float:
+        """ABA with friction, saturation and the sampled-data cases; returns max |q̇⁺|."""
+        dt = self.dt
+        kernels.plant_torque(
+            self.tau_hold, v, self._plant, self.coulomb_eps, dt, tau, self._arm_buf
+        )
+        if self.has_coulomb or self.has_limit:
+            self.model_sim.armature = self._arm_buf
+        a = pin.aba(self.model_sim, self.data_sim, q, v, tau)
+        if self.implicit_gyro:
+            factors = self.controller.gyro_factors(v)
+            if factors is not None:
+                Minv = pin.computeMinverse(self.model_sim, self.data_sim, q)
+                kernels.woodbury_step(Minv, factors[0], factors[1], a, dt, self._a_buf)
+                a = self._a_buf
+        return float(kernels.euler_update(v, a, dt, v_new, dq))
 
     def energies(self) -> tuple[float, float]:
         """(T, Û) of the current state: kinetic and artificial potential energy (J)."""

@@ -333,3 +333,28 @@ def test_one_gain_change_checks_one_field_and_keeps_the_path(monkeypatch) -> Non
     sim.apply_changes(rho=20.0)  # a path setting: the path is placed again, same anchor
     assert sim.controller.path is not path and sim.controller.path.rho == 20.0
     assert sim.controller.anchor == fresh.anchor
+
+
+@pytest.mark.parametrize("name", ["wam7-gyro-full", "circle-3dof", "se2-3dof", "line-2dof-kg0"])
+def test_the_one_call_step_equals_the_general_step_on_random_states(name: str) -> None:
+    # kernels.implicit_step (M'⁻¹ and b from Pinocchio, the rest compiled) against ABA plus
+    # the separate Woodbury solve: the same state after one step, to rounding
+    sc = gd.with_changes(gd.scenario(name), coulomb=0.0, control_rate_hz=0.0)
+    robot = gd.load_robot(sc.robot)
+    fast, general = gd.Simulator(robot, sc), gd.Simulator(robot, sc)
+    general._one_call = False
+    assert fast._one_call
+    rng = np.random.default_rng(21)
+    used = 0
+    for _ in range(20):
+        q = robot.q_home + rng.uniform(-0.5, 0.5, robot.nv)
+        v = rng.normal(0.0, 1.0, robot.nv)
+        for sim in (fast, general):
+            sim.q, sim.v = q.copy(), v.copy()
+            sim.step()
+        used += fast.controller.gyro_operands() is not None
+        a_fast, a_general = (fast.v - v) / sc.dt_s, (general.v - v) / sc.dt_s
+        assert np.abs(a_fast - a_general).max() <= 1e-12 * np.abs(a_general).max()
+        assert np.abs(fast.q - general.q).max() <= 1e-12 * max(np.abs(q).max(), 1.0)
+        assert np.allclose(fast.tau, general.tau, rtol=1e-13, atol=1e-13)
+    assert used == (20 if sc.k_pg or sc.k_og else 0)
