@@ -174,12 +174,14 @@ class Controller:
         law_array[kernels.LAW_GAIN : kernels.LAW_GAIN + gains.MAX_PARAMS] = 0.0
         for i, param in enumerate(schedule.params_declared):
             law_array[kernels.LAW_GAIN + i] = sc.value(param.name)
-        self._task_step = compose.step_kernel(
+        parts = (
             paths.path_type(sc.path).__module__,
             type(self.mode).__module__,
             type(self.ape).__module__,
             schedule.__module__,
         )
+        self._task_step = compose.step_kernel(*parts)
+        self._control_and_step = compose.fused_kernel(*parts)
 
     def set_gains(self, scenario: Scenario, changed: Collection[str] | None = None) -> None:
         """Take every gain and field shape from ``scenario``; keep the goal and anchor.
@@ -413,6 +415,52 @@ class Controller:
             return None
         kernels.task_gyro_factors(self._J, self._law, self._out, self._U, self._V)
         return self._U, self._V
+
+    def control_and_step(
+        self,
+        q: np.ndarray,
+        v: np.ndarray,
+        dynamics: tuple[np.ndarray, np.ndarray],
+        plant: np.ndarray,
+        bufs: tuple[np.ndarray, ...],
+        dt: float,
+    ) -> float:
+        """A control step at (q, q̇) and the physics step after it, in one compiled call.
+
+        The continuous-control fast path of :meth:`gyrodemo.simulation.Simulator.step`: the
+        law (as :meth:`compute`, measured velocity = true velocity), then
+        :func:`gyrodemo.kernels.implicit_step` with the held torque. Updates :attr:`step`.
+
+        Args:
+            q: Joint configuration (nq,).
+            v: Joint velocity (nv,), exact (this path has no sensing model).
+            dynamics: (M'⁻¹, b) of the plant at (q, q̇).
+            plant: The plant's ``kernels.PLANT_*`` rows.
+            bufs: (τ_hold, τ, a, q̇⁺, Δq), written.
+            dt: The physics step (s).
+
+        Returns:
+            max |q̇⁺| (NaN if not finite).
+
+        """
+        g = self._gravity(q)
+        g = self._zeros if g is None else g
+        J = pin.computeFrameJacobian(self.model, self.data, q, self.frame_id, _LWA)
+        self._J = J
+        self._fresh = True
+        return float(
+            self._control_and_step(
+                (J, self._x, self._R, v),
+                g,
+                self._law,
+                self.path.params,
+                self._out,
+                dynamics,
+                plant,
+                (*bufs, self._U, self._V),
+                dt,
+            )
+        )
 
     def gyro_operands(self) -> kernels.GyroOperands | None:
         """(J, law, out, U, V) for a compiled step that builds :meth:`gyro_factors` itself.

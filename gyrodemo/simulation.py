@@ -216,6 +216,9 @@ class Simulator:
                 simulator keeps the last good state.
 
         """
+        if self._one_call and self.controller.gyro_operands() is not None:
+            self._control_and_step()
+            return
         if self._until_control <= 0:
             self._control()
             self._until_control = self.steps_per_control
@@ -241,6 +244,10 @@ class Simulator:
             speed = kernels.implicit_step(dyn, (self.tau_hold, v, self._plant), operands, outs, dt)
         else:
             speed = self._general_step(q, v, tau, v_new, dq)
+        self._finish_step(q, v, v_new, speed)
+
+    def _finish_step(self, q: np.ndarray, v: np.ndarray, v_new: np.ndarray, speed: float) -> None:
+        """Check the new state, then take it: q ⊕ Δq on the manifold, q̇⁺, time."""
         if speed != speed:  # NaN
             raise SimulationDiverged(f"non-finite state at t = {self.t:.4f} s", time_s=self.t)
         if speed > MAX_JOINT_SPEED:
@@ -249,12 +256,30 @@ class Simulator:
                 f" at t = {self.t:.4f} s",
                 time_s=self.t,
             )
-        self.tau = tau
+        self.tau = self._tau_buf
         self.q_before, self.v_before = q, v
-        self.q = pin.integrate(self.model, q, dq)
+        self.q = pin.integrate(self.model, q, self._dq_buf)
         self.v = v_new
-        self.t += dt
+        self.t += self.dt
         self.step_count += 1
+
+    def _control_and_step(self) -> None:
+        """Continuous control, no friction or saturation, gyroscopic steering on.
+
+        The two dynamics calls (M'⁻¹ and b) and the law's two kinematics calls from
+        Pinocchio, then the law and the whole physics step in one compiled call
+        (Controller.control_and_step). The same arithmetic as the general path.
+        """
+        q, v, dt = self.q, self.v, self.dt
+        model, data, ctrl = self.model_sim, self.data_sim, self.controller
+        dynamics = (pin.computeMinverse(model, data, q), pin.nonLinearEffects(model, data, q, v))
+        v_new = np.empty_like(v)
+        bufs = (self.tau_hold, self._tau_buf, self._a_buf, v_new, self._dq_buf)
+        speed = ctrl.control_and_step(q, v, dynamics, self._plant, bufs, dt)
+        self.v_measured = v
+        self.gyro_power = ctrl.gyro_power
+        self.controlled = True
+        self._finish_step(q, v, v_new, speed)
 
     def _general_step(
         self, q: np.ndarray, v: np.ndarray, tau: np.ndarray, v_new: np.ndarray, dq: np.ndarray
