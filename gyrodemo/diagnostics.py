@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from gyrodemo import kernels
+from gyrodemo import kernels, measures
 from gyrodemo.control import Controller
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -64,7 +64,27 @@ def ape_potentials(ctrl: Controller, x: np.ndarray, R: np.ndarray) -> tuple[floa
     terms = [ctrl.ape.potential(ei, k, ctrl.lam) for k, ei in zip(ctrl.K, e)]
     if ctrl.planar_pose:
         return float(terms[0] + terms[1]), float(terms[2])
-    return float(sum(terms)), ctrl.mode.potential(R, ctrl.orientation_goal, ctrl.gamma)
+    return float(sum(terms)), float(ctrl.mode.potential(R, ctrl.orientation_goal, ctrl.gamma))
+
+
+def ape_potential_series(ctrl: Controller, x: np.ndarray, R: np.ndarray) -> np.ndarray:
+    """Û = Û_p + Û_o of every pose of a run at once (J): x (N, 3), R (N, 3, 3).
+
+    The same sums as :func:`ape_potentials`, one array operation per term instead of a
+    Python loop over the samples.
+    """
+    x, R = np.asarray(x, dtype=float), np.asarray(R, dtype=float)
+    dim = ctrl.dim
+    if ctrl.planar_pose:
+        theta = measures.wrap_angle(np.arctan2(R[:, 1, 0], R[:, 0, 0]), ctrl.goal_theta)
+        p = np.column_stack([x[:, :2], theta])
+    else:
+        p = x[:, :dim]
+    e = np.asarray(ctrl.goal_task, dtype=float)[None, :] - p
+    total = np.zeros(len(x))
+    for i, k in enumerate(ctrl.K):
+        total += ctrl.ape.potential(e[:, i], k, ctrl.lam)
+    return total + ctrl.mode.potential(R, ctrl.orientation_goal, ctrl.gamma)
 
 
 def potential(ctrl: Controller, q: np.ndarray) -> float:

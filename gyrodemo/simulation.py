@@ -545,9 +545,7 @@ def _finish(
     if ctrl.joint_law:
         potential = np.zeros(n)
     else:
-        potential = np.fromiter(
-            (sum(diagnostics.ape_potentials(ctrl, xi, Ri)) for xi, Ri in zip(x, R)), float, n
-        )
+        potential = diagnostics.ape_potential_series(ctrl, x, R)
     if robot.has_gravity and not ctrl.gravity_compensation:
         potential += np.fromiter(
             (pin.computePotentialEnergy(robot.model, data, qi) for qi in q), float, n

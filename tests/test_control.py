@@ -281,3 +281,17 @@ def test_each_term_s_power_is_its_share_of_the_energy_budget(name: str) -> None:
         scale = max(1.0, abs(ape_power))
         assert abs(powers["gyro_position"]) < 1e-12 * scale * 1e3
         assert abs(powers["gyro_orientation"]) < 1e-12 * scale * 1e3
+
+
+@pytest.mark.parametrize("name", ["wam7-gyro-full", "wam7-gyro-axis", "se2-3dof", "line-2dof"])
+def test_the_potential_of_a_whole_run_equals_the_per_sample_sums(name: str) -> None:
+    sc = gd.scenario(name)
+    robot = gd.load_robot(sc.robot)
+    ctrl = gd.Controller(robot, sc)
+    rng = np.random.default_rng(5)
+    poses = [robot.ee_placement(robot.q_home + rng.uniform(-0.7, 0.7, robot.nv)) for _ in range(30)]
+    x = np.array([p.translation for p in poses])
+    R = np.array([p.rotation for p in poses])
+    series = diagnostics.ape_potential_series(ctrl, x, R)
+    one_by_one = [sum(diagnostics.ape_potentials(ctrl, xi, Ri)) for xi, Ri in zip(x, R)]
+    assert np.allclose(series, one_by_one, rtol=1e-12, atol=1e-14)

@@ -12,6 +12,11 @@ from __future__ import annotations
 
 from typing import ClassVar, Protocol
 
+import numpy as np
+
+Number = float | np.ndarray
+"""A value or an array of them (the potentials work elementwise)."""
+
 
 class ApeShape(Protocol):
     """One APE shape (stateless; K and λ come from the scenario)."""
@@ -19,6 +24,6 @@ class ApeShape(Protocol):
     kind: ClassVar[str]
     """Its registered name, the scenario's ``ape`` value."""
 
-    def potential(self, e: float, k: float, lam: float) -> float:
-        """U(e) for one task axis (J): K stiffness, λ sharpness."""
+    def potential(self, e: Number, k: float, lam: float) -> Number:
+        """U(e) for one task axis (J): K stiffness, λ sharpness; elementwise on an array."""
         ...

@@ -10,7 +10,10 @@ from __future__ import annotations
 import math
 from typing import ClassVar
 
+import numpy as np
 from numba import njit
+
+from gyrodemo.ape.base import Number
 
 
 @njit(cache=True)
@@ -24,10 +27,10 @@ class LogCosh:
 
     kind: ClassVar[str] = "logcosh"
 
-    def potential(self, e: float, k: float, lam: float) -> float:
+    def potential(self, e: Number, k: float, lam: float) -> Number:
         """K/λ log cosh(λ e), without overflow: log cosh z = |z| + log1p(e^(−2|z|)) − log 2."""
-        z = abs(lam * e)
-        return k / lam * (z + math.log1p(math.exp(-2.0 * z)) - math.log(2.0))
+        z = np.abs(lam * e)
+        return k / lam * (z + np.log1p(np.exp(-2.0 * z)) - math.log(2.0))
 
 
 SHAPE = LogCosh

@@ -6,6 +6,8 @@ from typing import ClassVar
 
 from numba import njit
 
+from gyrodemo.ape.base import Number
+
 
 @njit(cache=True)
 def force(e: float, k: float, lam: float) -> float:
@@ -18,7 +20,7 @@ class Quadratic:
 
     kind: ClassVar[str] = "quadratic"
 
-    def potential(self, e: float, k: float, lam: float) -> float:
+    def potential(self, e: Number, k: float, lam: float) -> Number:
         """½ K e²."""
         return 0.5 * k * e * e
 

@@ -13,7 +13,7 @@ import numpy as np
 from numba import njit
 
 from gyrodemo import measures
-from gyrodemo.orientations.base import FrameGoal, GoalKind, OrientationGoal
+from gyrodemo.orientations.base import FrameGoal, GoalKind, OrientationGoal, Potential
 
 
 @njit(cache=True)
@@ -55,9 +55,9 @@ class AxisOrientation:
     steers: ClassVar[bool] = True
     goal_kind: ClassVar[GoalKind] = "axis"
 
-    def potential(self, R: np.ndarray, goal: OrientationGoal, gamma: float) -> float:
+    def potential(self, R: np.ndarray, goal: OrientationGoal, gamma: float) -> Potential:
         """Û_o = γ (1 − āᵀa): the potential whose force is γ J_oᵀ (a × ā), eq. 4.12."""
-        return gamma * (1.0 - float(goal.axis @ R[:, 2]))
+        return gamma * (1.0 - np.asarray(R)[..., :, 2] @ goal.axis)
 
     def error_deg(self, R: np.ndarray, theta: np.ndarray, goal: OrientationGoal) -> np.ndarray:
         """The tilt of a from ā."""

@@ -18,6 +18,9 @@ from typing import ClassVar, Literal, Protocol
 
 import numpy as np
 
+Potential = float | np.ndarray
+"""A potential, or one per rotation of a stack."""
+
 GoalKind = Literal["none", "rotation", "axis", "angle"]
 """What a mode's goal is: nothing, a rotation R̄, an axis ā, or a planar angle θ̄."""
 
@@ -60,8 +63,8 @@ class OrientationMode(Protocol):
     goal_kind: ClassVar[GoalKind]
     """What its goal is (the app shapes the goal gizmo by it)."""
 
-    def potential(self, R: np.ndarray, goal: OrientationGoal, gamma: float) -> float:
-        """Û_o of the rotation R (J); 0 where the position APE holds it (θ) or none."""
+    def potential(self, R: np.ndarray, goal: OrientationGoal, gamma: float) -> Potential:
+        """Û_o of R (3, 3), or of each of a stack (..., 3, 3) (J); 0 where none or θ's."""
         ...
 
     def error_deg(self, R: np.ndarray, theta: np.ndarray, goal: OrientationGoal) -> np.ndarray:

@@ -12,7 +12,7 @@ import numpy as np
 from numba import njit
 
 from gyrodemo import measures
-from gyrodemo.orientations.base import FrameGoal, GoalKind, OrientationGoal
+from gyrodemo.orientations.base import FrameGoal, GoalKind, OrientationGoal, Potential
 
 
 @njit(cache=True)
@@ -58,9 +58,9 @@ class FullOrientation:
     steers: ClassVar[bool] = True
     goal_kind: ClassVar[GoalKind] = "rotation"
 
-    def potential(self, R: np.ndarray, goal: OrientationGoal, gamma: float) -> float:
-        """Û_o = ½ tr(K_o (I − R̄ᵀR)) with K_o = γ I."""
-        return 0.5 * gamma * (3.0 - float(np.trace(goal.rotation.T @ R)))
+    def potential(self, R: np.ndarray, goal: OrientationGoal, gamma: float) -> Potential:
+        """Û_o = ½ tr(K_o (I − R̄ᵀR)) with K_o = γ I, tr(R̄ᵀR) = Σᵢⱼ R̄ᵢⱼ Rᵢⱼ."""
+        return 0.5 * gamma * (3.0 - np.einsum("ij,...ij->...", goal.rotation, R))
 
     def error_deg(self, R: np.ndarray, theta: np.ndarray, goal: OrientationGoal) -> np.ndarray:
         """The angle of R̄ᵀR."""

@@ -12,7 +12,7 @@ import numpy as np
 from numba import njit
 
 from gyrodemo import measures
-from gyrodemo.orientations.base import FrameGoal, GoalKind, OrientationGoal
+from gyrodemo.orientations.base import FrameGoal, GoalKind, OrientationGoal, Potential
 
 
 @njit(cache=True)
@@ -37,7 +37,7 @@ class NoOrientation:
     steers: ClassVar[bool] = False
     goal_kind: ClassVar[GoalKind] = "none"
 
-    def potential(self, R: np.ndarray, goal: OrientationGoal, gamma: float) -> float:
+    def potential(self, R: np.ndarray, goal: OrientationGoal, gamma: float) -> Potential:
         """0: no orientation potential."""
         return 0.0
 

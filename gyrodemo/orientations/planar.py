@@ -13,7 +13,7 @@ import numpy as np
 from numba import njit
 
 from gyrodemo import measures
-from gyrodemo.orientations.base import FrameGoal, GoalKind, OrientationGoal
+from gyrodemo.orientations.base import FrameGoal, GoalKind, OrientationGoal, Potential
 
 
 @njit(cache=True)
@@ -38,7 +38,7 @@ class PlanarPose:
     steers: ClassVar[bool] = False
     goal_kind: ClassVar[GoalKind] = "angle"
 
-    def potential(self, R: np.ndarray, goal: OrientationGoal, gamma: float) -> float:
+    def potential(self, R: np.ndarray, goal: OrientationGoal, gamma: float) -> Potential:
         """0: θ's potential is part of the position APE's."""
         return 0.0
 
