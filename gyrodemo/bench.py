@@ -3,9 +3,12 @@
 For each robot a full-law scenario (APE, damping, gyroscopic steering, orientation where
 the arm has it, control at every physics step) runs for a while; ``step_us`` is the median
 wall time of ``Simulator.step``. ``floor_us`` replays the same states through only the
-Pinocchio calls that step makes (frame Jacobian with kinematics, gravity, ABA, integrate,
-and M⁻¹ when the gyroscopic force is treated implicitly), with no controller math. The ratio
-shows what the Python control law costs on top of the dynamics library.
+Pinocchio calls that step makes, with no controller math: frame Jacobian with kinematics,
+gravity, M'⁻¹ and the nonlinear effects, integrate on the one-call path (continuous
+control, no friction or saturation, gyroscopic steering on); ABA in place of the nonlinear
+effects, with M'⁻¹ only when the gyroscopic force is implicit, on the general path. The
+ratio shows what the control law and the Python around it cost on top of the dynamics
+library.
 """
 
 from __future__ import annotations
@@ -61,13 +64,18 @@ def _time_floor(sim: Simulator, states: list[tuple[np.ndarray, np.ndarray]]) -> 
     tau = np.zeros(model.nv)
     lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
     need_minv = sim.implicit_gyro
+    one_call = sim._one_call and (sim.controller.k_pg != 0.0 or sim.controller.k_og != 0.0)
     t0 = time.perf_counter()
     for q, v in states:
         pin.computeFrameJacobian(model, data, q, fid, lwa)
         pin.computeGeneralizedGravity(model, data, q)
-        pin.aba(model, data, q, v, tau)
-        if need_minv:
+        if one_call:
             pin.computeMinverse(model, data, q)
+            pin.nonLinearEffects(model, data, q, v)
+        else:
+            pin.aba(model, data, q, v, tau)
+            if need_minv:
+                pin.computeMinverse(model, data, q)
         pin.integrate(model, q, v * dt)
     return (time.perf_counter() - t0) / len(states) * 1e6
 
