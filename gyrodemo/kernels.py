@@ -472,6 +472,36 @@ def implicit_step(
 
 
 @njit(cache=_CACHE)
+def log_sample(
+    k: int, t: float, power: float, logs: tuple[Arr, ...], parts: tuple[Arr, ...], task: bool
+) -> None:
+    """Row k of a run's logs from one control step, in one compiled call.
+
+    ``logs``: (t, power, q, v, τ, τ_g, x, R (N, 3, 3), p, v̄) arrays of N rows; ``parts``:
+    (q, v, τ, τ_g, x, R, p (3), v̄ (3)) of the step. The task-space parts are written only
+    for the task law (``task``); p and v̄ fill as many columns as their logs have.
+    """
+    t_log, pw_log, q_log, v_log, tau_log, tg_log, x_log, R_log, p_log, vb_log = logs
+    q, v, tau, tg, x, R, p, vb = parts
+    t_log[k] = t
+    pw_log[k] = power
+    for i in range(q.shape[0]):
+        q_log[k, i] = q[i]
+    for i in range(v.shape[0]):
+        v_log[k, i] = v[i]
+        tau_log[k, i] = tau[i]
+        tg_log[k, i] = tg[i]
+    if task:
+        for i in range(3):
+            x_log[k, i] = x[i]
+            for j in range(3):
+                R_log[k, i, j] = R[i, j]
+        for i in range(p_log.shape[1]):
+            p_log[k, i] = p[i]
+            vb_log[k, i] = vb[i]
+
+
+@njit(cache=_CACHE)
 def all_finite(a: np.ndarray, b: np.ndarray) -> bool:
     """True when every entry of both 1-D arrays is finite (no NaN, no inf).
 

@@ -384,6 +384,9 @@ def simulate(scenario: Scenario, robot: Robot | None = None) -> Result:
     log = _Log.empty(n_log, nq, nv, dim)
     k = 0
     step = ctrl.step
+    logs = (log.t, log.power, log.q, log.v, log.tau, log.tau_gyro, log.x, log.R, log.p, log.v_bar)
+    task = not ctrl.joint_law
+    record = kernels.log_sample
     diverged: SimulationDiverged | None = None
     for _ in range(n_steps):
         try:
@@ -393,17 +396,9 @@ def simulate(scenario: Scenario, robot: Robot | None = None) -> Result:
             break
         if sim.controlled:
             # the state the controller saw, and what it computed from it
-            log.t[k] = sim.t - sim.dt
-            log.power[k] = sim.gyro_power
-            log.q[k] = sim.q_before
-            log.v[k] = sim.v_before
-            log.tau[k] = sim.tau
-            log.tau_gyro[k] = step.tau_gyro
-            if not ctrl.joint_law:
-                log.x[k] = step.x
-                log.R[k] = step.R
-                log.p[k] = step.p[:dim]
-                log.v_bar[k] = step.v_bar[:dim]
+            state = (sim.q_before, sim.v_before, sim.tau, step.tau_gyro)
+            parts = (*state, step.x, step.R, step.p, step.v_bar)
+            record(k, sim.t - sim.dt, sim.gyro_power, logs, parts, task)
             k += 1
     result = _finish(robot, ctrl, scenario, log.first(k), diverged is not None)
     result.metrics = compute_metrics(result, ctrl)
