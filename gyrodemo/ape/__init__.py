@@ -9,11 +9,12 @@ from __future__ import annotations
 import importlib
 
 from gyrodemo.ape.base import ApeShape
+from gyrodemo.registry import Registry
 
 BUILT_IN: tuple[str, ...] = ("gyrodemo.ape.quadratic", "gyrodemo.ape.logcosh")
 """The shipped shape modules, each exposing its class as ``SHAPE``."""
 
-_REGISTRY: dict[str, ApeShape] = {}
+_REGISTRY: Registry[ApeShape] = Registry("APE shape")
 
 
 def register(shape: type[ApeShape]) -> type[ApeShape]:
@@ -23,16 +24,13 @@ def register(shape: type[ApeShape]) -> type[ApeShape]:
         ValueError: The kind is taken by another class.
 
     """
-    taken = _REGISTRY.get(shape.kind)
-    if taken is not None and type(taken) is not shape:
-        raise ValueError(f"APE shape {shape.kind!r} is already registered")
-    _REGISTRY[shape.kind] = shape()
+    _REGISTRY.add(shape.kind, shape(), same=shape)
     return shape
 
 
 def ape_kinds() -> tuple[str, ...]:
     """Every registered shape, in registration order."""
-    return tuple(_REGISTRY)
+    return _REGISTRY.kinds()
 
 
 def ape_shape(kind: str) -> ApeShape:
@@ -42,10 +40,7 @@ def ape_shape(kind: str) -> ApeShape:
         KeyError: No such shape; the message lists the valid ones.
 
     """
-    try:
-        return _REGISTRY[kind]
-    except KeyError:
-        raise KeyError(f"unknown APE shape {kind!r}; valid: {', '.join(_REGISTRY)}") from None
+    return _REGISTRY.get(kind)
 
 
 for _module in BUILT_IN:

@@ -11,11 +11,12 @@ import importlib
 
 from gyrodemo import params
 from gyrodemo.gains.base import MAX_PARAMS, GainSchedule
+from gyrodemo.registry import Registry
 
 BUILT_IN: tuple[str, ...] = ("gyrodemo.gains.constant",)
 """The shipped schedule modules, each exposing its class as ``SCHEDULE``."""
 
-_REGISTRY: dict[str, type[GainSchedule]] = {}
+_REGISTRY: Registry[type[GainSchedule]] = Registry("gain schedule")
 
 
 def register(schedule: type[GainSchedule]) -> type[GainSchedule]:
@@ -25,19 +26,17 @@ def register(schedule: type[GainSchedule]) -> type[GainSchedule]:
         ValueError: The kind is taken, too many parameters, or a parameter name clashes.
 
     """
-    taken = _REGISTRY.get(schedule.kind)
-    if taken is not None and taken is not schedule:
-        raise ValueError(f"gain schedule {schedule.kind!r} is already registered")
     if len(schedule.params_declared) > MAX_PARAMS:
         raise ValueError(f"a gain schedule declares at most {MAX_PARAMS} parameters")
+    _REGISTRY.check_free(schedule.kind, schedule)  # before its parameters are declared
     params.declare(schedule.params_declared, section="law", owner=schedule.__name__)
-    _REGISTRY[schedule.kind] = schedule
+    _REGISTRY.add(schedule.kind, schedule, same=schedule)
     return schedule
 
 
 def gain_kinds() -> tuple[str, ...]:
     """Every registered schedule, in registration order."""
-    return tuple(_REGISTRY)
+    return _REGISTRY.kinds()
 
 
 def gain_schedule(kind: str) -> type[GainSchedule]:
@@ -47,10 +46,7 @@ def gain_schedule(kind: str) -> type[GainSchedule]:
         KeyError: No such schedule; the message lists the valid ones.
 
     """
-    try:
-        return _REGISTRY[kind]
-    except KeyError:
-        raise KeyError(f"unknown gain schedule {kind!r}; valid: {', '.join(_REGISTRY)}") from None
+    return _REGISTRY.get(kind)
 
 
 for _module in BUILT_IN:

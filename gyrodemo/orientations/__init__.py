@@ -9,6 +9,7 @@ from __future__ import annotations
 import importlib
 
 from gyrodemo.orientations.base import OrientationMode
+from gyrodemo.registry import Registry
 
 BUILT_IN: tuple[str, ...] = (
     "gyrodemo.orientations.none",
@@ -18,7 +19,7 @@ BUILT_IN: tuple[str, ...] = (
 )
 """The shipped orientation modules, each exposing its class as ``MODE``."""
 
-_REGISTRY: dict[str, OrientationMode] = {}
+_REGISTRY: Registry[OrientationMode] = Registry("orientation")
 
 
 def register(mode: type[OrientationMode]) -> type[OrientationMode]:
@@ -28,16 +29,13 @@ def register(mode: type[OrientationMode]) -> type[OrientationMode]:
         ValueError: The kind is taken by another class.
 
     """
-    taken = _REGISTRY.get(mode.kind)
-    if taken is not None and type(taken) is not mode:
-        raise ValueError(f"orientation {mode.kind!r} is already registered")
-    _REGISTRY[mode.kind] = mode()
+    _REGISTRY.add(mode.kind, mode(), same=mode)
     return mode
 
 
 def orientation_kinds() -> tuple[str, ...]:
     """Every registered mode, in registration order."""
-    return tuple(_REGISTRY)
+    return _REGISTRY.kinds()
 
 
 def modes_for(planar: bool) -> tuple[str, ...]:
@@ -56,11 +54,7 @@ def orientation_mode(kind: str) -> OrientationMode:
         KeyError: No such mode; the message lists the valid ones.
 
     """
-    try:
-        return _REGISTRY[kind]
-    except KeyError:
-        valid = ", ".join(_REGISTRY)
-        raise KeyError(f"unknown orientation {kind!r}; valid: {valid}") from None
+    return _REGISTRY.get(kind)
 
 
 for _module in BUILT_IN:

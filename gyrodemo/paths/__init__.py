@@ -13,6 +13,7 @@ import importlib
 from gyrodemo import params
 from gyrodemo.params import Param
 from gyrodemo.paths.base import Path
+from gyrodemo.registry import Registry
 
 BUILT_IN: tuple[str, ...] = (
     "gyrodemo.paths.line",
@@ -23,7 +24,7 @@ BUILT_IN: tuple[str, ...] = (
 )
 """The shipped path modules, each exposing its class as ``PATH``: one line per path."""
 
-_REGISTRY: dict[str, type[Path]] = {}
+_REGISTRY: Registry[type[Path]] = Registry("path")
 _PARAMS: dict[str, Param] = {}
 
 
@@ -37,11 +38,9 @@ def register(path: type[Path]) -> type[Path]:
         ValueError: The kind is taken by another class, or a parameter name clashes.
 
     """
-    taken = _REGISTRY.get(path.kind)
-    if taken is not None and taken is not path:
-        raise ValueError(f"path kind {path.kind!r} is already registered by {taken.__name__}")
+    _REGISTRY.check_free(path.kind, path)  # before its parameters are declared
     params.declare(path.params_declared, section="path", owner=path.__name__)
-    _REGISTRY[path.kind] = path
+    _REGISTRY.add(path.kind, path, same=path)
     for param in path.params_declared:
         _PARAMS[param.name] = param
     return path
@@ -49,7 +48,7 @@ def register(path: type[Path]) -> type[Path]:
 
 def path_kinds() -> tuple[str, ...]:
     """Every registered path kind, in registration order."""
-    return tuple(_REGISTRY)
+    return _REGISTRY.kinds()
 
 
 def path_type(kind: str) -> type[Path]:
@@ -59,10 +58,7 @@ def path_type(kind: str) -> type[Path]:
         KeyError: No such path; the message lists the valid kinds.
 
     """
-    try:
-        return _REGISTRY[kind]
-    except KeyError:
-        raise KeyError(f"unknown path {kind!r}; valid paths: {', '.join(_REGISTRY)}") from None
+    return _REGISTRY.get(kind)
 
 
 def path_params() -> dict[str, Param]:
