@@ -351,8 +351,7 @@ class Controller:
 
         """
         v_true = v if v_true is None else v_true
-        g = self._gravity(q)
-        g = self._zeros if g is None else g
+        g = self._gravity_or_zeros(q)
         step = self.step
         if self.joint_law:
             self._out[kernels.ST_POWER] = kernels.joint_law(
@@ -443,8 +442,7 @@ class Controller:
             max |q̇⁺| (NaN if not finite).
 
         """
-        g = self._gravity(q)
-        g = self._zeros if g is None else g
+        g = self._gravity_or_zeros(q)
         J = pin.computeFrameJacobian(self.model, self.data, q, self.frame_id, _LWA)
         self._J = J
         self._fresh = True
@@ -468,11 +466,22 @@ class Controller:
         None when :meth:`gyro_factors` would be: the joint law, no evaluation yet, or no
         gyroscopic gain. The arrays are the controller's buffers (read them, don't keep).
         """
-        if self.joint_law or not self._fresh:
-            return None
-        if self._law[kernels.LAW_K_PG] == 0.0 and self.k_og == 0.0:
+        if not self.gyro_active:
             return None
         return (self._J, self._law, self._out, self._U, self._V)
+
+    @property
+    def gyro_active(self) -> bool:
+        """The task law has evaluated and some gyroscopic gain is on (see gyro_operands)."""
+        return (
+            self._fresh
+            and not self.joint_law
+            and (self._law[kernels.LAW_K_PG] != 0.0 or self.k_og != 0.0)
+        )
+
+    def _gravity_or_zeros(self, q: np.ndarray) -> np.ndarray:
+        g = self._gravity(q)
+        return self._zeros if g is None else g
 
     def _gravity(self, q: np.ndarray) -> np.ndarray | None:
         if not self.gravity_compensation:

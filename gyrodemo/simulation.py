@@ -216,7 +216,7 @@ class Simulator:
                 simulator keeps the last good state.
 
         """
-        if self._one_call and self.controller.gyro_operands() is not None:
+        if self._one_call and self.controller.gyro_active:
             self._control_and_step()
             return
         if self._until_control <= 0:
