@@ -312,9 +312,13 @@ class Session:
     def _advance(self, n: int) -> None:
         main, ghost = self._main, self._ghost
         every = self._trail_every
-        for _ in range(n):
-            main.sim.step()
-            ghost.sim.step()
+        done = 0
+        while done < n:
+            # batched up to the next trail point: one call per arm, not one per step
+            chunk = min(n - done, every - main.sim.step_count % every)
+            main.sim.advance(chunk)
+            ghost.sim.advance(chunk)
+            done += chunk
             if main.sim.step_count % every == 0:
                 main.push_trail()
                 ghost.push_trail()

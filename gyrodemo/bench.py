@@ -1,14 +1,26 @@
-"""``gyrodemo bench``: cost of one physics step against its bare Pinocchio floor.
+"""``gyrodemo bench``: the physics step against its bare Pinocchio floor (and MuJoCo).
 
 For each robot a full-law scenario (APE, damping, gyroscopic steering, orientation where
-the arm has it, control at every physics step) runs for a while; ``step_us`` is the median
-wall time of ``Simulator.step``. ``floor_us`` replays the same states through only the
-Pinocchio calls that step makes, with no controller math: frame Jacobian with kinematics,
-gravity, M'⁻¹ and the nonlinear effects, integrate on the one-call path (continuous
-control, no friction or saturation, gyroscopic steering on); ABA in place of the nonlinear
-effects, with M'⁻¹ only when the gyroscopic force is implicit, on the general path. The
-ratio shows what the control law and the Python around it cost on top of the dynamics
-library.
+the arm has it, control at every physics step) runs for a while. Per robot, medians over
+``repeats`` samples of the same run in one process:
+
+- ``step_us``: one ``Simulator.step`` call;
+- ``advance_us_per_step``: ``Simulator.advance(n)``, n steps in one call, no log (how the
+  app's session thread steps);
+- ``advance_logged_us_per_step``: the same with each step logged (how ``simulate`` runs);
+- ``floor_us``: the same states replayed through only the Pinocchio calls ``step`` makes,
+  with no controller math: on the batched path the mass matrix with the joint Jacobians,
+  the nonlinear effects (of the arm without gravity where the law's gravity compensation
+  cancels the plant's gravity) and the end effector's placement; a logged step adds the
+  gravity pass, since the log keeps the whole torque. On the general path (friction,
+  saturation, sampled control): the frame Jacobian, gravity, ABA, and M'⁻¹ when the
+  gyroscopic force is implicit, and integrate;
+- ``mujoco_same_law_us`` (with MuJoCo installed, the ``bench`` extra): the same arm and
+  law on MuJoCo (:mod:`gyrodemo.bench_mujoco`), over the first 0.6 s of the run, and when
+  its explicitly applied gyroscopic force makes it diverge (``mujoco_diverges_at_s``).
+
+The ratio ``step_us / floor_us`` shows what the law and the Python around it cost on top
+of the dynamics library.
 """
 
 from __future__ import annotations
@@ -16,11 +28,14 @@ from __future__ import annotations
 import dataclasses
 import statistics
 import time
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
+from gyrodemo import bench_mujoco
 from gyrodemo.robots import load_robot
+from gyrodemo.run_log import RunLog
 from gyrodemo.scenario import Scenario, scenario
 from gyrodemo.simulation import Simulator
 
@@ -57,56 +72,85 @@ def _time_steps(sim: Simulator, n: int) -> float:
     return (time.perf_counter() - t0) / n * 1e6
 
 
-def _time_floor(sim: Simulator, states: list[tuple[np.ndarray, np.ndarray]]) -> float:
-    model, data = sim.model_sim, sim.data_sim
-    fid = sim.controller.frame_id
-    dt = sim.dt
-    tau = np.zeros(model.nv)
-    lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-    need_minv = sim.implicit_gyro
-    one_call = sim._one_call and (sim.controller.k_pg != 0.0 or sim.controller.k_og != 0.0)
+def _time_advance(sim: Simulator, n: int, logged: bool) -> float:
+    nq, nv, dim = sim.model.nq, sim.model.nv, len(sim.controller.goal_task)
+    log = RunLog(n + 1, nq, nv, dim) if logged else None
     t0 = time.perf_counter()
-    for q, v in states:
-        pin.computeFrameJacobian(model, data, q, fid, lwa)
-        pin.computeGeneralizedGravity(model, data, q)
-        if one_call:
-            pin.computeMinverse(model, data, q)
-            pin.nonLinearEffects(model, data, q, v)
-        else:
+    sim.advance(n, log)
+    return (time.perf_counter() - t0) / n * 1e6
+
+
+def _time_floor(sim: Simulator, states: list[tuple[np.ndarray, np.ndarray]]) -> float:
+    ctrl = sim.controller
+    fid = ctrl.frame_id
+    tau = np.zeros(sim.model.nv)
+    t0 = time.perf_counter()
+    if sim._batched:
+        # what an unlogged step calls: the law's gravity compensation cancels the plant's
+        # gravity, so b comes from the arm without gravity and g is not computed
+        model, data = ctrl.model, ctrl.data
+        cancels = ctrl.gravity_compensation
+        nle_model = sim._model_free if cancels else model
+        nle_data = sim._data_free if cancels else data
+        world = pin.Convention.WORLD
+        for q, v in states:
+            pin.crba(model, data, q, world)
+            pin.nonLinearEffects(nle_model, nle_data, q, v)
+            pin.updateFramePlacement(model, data, fid)
+    else:
+        model, data = sim.model_sim, sim.data_sim
+        lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        dt = sim.dt
+        for q, v in states:
+            pin.computeFrameJacobian(model, data, q, fid, lwa)
+            pin.computeGeneralizedGravity(model, data, q)
             pin.aba(model, data, q, v, tau)
-            if need_minv:
+            if sim.implicit_gyro:
                 pin.computeMinverse(model, data, q)
-        pin.integrate(model, q, v * dt)
+            pin.integrate(model, q, v * dt)
     return (time.perf_counter() - t0) / len(states) * 1e6
 
 
-def bench_robot(robot_name: str, seconds: float = 1.0, repeats: int = 5) -> dict[str, float]:
-    """Median step and floor times (µs) for one robot, over ``repeats`` samples."""
+def bench_robot(robot_name: str, seconds: float = 1.0, repeats: int = 5) -> dict[str, Any]:
+    """Median step, batched and floor times (µs) for one robot, over ``repeats`` samples."""
     sc = bench_scenario(robot_name)
-    sim = Simulator(load_robot(sc.robot), sc)
+    robot = load_robot(sc.robot)
+    sim = Simulator(robot, sc)
     n = max(50, int(seconds / sim.dt))
-    steps, floors = [], []
+    samples: dict[str, list[float]] = {
+        "step_us": [],
+        "advance_us_per_step": [],
+        "advance_logged_us_per_step": [],
+        "floor_us": [],
+    }
     for _ in range(repeats):
-        sim.reset()
         states = []
         probe = Simulator(sim.robot, sc)
         for _ in range(n):
             states.append((probe.q.copy(), probe.v.copy()))
             probe.step()
-        steps.append(_time_steps(sim, n))
-        floors.append(_time_floor(sim, states))
-    step_us = statistics.median(steps)
-    floor_us = statistics.median(floors)
-    return {
-        "step_us": round(step_us, 2),
-        "floor_us": round(floor_us, 2),
-        "ratio": round(step_us / floor_us, 2),
-        "steps": n,
-        "repeats": repeats,
-        "implicit_gyro": bool(sim.implicit_gyro),
-    }
+        sim.reset()
+        samples["step_us"].append(_time_steps(sim, n))
+        sim.reset()
+        samples["advance_us_per_step"].append(_time_advance(sim, n, logged=False))
+        sim.reset()
+        samples["advance_logged_us_per_step"].append(_time_advance(sim, n, logged=True))
+        samples["floor_us"].append(_time_floor(sim, states))
+    result: dict[str, Any] = {key: round(statistics.median(v), 2) for key, v in samples.items()}
+    result["ratio"] = round(result["step_us"] / result["floor_us"], 2)
+    result.update(steps=n, repeats=repeats, batched=bool(sim._batched))
+    if bench_mujoco.available():
+        try:
+            result.update(bench_mujoco.same_law_us(robot, sc, repeats=repeats))
+        except ValueError as err:  # MuJoCo cannot load this URDF the same way
+            result["mujoco_error"] = str(err)
+    return result
 
 
 def run_bench(robots: list[str] | None = None, seconds: float = 1.0) -> dict[str, dict]:
-    """Benchmark each robot; JSON shape ``{robot: {"step_us": .., "floor_us": .., ...}}``."""
+    """Benchmark each robot; JSON shape ``{robot: {"step_us": .., "floor_us": .., ...}}``.
+
+    ``mujoco_same_law_us`` is left out where MuJoCo is not installed; a robot MuJoCo cannot
+    load as gyrodemo does gets ``mujoco_error`` instead.
+    """
     return {name: bench_robot(name, seconds) for name in (robots or BENCH_ROBOTS)}

@@ -20,7 +20,7 @@ from collections.abc import Collection, Sequence
 import numpy as np
 import pinocchio as pin
 
-from gyrodemo import ape, compose, gains, kernels, orientations, params, paths
+from gyrodemo import ape, compose, fused, gains, kernels, orientations, params, paths
 from gyrodemo.control_step import ControlStep, TaskState
 from gyrodemo.goal import Goal
 from gyrodemo.measures import wrap_angle
@@ -106,14 +106,19 @@ class Controller:
             )
         self.q0 = q0
         pose0 = robot.ee_placement(q0)
-        self._law = np.zeros(kernels.LAW_SIZE)
-        self._out = np.zeros(kernels.out_size(self.nv))
+        n = self.nv
+        self._arena = np.zeros(fused.controller_size(n))
+        """law, out, J, U, V in one array, as the batched step reads them."""
+        views = fused.controller_views(self._arena, n)
+        self._law, self._out, self._J_batched, self._U, self._V = views
+        self._J = self._J_batched
         self.step = ControlStep.over(self._out, self.nv, self._x, self._R)
         """The last evaluation of the law (live views; see :class:`ControlStep`)."""
-        self._J = np.zeros((6, self.nv))
-        self._zeros = np.zeros(self.nv)
-        self._U = np.zeros((self.nv, 4))
-        self._V = np.zeros((self.nv, 4))
+        self._zeros = np.zeros(n)
+        self.zeros = self._zeros
+        """A zero torque (nv,), never written: g for a law without gravity compensation."""
+        self._data_g = self.data.g
+        """A view of the gravity torque in ``data`` (each attribute read builds a new one)."""
         self._apply_gains(scenario)
         goal = np.asarray(scenario.goal_position, dtype=float)
         if goal.size == 0:
@@ -181,7 +186,7 @@ class Controller:
             schedule.__module__,
         )
         self._task_step = compose.step_kernel(*parts)
-        self._control_and_step = compose.fused_kernel(*parts)
+        self._advance_step = compose.advance_kernel(*parts)
 
     def set_gains(self, scenario: Scenario, changed: Collection[str] | None = None) -> None:
         """Take every gain and field shape from ``scenario``; keep the goal and anchor.
@@ -415,69 +420,24 @@ class Controller:
         kernels.task_gyro_factors(self._J, self._law, self._out, self._U, self._V)
         return self._U, self._V
 
-    def control_and_step(
+    def batched_operands(
         self,
-        q: np.ndarray,
-        v: np.ndarray,
-        dynamics: tuple[np.ndarray, np.ndarray],
-        plant: np.ndarray,
-        bufs: tuple[np.ndarray, ...],
-        dt: float,
-    ) -> float:
-        """A control step at (q, q̇) and the physics step after it, in one compiled call.
+    ) -> tuple[compose.AdvanceKernel, np.ndarray, np.ndarray, np.ndarray, bool]:
+        """What the batched physics step reads and writes of the law.
 
-        The continuous-control fast path of :meth:`gyrodemo.simulation.Simulator.step`: the
-        law (as :meth:`compute`, measured velocity = true velocity), then
-        :func:`gyrodemo.kernels.implicit_step` with the held torque. Updates :attr:`step`.
-
-        Args:
-            q: Joint configuration (nq,).
-            v: Joint velocity (nv,), exact (this path has no sensing model).
-            dynamics: (M'⁻¹, b) of the plant at (q, q̇).
-            plant: The plant's ``kernels.PLANT_*`` rows.
-            bufs: (τ_hold, τ, a, q̇⁺, Δq), written.
-            dt: The physics step (s).
-
-        Returns:
-            max |q̇⁺| (NaN if not finite).
-
+        (the compiled step, the controller's arena, the path's parameters, g, whether g
+        must be computed into :attr:`data` first): the step evaluates the law itself from
+        what Pinocchio left in :attr:`data` (see
+        :meth:`gyrodemo.simulation.Simulator.advance`). The arrays are the controller's
+        own; after the steps call :meth:`took_batched_steps`.
         """
-        g = self._gravity_or_zeros(q)
-        J = pin.computeFrameJacobian(self.model, self.data, q, self.frame_id, _LWA)
-        self._J = J
+        g = self._data_g if self.gravity_compensation else self._zeros
+        return self._advance_step, self._arena, self.path.params, g, self.gravity_compensation
+
+    def took_batched_steps(self) -> None:
+        """The batched step evaluated the law: :attr:`step`, :attr:`jacobian` are its."""
+        self._J = self._J_batched
         self._fresh = True
-        return float(
-            self._control_and_step(
-                (J, self._x, self._R, v),
-                g,
-                self._law,
-                self.path.params,
-                self._out,
-                dynamics,
-                plant,
-                (*bufs, self._U, self._V),
-                dt,
-            )
-        )
-
-    def gyro_operands(self) -> kernels.GyroOperands | None:
-        """(J, law, out, U, V) for a compiled step that builds :meth:`gyro_factors` itself.
-
-        None when :meth:`gyro_factors` would be: the joint law, no evaluation yet, or no
-        gyroscopic gain. The arrays are the controller's buffers (read them, don't keep).
-        """
-        if not self.gyro_active:
-            return None
-        return (self._J, self._law, self._out, self._U, self._V)
-
-    @property
-    def gyro_active(self) -> bool:
-        """The task law has evaluated and some gyroscopic gain is on (see gyro_operands)."""
-        return (
-            self._fresh
-            and not self.joint_law
-            and (self._law[kernels.LAW_K_PG] != 0.0 or self.k_og != 0.0)
-        )
 
     def _gravity_or_zeros(self, q: np.ndarray) -> np.ndarray:
         g = self._gravity(q)

@@ -46,7 +46,9 @@ class ControlStep:
     R: np.ndarray
     """End-effector rotation (3, 3)."""
     tau: np.ndarray
-    """The held torque: every term but joint damping (nv,)."""
+    """The held torque: every term but joint damping (nv,). Without the gravity
+    compensation g(q) after unlogged batched steps, where it cancels against the plant's
+    gravity and is not computed (``Simulator.tau_hold`` adds it back)."""
     tau_gyro: np.ndarray
     """Its gyroscopic part (nv,), which does no work."""
     p: np.ndarray
@@ -62,6 +64,8 @@ class ControlStep:
     wrench: np.ndarray
     """(4, 6): APE position, APE orientation, gyro position, gyro orientation, each
     (force, torque) in the world frame."""
+    gyro_power_view: np.ndarray = dataclasses.field(repr=False)
+    """:attr:`gyro_power` as a live view (1,), for readers that poll it every step."""
     _state: np.ndarray = dataclasses.field(repr=False)
 
     @property
@@ -91,5 +95,6 @@ class ControlStep:
             omega=three(kernels.ST_OMEGA),
             omega_bar=three(kernels.ST_OMEGA_BAR),
             wrench=out[kernels.OUT_W : kernels.OUT_W + 24].reshape(4, 6),
+            gyro_power_view=st[kernels.ST_POWER : kernels.ST_POWER + 1],
             _state=st,
         )

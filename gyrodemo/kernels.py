@@ -311,22 +311,29 @@ def joint_gyro_factors(
 
 @njit(cache=_CACHE)
 def woodbury_step(
-    Minv: np.ndarray, U: np.ndarray, V: np.ndarray, a0: np.ndarray, dt: float, a: np.ndarray
+    Minv: np.ndarray,
+    U: np.ndarray,
+    V: np.ndarray,
+    a0: np.ndarray,
+    dt: float,
+    a: np.ndarray,
+    scratch: np.ndarray,
 ) -> None:
     """Solve (M' − Δt U Vᵀ) a = M' a0 given Minv = M'⁻¹ and a0 = M'⁻¹ r.
 
-    Woodbury: a = a0 + Δt Z y with Z = M'⁻¹ U and (I − Δt Vᵀ Z) y = Vᵀ a0.
+    Woodbury: a = a0 + Δt Z y with Z = M'⁻¹ U and (I − Δt Vᵀ Z) y = Vᵀ a0. ``scratch``
+    holds Z, S and y: at least nv k + k² + k floats (``fused.woodbury_scratch_size``).
     """
     n, k = U.shape
-    Z = np.zeros((n, k))
+    Z = scratch[: n * k].reshape((n, k))
     for i in range(n):
         for c in range(k):
             s = 0.0
             for j in range(n):
                 s += Minv[i, j] * U[j, c]
             Z[i, c] = s
-    S = np.zeros((k, k))
-    y = np.zeros(k)
+    S = scratch[n * k : n * k + k * k].reshape((k, k))
+    y = scratch[n * k + k * k : n * k + k * k + k]
     for r in range(k):
         s = 0.0
         for j in range(n):
@@ -433,8 +440,9 @@ def implicit_step(
     gyro: GyroOperands,
     outs: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
     dt: float,
+    scratch: np.ndarray,
 ) -> float:
-    """One physics step after the dynamics' two Pinocchio calls, in one compiled call.
+    """One physics step from M'⁻¹ and b, in one compiled call.
 
     The plant's torque τ = τ_hold − D q̇ (no Coulomb friction, no saturation: the only case
     this path serves), a₀ = M'⁻¹ (τ − b) (what ABA computes, up to rounding), the
@@ -448,6 +456,7 @@ def implicit_step(
         gyro: (J, law, out, U, V) of the controller.
         outs: (τ applied, a, q̇⁺, Δq), written.
         dt: The physics step (s).
+        scratch: 2 nv floats, then :func:`woodbury_step`'s (``fused.woodbury_scratch_size``).
 
     """
     Minv, b = dyn
@@ -456,49 +465,19 @@ def implicit_step(
     tau, a, v_new, dq = outs
     n = v.shape[0]
     damping = plant[PLANT_DAMPING]
-    r = np.empty(n)
+    r = scratch[:n]
+    a0 = scratch[n : 2 * n]
     for i in range(n):
         tau[i] = tau_hold[i] - damping[i] * v[i]  # plant_torque without friction or limit
         r[i] = tau[i] - b[i]
-    a0 = np.empty(n)
     for i in range(n):
         s = 0.0
         for j in range(n):
             s += Minv[i, j] * r[j]
         a0[i] = s
     task_gyro_factors(J, law, out, U, V)
-    woodbury_step(Minv, U, V, a0, dt, a)
+    woodbury_step(Minv, U, V, a0, dt, a, scratch[2 * n :])
     return euler_update(v, a, dt, v_new, dq)
-
-
-@njit(cache=_CACHE)
-def log_sample(
-    k: int, t: float, power: float, logs: tuple[Arr, ...], parts: tuple[Arr, ...], task: bool
-) -> None:
-    """Row k of a run's logs from one control step, in one compiled call.
-
-    ``logs``: (t, power, q, v, τ, τ_g, x, R (N, 3, 3), p, v̄) arrays of N rows; ``parts``:
-    (q, v, τ, τ_g, x, R, p (3), v̄ (3)) of the step. The task-space parts are written only
-    for the task law (``task``); p and v̄ fill as many columns as their logs have.
-    """
-    t_log, pw_log, q_log, v_log, tau_log, tg_log, x_log, R_log, p_log, vb_log = logs
-    q, v, tau, tg, x, R, p, vb = parts
-    t_log[k] = t
-    pw_log[k] = power
-    for i in range(q.shape[0]):
-        q_log[k, i] = q[i]
-    for i in range(v.shape[0]):
-        v_log[k, i] = v[i]
-        tau_log[k, i] = tau[i]
-        tg_log[k, i] = tg[i]
-    if task:
-        for i in range(3):
-            x_log[k, i] = x[i]
-            for j in range(3):
-                R_log[k, i, j] = R[i, j]
-        for i in range(p_log.shape[1]):
-            p_log[k, i] = p[i]
-            vb_log[k, i] = vb[i]
 
 
 @njit(cache=_CACHE)

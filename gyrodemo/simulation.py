@@ -25,11 +25,12 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from gyrodemo import diagnostics, kernels
+from gyrodemo import diagnostics, fused, kernels
 from gyrodemo.control import Controller, only_law, per_axis
 from gyrodemo.errors import SimulationDiverged
 from gyrodemo.metrics import compute_metrics
 from gyrodemo.robots import Robot, load_robot
+from gyrodemo.run_log import RunLog
 from gyrodemo.scenario import Scenario, validate, with_changes
 
 MAX_JOINT_SPEED = 100.0
@@ -45,6 +46,30 @@ deviations, angles, reached indices; at most about 20 alive at once)."""
 
 _MAX_STEPS_PER_CONTROL = 2**53
 """Cap on physics steps per control step, so a rate of 1e-300 Hz cannot overflow."""
+
+_NO_LOG = np.zeros((0, 0))
+"""The log argument of a batched step that logs nothing."""
+
+_EUCLIDEAN_JOINTS = frozenset(
+    f"JointModel{kind}"
+    for kind in ("RX", "RY", "RZ", "RevoluteUnaligned", "PX", "PY", "PZ", "PrismaticUnaligned")
+)
+"""Joints whose configuration integrates as q + Δq (one coordinate, not wrapped)."""
+
+
+def _euclidean(model: pin.Model) -> bool:
+    """True when ``pinocchio.integrate(q, Δq)`` is q + Δq for every joint of the model."""
+    return all(joint.shortname() in _EUCLIDEAN_JOINTS for joint in list(model.joints)[1:])
+
+
+def _support_mask(model: pin.Model, frame_id: int) -> np.ndarray:
+    """1 for each velocity coordinate of a joint that moves the frame, else 0."""
+    mask = np.zeros(model.nv)
+    for joint in model.supports[model.frames[frame_id].parentJoint]:
+        if joint > 0:
+            start = model.joints[joint].idx_v
+            mask[start : start + model.joints[joint].nv] = 1.0
+    return mask
 
 
 class Simulator:
@@ -65,6 +90,28 @@ class Simulator:
         self._armature0 = self.model.armature.copy()
         self.controller = Controller(robot, scenario)
         self.scenario = scenario
+        nq, nv = self.model.nq, self.model.nv
+        self._work = np.zeros(fused.work_size(nq, nv))
+        """Every buffer of the physics step, in one array (see fused.work_views)."""
+        views = fused.work_views(self._work, nq, nv)
+        self._plant, self._w_tau_hold, self._tau_buf, self._a_buf = views[:4]
+        self._dq_buf, support, self._w_v_before = views[5:8]
+        self._w_q_before, state, self._woodbury = views[9], views[10], views[13]
+        self._q_state, self._v_state = state[:nq], state[nq:]
+        """(q, q̇) of the batched steps, updated in place (see advance)."""
+        data, ctrl = self.controller.data, self.controller
+        self._power = ctrl.step.gyro_power_view
+        # views into Pinocchio's Data, taken once: each attribute read builds a new array
+        self._pin_views = (data.M, data.nle, data.J, ctrl.step.x, ctrl.step.R)
+        self._model_free = self.model.copy()
+        """The arm without gravity: its b = C(q, q̇) q̇ when the gravity terms cancel."""
+        self._model_free.gravity.setZero()
+        self._data_free = self._model_free.createData()
+        self._b_free = self._data_free.nle
+        self._gravity_left_out = False
+        """The last batched steps left g(q) out of the law and the plant (see advance)."""
+        support[:] = _support_mask(self.model, self.controller.frame_id)
+        self._euclidean = _euclidean(self.model)
         self._configure_plant(scenario)
         self.reset()
 
@@ -113,16 +160,17 @@ class Simulator:
         )
         self._implicit = self._armature0 + self.dt * self.damping
         self.model_sim.armature = self._implicit
-        self._tau_buf = np.zeros(nv)
         self._arm_buf = self._implicit.copy()
-        self._one_call = self.implicit_gyro and not (self.has_coulomb or self.has_limit)
-        """The physics step may use kernels.implicit_step (see step)."""
-        # rows by kernels.PLANT_*: what plant_torque reads every step
-        self._plant = np.vstack(
-            [self.damping, self.coulomb, self.torque_limit, self._implicit, self._armature0]
+        self._batched = (
+            self.implicit_gyro
+            and not (self.has_coulomb or self.has_limit)
+            and not self.controller.joint_law
         )
-        self._a_buf = np.zeros(nv)
-        self._dq_buf = np.zeros(nv)
+        """The physics step is the batched one (see advance)."""
+        # rows by kernels.PLANT_*: what plant_torque and the batched step read every step
+        rows = (self.damping, self.coulomb, self.torque_limit, self._implicit, self._armature0)
+        for i, row in enumerate(rows):
+            self._plant[i] = row
 
     def set_scenario(self, scenario: Scenario) -> None:
         """Apply new gains and plant settings without resetting the state."""
@@ -166,6 +214,7 @@ class Simulator:
         self.t = 0.0
         self.step_count = 0
         self._until_control = 0
+        self._gravity_left_out = False
         self.tau_hold = np.zeros(self.model.nv)
         self.tau = np.zeros(self.model.nv)
         self.v_measured = self.v.copy()
@@ -216,8 +265,8 @@ class Simulator:
                 simulator keeps the last good state.
 
         """
-        if self._one_call and self.controller.gyro_active:
-            self._control_and_step()
+        if self._batched:
+            self._advance_batched(1, None)
             return
         if self._until_control <= 0:
             self._control()
@@ -229,57 +278,136 @@ class Simulator:
         pending = self._pending
         while pending and pending[0][0] <= self.step_count:
             self.tau_hold = pending.popleft()[1]
-        q, v, dt = self.q, self.v, self.dt
-        tau = self._tau_buf
+        q, v = self.q, self.v
         v_new = np.empty_like(v)
-        dq = self._dq_buf
-        operands = self.controller.gyro_operands() if self._one_call else None
-        if operands is not None:
-            # continuous control, no friction or saturation: M'⁻¹ and b from Pinocchio,
-            # then the plant torque, a = M'⁻¹(τ − b), the implicit gyroscopic force and the
-            # Euler update in one compiled call (equal to the general path to rounding)
-            model, data = self.model_sim, self.data_sim
-            dyn = (pin.computeMinverse(model, data, q), pin.nonLinearEffects(model, data, q, v))
-            outs = (tau, self._a_buf, v_new, dq)
-            speed = kernels.implicit_step(dyn, (self.tau_hold, v, self._plant), operands, outs, dt)
-        else:
-            speed = self._general_step(q, v, tau, v_new, dq)
-        self._finish_step(q, v, v_new, speed)
-
-    def _finish_step(self, q: np.ndarray, v: np.ndarray, v_new: np.ndarray, speed: float) -> None:
-        """Check the new state, then take it: q ⊕ Δq on the manifold, q̇⁺, time."""
-        if speed != speed:  # NaN
-            raise SimulationDiverged(f"non-finite state at t = {self.t:.4f} s", time_s=self.t)
-        if speed > MAX_JOINT_SPEED:
-            raise SimulationDiverged(
-                f"joint speed {speed:.0f} rad/s > {MAX_JOINT_SPEED:.0f} rad/s"
-                f" at t = {self.t:.4f} s",
-                time_s=self.t,
-            )
-        self.tau = self._tau_buf
+        speed = self._general_step(q, v, self._tau_buf, v_new, self._dq_buf)
+        self._check_speed(speed, self.t)
+        self._tau = self._tau_buf
+        self._gravity_left_out = False
         self.q_before, self.v_before = q, v
         self.q = pin.integrate(self.model, q, self._dq_buf)
         self.v = v_new
         self.t += self.dt
         self.step_count += 1
 
-    def _control_and_step(self) -> None:
-        """Continuous control, no friction or saturation, gyroscopic steering on.
+    def advance(self, n: int, log: RunLog | None = None) -> int:
+        """Advance ``n`` physics steps in one call; logs each control step into ``log``.
 
-        The two dynamics calls (M'⁻¹ and b) and the law's two kinematics calls from
-        Pinocchio, then the law and the whole physics step in one compiled call
-        (Controller.control_and_step). The same arithmetic as the general path.
+        The same steps as ``n`` calls of :meth:`step`. On the continuous-control path (the
+        law at every step from the exact state, no friction or torque limit, the task
+        law) each step is four Pinocchio calls and one compiled call that evaluates the
+        law, takes the physics step and writes the log row, with no Python between steps
+        but the loop; elsewhere it loops over :meth:`step`.
+
+        Args:
+            n: Physics steps to take (≥ 0).
+            log: Where each control step's sample goes, if anywhere (it must have room).
+
+        Returns:
+            The log rows written.
+
+        Raises:
+            SimulationDiverged: As :meth:`step`; the steps before it stand (and are
+                logged), the simulator keeps the last good state.
+            ValueError: ``log`` has no room for the control steps of ``n`` steps.
+
         """
-        q, v, dt = self.q, self.v, self.dt
-        model, data, ctrl = self.model_sim, self.data_sim, self.controller
-        dynamics = (pin.computeMinverse(model, data, q), pin.nonLinearEffects(model, data, q, v))
-        v_new = np.empty_like(v)
-        bufs = (self.tau_hold, self._tau_buf, self._a_buf, v_new, self._dq_buf)
-        speed = ctrl.control_and_step(q, v, dynamics, self._plant, bufs, dt)
-        self.v_measured = v
-        self.gyro_power = ctrl.gyro_power
-        self.controlled = True
-        self._finish_step(q, v, v_new, speed)
+        if n <= 0:
+            return 0
+        if log is not None:
+            rows = self._control_steps_in(n)
+            if log.count + rows > log.array.shape[0]:
+                raise ValueError(
+                    f"the log has room for {log.array.shape[0] - log.count} samples;"
+                    f" {n} steps take {rows}"
+                )
+        if self._batched:
+            return self._advance_batched(n, log)
+        start = log.count if log is not None else 0
+        step = self.controller.step
+        for _ in range(n):
+            self.step()
+            if log is not None and self.controlled:
+                state = (self.q_before, self.v_before, self.tau, step.tau_gyro)
+                parts = (*state, step.x, step.R, step.p, step.v_bar)
+                kinetic = pin.computeKineticEnergy(self.model, self.data, *state[:2])
+                log.append(self.t - self.dt, (self.gyro_power, kinetic), parts)
+        return log.count - start if log is not None else 0
+
+    def _control_steps_in(self, n: int) -> int:
+        """How many of the next ``n`` physics steps run the controller."""
+        if self._batched:
+            return n
+        until, every = self._until_control, self.steps_per_control
+        first = max(until, 0)  # the step index (from 0) of the next control step
+        return 0 if first >= n else 1 + (n - 1 - first) // every
+
+    def _advance_batched(self, n: int, log: RunLog | None) -> int:
+        """Take n steps on the batched path (see advance); returns the rows logged."""
+        ctrl = self.controller
+        model, data, fid = ctrl.model, ctrl.data, ctrl.frame_id
+        kernel, arena, params, g, gravity = ctrl.batched_operands()
+        # with exact gravity compensation the law's +g(q) and the plant's −g(q) cancel: an
+        # unlogged run leaves both out (the plant's b without gravity), saving Pinocchio's
+        # gravity pass; tau and tau_hold add g back when read
+        leave_out = gravity and log is None
+        nle_model, nle_data = (self._model_free, self._data_free) if leave_out else (model, data)
+        if leave_out:
+            g, gravity = ctrl.zeros, False
+        q, v = self._q_state, self._v_state
+        if self.q is not q or self.v is not v:
+            q[:] = self.q  # a reset, or steps of the general path, since the last batched
+            v[:] = self.v
+        M, b, Jw, x, R = self._pin_views
+        if leave_out:
+            b = self._b_free
+        rows, k = (log.array, log.count) if log is not None else (_NO_LOG, -1)
+        crba, nle, gravity_of = pin.crba, pin.nonLinearEffects, pin.computeGeneralizedGravity
+        place, world = pin.updateFramePlacement, pin.Convention.WORLD
+        t, dt, vmax, euclidean = self.t, self.dt, MAX_JOINT_SPEED, self._euclidean
+        work, done = self._work, 0
+        try:
+            for _ in range(n):
+                crba(model, data, q, world)
+                nle(nle_model, nle_data, q, v)
+                if gravity:
+                    gravity_of(model, data, q)
+                place(model, data, fid)
+                speed = kernel(M, b, g, Jw, x, R, arena, params, work, rows, k, t, dt, vmax)
+                if not speed <= vmax:
+                    self._check_speed(speed, t)
+                if not euclidean:
+                    q[:] = pin.integrate(model, self._w_q_before, self._dq_buf)
+                t += dt
+                done += 1
+                if k >= 0:
+                    k += 1
+        finally:
+            if done:
+                ctrl.took_batched_steps()
+                self.t = t
+                self.step_count += done
+                self.q, self.v = q, v
+                self.q_before, self.v_before = self._w_q_before, self._w_v_before
+                self._tau_hold = self._w_tau_hold
+                self._tau = self._tau_buf
+                self._gravity_left_out = leave_out
+                self.v_measured = self.v_before
+                self.gyro_power = float(self._power[0])
+                self.controlled = True
+                if log is not None:
+                    log.count = k
+        return done if log is not None else 0
+
+    def _check_speed(self, speed: float, t: float) -> None:
+        """Raise SimulationDiverged unless max |q̇⁺| is finite and below MAX_JOINT_SPEED."""
+        if speed != speed:  # NaN
+            raise SimulationDiverged(f"non-finite state at t = {t:.4f} s", time_s=t)
+        if speed > MAX_JOINT_SPEED:
+            raise SimulationDiverged(
+                f"joint speed {speed:.0f} rad/s > {MAX_JOINT_SPEED:.0f} rad/s at t = {t:.4f} s",
+                time_s=t,
+            )
 
     def _general_step(
         self, q: np.ndarray, v: np.ndarray, tau: np.ndarray, v_new: np.ndarray, dq: np.ndarray
@@ -296,9 +424,43 @@ class Simulator:
             factors = self.controller.gyro_factors(v)
             if factors is not None:
                 Minv = pin.computeMinverse(self.model_sim, self.data_sim, q)
-                kernels.woodbury_step(Minv, factors[0], factors[1], a, dt, self._a_buf)
+                U, V = factors
+                kernels.woodbury_step(
+                    Minv, U, V, a, dt, self._a_buf, self._woodbury[2 * U.shape[0] :]
+                )
                 a = self._a_buf
         return float(kernels.euler_update(v, a, dt, v_new, dq))
+
+    @property
+    def tau(self) -> np.ndarray:
+        """The joint torque the plant applied in the last step (nv,): τ_hold − D q̇ − f_c."""
+        if self._gravity_left_out:
+            return self._tau + self._gravity_at(self.q_before)
+        return self._tau
+
+    @tau.setter
+    def tau(self, value: np.ndarray) -> None:
+        self._tau = value
+        self._gravity_left_out = False
+
+    @property
+    def tau_hold(self) -> np.ndarray:
+        """The torque the controller holds until its next step (nv,)."""
+        if self._gravity_left_out:
+            return self._tau_hold + self._gravity_at(self.q_before)
+        return self._tau_hold
+
+    @tau_hold.setter
+    def tau_hold(self, value: np.ndarray) -> None:
+        if self._gravity_left_out:
+            self._tau = self.tau  # keep the applied torque of the last step whole
+            self._gravity_left_out = False
+        self._tau_hold = value
+
+    def _gravity_at(self, q: np.ndarray) -> np.ndarray:
+        """g(q) of the arm (a new array), from the controller's spare Pinocchio Data."""
+        ctrl = self.controller
+        return pin.computeGeneralizedGravity(ctrl.model, ctrl.aux_data, q).copy()
 
     def energies(self) -> tuple[float, float]:
         """(T, Û) of the current state: kinetic and artificial potential energy (J)."""
@@ -381,26 +543,13 @@ def simulate(scenario: Scenario, robot: Robot | None = None) -> Result:
     n_steps, n_log = _log_size(sim)
     nq, nv, dim = robot.model.nq, robot.model.nv, len(ctrl.goal_task)
     _check_fits(sim, n_log, run_bytes(1, nq, nv, dim))
-    log = _Log.empty(n_log, nq, nv, dim)
-    k = 0
-    step = ctrl.step
-    logs = (log.t, log.power, log.q, log.v, log.tau, log.tau_gyro, log.x, log.R, log.p, log.v_bar)
-    task = not ctrl.joint_law
-    record = kernels.log_sample
+    log = RunLog(n_log, nq, nv, dim)
     diverged: SimulationDiverged | None = None
-    for _ in range(n_steps):
-        try:
-            sim.step()
-        except SimulationDiverged as err:
-            diverged = err
-            break
-        if sim.controlled:
-            # the state the controller saw, and what it computed from it
-            state = (sim.q_before, sim.v_before, sim.tau, step.tau_gyro)
-            parts = (*state, step.x, step.R, step.p, step.v_bar)
-            record(k, sim.t - sim.dt, sim.gyro_power, logs, parts, task)
-            k += 1
-    result = _finish(robot, ctrl, scenario, log.first(k), diverged is not None)
+    try:
+        sim.advance(n_steps, log)
+    except SimulationDiverged as err:
+        diverged = err
+    result = _finish(robot, ctrl, scenario, log, diverged is not None)
     result.metrics = compute_metrics(result, ctrl)
     if diverged is not None:
         raise SimulationDiverged(str(diverged), result=result, time_s=diverged.time_s)
@@ -435,7 +584,7 @@ def run_bytes(n_samples: int, nq: int, nv: int, dim: int) -> int:
         what the results and metrics add per sample, in bytes.
 
     """
-    logged = 1 + nq + 3 * nv + 3 + 9 + 2 * dim + 1
+    logged = fused.log_width(nq, nv, dim)
     return 8 * n_samples * (logged + _WORK_FLOATS_PER_SAMPLE)
 
 
@@ -483,45 +632,11 @@ def _round_down(x: float, digits: int = 3) -> float:
     return math.floor(x / step * (1.0 + 1e-12)) * step
 
 
-@dataclasses.dataclass(frozen=True)
-class _Log:
-    """The per-control-step samples :func:`simulate` records, preallocated."""
-
-    t: np.ndarray
-    q: np.ndarray
-    v: np.ndarray
-    tau: np.ndarray
-    x: np.ndarray
-    R: np.ndarray
-    p: np.ndarray
-    v_bar: np.ndarray
-    power: np.ndarray
-    tau_gyro: np.ndarray
-
-    @classmethod
-    def empty(cls, n: int, nq: int, nv: int, dim: int) -> _Log:
-        return cls(
-            t=np.empty(n),
-            q=np.empty((n, nq)),
-            v=np.empty((n, nv)),
-            tau=np.empty((n, nv)),
-            x=np.empty((n, 3)),
-            R=np.empty((n, 3, 3)),
-            p=np.empty((n, dim)),
-            v_bar=np.empty((n, dim)),
-            power=np.empty(n),
-            tau_gyro=np.empty((n, nv)),
-        )
-
-    def first(self, k: int) -> _Log:
-        """The first ``k`` samples (views)."""
-        return _Log(**{f.name: getattr(self, f.name)[:k] for f in dataclasses.fields(self)})
-
-
 def _finish(
-    robot: Robot, ctrl: Controller, scenario: Scenario, log: _Log, diverged: bool
+    robot: Robot, ctrl: Controller, scenario: Scenario, log: RunLog, diverged: bool
 ) -> Result:
-    t, q, v, x, R, p, vb = log.t, log.q, log.v, log.x, log.R, log.p, log.v_bar
+    t, q, v, x, R = (log.column(name) for name in ("t", "q", "v", "x", "R"))
+    p, vb = log.column("p"), log.column("v_bar")
     if ctrl.joint_law:
         # Appendix A runs carry no APE; fill the task arrays from kinematics
         data = robot.model.createData()
@@ -533,10 +648,7 @@ def _finish(
             vb[i] = 0.0
     data = robot.model.createData()
     n = len(t)
-    # np.fromiter with a count fills one array: no list of Python floats on the way
-    kinetic = np.fromiter(
-        (pin.computeKineticEnergy(robot.model, data, qi, vi) for qi, vi in zip(q, v)), float, n
-    )
+    kinetic = log.column("kinetic").copy()
     if ctrl.joint_law:
         potential = np.zeros(n)
     else:
@@ -549,13 +661,13 @@ def _finish(
         t=t,
         q=q,
         v=v,
-        tau=log.tau,
+        tau=log.column("tau"),
         x=x,
         R=R,
         p=p,
         v_bar=vb,
-        gyro_power_w=log.power,
-        tau_gyro=log.tau_gyro,
+        gyro_power_w=log.column("power"),
+        tau_gyro=log.column("tau_gyro"),
         kinetic_j=kinetic,
         potential_j=potential,
         energy_j=kinetic + potential,

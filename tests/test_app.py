@@ -125,19 +125,19 @@ def test_a_diverging_run_pauses_notifies_and_resets():
     try:
         notes: list[str] = []
         app.session.notify = lambda title, body, color: notes.append(title)
-        real_step = app.session.sim.step
+        real_advance = app.session.sim.advance
 
-        def blow_up() -> None:
+        def blow_up(n: int, log: object = None) -> int:
             raise gd.SimulationDiverged("joint speed 999 rad/s > 100 rad/s", time_s=0.0)
 
-        app.session.sim.step = blow_up  # type: ignore[method-assign]
+        app.session.sim.advance = blow_up  # type: ignore[method-assign]
         assert wait_for(lambda: app.session.latest().status == "diverged")
         assert notes == ["Simulation diverged"]
         t = app.session.latest().t
         time.sleep(0.3)
         assert app.session.alive and app.session.latest().paused
         assert app.session.latest().t == t  # paused, last good state kept
-        app.session.sim.step = real_step  # type: ignore[method-assign]
+        app.session.sim.advance = real_advance  # type: ignore[method-assign]
         app.session.intent.request_reset()
         assert wait_for(
             lambda: app.session.latest().status == "running" and app.session.latest().t > 0.1
@@ -151,14 +151,14 @@ def test_any_change_after_a_divergence_resumes_a_sane_run(change):
     app = serve(port=free_port(), block=False, print_status=False)
     try:
         app.session.notify = lambda title, body, color: None
-        real_step = app.session.sim.step
+        real_advance = app.session.sim.advance
 
-        def blow_up() -> None:
+        def blow_up(n: int, log: object = None) -> int:
             raise gd.SimulationDiverged("joint speed 999 rad/s > 100 rad/s", time_s=0.0)
 
-        app.session.sim.step = blow_up  # type: ignore[method-assign]
+        app.session.sim.advance = blow_up  # type: ignore[method-assign]
         assert wait_for(lambda: app.session.latest().status == "diverged")
-        app.session.sim.step = real_step  # type: ignore[method-assign]
+        app.session.sim.advance = real_advance  # type: ignore[method-assign]
         if change == "switch":
             app.session.intent.request_switch("scenario", "line-2dof")
         elif change == "gain":

@@ -6,9 +6,11 @@ import dataclasses
 import importlib
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 import gyrodemo as gd
+from gyrodemo.run_log import RunLog
 
 TASK_SCENARIOS = [n for n in gd.scenario_names() if gd.scenario(n).law == "task"]
 GYRO_LINE_SCENARIOS = [
@@ -335,26 +337,84 @@ def test_one_gain_change_checks_one_field_and_keeps_the_path(monkeypatch) -> Non
     assert sim.controller.anchor == fresh.anchor
 
 
-@pytest.mark.parametrize("name", ["wam7-gyro-full", "circle-3dof", "se2-3dof", "line-2dof-kg0"])
-def test_the_one_call_step_equals_the_general_step_on_random_states(name: str) -> None:
-    # kernels.implicit_step (M'⁻¹ and b from Pinocchio, the rest compiled) against ABA plus
-    # the separate Woodbury solve: the same state after one step, to rounding
+@pytest.mark.parametrize(
+    "name", ["wam7-gyro-full", "panda-gyro-axis", "circle-3dof", "se2-3dof", "line-2dof-kg0"]
+)
+def test_the_batched_step_equals_the_general_step_on_random_states(name: str) -> None:
+    # the batched step (crba, nle, gravity and the frame placement from Pinocchio, then
+    # M'⁻¹ by Cholesky, the law, the Woodbury solve and Euler compiled; unlogged, gravity
+    # left out of both the law and the plant) against ABA plus the separate Woodbury solve:
+    # the same state after one step, to rounding, logged or not
     sc = gd.with_changes(gd.scenario(name), coulomb=0.0, control_rate_hz=0.0)
     robot = gd.load_robot(sc.robot)
-    fast, general = gd.Simulator(robot, sc), gd.Simulator(robot, sc)
-    general._one_call = False
-    assert fast._one_call
+    fast, logged, general = (gd.Simulator(robot, sc) for _ in range(3))
+    general._batched = False
+    assert fast._batched and logged._batched
+    log = RunLog(20, robot.model.nq, robot.nv, len(fast.controller.goal_task))
     rng = np.random.default_rng(21)
-    used = 0
     for _ in range(20):
         q = robot.q_home + rng.uniform(-0.5, 0.5, robot.nv)
         v = rng.normal(0.0, 1.0, robot.nv)
-        for sim in (fast, general):
+        for sim in (fast, logged, general):
             sim.q, sim.v = q.copy(), v.copy()
-            sim.step()
-        used += fast.controller.gyro_operands() is not None
-        a_fast, a_general = (fast.v - v) / sc.dt_s, (general.v - v) / sc.dt_s
-        assert np.abs(a_fast - a_general).max() <= 1e-12 * np.abs(a_general).max()
-        assert np.abs(fast.q - general.q).max() <= 1e-12 * max(np.abs(q).max(), 1.0)
-        assert np.allclose(fast.tau, general.tau, rtol=1e-13, atol=1e-13)
-    assert used == (20 if sc.k_pg or sc.k_og else 0)
+        fast.step()
+        logged.advance(1, log)
+        general.step()
+        a_general = (general.v - v) / sc.dt_s
+        for sim in (fast, logged):
+            a = (sim.v - v) / sc.dt_s
+            assert np.abs(a - a_general).max() <= 1e-12 * np.abs(a_general).max()
+            assert np.abs(sim.q - general.q).max() <= 1e-12 * max(np.abs(q).max(), 1.0)
+            assert np.allclose(sim.tau, general.tau, rtol=1e-13, atol=1e-12)
+            assert np.allclose(sim.tau_hold, general.tau_hold, rtol=1e-13, atol=1e-12)
+            assert np.allclose(sim.controller.jacobian, general.controller.jacobian, atol=1e-14)
+        assert fast._gravity_left_out == (robot.has_gravity and sc.gravity_compensation)
+        assert not logged._gravity_left_out
+    assert log.count == 20
+    assert np.allclose(log.column("tau")[-1], general.tau, rtol=1e-13, atol=1e-12)
+    assert np.array_equal(log.column("q")[-1], general.q_before)
+    kinetic = pin.computeKineticEnergy(robot.model, robot.model.createData(), q, v)
+    assert log.column("kinetic")[-1] == pytest.approx(kinetic, rel=1e-13)
+
+
+@pytest.mark.parametrize(
+    ("name", "changes", "samples"),
+    [
+        ("wam7-gyro-axis", {}, 300),
+        ("wam7-gyro-axis", {"coulomb": 0.05}, 300),
+        ("line-2dof", {"control_rate_hz": 50.0, "dt_s": 1e-3}, 15),
+    ],
+)
+def test_advance_is_n_steps_and_logs_each_control_step(
+    name: str, changes: dict, samples: int
+) -> None:
+    # the batched path, and the general one (friction; a sampled-data controller at 50 Hz):
+    # advance(n) ends where n step() calls end, and logs exactly what simulate() logs
+    sc = gd.with_changes(gd.scenario(name), duration_s=0.3, **changes)
+    robot = gd.load_robot(sc.robot)
+    one, many = gd.Simulator(robot, sc), gd.Simulator(robot, sc)
+    assert sc.dt_s == 1e-3 and one._batched == (not changes)
+    for _ in range(300):
+        one.step()
+    log = RunLog(302, robot.model.nq, robot.nv, len(one.controller.goal_task))
+    assert many.advance(300, log) == samples
+    # equal to rounding: unlogged batched steps leave the cancelling gravity terms out
+    assert np.allclose(one.q, many.q, rtol=0, atol=1e-11)
+    assert np.allclose(one.v, many.v, rtol=0, atol=1e-9)
+    assert one.t == many.t and one.step_count == many.step_count == 300
+    run = gd.simulate(sc, robot)
+    assert log.count == len(run.t) == samples
+    assert np.array_equal(log.column("q"), run.q)
+    assert np.array_equal(log.column("tau"), run.tau)
+
+
+def test_a_diverging_batched_run_keeps_its_last_good_state() -> None:
+    sc = gd.with_changes(gd.scenario("wam7-gyro-axis"), coulomb=0.0, control_rate_hz=0.0)
+    sim = gd.Simulator(gd.load_robot(sc.robot), sc)
+    sim.advance(10)
+    q, v, t = sim.q.copy(), sim.v.copy(), sim.t
+    sim.v = v * 1e6  # a joint runs away in the next step
+    with pytest.raises(gd.SimulationDiverged, match="rad/s"):
+        sim.advance(5)
+    assert sim.t == t and sim.step_count == 10
+    assert np.array_equal(sim.q, q)
