@@ -50,6 +50,10 @@ _MAX_STEPS_PER_CONTROL = 2**53
 _NO_LOG = np.zeros((0, 0))
 """The log argument of a batched step that logs nothing."""
 
+_CRBA, _NLE, _GRAVITY = pin.crba, pin.nonLinearEffects, pin.computeGeneralizedGravity
+_PLACE, _WORLD = pin.updateFramePlacement, pin.Convention.WORLD
+"""The Pinocchio calls of the batched step, looked up once."""
+
 _EUCLIDEAN_JOINTS = frozenset(
     f"JointModel{kind}"
     for kind in ("RX", "RY", "RZ", "RevoluteUnaligned", "PX", "PY", "PZ", "PrismaticUnaligned")
@@ -266,7 +270,7 @@ class Simulator:
 
         """
         if self._batched:
-            self._advance_batched(1, None)
+            self._step_batched()
             return
         if self._until_control <= 0:
             self._control()
@@ -362,8 +366,7 @@ class Simulator:
         if leave_out:
             b = self._b_free
         rows, k = (log.array, log.count) if log is not None else (_NO_LOG, -1)
-        crba, nle, gravity_of = pin.crba, pin.nonLinearEffects, pin.computeGeneralizedGravity
-        place, world = pin.updateFramePlacement, pin.Convention.WORLD
+        crba, nle, gravity_of, place, world = _CRBA, _NLE, _GRAVITY, _PLACE, _WORLD
         t, dt, vmax, euclidean = self.t, self.dt, MAX_JOINT_SPEED, self._euclidean
         work, done = self._work, 0
         try:
@@ -398,6 +401,43 @@ class Simulator:
                 if log is not None:
                     log.count = k
         return done if log is not None else 0
+
+    def _step_batched(self) -> None:
+        """One unlogged step of the batched path: advance(1) without the loop around it."""
+        ctrl = self.controller
+        kernel, arena, params, g, gravity = ctrl.batched_operands()
+        q, v = self._q_state, self._v_state
+        if self.q is not q or self.v is not v:
+            q[:] = self.q
+            v[:] = self.v
+            self.q, self.v = q, v
+            self.q_before, self.v_before = self._w_q_before, self._w_v_before
+            self._tau_hold, self._tau = self._w_tau_hold, self._tau_buf
+            self.v_measured = self.v_before
+        model, data = ctrl.model, ctrl.data
+        M, b, Jw, x, R = self._pin_views
+        _CRBA(model, data, q, _WORLD)
+        if gravity:  # cancels: b of the arm without gravity, and no g (see advance)
+            _NLE(self._model_free, self._data_free, q, v)
+            b, g = self._b_free, ctrl.zeros
+        else:
+            _NLE(model, data, q, v)
+        _PLACE(model, data, ctrl.frame_id)
+        t = self.t
+        speed = kernel(
+            M, b, g, Jw, x, R, arena, params, self._work, _NO_LOG, -1, t, self.dt, MAX_JOINT_SPEED
+        )
+        if not speed <= MAX_JOINT_SPEED:
+            self._check_speed(speed, t)
+        if not self._euclidean:
+            q[:] = pin.integrate(model, self._w_q_before, self._dq_buf)
+        ctrl.took_batched_steps()
+        self.t = t + self.dt
+        self.step_count += 1
+        self._tau_hold, self._tau = self._w_tau_hold, self._tau_buf
+        self._gravity_left_out = gravity
+        self.gyro_power = float(self._power[0])
+        self.controlled = True
 
     def _check_speed(self, speed: float, t: float) -> None:
         """Raise SimulationDiverged unless max |q̇⁺| is finite and below MAX_JOINT_SPEED."""
