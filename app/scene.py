@@ -25,6 +25,7 @@ from .catalog import ghost_of
 from .inbound import Gate
 from .kinematics import LinkPoser, follow
 from .meshes import VisualPart, inflated, surface_samples, visual_parts
+from .pose_deltas import SentPoses
 from .snapshot import ArmView, Snapshot
 from .trails import ChunkedTrail
 
@@ -442,6 +443,8 @@ class Scene:
         self._gizmo_lock = threading.Lock()
         self.version = -1
         self._frames: dict[str, list[viser.FrameHandle]] = {"arm": [], "ghost": []}
+        self._sent = {"arm": SentPoses(0), "ghost": SentPoses(0)}
+        """What each arm's link frames were last sent (poses are thinned; see pose_deltas)."""
         self._frame_count = 0
         self._view: np.ndarray | None = None
         self._aspects: dict[int, float] = {}
@@ -481,6 +484,7 @@ class Scene:
             "arm": self._add_arm("/arm", joint_ids, parts, ghost=False),
             "ghost": self._add_arm("/ghost", joint_ids, parts, ghost=True),
         }
+        self._sent = {key: SentPoses(len(frames)) for key, frames in self._frames.items()}
         self.trail = ChunkedTrail(scene, "/trail/main", (20, 170, 70), 4.0, _deviation_colors)
         self.trail_ghost = ChunkedTrail(scene, "/trail/ghost", GHOST_RGB, 3.0)
         self.path = scene.add_line_segments(
@@ -779,12 +783,12 @@ class Scene:
         """Move every node to the snapshot, in one atomic batch."""
         self._frame_count += 1
         with self.server.atomic():
-            self._pose_arm(self._frames["arm"], snap.main)
+            self._pose_arm("arm", snap.main)
             self.ghost_shown = show.ghost and not self._ghost_duplicates(snap)
             for f in self._frames["ghost"]:
                 _set_visible(f, self.ghost_shown)
             if self.ghost_shown:
-                self._pose_arm(self._frames["ghost"], snap.ghost)
+                self._pose_arm("ghost", snap.ghost)
             _set_visible(self.trail_ghost, show.trails and self.ghost_shown)
             if self._frame_count % 3 == 0:  # 10 Hz: trails are the bulk of the bytes
                 self._draw_trails(snap, show)
@@ -813,10 +817,12 @@ class Scene:
             self._own_ghost = (snap.scenario, own)
         return own and ghost_duplicates_arm(snap)
 
-    @staticmethod
-    def _pose_arm(frames: list[viser.FrameHandle], arm: ArmView) -> None:
-        for f, q, p in zip(frames, arm.joint_wxyz, arm.joint_position):
-            f.wxyz, f.position = q, p
+    def _pose_arm(self, key: str, arm: ArmView) -> None:
+        """Send the link frames that moved past the drawing's steps (pose_deltas)."""
+        frames, wxyz, position = self._frames[key], arm.joint_wxyz, arm.joint_position
+        for i in self._sent[key].due(wxyz, position):
+            f = frames[i]
+            f.wxyz, f.position = wxyz[i], position[i]
 
     def _draw_trails(self, snap: Snapshot, show: Display) -> None:
         """Send what is new of each trail (an arm at rest costs nothing; see ChunkedTrail)."""
