@@ -261,6 +261,26 @@ class Controller:
             anchor_p=anchor_p,
         )
 
+    def restore_goal(self, goal: Goal, path_params: np.ndarray) -> None:
+        """Put back a goal and its path as they were, the path's own state included."""
+        self.set_goal(
+            goal.position, goal.rotation, goal.axis, anchor_p=goal.anchor, theta=goal.theta
+        )
+        self.path.params[:] = path_params
+
+    def evaluation(self) -> tuple[np.ndarray, bool, np.ndarray, np.ndarray]:
+        """A copy of the last evaluation: (law arena, evaluated since reset, x, R)."""
+        return self._arena.copy(), self._fresh, self._x.copy(), self._R.copy()
+
+    def restore_evaluation(
+        self, arena: np.ndarray, fresh: bool, x: np.ndarray, R: np.ndarray
+    ) -> None:
+        """Put back what :meth:`evaluation` returned (the sampled-data steps reuse it)."""
+        self._arena[:] = arena
+        self._J = self._J_batched
+        self._fresh = bool(fresh)
+        self._x[:], self._R[:] = x, R
+
     def _place(
         self,
         position: Floats,

@@ -1,0 +1,242 @@
+"""Worker processes for the students' sandboxes, managed one by one.
+
+Sandbox physics must not share the server's interpreter lock with the class run, so each
+sandbox lives in a worker process (several per worker, the workers sized to the cores).
+The workers are plain ``multiprocessing`` processes, not a ``ProcessPoolExecutor``: an
+executor breaks as a whole when one worker dies, while here a dead worker takes only its
+own sandboxes. Their owners get a :class:`~app.sandbox.protocol.Notice` ("worker died")
+and the worker is replaced, so they can fork again.
+
+One reader thread waits on every worker's pipe and process sentinel at once; it keeps the
+latest frame of each sandbox and hands notices to ``on_notice``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import multiprocessing
+import os
+import threading
+from collections.abc import Callable
+from multiprocessing.connection import Connection, wait
+from typing import Any
+
+from gyrodemo.sim_state import SimState
+
+from . import protocol, worker
+
+DEFAULT_MAX_SANDBOXES = 24
+"""Sandboxes a pool takes by default (the capacity issue 13 targets on 2 cores)."""
+
+
+class PoolFull(RuntimeError):
+    """Every sandbox place is taken; the message says how many there are."""
+
+
+@dataclasses.dataclass
+class _Worker:
+    process: Any
+    conn: Connection
+    sandboxes: set[int] = dataclasses.field(default_factory=set)
+    lock: threading.Lock = dataclasses.field(default_factory=threading.Lock)
+
+
+class SandboxPool:
+    """Sandboxes in worker processes.
+
+    Args:
+        workers: Worker processes (default: the machine's cores, at least 1).
+        max_sandboxes: Most sandboxes at once (a fork beyond raises :class:`PoolFull`).
+        on_notice: Called from the reader thread with each sandbox's notice.
+
+    """
+
+    def __init__(
+        self,
+        workers: int | None = None,
+        max_sandboxes: int = DEFAULT_MAX_SANDBOXES,
+        on_notice: Callable[[protocol.Notice], None] | None = None,
+    ):
+        self.max_sandboxes = max_sandboxes
+        self.on_notice = on_notice or (lambda notice: None)
+        self._context = multiprocessing.get_context("spawn")  # the server runs threads
+        self._workers = [self._start() for _ in range(max(1, workers or os.cpu_count() or 1))]
+        self._where: dict[int, _Worker] = {}
+        self._frames: dict[int, protocol.Frame] = {}
+        self._ids = itertools.count(1)
+        self._mutex = threading.Lock()
+        self._closed = False
+        self._reader = threading.Thread(target=self._read, name="sandbox-reader", daemon=True)
+        self._reader.start()
+
+    # ------------------------------------------------------------------ commands
+    def fork(self, state: SimState) -> int:
+        """A new sandbox continuing from ``state``; returns its id.
+
+        Raises:
+            PoolFull: :attr:`max_sandboxes` sandboxes already run.
+
+        """
+        with self._mutex:
+            if len(self._where) >= self.max_sandboxes:
+                raise PoolFull(
+                    f"all {self.max_sandboxes} sandboxes are taken; watch the class run,"
+                    " or try again when someone goes back to class"
+                )
+            target = min(self._workers, key=lambda w: len(w.sandboxes))
+            sid = next(self._ids)
+            target.sandboxes.add(sid)
+            self._where[sid] = target
+        self._send(target, (protocol.FORK, sid, state))
+        return sid
+
+    def change(self, sandbox: int, **changes: Any) -> None:
+        """Change settings of one sandbox by flat name (values checked by the caller)."""
+        self._to(sandbox, (protocol.CHANGE, sandbox, changes))
+
+    def set_goal(self, sandbox: int, position: Any, rotation: Any = None) -> None:
+        """Move one sandbox's goal (a checked position and optional rotation)."""
+        self._to(sandbox, (protocol.GOAL, sandbox, position, rotation))
+
+    def pause(self, sandbox: int) -> None:
+        """Stop stepping one sandbox; it keeps its state."""
+        self._to(sandbox, (protocol.PAUSE, sandbox))
+
+    def resume(self, sandbox: int) -> None:
+        """Step a paused sandbox again from where it was."""
+        self._to(sandbox, (protocol.RESUME, sandbox))
+
+    def pause_all(self) -> None:
+        """Pause every sandbox (the class is locked)."""
+        for sid in self.sandboxes():
+            self.pause(sid)
+
+    def resume_all(self) -> None:
+        """Resume every sandbox where it was (the class is unlocked)."""
+        for sid in self.sandboxes():
+            self.resume(sid)
+
+    def drop(self, sandbox: int) -> None:
+        """End one sandbox (its owner went back to class)."""
+        with self._mutex:
+            target = self._where.pop(sandbox, None)
+            self._frames.pop(sandbox, None)
+            if target is not None:
+                target.sandboxes.discard(sandbox)
+        if target is not None:
+            self._send(target, (protocol.DROP, sandbox))
+
+    def drop_all(self) -> None:
+        """End every sandbox (bring everyone back)."""
+        for sid in self.sandboxes():
+            self.drop(sid)
+
+    # ------------------------------------------------------------------ reading
+    def sandboxes(self) -> list[int]:
+        """The ids of the running sandboxes."""
+        with self._mutex:
+            return sorted(self._where)
+
+    def latest(self, sandbox: int) -> protocol.Frame | None:
+        """The last frame a sandbox's worker published (None before its first)."""
+        with self._mutex:
+            return self._frames.get(sandbox)
+
+    def worker_pids(self) -> list[int]:
+        """The process id of each worker (for the load test, and a test that kills one)."""
+        return [w.process.pid for w in self._workers]
+
+    def worker_of(self, sandbox: int) -> int | None:
+        """The process id of the worker a sandbox runs in."""
+        with self._mutex:
+            target = self._where.get(sandbox)
+        return None if target is None else target.process.pid
+
+    def close(self) -> None:
+        """Stop every worker and the reader."""
+        self._closed = True
+        for w in self._workers:
+            self._send(w, (protocol.STOP,))
+        for w in self._workers:
+            w.process.join(timeout=5.0)
+            if w.process.is_alive():
+                w.process.kill()
+            w.conn.close()
+        self._reader.join(timeout=5.0)
+
+    # ------------------------------------------------------------------ inside
+    def _start(self) -> _Worker:
+        ours, theirs = self._context.Pipe()
+        process = self._context.Process(
+            target=worker.run, args=(theirs,), name="gyrodemo-sandbox", daemon=True
+        )
+        process.start()
+        theirs.close()
+        return _Worker(process, ours)
+
+    def _to(self, sandbox: int, command: tuple[Any, ...]) -> None:
+        with self._mutex:
+            target = self._where.get(sandbox)
+        if target is not None:
+            self._send(target, command)
+
+    @staticmethod
+    def _send(target: _Worker, command: tuple[Any, ...]) -> None:
+        with target.lock:
+            try:
+                target.conn.send(command)
+            except (BrokenPipeError, OSError):
+                pass  # a dead worker: the reader reports its sandboxes
+
+    def _read(self) -> None:
+        while not self._closed:
+            with self._mutex:
+                workers = list(self._workers)
+            by_handle: dict[Any, _Worker] = {}
+            for w in workers:
+                by_handle[w.conn] = w
+                by_handle[w.process.sentinel] = w
+            for ready in wait(list(by_handle), timeout=0.2):
+                w = by_handle[ready]
+                if ready is w.conn:
+                    self._drain(w)
+                elif not self._closed:
+                    self._replace(w)
+
+    def _drain(self, w: _Worker) -> None:
+        try:
+            while w.conn.poll():
+                message = w.conn.recv()
+                if isinstance(message, protocol.Frame):
+                    with self._mutex:
+                        if message.sandbox in self._where:
+                            self._frames[message.sandbox] = message
+                elif isinstance(message, protocol.Notice):
+                    with self._mutex:
+                        self._where.pop(message.sandbox, None)
+                        self._frames.pop(message.sandbox, None)
+                        w.sandboxes.discard(message.sandbox)
+                    self.on_notice(message)
+        except (EOFError, OSError):
+            if not self._closed:
+                self._replace(w)
+
+    def _replace(self, dead: _Worker) -> None:
+        """A worker died: report its sandboxes and start another in its place."""
+        with self._mutex:
+            if dead not in self._workers:
+                return
+            lost = sorted(dead.sandboxes)
+            for sid in lost:
+                self._where.pop(sid, None)
+                self._frames.pop(sid, None)
+            self._workers[self._workers.index(dead)] = self._start()
+        dead.conn.close()
+        dead.process.join(timeout=1.0)
+        for sid in lost:
+            self.on_notice(
+                protocol.Notice(
+                    sid, "worker died", "this sandbox's worker process stopped; fork again"
+                )
+            )

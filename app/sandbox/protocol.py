@@ -1,0 +1,50 @@
+"""What the server and a sandbox worker send each other over their pipe (pickled).
+
+Commands go to the worker as ``(verb, sandbox id, *arguments)``; every value in them has
+been checked by the server first. Reports come back as :class:`Frame` (a sandbox's latest
+state, a few times a second) and :class:`Notice` (a sandbox failed or ended).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+FORK, CHANGE, GOAL, PAUSE, RESUME, DROP, STOP = (
+    "fork",
+    "change",
+    "goal",
+    "pause",
+    "resume",
+    "drop",
+    "stop",
+)
+"""Command verbs: fork(id, state), change(id, changes), goal(id, position, rotation),
+pause(id), resume(id), drop(id), stop()."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Frame:
+    """A sandbox's latest state, as its worker publishes it."""
+
+    sandbox: int
+    t: float
+    """Simulated time (s)."""
+    q: np.ndarray
+    """Joint configuration."""
+    ee: np.ndarray
+    """End-effector position (3,)."""
+    rtf: float
+    """Real-time factor over the last second (NaN before a second has passed or paused)."""
+    paused: bool
+
+
+@dataclasses.dataclass(frozen=True)
+class Notice:
+    """A sandbox stopped: it diverged, a command failed, or its worker died."""
+
+    sandbox: int
+    kind: str
+    """"diverged", "error" or "worker died"."""
+    message: str

@@ -1,0 +1,129 @@
+"""A sandbox worker process: steps its sandboxes in real time and publishes their frames.
+
+Each sandbox is a :class:`gyrodemo.Simulator` restored from the class run's checkpoint. The
+loop ticks every :data:`TICK_S`: it applies the commands waiting on the pipe, advances each
+running sandbox by the wall time since its last tick (at most :data:`MAX_CATCH_UP_S` at
+once, so a stalled worker slows its sandboxes rather than freezing them), and sends each
+sandbox's :class:`~app.sandbox.protocol.Frame` every :data:`PUBLISH_S`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from multiprocessing.connection import Connection
+from typing import Any
+
+import gyrodemo as gd
+from gyrodemo.sim_state import SimState
+
+from . import protocol
+
+TICK_S = 1.0 / 100.0
+PUBLISH_S = 1.0 / 30.0
+MAX_CATCH_UP_S = 0.05
+RTF_WINDOW_S = 1.0
+
+
+@dataclasses.dataclass
+class _Sandbox:
+    sim: gd.Simulator
+    paused: bool = False
+    owed_s: float = 0.0
+    """Wall time not yet simulated (less than a step)."""
+    window: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0])
+    """Simulated and wall seconds in the current real-time-factor window."""
+    rtf: float = math.nan
+
+
+def run(conn: Connection) -> None:
+    """The worker's main loop, until a stop command or the pipe closes."""
+    robots: dict[tuple[str, str], gd.Robot] = {}
+    boxes: dict[int, _Sandbox] = {}
+    last = time.perf_counter()
+    last_publish = last
+    while True:
+        while conn.poll():
+            try:
+                command = conn.recv()
+            except (EOFError, OSError):
+                return
+            if command[0] == protocol.STOP:
+                return
+            _apply(conn, boxes, robots, command)
+        now = time.perf_counter()
+        wall, last = now - last, now
+        for sid, box in list(boxes.items()):
+            if not box.paused:
+                _advance(conn, boxes, sid, box, min(wall, MAX_CATCH_UP_S), wall)
+        if now - last_publish >= PUBLISH_S:
+            last_publish = now
+            for sid, box in boxes.items():
+                sim = box.sim
+                ee = sim.controller.robot.ee_placement(sim.q).translation
+                conn.send(protocol.Frame(sid, sim.t, sim.q.copy(), ee, box.rtf, box.paused))
+        time.sleep(max(0.0, TICK_S - (time.perf_counter() - now)))
+
+
+def _advance(
+    conn: Connection, boxes: dict[int, _Sandbox], sid: int, box: _Sandbox, due: float, wall: float
+) -> None:
+    sim = box.sim
+    box.owed_s += due
+    steps = int(box.owed_s / sim.dt)
+    box.owed_s -= steps * sim.dt
+    try:
+        sim.advance(steps)
+    except gd.SimulationDiverged as err:
+        del boxes[sid]
+        conn.send(protocol.Notice(sid, "diverged", str(err)))
+        return
+    box.window[0] += steps * sim.dt
+    box.window[1] += wall
+    if box.window[1] >= RTF_WINDOW_S:
+        box.rtf = box.window[0] / box.window[1]
+        box.window[:] = [0.0, 0.0]
+
+
+def _apply(
+    conn: Connection,
+    boxes: dict[int, _Sandbox],
+    robots: dict[tuple[str, str], gd.Robot],
+    command: tuple[Any, ...],
+) -> None:
+    verb, sid = command[0], command[1]
+    try:
+        if verb == protocol.FORK:
+            boxes[sid] = _Sandbox(_fork(robots, command[2]))
+            return
+        box = boxes.get(sid)
+        if box is None:
+            return  # dropped or diverged meanwhile
+        if verb == protocol.CHANGE:
+            box.sim.apply_changes(**command[2])
+        elif verb == protocol.GOAL:
+            box.sim.controller.set_goal(command[2], command[3])
+        elif verb in (protocol.PAUSE, protocol.RESUME):
+            box.paused = verb == protocol.PAUSE
+            box.window[:] = [0.0, 0.0]
+            box.rtf = math.nan
+        elif verb == protocol.DROP:
+            del boxes[sid]
+    except Exception as err:  # noqa: BLE001 - one sandbox's failure must not end the others
+        boxes.pop(sid, None)
+        conn.send(protocol.Notice(sid, "error", f"{type(err).__name__}: {err}"))
+
+
+def _fork(robots: dict[tuple[str, str], gd.Robot], state: SimState) -> gd.Simulator:
+    sc = state.scenario
+    key = (sc.robot, sc.ee_frame or "")
+    robot = robots.get(key)
+    if robot is None:
+        robot = gd.load_robot(sc.robot)
+        if sc.ee_frame:
+            robot = robot.with_ee_frame(sc.ee_frame)
+        robots[key] = robot
+    sim = gd.Simulator(robot, sc)
+    sim.restore(state)
+    return sim
