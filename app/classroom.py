@@ -26,6 +26,7 @@ import viser
 
 from .inbound import Gate
 from .panel import Panel, Shared, make_panel
+from .quiz_viewers import QuizViewers
 from .roles import PASSCODE_MAX, Roles
 from .scene import Scene
 from .session import Session
@@ -130,6 +131,7 @@ class Classroom:
             roles,
         )
         self.shared = Shared()
+        self.quiz_viewers = QuizViewers(server, gate, self.shared.quiz)
         self.panels: dict[int, Panel] = {}
         self._logins: dict[int, _Login] = {}
         self._here: set[int] = set()
@@ -156,9 +158,11 @@ class Classroom:
             self.panels.pop(client.client_id, None)
             self._logins.pop(client.client_id, None)
         self.scene.remove_gizmo(client.client_id)
+        self.quiz_viewers.forget(client.client_id)
         self.gate.forget(client.client_id)
 
     def _present(self, client: viser.ClientHandle) -> None:
+        self.quiz_viewers.forget(client.client_id)  # a presenter asks, it does not vote
         panel = make_panel(
             client.gui,
             self.session,
@@ -239,3 +243,9 @@ class Classroom:
         viewers = self.viewers()
         for panel in panels:
             panel.sync(snap, viewers)
+        if self.roles.classroom:
+            presenters = set(self.roles.presenters())
+            watching = [
+                client for cid, client in self.server.get_clients().items() if cid not in presenters
+            ]
+            self.quiz_viewers.sync(watching, len(watching))

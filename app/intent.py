@@ -37,6 +37,8 @@ class Pending:
     """Replay from the start once both arms have settled."""
     restore_goal: bool = False
     """Put the goal back where the scenario puts it."""
+    pause_after_reset: bool = False
+    """Stay paused at the start after the reset (a question freezes the run there)."""
 
 
 SWITCH_EVERY_S = 1.0
@@ -59,6 +61,7 @@ class Intent:
         self._goal: tuple[np.ndarray, np.ndarray | None] | None = None
         self._changes: dict[str, Any] = {}
         self._reset = False
+        self._pause_after_reset = False
         self._steps = 0
         self._switch: tuple[str, str] | None = None
         self._paused = False
@@ -94,10 +97,11 @@ class Intent:
         with self._lock:
             return dict(self._changes)
 
-    def request_reset(self) -> None:
-        """Ask to restart from the scenario's start."""
+    def request_reset(self, paused: bool = False) -> None:
+        """Ask to restart from the scenario's start (and, if ``paused``, wait there)."""
         with self._lock:
             self._reset = True
+            self._pause_after_reset = self._pause_after_reset or paused
 
     def request_goal_restore(self) -> None:
         """Ask to put the goal back at the scenario's preset goal (a drag is dropped)."""
@@ -183,7 +187,8 @@ class Intent:
                 self._want_field,
                 self._loop,
                 self._restore_goal,
+                self._pause_after_reset,
             )
             self._goal, self._changes, self._reset, self._steps = None, {}, False, 0
-            self._restore_goal = False
+            self._restore_goal = self._pause_after_reset = False
             return out

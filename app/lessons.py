@@ -50,6 +50,7 @@ from matplotlib.font_manager import FontProperties
 from gyrodemo.scenario import SETTABLE_FIELDS
 
 from .lesson_checks import Check, parse_check
+from .questions import Question, parse_question
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -58,7 +59,14 @@ else:  # pragma: no cover
 
 _SUFFIXES = ("-goal2", "-chatter", "-filtered")
 _TWIN = "-kg0"
-_TOP_KEYS = {"title": str, "thesis": str, "also_for": list, "body": list, "step": list}
+_TOP_KEYS = {
+    "title": str,
+    "thesis": str,
+    "also_for": list,
+    "body": list,
+    "step": list,
+    "question": list,
+}
 _REQUIRED = ("title",)
 TRY_THIS = "**Try this**, each step from the preset (**Reload preset** first):"
 """The heading of the steps: a step's changes are relative to the scenario as loaded."""
@@ -98,6 +106,8 @@ class Lesson:
     body: tuple[str | Equation, ...]
     """Paragraphs (inline markdown) and equations, in reading order."""
     steps: tuple[Step, ...]
+    questions: tuple[Question, ...] = ()
+    """Predict-then-reveal questions (see :mod:`app.questions`)."""
 
 
 def _typed(table: Mapping[str, Any], key: str, kind: type, where: str) -> Any:
@@ -189,6 +199,10 @@ def parse(source: str, name: str) -> Lesson:
         also_for=tuple(also_for),
         body=tuple(_block(b, f"{where}: body[{i}]") for i, b in enumerate(raw.get("body", []))),
         steps=tuple(_step(s, f"{where}: step[{i}]") for i, s in enumerate(raw.get("step", []))),
+        questions=tuple(
+            parse_question(q, f"{where}: question[{i}]")
+            for i, q in enumerate(raw.get("question", []))
+        ),
     )
 
 

@@ -35,6 +35,8 @@ from gyrodemo import ape, orientations, paths
 from gyrodemo.messages import quote
 
 from .inbound import Gate
+from .quiz import Quiz
+from .quiz_panel import QuizControls, add_quiz_controls
 from .scene import Display
 from .session import Session
 from .snapshot import Snapshot
@@ -147,6 +149,8 @@ class Shared:
     display: Display = dataclasses.field(default_factory=Display)
     locked: bool = False
     """The "lock class" switch: later parts (sandboxes, quiz) respect it."""
+    quiz: Quiz = dataclasses.field(default_factory=Quiz)
+    """The class's open question and its votes."""
 
 
 @dataclasses.dataclass
@@ -226,6 +230,8 @@ class Panel:
     loop: viser.GuiCheckboxHandle | None = None
     lock: viser.GuiCheckboxHandle | None = None
     viewers: viser.GuiMarkdownHandle | None = None
+    quiz: QuizControls | None = None
+    """The quiz controls of the "Class" folder (classroom only)."""
     folders: list[Any] = dataclasses.field(default_factory=list)
     commands: list[Any] = dataclasses.field(default_factory=list)
     """Keyboard shortcuts (viser's command palette entries)."""
@@ -347,6 +353,8 @@ class Panel:
             text = f"**{viewers}** viewer(s) connected"
             if self.viewers.content != text:
                 self.viewers.content = text
+        if self.quiz is not None:
+            self.quiz.sync(viewers)
 
 
 def _show(handle: Any, value: object) -> None:
@@ -414,6 +422,8 @@ def make_panel(
                 if event.client is not None:
                     panel._touch(panel.lock)
                     shared.locked = bool(panel.lock.value)
+
+            panel.quiz = add_quiz_controls(gui, session, gate, shared.quiz, owner)
 
     with gui.add_folder("Scenario & robot") as folder:
         panel.folders.append(folder)

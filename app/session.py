@@ -384,6 +384,8 @@ class Session:
             self._settled_s = 0.0
         if p.reset or (diverged and (p.changes or p.goal is not None or p.restore_goal)):
             self._reset()
+            if p.pause_after_reset:
+                self.intent.set_paused(True)
         if p.goal is not None:
             self._set_goal(*p.goal)
         elif p.restore_goal:

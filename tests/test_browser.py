@@ -226,3 +226,70 @@ def test_the_3d_view_keeps_most_of_a_projector_or_tablet_screen(width, height):
         assert not app.draw_errors and not app.session.errors
     finally:
         app.stop()
+
+
+def test_a_question_asked_in_one_browser_is_answered_in_another(tmp_path):
+    sync_api = pytest.importorskip("playwright.sync_api")
+    from gyrodemo.app.lessons import lesson_for
+    from gyrodemo.app.server import serve
+
+    app = serve(
+        host="127.0.0.1",
+        port=free_port(),
+        block=False,
+        print_status=False,
+        classroom=True,
+        passcode="correct-horse",
+        urls=("http://192.0.2.7:8080",),
+    )
+    question = lesson_for(app.session.scenario.name).questions[0]
+    right = question.answers[question.correct]
+
+    def button(page, text: str):
+        return page.locator("button:visible").filter(has_text=re.compile(f"^{re.escape(text)}$"))
+
+    try:
+        with sync_api.sync_playwright() as p:
+            browser = launch(p)
+            viewer = browser.new_context(viewport={"width": 1280, "height": 720}).new_page()
+            presenter = browser.new_context(viewport={"width": 1600, "height": 900}).new_page()
+            for page in (viewer, presenter):
+                page.goto(app.url)
+                page.wait_for_selector("canvas", timeout=60_000)
+                page.get_by_text("Presenter", exact=True).first.wait_for(timeout=60_000)
+            presenter.get_by_text("Presenter", exact=True).first.evaluate("e => e.click()")
+            row = presenter.get_by_text("Passcode", exact=True).first.locator(
+                "xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]"
+            )
+            row.locator("input").first.fill("correct-horse")
+            button(presenter, "Present").first.evaluate("e => e.click()")
+            button(presenter, "Ask the class").first.wait_for(timeout=30_000)
+
+            button(presenter, "Ask the class").first.evaluate("e => e.click()")
+            answer = f"{question.correct + 1}. {right}"
+            button(viewer, answer).first.wait_for(timeout=30_000)
+            assert wait_for(lambda: app.session.latest().paused)
+            SHOTS.mkdir(exist_ok=True)
+            viewer.screenshot(path=str(SHOTS / "quiz-viewer-asked-1280x720.png"), timeout=120_000)
+            button(viewer, answer).first.evaluate("e => e.click()")
+            assert wait_for(lambda: sum(app.classroom.shared.quiz.state().tally) == 1)
+            presenter.get_by_text("1 of 1 viewers voted", exact=False).first.wait_for(
+                timeout=20_000
+            )
+            presenter.screenshot(
+                path=str(SHOTS / "quiz-presenter-tally-1600x900.png"), timeout=120_000
+            )
+            button(presenter, "Reveal").first.evaluate("e => e.click()")
+            viewer.get_by_text("You were right.", exact=False).first.wait_for(timeout=20_000)
+            time.sleep(1.0)
+            viewer.screenshot(
+                path=str(SHOTS / "quiz-viewer-revealed-1280x720.png"), timeout=120_000
+            )
+            presenter.screenshot(
+                path=str(SHOTS / "quiz-presenter-revealed-1600x900.png"), timeout=120_000
+            )
+            assert not app.session.latest().paused  # the run that proves it plays
+            browser.close()
+        assert not app.draw_errors and not app.session.errors
+    finally:
+        app.stop()

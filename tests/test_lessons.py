@@ -7,7 +7,7 @@ import re
 import pytest
 
 import gyrodemo as gd
-from gyrodemo.app import catalog, lesson_checks, lessons
+from gyrodemo.app import catalog, lesson_checks, lessons, questions
 
 ADAPTED = ("line-2dof@wam7", "wam7-gyro-axis@planar3")
 """Scenarios moved to another robot (the app's Robot dropdown): they show the default lesson."""
@@ -153,7 +153,8 @@ def test_a_good_file_parses():
     "bad, message",
     [
         (GOOD.replace("title", "titel"), r"unknown key 'titel'; valid keys: title"),
-        (GOOD + "[[question]]\nprompt = 'x'\n", r"unknown key 'question'"),
+        (GOOD + "[[quiz]]\nprompt = 'x'\n", r"unknown key 'quiz'"),
+        (GOOD + "[[question]]\nprompt = 'x'\n", r"question\[0\]: unknown key 'prompt'"),
         (GOOD.replace('title = "A lesson"', "title = 3"), r"title must be a str"),
         (GOOD.replace("changes", "change"), r"step\[0\]: unknown key 'change'"),
         (
@@ -194,3 +195,37 @@ def test_paragraph_markdown_is_escaped_then_formatted():
     assert lessons._inline("a <b> **k** *i* `x < y`") == (
         "a &lt;b&gt; <strong>k</strong> <em>i</em> <code>x &lt; y</code>"
     )
+
+
+@pytest.mark.parametrize("name", SHOWN)
+def test_every_question_has_its_answer_borne_out_headless(name):
+    """Each lesson's predict-then-reveal question: the run with its changes proves the answer."""
+    sc = adapted(name) if "@" in name else gd.scenario(name)
+    lesson = lessons.lesson_for(name)
+    assert 1 <= len(lesson.questions) <= 2, f"{lesson.name} needs one or two questions"
+    runs = lesson_checks.Runs()
+    failed = []
+    for i, question in enumerate(lesson.questions, 1):
+        verdicts = lesson_checks.evaluate(sc, question.changes, question.check, runs)
+        failed += [f"{lesson.name} question {i}: {v}" for v in verdicts if not v.ok]
+    assert not failed, "\n".join(failed)
+
+
+@pytest.mark.parametrize(
+    ("table", "message"),
+    [
+        ({"answers": ["a"], "correct": 0}, "2 to 4 strings"),
+        ({"answers": ["a", "b", "c", "d", "e"], "correct": 0}, "2 to 4 strings"),
+        ({"answers": ["a", "a"], "correct": 0}, "two answers are the same"),
+        ({"answers": ["a", "b"], "correct": 2}, "correct = 2 is not an answer: 0 to 1"),
+        ({"answers": ["a", "b"], "correct": True}, "correct must be an answer's index"),
+        ({"answers": ["a", "b"], "correct": 0, "check": "none"}, "needs a check"),
+        ({"answers": ["a", "b"], "correct": 0, "changes": {"kpg": 1}}, "unknown scenario field"),
+        ({"answers": ["a", "b"], "correct": 0, "votes": 3}, "unknown key 'votes'"),
+    ],
+)
+def test_a_malformed_question_is_refused_by_name(table, message):
+    raw = {"text": "Which?", "check": {"metric": "max_path_deviation_m", "below": 1.0}}
+    raw.update(table)
+    with pytest.raises(ValueError, match=message):
+        questions.parse_question(raw, "lesson x.toml: question[0]")

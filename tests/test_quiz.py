@@ -1,0 +1,96 @@
+"""Predict, then reveal, over the websocket: one vote per viewer, the tally, the reveal."""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+from test_classroom import PASSCODE, connect, notices, present
+from tools.waits import free_port, wait_for
+
+from gyrodemo.app.lessons import lesson_for
+from gyrodemo.app.quiz import Quiz
+from gyrodemo.app.server import serve
+
+
+@pytest.fixture
+def app():
+    app = serve(
+        host="127.0.0.1",
+        port=free_port(),
+        block=False,
+        print_status=False,
+        classroom=True,
+        passcode=PASSCODE,
+        urls=("http://192.0.2.7:8080",),
+    )
+    yield app
+    app.stop()
+
+
+def test_a_vote_counts_once_per_viewer_and_the_reveal_plays_the_answer(app):
+    presenter, v1, v2 = present(app), connect(app), connect(app)
+    try:
+        question = lesson_for(app.session.scenario.name).questions[0]
+        right = f"{question.correct + 1}. {question.answers[question.correct]}"
+        wrong_index = (question.correct + 1) % len(question.answers)
+        wrong = f"{wrong_index + 1}. {question.answers[wrong_index]}"
+        assert v1.uuid_of(right) is None  # no question yet
+        assert wait_for(lambda: presenter.uuid_of("Ask the class") is not None)
+        presenter.set_gui(presenter.uuid_of("Ask the class"), True)
+        # every viewer gets the answers; the class run is frozen at its start
+        assert wait_for(lambda: v1.uuid_of(right) and v2.uuid_of(wrong))
+        assert wait_for(lambda: app.session.latest().paused and app.session.latest().t < 0.05)
+        assert presenter.uuid_of(right) is None  # a presenter asks, it does not vote
+        quiz: Quiz = app.classroom.shared.quiz
+        v1.set_gui(v1.uuid_of(right), True)
+        assert wait_for(lambda: quiz.state().tally[question.correct] == 1)
+        v1.set_gui(v1.uuid_of(wrong), True)  # a second vote: refused, to v1 alone
+        assert wait_for(lambda: any("voted already" in n for n in notices(v1)))
+        assert not any("voted already" in n for n in notices(v2))
+        # v2 replays v1's button: not its control, so nothing counts for anyone
+        v2.set_gui(v1.uuid_of(right), True)
+        time.sleep(0.3)
+        assert sum(quiz.state().tally) == 1
+        v2.set_gui(v2.uuid_of(wrong), True)
+        assert wait_for(lambda: quiz.state().tally[wrong_index] == 1)
+        tally = app.classroom.panels[presenter.client_id].quiz.tally
+        assert wait_for(lambda: "2 of 2 viewers voted" in tally.content)
+        # reveal: the answer on every screen, no more votes, the proving run plays
+        presenter.set_gui(presenter.uuid_of("Reveal"), True)
+        assert wait_for(lambda: quiz.state().revealed)
+        answer = f"Answer: **{question.answers[question.correct]}**"
+
+        def shows_answer(c) -> bool:
+            return any(
+                m["type"] == "GuiUpdateMessage" and answer in str(m.get("updates"))
+                for m in c.messages()
+            )
+
+        assert wait_for(lambda: shows_answer(v1) and shows_answer(v2))
+        assert "✔" in tally.content  # the presenter's tally marks the right answer
+        assert wait_for(lambda: not app.session.latest().paused and app.session.latest().t > 0.2)
+        changed = {k: getattr(app.session.scenario, k) for k in question.changes}
+        assert changed == dict(question.changes)
+        assert quiz.vote(v2.client_id, question.correct) is not None
+        presenter.set_gui(presenter.uuid_of("End question"), True)
+        assert wait_for(lambda: quiz.state().question is None)
+    finally:
+        for c in (presenter, v1, v2):
+            c.close()
+
+
+def test_votes_are_refused_with_a_reason_outside_an_open_question() -> None:
+    question = lesson_for("line-2dof").questions[0]
+    quiz = Quiz()
+    assert quiz.vote(1, 0) == "No question is open."
+    quiz.ask(question)
+    assert quiz.vote(1, 7) == f"Answer must be 1 to {len(question.answers)}."
+    assert quiz.vote(1, 0) is None and quiz.vote(2, 0) is None
+    assert "voted already" in (quiz.vote(1, 1) or "")
+    assert quiz.state().tally[0] == 2
+    quiz.reveal()
+    assert quiz.vote(3, 0) == "The answer is out: voting has closed."
+    quiz.ask(question)  # a new question: a new vote each
+    assert quiz.state().tally == (0,) * len(question.answers)
+    assert quiz.vote(1, 1) is None
