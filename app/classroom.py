@@ -28,6 +28,8 @@ from .inbound import Gate
 from .panel import Panel, Shared, make_panel
 from .quiz_viewers import QuizViewers
 from .roles import PASSCODE_MAX, Roles
+from .sandbox.pool import DEFAULT_MAX_SANDBOXES
+from .sandbox.views import Sandboxes
 from .scene import Scene
 from .session import Session
 from .snapshot import Snapshot
@@ -111,6 +113,7 @@ class Classroom:
         scene: Gives each presenter a goal gizmo.
         roles: Who presents; the passcode.
         urls: Where students open the app (shown in the join panel, classroom only).
+        max_sandboxes: Most students' own experiments at once (classroom only).
 
     """
 
@@ -122,6 +125,7 @@ class Classroom:
         scene: Scene,
         roles: Roles,
         urls: Sequence[str] = (),
+        max_sandboxes: int = DEFAULT_MAX_SANDBOXES,
     ) -> None:
         self.server, self.session, self.gate, self.scene, self.roles = (
             server,
@@ -132,6 +136,8 @@ class Classroom:
         )
         self.shared = Shared()
         self.quiz_viewers = QuizViewers(server, gate, self.shared.quiz)
+        self.sandboxes = Sandboxes(server, session, scene, gate, max_sandboxes)
+        self.shared.bring_back = self.sandboxes.bring_back_all
         self.panels: dict[int, Panel] = {}
         self._logins: dict[int, _Login] = {}
         self._here: set[int] = set()
@@ -150,6 +156,8 @@ class Classroom:
             self._present(client)
         else:
             self._offer_login(client)
+            if self.roles.classroom:
+                self.sandboxes.offer(client)
 
     def _disconnected(self, client: viser.ClientHandle) -> None:
         self.roles.left(client.client_id)  # first: no moment with a panel gone, a role kept
@@ -159,10 +167,12 @@ class Classroom:
             self._logins.pop(client.client_id, None)
         self.scene.remove_gizmo(client.client_id)
         self.quiz_viewers.forget(client.client_id)
+        self.sandboxes.withdraw(client.client_id)
         self.gate.forget(client.client_id)
 
     def _present(self, client: viser.ClientHandle) -> None:
         self.quiz_viewers.forget(client.client_id)  # a presenter asks, it does not vote
+        self.sandboxes.withdraw(client.client_id)  # and drives the class, not a sandbox
         panel = make_panel(
             client.gui,
             self.session,
@@ -249,3 +259,4 @@ class Classroom:
                 client for cid, client in self.server.get_clients().items() if cid not in presenters
             ]
             self.quiz_viewers.sync(watching, len(watching))
+            self.sandboxes.set_locked(self.shared.locked)

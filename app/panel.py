@@ -151,6 +151,8 @@ class Shared:
     """The "lock class" switch: later parts (sandboxes, quiz) respect it."""
     quiz: Quiz = dataclasses.field(default_factory=Quiz)
     """The class's open question and its votes."""
+    bring_back: Callable[[], None] = lambda: None
+    """End every student's own experiment (set by the classroom)."""
 
 
 @dataclasses.dataclass
@@ -422,6 +424,14 @@ def make_panel(
                 if event.client is not None:
                     panel._touch(panel.lock)
                     shared.locked = bool(panel.lock.value)
+
+            back = gui.add_button("Bring everyone back", hint="End every student's own run")
+            gate.button(back, "Bring everyone back", owner=owner)
+
+            @back.on_click
+            def _(event: viser.GuiEvent) -> None:
+                if event.client is not None:
+                    shared.bring_back()
 
             panel.quiz = add_quiz_controls(gui, session, gate, shared.quiz, owner)
 

@@ -817,6 +817,13 @@ class Scene:
             self._own_ghost = (snap.scenario, own)
         return own and ghost_duplicates_arm(snap)
 
+    def link_frame_names(self) -> list[str]:
+        """Scene names of the class arm's link frames, in LinkPoser's joint order.
+
+        A client-scoped frame of the same name shadows one for that client (a sandbox).
+        """
+        return [frame.name for frame in self._frames["arm"]]
+
     def _pose_arm(self, key: str, arm: ArmView) -> None:
         """Send the link frames that moved past the drawing's steps (pose_deltas)."""
         frames, wxyz, position = self._frames[key], arm.joint_wxyz, arm.joint_position

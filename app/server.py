@@ -27,6 +27,7 @@ from .inbound import Gate
 from .panel import Panel, Readout
 from .plots import Plots
 from .roles import Roles
+from .sandbox.pool import DEFAULT_MAX_SANDBOXES
 from .scene import Scene
 from .session import NoticeColor, Session
 from .views import Views
@@ -89,11 +90,16 @@ class App:
         snap = self.session.latest()
         rtf = "  –  " if math.isnan(snap.rtf) else f"{snap.rtf:5.3f}"
         speed = "  –  " if math.isnan(snap.playback) else f"{snap.playback:5.3f}"
-        return (
+        line = (
             f"[gyrodemo] t_sim = {snap.t:8.2f} s  speed = {speed}  real-time factor = {rtf}  "
             f"clients = {len(self.server.get_clients())}  "
             f"({snap.robot.name}, {snap.scenario.name}, {snap.status})"
         )
+        if self.roles.classroom:
+            count, worst = self.classroom.sandboxes.counts()
+            low = "  –  " if math.isnan(worst) else f"{worst:5.3f}"
+            line += f"  sandboxes = {count}  sandbox real-time factor min = {low}"
+        return line
 
     def stop(self) -> None:
         """Stop drawing, the session and the server; the port is free afterwards."""
@@ -101,6 +107,7 @@ class App:
         if self._render is not None:
             self._render.join(5.0)
         self.session.stop()
+        self.classroom.sandboxes.close()
         self.server.stop()
         if self._noise is not None:
             quiet_logs.uninstall(self._noise)
@@ -123,6 +130,8 @@ class App:
                     serial = snap.serial
                     self.scene.draw(snap, self.classroom.shared.display)
                     self.frames_drawn += 1
+                if self.roles.classroom:
+                    self.classroom.sandboxes.draw()
                     if t0 - last_plot >= PLOT_S:
                         last_plot = t0
                         self.plots.update(snap)
@@ -151,6 +160,7 @@ def serve(
     classroom: bool = False,
     passcode: str | None = None,
     urls: Sequence[str] = (),
+    max_sandboxes: int = DEFAULT_MAX_SANDBOXES,
 ) -> App:
     """Start the app.
 
@@ -167,6 +177,7 @@ def serve(
         passcode: The presenter passcode (classroom); default: a random one.
         urls: Where students open the app, shown in the join panel (classroom); default:
             this machine's network addresses.
+        max_sandboxes: Most students' own experiments at once (classroom).
 
     Raises:
         ValueError: Unknown robot or scenario (the message lists the valid ones).
@@ -209,7 +220,7 @@ def serve(
         session = Session(sc, notify=notify)
         scene = Scene(server, on_goal=session.intent.set_goal, gate=gate)
         readout = Readout.build(server)
-        room = Classroom(server, session, gate, scene, roles, urls)
+        room = Classroom(server, session, gate, scene, roles, urls, max_sandboxes)
     except Exception:
         server.stop()
         raise

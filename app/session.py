@@ -23,6 +23,7 @@ import gyrodemo as gd
 from gyrodemo import diagnostics
 from gyrodemo.control import only_law
 from gyrodemo.orientations.base import FrameGoal
+from gyrodemo.sim_state import SimState
 
 from . import catalog, probe
 from .intent import Intent, Pending
@@ -134,6 +135,8 @@ class Session:
         """The latest errors' tracebacks (bounded)."""
         self._snapshot: Snapshot | None = None
         self._snap_lock = threading.Lock()
+        self._step_lock = threading.Lock()
+        """Held while a tick changes or steps the run (see checkpoint)."""
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self._serial = 0
@@ -193,6 +196,11 @@ class Session:
             gd.Controller(self._robot, candidate)  # own Data: safe off the session thread
         self.intent.change(**changes)
         return candidate
+
+    def checkpoint(self) -> SimState:
+        """The class run's whole state now, between two ticks (what a sandbox forks)."""
+        with self._step_lock:
+            return self._main.sim.state()
 
     def latest(self) -> Snapshot:
         """The most recent snapshot (never None once constructed)."""
@@ -254,36 +262,37 @@ class Session:
         while not self._stop.is_set():
             now = time.perf_counter()
             wall, last = now - last, now
-            pending = self.intent.take()
-            self._guard(self._apply, pending)
-            running = not pending.paused and self.status == "running"
-            if running:
-                owed += min(wall, 0.25) * pending.slowmo
-                n = int(owed / self._dt + 1e-9)
-                n_max = int(MAX_BATCH_S / self._dt)
-                if n > n_max:
-                    n, owed = n_max, n_max * self._dt
-                self._guard(self._advance, n)
-                owed -= n * self._dt
-                window[2] += wall * pending.slowmo
-                window[3] += wall
-                if pending.loop:
-                    self._guard(self._maybe_replay, wall)
-            if not (running and pending.loop):
-                self._settled_s = 0.0
-            if not running:
-                owed = 0.0
-                if pending.steps and self.status == "running":
-                    self._guard(self._advance, pending.steps)
-            if now - window[0] >= 1.0:
-                sim_dt = self._simulated_s - window[1]  # resets and replays don't count
-                # over half a second of running: slow motion at 0.02 still gets a factor
-                self.rtf = sim_dt / window[2] if window[3] > 0.5 and window[2] > 0 else math.nan
-                self.playback = sim_dt / window[3] if window[3] > 0.05 else math.nan
-                window[:] = [now, self._simulated_s, 0.0, 0.0]
-            if now - last_pub >= PUBLISH_S or pending.steps:
-                last_pub = now
-                self._guard(self._publish, pending)
+            with self._step_lock:  # a fork reads the state between two ticks
+                pending = self.intent.take()
+                self._guard(self._apply, pending)
+                running = not pending.paused and self.status == "running"
+                if running:
+                    owed += min(wall, 0.25) * pending.slowmo
+                    n = int(owed / self._dt + 1e-9)
+                    n_max = int(MAX_BATCH_S / self._dt)
+                    if n > n_max:
+                        n, owed = n_max, n_max * self._dt
+                    self._guard(self._advance, n)
+                    owed -= n * self._dt
+                    window[2] += wall * pending.slowmo
+                    window[3] += wall
+                    if pending.loop:
+                        self._guard(self._maybe_replay, wall)
+                if not (running and pending.loop):
+                    self._settled_s = 0.0
+                if not running:
+                    owed = 0.0
+                    if pending.steps and self.status == "running":
+                        self._guard(self._advance, pending.steps)
+                if now - window[0] >= 1.0:
+                    sim_dt = self._simulated_s - window[1]  # resets and replays don't count
+                    # over half a second of running: slow motion at 0.02 still gets a factor
+                    self.rtf = sim_dt / window[2] if window[3] > 0.5 and window[2] > 0 else math.nan
+                    self.playback = sim_dt / window[3] if window[3] > 0.05 else math.nan
+                    window[:] = [now, self._simulated_s, 0.0, 0.0]
+                if now - last_pub >= PUBLISH_S or pending.steps:
+                    last_pub = now
+                    self._guard(self._publish, pending)
             next_tick += TICK_S
             delay = next_tick - time.perf_counter()
             if delay > 0:

@@ -41,6 +41,17 @@ def port_number(text: str) -> int:
     return port
 
 
+def max_sandboxes(text: str) -> int:
+    """``serve --max-sandboxes``: a whole number from 0 to 200."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number (0 to 200)") from None
+    if not 0 <= value <= 200:
+        raise argparse.ArgumentTypeError(f"{value} is outside 0 to 200")
+    return value
+
+
 def bench_seconds(text: str) -> float:
     """``bench --seconds``: a finite time above 0 and at most :data:`BENCH_MAX_SECONDS`.
 
@@ -243,6 +254,7 @@ def _cmd_serve(args: argparse.Namespace) -> int:
             port=args.port,
             classroom=args.classroom,
             passcode=args.passcode,
+            max_sandboxes=args.max_sandboxes,
         )
     except ViserMismatch as err:  # a one-line error naming the viser it needs
         raise ValueError(str(err)) from None
@@ -275,6 +287,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--passcode", default=None, help="the presenter passcode (default: a random one)"
+    )
+    p.add_argument(
+        "--max-sandboxes",
+        type=max_sandboxes,
+        default=24,
+        metavar="N",
+        help="most students' own experiments at once (--classroom; default 24, 0 for none)",
     )
     p.set_defaults(func=_cmd_serve)
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import importlib
 import math
 import socket
+import threading
 import time
 
 import numpy as np
@@ -455,9 +456,11 @@ def test_a_slider_event_checks_its_one_field_once_per_hop(monkeypatch):
     scenario_module = importlib.import_module("gyrodemo.scenario")  # gd.scenario is the loader
     checked: list[str] = []
     check = scenario_module._check_field
+    here = threading.get_ident()
 
     def counting(name, kind, value):
-        checked.append(name)
+        if threading.get_ident() == here:  # not the module's running app, in its threads
+            checked.append(name)
         check(name, kind, value)
 
     session = Session(gd.scenario("wam7-gyro-axis"))

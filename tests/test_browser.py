@@ -7,6 +7,7 @@ import re
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 from tools.waits import free_port, wait_for
 
@@ -290,6 +291,80 @@ def test_a_question_asked_in_one_browser_is_answered_in_another(tmp_path):
             )
             assert not app.session.latest().paused  # the run that proves it plays
             browser.close()
+        assert not app.draw_errors and not app.session.errors
+    finally:
+        app.stop()
+
+
+def test_a_students_own_run_changes_nothing_on_the_presenters_screen(tmp_path):
+    sync_api = pytest.importorskip("playwright.sync_api")
+    from PIL import Image, ImageChops
+
+    from gyrodemo.app.server import serve
+
+    app = serve(
+        host="127.0.0.1",
+        port=free_port(),
+        block=False,
+        print_status=False,
+        classroom=True,
+        passcode="correct-horse",
+        urls=("http://192.0.2.7:8080",),
+    )
+
+    def button(page, text: str):
+        return page.locator("button:visible").filter(has_text=re.compile(f"^{re.escape(text)}$"))
+
+    try:
+        with sync_api.sync_playwright() as p:
+            browser = launch(p)
+            viewer = browser.new_context(viewport={"width": 1280, "height": 720}).new_page()
+            presenter = browser.new_context(viewport={"width": 1600, "height": 900}).new_page()
+            for page in (viewer, presenter):
+                page.goto(app.url)
+                page.wait_for_selector("canvas", timeout=60_000)
+                page.get_by_text("Presenter", exact=True).first.wait_for(timeout=60_000)
+            presenter.get_by_text("Presenter", exact=True).first.evaluate("e => e.click()")
+            row = presenter.get_by_text("Passcode", exact=True).first.locator(
+                "xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]"
+            )
+            row.locator("input").first.fill("correct-horse")
+            button(presenter, "Present").first.evaluate("e => e.click()")
+            button(presenter, "Pause").first.wait_for(timeout=30_000)
+            button(presenter, "Pause").first.evaluate("e => e.click()")  # a still class run
+            assert wait_for(lambda: app.session.latest().paused)
+
+            button(viewer, "Try it yourself").first.evaluate("e => e.click()")
+            viewer.get_by_text("My k_p^g gyro pos", exact=True).first.wait_for(timeout=60_000)
+            sid = app.classroom.sandboxes.sandbox_of(next(iter(app.classroom.sandboxes._owned)))
+            assert sid is not None
+            time.sleep(2.0)
+            before = tmp_path / "presenter-before.png"
+            presenter.screenshot(path=str(before), timeout=120_000)
+            row = viewer.get_by_text("My k_p^g gyro pos", exact=True).first.locator(
+                "xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]"
+            )
+            box = row.locator("input").last
+            box.fill("0")
+            box.press("Enter")
+            owned = next(iter(app.classroom.sandboxes._owned.values()))
+            assert wait_for(lambda: owned.scenario is not None and owned.scenario.k_pg == 0.0)
+            time.sleep(2.0)
+            after = tmp_path / "presenter-after.png"
+            presenter.screenshot(path=str(after), timeout=120_000)
+            SHOTS.mkdir(exist_ok=True)
+            viewer.screenshot(path=str(SHOTS / "sandbox-viewer-1280x720.png"), timeout=120_000)
+            presenter.screenshot(
+                path=str(SHOTS / "sandbox-presenter-1600x900.png"), timeout=120_000
+            )
+            browser.close()
+        # the presenter's screen: the same picture before and after the student's change
+        diff = ImageChops.difference(
+            Image.open(before).convert("RGB"), Image.open(after).convert("RGB")
+        )
+        changed = int(np.count_nonzero(np.asarray(diff).max(axis=2) > 24))
+        assert changed < 0.002 * diff.width * diff.height, changed
+        assert app.session.scenario.k_pg != 0.0
         assert not app.draw_errors and not app.session.errors
     finally:
         app.stop()

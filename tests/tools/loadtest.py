@@ -6,6 +6,7 @@ tab does, without rendering) and reads the server's status lines. Run it from th
 repository's root:
 
     python -m tests.tools.loadtest --clients 25 --seconds 35
+    python -m tests.tools.loadtest --sandboxes 24 --seconds 40   # each viewer forks its own run
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ import time
 from .wire import watch
 
 STATUS = re.compile(r"real-time factor = ([0-9.na]+)\s+clients = (\d+)")
+SANDBOXES = re.compile(r"sandboxes = (\d+)\s+sandbox real-time factor min = ([0-9.]+|\s*–\s*)")
 
 
 def _free_port() -> int:
@@ -38,24 +40,36 @@ def _cpu_s(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
-async def _watchers(url: str, n: int, seconds: float, counts: list[int]) -> None:
-    await asyncio.gather(*(watch(url, seconds, counts) for _ in range(n)))
+async def _watchers(
+    url: str, n: int, seconds: float, counts: list[int], press: str | None = None
+) -> None:
+    await asyncio.gather(*(watch(url, seconds, counts, press) for _ in range(n)))
 
 
 def run(
-    clients: int, seconds: float, scenario: str | None = None, classroom: bool = False
+    clients: int,
+    seconds: float,
+    scenario: str | None = None,
+    classroom: bool = False,
+    sandboxes: int = 0,
 ) -> dict[str, float]:
     """Serve, watch with ``clients`` viewers for ``seconds``; return the measurements.
 
     ``classroom``: ``serve --classroom`` on loopback, so the clients are viewers (no panel
     of their own); else every client presents, with its own panel and gizmo.
+    ``sandboxes``: that many viewers (a classroom of them) each fork their own run; the
+    class and the sandboxes' real-time factors come from the status lines once all run.
     """
+    if sandboxes:
+        classroom, clients = True, sandboxes
     port = _free_port()
     cmd = [sys.executable, "-m", "gyrodemo", "serve", "--port", str(port)]
     if scenario:
         cmd += ["--scenario", scenario]
     if classroom:
         cmd += ["--classroom", "--host", "127.0.0.1"]
+    if sandboxes:
+        cmd += ["--max-sandboxes", str(sandboxes)]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     lines: list[str] = []
     stdout = proc.stdout
@@ -68,13 +82,36 @@ def run(
             time.sleep(0.1)
         counts: list[int] = []
         t0, cpu0 = time.monotonic(), _cpu_s(proc.pid)
-        asyncio.run(_watchers(f"ws://127.0.0.1:{port}", clients, seconds, counts))
+        press = "Try it yourself" if sandboxes else None
+        asyncio.run(_watchers(f"ws://127.0.0.1:{port}", clients, seconds, counts, press))
         wall, cpu = time.monotonic() - t0, _cpu_s(proc.pid) - cpu0
     finally:
         proc.terminate()
         proc.wait(10)
     samples = [(float(m.group(1)), int(m.group(2))) for ln in lines if (m := STATUS.search(ln))]
     loaded = [r for r, c in samples if c == clients]
+    boxed = [
+        (float(m.group(1)), float(m.group(2)))
+        for ln in lines
+        if (m := SANDBOXES.search(ln)) and m.group(2).strip() not in ("", "–")
+    ]
+    if sandboxes:
+        sandbox_rtfs = [r for count, r in boxed if count == sandboxes]
+        class_rtfs = [
+            float(m.group(1))
+            for ln in lines
+            if (m := STATUS.search(ln))
+            and (b := SANDBOXES.search(ln))
+            and int(b.group(1)) == sandboxes
+        ]
+        return {
+            "sandboxes": sandboxes,
+            "class_rtf_min": min(class_rtfs) if class_rtfs else float("nan"),
+            "sandbox_rtf_min": min(sandbox_rtfs) if sandbox_rtfs else float("nan"),
+            "samples": len(sandbox_rtfs),
+            "mbytes_per_client_per_s": sum(counts) / max(1, len(counts)) / wall / 1e6,
+            "server_cpu_percent": 100.0 * cpu / wall,
+        }
     return {
         "clients": clients,
         "rtf_min": min(loaded) if loaded else float("nan"),
@@ -92,12 +129,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seconds", type=float, default=35.0)
     parser.add_argument("--scenario")
     parser.add_argument("--classroom", action="store_true", help="clients are viewers")
+    parser.add_argument(
+        "--sandboxes", type=int, default=0, help="N viewers, each forking its own run"
+    )
     args = parser.parse_args(argv)
-    result = run(args.clients, args.seconds, args.scenario, args.classroom)
+    result = run(args.clients, args.seconds, args.scenario, args.classroom, args.sandboxes)
     print(
         " ".join(f"{k}={v:.3f}" if isinstance(v, float) else f"{k}={v}" for k, v in result.items())
     )
-    return 0 if result["rtf_min"] >= 0.95 else 1
+    key = "sandbox_rtf_min" if args.sandboxes else "rtf_min"
+    return 0 if result[key] >= 0.95 else 1
 
 
 if __name__ == "__main__":

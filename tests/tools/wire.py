@@ -198,8 +198,12 @@ class WireClient:
         self._reader.join(2.0)
 
 
-async def watch(url: str, seconds: float, counts: list[int]) -> None:
-    """Stay connected for ``seconds``, reading everything; add bytes read to ``counts``."""
+async def watch(url: str, seconds: float, counts: list[int], press: str | None = None) -> None:
+    """Stay connected for ``seconds``, reading everything; add bytes read to ``counts``.
+
+    ``press``: the label of a button to press once the server has sent it (a viewer's
+    "Try it yourself", for the sandbox load test).
+    """
     async with websockets.connect(
         url, subprotocols=[SUBPROTOCOL], max_size=None, open_timeout=30
     ) as ws:  # type: ignore[list-item]
@@ -213,4 +217,12 @@ async def watch(url: str, seconds: float, counts: list[int]) -> None:
             except asyncio.TimeoutError:
                 break
             n += len(raw)
+            if press is not None and isinstance(raw, bytes):
+                for m in decode_frame(raw)[0]:
+                    if m["type"].startswith("Gui") and m.get("props", {}).get("label") == press:
+                        await ws.send(
+                            encode("GuiUpdateMessage", uuid=m["uuid"], updates={"value": True})
+                        )
+                        press = None
+                        break
         counts.append(n)

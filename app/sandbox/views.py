@@ -1,0 +1,327 @@
+"""Each student's own experiment in the browser: "Try it yourself", its panel, its arm.
+
+A viewer's "Try it yourself" forks the class run as it is now (``Session.checkpoint``)
+into a sandbox of the :class:`~app.sandbox.pool.SandboxPool`. Only that viewer sees it:
+
+- its arm replaces the class arm by name. Client-scoped frames named like the class arm's
+  link frames shadow them for that client alone, so the class arm's meshes (already in the
+  browser) move with the sandbox and nothing heavy is sent again. The class ghost, trails
+  and arrows are shadowed by hidden frames: the sandbox draws its arm only.
+- its panel (a client-scoped folder) has the gain sliders, each registered with the gate
+  for that viewer and checked again against the sandbox's own scenario before it is sent
+  to the worker, and "Back to class", which drops the sandbox and its shadows.
+
+A presenter's "Bring everyone back" drops every sandbox; "Lock class" pauses them and
+takes their shadows away (the students see the class) until unlocked, when they resume
+where they were. A switch of the class to another arm ends every sandbox (the link frames
+it shadows are another arm's), with a notice. Poses go as the class arm's do: at the drawing rate,
+only the links that moved (:mod:`app.pose_deltas`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import threading
+from typing import Any
+
+import viser
+
+import gyrodemo as gd
+
+from ..inbound import Gate
+from ..kinematics import LinkPoser
+from ..panel import scaled, shown_value, slider_range
+from ..pose_deltas import SentPoses
+from ..scene import Scene
+from ..session import Session
+from .pool import DEFAULT_MAX_SANDBOXES, PoolFull, SandboxPool
+from .protocol import Notice
+
+SANDBOX_SLIDERS: tuple[tuple[str, str, float, float, float], ...] = (
+    ("K_p", "My K_p stiffness", 0.0, 100.0, 0.5),
+    ("C_d", "My C_d damping", 0.0, 10.0, 0.05),
+    ("k_pg", "My k_p^g gyro pos", 0.0, 300.0, 1.0),
+    ("k_og", "My k_o^g gyro rot", 0.0, 100.0, 0.5),
+)
+"""The sandbox panel's sliders: (field, label, low, high, step)."""
+HIDDEN_IN_SANDBOX = ("/ghost", "/trail", "/arrows")
+"""Class nodes a sandbox's owner does not see (shadowed by hidden frames)."""
+
+
+@dataclasses.dataclass
+class _Owned:
+    """One viewer's sandbox and everything drawn for it."""
+
+    sandbox: int | None
+    client: viser.ClientHandle
+    folder: Any
+    controls: list[Any] = dataclasses.field(default_factory=list)
+    scenario: gd.Scenario | None = None
+    shadows: list[Any] = dataclasses.field(default_factory=list)
+    links: list[Any] = dataclasses.field(default_factory=list)
+    sent: SentPoses | None = None
+    shown_t: float = math.nan
+
+
+class Sandboxes:
+    """The sandboxes of a class and their drawing.
+
+    Args:
+        server: The viser server.
+        session: The class run (forks read its checkpoint).
+        scene: The class scene (its arm's link frame names).
+        gate: Each viewer's sandbox controls are registered for that viewer.
+        max_sandboxes: Most sandboxes at once; a viewer beyond is told so and stays a viewer.
+        workers: Worker processes (default: the cores); started at the first fork.
+
+    """
+
+    def __init__(
+        self,
+        server: viser.ViserServer,
+        session: Session,
+        scene: Scene,
+        gate: Gate,
+        max_sandboxes: int = DEFAULT_MAX_SANDBOXES,
+        workers: int | None = None,
+    ):
+        self.server, self.session, self.scene, self.gate = server, session, scene, gate
+        self.max_sandboxes = max_sandboxes
+        self._workers = workers
+        self._pool: SandboxPool | None = None
+        self._owned: dict[int, _Owned] = {}
+        self._lock = threading.RLock()
+        self._locked = False
+        robot = session.latest().robot
+        self._robot = robot.name
+        """The class's arm: a switch to another ends the sandboxes (see draw)."""
+        self._poser = LinkPoser(robot)
+
+    # ------------------------------------------------------------------ viewers
+    def offer(self, client: viser.ClientHandle) -> None:
+        """Give a viewer the "Try it yourself" button (none with ``max_sandboxes`` 0)."""
+        if self.max_sandboxes <= 0:
+            return
+        with self._lock:
+            if client.client_id in self._owned:
+                return
+            gui = client.gui
+            folder = gui.add_folder("My own experiment", order=-900.0, expand_by_default=True)
+            owned = _Owned(None, client, folder)
+            self._owned[client.client_id] = owned
+            self._offer_button(owned)
+
+    def withdraw(self, client_id: int) -> None:
+        """A viewer left or became a presenter: its sandbox and folder go."""
+        with self._lock:
+            owned = self._owned.pop(client_id, None)
+            if owned is None:
+                return
+            self._end(owned)
+            self._clear_controls(owned)
+            owned.folder.remove()
+
+    def bring_back_all(self) -> None:
+        """End every sandbox: everyone watches the class again."""
+        with self._lock:
+            for owned in self._owned.values():
+                if owned.sandbox is not None:
+                    self._end(owned)
+                    self._offer_button(owned)
+                    owned.client.add_notification(
+                        "Back to class", "The presenter brought everyone back.", color="blue"
+                    )
+
+    def set_locked(self, locked: bool) -> None:
+        """Lock: pause every sandbox and show the class; unlock: resume where they were."""
+        with self._lock:
+            if locked == self._locked:
+                return
+            self._locked = locked
+            for owned in self._owned.values():
+                if owned.sandbox is None or self._pool is None:
+                    continue
+                if locked:
+                    self._pool.pause(owned.sandbox)
+                    self._unshadow(owned)
+                else:
+                    self._shadow(owned)
+                    self._pool.resume(owned.sandbox)
+
+    def counts(self) -> tuple[int, float]:
+        """(sandboxes running, their lowest real-time factor; NaN if none has one)."""
+        with self._lock:
+            pool, sids = self._pool, [o.sandbox for o in self._owned.values() if o.sandbox]
+        if pool is None:
+            return 0, math.nan
+        rtfs = [f.rtf for s in sids if (f := pool.latest(s)) is not None and f.rtf == f.rtf]
+        return len(sids), min(rtfs) if rtfs else math.nan
+
+    def sandbox_of(self, client_id: int) -> int | None:
+        """The sandbox a viewer runs (None: it watches the class)."""
+        with self._lock:
+            owned = self._owned.get(client_id)
+            return None if owned is None else owned.sandbox
+
+    @property
+    def pool(self) -> SandboxPool | None:
+        """The worker pool (None until the first fork)."""
+        return self._pool
+
+    def close(self) -> None:
+        """Stop the workers."""
+        if self._pool is not None:
+            self._pool.close()
+
+    # ------------------------------------------------------------------ drawing
+    def draw(self) -> None:
+        """Move every sandbox's shadow arm to its latest frame (the render thread, 30 Hz)."""
+        snap = self.session.latest()
+        with self._lock:
+            if snap.robot.name != self._robot:
+                # another arm: its link frames, and so the shadows' names, are new
+                self._robot = snap.robot.name
+                self._poser = LinkPoser(snap.robot)
+                for owned in self._owned.values():
+                    if owned.sandbox is not None:
+                        self._end(owned)
+                        self._offer_button(owned)
+                        owned.client.add_notification(
+                            "Back to class", "The class switched to another arm.", color="blue"
+                        )
+            if self._pool is None or self._locked or self._poser is None:
+                return
+            for owned in self._owned.values():
+                if owned.sandbox is None or owned.sent is None:
+                    continue
+                frame = self._pool.latest(owned.sandbox)
+                if frame is None or frame.t == owned.shown_t:
+                    continue
+                owned.shown_t = frame.t
+                wxyz, position = self._poser.poses(frame.q)
+                for i in owned.sent.due(wxyz, position):
+                    link = owned.links[i]
+                    link.wxyz, link.position = wxyz[i], position[i]
+
+    # ------------------------------------------------------------------ inside
+    def _offer_button(self, owned: _Owned) -> None:
+        self._clear_controls(owned)
+        gui, cid = owned.client.gui, owned.client.client_id
+        with owned.folder:
+            note = gui.add_markdown("Fork the class run and change it: only you see it.")
+            button = gui.add_button("Try it yourself")
+        self.gate.button(button, "Try it yourself", owner=cid)
+        button.on_click(lambda event: self._fork(owned, event))
+        owned.controls = [note, button]
+
+    def _fork(self, owned: _Owned, event: viser.GuiEvent) -> None:
+        if event.client is None or event.client.client_id != owned.client.client_id:
+            return
+        client = owned.client
+        with self._lock:
+            if owned.sandbox is not None:
+                return
+            if self._locked:
+                client.add_notification(
+                    "Class locked", "The presenter has locked the class.", color="yellow"
+                )
+                return
+            if self._pool is None:
+                self._pool = SandboxPool(self._workers, self.max_sandboxes, self._notice)
+            state = self.session.checkpoint()
+            try:
+                owned.sandbox = self._pool.fork(state)
+            except PoolFull as err:
+                client.add_notification("No room", str(err), color="yellow")
+                return
+            owned.scenario = state.scenario
+            self._shadow(owned)
+            self._sandbox_panel(owned)
+
+    def _sandbox_panel(self, owned: _Owned) -> None:
+        self._clear_controls(owned)
+        gui, cid = owned.client.gui, owned.client.client_id
+        sc = owned.scenario
+        assert sc is not None
+        controls: list[Any] = []
+        with owned.folder:
+            controls.append(gui.add_markdown("**Your own run**: these sliders move only it."))
+            for field, label, lo, hi, step in SANDBOX_SLIDERS:
+                value = shown_value(sc.value(field))
+                low, high = slider_range(field, lo, hi, value)
+                slider = gui.add_slider(label, min=low, max=high, step=step, initial_value=value)
+                self.gate.number(slider, label, *gd.PARAM_RANGES[field], owner=cid)
+                slider.on_update(self._changer(owned, field, slider))
+                controls.append(slider)
+            back = gui.add_button("Back to class")
+            self.gate.button(back, "Back to class", owner=cid)
+            back.on_click(lambda event: self._back(owned, event))
+            controls.append(back)
+        owned.controls = controls
+
+    def _changer(self, owned: _Owned, field: str, slider: Any) -> Any:
+        def change(event: viser.GuiEvent) -> None:
+            if event.client is None or event.client.client_id != owned.client.client_id:
+                return
+            with self._lock:
+                if owned.sandbox is None or owned.scenario is None or self._pool is None:
+                    return
+                changes = {field: scaled(owned.scenario.value(field), slider.value)}
+                try:
+                    owned.scenario = gd.with_changes(owned.scenario, **changes)
+                except gd.InvalidScenario as err:
+                    owned.client.add_notification("Not applied", str(err), color="red")
+                    return
+                self._pool.change(owned.sandbox, **changes)
+
+        return change
+
+    def _back(self, owned: _Owned, event: viser.GuiEvent) -> None:
+        if event.client is None or event.client.client_id != owned.client.client_id:
+            return
+        with self._lock:
+            self._end(owned)
+            self._offer_button(owned)
+
+    def _end(self, owned: _Owned) -> None:
+        if owned.sandbox is not None and self._pool is not None:
+            self._pool.drop(owned.sandbox)
+        owned.sandbox = None
+        owned.scenario = None
+        self._unshadow(owned)
+
+    def _shadow(self, owned: _Owned) -> None:
+        scene = owned.client.scene
+        owned.shadows = [
+            scene.add_frame(name, show_axes=False, visible=False) for name in HIDDEN_IN_SANDBOX
+        ]
+        names = self.scene.link_frame_names()
+        owned.links = [scene.add_frame(name, show_axes=False) for name in names]
+        owned.sent = SentPoses(len(names))
+        owned.shown_t = math.nan
+
+    def _unshadow(self, owned: _Owned) -> None:
+        for node in owned.shadows + owned.links:
+            node.remove()
+        owned.shadows, owned.links, owned.sent = [], [], None
+
+    def _clear_controls(self, owned: _Owned) -> None:
+        for handle in owned.controls:
+            self.gate.unregister(handle)
+            handle.remove()
+        owned.controls = []
+
+    def _notice(self, notice: Notice) -> None:
+        """A sandbox ended in its worker (diverged, failed, the worker died)."""
+        with self._lock:
+            for owned in self._owned.values():
+                if owned.sandbox == notice.sandbox:
+                    owned.sandbox = None
+                    self._unshadow(owned)
+                    self._offer_button(owned)
+                    owned.client.add_notification(
+                        f"Your run stopped: {notice.kind}",
+                        f"{notice.message}. Press Try it yourself to fork the class again.",
+                        color="red",
+                    )

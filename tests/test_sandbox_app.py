@@ -1,0 +1,104 @@
+"""Students' own experiments over the websocket: private, forked from the class, ended."""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+from test_classroom import PASSCODE, connect, present
+from tools.waits import free_port, wait_for
+
+from gyrodemo.app.server import serve
+
+
+@pytest.fixture(scope="module")
+def app():
+    app = serve(
+        host="127.0.0.1",
+        port=free_port(),
+        block=False,
+        print_status=False,
+        classroom=True,
+        passcode=PASSCODE,
+        urls=("http://192.0.2.7:8080",),
+    )
+    yield app
+    app.stop()
+
+
+def frames_named(c, prefix: str, since: int = 0) -> set[str]:
+    """Names of the scene frames ``c`` was sent (from its ``since``-th message on)."""
+    return {
+        m["name"]
+        for m in c.messages()[since:]
+        if m["type"] == "FrameMessage" and str(m.get("name", "")).startswith(prefix)
+    }
+
+
+def fork(app, c) -> int:
+    c.set_gui(c.uuid_of("Try it yourself"), True)
+    assert wait_for(lambda: app.classroom.sandboxes.sandbox_of(c.client_id) is not None, 30)
+    sid = app.classroom.sandboxes.sandbox_of(c.client_id)
+    assert wait_for(lambda: app.classroom.sandboxes.pool.latest(sid) is not None, 60)
+    return sid
+
+
+def test_a_sandbox_shadows_the_class_arm_for_its_owner_and_takes_only_its_sliders(app):
+    sandboxes = app.classroom.sandboxes
+    mine, other = connect(app), connect(app)
+    try:
+        class_k_pg = app.session.scenario.k_pg
+        assert wait_for(lambda: mine.uuid_of("Try it yourself") is not None)
+        seen = len(mine.messages()), len(other.messages())
+        sid = fork(app, mine)
+        # its owner got frames named like the class arm's links; the other viewer did not
+        links = set(app.scene.link_frame_names())
+        assert wait_for(lambda: links <= frames_named(mine, "/arm/", seen[0]))
+        assert not frames_named(other, "/arm/", seen[1]) & links
+        # a sandbox slider changes that sandbox only: not the class, not another sandbox
+        other_sid = fork(app, other)
+        slider = mine.uuid_of("My k_p^g gyro pos")
+        assert slider is not None and other.uuid_of("My k_p^g gyro pos") != slider
+        mine.set_gui(slider, 0.0)
+        owned = sandboxes._owned
+        assert wait_for(lambda: owned[mine.client_id].scenario.k_pg == 0.0)
+        time.sleep(0.3)
+        assert owned[other.client_id].scenario.k_pg == class_k_pg
+        assert app.session.scenario.k_pg == class_k_pg
+        # the other viewer replays my slider's uuid: not its control, nothing changes
+        other.set_gui(slider, 77.0)
+        time.sleep(0.3)
+        assert owned[mine.client_id].scenario.k_pg == 0.0
+        # the sandbox runs on in its worker
+        t = sandboxes.pool.latest(sid).t
+        assert wait_for(lambda: sandboxes.pool.latest(sid).t > t + 0.3)
+        # back to class: the sandbox ends; the other one runs on
+        mine.set_gui(mine.uuid_of("Back to class"), True)
+        assert wait_for(lambda: sandboxes.sandbox_of(mine.client_id) is None)
+        assert sandboxes.pool.sandboxes() == [other_sid]
+    finally:
+        mine.close()
+        other.close()
+    assert wait_for(lambda: not sandboxes.pool.sandboxes())  # gone with their viewers
+
+
+def test_lock_pauses_sandboxes_and_bring_back_ends_them(app):
+    sandboxes = app.classroom.sandboxes
+    presenter, a, b = present(app), connect(app), connect(app)
+    try:
+        sid_a, sid_b = fork(app, a), fork(app, b)
+        presenter.set_gui(presenter.uuid_of("Lock class"), True)
+        assert wait_for(lambda: sandboxes.pool.latest(sid_a).paused)
+        t = sandboxes.pool.latest(sid_a).t
+        time.sleep(0.5)
+        assert sandboxes.pool.latest(sid_a).t == t  # paused where it was
+        presenter.set_gui(presenter.uuid_of("Lock class"), False)
+        assert wait_for(lambda: sandboxes.pool.latest(sid_a).t > t + 0.2)  # resumes there
+        presenter.set_gui(presenter.uuid_of("Bring everyone back"), True)
+        assert wait_for(lambda: sandboxes.sandbox_of(a.client_id) is None)
+        assert sandboxes.sandbox_of(b.client_id) is None
+        assert sid_b not in sandboxes.pool.sandboxes()
+        assert a.uuid_of("Try it yourself") is not None  # and they may fork again
+    finally:
+        for c in (presenter, a, b):
+            c.close()
