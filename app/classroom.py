@@ -138,6 +138,7 @@ class Classroom:
         self.quiz_viewers = QuizViewers(server, gate, self.shared.quiz)
         self.sandboxes = Sandboxes(server, session, scene, gate, max_sandboxes)
         self.shared.bring_back = self.sandboxes.bring_back_all
+        self.shared.send_setup = self.sandboxes.send_class_setup
         self.panels: dict[int, Panel] = {}
         self._logins: dict[int, _Login] = {}
         self._here: set[int] = set()

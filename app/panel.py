@@ -153,6 +153,8 @@ class Shared:
     """The class's open question and its votes."""
     bring_back: Callable[[], None] = lambda: None
     """End every student's own experiment (set by the classroom)."""
+    send_setup: Callable[[], None] = lambda: None
+    """Re-fork every student's experiment from the class run (set by the classroom)."""
 
 
 @dataclasses.dataclass
@@ -432,6 +434,16 @@ def make_panel(
             def _(event: viser.GuiEvent) -> None:
                 if event.client is not None:
                     shared.bring_back()
+
+            send = gui.add_button(
+                "Send my setup to everyone", hint="Restart every student's run from this one"
+            )
+            gate.button(send, "Send my setup to everyone", owner=owner)
+
+            @send.on_click
+            def _(event: viser.GuiEvent) -> None:
+                if event.client is not None:
+                    shared.send_setup()
 
             panel.quiz = add_quiz_controls(gui, session, gate, shared.quiz, owner)
 

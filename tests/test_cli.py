@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import argparse
 import json
 
 import numpy as np
+import pytest
 
 from gyrodemo.cli import main
 
@@ -56,3 +58,14 @@ def test_bench_json_shape(tmp_path, capsys) -> None:
     data = json.loads(out.read_text())
     assert set(data["planar2"]) >= {"step_us", "floor_us"}
     assert data["planar2"]["step_us"] > 0 and data["planar2"]["floor_us"] > 0
+
+
+def test_serve_max_sandboxes_defaults_to_the_pools_default_and_is_checked():
+    from gyrodemo import cli
+    from gyrodemo.app.sandbox.pool import DEFAULT_MAX_SANDBOXES
+
+    assert cli.build_parser().parse_args(["serve"]).max_sandboxes == DEFAULT_MAX_SANDBOXES
+    assert cli.max_sandboxes("12") == 12
+    for bad in ("-1", "201", "many"):
+        with pytest.raises(argparse.ArgumentTypeError):
+            cli.max_sandboxes(bad)

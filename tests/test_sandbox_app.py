@@ -5,7 +5,7 @@ from __future__ import annotations
 import time
 
 import pytest
-from test_classroom import PASSCODE, connect, present
+from test_classroom import PASSCODE, connect, notices, present
 from tools.waits import free_port, wait_for
 
 from gyrodemo.app.server import serve
@@ -102,3 +102,22 @@ def test_lock_pauses_sandboxes_and_bring_back_ends_them(app):
     finally:
         for c in (presenter, a, b):
             c.close()
+
+
+def test_send_my_setup_reforks_every_sandbox_from_the_class(app):
+    sandboxes = app.classroom.sandboxes
+    presenter, a = present(app), connect(app)
+    try:
+        sid = fork(app, a)
+        a.set_gui(a.uuid_of("My k_p^g gyro pos"), 0.0)
+        owned = sandboxes._owned[a.client_id]
+        assert wait_for(lambda: owned.scenario.k_pg == 0.0)
+        presenter.set_gui(presenter.uuid_of("Send my setup to everyone"), True)
+        assert wait_for(lambda: sandboxes.sandbox_of(a.client_id) not in (None, sid))
+        assert owned.scenario.k_pg == app.session.scenario.k_pg != 0.0
+        new = sandboxes.sandbox_of(a.client_id)
+        assert wait_for(lambda: sandboxes.pool.latest(new) is not None, 30)
+        assert any("presenter's setup" in n for n in notices(a))
+    finally:
+        presenter.close()
+        a.close()

@@ -26,8 +26,9 @@ from gyrodemo.sim_state import SimState
 
 from . import protocol, worker
 
-DEFAULT_MAX_SANDBOXES = 24
-"""Sandboxes a pool takes by default (the capacity issue 13 targets on 2 cores)."""
+DEFAULT_MAX_SANDBOXES = 64
+"""Sandboxes a pool takes by default. The load test held 100 at a real-time factor of 0.99
+on this 2-core machine (`python -m tests.tools.loadtest --sandboxes 100`); 64 leaves room."""
 
 
 class PoolFull(RuntimeError):

@@ -11,8 +11,9 @@ into a sandbox of the :class:`~app.sandbox.pool.SandboxPool`. Only that viewer s
   for that viewer and checked again against the sandbox's own scenario before it is sent
   to the worker, and "Back to class", which drops the sandbox and its shadows.
 
-A presenter's "Bring everyone back" drops every sandbox; "Lock class" pauses them and
-takes their shadows away (the students see the class) until unlocked, when they resume
+A presenter's "Bring everyone back" drops every sandbox; "Send my setup to everyone"
+re-forks each from the class run as it is then; "Lock class" pauses them and takes their
+shadows away (the students see the class) until unlocked, when they resume
 where they were. A switch of the class to another arm ends every sandbox (the link frames
 it shadows are another arm's), with a notice. Poses go as the class arm's do: at the drawing rate,
 only the links that moved (:mod:`app.pose_deltas`).
@@ -132,6 +133,28 @@ class Sandboxes:
                     owned.client.add_notification(
                         "Back to class", "The presenter brought everyone back.", color="blue"
                     )
+
+    def send_class_setup(self) -> None:
+        """Re-fork every sandbox from the class run as it is now (the presenter's setup)."""
+        with self._lock:
+            if self._pool is None:
+                return
+            state = None
+            for owned in self._owned.values():
+                if owned.sandbox is None:
+                    continue
+                state = state or self.session.checkpoint()
+                self._pool.drop(owned.sandbox)
+                owned.sandbox = self._pool.fork(state)  # the place just freed
+                owned.scenario = state.scenario
+                owned.sent = SentPoses(len(owned.links))
+                owned.shown_t = math.nan
+                self._sandbox_panel(owned)
+                if self._locked:
+                    self._pool.pause(owned.sandbox)
+                owned.client.add_notification(
+                    "New setup", "Your run now starts from the presenter's setup.", color="blue"
+                )
 
     def set_locked(self, locked: bool) -> None:
         """Lock: pause every sandbox and show the class; unlock: resume where they were."""
