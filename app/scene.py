@@ -417,6 +417,49 @@ class _Gizmo:
     dragged_at: float = -1e9
 
 
+def goal_gizmo(
+    client: viser.ClientHandle,
+    snap: Snapshot,
+    on_goal: Callable[[np.ndarray, np.ndarray], None],
+) -> viser.TransformControlsHandle:
+    """A client-scoped goal gizmo at the snapshot's goal, shadowing the "/goal" marker.
+
+    A drag beyond the arm's reach is clamped onto it (and the gizmo moved there, to show
+    where the goal really is); ``on_goal`` gets the clamped position and the rotation.
+    """
+    planar = snap.robot.planar
+    kind = goal_kind(snap)
+    planar_pose = kind == "angle"
+    rot = kind != "none"
+    reach = snap.reach
+    free = (-1000.0, 1000.0)  # rotations
+    lim = [(float(c - 1.25 * reach.outer), float(c + 1.25 * reach.outer)) for c in reach.centre]
+    # planar pose: the z ring turns θ; the z arrow is pinned to the arm's plane
+    z_pin = (float(snap.goal[2]), float(snap.goal[2]))
+    handle = client.scene.add_transform_controls(
+        "/goal",
+        scale=gizmo_size(snap),
+        disable_rotations=not rot,
+        active_axes=(True, True, planar_pose or not planar),
+        depth_test=False,
+        translation_limits=(lim[0], lim[1], z_pin if planar else lim[2]),
+        rotation_limits=((0.0, 0.0), (0.0, 0.0), free) if planar_pose else (free, free, free),
+        position=snap.goal,
+        wxyz=wxyz_from_matrix(snap.goal_rotation),
+    )
+
+    @handle.on_update
+    def _(event: viser.TransformControlsEvent) -> None:
+        g = event.target
+        dragged = np.array(g.position, dtype=float)
+        goal = reach.clamp(dragged)
+        if np.linalg.norm(goal - dragged) > 1e-4:
+            g.position = goal
+        on_goal(goal, gd.rotations.matrix_from_wxyz(g.wxyz))
+
+    return handle
+
+
 class Scene:
     """Owns every scene node; :meth:`build` per robot, :meth:`draw` per frame.
 
@@ -632,39 +675,17 @@ class Scene:
             if self.gate is not None:
                 self.gate.unregister_gizmo("/goal", owner=client.client_id)
             return
-        planar = snap.robot.planar
-        kind = goal_kind(snap)
-        planar_pose = kind == "angle"
-        rot = kind != "none"
-        reach = snap.reach
-        free = (-1000.0, 1000.0)  # rotations
-        lim = [(float(c - 1.25 * reach.outer), float(c + 1.25 * reach.outer)) for c in reach.centre]
-        # planar pose: the z ring turns θ; the z arrow is pinned to the arm's plane
-        z_pin = (float(snap.goal[2]), float(snap.goal[2]))
-        handle = client.scene.add_transform_controls(
-            "/goal",
-            scale=gizmo_size(snap),
-            disable_rotations=not rot,
-            active_axes=(True, True, planar_pose or not planar),
-            depth_test=False,
-            translation_limits=(lim[0], lim[1], z_pin if planar else lim[2]),
-            rotation_limits=((0.0, 0.0), (0.0, 0.0), free) if planar_pose else (free, free, free),
-            position=snap.goal,
-            wxyz=wxyz_from_matrix(snap.goal_rotation),
-        )
+        gizmo: _Gizmo | None = None
+
+        def dragged(goal: np.ndarray, rotation: np.ndarray) -> None:
+            if gizmo is not None:
+                gizmo.dragged_at = time.monotonic()
+            self.on_goal(goal, rotation)
+
+        handle = goal_gizmo(client, snap, dragged)
         gizmo = _Gizmo(handle)
         if self.gate is not None:
-            self.gate.gizmo("/goal", reach.bound(), owner=client.client_id)
-
-        @handle.on_update
-        def _(event: viser.TransformControlsEvent) -> None:
-            gizmo.dragged_at = time.monotonic()
-            g = event.target
-            dragged = np.array(g.position, dtype=float)
-            goal = reach.clamp(dragged)
-            if np.linalg.norm(goal - dragged) > 1e-4:
-                g.position = goal  # show the presenter where the goal really is
-            self.on_goal(goal, gd.rotations.matrix_from_wxyz(g.wxyz))
+            self.gate.gizmo("/goal", snap.reach.bound(), owner=client.client_id)
 
         with self._gizmo_lock:
             if client.client_id in self._presenting:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import time
 
+import numpy as np
 import pytest
 from test_classroom import PASSCODE, connect, notices, present
 from tools.waits import free_port, wait_for
@@ -121,3 +122,26 @@ def test_send_my_setup_reforks_every_sandbox_from_the_class(app):
     finally:
         presenter.close()
         a.close()
+
+
+def test_a_sandbox_has_its_own_goal_gizmo_that_moves_only_its_goal(app):
+    sandboxes = app.classroom.sandboxes
+    mine, other = connect(app), connect(app)
+    try:
+        assert other.gizmo_owner() is None  # a viewer has no gizmo until it forks
+        sid = fork(app, mine)
+        assert wait_for(lambda: mine.gizmo_owner() is not None)
+        class_goal = app.session.latest().goal.copy()
+        target = (float(class_goal[0]) + 0.1, float(class_goal[1]) - 0.1, float(class_goal[2]))
+        other.move_gizmo("/goal", target)  # not its gizmo: nothing moves
+        mine.move_gizmo("/goal", target)
+        owned = sandboxes._owned[mine.client_id]
+        assert wait_for(lambda: owned.goal is not None and abs(owned.goal[0][0] - target[0]) < 1e-9)
+        # the sandbox's hand heads for its own goal; the class goal stays
+        assert wait_for(
+            lambda: np.linalg.norm(sandboxes.pool.latest(sid).ee - np.array(target)) < 0.02, 20
+        )
+        assert np.allclose(app.session.latest().goal, class_goal)
+    finally:
+        mine.close()
+        other.close()

@@ -96,9 +96,16 @@ class SandboxPool:
         """Change settings of one sandbox by flat name (values checked by the caller)."""
         self._to(sandbox, (protocol.CHANGE, sandbox, changes))
 
-    def set_goal(self, sandbox: int, position: Any, rotation: Any = None) -> None:
-        """Move one sandbox's goal (a checked position and optional rotation)."""
-        self._to(sandbox, (protocol.GOAL, sandbox, position, rotation))
+    def set_goal(
+        self,
+        sandbox: int,
+        position: Any,
+        rotation: Any = None,
+        axis: Any = None,
+        theta: float | None = None,
+    ) -> None:
+        """Move one sandbox's goal (checked values; None keeps the current one)."""
+        self._to(sandbox, (protocol.GOAL, sandbox, position, rotation, axis, theta))
 
     def pause(self, sandbox: int) -> None:
         """Stop stepping one sandbox; it keeps its state."""

@@ -20,8 +20,8 @@ FORK, CHANGE, GOAL, PAUSE, RESUME, DROP, STOP = (
     "drop",
     "stop",
 )
-"""Command verbs: fork(id, state), change(id, changes), goal(id, position, rotation),
-pause(id), resume(id), drop(id), stop()."""
+"""Command verbs: fork(id, state), change(id, changes), goal(id, position, rotation,
+axis, theta), pause(id), resume(id), drop(id), stop()."""
 
 
 @dataclasses.dataclass(frozen=True)

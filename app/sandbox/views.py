@@ -26,6 +26,7 @@ import math
 import threading
 from typing import Any
 
+import numpy as np
 import viser
 
 import gyrodemo as gd
@@ -34,7 +35,7 @@ from ..inbound import Gate
 from ..kinematics import LinkPoser
 from ..panel import scaled, shown_value, slider_range
 from ..pose_deltas import SentPoses
-from ..scene import Scene
+from ..scene import Scene, goal_gizmo, goal_matters
 from ..session import Session
 from .pool import DEFAULT_MAX_SANDBOXES, PoolFull, SandboxPool
 from .protocol import Notice
@@ -63,6 +64,8 @@ class _Owned:
     links: list[Any] = dataclasses.field(default_factory=list)
     sent: SentPoses | None = None
     shown_t: float = math.nan
+    goal: tuple[np.ndarray, np.ndarray] | None = None
+    """The sandbox's goal (position, rotation) as last dragged; None: the fork's."""
 
 
 class Sandboxes:
@@ -147,8 +150,10 @@ class Sandboxes:
                 self._pool.drop(owned.sandbox)
                 owned.sandbox = self._pool.fork(state)  # the place just freed
                 owned.scenario = state.scenario
-                owned.sent = SentPoses(len(owned.links))
-                owned.shown_t = math.nan
+                owned.goal = None
+                if not self._locked:
+                    self._unshadow(owned)
+                    self._shadow(owned)  # the gizmo back at the class's goal
                 self._sandbox_panel(owned)
                 if self._locked:
                     self._pool.pause(owned.sandbox)
@@ -312,10 +317,11 @@ class Sandboxes:
             self._pool.drop(owned.sandbox)
         owned.sandbox = None
         owned.scenario = None
+        owned.goal = None
         self._unshadow(owned)
 
     def _shadow(self, owned: _Owned) -> None:
-        scene = owned.client.scene
+        scene, cid = owned.client.scene, owned.client.client_id
         owned.shadows = [
             scene.add_frame(name, show_axes=False, visible=False) for name in HIDDEN_IN_SANDBOX
         ]
@@ -323,10 +329,34 @@ class Sandboxes:
         owned.links = [scene.add_frame(name, show_axes=False) for name in names]
         owned.sent = SentPoses(len(names))
         owned.shown_t = math.nan
+        snap = self.session.latest()
+        if goal_matters(snap.scenario):
+            # its own goal gizmo: shadows the class's "/goal" marker, drives only this run
+            if owned.goal is None:
+                owned.goal = (snap.goal.copy(), snap.goal_rotation.copy())
+            at = dataclasses.replace(snap, goal=owned.goal[0], goal_rotation=owned.goal[1])
+            owned.shadows.append(goal_gizmo(owned.client, at, self._goal_mover(owned)))
+            self.gate.gizmo("/goal", snap.reach.bound(), owner=cid)
+
+    def _goal_mover(self, owned: _Owned) -> Any:
+        def move(goal: np.ndarray, rotation: np.ndarray) -> None:
+            with self._lock:
+                sc, sid = owned.scenario, owned.sandbox
+                if sc is None or sid is None or self._pool is None:
+                    return
+                owned.goal = (goal.copy(), rotation.copy())
+                frame = gd.orientation_mode(sc.orientation).from_frame(rotation)
+                planar = self.session.latest().robot.planar
+                position = goal[:2] if planar else goal
+                self._pool.set_goal(sid, position, frame.rotation, frame.axis, frame.theta)
+
+        return move
 
     def _unshadow(self, owned: _Owned) -> None:
         for node in owned.shadows + owned.links:
             node.remove()
+        if owned.shadows:
+            self.gate.unregister_gizmo("/goal", owner=owned.client.client_id)
         owned.shadows, owned.links, owned.sent = [], [], None
 
     def _clear_controls(self, owned: _Owned) -> None:

@@ -103,7 +103,8 @@ def _apply(
         if verb == protocol.CHANGE:
             box.sim.apply_changes(**command[2])
         elif verb == protocol.GOAL:
-            box.sim.controller.set_goal(command[2], command[3])
+            position, rotation, axis, theta = command[2:6]
+            box.sim.controller.set_goal(position, rotation, axis, theta=theta)
         elif verb in (protocol.PAUSE, protocol.RESUME):
             box.paused = verb == protocol.PAUSE
             box.window[:] = [0.0, 0.0]
