@@ -24,6 +24,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import threading
+import time
 from typing import Any
 
 import numpy as np
@@ -47,6 +48,8 @@ SANDBOX_SLIDERS: tuple[tuple[str, str, float, float, float], ...] = (
     ("k_og", "My k_o^g gyro rot", 0.0, 100.0, 0.5),
 )
 """The sandbox panel's sliders: (field, label, low, high, step)."""
+STATUS_S = 0.25
+"""How often the sandbox panel's time line is refreshed."""
 HIDDEN_IN_SANDBOX = ("/ghost", "/trail", "/arrows")
 """Class nodes a sandbox's owner does not see (shadowed by hidden frames)."""
 
@@ -66,6 +69,9 @@ class _Owned:
     shown_t: float = math.nan
     goal: tuple[np.ndarray, np.ndarray] | None = None
     """The sandbox's goal (position, rotation) as last dragged; None: the fork's."""
+    status: Any = None
+    """The panel's line with the sandbox's own time and real-time factor."""
+    status_at: float = 0.0
 
 
 class Sandboxes:
@@ -227,6 +233,11 @@ class Sandboxes:
                 if frame is None or frame.t == owned.shown_t:
                     continue
                 owned.shown_t = frame.t
+                now = time.monotonic()
+                if owned.status is not None and now - owned.status_at >= STATUS_S:
+                    owned.status_at = now
+                    rtf = "–" if math.isnan(frame.rtf) else f"{frame.rtf:.2f}"
+                    owned.status.content = f"t = **{frame.t:.2f} s** · real-time factor {rtf}"
                 wxyz, position = self._poser.poses(frame.q)
                 for i in owned.sent.due(wxyz, position):
                     link = owned.links[i]
@@ -275,6 +286,8 @@ class Sandboxes:
         controls: list[Any] = []
         with owned.folder:
             controls.append(gui.add_markdown("**Your own run**: these sliders move only it."))
+            owned.status = gui.add_markdown("starting…")
+            controls.append(owned.status)
             for field, label, lo, hi, step in SANDBOX_SLIDERS:
                 value = shown_value(sc.value(field))
                 low, high = slider_range(field, lo, hi, value)
