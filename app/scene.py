@@ -838,12 +838,12 @@ class Scene:
             self._own_ghost = (snap.scenario, own)
         return own and ghost_duplicates_arm(snap)
 
-    def link_frame_names(self) -> list[str]:
-        """Scene names of the class arm's link frames, in LinkPoser's joint order.
+    def link_frame_names(self, which: str = "arm") -> list[str]:
+        """Scene names of the class arm's (or ghost's) link frames, in LinkPoser's order.
 
         A client-scoped frame of the same name shadows one for that client (a sandbox).
         """
-        return [frame.name for frame in self._frames["arm"]]
+        return [frame.name for frame in self._frames[which]]
 
     def _pose_arm(self, key: str, arm: ArmView) -> None:
         """Send the link frames that moved past the drawing's steps (pose_deltas)."""

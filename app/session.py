@@ -197,10 +197,10 @@ class Session:
         self.intent.change(**changes)
         return candidate
 
-    def checkpoint(self) -> SimState:
-        """The class run's whole state now, between two ticks (what a sandbox forks)."""
+    def checkpoint(self) -> tuple[SimState, SimState]:
+        """The class run's whole state now, between two ticks: (arm, ghost), as a fork takes."""
         with self._step_lock:
-            return self._main.sim.state()
+            return self._main.sim.state(), self._ghost.sim.state()
 
     def latest(self) -> Snapshot:
         """The most recent snapshot (never None once constructed)."""

@@ -54,8 +54,11 @@ def test_a_sandbox_shadows_the_class_arm_for_its_owner_and_takes_only_its_slider
         sid = fork(app, mine)
         # its owner got frames named like the class arm's links; the other viewer did not
         links = set(app.scene.link_frame_names())
+        ghost_links = set(app.scene.link_frame_names("ghost"))
         assert wait_for(lambda: links <= frames_named(mine, "/arm/", seen[0]))
+        assert wait_for(lambda: ghost_links <= frames_named(mine, "/ghost/", seen[0]))
         assert not frames_named(other, "/arm/", seen[1]) & links
+        assert sandboxes.pool.latest(sid).ghost_q is not None  # the sandbox has its ghost
         # a sandbox slider changes that sandbox only: not the class, not another sandbox
         other_sid = fork(app, other)
         slider = mine.uuid_of("My k_p^g gyro pos")

@@ -100,3 +100,17 @@ def test_a_killed_worker_takes_only_its_own_sandboxes(pool: SandboxPool) -> None
     assert wait_for(lambda: pool.latest(b).t > t + 0.5)  # the other one runs on
     again = pool.fork(state)  # on the replacement worker
     assert wait_for(lambda: pool.latest(again) is not None, timeout=60)
+
+
+def test_a_forked_ghost_continues_the_class_ghost_and_keeps_its_gains(pool: SandboxPool) -> None:
+    from gyrodemo.app.catalog import ghost_of
+
+    run = _class_run()
+    ghost = gd.Simulator(run.robot, ghost_of(run.scenario))
+    ghost.advance(run.step_count)
+    sid = pool.fork(run.state(), ghost.state())
+    assert wait_for(lambda: pool.latest(sid) is not None, timeout=60)
+    first = pool.latest(sid)
+    ghost.advance(round((first.t - run.t) / run.dt))
+    assert first.ghost_q is not None
+    assert np.allclose(first.ghost_q, ghost.q, rtol=0, atol=1e-9)

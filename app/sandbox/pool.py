@@ -72,8 +72,8 @@ class SandboxPool:
         self._reader.start()
 
     # ------------------------------------------------------------------ commands
-    def fork(self, state: SimState) -> int:
-        """A new sandbox continuing from ``state``; returns its id.
+    def fork(self, state: SimState, ghost: SimState | None = None) -> int:
+        """A new sandbox continuing from ``state`` (and its ghost from ``ghost``); its id.
 
         Raises:
             PoolFull: :attr:`max_sandboxes` sandboxes already run.
@@ -89,7 +89,7 @@ class SandboxPool:
             sid = next(self._ids)
             target.sandboxes.add(sid)
             self._where[sid] = target
-        self._send(target, (protocol.FORK, sid, state))
+        self._send(target, (protocol.FORK, sid, state, ghost))
         return sid
 
     def change(self, sandbox: int, **changes: Any) -> None:

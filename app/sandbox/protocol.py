@@ -20,8 +20,8 @@ FORK, CHANGE, GOAL, PAUSE, RESUME, DROP, STOP = (
     "drop",
     "stop",
 )
-"""Command verbs: fork(id, state), change(id, changes), goal(id, position, rotation,
-axis, theta), pause(id), resume(id), drop(id), stop()."""
+"""Command verbs: fork(id, state, ghost state or None), change(id, changes), goal(id,
+position, rotation, axis, theta), pause(id), resume(id), drop(id), stop()."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -35,6 +35,8 @@ class Frame:
     """Joint configuration."""
     ee: np.ndarray
     """End-effector position (3,)."""
+    ghost_q: np.ndarray | None
+    """The sandbox ghost's configuration (None: it has none)."""
     rtf: float
     """Real-time factor over the last second (NaN before a second has passed or paused)."""
     paused: bool

@@ -3,10 +3,10 @@
 A viewer's "Try it yourself" forks the class run as it is now (``Session.checkpoint``)
 into a sandbox of the :class:`~app.sandbox.pool.SandboxPool`. Only that viewer sees it:
 
-- its arm replaces the class arm by name. Client-scoped frames named like the class arm's
-  link frames shadow them for that client alone, so the class arm's meshes (already in the
-  browser) move with the sandbox and nothing heavy is sent again. The class ghost, trails
-  and arrows are shadowed by hidden frames: the sandbox draws its arm only.
+- its arm and its ghost replace the class ones by name. Client-scoped frames named like the
+  class arm's and ghost's link frames shadow them for that client alone, so the meshes
+  (already in the browser) move with the sandbox and nothing heavy is sent again. The class
+  trails and arrows are shadowed by hidden frames.
 - its panel (a client-scoped folder) has the gain sliders, each registered with the gate
   for that viewer and checked again against the sandbox's own scenario before it is sent
   to the worker, and "Back to class", which drops the sandbox and its shadows.
@@ -50,7 +50,7 @@ SANDBOX_SLIDERS: tuple[tuple[str, str, float, float, float], ...] = (
 """The sandbox panel's sliders: (field, label, low, high, step)."""
 STATUS_S = 0.25
 """How often the sandbox panel's time line is refreshed."""
-HIDDEN_IN_SANDBOX = ("/ghost", "/trail", "/arrows")
+HIDDEN_IN_SANDBOX = ("/trail", "/arrows")
 """Class nodes a sandbox's owner does not see (shadowed by hidden frames)."""
 
 
@@ -65,7 +65,9 @@ class _Owned:
     scenario: gd.Scenario | None = None
     shadows: list[Any] = dataclasses.field(default_factory=list)
     links: list[Any] = dataclasses.field(default_factory=list)
+    ghost_links: list[Any] = dataclasses.field(default_factory=list)
     sent: SentPoses | None = None
+    ghost_sent: SentPoses | None = None
     shown_t: float = math.nan
     goal: tuple[np.ndarray, np.ndarray] | None = None
     """The sandbox's goal (position, rotation) as last dragged; None: the fork's."""
@@ -148,14 +150,14 @@ class Sandboxes:
         with self._lock:
             if self._pool is None:
                 return
-            state = None
+            states = None
             for owned in self._owned.values():
                 if owned.sandbox is None:
                     continue
-                state = state or self.session.checkpoint()
+                states = states or self.session.checkpoint()
                 self._pool.drop(owned.sandbox)
-                owned.sandbox = self._pool.fork(state)  # the place just freed
-                owned.scenario = state.scenario
+                owned.sandbox = self._pool.fork(*states)  # the place just freed
+                owned.scenario = states[0].scenario
                 owned.goal = None
                 if not self._locked:
                     self._unshadow(owned)
@@ -238,10 +240,13 @@ class Sandboxes:
                     owned.status_at = now
                     rtf = "–" if math.isnan(frame.rtf) else f"{frame.rtf:.2f}"
                     owned.status.content = f"t = **{frame.t:.2f} s** · real-time factor {rtf}"
-                wxyz, position = self._poser.poses(frame.q)
-                for i in owned.sent.due(wxyz, position):
-                    link = owned.links[i]
-                    link.wxyz, link.position = wxyz[i], position[i]
+                arms = [(frame.q, owned.sent, owned.links)]
+                if frame.ghost_q is not None and owned.ghost_sent is not None:
+                    arms.append((frame.ghost_q, owned.ghost_sent, owned.ghost_links))
+                for q, sent, links in arms:
+                    wxyz, position = self._poser.poses(q)
+                    for i in sent.due(wxyz, position):
+                        links[i].wxyz, links[i].position = wxyz[i], position[i]
 
     # ------------------------------------------------------------------ inside
     def _offer_button(self, owned: _Owned) -> None:
@@ -268,9 +273,9 @@ class Sandboxes:
                 return
             if self._pool is None:
                 self._pool = SandboxPool(self._workers, self.max_sandboxes, self._notice)
-            state = self.session.checkpoint()
+            state, ghost = self.session.checkpoint()
             try:
-                owned.sandbox = self._pool.fork(state)
+                owned.sandbox = self._pool.fork(state, ghost)
             except PoolFull as err:
                 client.add_notification("No room", str(err), color="yellow")
                 return
@@ -338,9 +343,12 @@ class Sandboxes:
         owned.shadows = [
             scene.add_frame(name, show_axes=False, visible=False) for name in HIDDEN_IN_SANDBOX
         ]
-        names = self.scene.link_frame_names()
+        names = self.scene.link_frame_names("arm")
+        ghost_names = self.scene.link_frame_names("ghost")
         owned.links = [scene.add_frame(name, show_axes=False) for name in names]
+        owned.ghost_links = [scene.add_frame(name, show_axes=False) for name in ghost_names]
         owned.sent = SentPoses(len(names))
+        owned.ghost_sent = SentPoses(len(ghost_names))
         owned.shown_t = math.nan
         snap = self.session.latest()
         if goal_matters(snap.scenario):
@@ -366,11 +374,12 @@ class Sandboxes:
         return move
 
     def _unshadow(self, owned: _Owned) -> None:
-        for node in owned.shadows + owned.links:
+        for node in owned.shadows + owned.links + owned.ghost_links:
             node.remove()
         if owned.shadows:
             self.gate.unregister_gizmo("/goal", owner=owned.client.client_id)
-        owned.shadows, owned.links, owned.sent = [], [], None
+        owned.shadows, owned.links, owned.ghost_links = [], [], []
+        owned.sent = owned.ghost_sent = None
 
     def _clear_controls(self, owned: _Owned) -> None:
         for handle in owned.controls:

@@ -1,6 +1,7 @@
 """A sandbox worker process: steps its sandboxes in real time and publishes their frames.
 
-Each sandbox is a :class:`gyrodemo.Simulator` restored from the class run's checkpoint. The
+Each sandbox is a :class:`gyrodemo.Simulator` restored from the class run's checkpoint, with
+its ghost (the same run without gyroscopic forces) restored from the class ghost's. The
 loop ticks every :data:`TICK_S`: it applies the commands waiting on the pipe, advances each
 running sandbox by the wall time since its last tick (at most :data:`MAX_CATCH_UP_S` at
 once, so a stalled worker slows its sandboxes rather than freezing them), and sends each
@@ -18,6 +19,7 @@ from typing import Any
 import gyrodemo as gd
 from gyrodemo.sim_state import SimState
 
+from ..catalog import ghost_changes
 from . import protocol
 
 TICK_S = 1.0 / 100.0
@@ -29,6 +31,8 @@ RTF_WINDOW_S = 1.0
 @dataclasses.dataclass
 class _Sandbox:
     sim: gd.Simulator
+    ghost: gd.Simulator | None = None
+    """The same run with its gyroscopic gains zero, stepped alongside (or none)."""
     paused: bool = False
     owed_s: float = 0.0
     """Wall time not yet simulated (less than a step)."""
@@ -62,7 +66,9 @@ def run(conn: Connection) -> None:
             for sid, box in boxes.items():
                 sim = box.sim
                 ee = sim.controller.robot.ee_placement(sim.q).translation
-                conn.send(protocol.Frame(sid, sim.t, sim.q.copy(), ee, box.rtf, box.paused))
+                ghost_q = None if box.ghost is None else box.ghost.q.copy()
+                frame = protocol.Frame(sid, sim.t, sim.q.copy(), ee, ghost_q, box.rtf, box.paused)
+                conn.send(frame)
         time.sleep(max(0.0, TICK_S - (time.perf_counter() - now)))
 
 
@@ -75,6 +81,8 @@ def _advance(
     box.owed_s -= steps * sim.dt
     try:
         sim.advance(steps)
+        if box.ghost is not None:
+            box.ghost.advance(steps)
     except gd.SimulationDiverged as err:
         del boxes[sid]
         conn.send(protocol.Notice(sid, "diverged", str(err)))
@@ -95,16 +103,23 @@ def _apply(
     verb, sid = command[0], command[1]
     try:
         if verb == protocol.FORK:
-            boxes[sid] = _Sandbox(_fork(robots, command[2]))
+            state, ghost = command[2], command[3]
+            boxes[sid] = _Sandbox(
+                _fork(robots, state), None if ghost is None else _fork(robots, ghost)
+            )
             return
         box = boxes.get(sid)
         if box is None:
             return  # dropped or diverged meanwhile
         if verb == protocol.CHANGE:
             box.sim.apply_changes(**command[2])
+            if box.ghost is not None:
+                box.ghost.apply_changes(**ghost_changes(command[2]))  # its k^g stay zero
         elif verb == protocol.GOAL:
             position, rotation, axis, theta = command[2:6]
-            box.sim.controller.set_goal(position, rotation, axis, theta=theta)
+            for sim in (box.sim, box.ghost):
+                if sim is not None:
+                    sim.controller.set_goal(position, rotation, axis, theta=theta)
         elif verb in (protocol.PAUSE, protocol.RESUME):
             box.paused = verb == protocol.PAUSE
             box.window[:] = [0.0, 0.0]
