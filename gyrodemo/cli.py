@@ -291,9 +291,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--max-sandboxes",
         type=max_sandboxes,
-        default=64,  # app.sandbox.pool.DEFAULT_MAX_SANDBOXES (a test checks they agree)
+        default=40,  # app.sandbox.pool.DEFAULT_MAX_SANDBOXES (a test checks they agree)
         metavar="N",
-        help="most students' own experiments at once (--classroom; default 64, 0 for none)",
+        help="most students' own experiments at once (--classroom; default 40, 0 for none)",
     )
     p.set_defaults(func=_cmd_serve)
 

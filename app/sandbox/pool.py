@@ -26,9 +26,11 @@ from gyrodemo.sim_state import SimState
 
 from . import protocol, worker
 
-DEFAULT_MAX_SANDBOXES = 64
-"""Sandboxes a pool takes by default. The load test held 100 at a real-time factor of 0.99
-on this 2-core machine (`python -m tests.tools.loadtest --sandboxes 100`); 64 leaves room."""
+DEFAULT_MAX_SANDBOXES = 40
+"""Sandboxes a pool takes by default. Each viewer forking a wam7 sandbox (arm and ghost),
+the load test held 48 on this 2-core machine (class run 0.979, sandboxes 0.999 at the
+lowest) and not 64 (sandboxes 0.83): `python -m tests.tools.loadtest --sandboxes N`. 40
+leaves room."""
 
 
 class PoolFull(RuntimeError):
