@@ -41,6 +41,7 @@ def fork(app, c) -> int:
     assert wait_for(lambda: app.classroom.sandboxes.sandbox_of(c.client_id) is not None, 30)
     sid = app.classroom.sandboxes.sandbox_of(c.client_id)
     assert wait_for(lambda: app.classroom.sandboxes.pool.latest(sid) is not None, 60)
+    assert wait_for(lambda: c.uuid_of("Back to class") is not None)  # its panel arrived
     return sid
 
 
@@ -121,7 +122,7 @@ def test_send_my_setup_reforks_every_sandbox_from_the_class(app):
         assert owned.scenario.k_pg == app.session.scenario.k_pg != 0.0
         new = sandboxes.sandbox_of(a.client_id)
         assert wait_for(lambda: sandboxes.pool.latest(new) is not None, 30)
-        assert any("presenter's setup" in n for n in notices(a))
+        assert wait_for(lambda: any("presenter's setup" in n for n in notices(a)))
     finally:
         presenter.close()
         a.close()
