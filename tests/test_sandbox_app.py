@@ -149,3 +149,33 @@ def test_a_sandbox_has_its_own_goal_gizmo_that_moves_only_its_goal(app):
     finally:
         mine.close()
         other.close()
+
+
+def test_a_killed_worker_tells_its_students_and_leaves_the_rest_running(app):
+    import os
+    import signal
+
+    sandboxes = app.classroom.sandboxes
+    a, b = connect(app), connect(app)
+    try:
+        sid_a, sid_b = fork(app, a), fork(app, b)
+        pool = sandboxes.pool
+        if pool.worker_of(sid_a) == pool.worker_of(sid_b):
+            pytest.skip("both sandboxes landed on one worker (a one-core machine)")
+        t_class = app.session.latest().t
+        os.kill(pool.worker_of(sid_a), signal.SIGKILL)
+        assert wait_for(lambda: any("worker died" in n for n in titles(a)), 15)
+        assert sandboxes.sandbox_of(a.client_id) is None
+        assert wait_for(lambda: a.uuid_of("Try it yourself") is not None)  # may fork again
+        assert not any("worker died" in n for n in titles(b))
+        t = pool.latest(sid_b).t
+        assert wait_for(lambda: pool.latest(sid_b).t > t + 0.3)  # the other one runs on
+        assert wait_for(lambda: app.session.latest().t > t_class + 0.3)  # and the class
+        fork(app, a)  # on the replacement worker
+    finally:
+        a.close()
+        b.close()
+
+
+def titles(c) -> list[str]:
+    return [m["props"]["title"] for m in c.messages() if m["type"] == "NotificationShowMessage"]
