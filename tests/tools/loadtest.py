@@ -40,6 +40,27 @@ def _cpu_s(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
+def _children_cpu_s(pid: int) -> float:
+    """CPU seconds so far of the live child processes of ``pid`` (the sandbox workers)."""
+    total = 0.0
+    try:
+        tasks = os.listdir(f"/proc/{pid}/task")
+    except OSError:
+        return 0.0
+    for task in tasks:
+        try:
+            with open(f"/proc/{pid}/task/{task}/children") as f:
+                children = [int(c) for c in f.read().split()]
+        except OSError:
+            continue
+        for child in children:
+            try:
+                total += _cpu_s(child)
+            except OSError:
+                pass
+    return total
+
+
 async def _watchers(
     url: str, n: int, seconds: float, counts: list[int], press: str | None = None
 ) -> None:
@@ -85,6 +106,7 @@ def run(
         press = "Try it yourself" if sandboxes else None
         asyncio.run(_watchers(f"ws://127.0.0.1:{port}", clients, seconds, counts, press))
         wall, cpu = time.monotonic() - t0, _cpu_s(proc.pid) - cpu0
+        workers_cpu = _children_cpu_s(proc.pid)  # sandbox workers start with the first fork
     finally:
         proc.terminate()
         proc.wait(10)
@@ -111,6 +133,7 @@ def run(
             "samples": len(sandbox_rtfs),
             "mbytes_per_client_per_s": sum(counts) / max(1, len(counts)) / wall / 1e6,
             "server_cpu_percent": 100.0 * cpu / wall,
+            "workers_cpu_percent": 100.0 * workers_cpu / wall,
         }
     return {
         "clients": clients,
