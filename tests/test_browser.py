@@ -229,12 +229,11 @@ def test_the_3d_view_keeps_most_of_a_projector_or_tablet_screen(width, height):
         app.stop()
 
 
-def test_a_question_asked_in_one_browser_is_answered_in_another(tmp_path):
-    sync_api = pytest.importorskip("playwright.sync_api")
-    from gyrodemo.app.lessons import lesson_for
+def serve_classroom():
+    """A classroom app on loopback with the passcode the browser tests type."""
     from gyrodemo.app.server import serve
 
-    app = serve(
+    return serve(
         host="127.0.0.1",
         port=free_port(),
         block=False,
@@ -243,27 +242,41 @@ def test_a_question_asked_in_one_browser_is_answered_in_another(tmp_path):
         passcode="correct-horse",
         urls=("http://192.0.2.7:8080",),
     )
+
+
+def button(page, text: str):
+    """The visible buttons reading exactly ``text``."""
+    return page.locator("button:visible").filter(has_text=re.compile(f"^{re.escape(text)}$"))
+
+
+def presenter_and_viewer(browser, app):
+    """(presenter at 1600x900, viewer at 1280x720) pages; the presenter typed the passcode."""
+    viewer = browser.new_context(viewport={"width": 1280, "height": 720}).new_page()
+    presenter = browser.new_context(viewport={"width": 1600, "height": 900}).new_page()
+    for page in (viewer, presenter):
+        page.goto(app.url)
+        page.wait_for_selector("canvas", timeout=60_000)
+        page.get_by_text("Presenter", exact=True).first.wait_for(timeout=60_000)
+    presenter.get_by_text("Presenter", exact=True).first.evaluate("e => e.click()")
+    row = presenter.get_by_text("Passcode", exact=True).first.locator(
+        "xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]"
+    )
+    row.locator("input").first.fill("correct-horse")
+    button(presenter, "Present").first.evaluate("e => e.click()")
+    return presenter, viewer
+
+
+def test_a_question_asked_in_one_browser_is_answered_in_another(tmp_path):
+    sync_api = pytest.importorskip("playwright.sync_api")
+    from gyrodemo.app.lessons import lesson_for
+
+    app = serve_classroom()
     question = lesson_for(app.session.scenario.name).questions[0]
     right = question.answers[question.correct]
-
-    def button(page, text: str):
-        return page.locator("button:visible").filter(has_text=re.compile(f"^{re.escape(text)}$"))
-
     try:
         with sync_api.sync_playwright() as p:
             browser = launch(p)
-            viewer = browser.new_context(viewport={"width": 1280, "height": 720}).new_page()
-            presenter = browser.new_context(viewport={"width": 1600, "height": 900}).new_page()
-            for page in (viewer, presenter):
-                page.goto(app.url)
-                page.wait_for_selector("canvas", timeout=60_000)
-                page.get_by_text("Presenter", exact=True).first.wait_for(timeout=60_000)
-            presenter.get_by_text("Presenter", exact=True).first.evaluate("e => e.click()")
-            row = presenter.get_by_text("Passcode", exact=True).first.locator(
-                "xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]"
-            )
-            row.locator("input").first.fill("correct-horse")
-            button(presenter, "Present").first.evaluate("e => e.click()")
+            presenter, viewer = presenter_and_viewer(browser, app)
             button(presenter, "Ask the class").first.wait_for(timeout=30_000)
 
             button(presenter, "Ask the class").first.evaluate("e => e.click()")
@@ -300,36 +313,11 @@ def test_a_students_own_run_changes_nothing_on_the_presenters_screen(tmp_path):
     sync_api = pytest.importorskip("playwright.sync_api")
     from PIL import Image, ImageChops
 
-    from gyrodemo.app.server import serve
-
-    app = serve(
-        host="127.0.0.1",
-        port=free_port(),
-        block=False,
-        print_status=False,
-        classroom=True,
-        passcode="correct-horse",
-        urls=("http://192.0.2.7:8080",),
-    )
-
-    def button(page, text: str):
-        return page.locator("button:visible").filter(has_text=re.compile(f"^{re.escape(text)}$"))
-
+    app = serve_classroom()
     try:
         with sync_api.sync_playwright() as p:
             browser = launch(p)
-            viewer = browser.new_context(viewport={"width": 1280, "height": 720}).new_page()
-            presenter = browser.new_context(viewport={"width": 1600, "height": 900}).new_page()
-            for page in (viewer, presenter):
-                page.goto(app.url)
-                page.wait_for_selector("canvas", timeout=60_000)
-                page.get_by_text("Presenter", exact=True).first.wait_for(timeout=60_000)
-            presenter.get_by_text("Presenter", exact=True).first.evaluate("e => e.click()")
-            row = presenter.get_by_text("Passcode", exact=True).first.locator(
-                "xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]"
-            )
-            row.locator("input").first.fill("correct-horse")
-            button(presenter, "Present").first.evaluate("e => e.click()")
+            presenter, viewer = presenter_and_viewer(browser, app)
             button(presenter, "Pause").first.wait_for(timeout=30_000)
             button(presenter, "Pause").first.evaluate("e => e.click()")  # a still class run
             assert wait_for(lambda: app.session.latest().paused)

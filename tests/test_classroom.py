@@ -17,9 +17,9 @@ from gyrodemo.app.server import App, serve
 PASSCODE = "correct-horse"
 
 
-@pytest.fixture(scope="module")
-def app():
-    app = serve(
+def serve_classroom() -> App:
+    """A classroom app on loopback, its passcode :data:`PASSCODE`."""
+    return serve(
         host="127.0.0.1",
         port=free_port(),
         block=False,
@@ -28,6 +28,11 @@ def app():
         passcode=PASSCODE,
         urls=("http://192.0.2.7:8080",),
     )
+
+
+@pytest.fixture(scope="module")
+def app():
+    app = serve_classroom()
     yield app
     app.stop()
 

@@ -5,25 +5,16 @@ from __future__ import annotations
 import time
 
 import pytest
-from test_classroom import PASSCODE, connect, notices, present
-from tools.waits import free_port, wait_for
+from test_classroom import connect, notices, present, serve_classroom
+from tools.waits import wait_for
 
 from gyrodemo.app.lessons import lesson_for
 from gyrodemo.app.quiz import Quiz
-from gyrodemo.app.server import serve
 
 
 @pytest.fixture
 def app():
-    app = serve(
-        host="127.0.0.1",
-        port=free_port(),
-        block=False,
-        print_status=False,
-        classroom=True,
-        passcode=PASSCODE,
-        urls=("http://192.0.2.7:8080",),
-    )
+    app = serve_classroom()
     yield app
     app.stop()
 
