@@ -19,6 +19,7 @@ import dataclasses
 import socket
 import threading
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 import segno
@@ -114,6 +115,8 @@ class Classroom:
         roles: Who presents; the passcode.
         urls: Where students open the app (shown in the join panel, classroom only).
         max_sandboxes: Most students' own experiments at once (classroom only).
+        plots_tab: The class's plot tab, where a student's own charts go.
+        class_status: The class's status line (hidden for a student watching their own run).
 
     """
 
@@ -126,6 +129,8 @@ class Classroom:
         roles: Roles,
         urls: Sequence[str] = (),
         max_sandboxes: int = DEFAULT_MAX_SANDBOXES,
+        plots_tab: Any = None,
+        class_status: Any = None,
     ) -> None:
         self.server, self.session, self.gate, self.scene, self.roles = (
             server,
@@ -136,7 +141,15 @@ class Classroom:
         )
         self.shared = Shared()
         self.quiz_viewers = QuizViewers(server, gate, self.shared.quiz)
-        self.sandboxes = Sandboxes(server, session, scene, gate, max_sandboxes)
+        self.sandboxes = Sandboxes(
+            server,
+            session,
+            scene,
+            gate,
+            max_sandboxes,
+            plots_tab=plots_tab,
+            class_status=class_status,
+        )
         self.shared.bring_back = self.sandboxes.bring_back_all
         self.shared.send_setup = self.sandboxes.send_class_setup
         self.panels: dict[int, Panel] = {}

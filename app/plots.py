@@ -118,12 +118,17 @@ Y_SCALES: dict[str, dict[str, Any]] = {
 """y scales that are not autoscaled to the data (uPlot scale options)."""
 
 
-def charts_for(snap: Snapshot) -> dict[str, tuple[str, list[Series]]]:
-    """The charts of the snapshot's law, with one torque (and, joint law, velocity) per joint."""
-    nv = snap.robot.nv
-    joint = snap.scenario.law == "joint"
+def charts_for(sc: gd.Scenario, nv: int) -> dict[str, tuple[str, list[Series]]]:
+    """The charts of a scenario's law, with one torque (and, joint law, velocity) per joint.
+
+    Args:
+        sc: The scenario run.
+        nv: The arm's joint count.
+
+    """
+    joint = sc.law == "joint"
     charts = dict(JOINT_CHARTS if joint else CHARTS)
-    first = len(probe.columns(snap.scenario.law))  # the per-joint columns follow the named
+    first = len(probe.columns(sc.law))  # the per-joint columns follow the named
     charts["torque"] = (
         "Joint torques",
         [(f"τ{i + 1}", first + i, TORQUE_COLORS[i % 7]) for i in range(nv)],
@@ -133,10 +138,10 @@ def charts_for(snap: Snapshot) -> dict[str, tuple[str, list[Series]]]:
             "Joint velocities q̇",
             [(f"q̇{i + 1}", first + nv + i, TORQUE_COLORS[i % 7]) for i in range(nv)],
         )
-    if joint and "theta_min_deg" not in snap.scenario.thesis:  # no band to show
+    if joint and "theta_min_deg" not in sc.thesis:  # no band to show
         title, series = charts["theta"]
         charts["theta"] = (title, [s for s in series if not str(s[1]).startswith("band")])
-    if not joint and gd.orientation_mode(snap.scenario.orientation).goal_kind == "none":
+    if not joint and gd.orientation_mode(sc.orientation).goal_kind == "none":
         del charts["orientation"]
     return charts
 
@@ -203,6 +208,7 @@ def axes_for(font_px: int) -> tuple[up.Axis, up.Axis]:
 
 
 LEGEND_EVERY_S = 0.5
+"""The latest values under each chart are refreshed this often."""
 
 PLOT_POINTS = 100
 """Samples each chart draws of its window (at most; the window holds up to 300 rows, 10 s
@@ -216,74 +222,55 @@ def thinned(rows: np.ndarray, points: int = PLOT_POINTS) -> np.ndarray:
     return rows[(len(rows) - 1) % step :: step]
 
 
-"""The latest values under each chart are refreshed this often."""
+class Charts:
+    """One run's live charts and their legends, added to the GUI container in context.
 
+    Used for the class run (server-scoped, every viewer) and for a student's sandbox
+    (client-scoped: ``gui`` is that client's, nested in the class's plot tab).
 
-class Plots:
-    """The plot panel (live plots, lesson); :meth:`build` per run, :meth:`update` at 10 Hz."""
+    Args:
+        gui: The GUI the charts are added to (``server.gui`` or ``client.gui``).
+        sc: The run's scenario (its law decides the charts, :func:`charts_for`).
+        nv: The arm's joint count.
 
-    def __init__(self, server: viser.ViserServer):
-        self.server = server
+    """
+
+    def __init__(self, gui: viser.GuiApi, sc: gd.Scenario, nv: int):
+        self.law = sc.law
+        self.charts = charts_for(sc, nv)
+        self.units = {key: 0 for key in self.charts}
         self.handles: dict[str, viser.GuiUplotHandle] = {}
         self.legends: dict[str, viser.GuiHtmlHandle] = {}
-        self.charts: dict[str, tuple[str, list[Series]]] = {}
-        self.units: dict[str, int] = {}
-        self.folder: viser.GuiFolderHandle | None = None
         self._legends_at = 0.0
-        # plots and lesson beside the 3-D view, both visible at once: the lesson asks to
-        # compare curves while reading. Side by side: a left column, plots above the
-        # lesson; app.views re-docks both per client for narrow screens.
-        self.side = server.gui.add_panel()
-        self.tab_plots = self.side.add_tab("Live plots", viser.Icon.CHART_LINE)
-        self.lesson_panel = server.gui.add_panel()
-        self.tab_lesson = self.lesson_panel.add_tab("Lesson", viser.Icon.SCHOOL)
-        self.side.dock_left()
-        self.side.set_width(460)
-        self.lesson_panel.dock_below(self.side)
-        with self.tab_lesson:
-            self.lesson = server.gui.add_html("")
-            """The lesson (:func:`gyrodemo.app.lessons.html`): text, typeset equations, steps."""
+        for key, (title, series) in self.charts.items():
+            if key == "energy":
+                title = energy_title(sc)
+            empty = tuple(np.zeros(2) for _ in range(len(series) + 1))
+            self.handles[key] = gui.add_uplot(
+                data=empty,
+                series=(
+                    up.Series(label="t [s]"),
+                    *(up.Series(label=s[0], stroke=s[2], width=2) for s in series),
+                ),
+                title=title,
+                scales={
+                    "x": up.Scale(time=False, auto=True),
+                    **({"y": cast(up.Scale, Y_SCALES[key])} if key in Y_SCALES else {}),
+                },
+                axes=axes_for(AXIS_FONT_PX),  # no legend: see legend_html
+                legend=up.Legend(show=False),
+                aspect=3.0,
+                padding=(12, 24, 0, 0),  # room above the top tick label
+            )
+            self.legends[key] = gui.add_html(
+                legend_html(series, [math.nan] * len(series), UNITS[key][0][0], AXIS_FONT_PX)
+            )
 
-    def build(self, snap: Snapshot) -> None:
-        """(Re)create the charts for the snapshot's robot and law."""
-        if self.folder is not None:
-            self.folder.remove()
-        self.handles, self.legends = {}, {}
-        self.charts = charts_for(snap)
-        self.units = {key: 0 for key in self.charts}
-        with self.tab_plots, self.server.gui.add_folder("Live plots") as folder:
-            self.folder = folder
-            for key, (title, series) in self.charts.items():
-                if key == "energy":
-                    title = energy_title(snap.scenario)
-                empty = tuple(np.zeros(2) for _ in range(len(series) + 1))
-                self.handles[key] = self.server.gui.add_uplot(
-                    data=empty,
-                    series=(
-                        up.Series(label="t [s]"),
-                        *(up.Series(label=s[0], stroke=s[2], width=2) for s in series),
-                    ),
-                    title=title,
-                    scales={
-                        "x": up.Scale(time=False, auto=True),
-                        **({"y": cast(up.Scale, Y_SCALES[key])} if key in Y_SCALES else {}),
-                    },
-                    axes=axes_for(AXIS_FONT_PX),  # no legend: see legend_html
-                    legend=up.Legend(show=False),
-                    aspect=3.0,
-                    padding=(12, 24, 0, 0),  # room above the top tick label
-                )
-                self.legends[key] = self.server.gui.add_html(
-                    legend_html(series, [math.nan] * len(series), UNITS[key][0][0], AXIS_FONT_PX)
-                )
-
-    def update(self, snap: Snapshot) -> None:
-        """Send the rolling window to every chart; the latest values to the legends."""
-        rows = snap.plots
-        if len(rows) < 2 or not self.charts:
+    def update(self, rows: np.ndarray) -> None:
+        """Send the rolling window ``rows`` (plot rows, :mod:`app.probe`) to every chart."""
+        if len(rows) < 2:
             return
-        names = probe.columns(snap.scenario.law)
-        col = {name: i for i, name in enumerate(names)}
+        col = {name: i for i, name in enumerate(probe.columns(self.law))}
         drawn = thinned(rows)
         t = drawn[:, col["t"]].astype(np.float32)
         now = time.monotonic()
@@ -306,3 +293,43 @@ class Plots:
                 content = legend_html(series, latest, units[k][0], AXIS_FONT_PX, peak * units[k][1])
                 if self.legends[key].content != content:
                     self.legends[key].content = content
+
+
+class Plots:
+    """The plot panel (live plots, lesson); :meth:`build` per run, :meth:`update` at 5 Hz."""
+
+    def __init__(self, server: viser.ViserServer):
+        self.server = server
+        self.charts: Charts | None = None
+        self.folder: viser.GuiFolderHandle | None = None
+        # plots and lesson beside the 3-D view, both visible at once: the lesson asks to
+        # compare curves while reading. Side by side: a left column, plots above the
+        # lesson; app.views re-docks both per client for narrow screens.
+        self.side = server.gui.add_panel()
+        self.tab_plots = self.side.add_tab("Live plots", viser.Icon.CHART_LINE)
+        self.lesson_panel = server.gui.add_panel()
+        self.tab_lesson = self.lesson_panel.add_tab("Lesson", viser.Icon.SCHOOL)
+        self.side.dock_left()
+        self.side.set_width(460)
+        self.lesson_panel.dock_below(self.side)
+        with self.tab_lesson:
+            self.lesson = server.gui.add_html("")
+            """The lesson (:func:`gyrodemo.app.lessons.html`): text, typeset equations, steps."""
+
+    @property
+    def handles(self) -> dict[str, viser.GuiUplotHandle]:
+        """The class run's charts by key (empty before the first build)."""
+        return {} if self.charts is None else self.charts.handles
+
+    def build(self, snap: Snapshot) -> None:
+        """(Re)create the charts for the snapshot's robot and law."""
+        if self.folder is not None:
+            self.folder.remove()
+        with self.tab_plots, self.server.gui.add_folder("Live plots", order=0.0) as folder:
+            self.folder = folder
+            self.charts = Charts(self.server.gui, snap.scenario, snap.robot.nv)
+
+    def update(self, snap: Snapshot) -> None:
+        """Send the rolling window to every chart; the latest values to the legends."""
+        if self.charts is not None:
+            self.charts.update(snap.plots)

@@ -135,6 +135,8 @@ class App:
                     if t0 - last_plot >= PLOT_S:
                         last_plot = t0
                         self.plots.update(snap)
+                        if self.roles.classroom:
+                            self.classroom.sandboxes.update_plots()
                 if t0 - last_status >= STATUS_S:
                     last_status = t0
                     viewers = self.classroom.viewers() if self.roles.classroom else None
@@ -220,11 +222,21 @@ def serve(
         session = Session(sc, notify=notify)
         scene = Scene(server, on_goal=session.intent.set_goal, gate=gate)
         readout = Readout.build(server)
-        room = Classroom(server, session, gate, scene, roles, urls, max_sandboxes)
+        plots = Plots(server)
+        room = Classroom(
+            server,
+            session,
+            gate,
+            scene,
+            roles,
+            urls,
+            max_sandboxes,
+            plots_tab=plots.tab_plots,
+            class_status=readout.status,
+        )
     except Exception:
         server.stop()
         raise
-    plots = Plots(server)
     views = Views(
         server,
         gate,

@@ -301,3 +301,13 @@ def set_props_for(server: viser.ViserServer, client_id: int, handle: Any, **prop
     only for props the server never changes afterwards. False if the client left.
     """
     return send_to(server, client_id, _messages.GuiUpdateMessage(handle_uuid(handle), props))
+
+
+def remove_once(handle: Any) -> None:
+    """Remove a GUI element unless viser already has.
+
+    A client's element nested in a server container is removed by viser itself when its
+    client disconnects (viser 1.1 tombstones it), and removing it again warns.
+    """
+    if not getattr(handle._impl, "removed", False):
+        handle.remove()

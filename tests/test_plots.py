@@ -24,7 +24,7 @@ def test_every_scenario_plots_finite_data_in_every_chart(name):
     assert not session.errors, session.errors[-1]
     assert len(snap.plots) >= 10
     assert snap.plots.shape[1] == probe.row_width(snap.scenario.law, snap.robot.nv)
-    charts = charts_for(snap)
+    charts = charts_for(snap.scenario, snap.robot.nv)
     for key, (_, series) in charts.items():
         ys = _chart_columns(snap, series)
         # a series may start as nan (nothing controlled yet) but must then carry data
@@ -38,7 +38,7 @@ def test_every_scenario_plots_finite_data_in_every_chart(name):
 def test_the_joint_law_plots_theta_and_a_conserved_kinetic_energy():
     session = Session(gd.scenario("joint-gyro"))
     snap = session.run_headless(3.0)
-    charts = charts_for(snap)
+    charts = charts_for(snap.scenario, snap.robot.nv)
     assert set(charts) == {"theta", "kinetic", "power", "torque", "velocity"}
     col = {name: i for i, name in enumerate(probe.JOINT_COLUMNS)}
     theta, T = snap.plots[:, col["theta"]], snap.plots[:, col["T"]]
@@ -52,9 +52,9 @@ def test_the_joint_law_plots_theta_and_a_conserved_kinetic_energy():
 
 def test_task_law_scenarios_without_orientation_have_no_orientation_chart():
     snap = Session(gd.scenario("line-2dof")).run_headless(0.1)
-    assert "orientation" not in charts_for(snap)
+    assert "orientation" not in charts_for(snap.scenario, snap.robot.nv)
     snap = Session(gd.scenario("wam7-gyro-axis")).run_headless(0.1)
-    assert "orientation" in charts_for(snap)
+    assert "orientation" in charts_for(snap.scenario, snap.robot.nv)
 
 
 def test_the_energy_title_says_when_v_may_rise():

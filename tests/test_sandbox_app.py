@@ -169,3 +169,45 @@ def test_a_killed_worker_tells_its_students_and_leaves_the_rest_running(app):
 
 def titles(c) -> list[str]:
     return [m["props"]["title"] for m in c.messages() if m["type"] == "NotificationShowMessage"]
+
+
+def charts_in(c, folder_label: str) -> dict[str, str]:
+    """{chart title: uuid} of the charts ``c`` was sent inside the folder ``folder_label``."""
+    folder = c.uuid_of(folder_label)
+    return {
+        m["props"]["title"]: m["uuid"]
+        for m in c.messages()
+        if m["type"] == "GuiUplotMessage" and folder and m.get("container_uuid") == folder
+    }
+
+
+def chart_data(c, uuid: str) -> list[np.ndarray]:
+    """The latest data arrays ``c`` was sent for the chart ``uuid``."""
+    data: list[np.ndarray] = []
+    for m in c.messages_with_arrays():
+        if m["type"] == "GuiUpdateMessage" and m["uuid"] == uuid and "data" in m["updates"]:
+            data = [np.asarray(a) for a in m["updates"]["data"]]
+    return data
+
+
+def test_a_sandbox_plots_its_own_run_for_its_owner_only(app):
+    sandboxes = app.classroom.sandboxes
+    presenter, mine, other = present(app), connect(app), connect(app)
+    try:
+        presenter.set_gui(presenter.uuid_of("Pause"), True)  # the class run stands still
+        assert wait_for(lambda: app.session.latest().paused)
+        class_t = app.session.latest().t
+        sid = fork(app, mine)
+        assert wait_for(lambda: "Path deviation" in charts_in(mine, "My run: live plots"), 30)
+        assert not charts_in(other, "My run: live plots")  # only its owner has them
+        uuid = charts_in(mine, "My run: live plots")["Path deviation"]
+        # its charts follow the sandbox's time, past the paused class's
+        assert wait_for(lambda: len(d := chart_data(mine, uuid)) and d[0][-1] > class_t + 1.0, 30)
+        t, gyro, ghost = chart_data(mine, uuid)[:3]
+        frame_t = sandboxes.pool.latest(sid).t
+        assert frame_t - 1.0 < t[-1] <= frame_t + 1e-6
+        assert np.all(np.diff(t) > 0) and np.isfinite(gyro).all() and np.isfinite(ghost).all()
+        assert app.session.latest().t == class_t
+    finally:
+        for c in (presenter, mine, other):
+            c.close()

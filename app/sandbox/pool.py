@@ -8,7 +8,8 @@ own sandboxes. Their owners get a :class:`~app.sandbox.protocol.Notice` ("worker
 and the worker is replaced, so they can fork again.
 
 One reader thread waits on every worker's pipe and process sentinel at once; it keeps the
-latest frame of each sandbox and hands notices to ``on_notice``.
+latest frame of each sandbox and its last :data:`PLOT_ROWS` plot rows (for its charts),
+and hands notices to ``on_notice``.
 """
 
 from __future__ import annotations
@@ -22,8 +23,11 @@ from collections.abc import Callable
 from multiprocessing.connection import Connection, wait
 from typing import Any
 
+import numpy as np
+
 from gyrodemo.sim_state import SimState
 
+from ..ring import Ring
 from . import protocol, worker
 
 DEFAULT_MAX_SANDBOXES = 40
@@ -31,6 +35,10 @@ DEFAULT_MAX_SANDBOXES = 40
 the load test held 48 on this 2-core machine (class run 0.979, sandboxes 0.999 at the
 lowest) and not 64 (sandboxes 0.83): `python -m tests.tools.loadtest --sandboxes N`. 40
 leaves room."""
+
+
+PLOT_ROWS = 100
+"""Plot rows kept per sandbox: 10 s at the worker's :data:`~app.sandbox.worker.PLOT_ROW_S`."""
 
 
 class PoolFull(RuntimeError):
@@ -67,6 +75,9 @@ class SandboxPool:
         self._workers = [self._start() for _ in range(max(1, workers or os.cpu_count() or 1))]
         self._where: dict[int, _Worker] = {}
         self._frames: dict[int, protocol.Frame] = {}
+        self._rows: dict[int, Ring] = {}
+        self._rows_seen: dict[int, int] = {}
+        """Plot rows received per sandbox (so a reader knows when there are new ones)."""
         self._ids = itertools.count(1)
         self._mutex = threading.Lock()
         self._closed = False
@@ -131,7 +142,7 @@ class SandboxPool:
         """End one sandbox (its owner went back to class)."""
         with self._mutex:
             target = self._where.pop(sandbox, None)
-            self._frames.pop(sandbox, None)
+            self._forget(sandbox)
             if target is not None:
                 target.sandboxes.discard(sandbox)
         if target is not None:
@@ -152,6 +163,14 @@ class SandboxPool:
         """The last frame a sandbox's worker published (None before its first)."""
         with self._mutex:
             return self._frames.get(sandbox)
+
+    def plot_rows(self, sandbox: int) -> tuple[np.ndarray, int]:
+        """A sandbox's last plot rows, oldest first, and how many it has sent in all."""
+        with self._mutex:
+            ring = self._rows.get(sandbox)
+            if ring is None:
+                return np.zeros((0, 0)), 0
+            return ring.rows(), self._rows_seen[sandbox]
 
     def worker_pids(self) -> list[int]:
         """The process id of each worker (for the load test, and a test that kills one)."""
@@ -221,16 +240,35 @@ class SandboxPool:
                 if isinstance(message, protocol.Frame):
                     with self._mutex:
                         if message.sandbox in self._where:
-                            self._frames[message.sandbox] = message
+                            self._keep(message)
                 elif isinstance(message, protocol.Notice):
                     with self._mutex:
                         self._where.pop(message.sandbox, None)
-                        self._frames.pop(message.sandbox, None)
+                        self._forget(message.sandbox)
                         w.sandboxes.discard(message.sandbox)
                     self.on_notice(message)
         except (EOFError, OSError):
             if not self._closed:
                 self._replace(w)
+
+    def _keep(self, frame: protocol.Frame) -> None:
+        """Keep a frame and its plot rows (the mutex held)."""
+        sid = frame.sandbox
+        self._frames[sid] = frame
+        if len(frame.rows):
+            ring = self._rows.get(sid)
+            if ring is None:
+                ring = self._rows[sid] = Ring(PLOT_ROWS, frame.rows.shape[1])
+                self._rows_seen[sid] = 0
+            for row in frame.rows:
+                ring.push(row)
+            self._rows_seen[sid] += len(frame.rows)
+
+    def _forget(self, sandbox: int) -> None:
+        """Forget a sandbox's frame and plot rows (the mutex held)."""
+        self._frames.pop(sandbox, None)
+        self._rows.pop(sandbox, None)
+        self._rows_seen.pop(sandbox, None)
 
     def _replace(self, dead: _Worker) -> None:
         """A worker died: report its sandboxes and start another in its place."""
@@ -240,7 +278,7 @@ class SandboxPool:
             lost = sorted(dead.sandboxes)
             for sid in lost:
                 self._where.pop(sid, None)
-                self._frames.pop(sid, None)
+                self._forget(sid)
             self._workers[self._workers.index(dead)] = self._start()
         dead.conn.close()
         dead.process.join(timeout=1.0)

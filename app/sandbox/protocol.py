@@ -2,7 +2,8 @@
 
 Commands go to the worker as ``(verb, sandbox id, *arguments)``; every value in them has
 been checked by the server first. Reports come back as :class:`Frame` (a sandbox's latest
-state, a few times a second) and :class:`Notice` (a sandbox failed or ended).
+state, :data:`~app.sandbox.worker.PUBLISH_S` apart, with
+the plot rows sampled since the last one) and :class:`Notice` (a sandbox failed or ended).
 """
 
 from __future__ import annotations
@@ -40,6 +41,8 @@ class Frame:
     rtf: float
     """Real-time factor over the last second (NaN before a second has passed or paused)."""
     paused: bool
+    rows: np.ndarray
+    """Plot rows (:mod:`app.probe`) sampled since the previous frame, (k, width), k ≥ 0."""
 
 
 @dataclasses.dataclass(frozen=True)

@@ -10,6 +10,10 @@ into a sandbox of the :class:`~app.sandbox.pool.SandboxPool`. Only that viewer s
 - its panel (a client-scoped folder) has the gain sliders, each registered with the gate
   for that viewer and checked again against the sandbox's own scenario before it is sent
   to the worker, and "Back to class", which drops the sandbox and its shadows.
+- its charts: a client-scoped folder "My run: live plots" nested at the top of the class's
+  plot tab (viser lets a client's element nest in a server container), above the class's
+  own charts, so the student compares the two; the class status line is hidden for that
+  student while their arm is shown (its "paused" would describe another run).
 
 A presenter's "Bring everyone back" drops every sandbox; "Send my setup to everyone"
 re-forks each from the class run as it is then; "Lock class" pauses them and takes their
@@ -35,9 +39,11 @@ import gyrodemo as gd
 from ..inbound import Gate
 from ..kinematics import LinkPoser
 from ..panel import scaled, shown_value, slider_range
+from ..plots import Charts
 from ..pose_deltas import SentPoses
 from ..scene import Scene, goal_gizmo, goal_matters
 from ..session import Session
+from ..viser_compat import remove_once, set_props_for
 from .pool import DEFAULT_MAX_SANDBOXES, PoolFull, SandboxPool
 from .protocol import Notice
 
@@ -74,6 +80,11 @@ class _Owned:
     status: Any = None
     """The panel's line with the sandbox's own time and real-time factor."""
     status_at: float = 0.0
+    plots: Any = None
+    """The client-scoped folder of the sandbox's charts (None: none shown)."""
+    charts: Charts | None = None
+    rows_drawn: int = 0
+    """Plot rows the sandbox had sent when its charts were last updated."""
 
 
 class Sandboxes:
@@ -86,6 +97,9 @@ class Sandboxes:
         gate: Each viewer's sandbox controls are registered for that viewer.
         max_sandboxes: Most sandboxes at once; a viewer beyond is told so and stays a viewer.
         workers: Worker processes (default: the cores); started at the first fork.
+        plots_tab: The class's plot tab, at whose top each sandbox's charts go (None: no
+            sandbox charts).
+        class_status: The class's status line, hidden for a student whose arm is shown.
 
     """
 
@@ -97,8 +111,11 @@ class Sandboxes:
         gate: Gate,
         max_sandboxes: int = DEFAULT_MAX_SANDBOXES,
         workers: int | None = None,
+        plots_tab: Any = None,
+        class_status: Any = None,
     ):
         self.server, self.session, self.scene, self.gate = server, session, scene, gate
+        self.plots_tab, self.class_status = plots_tab, class_status
         self.max_sandboxes = max_sandboxes
         self._workers = workers
         self._pool: SandboxPool | None = None
@@ -248,6 +265,19 @@ class Sandboxes:
                     for i in sent.due(wxyz, position):
                         links[i].wxyz, links[i].position = wxyz[i], position[i]
 
+    def update_plots(self) -> None:
+        """Send each sandbox's new plot rows to its owner's charts (the render thread, 5 Hz)."""
+        with self._lock:
+            if self._pool is None:
+                return
+            for owned in self._owned.values():
+                if owned.sandbox is None or owned.charts is None:
+                    continue
+                rows, seen = self._pool.plot_rows(owned.sandbox)
+                if seen != owned.rows_drawn:
+                    owned.rows_drawn = seen
+                    owned.charts.update(rows)
+
     # ------------------------------------------------------------------ inside
     def _offer_button(self, owned: _Owned) -> None:
         self._clear_controls(owned)
@@ -305,6 +335,12 @@ class Sandboxes:
             back.on_click(lambda event: self._back(owned, event))
             controls.append(back)
         owned.controls = controls
+        if self.plots_tab is not None:
+            nv = self.session.latest().robot.nv
+            with self.plots_tab, gui.add_folder("My run: live plots", order=-1.0) as folder:
+                owned.plots = folder
+                owned.charts = Charts(gui, sc, nv)
+            owned.rows_drawn = 0
 
     def _changer(self, owned: _Owned, field: str, slider: Any) -> Any:
         def change(event: viser.GuiEvent) -> None:
@@ -350,6 +386,8 @@ class Sandboxes:
         owned.sent = SentPoses(len(names))
         owned.ghost_sent = SentPoses(len(ghost_names))
         owned.shown_t = math.nan
+        if self.class_status is not None:
+            set_props_for(self.server, cid, self.class_status, visible=False)
         snap = self.session.latest()
         if goal_matters(snap.scenario):
             # its own goal gizmo: shadows the class's "/goal" marker, drives only this run
@@ -374,6 +412,8 @@ class Sandboxes:
         return move
 
     def _unshadow(self, owned: _Owned) -> None:
+        if owned.links and self.class_status is not None:
+            set_props_for(self.server, owned.client.client_id, self.class_status, visible=True)
         for node in owned.shadows + owned.links + owned.ghost_links:
             node.remove()
         if owned.shadows:
@@ -386,6 +426,9 @@ class Sandboxes:
             self.gate.unregister(handle)
             handle.remove()
         owned.controls = []
+        if owned.plots is not None:
+            remove_once(owned.plots)
+        owned.plots = owned.charts = None
 
     def _notice(self, notice: Notice) -> None:
         """A sandbox ended in its worker (diverged, failed, the worker died)."""

@@ -5,7 +5,9 @@ its ghost (the same run without gyroscopic forces) restored from the class ghost
 loop ticks every :data:`TICK_S`: it applies the commands waiting on the pipe, advances each
 running sandbox by the wall time since its last tick (at most :data:`MAX_CATCH_UP_S` at
 once, so a stalled worker slows its sandboxes rather than freezing them), and sends each
-sandbox's :class:`~app.sandbox.protocol.Frame` every :data:`PUBLISH_S`.
+sandbox's :class:`~app.sandbox.protocol.Frame` every :data:`PUBLISH_S`, with a plot row
+(:func:`app.probe.plot_row`: errors, energies, powers, torques of arm and ghost) every
+:data:`PLOT_ROW_S` of simulated time for the sandbox's own charts.
 """
 
 from __future__ import annotations
@@ -16,9 +18,12 @@ import time
 from multiprocessing.connection import Connection
 from typing import Any
 
+import numpy as np
+
 import gyrodemo as gd
 from gyrodemo.sim_state import SimState
 
+from .. import probe
 from ..catalog import ghost_changes
 from . import protocol
 
@@ -26,6 +31,9 @@ TICK_S = 1.0 / 100.0
 PUBLISH_S = 1.0 / 30.0
 MAX_CATCH_UP_S = 0.05
 RTF_WINDOW_S = 1.0
+PLOT_ROW_S = 0.1
+"""Simulated seconds between a sandbox's plot rows: 100 rows fill a chart's 10-s window,
+the points a chart draws (:data:`app.plots.PLOT_POINTS`)."""
 
 
 @dataclasses.dataclass
@@ -39,6 +47,8 @@ class _Sandbox:
     window: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0])
     """Simulated and wall seconds in the current real-time-factor window."""
     rtf: float = math.nan
+    next_row_t: float = -math.inf
+    """Simulated time of the next plot row."""
 
 
 def run(conn: Connection) -> None:
@@ -64,12 +74,22 @@ def run(conn: Connection) -> None:
         if now - last_publish >= PUBLISH_S:
             last_publish = now
             for sid, box in boxes.items():
-                sim = box.sim
-                ee = sim.controller.robot.ee_placement(sim.q).translation
-                ghost_q = None if box.ghost is None else box.ghost.q.copy()
-                frame = protocol.Frame(sid, sim.t, sim.q.copy(), ee, ghost_q, box.rtf, box.paused)
-                conn.send(frame)
+                conn.send(_frame(sid, box))
         time.sleep(max(0.0, TICK_S - (time.perf_counter() - now)))
+
+
+def _frame(sid: int, box: _Sandbox) -> protocol.Frame:
+    """The sandbox's frame: its state, and a plot row if one is due."""
+    sim = box.sim
+    ee = sim.controller.robot.ee_placement(sim.q).translation
+    ghost_q = None if box.ghost is None else box.ghost.q.copy()
+    width = probe.row_width(sim.scenario.law, sim.controller.robot.nv)
+    rows = np.zeros((0, width))
+    controlled = sim.controller.last is not None or sim.controller.joint_law
+    if sim.t >= box.next_row_t and controlled:
+        box.next_row_t = sim.t + PLOT_ROW_S
+        rows = np.asarray([probe.plot_row(sim, box.ghost)])
+    return protocol.Frame(sid, sim.t, sim.q.copy(), ee, ghost_q, box.rtf, box.paused, rows)
 
 
 def _advance(

@@ -67,6 +67,17 @@ def decode_frame(raw: bytes) -> tuple[list[dict[str, Any]], list[np.ndarray]]:
     return list(inner["messages"]), arrays
 
 
+def with_arrays(value: Any, arrays: list[np.ndarray]) -> Any:
+    """``value`` (decoded messages) with each binary placeholder replaced by its array."""
+    if isinstance(value, dict):
+        if "__binary_index" in value and "dtype" in value:
+            return arrays[int(value["__binary_index"])]
+        return {k: with_arrays(v, arrays) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [with_arrays(v, arrays) for v in value]
+    return value
+
+
 def non_finite_in(raw: bytes) -> list[str]:
     """Where a frame carries a NaN or an infinity: message types, in the fields or arrays."""
     messages, arrays = decode_frame(raw)
@@ -133,6 +144,10 @@ class WireClient:
     def messages(self) -> list[dict[str, Any]]:
         """Every message of the kept frames, decoded."""
         return [m for raw in list(self.frames) for m in decode_frame(raw)[0]]
+
+    def messages_with_arrays(self) -> list[dict[str, Any]]:
+        """Every message of the kept frames, decoded, its binary arrays in place."""
+        return [m for raw in list(self.frames) for m in with_arrays(*decode_frame(raw))]
 
     def uuid_of(self, label: str) -> str | None:
         """The uuid of the latest GUI element labelled ``label`` this client was sent.
