@@ -25,6 +25,7 @@ import numpy as np
 import segno
 import viser
 
+from .candidate_trails import CandidateTrails
 from .inbound import Gate
 from .panel import Panel, Shared, make_panel
 from .quiz_viewers import QuizViewers
@@ -139,7 +140,7 @@ class Classroom:
             scene,
             roles,
         )
-        self.shared = Shared()
+        self.shared = Shared(trails=CandidateTrails(server.scene))
         self.quiz_viewers = QuizViewers(server, gate, self.shared.quiz)
         self.sandboxes = Sandboxes(
             server,
@@ -273,4 +274,6 @@ class Classroom:
                 client for cid, client in self.server.get_clients().items() if cid not in presenters
             ]
             self.quiz_viewers.sync(watching, len(watching))
+            if self.shared.trails is not None:
+                self.shared.trails.clear_unless(self.shared.quiz.state().serial)
             self.sandboxes.set_locked(self.shared.locked)

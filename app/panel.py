@@ -34,6 +34,7 @@ import gyrodemo as gd
 from gyrodemo import ape, orientations, paths
 from gyrodemo.messages import quote
 
+from .candidate_trails import CandidateTrails
 from .inbound import Gate
 from .quiz import Quiz
 from .quiz_panel import QuizControls, add_quiz_controls
@@ -150,6 +151,8 @@ class Shared:
     locked: bool = False
     """The "lock class" switch: later parts (sandboxes, quiz) respect it."""
     quiz: Quiz = dataclasses.field(default_factory=Quiz)
+    trails: CandidateTrails | None = None
+    """Draws a trail question's candidates (set by the classroom)."""
     """The class's open question and its votes."""
     bring_back: Callable[[], None] = lambda: None
     """End every student's own experiment (set by the classroom)."""
@@ -445,7 +448,7 @@ def make_panel(
                 if event.client is not None:
                     shared.send_setup()
 
-            panel.quiz = add_quiz_controls(gui, session, gate, shared.quiz, owner)
+            panel.quiz = add_quiz_controls(gui, session, gate, shared.quiz, owner, shared.trails)
 
     with gui.add_folder("Scenario & robot") as folder:
         panel.folders.append(folder)

@@ -242,6 +242,8 @@ class Charts:
         self.handles: dict[str, viser.GuiUplotHandle] = {}
         self.legends: dict[str, viser.GuiHtmlHandle] = {}
         self._legends_at = 0.0
+        self._drawn = False
+        """The charts show a window of rows (not the blank they start with)."""
         for key, (title, series) in self.charts.items():
             if key == "energy":
                 title = energy_title(sc)
@@ -267,9 +269,23 @@ class Charts:
             )
 
     def update(self, rows: np.ndarray) -> None:
-        """Send the rolling window ``rows`` (plot rows, :mod:`app.probe`) to every chart."""
+        """Send the rolling window ``rows`` (plot rows, :mod:`app.probe`) to every chart.
+
+        Fewer than two rows (a run just reset) blank the charts: the last run's curves
+        must not stand beside a run that starts again (e.g. a question frozen at its start).
+        uPlot needs two points per series, so the blank is two zeros, as at the start.
+        """
         if len(rows) < 2:
+            if self._drawn:
+                self._drawn = False
+                for key, (_, series) in self.charts.items():
+                    blank = tuple(np.zeros(2) for _ in range(len(series) + 1))
+                    set_uplot_data(self.handles[key], blank)
+                    unit = UNITS[key][self.units[key]][0]
+                    nothing = [math.nan] * len(series)
+                    self.legends[key].content = legend_html(series, nothing, unit, AXIS_FONT_PX)
             return
+        self._drawn = True
         col = {name: i for i, name in enumerate(probe.columns(self.law))}
         drawn = thinned(rows)
         t = drawn[:, col["t"]].astype(np.float32)

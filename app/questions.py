@@ -39,8 +39,9 @@ class Question:
     """Index of the right answer."""
     changes: Mapping[str, Any]
     """Scenario fields the revealed run sets (field name to value)."""
-    check: Check
-    """The claim that makes ``answers[correct]`` right."""
+    check: Check | None
+    """The claim that makes ``answers[correct]`` right (None: right by construction, as in
+    a generated "which of these trails?" question, :mod:`app.trail_question`)."""
 
 
 def parse_question(raw: object, where: str) -> Question:

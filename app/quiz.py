@@ -41,13 +41,14 @@ class Quiz:
         self._revealed = False
         self._serial = 0
 
-    def ask(self, question: Question) -> None:
-        """Open ``question`` (any open one is closed and its votes dropped)."""
+    def ask(self, question: Question) -> int:
+        """Open ``question`` (any open one is closed and its votes dropped); its serial."""
         with self._lock:
             self._question = question
             self._votes = {}
             self._revealed = False
             self._serial += 1
+            return self._serial
 
     def vote(self, voter: int, answer: int) -> str | None:
         """Count ``voter``'s vote for answer ``answer``; None if counted, else why not.

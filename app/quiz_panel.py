@@ -2,6 +2,8 @@
 
 "Ask the class" opens the chosen question of the current scenario's lesson and freezes the
 class run at its start (reset and paused), so nobody sees the answer before voting.
+"Which trail?" asks instead which of 2-3 candidate runs (:mod:`app.trail_question`),
+simulated headless and drawn as labelled dashed curves, the class's gains will draw.
 "Reveal" closes the voting, applies the question's changes to the class run (checked like
 any slider change) and plays it from the start: the run that proves the answer. "End
 question" takes the folders away; the revealed changes stay (**Reload preset** undoes
@@ -16,6 +18,8 @@ from typing import Any
 
 import viser
 
+from . import trail_question
+from .candidate_trails import CandidateTrails
 from .inbound import Gate
 from .lessons import lesson_for
 from .questions import Question
@@ -41,6 +45,7 @@ class QuizControls:
     quiz: Quiz
     choose: Any
     ask: Any
+    trail: Any
     reveal: Any
     end: Any
     tally: Any
@@ -63,6 +68,7 @@ class QuizControls:
         state = self.quiz.state()
         open_ = state.question is not None
         _set(self.ask, "disabled", not self.questions)
+        _set(self.trail, "disabled", not trail_question.steers(self.session.scenario))
         _set(self.reveal, "disabled", not open_ or state.revealed)
         _set(self.end, "disabled", not open_)
         text = tally_text(state, viewers) if open_ else "No question open."
@@ -83,18 +89,30 @@ def _set(handle: Any, attribute: str, value: Any) -> None:
 
 
 def add_quiz_controls(
-    gui: Any, session: Session, gate: Gate, quiz: Quiz, owner: int | None
+    gui: Any,
+    session: Session,
+    gate: Gate,
+    quiz: Quiz,
+    owner: int | None,
+    trails: CandidateTrails | None = None,
 ) -> QuizControls:
-    """Add the quiz controls to the folder being built and wire them to ``session``."""
+    """Add the quiz controls to the folder being built and wire them to ``session``.
+
+    ``trails`` draws a trail question's candidates (None: no "Which trail?" button works).
+    """
     choose = gui.add_dropdown("Question", [NO_QUESTION], initial_value=NO_QUESTION)
     ask = gui.add_button("Ask the class", hint="Freeze the run at its start and ask")
+    trail = gui.add_button(
+        "Which trail?", hint="Draw 2-3 candidate runs as dashed trails and ask which one it is"
+    )
     reveal = gui.add_button("Reveal", hint="Show the answer and the votes, and play the run")
     end = gui.add_button("End question")
     tally = gui.add_markdown("No question open.")
-    controls = QuizControls(session, quiz, choose, ask, reveal, end, tally)
+    controls = QuizControls(session, quiz, choose, ask, trail, reveal, end, tally)
     controls.refresh()
     gate.choice(choose, "Question", owner=owner)
     gate.button(ask, "Ask the class", owner=owner)
+    gate.button(trail, "Which trail?", owner=owner)
     gate.button(reveal, "Reveal", owner=owner)
     gate.button(end, "End question", owner=owner)
 
@@ -104,6 +122,20 @@ def add_quiz_controls(
         if event.client is None or question is None:
             return
         quiz.ask(question)
+        session.intent.request_reset(paused=True)
+
+    @trail.on_click
+    def _(event: viser.GuiEvent) -> None:
+        if event.client is None or trails is None:
+            return
+        sc = session.scenario
+        try:
+            found = trail_question.candidates(sc)
+        except trail_question.NoTrailQuestion as err:
+            event.client.add_notification("No trail question", str(err), color="yellow")
+            return
+        serial = quiz.ask(trail_question.question(sc, found))
+        trails.show(found, serial)
         session.intent.request_reset(paused=True)
 
     @reveal.on_click

@@ -356,3 +356,37 @@ def test_a_students_own_run_changes_nothing_on_the_presenters_screen(tmp_path):
         assert not app.draw_errors and not app.session.errors
     finally:
         app.stop()
+
+
+def test_which_trail_shows_dashed_candidates_in_the_viewers_browser(tmp_path):
+    sync_api = pytest.importorskip("playwright.sync_api")
+
+    app = serve_classroom()
+    try:
+        with sync_api.sync_playwright() as p:
+            browser = launch(p)
+            presenter, viewer = presenter_and_viewer(browser, app)
+            button(presenter, "Which trail?").first.wait_for(timeout=30_000)
+            button(presenter, "Which trail?").first.evaluate("e => e.click()")
+            button(viewer, "1. Trail A").first.wait_for(timeout=60_000)
+            question = app.classroom.shared.quiz.state().question
+            assert question is not None
+            time.sleep(1.5)
+            SHOTS.mkdir(exist_ok=True)
+            viewer.screenshot(path=str(SHOTS / "trails-viewer-asked-1280x720.png"), timeout=120_000)
+            right = f"{question.correct + 1}. {question.answers[question.correct]}"
+            button(viewer, right).first.evaluate("e => e.click()")
+            assert wait_for(lambda: sum(app.classroom.shared.quiz.state().tally) == 1)
+            button(presenter, "Reveal").first.evaluate("e => e.click()")
+            viewer.get_by_text("You were right.", exact=False).first.wait_for(timeout=20_000)
+            assert wait_for(lambda: app.session.latest().t > 4.0, 30)
+            viewer.screenshot(
+                path=str(SHOTS / "trails-viewer-revealed-1280x720.png"), timeout=120_000
+            )
+            presenter.screenshot(
+                path=str(SHOTS / "trails-presenter-revealed-1600x900.png"), timeout=120_000
+            )
+            browser.close()
+        assert not app.draw_errors and not app.session.errors
+    finally:
+        app.stop()

@@ -85,3 +85,56 @@ def test_votes_are_refused_with_a_reason_outside_an_open_question() -> None:
     quiz.ask(question)  # a new question: a new vote each
     assert quiz.state().tally == (0,) * len(question.answers)
     assert quiz.vote(1, 1) is None
+
+
+def scene_names(c, prefix: str, kinds: tuple[str, ...]) -> list[str]:
+    """Names under ``prefix`` of the scene messages of ``kinds`` that ``c`` was sent."""
+    return [
+        str(m.get("name"))
+        for m in c.messages()
+        if m["type"] in kinds and str(m.get("name", "")).startswith(prefix)
+    ]
+
+
+def test_which_trail_draws_the_candidates_for_everyone_and_ends_with_the_question(app):
+    presenter, viewer = present(app), connect(app)
+    try:
+        assert wait_for(lambda: presenter.uuid_of("Which trail?") is not None)
+        presenter.set_gui(presenter.uuid_of("Which trail?"), True)
+        quiz: Quiz = app.classroom.shared.quiz
+        assert wait_for(lambda: quiz.state().question is not None, 30)
+        question = quiz.state().question
+        assert question.answers[0] == "Trail A" and 2 <= len(question.answers) <= 3
+        # the dashed candidates and their letters reach the viewer; the run waits at its start
+        drawn = ("LineSegmentsMessage", "LabelMessage")
+        assert wait_for(lambda: "/quiz/trails/A" in scene_names(viewer, "/quiz/", drawn))
+        assert "/quiz/trails/B/label" in scene_names(viewer, "/quiz/", drawn)
+        assert wait_for(lambda: app.session.latest().paused and app.session.latest().t < 0.05)
+        answer = f"{question.correct + 1}. {question.answers[question.correct]}"
+        assert wait_for(lambda: viewer.uuid_of(answer) is not None)
+        viewer.set_gui(viewer.uuid_of(answer), True)
+        assert wait_for(lambda: quiz.state().tally[question.correct] == 1)
+        # reveal plays the class run with the gains as they are; the candidates stay
+        presenter.set_gui(presenter.uuid_of("Reveal"), True)
+        assert wait_for(lambda: not app.session.latest().paused and app.session.latest().t > 0.2)
+        assert app.classroom.shared.trails.serial == quiz.state().serial
+        presenter.set_gui(presenter.uuid_of("End question"), True)
+        removed = ("RemoveSceneNodeMessage",)
+        assert wait_for(lambda: "/quiz/trails/A" in scene_names(viewer, "/quiz/", removed))
+        assert app.classroom.shared.trails.serial is None
+    finally:
+        presenter.close()
+        viewer.close()
+
+
+def test_which_trail_is_refused_with_a_reason_where_no_path_is_followed(app):
+    presenter = present(app)
+    try:
+        app.session.intent.request_switch("scenario", "joint-gyro")
+        assert wait_for(lambda: app.session.scenario.name == "joint-gyro", 30)
+        assert wait_for(lambda: presenter.uuid_of("Which trail?") is not None)
+        presenter.set_gui(presenter.uuid_of("Which trail?"), True)
+        assert wait_for(lambda: any("follows no path" in n for n in notices(presenter)))
+        assert app.classroom.shared.quiz.state().question is None
+    finally:
+        presenter.close()

@@ -1,0 +1,91 @@
+"""The candidate trails of a "which of these trails?" question, drawn for everyone.
+
+Each candidate is a dashed curve in its own colour with its letter beside it, where it
+stands farthest from the others (:func:`app.trail_question.label_points`). They stay while
+the question is open and through the reveal, so the class sees the run's trail land on one
+of them; they go when the question ends or another is asked.
+"""
+
+from __future__ import annotations
+
+import threading
+from typing import Any
+
+import numpy as np
+import viser
+
+from .trail_question import Candidate, label_points
+
+COLORS = ((150, 60, 200), (220, 0, 120), (60, 60, 60))
+"""A, B, C: purple, magenta, dark grey (apart from the path's orange, the trail's green
+and the ghost's blue)."""
+ROOT = "/quiz/trails"
+
+
+def dashed(trail: np.ndarray, dash_m: float = 0.012) -> np.ndarray:
+    """Every other piece of ``trail`` cut at ``dash_m`` of arc length: segments (N, 2, 3)."""
+    steps = np.linalg.norm(np.diff(trail, axis=0), axis=1)
+    s = np.concatenate([[0.0], np.cumsum(steps)])
+    if s[-1] <= 0.0:
+        return np.zeros((0, 2, 3))
+    cuts = np.arange(0.0, s[-1], dash_m)
+    points = np.stack([np.interp(cuts, s, trail[:, k]) for k in range(3)], axis=1)
+    pairs = np.stack([points[:-1], points[1:]], axis=1)
+    return pairs[::2]
+
+
+class CandidateTrails:
+    """The candidate curves of the open trail question (none drawn when there is none).
+
+    Args:
+        scene: The server's scene (everyone sees the candidates).
+
+    """
+
+    def __init__(self, scene: viser.SceneApi):
+        self.scene = scene
+        self._nodes: list[Any] = []
+        self._serial: int | None = None
+        self._lock = threading.Lock()
+
+    @property
+    def serial(self) -> int | None:
+        """The quiz serial the drawn candidates belong to (None: none drawn)."""
+        return self._serial
+
+    def show(self, found: list[Candidate], serial: int) -> None:
+        """Draw ``found`` for the question of quiz serial ``serial``."""
+        with self._lock:
+            self._clear()
+            for candidate, at, color in zip(found, label_points(found), COLORS):
+                name = f"{ROOT}/{candidate.label}"
+                self._nodes.append(
+                    self.scene.add_line_segments(
+                        name,
+                        dashed(candidate.trail),
+                        color,
+                        thickness=6.0,  # wider than the path, which a close one follows
+                        thickness_units="screen",
+                    )
+                )
+                self.scene.add_label(  # a child: removed with its curve
+                    f"{name}/label",
+                    candidate.label,
+                    position=tuple(at + np.array([0.0, 0.0, 0.03])),
+                    anchor="bottom-center",
+                    font_screen_scale=1.3,
+                    depth_test=False,
+                )
+            self._serial = serial
+
+    def clear_unless(self, serial: int) -> None:
+        """Take the candidates away unless they belong to quiz serial ``serial``."""
+        with self._lock:
+            if self._serial is not None and self._serial != serial:
+                self._clear()
+
+    def _clear(self) -> None:
+        for node in self._nodes:
+            node.remove()
+        self._nodes = []
+        self._serial = None
