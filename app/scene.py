@@ -52,6 +52,11 @@ VFOV_RAD = 1.309
 """viser's default vertical field of view (75 deg)."""
 ASPECT = 0.83
 """Width / height of the 3-D view between the two docked panels at 1600 x 900."""
+PHONE_ASPECT = 0.7
+"""Canvas width / height below which a canvas is a phone's (390×844: 0.46); a tablet
+upright (768×1024: 0.75) or a projector is not."""
+PHONE_SHOWN = 0.5
+"""The fraction of a phone's canvas, from the top, that viser's control sheet leaves."""
 LINK_RADIUS_M = 0.1
 FRAME_FILL = 0.62
 """Half the view the workspace fills (margin for the ghost's bow and the gizmo)."""
@@ -294,7 +299,11 @@ def view_direction(snap: Snapshot) -> np.ndarray:
 
 
 def fit_view(
-    points: np.ndarray, view: np.ndarray, vfov_rad: float = VFOV_RAD, aspect: float = ASPECT
+    points: np.ndarray,
+    view: np.ndarray,
+    vfov_rad: float = VFOV_RAD,
+    aspect: float = ASPECT,
+    shown_top: float = 1.0,
 ) -> tuple[np.ndarray, np.ndarray]:
     """(look_at, eye) looking along ``-view`` so that ``points`` fill the canvas.
 
@@ -303,11 +312,14 @@ def fit_view(
         view: Unit vector toward the eye.
         vfov_rad: Vertical field of view.
         aspect: Canvas width / height.
+        shown_top: The fraction of the canvas height, from its top, left to the 3-D view
+            (a phone's control sheet covers the rest): the points fill that band.
 
     The projection's larger half-extent ends at :data:`FRAME_FILL` of the view, its middle
-    at :data:`FRAME_MID_Y` (normalised device coordinates).
+    at :data:`FRAME_MID_Y` (normalised device coordinates), both of the band shown.
 
     """
+    band_mid = 1.0 - shown_top * (1.0 - FRAME_MID_Y)
     lo, hi = points.min(axis=0), points.max(axis=0)
     centre, radius = 0.5 * (lo + hi), max(0.2, 0.5 * float(np.linalg.norm(hi - lo)))
     tan_v = math.tan(vfov_rad / 2)
@@ -325,11 +337,9 @@ def fit_view(
         x, y = (rel @ right) / depth / tan_h, (rel @ up) / depth / tan_v
         mid_x, mid_y = 0.5 * (x.max() + x.min()), 0.5 * (y.max() + y.min())
         look_at = (
-            look_at
-            + right * mid_x * distance * tan_h
-            + up * (mid_y - FRAME_MID_Y) * distance * tan_v
+            look_at + right * mid_x * distance * tan_h + up * (mid_y - band_mid) * distance * tan_v
         )
-        extent = max(0.5 * (x.max() - x.min()), 0.5 * (y.max() - y.min()))
+        extent = max(0.5 * (x.max() - x.min()), 0.5 * (y.max() - y.min()) / shown_top)
         distance *= float(np.clip(extent / FRAME_FILL, 0.5, 2.0))
     return look_at, look_at + view * distance
 
@@ -343,6 +353,9 @@ def camera_view(
 ) -> tuple[np.ndarray, np.ndarray]:
     """(look_at, eye) that fit the workspace's projection in the view.
 
+    A portrait canvas narrower than :data:`PHONE_ASPECT` is a phone's, whose lower part
+    viser's control sheet covers: the workspace fills the top :data:`PHONE_SHOWN` of it.
+
     Args:
         snap: The run to frame (see :func:`workspace`).
         vfov_rad: Vertical field of view.
@@ -353,7 +366,8 @@ def camera_view(
     """
     if view is None:
         view = view_direction(snap)
-    return fit_view(_workspace_points(snap, trails), view, vfov_rad, aspect)
+    shown = PHONE_SHOWN if aspect < PHONE_ASPECT else 1.0
+    return fit_view(_workspace_points(snap, trails), view, vfov_rad, aspect, shown)
 
 
 class _Showable(Protocol):

@@ -390,3 +390,44 @@ def test_which_trail_shows_dashed_candidates_in_the_viewers_browser(tmp_path):
         assert not app.draw_errors and not app.session.errors
     finally:
         app.stop()
+
+
+def test_a_phone_shows_the_arm_above_its_control_sheet_and_votes_from_it(tmp_path):
+    sync_api = pytest.importorskip("playwright.sync_api")
+    from PIL import Image
+
+    from gyrodemo.app.lessons import lesson_for
+
+    app = serve_classroom()
+    question = lesson_for(app.session.scenario.name).questions[0]
+    try:
+        with sync_api.sync_playwright() as p:
+            browser = launch(p)
+            phone = browser.new_context(
+                viewport={"width": 390, "height": 844}, is_mobile=True, has_touch=True
+            ).new_page()
+            phone.goto(app.url)
+            phone.wait_for_selector("canvas", timeout=60_000)
+            button(phone, "Try it yourself").first.wait_for(timeout=60_000)
+            time.sleep(3.0)  # the camera framed for the phone's canvas
+            shot = tmp_path / "phone.png"
+            phone.screenshot(path=str(shot), timeout=120_000)
+            SHOTS.mkdir(exist_ok=True)
+            phone.screenshot(path=str(SHOTS / "phone-viewer-390x844.png"), timeout=120_000)
+            # the arm is drawn in the top half, which the control sheet leaves free
+            pixels = np.asarray(Image.open(shot).convert("RGB")).astype(int)
+            top = pixels[: pixels.shape[0] // 2, :, :]
+            blue = (top[:, :, 2] - top[:, :, 0] > 40) & (top[:, :, 2] > 120)  # the arm's links
+            assert blue.mean() > 0.02, blue.mean()
+            app.classroom.shared.quiz.ask(question)
+            answer = f"{question.correct + 1}. {question.answers[question.correct]}"
+            button(phone, answer).first.wait_for(timeout=30_000)
+            box = button(phone, answer).first.bounding_box()
+            assert box is not None and box["y"] + box["height"] <= 844 and box["height"] >= 20
+            button(phone, answer).first.tap()
+            assert wait_for(lambda: sum(app.classroom.shared.quiz.state().tally) == 1)
+            phone.screenshot(path=str(SHOTS / "phone-voted-390x844.png"), timeout=120_000)
+            browser.close()
+        assert not app.draw_errors and not app.session.errors
+    finally:
+        app.stop()

@@ -15,6 +15,8 @@ from gyrodemo.app.catalog import ghost_of
 from gyrodemo.app.meshes import inflated, visual_parts
 from gyrodemo.app.scene import (
     GHOST_INFLATE_M,
+    PHONE_ASPECT,
+    PHONE_SHOWN,
     VFOV_RAD,
     Display,
     Scene,
@@ -166,6 +168,9 @@ def test_the_camera_keeps_the_workspace_in_any_canvas(name, aspect):
     assert (depth > 0.05).all()
     assert np.abs(x).max() < 0.9 and np.abs(y).max() < 0.9  # inside the frustum, with margin
     assert max(np.ptp(x), np.ptp(y)) > 0.5  # and filling it, not a speck
+    if aspect < PHONE_ASPECT:
+        # a phone: viser's control sheet covers the lower half, so all of it is above that
+        assert y.min() > 1.0 - 2.0 * PHONE_SHOWN
 
 
 def test_frame_for_fits_one_clients_canvas_and_remembers_it():
