@@ -9,6 +9,8 @@ import pytest
 from test_classroom import connect, notices, present, serve_classroom
 from tools.waits import wait_for
 
+from gyrodemo.app.sandbox.views import FORK_EVERY_S
+
 
 @pytest.fixture(scope="module")
 def app():
@@ -27,6 +29,10 @@ def frames_named(c, prefix: str, since: int = 0) -> set[str]:
 
 
 def fork(app, c) -> int:
+    owned = app.classroom.sandboxes._owned.get(c.client_id)
+    if owned is not None:  # forks are rate-limited per viewer
+        time.sleep(max(0.0, owned.forked_at + FORK_EVERY_S - time.monotonic()))
+    assert wait_for(lambda: c.uuid_of("Try it yourself") is not None)
     c.set_gui(c.uuid_of("Try it yourself"), True)
     assert wait_for(lambda: app.classroom.sandboxes.sandbox_of(c.client_id) is not None, 30)
     sid = app.classroom.sandboxes.sandbox_of(c.client_id)
@@ -211,3 +217,22 @@ def test_a_sandbox_plots_its_own_run_for_its_owner_only(app):
     finally:
         for c in (presenter, mine, other):
             c.close()
+
+
+def test_forking_in_a_loop_is_refused_to_that_viewer_alone(app):
+    sandboxes = app.classroom.sandboxes
+    mine, other = connect(app), connect(app)
+    try:
+        fork(app, mine)
+        mine.set_gui(mine.uuid_of("Back to class"), True)
+        assert wait_for(lambda: sandboxes.sandbox_of(mine.client_id) is None)
+        assert wait_for(lambda: mine.uuid_of("Try it yourself") is not None)
+        mine.set_gui(mine.uuid_of("Try it yourself"), True)  # again, at once
+        assert wait_for(lambda: any("A new experiment every" in n for n in notices(mine)))
+        assert sandboxes.sandbox_of(mine.client_id) is None
+        assert not any("A new experiment every" in n for n in notices(other))
+        fork(app, other)  # another viewer forks meanwhile: not limited by mine
+        fork(app, mine)  # and once the interval has passed, so may I
+    finally:
+        mine.close()
+        other.close()

@@ -55,6 +55,9 @@ SANDBOX_SLIDERS: tuple[tuple[str, str, float, float, float], ...] = (
 )
 """The sandbox panel's sliders: (field, label, low, high, step)."""
 STATUS_S = 0.25
+FORK_EVERY_S = 2.0
+"""Least time between one viewer's forks: each takes a checkpoint of the class run and a
+worker's set-up, so Try / Back pressed in a loop is refused, to that viewer alone."""
 """How often the sandbox panel's time line is refreshed."""
 HIDDEN_IN_SANDBOX = ("/trail", "/arrows")
 """Class nodes a sandbox's owner does not see (shadowed by hidden frames)."""
@@ -80,6 +83,8 @@ class _Owned:
     status: Any = None
     """The panel's line with the sandbox's own time and real-time factor."""
     status_at: float = 0.0
+    forked_at: float = -math.inf
+    """When this viewer last forked (monotonic seconds)."""
     plots: Any = None
     """The client-scoped folder of the sandbox's charts (None: none shown)."""
     charts: Charts | None = None
@@ -301,8 +306,17 @@ class Sandboxes:
                     "Class locked", "The presenter has locked the class.", color="yellow"
                 )
                 return
+            wait = owned.forked_at + FORK_EVERY_S - time.monotonic()
+            if wait > 0.0:
+                client.add_notification(
+                    "One moment",
+                    f"A new experiment every {FORK_EVERY_S:g} s: try again in {wait:.1f} s.",
+                    color="yellow",
+                )
+                return
             if self._pool is None:
                 self._pool = SandboxPool(self._workers, self.max_sandboxes, self._notice)
+            owned.forked_at = time.monotonic()
             state, ghost = self.session.checkpoint()
             try:
                 owned.sandbox = self._pool.fork(state, ghost)
