@@ -31,10 +31,10 @@ from ..ring import Ring
 from . import protocol, worker
 
 DEFAULT_MAX_SANDBOXES = 40
-"""Sandboxes a pool takes by default. Each viewer forking a wam7 sandbox (arm and ghost),
-the load test held 48 on this 2-core machine (class run 0.979, sandboxes 0.999 at the
-lowest) and not 64 (sandboxes 0.83): `python -m tests.tools.loadtest --sandboxes N`. 40
-leaves room."""
+"""Sandboxes a pool takes by default. Each viewer forking a wam7 sandbox (arm and ghost)
+and receiving its charts, the load test held 40 on this 2-core machine (class run 0.999,
+sandboxes 0.999 at the lowest) and not 48 (sandboxes 0.92):
+`python -m tests.tools.loadtest --sandboxes N`."""
 
 
 PLOT_ROWS = 100
