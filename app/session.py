@@ -24,6 +24,7 @@ from gyrodemo import diagnostics
 from gyrodemo.control import only_law
 from gyrodemo.orientations.base import FrameGoal
 from gyrodemo.sim_state import SimState
+from gyrodemo.tape import Tape, TapeRecorder
 
 from . import catalog, probe
 from .intent import Intent, Pending
@@ -148,6 +149,9 @@ class Session:
         """Runs restarted from the start (Reset, the loop, a first viewer)."""
         self.last_run_s = math.nan
         """Simulated time at which the last reset ended the run [s]."""
+        self.last_tape: Tape | None = None
+        """The input tape of the run the last reset ended (None: none since the switch)."""
+        self._recorder: TapeRecorder
         self._robot: gd.Robot
         self._scenario: gd.Scenario
         self.preset: gd.Scenario
@@ -266,6 +270,7 @@ class Session:
                 pending = self.intent.take()
                 self._guard(self._apply, pending)
                 running = not pending.paused and self.status == "running"
+                self._recorder.pause(self._main.sim.step_count, not running)
                 if running:
                     owed += min(wall, 0.25) * pending.slowmo
                     n = int(owed / self._dt + 1e-9)
@@ -381,6 +386,7 @@ class Session:
         if p.changes:
             law_before = self._scenario.law
             sc = self._main.sim.apply_changes(**p.changes)  # checks only what changed
+            self._recorder.change(self._main.sim.step_count, p.changes)
             ghost_changes = catalog.ghost_changes(p.changes)
             if ghost_changes:  # the ghost keeps its gyroscopic gains at zero
                 self._ghost.sim.apply_changes(**ghost_changes)
@@ -400,6 +406,21 @@ class Session:
         elif p.restore_goal:
             self._restore_goal()
 
+    def _new_tape(self) -> None:
+        """Start recording the run from its start (step 0), with the goal it has."""
+        sim = self._main.sim
+        self._recorder = TapeRecorder(sim.scenario, self._robot.name, sim.dt)
+        self._record_goal()
+
+    def _record_goal(self) -> None:
+        ctrl = self._main.sim.controller
+        self._recorder.goal(self._main.sim.step_count, ctrl.goal, ctrl.path.params)
+
+    def tape(self) -> Tape:
+        """The current run's input tape so far (from its last reset or switch)."""
+        with self._step_lock:
+            return self._recorder.tape(self._main.sim.step_count)
+
     def _restore_goal(self) -> None:
         """Both arms retarget the scenario's own goal from where they are."""
         preset = gd.Controller(self._robot, self._scenario)  # the goal the scenario sets
@@ -407,6 +428,7 @@ class Session:
             arm.sim.controller.set_goal(
                 preset.goal_position, preset.R_goal, preset.goal_axis, theta=preset.goal_theta
             )
+        self._record_goal()
         self._motion_t0 = self._main.sim.t
         self._settled_s = 0.0
 
@@ -418,6 +440,7 @@ class Session:
         goal = mode.from_frame(rotation) if rotation is not None else FrameGoal()
         for arm in (self._main, self._ghost):
             arm.sim.controller.set_goal(pos, goal.rotation, goal.axis, theta=goal.theta)
+        self._record_goal()
         # retargeted online: a new motion starts here, the loop waits for it to settle
         self._motion_t0 = self._main.sim.t
         self._settled_s = 0.0
@@ -425,9 +448,12 @@ class Session:
     def _reset(self) -> None:
         """Both arms back to the start at rest; the goal stays, the path re-anchors."""
         self.last_run_s = self._main.sim.t
+        if self._main.sim.step_count:
+            self.last_tape = self._recorder.tape(self._main.sim.step_count)
         for arm in (self._main, self._ghost):
             arm.sim.reset()
             arm.clear_trail()
+        self._new_tape()
         self._plots.clear()
         self._plots_due = True
         self.resets += 1
@@ -440,6 +466,8 @@ class Session:
         robot = gd.load_robot(sc.robot, ee_frame=sc.ee_frame or None)
         main, ghost = _Arm(robot, sc), _Arm(robot, catalog.ghost_of(sc))
         self._robot, self._scenario, self._main, self._ghost = robot, sc, main, ghost
+        self.last_tape = None
+        self._new_tape()
         self.reach = reach_estimate(robot)
         self._dt = main.sim.dt
         self._trail_every = max(1, round(TRAIL_DT_S / self._dt))

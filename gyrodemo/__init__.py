@@ -15,6 +15,7 @@ from gyrodemo.control import LAW_ONLY_SETTINGS, TERM_NAMES, Controller, ControlS
 from gyrodemo.errors import GyrodemoError, InvalidScenario, SimulationDiverged
 from gyrodemo.orientations import orientation_kinds, orientation_mode
 from gyrodemo.paths import path_kinds, path_type
+from gyrodemo.replay import replay
 from gyrodemo.robots import Robot, load_robot, robot_names
 from gyrodemo.scenario import (
     PARAM_RANGES,
@@ -26,6 +27,7 @@ from gyrodemo.scenario import (
     with_changes,
 )
 from gyrodemo.simulation import Result, Simulator, simulate
+from gyrodemo.tape import Tape
 
 __all__ = [
     "__version__",
@@ -41,12 +43,14 @@ __all__ = [
     "Scenario",
     "SimulationDiverged",
     "Simulator",
+    "Tape",
     "load_robot",
     "load_scenario_file",
     "orientation_kinds",
     "orientation_mode",
     "path_kinds",
     "path_type",
+    "replay",
     "robot_names",
     "scenario",
     "scenario_names",
