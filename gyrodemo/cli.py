@@ -182,7 +182,17 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from gyrodemo.export import TRAJECTORY_FORMATS, save_trajectory
     from gyrodemo.simulation import Result, SimulationDiverged, simulate
 
-    sc = with_changes(scenario(args.scenario), **parse_assignments(args.set))
+    changes = parse_assignments(args.set)
+    if (args.scenario is None) == (args.demo is None):
+        raise ValueError("give a scenario or --demo FILE (one of them)")
+    tape = None
+    if args.demo is not None:
+        from gyrodemo.demo_file import load
+
+        tape = load(args.demo).tape
+        sc = with_changes(tape.scenario, **changes)
+    else:
+        sc = with_changes(scenario(args.scenario), **changes)
     out = check_output_path("--out", args.out, TRAJECTORY_FORMATS) if args.out else None
     plot = None
     if args.plot:
@@ -191,7 +201,12 @@ def _cmd_run(args: argparse.Namespace) -> int:
         plot = check_output_path("--plot", args.plot, figure_formats())
     res: Result | None
     try:
-        res = simulate(sc)
+        if tape is not None:
+            from gyrodemo.replay import replay
+
+            res = replay(tape, changes)  # the demo's hand motion, with --set held
+        else:
+            res = simulate(sc)
         status = 0
     except SimulationDiverged as err:
         print(f"diverged: {err}", file=sys.stderr)
@@ -297,8 +312,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.set_defaults(func=_cmd_serve)
 
-    p = sub.add_parser("run", help="simulate one scenario headless")
-    p.add_argument("scenario")
+    p = sub.add_parser("run", help="simulate one scenario (or replay a demo) headless")
+    p.add_argument("scenario", nargs="?", help="a preset's name (see gyrodemo list)")
+    p.add_argument(
+        "--demo",
+        metavar="FILE",
+        help="replay a demo file's recorded inputs instead (--set holds for the whole replay)",
+    )
     p.add_argument(
         "--set",
         action="append",

@@ -12,6 +12,8 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
+import numpy as np
+
 from gyrodemo.control import Controller
 from gyrodemo.errors import SimulationDiverged
 from gyrodemo.metrics import compute_metrics
@@ -42,8 +44,9 @@ def replay(
         robot: The loaded arm to reuse (default: loads ``tape.robot``).
 
     Returns:
-        The trajectory, one sample per control step; its energies are measured against the
-        goal as it is at the end.
+        The trajectory, one sample per control step. Its path deviation is each sample's
+        from the path in force then (a drag re-anchors the path); its energies and final
+        error are measured against the goal as it is at the end.
 
     Raises:
         InvalidScenario: ``changes`` names an unknown field or an invalid value.
@@ -66,12 +69,15 @@ def replay(
     _check_fits(sim, n_log, run_bytes(1, robot.model.nq, robot.model.nv, dim))
     log = RunLog(n_log, robot.model.nq, robot.model.nv, dim)
     diverged: SimulationDiverged | None = None
+    paths = [(0, ctrl.path)]
+    """(first log row, path) of each stretch between goal moves."""
     try:
         for event in tape.events:
             if event.step > sim.step_count:
                 sim.advance(event.step - sim.step_count, log)
             if isinstance(event, GoalEvent):
                 place_goal(ctrl, event)
+                paths.append((log.count, ctrl.path))
             elif isinstance(event, ChangeEvent):
                 kept = {k: v for k, v in event.changes.items() if k not in held}
                 if kept:
@@ -82,6 +88,13 @@ def replay(
         diverged = err
     result = _finish(robot, ctrl, sim.scenario, log, diverged is not None)
     result.metrics = compute_metrics(result, ctrl)
+    if not ctrl.joint_law and result.t.size:
+        dim = 2 if robot.planar else 3
+        worst = 0.0
+        for (start, path), (end, _) in zip(paths, [*paths[1:], (len(result.t), None)]):
+            if end > start:
+                worst = max(worst, float(np.max(path.deviation(result.p[start:end, :dim]))))
+        result.metrics[ctrl.path.deviation_metric] = worst
     if diverged is not None:
         raise SimulationDiverged(str(diverged), result=result, time_s=diverged.time_s)
     return result

@@ -69,3 +69,28 @@ def test_serve_max_sandboxes_defaults_to_the_pools_default_and_is_checked():
     for bad in ("-1", "201", "many"):
         with pytest.raises(argparse.ArgumentTypeError):
             cli.max_sandboxes(bad)
+
+
+def test_run_replays_a_demo_file_with_held_settings(tmp_path, capsys) -> None:
+    import json
+
+    from test_replay import drive
+
+    import gyrodemo as gd
+    from gyrodemo import demo_file
+
+    sc = gd.scenario("line-2dof")
+    tape, _ = drive(sc, gd.load_robot(sc.robot))
+    path = tmp_path / "demo.json"
+    demo_file.save(demo_file.Demo(tape), str(path))
+    assert main(["run", "--demo", str(path), "--json"]) == 0
+    exact = json.loads(capsys.readouterr().out)["metrics"]
+    assert exact["duration_s"] == pytest.approx(tape.steps * tape.dt_s, abs=0.01)
+    assert main(["run", "--demo", str(path), "--set", "k_pg=0", "--json"]) == 0
+    free = json.loads(capsys.readouterr().out)["metrics"]
+    assert free["max_path_deviation_m"] > exact["max_path_deviation_m"]
+    path.write_text('{"format": "gyrodemo-demo", "version": 9}')
+    assert main(["run", "--demo", str(path)]) == 2
+    assert "version 9 is not supported" in capsys.readouterr().err
+    assert main(["run"]) == 2
+    assert "give a scenario or --demo" in capsys.readouterr().err
