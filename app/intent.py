@@ -39,6 +39,8 @@ class Pending:
     """Put the goal back where the scenario puts it."""
     pause_after_reset: bool = False
     """Stay paused at the start after the reset (a question freezes the run there)."""
+    play: Any = None
+    """A tape (:class:`gyrodemo.Tape`) to play from its start, looping (None: none asked)."""
 
 
 SWITCH_EVERY_S = 1.0
@@ -69,6 +71,7 @@ class Intent:
         self._want_field = False
         self._loop = True
         self._restore_goal = False
+        self._play: Any = None
 
     def set_goal(self, position: np.ndarray, rotation: np.ndarray | None = None) -> None:
         """Ask for a new goal pose (world position (3,), rotation (3, 3) or None).
@@ -112,6 +115,11 @@ class Intent:
     def request_reload(self) -> None:
         """Ask to reload the preset scenario whole: gains, goal and start (held like a switch)."""
         self.request_switch("reload", "")
+
+    def request_play(self, tape: Any) -> None:
+        """Ask to play ``tape`` (a :class:`gyrodemo.Tape`) from its start, looping."""
+        with self._lock:
+            self._play = tape
 
     def request_step(self, n: int = 1) -> None:
         """Ask for ``n`` physics steps (used while paused)."""
@@ -188,7 +196,9 @@ class Intent:
                 self._loop,
                 self._restore_goal,
                 self._pause_after_reset,
+                self._play,
             )
             self._goal, self._changes, self._reset, self._steps = None, {}, False, 0
             self._restore_goal = self._pause_after_reset = False
+            self._play = None
             return out

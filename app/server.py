@@ -21,6 +21,8 @@ from typing import Any
 
 import viser
 
+from gyrodemo import demo_file
+
 from . import catalog, lessons, quiet_logs, viser_compat
 from .classroom import Classroom, announce, class_urls
 from .inbound import Gate
@@ -163,6 +165,7 @@ def serve(
     passcode: str | None = None,
     urls: Sequence[str] = (),
     max_sandboxes: int = DEFAULT_MAX_SANDBOXES,
+    demo: str | None = None,
 ) -> App:
     """Start the app.
 
@@ -180,16 +183,24 @@ def serve(
         urls: Where students open the app, shown in the join panel (classroom); default:
             this machine's network addresses.
         max_sandboxes: Most students' own experiments at once (classroom).
+        demo: A demo file (:mod:`gyrodemo.demo_file`) to play, looping, until someone
+            drags the goal or changes a setting, which takes over from there.
 
     Raises:
-        ValueError: Unknown robot or scenario (the message lists the valid ones).
+        ValueError: Unknown robot or scenario (the message lists the valid ones), or a
+            demo file that cannot be used (the message says why).
         OSError: The port is taken.
 
     """
     viser_compat.check()
     if host is None:
         host = "0.0.0.0" if classroom else "127.0.0.1"
-    sc = catalog.choose(robot, scenario)
+    tape = None
+    if demo is not None:
+        tape = demo_file.load(demo).tape
+        sc = tape.scenario
+    else:
+        sc = catalog.choose(robot, scenario)
     _check_port_free(host, port)
     server = viser.ViserServer(host=host, port=port, label="gyrodemo", verbose=False)
 
@@ -220,6 +231,8 @@ def serve(
         if classroom and not urls:
             urls = class_urls(host, server.get_port())
         session = Session(sc, notify=notify)
+        if tape is not None:
+            session.intent.request_play(tape)
         scene = Scene(server, on_goal=session.intent.set_goal, gate=gate)
         readout = Readout.build(server)
         plots = Plots(server)
@@ -308,7 +321,11 @@ def _replay_for_first_viewer(server: viser.ViserServer, session: Session) -> Non
             first = not viewers
             viewers.add(client.client_id)
         if first:
-            session.intent.request_reset()
+            tape = session.playing
+            if tape is not None:
+                session.intent.request_play(tape)  # a demo starts over, still playing
+            else:
+                session.intent.request_reset()
 
     @server.on_client_disconnect
     def _(client: viser.ClientHandle) -> None:

@@ -15,16 +15,18 @@ import threading
 import time
 import traceback
 from collections.abc import Callable
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 
 import gyrodemo as gd
 from gyrodemo import diagnostics
 from gyrodemo.control import only_law
+from gyrodemo.demo_file import settings_of
 from gyrodemo.orientations.base import FrameGoal
+from gyrodemo.replay import place_goal
 from gyrodemo.sim_state import SimState
-from gyrodemo.tape import Tape, TapeRecorder
+from gyrodemo.tape import ChangeEvent, GoalEvent, Tape, TapeRecorder
 
 from . import catalog, probe
 from .intent import Intent, Pending
@@ -149,6 +151,8 @@ class Session:
         """Runs restarted from the start (Reset, the loop, a first viewer)."""
         self.last_run_s = math.nan
         """Simulated time at which the last reset ended the run [s]."""
+        self._player: tuple[Tape, int] | None = None
+        """The tape played and the index of its next event (None: the run is live)."""
         self.last_tape: Tape | None = None
         """The input tape of the run the last reset ended (None: none since the switch)."""
         self._recorder: TapeRecorder
@@ -330,9 +334,13 @@ class Session:
         while done < n:
             # batched up to the next trail point: one call per arm, not one per step
             chunk = min(n - done, every - main.sim.step_count % every)
+            to_event = self._steps_to_next_event()
+            if to_event is not None:
+                chunk = min(chunk, to_event)
             main.sim.advance(chunk)
             ghost.sim.advance(chunk)
             done += chunk
+            self._play_due()
             if main.sim.step_count % every == 0:
                 main.push_trail()
                 ghost.push_trail()
@@ -341,7 +349,12 @@ class Session:
             self._simulated_s += n * self._dt
 
     def _maybe_replay(self, wall_s: float) -> None:
-        """The loop: once the motion is over for REPLAY_AFTER_S, run it again from the start."""
+        """The loop: once the motion is over for REPLAY_AFTER_S, run it again from the start.
+
+        A tape being played loops at its own end instead.
+        """
+        if self._player is not None:
+            return
         self._settled_s = self._settled_s + wall_s if self.motion_over() else 0.0
         if self._settled_s >= REPLAY_AFTER_S:
             self._reset()
@@ -365,6 +378,13 @@ class Session:
         worth keeping). The status and the pause then agree again: running.
         """
         diverged = self.status == "diverged"
+        if p.play is not None:
+            self._start_playing(p.play)
+            return
+        if self._player is not None and (
+            p.changes or p.goal is not None or p.reset or p.restore_goal or p.switch
+        ):
+            self._player = None  # someone took over: the run goes on from here, recorded
         kind, name = p.switch or ("", "")
         here = self._scenario.name if kind == "scenario" else self._robot.name
         if kind == "reload" or (p.switch is not None and name != here):
@@ -384,19 +404,7 @@ class Session:
                 self.intent.set_paused(False)
             return
         if p.changes:
-            law_before = self._scenario.law
-            sc = self._main.sim.apply_changes(**p.changes)  # checks only what changed
-            self._recorder.change(self._main.sim.step_count, p.changes)
-            ghost_changes = catalog.ghost_changes(p.changes)
-            if ghost_changes:  # the ghost keeps its gyroscopic gains at zero
-                self._ghost.sim.apply_changes(**ghost_changes)
-            if sc.law != law_before:  # other plots: a new history, a rebuilt scene
-                self._plots = Ring(PLOT_LEN, probe.row_width(sc.law, self._robot.nv))
-                self.version += 1
-            self._scenario = sc
-            self._dt = self._main.sim.dt
-            self._trail_every = max(1, round(TRAIL_DT_S / self._dt))
-            self._settled_s = 0.0
+            self._apply_changes(p.changes)
         if p.reset or (diverged and (p.changes or p.goal is not None or p.restore_goal)):
             self._reset()
             if p.pause_after_reset:
@@ -420,6 +428,69 @@ class Session:
         """The current run's input tape so far (from its last reset or switch)."""
         with self._step_lock:
             return self._recorder.tape(self._main.sim.step_count)
+
+    def _apply_changes(self, changes: dict[str, Any]) -> None:
+        law_before = self._scenario.law
+        sc = self._main.sim.apply_changes(**changes)  # checks only what changed
+        self._recorder.change(self._main.sim.step_count, changes)
+        ghost_changes = catalog.ghost_changes(changes)
+        if ghost_changes:  # the ghost keeps its gyroscopic gains at zero
+            self._ghost.sim.apply_changes(**ghost_changes)
+        if sc.law != law_before:  # other plots: a new history, a rebuilt scene
+            self._plots = Ring(PLOT_LEN, probe.row_width(sc.law, self._robot.nv))
+            self.version += 1
+        self._scenario = sc
+        self._dt = self._main.sim.dt
+        self._trail_every = max(1, round(TRAIL_DT_S / self._dt))
+        self._settled_s = 0.0
+
+    # ------------------------------------------------------------------ playing a tape
+    @property
+    def playing(self) -> Tape | None:
+        """The tape being played (None: the run is live)."""
+        return None if self._player is None else self._player[0]
+
+    def _start_playing(self, tape: Tape) -> None:
+        """Load the tape's scenario, start at step 0 and play its events as they come."""
+        if tape.robot != self._robot.name or tape.scenario != self._scenario:
+            self._load(tape.scenario)
+        self._reset()
+        self._player = (tape, 0)
+        self._play_due()
+
+    def _play_due(self) -> None:
+        """Apply the tape's events due at this step (the step the live run applied them)."""
+        if self._player is None:
+            return
+        tape, i = self._player
+        step = self._main.sim.step_count
+        while i < len(tape.events) and tape.events[i].step <= step:
+            event = tape.events[i]
+            if isinstance(event, GoalEvent):
+                for arm in (self._main, self._ghost):
+                    place_goal(arm.sim.controller, event)
+                self._record_goal()
+                self._motion_t0 = self._main.sim.t
+            elif isinstance(event, ChangeEvent):
+                self._apply_changes(dict(event.changes))
+            i += 1  # a pause is the operator's, not the demo's: playing goes on
+        self._player = (tape, i)
+        if step >= tape.steps:  # the end: again from the start, with the tape's first settings
+            back = settings_of(tape.scenario, self._scenario)
+            if back:
+                self._apply_changes(back)
+            self._reset()
+            self._player = (tape, 0)
+            self._play_due()
+
+    def _steps_to_next_event(self) -> int | None:
+        """Physics steps until the tape's next event or its end (None: not playing)."""
+        if self._player is None:
+            return None
+        tape, i = self._player
+        step = self._main.sim.step_count
+        nxt = tape.events[i].step if i < len(tape.events) else tape.steps
+        return max(1, min(nxt, tape.steps) - step)
 
     def _restore_goal(self) -> None:
         """Both arms retarget the scenario's own goal from where they are."""

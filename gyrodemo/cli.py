@@ -270,6 +270,7 @@ def _cmd_serve(args: argparse.Namespace) -> int:
             classroom=args.classroom,
             passcode=args.passcode,
             max_sandboxes=args.max_sandboxes,
+            demo=args.demo,
         )
     except ViserMismatch as err:  # a one-line error naming the viser it needs
         raise ValueError(str(err)) from None
@@ -309,6 +310,11 @@ def build_parser() -> argparse.ArgumentParser:
         default=40,  # app.sandbox.pool.DEFAULT_MAX_SANDBOXES (a test checks they agree)
         metavar="N",
         help="most students' own experiments at once (--classroom; default 40, 0 for none)",
+    )
+    p.add_argument(
+        "--demo",
+        metavar="FILE",
+        help="play a demo file, looping, until someone drags or changes a setting",
     )
     p.set_defaults(func=_cmd_serve)
 

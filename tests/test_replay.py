@@ -110,3 +110,27 @@ def test_the_apps_session_records_a_tape_its_run_replays_exactly():
     sim.advance(tape.steps - sim.step_count)
     np.testing.assert_allclose(sim.q, arm.q, rtol=0, atol=1e-9)  # and so does the live run
     np.testing.assert_allclose(sim.v, arm.v, rtol=0, atol=1e-9)
+
+
+def test_the_session_plays_a_tape_exactly_loops_it_and_hands_over_on_a_drag():
+    from gyrodemo.app.session import Session
+
+    sc = gd.scenario("line-2dof")
+    robot = gd.load_robot(sc.robot)
+    tape, qs = drive(sc, robot)  # 3000 steps: a drag at 800, sliders at 1700
+    session = Session(gd.scenario("wam7-gyro-axis"))  # another scenario: play switches
+    session.intent.request_play(tape)
+    session.run_headless(1.0)  # 2000 steps of 0.5 ms: past the drag and the sliders
+    arm, _ = session.checkpoint()
+    assert session.playing is tape and session.scenario.k_pg == 2 * sc.k_pg
+    np.testing.assert_allclose(arm.q, qs[arm.step_count - 1], rtol=0, atol=1e-9)
+    session.run_headless(0.6)  # past the tape's end: it starts again
+    arm, _ = session.checkpoint()
+    assert arm.step_count < 3000 and session.resets >= 2
+    np.testing.assert_allclose(arm.q, qs[arm.step_count - 1], rtol=0, atol=1e-9)
+    # a drag takes over: no more playing, and the run goes on from where it was
+    session.intent.set_goal(np.array([0.3, 0.3, 0.0]))
+    session.run_headless(0.1)
+    assert session.playing is None
+    later = session.tape()
+    assert later.steps > arm.step_count and isinstance(later.events[-1], GoalEvent)
