@@ -235,6 +235,33 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return status
 
 
+def _cmd_export(args: argparse.Namespace) -> int:
+    from gyrodemo.app.publish import publish  # type: ignore[import-not-found]  # app/ is mapped in
+
+    source = args.source
+    changes = parse_assignments(args.set)
+    if source in scenario_names():
+        result = publish(Path(args.out), scenario=with_changes(scenario(source), **changes))
+    elif Path(source).is_file():
+        from gyrodemo.demo_file import load
+
+        if changes:
+            raise ValueError("--set applies to a scenario; a demo publishes as it was recorded")
+        result = publish(Path(args.out), tape=load(source).tape)
+    else:
+        raise ValueError(
+            f"{quote(source)} is neither a demo file nor a preset scenario"
+            f" ({', '.join(scenario_names())})"
+        )
+    mb = result.recording_bytes / 1e6, result.total_bytes / 1e6
+    print(
+        f"wrote {result.folder}: {result.frames} frames of {result.seconds:g} s,"
+        f" recording {mb[0]:.2f} MB, folder {mb[1]:.2f} MB. Host it as static files,"
+        f" e.g. `python -m http.server -d {result.folder}`."
+    )
+    return 0
+
+
 def _cmd_bench(args: argparse.Namespace) -> int:
     from gyrodemo.bench import run_bench
 
@@ -336,6 +363,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", help="write a figure (.png)")
     p.add_argument("--json", action="store_true", help="print metrics as JSON")
     p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser(
+        "export", help="publish a demo file or a scenario as a static web page that plays the run"
+    )
+    p.add_argument("source", help="a demo file, or a preset scenario's name")
+    p.add_argument("--out", required=True, help="the folder to write")
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="change a field of the scenario (not of a demo)",
+    )
+    p.set_defaults(func=_cmd_export)
 
     p = sub.add_parser("reproduce", help="rerun every thesis result and write a report")
     p.add_argument("--out", default="reproduction", help="output directory")

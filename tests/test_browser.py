@@ -431,3 +431,67 @@ def test_a_phone_shows_the_arm_above_its_control_sheet_and_votes_from_it(tmp_pat
         assert not app.draw_errors and not app.session.errors
     finally:
         app.stop()
+
+
+def test_a_published_demo_plays_from_a_plain_static_server(tmp_path):
+    sync_api = pytest.importorskip("playwright.sync_api")
+    import subprocess
+    import sys
+
+    from PIL import Image
+    from test_replay import drive
+
+    import gyrodemo as gd
+    from gyrodemo import demo_file
+    from gyrodemo.cli import main
+
+    sc = gd.scenario("wam7-gyro-axis")
+    tape, _ = drive(sc, gd.load_robot(sc.robot))
+    demo = tmp_path / "demo.json"
+    demo_file.save(demo_file.Demo(tape), str(demo))
+    out = tmp_path / "site"
+    assert main(["export", str(demo), "--out", str(out)]) == 0
+    assert {p.name for p in out.iterdir()} >= {
+        "index.html",
+        "player.html",
+        "recording.viser",
+        "plots.png",
+        "LICENSE-viser",
+        "README.txt",
+    }
+    port = free_port()
+    static = subprocess.Popen(
+        [sys.executable, "-m", "http.server", str(port), "--bind", "127.0.0.1", "-d", str(out)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    try:
+        with sync_api.sync_playwright() as p:
+            browser = launch(p)
+            page = browser.new_page(viewport={"width": 1600, "height": 900})
+            assert wait_for(lambda: _answers(f"http://127.0.0.1:{port}/"), 10)
+            page.goto(f"http://127.0.0.1:{port}/")
+            player = page.frame_locator("#player")
+            player.locator("canvas").first.wait_for(timeout=60_000)
+            time.sleep(4.0)  # the recording loaded and plays
+            SHOTS.mkdir(exist_ok=True)
+            shot = tmp_path / "published.png"
+            page.screenshot(path=str(shot), timeout=120_000)
+            page.screenshot(path=str(SHOTS / "published-1600x900.png"), timeout=120_000)
+            browser.close()
+        pixels = np.asarray(Image.open(shot).convert("RGB")).astype(int)[:, :1000]
+        blue = (pixels[:, :, 2] - pixels[:, :, 0] > 40) & (pixels[:, :, 2] > 120)
+        assert blue.mean() > 0.01, blue.mean()  # the arm is drawn, from the recording alone
+    finally:
+        static.terminate()
+        static.wait(timeout=10)
+
+
+def _answers(url: str) -> bool:
+    import urllib.request
+
+    try:
+        with urllib.request.urlopen(url, timeout=2) as reply:
+            return reply.status == 200
+    except OSError:
+        return False
