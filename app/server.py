@@ -134,11 +134,11 @@ class App:
                     self.frames_drawn += 1
                 if self.roles.classroom:
                     self.classroom.sandboxes.draw()
-                    if t0 - last_plot >= PLOT_S:
-                        last_plot = t0
-                        self.plots.update(snap)
-                        if self.roles.classroom:
-                            self.classroom.sandboxes.update_plots()
+                if t0 - last_plot >= PLOT_S:
+                    last_plot = t0
+                    self.plots.update(snap)
+                    if self.roles.classroom:
+                        self.classroom.sandboxes.update_plots()
                 if t0 - last_status >= STATUS_S:
                     last_status = t0
                     viewers = self.classroom.viewers() if self.roles.classroom else None

@@ -472,3 +472,25 @@ def test_a_slider_event_checks_its_one_field_once_per_hop(monkeypatch):
     assert checked == ["k_pg", "k_pg"]
     assert session.sim.controller.k_pg == 60.0 and session.ghost.controller.k_pg == 0.0
     assert session.sim.controller.path is path
+
+
+def test_the_live_plots_receive_the_run_in_a_local_app(app: App, client: WireClient):
+    """The charts get each new window (a regression once left them blank outside a class)."""
+    title = "Path deviation"
+    uuid = next(
+        m["uuid"]
+        for m in client.messages()
+        if m["type"] == "GuiUplotMessage" and m["props"]["title"] == title
+    )
+
+    def latest_t() -> float:
+        data = [
+            m["updates"]["data"]
+            for m in client.messages_with_arrays()
+            if m["type"] == "GuiUpdateMessage" and m["uuid"] == uuid and "data" in m["updates"]
+        ]
+        return float(np.asarray(data[-1][0])[-1]) if data else -1.0
+
+    assert wait_for(lambda: latest_t() > 0.3, 20)
+    t = latest_t()
+    assert wait_for(lambda: latest_t() > t, 20)  # and keep coming
