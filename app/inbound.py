@@ -7,9 +7,12 @@ checks in callbacks come too late. :class:`Gate` runs first, on viser's event lo
 decoded message (``viser_compat.install_gate`` puts it in front of viser's dispatch):
 
 - only the message types the app uses pass: GUI updates of the controls the app registered,
-  drags of its goal gizmo, triggers of its keyboard shortcuts and camera reports; everything
-  else (form-dirty relays, file uploads, scene-node updates and clicks, share requests, ...)
-  is dropped;
+  drags of its goal gizmo, triggers of its keyboard shortcuts, camera reports and uploads to
+  its upload buttons; everything else (form-dirty relays, scene-node updates and clicks,
+  share requests, ...) is dropped;
+- an upload must announce a size within its button's cap and viser's part count for it; its
+  parts must come in order, one transfer at a time per client, and add up to no more than
+  announced (a client that stalls one may start another after :data:`UPLOAD_STALE_S`);
 - a GUI update may carry only ``value``; a number must be finite and inside the control's
   range, a dropdown value one of its options (compared, never loaded), a checkbox a bool, a
   button press ``True``; a gizmo pose finite and within its bound; a camera report finite,
@@ -38,7 +41,7 @@ from viser import _messages
 
 from gyrodemo.messages import quote
 
-from .viser_compat import handle_uuid
+from .viser_compat import UPLOAD_PART_BYTES, handle_uuid
 
 MAX_TEXT = 200
 """Longest string accepted in any message."""
@@ -53,6 +56,12 @@ BURST = 120.0
 REFUSALS_PER_S = 2.0
 REFUSAL_BURST = 4.0
 """Refusal notices per client: a flood of bad input shows a few toasts, not thousands."""
+
+UPLOAD_STALE_S = 30.0
+"""An upload with no part for this long may be replaced by a new one from the same client."""
+UPLOADS_PER_CONNECTION = 20
+"""Uploads one connection may start: viser keeps an abandoned upload's parts until the
+client leaves, so a client starting and abandoning uploads in a loop is cut off."""
 
 LOG_EVERY_S = 1.0
 """At most one log line per second about refused or dropped messages (all clients)."""
@@ -135,6 +144,28 @@ class _Budget:
         return max(0.0, (1.0 - self.tokens) / self.rate)
 
 
+@dataclasses.dataclass(frozen=True)
+class UploadButton:
+    """A registered upload button: its label, its cap and whose it is."""
+
+    label: str
+    max_bytes: int
+    owner: int | None
+
+
+@dataclasses.dataclass
+class _Transfer:
+    """A client's upload in flight."""
+
+    uuid: str
+    source: str
+    size: int
+    parts: int
+    next_part: int = 0
+    received: int = 0
+    stamp: float = 0.0
+
+
 @dataclasses.dataclass
 class _ClientState:
     messages: _Budget
@@ -142,6 +173,8 @@ class _ClientState:
     held: dict[str, Any] = dataclasses.field(default_factory=dict)
     """Latest over-budget message per control key, delivered by :meth:`Gate.release`."""
     release_scheduled: bool = False
+    transfer: _Transfer | None = None
+    uploads_started: int = 0
 
 
 @dataclasses.dataclass
@@ -179,6 +212,8 @@ class Gate:
         self._controls: dict[str, Control] = {}
         self._gizmos: dict[tuple[str, str], float] = {}
         self._commands: dict[str, tuple[str, int | None]] = {}
+        self._uploads: dict[str, UploadButton] = {}
+        """Upload buttons by uuid."""
         self._input_at: dict[tuple[int, str], float] = {}
         """When each client last sent an acceptable value for each control (monotonic s)."""
         """Command palette entries (keyboard shortcuts): uuid -> (label, owner)."""
@@ -282,6 +317,11 @@ class Gate:
             self._controls.pop(handle_uuid(handle), None)
             self._commands.pop(handle_uuid(handle), None)
 
+    def upload(self, handle: Any, label: str, max_bytes: int, owner: int | None = None) -> None:
+        """Accept uploads of at most ``max_bytes`` to the upload button ``handle``."""
+        with self._lock:
+            self._uploads[handle_uuid(handle)] = UploadButton(label, max_bytes, owner)
+
     def unregister_gizmo(self, name: str, owner: int | None = None) -> None:
         """Stop accepting drags of a gizmo (it was removed)."""
         with self._lock:
@@ -361,6 +401,8 @@ class Gate:
                 del self._controls[key]
             for key in [k for k, (_, o) in self._commands.items() if o == client_id]:
                 del self._commands[key]
+            for key in [k for k, u in self._uploads.items() if u.owner == client_id]:
+                del self._uploads[key]
             for scope_name in [k for k in self._gizmos if k[0] == _scope(client_id)]:
                 del self._gizmos[scope_name]
 
@@ -431,9 +473,64 @@ class Gate:
             if command is None or command[1] not in (None, client_id):
                 return None
             return f"command:{message.uuid}"
+        if isinstance(message, _messages.FileTransferStartUpload):
+            return self._upload_start(client_id, message)
+        if isinstance(message, _messages.FileTransferPart):
+            return self._upload_part(client_id, message)
         if isinstance(message, _messages.ShareUrlRequest):
             self.stats.share_requests += 1
         return None
+
+    def _upload_start(self, client_id: int, message: Any) -> str | None:
+        with self._lock:
+            button = self._uploads.get(message.source_component_uuid)
+        if button is None or button.owner not in (None, client_id):
+            return None
+        for field in ("source_component_uuid", "transfer_uuid", "filename", "mime_type"):
+            value = getattr(message, field)
+            if not isinstance(value, str) or len(value) > MAX_TEXT:
+                raise Refusal(f"the file's {field} is not a string of at most {MAX_TEXT}")
+        size, parts = message.size_bytes, message.part_count
+        if isinstance(size, bool) or not isinstance(size, int) or not 0 < size <= button.max_bytes:
+            raise Refusal(f"a file of 1 B to {button.max_bytes // 1024} kB, not {quote(size)} B")
+        if parts != -(-size // UPLOAD_PART_BYTES):
+            raise Refusal(f"{quote(parts)} parts for {size} B is not how a browser sends it")
+        state, now = self._state(client_id), self.clock()
+        busy = state.transfer
+        if busy is not None and now - busy.stamp < UPLOAD_STALE_S:
+            raise Refusal("one file at a time: wait for the last one to finish")
+        if state.uploads_started >= UPLOADS_PER_CONNECTION:
+            raise Refusal(f"{UPLOADS_PER_CONNECTION} files per visit; reload the page for more")
+        state.uploads_started += 1
+        state.transfer = _Transfer(
+            message.transfer_uuid, message.source_component_uuid, size, parts, stamp=now
+        )
+        return f"upload:{message.transfer_uuid}"
+
+    def _upload_part(self, client_id: int, message: Any) -> str | None:
+        state = self._state(client_id)
+        transfer = state.transfer
+        if (
+            transfer is None
+            or message.transfer_uuid != transfer.uuid
+            or message.source_component_uuid != transfer.source
+        ):
+            return None  # not this client's upload in flight
+        content, index = message.content, message.part_index
+        if not isinstance(content, bytes) or index != transfer.next_part:
+            state.transfer = None
+            raise Refusal("the file's parts came out of order; send it again")
+        transfer.received += len(content)
+        if len(content) > UPLOAD_PART_BYTES or transfer.received > transfer.size:
+            state.transfer = None
+            raise Refusal("the file is larger than it said; send it again")
+        transfer.next_part += 1
+        transfer.stamp = self.clock()
+        if transfer.next_part == transfer.parts:
+            state.transfer = None
+            if transfer.received != transfer.size:
+                raise Refusal("the file is shorter than it said; send it again")
+        return f"upload:{transfer.uuid}:{index}"
 
     def _label(self, message: Any) -> tuple[str, Any]:
         if isinstance(message, _messages.GuiUpdateMessage):
@@ -448,6 +545,10 @@ class Gate:
             with self._lock:
                 command = self._commands.get(message.uuid)
             return (command[0] if command else "Shortcut"), None
+        if isinstance(message, _messages.FileTransferStartUpload | _messages.FileTransferPart):
+            with self._lock:
+                button = self._uploads.get(str(message.source_component_uuid))
+            return (button.label if button else "Upload"), None
         return type(message).__name__, None
 
     def tell(self, client_id: int, label: str, reason: str, handle: Any = None) -> None:

@@ -35,6 +35,7 @@ from gyrodemo import ape, orientations, paths
 from gyrodemo.messages import quote
 
 from .candidate_trails import CandidateTrails
+from .demo_panel import add_demo_folder
 from .inbound import Gate
 from .quiz import Quiz
 from .quiz_panel import QuizControls, add_quiz_controls
@@ -187,6 +188,8 @@ class Readout:
         state = "paused" if snap.paused else "running"
         if snap.replay_in_s is not None and not snap.paused:
             state = f"settled, replay in {snap.replay_in_s:.1f} s"
+        if snap.playing_demo and not snap.paused:
+            state = "playing a demo (drag or change a gain to take over)"
         if snap.status == "diverged":
             state = "<b>diverged: press Reset</b>"
         who = "" if viewers is None else f" · {viewers} viewer(s)"
@@ -505,6 +508,7 @@ def make_panel(
             "Arrows: **black** velocity · **green** APE · **purple** damping · "
             "**red** gyroscopic. Trail: green on the path → red off it."
         )
+    panel.folders.append(add_demo_folder(gui, session, gate, owner))
     return panel
 
 

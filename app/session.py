@@ -587,6 +587,7 @@ class Session:
             replay_in_s=(
                 max(0.0, REPLAY_AFTER_S - self._settled_s) if self._settled_s > 0 else None
             ),
+            playing_demo=self._player is not None,
         )
         with self._snap_lock:
             self._snapshot = snap

@@ -72,3 +72,5 @@ class Snapshot:
     """Simulated seconds per wall-clock second achieved (nan while paused)."""
     replay_in_s: float | None = None
     """Seconds until the loop replays the run (None: the motion is not over)."""
+    playing_demo: bool = False
+    """The run plays a demo's tape (a drag or a setting takes over)."""

@@ -42,9 +42,13 @@ class Gate(Protocol):
 
 
 MAX_MESSAGE_BYTES = 64 * 1024
-"""Largest client message accepted; a camera report or a GUI update is well under 1 kB.
-
-viser itself accepts 50 MiB per message (for renders and uploads the app does not use)."""
+"""Largest client message accepted but a file part; a camera report or a GUI update is
+well under 1 kB. viser itself accepts 50 MiB per message (for renders and uploads)."""
+UPLOAD_PART_BYTES = 512 * 1024
+"""The part size viser 1.1's browser side cuts an upload into."""
+MAX_FRAME_BYTES = UPLOAD_PART_BYTES + 4096
+"""Largest websocket frame read at all (a file part and its envelope); a larger one closes
+that connection. A frame over :data:`MAX_MESSAGE_BYTES` that is not a file part is dropped."""
 
 SUPPORTED_MINOR = (1, 1)
 """The viser minor version whose internals this module was written against."""
@@ -150,8 +154,9 @@ def install_gate(server: viser.ViserServer, gate: Gate) -> None:
     for a gated server's connection:
 
     - lowers the websocket's message limit from viser's 50 MiB to
-      :data:`MAX_MESSAGE_BYTES` (a larger frame closes that one
-      connection with code 1009, "message too big");
+      :data:`MAX_FRAME_BYTES` (a larger frame closes that one connection with code 1009,
+      "message too big"), and drops any frame over :data:`MAX_MESSAGE_BYTES` but a file
+      part (which the gate checks against the upload it belongs to);
     - drops frames that are not binary or do not decode, instead of ending the connection
       with a traceback;
     - hands each message to :meth:`Gate.admit` and passes on only what it returns; held
@@ -182,7 +187,7 @@ async def _gated_consumer(
         await _VISER_CONSUMER(websocket, handle_message, message_class)
         return
     gate, client_id = found
-    websocket.protocol.max_message_size = MAX_MESSAGE_BYTES
+    websocket.protocol.max_message_size = MAX_FRAME_BYTES
     loop = asyncio.get_running_loop()
 
     def release() -> None:
@@ -204,6 +209,9 @@ async def _gated_consumer(
             try:
                 message = message_class.deserialize(raw)
             except Exception:  # noqa: BLE001 - any undecodable frame is dropped
+                gate.refuse_undecodable(client_id, len(raw))
+                continue
+            if len(raw) > MAX_MESSAGE_BYTES and not isinstance(message, _messages.FileTransferPart):
                 gate.refuse_undecodable(client_id, len(raw))
                 continue
             admitted = gate.admit(client_id, message)

@@ -495,3 +495,40 @@ def _answers(url: str) -> bool:
             return reply.status == 200
     except OSError:
         return False
+
+
+def test_a_demo_saved_and_opened_in_the_browser_plays(tmp_path):
+    sync_api = pytest.importorskip("playwright.sync_api")
+    from gyrodemo import demo_file
+    from gyrodemo.app.server import serve
+
+    app = serve(port=free_port(), block=False, print_status=False)
+    try:
+        with sync_api.sync_playwright() as p:
+            browser = launch(p)
+            page = browser.new_context(
+                viewport={"width": 1280, "height": 720}, accept_downloads=True
+            ).new_page()
+            page.goto(app.url)
+            page.wait_for_selector("canvas", timeout=60_000)
+            page.get_by_text("Demo & export", exact=True).first.evaluate("e => e.click()")
+            button(page, "Save demo").first.wait_for(timeout=30_000)
+            assert wait_for(lambda: app.session.latest().t > 1.5, 30)
+            with page.expect_download(timeout=30_000) as saving:
+                button(page, "Save demo").first.evaluate("e => e.click()")
+            saved = tmp_path / "saved.json"
+            saving.value.save_as(saved)
+            demo = demo_file.load(str(saved))
+            assert demo.tape.scenario == app.session.scenario and demo.view is not None
+            with page.expect_file_chooser(timeout=30_000) as choosing:
+                button(page, "Open demo").first.evaluate("e => e.click()")
+            choosing.value.set_files(str(saved))
+            assert wait_for(lambda: app.session.playing is not None, 30)
+            page.get_by_text("Demo playing", exact=True).first.wait_for(timeout=20_000)
+            SHOTS.mkdir(exist_ok=True)
+            page.screenshot(path=str(SHOTS / "demo-opened-1280x720.png"), timeout=120_000)
+            browser.close()
+        assert app.session.playing is not None and app.session.playing.steps == demo.tape.steps
+        assert not app.draw_errors and not app.session.errors
+    finally:
+        app.stop()

@@ -47,3 +47,93 @@ def test_serve_refuses_a_bad_demo_file_before_starting(tmp_path):
         assert "missing key" in str(err)
     else:
         raise AssertionError("a bad demo file was served")
+
+
+def downloads(c: WireClient) -> dict[str, bytes]:
+    """{file name: content} of every download ``c`` was sent."""
+    names: dict[str, str] = {}
+    parts: dict[str, list[tuple[int, bytes]]] = {}
+    for m in c.messages_with_arrays():
+        if m["type"] == "FileTransferStartDownload":
+            names[m["transfer_uuid"]] = m["filename"]
+        elif m["type"] == "FileTransferPart" and m["transfer_uuid"] in names:
+            content = m["content"]
+            data = content.tobytes() if isinstance(content, np.ndarray) else bytes(content)
+            parts.setdefault(m["transfer_uuid"], []).append((m["part_index"], data))
+    return {names[u]: b"".join(d for _, d in sorted(ps)) for u, ps in parts.items() if u in names}
+
+
+def upload(c: WireClient, button: str, content: bytes, size: int | None = None) -> None:
+    """Send ``content`` to the upload button ``button`` as viser's browser side does."""
+    uuid = c.uuid_of(button)
+    transfer = f"t-{len(c.messages())}"
+    part = 512 * 1024
+    c.send(
+        "FileTransferStartUpload",
+        source_component_uuid=uuid,
+        transfer_uuid=transfer,
+        filename="demo.json",
+        mime_type="application/json",
+        part_count=-(-(size or len(content)) // part),
+        size_bytes=size or len(content),
+    )
+    for i in range(0, len(content), part):
+        c.send(
+            "FileTransferPart",
+            source_component_uuid=uuid,
+            transfer_uuid=transfer,
+            part_index=i // part,
+            content=content[i : i + part],
+        )
+
+
+def test_save_a_demo_open_it_again_and_export_the_plots(tmp_path):
+    import zipfile
+
+    from test_classroom import notices
+
+    app = serve(port=free_port(), block=False, print_status=False)
+    try:
+        c = WireClient(f"ws://127.0.0.1:{app.port}")
+        try:
+            assert wait_for(lambda: c.uuid_of("Save demo") is not None, 30)
+            assert wait_for(lambda: app.session.latest().t > 1.2, 30)
+            c.set_gui(c.uuid_of("Save demo"), True)
+            name = f"{app.session.scenario.name}-demo.json"
+            assert wait_for(lambda: name in downloads(c), 10)
+            saved = demo_file.from_json(downloads(c)[name])
+            assert saved.tape.scenario == app.session.scenario and saved.tape.steps > 1000
+            # open it again: it plays
+            upload(c, "Open demo", downloads(c)[name])
+            assert wait_for(lambda: app.session.playing is not None, 10)
+            assert app.session.playing.steps == saved.tape.steps
+            # a bad file: a message naming the problem, and the demo plays on
+            upload(c, "Open demo", b'{"format": "gyrodemo-demo", "version": 3}')
+            assert wait_for(lambda: any("version 3 is not supported" in n for n in notices(c)))
+            assert app.session.playing is not None
+            # a file announced over the cap is refused before any part is taken
+            upload(c, "Open demo", b"{}", size=demo_file.MAX_BYTES + 1)
+            assert wait_for(lambda: any("a file of 1 B to 1024 kB" in n for n in notices(c)))
+            # the plots as a table and a figure (once the replayed demo has some)
+            assert wait_for(lambda: len(app.session.latest().plots) > 10, 10)
+            c.set_gui(c.uuid_of("Plots as CSV"), True)
+            c.set_gui(c.uuid_of("Plots as PNG"), True)
+            stem = app.session.scenario.name
+            assert wait_for(lambda: {f"{stem}-plots.csv", f"{stem}-plots.png"} <= set(downloads(c)))
+            table = downloads(c)[f"{stem}-plots.csv"].decode().splitlines()
+            assert table[0].startswith("t,dev,dev_ghost") and len(table) > 10
+            assert downloads(c)[f"{stem}-plots.png"][:8] == b"\x89PNG\r\n\x1a\n"
+            # and the run as a web page
+            c.set_gui(c.uuid_of("Publish as web page"), True)
+            page = f"{stem}-page.zip"
+            assert wait_for(lambda: page in downloads(c), 60)
+            archive = tmp_path / page
+            archive.write_bytes(downloads(c)[page])
+            with zipfile.ZipFile(archive) as z:
+                files = {n.split("/", 1)[1] for n in z.namelist()}
+            assert {"index.html", "player.html", "recording.viser", "plots.png"} <= files
+        finally:
+            c.close()
+        assert not app.session.errors and not app.draw_errors
+    finally:
+        app.stop()

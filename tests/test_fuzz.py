@@ -472,3 +472,49 @@ def test_handshake_noise_becomes_one_counted_line_every_ten_seconds():
     now[0] += EVERY_S
     assert not noise.filter(record("opening handshake failed"))
     assert len(lines) == 2 and "50 connection(s)" in lines[1]
+
+
+# ------------------------------------------------------------------ uploads
+def test_hostile_uploads_are_refused_to_their_sender_and_play_nothing(app, attacker):
+    gate = app.gate
+    button = attacker.uuid_of("Open demo")
+    assert button is not None
+
+    def start(transfer: str, size: int, parts: int = 1) -> None:
+        attacker.send(
+            "FileTransferStartUpload",
+            source_component_uuid=button,
+            transfer_uuid=transfer,
+            filename="x.json",
+            mime_type="application/json",
+            part_count=parts,
+            size_bytes=size,
+        )
+
+    def part(transfer: str, index: int, content: bytes) -> None:
+        attacker.send(
+            "FileTransferPart",
+            source_component_uuid=button,
+            transfer_uuid=transfer,
+            part_index=index,
+            content=content,
+        )
+
+    start("a", 10)
+    part("a", 3, b"0123456789")  # out of order
+    assert wait_for(lambda: any("out of order" in n for n in notices(attacker)))
+    start("b", 10)
+    part("b", 0, b"0" * 20)  # more than it said
+    assert wait_for(lambda: any("larger than it said" in n for n in notices(attacker)))
+    start("c", 10, parts=7)  # not how a browser cuts 10 bytes
+    assert wait_for(lambda: any("is not how a browser sends it" in n for n in notices(attacker)))
+    dropped = gate.stats.dropped
+    part("nobody's", 0, b"{}")  # a part of no upload of this client
+    attacker.send("GuiUpdateMessage", uuid=button, updates={"value": "z" * 100_000})  # big, no part
+    assert wait_for(lambda: gate.stats.dropped >= dropped + 2)
+    assert attacker.open  # dropped, not a reason to close
+    for i in range(25):  # starting and abandoning uploads in a loop is cut off
+        start(f"loop-{i}", 10)
+        part(f"loop-{i}", 0, b"not json!!")
+    assert wait_for(lambda: any("files per visit" in n for n in notices(attacker)), 20)
+    assert app.session.playing is None  # nothing was played

@@ -1,0 +1,159 @@
+"""A presenter's "Demo & export" folder: save, open and publish a demo; the plots as files.
+
+- **Save demo** downloads the current run's tape (:mod:`gyrodemo.demo_file`) with this
+  presenter's camera: the run since its last reset or switch, or, if that is under a
+  second old, the run before it.
+- **Open demo** uploads one, through the gate's upload path (size-capped, its parts
+  checked) and :func:`gyrodemo.demo_file.from_json` (every key, type and range): a bad file
+  gets a message naming what is wrong, to that presenter, and changes nothing. A good one
+  plays, looping, until someone drags or changes a setting.
+- **Publish as web page** downloads a zip of :func:`app.publish.publish`'s folder: the run
+  re-simulated headless and recorded, with viser's player (one publish at a time).
+- **Plots as CSV** and **Plots as PNG** download the live plots' window.
+"""
+
+from __future__ import annotations
+
+import io
+import tempfile
+import threading
+import zipfile
+from pathlib import Path
+from typing import Any
+
+import viser
+
+import gyrodemo as gd
+from gyrodemo import demo_file
+
+from .inbound import Gate
+from .plot_export import plots_csv, plots_png
+from .publish import publish
+from .session import Session
+
+MIN_TAPE_S = 1.0
+"""A run younger than this saves the run before it instead (a reset just happened)."""
+
+
+def demo_tape(session: Session) -> gd.Tape:
+    """The tape Save demo and Publish use: the current run's, or the last one's if it is new."""
+    tape = session.tape()
+    last = session.last_tape
+    if tape.duration_s < MIN_TAPE_S and last is not None and last.duration_s >= MIN_TAPE_S:
+        return last
+    return tape
+
+
+def camera_view(client: viser.ClientHandle) -> demo_file.View | None:
+    """Where ``client``'s camera stands and looks (None before it has reported one)."""
+    try:
+        p, a = client.camera.position, client.camera.look_at
+    except AssertionError:  # no camera report yet
+        return None
+    return demo_file.View(
+        (float(p[0]), float(p[1]), float(p[2])), (float(a[0]), float(a[1]), float(a[2]))
+    )
+
+
+def zipped(folder: Path) -> bytes:
+    """The files of ``folder`` in a zip, under a folder named like it."""
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as archive:
+        for path in sorted(folder.iterdir()):
+            archive.write(path, f"{folder.name}/{path.name}")
+    return buffer.getvalue()
+
+
+def add_demo_folder(gui: Any, session: Session, gate: Gate, owner: int | None) -> Any:
+    """Add the folder to the panel being built; its controls are registered for ``owner``."""
+    busy = threading.Lock()
+    with gui.add_folder("Demo & export", expand_by_default=False) as folder:
+        save = gui.add_button("Save demo", hint="Download this run's inputs and view (JSON)")
+        opener = gui.add_upload_button(
+            "Open demo", mime_type="application/json", hint="Play a saved demo, looping"
+        )
+        page = gui.add_button(
+            "Publish as web page", hint="Download a folder that plays this run in any browser"
+        )
+        csv = gui.add_button("Plots as CSV")
+        png = gui.add_button("Plots as PNG")
+    for handle, label in (
+        (save, "Save demo"),
+        (page, "Publish as web page"),
+        (csv, "Plots as CSV"),
+        (png, "Plots as PNG"),
+    ):
+        gate.button(handle, label, owner=owner)
+    gate.upload(opener, "Open demo", demo_file.MAX_BYTES, owner=owner)
+
+    @save.on_click
+    def _(event: viser.GuiEvent) -> None:
+        client = event.client
+        if client is None:
+            return
+        demo = demo_file.Demo(demo_tape(session), camera_view(client))
+        name = f"{demo.tape.scenario.name}-demo.json"
+        client.send_file_download(name, demo_file.to_json(demo).encode(), save_immediately=True)
+
+    @opener.on_upload
+    def _(event: viser.GuiEvent) -> None:
+        client = event.client
+        if client is None:
+            return
+        try:
+            demo = demo_file.from_json(opener.value.content)
+        except demo_file.InvalidDemo as err:
+            client.add_notification("Demo not opened", str(err), color="red")
+            return
+        session.intent.request_play(demo.tape)
+        client.add_notification(
+            "Demo playing",
+            f"{demo.tape.scenario.name}, {demo.tape.duration_s:.1f} s, looping: drag the goal"
+            " or move a slider to take over.",
+            color="green",
+        )
+
+    @page.on_click
+    def _(event: viser.GuiEvent) -> None:
+        client = event.client
+        if client is None:
+            return
+        if not busy.acquire(blocking=False):
+            client.add_notification("One moment", "A page is being published.", color="yellow")
+            return
+        try:
+            tape = demo_tape(session)
+            if tape.duration_s <= 0.0:
+                client.add_notification(
+                    "Nothing to publish", "Let the run go first.", color="yellow"
+                )
+                return
+            with tempfile.TemporaryDirectory() as tmp:
+                folder = Path(tmp) / f"{tape.scenario.name}-page"
+                try:
+                    publish(folder, tape=tape)
+                except (ValueError, gd.SimulationDiverged) as err:
+                    client.add_notification("Not published", str(err), color="red")
+                    return
+                client.send_file_download(
+                    f"{folder.name}.zip", zipped(folder), save_immediately=True
+                )
+        finally:
+            busy.release()
+
+    def plots_file(kind: str, event: viser.GuiEvent) -> None:
+        client = event.client
+        if client is None:
+            return
+        snap = session.latest()
+        rows, sc, nv = snap.plots, snap.scenario, snap.robot.nv
+        try:
+            content = plots_csv(rows, sc, nv) if kind == "csv" else plots_png(rows, sc, nv)
+        except ValueError as err:
+            client.add_notification("No plots yet", str(err), color="yellow")
+            return
+        client.send_file_download(f"{sc.name}-plots.{kind}", content, save_immediately=True)
+
+    csv.on_click(lambda event: plots_file("csv", event))
+    png.on_click(lambda event: plots_file("png", event))
+    return folder
