@@ -474,23 +474,29 @@ def test_a_slider_event_checks_its_one_field_once_per_hop(monkeypatch):
     assert session.sim.controller.path is path
 
 
-def test_the_live_plots_receive_the_run_in_a_local_app(app: App, client: WireClient):
+def test_the_live_plots_receive_the_run_in_a_local_app():
     """The charts get each new window (a regression once left them blank outside a class)."""
-    title = "Path deviation"
-    uuid = next(
-        m["uuid"]
-        for m in client.messages()
-        if m["type"] == "GuiUplotMessage" and m["props"]["title"] == title
-    )
+    app = serve(port=free_port(), block=False, print_status=False)
+    client = WireClient(f"ws://127.0.0.1:{app.port}")
+    try:
+        assert wait_for(lambda: any(m["type"] == "GuiUplotMessage" for m in client.messages()))
+        uuid = [
+            m["uuid"]
+            for m in client.messages()
+            if m["type"] == "GuiUplotMessage" and m["props"]["title"] == "Path deviation"
+        ][-1]
 
-    def latest_t() -> float:
-        data = [
-            m["updates"]["data"]
-            for m in client.messages_with_arrays()
-            if m["type"] == "GuiUpdateMessage" and m["uuid"] == uuid and "data" in m["updates"]
-        ]
-        return float(np.asarray(data[-1][0])[-1]) if data else -1.0
+        def latest_t() -> float:
+            data = [
+                m["updates"]["data"]
+                for m in client.messages_with_arrays()
+                if m["type"] == "GuiUpdateMessage" and m["uuid"] == uuid and "data" in m["updates"]
+            ]
+            return float(np.asarray(data[-1][0])[-1]) if data else -1.0
 
-    assert wait_for(lambda: latest_t() > 0.3, 20)
-    t = latest_t()
-    assert wait_for(lambda: latest_t() > t, 20)  # and keep coming
+        assert wait_for(lambda: latest_t() > 0.3, 20)
+        t = latest_t()
+        assert wait_for(lambda: latest_t() > t, 20)  # and keep coming
+    finally:
+        client.close()
+        app.stop()
