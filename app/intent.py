@@ -41,6 +41,10 @@ class Pending:
     """Stay paused at the start after the reset (a question freezes the run there)."""
     play: Any = None
     """A tape (:class:`gyrodemo.Tape`) to play from its start, looping (None: none asked)."""
+    scrub: float | None = None
+    """Show the run as it was at this simulated time (None: not asked)."""
+    fork: bool = False
+    """Go on from the past moment shown."""
 
 
 SWITCH_EVERY_S = 1.0
@@ -72,6 +76,8 @@ class Intent:
         self._loop = True
         self._restore_goal = False
         self._play: Any = None
+        self._scrub: float | None = None
+        self._fork = False
 
     def set_goal(self, position: np.ndarray, rotation: np.ndarray | None = None) -> None:
         """Ask for a new goal pose (world position (3,), rotation (3, 3) or None).
@@ -120,6 +126,16 @@ class Intent:
         """Ask to play ``tape`` (a :class:`gyrodemo.Tape`) from its start, looping."""
         with self._lock:
             self._play = tape
+
+    def request_scrub(self, t: float) -> None:
+        """Ask to show the run as it was at simulated time ``t`` (checked by the caller)."""
+        with self._lock:
+            self._scrub = float(t)
+
+    def request_fork(self) -> None:
+        """Ask to go on from the past moment shown, with the settings as they are now."""
+        with self._lock:
+            self._fork = True
 
     def request_step(self, n: int = 1) -> None:
         """Ask for ``n`` physics steps (used while paused)."""
@@ -197,8 +213,11 @@ class Intent:
                 self._restore_goal,
                 self._pause_after_reset,
                 self._play,
+                self._scrub,
+                self._fork,
             )
             self._goal, self._changes, self._reset, self._steps = None, {}, False, 0
             self._restore_goal = self._pause_after_reset = False
-            self._play = None
+            self._play = self._scrub = None
+            self._fork = False
             return out

@@ -36,6 +36,7 @@ from gyrodemo.messages import quote
 
 from .candidate_trails import CandidateTrails
 from .demo_panel import add_demo_folder
+from .history_panel import HistoryControls, add_history_folder
 from .inbound import Gate
 from .quiz import Quiz
 from .quiz_panel import QuizControls, add_quiz_controls
@@ -190,6 +191,8 @@ class Readout:
             state = f"settled, replay in {snap.replay_in_s:.1f} s"
         if snap.playing_demo and not snap.paused:
             state = "playing a demo (drag or change a gain to take over)"
+        if snap.scrubbed_t is not None:
+            state = f"back at t = {snap.scrubbed_t:.2f} s: <b>Fork here</b> or Play goes on from it"
         if snap.status == "diverged":
             state = "<b>diverged: press Reset</b>"
         who = "" if viewers is None else f" · {viewers} viewer(s)"
@@ -242,6 +245,8 @@ class Panel:
     viewers: viser.GuiMarkdownHandle | None = None
     quiz: QuizControls | None = None
     """The quiz controls of the "Class" folder (classroom only)."""
+    history: HistoryControls | None = None
+    """The timeline and Fork here."""
     folders: list[Any] = dataclasses.field(default_factory=list)
     commands: list[Any] = dataclasses.field(default_factory=list)
     """Keyboard shortcuts (viser's command palette entries)."""
@@ -365,6 +370,8 @@ class Panel:
                 self.viewers.content = text
         if self.quiz is not None:
             self.quiz.sync(viewers)
+        if self.history is not None:
+            self.history.sync(snap, self._put)
 
 
 def _show(handle: Any, value: object) -> None:
@@ -508,6 +515,8 @@ def make_panel(
             "Arrows: **black** velocity · **green** APE · **purple** damping · "
             "**red** gyroscopic. Trail: green on the path → red off it."
         )
+    folder, panel.history = add_history_folder(gui, session, gate, owner)
+    panel.folders.append(folder)
     panel.folders.append(add_demo_folder(gui, session, gate, owner))
     return panel
 

@@ -29,6 +29,7 @@ from gyrodemo.sim_state import SimState
 from gyrodemo.tape import ChangeEvent, GoalEvent, Tape, TapeRecorder
 
 from . import catalog, probe
+from .history import History, Moment
 from .intent import Intent, Pending
 from .kinematics import LinkPoser, reach_estimate
 from .ring import Ring
@@ -88,11 +89,12 @@ class _Arm:
             self.trail_epoch,
         )
 
-    def push_trail(self) -> None:
+    def push_trail(self) -> list[float] | None:
+        """Add the end effector to the trail if it moved; the row added (None: none)."""
         ctrl = self.sim.controller
         last = ctrl.last
         if last is None and not ctrl.joint_law:
-            return  # not controlled yet
+            return None  # not controlled yet
         if last is not None and self.sim.scenario.control_rate_hz == 0:
             x = last.x  # controlled every step: the EEF one step ago, for both arms alike
         else:
@@ -101,12 +103,24 @@ class _Arm:
             # from the ghost's; the EEF from the joint angles now is the same for both
             x = self.sim.robot.ee_placement(self.sim.q).translation.copy()
         if self._trail_last is not None and (np.linalg.norm(x - self._trail_last) < TRAIL_STEP_M):
-            return
+            return None
         dev = math.nan if ctrl.joint_law else probe.path_deviation(ctrl, x)
-        self.trail.push([*x, 0.0 if math.isnan(dev) else dev])
+        row = [*x, 0.0 if math.isnan(dev) else dev]
+        self.trail.push(row)
         self._trail_last = x.copy()
         self.trail_version += 1
         self.trail_count += 1
+        return row
+
+    def show_trail(self, rows: np.ndarray) -> None:
+        """Replace the trail by ``rows`` (n, 4) (the trail as it was at a past moment)."""
+        self.trail.clear()
+        for row in rows:
+            self.trail.push(row)
+        self._trail_last = rows[-1, :3].copy() if len(rows) else None
+        self.trail_version += 1
+        self.trail_count = len(rows)
+        self.trail_epoch += 1
 
     def clear_trail(self) -> None:
         self.trail.clear()
@@ -151,6 +165,12 @@ class Session:
         """Runs restarted from the start (Reset, the loop, a first viewer)."""
         self.last_run_s = math.nan
         """Simulated time at which the last reset ended the run [s]."""
+        self.history = History()
+        """The current run's checkpoints, trail points and plot rows (scrubbing)."""
+        self._history_text_at = -math.inf
+        self._history_described = ""
+        self._scrubbed: Moment | None = None
+        """The past moment shown while scrubbing (None: the run's present)."""
         self._player: tuple[Tape, int] | None = None
         """The tape played and the index of its next event (None: the run is live)."""
         self.last_tape: Tape | None = None
@@ -232,6 +252,8 @@ class Session:
     def run_headless(self, seconds: float) -> Snapshot:
         """Step ``seconds`` of simulated time on this thread, publishing as the thread does.
 
+        ``seconds`` 0 applies what is pending and publishes, without a step.
+
         For tests and headless checks: the session thread must not be running.
 
         Raises:
@@ -243,6 +265,9 @@ class Session:
         pending = self.intent.take()
         self._guard(self._apply, pending)
         every = max(1, round(PUBLISH_S / self._dt))
+        if seconds <= 0.0:  # apply what is pending, publish, step nothing
+            self._guard(self._publish, pending)
+            return self.latest()
         for _ in range(max(1, round(seconds / self._dt / every))):
             if self.status != "running":
                 break
@@ -342,8 +367,12 @@ class Session:
             done += chunk
             self._play_due()
             if main.sim.step_count % every == 0:
-                main.push_trail()
-                ghost.push_trail()
+                for i, arm in enumerate((main, ghost)):
+                    row = arm.push_trail()
+                    if row is not None:
+                        self.history.trail_point(i, main.sim.t, np.asarray(row))
+            if self.history.due(main.sim.t):
+                self.history.record(main.sim.state(), ghost.sim.state())
         if n:
             self._plots_due = True
             self._simulated_s += n * self._dt
@@ -378,6 +407,13 @@ class Session:
         worth keeping). The status and the pause then agree again: running.
         """
         diverged = self.status == "diverged"
+        if p.scrub is not None:
+            self._scrub_to(p.scrub)
+            return
+        if self._scrubbed is not None and (
+            p.fork or p.changes or p.goal is not None or p.steps or not p.paused or p.restore_goal
+        ):
+            self._fork_here()  # going on from the moment shown, with the settings as they are
         if p.play is not None:
             self._start_playing(p.play)
             return
@@ -442,6 +478,54 @@ class Session:
         self._scenario = sc
         self._dt = self._main.sim.dt
         self._trail_every = max(1, round(TRAIL_DT_S / self._dt))
+        self._settled_s = 0.0
+
+    # ------------------------------------------------------------------ history
+    @property
+    def scrubbed_t(self) -> float | None:
+        """The past time shown while scrubbing (None: the present)."""
+        return None if self._scrubbed is None else self._scrubbed.t
+
+    def _history_text(self) -> str:
+        """The history's description, refreshed once a second (it sums every array)."""
+        now = time.monotonic()
+        if now - self._history_text_at >= 1.0 or self._scrubbed is not None:
+            self._history_text_at = now
+            self._history_described = self.history.describe()
+        return self._history_described
+
+    def _scrub_to(self, t: float) -> None:
+        """Show the run as it was at the latest checkpoint at or before ``t``, paused."""
+        moment = self.history.at(t)
+        if moment is None:
+            return
+        self._player = None  # scrubbing a demo stops it playing
+        self._main.sim.restore(moment.main)
+        self._ghost.sim.restore(moment.ghost)
+        for i, arm in enumerate((self._main, self._ghost)):
+            arm.show_trail(self.history.trail_until(i, moment.t, TRAIL_LEN))
+        width = probe.row_width(self._scenario.law, self._robot.nv)
+        rows = self.history.plots_until(moment.t, PLOT_LEN, width)
+        self._plots.clear()
+        for row in rows:
+            self._plots.push(row)
+        self._scrubbed = moment
+        self.status = "running"
+        self.intent.set_paused(True)
+
+    def _fork_here(self) -> None:
+        """Go on from the moment shown: later history and inputs dropped, today's settings."""
+        moment = self._scrubbed
+        assert moment is not None
+        self._scrubbed = None
+        self.history.forget_after(moment.t)
+        self._recorder.truncate(moment.main.step_count)
+        now = self._scenario  # what the sliders say; the checkpoint ran with its own
+        self._scenario = self._main.sim.scenario
+        changes = settings_of(now, self._main.sim.scenario)
+        if changes:
+            self._apply_changes(changes)
+        self._motion_t0 = self._main.sim.t
         self._settled_s = 0.0
 
     # ------------------------------------------------------------------ playing a tape
@@ -525,6 +609,8 @@ class Session:
             arm.sim.reset()
             arm.clear_trail()
         self._new_tape()
+        self.history.clear()
+        self._scrubbed = None
         self._plots.clear()
         self._plots_due = True
         self.resets += 1
@@ -539,6 +625,8 @@ class Session:
         self._robot, self._scenario, self._main, self._ghost = robot, sc, main, ghost
         self.last_tape = None
         self._new_tape()
+        self.history.clear()
+        self._scrubbed = None
         self.reach = reach_estimate(robot)
         self._dt = main.sim.dt
         self._trail_every = max(1, round(TRAIL_DT_S / self._dt))
@@ -556,7 +644,9 @@ class Session:
         ctrl = main.sim.controller
         controlled = ctrl.last is not None or ctrl.joint_law  # the law has run (or needs none)
         if self._plots_due and controlled:
-            self._plots.push(probe.plot_row(main.sim, ghost.sim))
+            row = probe.plot_row(main.sim, ghost.sim)
+            self._plots.push(row)
+            self.history.plot_row(np.asarray(row))
             self._plots_due = False
         view = main.view()
         forces = diagnostics.task_forces(ctrl, main.sim.q, main.sim.v) if controlled else {}
@@ -588,6 +678,9 @@ class Session:
                 max(0.0, REPLAY_AFTER_S - self._settled_s) if self._settled_s > 0 else None
             ),
             playing_demo=self._player is not None,
+            scrubbed_t=self.scrubbed_t,
+            history_end=self.history.span[1] if self.history.moments else 0.0,
+            history_text=self._history_text(),
         )
         with self._snap_lock:
             self._snapshot = snap

@@ -74,3 +74,9 @@ class Snapshot:
     """Seconds until the loop replays the run (None: the motion is not over)."""
     playing_demo: bool = False
     """The run plays a demo's tape (a drag or a setting takes over)."""
+    scrubbed_t: float | None = None
+    """The past moment shown while scrubbing (None: the run's present)."""
+    history_end: float = 0.0
+    """The latest time one can go back to (s)."""
+    history_text: str = ""
+    """What the history holds and its cap (:meth:`app.history.History.describe`)."""

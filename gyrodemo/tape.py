@@ -126,6 +126,10 @@ class TapeRecorder:
         if (last.paused if last is not None else False) != paused:
             self._events.append(PauseEvent(step, paused))
 
+    def truncate(self, step: int) -> None:
+        """Forget the events after physics step ``step`` (the run forks back there)."""
+        self._events = [e for e in self._events if e.step <= step]
+
     def tape(self, steps: int) -> Tape:
         """The tape so far, the run having taken ``steps`` physics steps."""
         if steps < 0 or not math.isfinite(steps):

@@ -532,3 +532,44 @@ def test_a_demo_saved_and_opened_in_the_browser_plays(tmp_path):
         assert not app.draw_errors and not app.session.errors
     finally:
         app.stop()
+
+
+def test_the_timeline_goes_back_and_forks_in_the_browser(tmp_path):
+    sync_api = pytest.importorskip("playwright.sync_api")
+    from gyrodemo.app.server import serve
+
+    app = serve(port=free_port(), block=False, print_status=False)
+    app.session.intent.set_loop(False)  # no replay from the start under the test's feet
+    try:
+        with sync_api.sync_playwright() as p:
+            browser = launch(p)
+            page = browser.new_page(viewport={"width": 1600, "height": 900})
+            page.goto(app.url)
+            page.wait_for_selector("canvas", timeout=60_000)
+            assert wait_for(lambda: app.session.latest().t > 2.5, 30)
+            page.get_by_text("History", exact=True).first.evaluate("e => e.click()")
+            row = page.get_by_text("Go back (s)", exact=True).first.locator(
+                "xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]"
+            )
+            box = row.locator("input").last
+            box.fill("2")  # two seconds back
+            box.press("Enter")
+            assert wait_for(lambda: app.session.scrubbed_t is not None, 20)
+            end = app.session.history.span[1]
+            assert end - 2.0 - 0.11 < app.session.scrubbed_t <= end - 2.0 + 1e-9
+            assert app.session.latest().paused
+            back_at = app.session.scrubbed_t
+            page.get_by_text("Fork here", exact=True).first.wait_for(timeout=10_000)
+            time.sleep(1.5)
+            SHOTS.mkdir(exist_ok=True)
+            page.screenshot(path=str(SHOTS / "history-back-1600x900.png"), timeout=120_000)
+            button(page, "Fork here").first.evaluate("e => e.click()")
+            assert wait_for(
+                lambda: app.session.scrubbed_t is None and not app.session.latest().paused
+            )
+            assert app.session.latest().t < end  # going on from back then, not from the end
+            assert app.session.history.span[1] < back_at + 0.5
+            browser.close()
+        assert not app.draw_errors and not app.session.errors
+    finally:
+        app.stop()

@@ -1,0 +1,79 @@
+"""A presenter's "History" folder: a timeline to scrub back through the run, and Fork here.
+
+The slider says how far back to go, in seconds before the latest checkpoint (0: the
+present), over the :data:`~app.history.KEEP_S` the history keeps: a fixed range the server
+never moves while the run goes on, so a time being typed into its box is not overwritten.
+Moving it pauses the run at the checkpoint at or before that time (arm, trails and plots
+as they were then, :mod:`app.history`). *Fork here* (or Play, a drag, a
+slider) goes on from that moment with the settings as they are now; the later history
+and the later inputs on the tape are dropped. The line below says what the history holds
+and its cap.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+import viser
+
+from .history import KEEP_S
+from .inbound import Gate
+from .session import Session
+from .snapshot import Snapshot
+
+
+@dataclasses.dataclass
+class HistoryControls:
+    """One presenter's history handles."""
+
+    timeline: Any
+    fork: Any
+    status: Any
+
+    def sync(self, snap: Snapshot, put: Any) -> None:
+        """Back at 0 once the run is live again; the history line; Fork's state."""
+        if snap.scrubbed_t is None:
+            put(self.timeline, 0.0)
+        disabled = snap.scrubbed_t is None
+        if self.fork.disabled != disabled:
+            self.fork.disabled = disabled
+        if self.status.content != snap.history_text:
+            self.status.content = snap.history_text
+
+
+def add_history_folder(
+    gui: Any, session: Session, gate: Gate, owner: int | None
+) -> tuple[Any, HistoryControls]:
+    """Add the folder to the panel being built; its controls are registered for ``owner``."""
+    with gui.add_folder("History", expand_by_default=False) as folder:
+        timeline = gui.add_slider(
+            "Go back (s)",
+            min=0.0,
+            max=KEEP_S,
+            step=0.1,
+            initial_value=0.0,
+            hint="Seconds back from the latest moment: see the run as it was then",
+        )
+        fork = gui.add_button(
+            "Fork here",
+            disabled=True,
+            hint="Go on from the moment shown, with the gains as they are",
+        )
+        status = gui.add_markdown("")
+    gate.number(timeline, "Go back (s)", 0.0, KEEP_S, owner=owner)
+    gate.button(fork, "Fork here", owner=owner)
+
+    @timeline.on_update
+    def _(event: viser.GuiEvent) -> None:
+        if event.client is not None:
+            end = session.latest().history_end
+            session.intent.request_scrub(max(0.0, end - float(timeline.value)))
+
+    @fork.on_click
+    def _(event: viser.GuiEvent) -> None:
+        if event.client is not None:
+            session.intent.request_fork()
+            session.intent.set_paused(False)
+
+    return folder, HistoryControls(timeline, fork, status)

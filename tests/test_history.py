@@ -1,0 +1,81 @@
+"""Scrubbing back through a run and forking there: the fork starts from the checkpoint."""
+
+from __future__ import annotations
+
+import numpy as np
+
+import gyrodemo as gd
+from gyrodemo.app.history import EVERY_S, KEEP_S, History
+from gyrodemo.app.session import Session
+
+
+def test_scrub_shows_the_run_as_it_was_and_a_fork_goes_on_from_there_with_new_gains():
+    sc = gd.scenario("wam7-gyro-axis")
+    session = Session(sc)
+    session.run_headless(2.0)
+    end_t = session.latest().t
+    session.intent.request_scrub(0.83)
+    snap = session.run_headless(0.0)  # applies the scrub (no step: it pauses there)
+    moment = session.history.at(0.83)
+    assert moment is not None and 0.83 - EVERY_S - 0.011 < moment.t <= 0.83  # the one before
+    assert session.scrubbed_t == moment.t and session.intent.paused
+    # the arm as it was: the same state a plain run has at that step
+    plain = gd.Simulator(session.latest().robot, sc)
+    plain.advance(moment.main.step_count)
+    arm, ghost = session.checkpoint()
+    np.testing.assert_array_equal(arm.q, plain.q)
+    np.testing.assert_array_equal(arm.v, plain.v)
+    # trails and plots end then
+    assert snap.plots[-1, 0] <= moment.t + 1e-9 and snap.plots[-1, 0] > moment.t - 0.1
+    assert len(snap.main.trail) < len(session.history.trails[0])
+    # scrubbing again, later: the history beyond is still there
+    session.intent.request_scrub(1.5)
+    session.run_headless(0.0)
+    assert 1.5 - EVERY_S - 0.011 < session.scrubbed_t <= 1.5
+    session.intent.request_scrub(0.83)
+    session.run_headless(0.0)
+    # a new gain, then Fork here: the fork's first state is the checkpoint's
+    session.intent.change(k_pg=0.0)
+    session.intent.request_fork()
+    session.intent.set_paused(False)
+    session.run_headless(0.0)
+    assert session.scrubbed_t is None
+    arm, _ = session.checkpoint()
+    np.testing.assert_array_equal(arm.q, moment.main.q)
+    assert arm.step_count == moment.main.step_count and session.scenario.k_pg == 0.0
+    assert session.history.span[1] <= moment.t + 1e-9  # the old future is gone
+    session.run_headless(0.7)
+    assert session.latest().t < end_t  # from 0.8 s on, not from where it had got to
+    # the run's tape is the fork's: replayed, it gives the forked run, to 1e-9
+    tape = session.tape()
+    result = gd.replay(tape, robot=session.latest().robot)
+    last = int(round(result.t[-1] / tape.dt_s))
+    again = gd.Simulator(session.latest().robot, sc)
+    from gyrodemo.replay import place_goal
+    from gyrodemo.tape import ChangeEvent, GoalEvent
+
+    for event in tape.events:
+        again.advance(event.step - again.step_count)
+        if isinstance(event, GoalEvent):
+            place_goal(again.controller, event)
+        elif isinstance(event, ChangeEvent):
+            again.apply_changes(**event.changes)
+    again.advance(tape.steps - again.step_count)
+    np.testing.assert_allclose(again.q, session.checkpoint()[0].q, rtol=0, atol=1e-9)
+    assert last <= tape.steps
+
+
+def test_the_history_keeps_only_the_last_minute():
+    sc = gd.scenario("line-2dof")
+    session = Session(sc)
+    session.run_headless(KEEP_S + 5.0)
+    lo, hi = session.history.span
+    assert hi - lo <= KEEP_S + 1e-6 and lo > 4.0
+    assert len(session.history.moments) == round(KEEP_S / EVERY_S) + 1
+    assert session.history.nbytes() < 10e6
+    assert "keeps the last 60 s" in session.history.describe()
+
+
+def test_an_empty_history_says_so():
+    assert History().at(1.0) is None
+    assert "nothing yet" in History().describe()
