@@ -29,6 +29,7 @@ from .candidate_trails import CandidateTrails
 from .inbound import Gate
 from .panel import Panel, Shared, make_panel
 from .quiz_viewers import QuizViewers
+from .replay_view import ReplayView
 from .roles import PASSCODE_MAX, Roles
 from .sandbox.pool import DEFAULT_MAX_SANDBOXES
 from .sandbox.views import Sandboxes
@@ -140,7 +141,9 @@ class Classroom:
             scene,
             roles,
         )
-        self.shared = Shared(trails=CandidateTrails(server.scene))
+        self.shared = Shared(
+            trails=CandidateTrails(server.scene), replay_view=ReplayView(server, plots_tab)
+        )
         self.quiz_viewers = QuizViewers(server, gate, self.shared.quiz)
         self.sandboxes = Sandboxes(
             server,
@@ -268,6 +271,8 @@ class Classroom:
         viewers = self.viewers()
         for panel in panels:
             panel.sync(snap, viewers)
+        if self.shared.replay_view is not None:
+            self.shared.replay_view.sync(self.session.playing, self.session.held)
         if self.roles.classroom:
             presenters = set(self.roles.presenters())
             watching = [

@@ -17,8 +17,13 @@ from typing import Any
 
 import viser
 
+import gyrodemo as gd
+from gyrodemo.demo_file import settings_of
+
+from .demo_panel import MIN_TAPE_S, demo_tape
 from .history import KEEP_S
 from .inbound import Gate
+from .replay_view import ReplayView
 from .session import Session
 from .snapshot import Snapshot
 
@@ -43,9 +48,16 @@ class HistoryControls:
 
 
 def add_history_folder(
-    gui: Any, session: Session, gate: Gate, owner: int | None
+    gui: Any,
+    session: Session,
+    gate: Gate,
+    owner: int | None,
+    replay_view: ReplayView | None = None,
 ) -> tuple[Any, HistoryControls]:
-    """Add the folder to the panel being built; its controls are registered for ``owner``."""
+    """Add the folder to the panel being built; its controls are registered for ``owner``.
+
+    ``replay_view`` draws "Replay my motion with these gains" (None: no such button works).
+    """
     with gui.add_folder("History", expand_by_default=False) as folder:
         timeline = gui.add_slider(
             "Go back (s)",
@@ -61,8 +73,38 @@ def add_history_folder(
             hint="Go on from the moment shown, with the gains as they are",
         )
         status = gui.add_markdown("")
+        again = gui.add_button(
+            "Replay my motion with these gains",
+            hint="The last run's drags and changes again, with the gains the sliders say now",
+        )
     gate.number(timeline, "Go back (s)", 0.0, KEEP_S, owner=owner)
     gate.button(fork, "Fork here", owner=owner)
+    gate.button(again, "Replay my motion with these gains", owner=owner)
+
+    @again.on_click
+    def _(event: viser.GuiEvent) -> None:
+        client = event.client
+        if client is None or replay_view is None:
+            return
+        tape = demo_tape(session)
+        if tape.duration_s < MIN_TAPE_S:
+            client.add_notification("Nothing to replay", "Let the run go first.", color="yellow")
+            return
+        held = settings_of(session.scenario, tape.scenario)
+        if not held:
+            client.add_notification(
+                "Same gains",
+                "Change a gain first: the replay holds what the sliders say.",
+                color="yellow",
+            )
+            return
+        try:
+            summary = replay_view.show(tape, held)
+        except gd.InvalidScenario as err:
+            client.add_notification("Not replayed", str(err), color="red")
+            return
+        session.intent.request_play(tape, held)
+        client.add_notification("Replaying", summary.replace("**", ""), color="green")
 
     @timeline.on_update
     def _(event: viser.GuiEvent) -> None:

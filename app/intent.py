@@ -40,7 +40,7 @@ class Pending:
     pause_after_reset: bool = False
     """Stay paused at the start after the reset (a question freezes the run there)."""
     play: Any = None
-    """A tape (:class:`gyrodemo.Tape`) to play from its start, looping (None: none asked)."""
+    """(tape, held settings) to play from its start, looping (None: none asked)."""
     scrub: float | None = None
     """Show the run as it was at this simulated time (None: not asked)."""
     fork: bool = False
@@ -122,10 +122,13 @@ class Intent:
         """Ask to reload the preset scenario whole: gains, goal and start (held like a switch)."""
         self.request_switch("reload", "")
 
-    def request_play(self, tape: Any) -> None:
-        """Ask to play ``tape`` (a :class:`gyrodemo.Tape`) from its start, looping."""
+    def request_play(self, tape: Any, held: dict[str, Any] | None = None) -> None:
+        """Ask to play ``tape`` (a :class:`gyrodemo.Tape`) from its start, looping.
+
+        ``held``: settings kept over the whole tape (its hand motion with other gains).
+        """
         with self._lock:
-            self._play = tape
+            self._play = (tape, dict(held or {}))
 
     def request_scrub(self, t: float) -> None:
         """Ask to show the run as it was at simulated time ``t`` (checked by the caller)."""

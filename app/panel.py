@@ -40,6 +40,7 @@ from .history_panel import HistoryControls, add_history_folder
 from .inbound import Gate
 from .quiz import Quiz
 from .quiz_panel import QuizControls, add_quiz_controls
+from .replay_view import ReplayView
 from .scene import Display
 from .session import Session
 from .snapshot import Snapshot
@@ -153,9 +154,11 @@ class Shared:
     locked: bool = False
     """The "lock class" switch: later parts (sandboxes, quiz) respect it."""
     quiz: Quiz = dataclasses.field(default_factory=Quiz)
+    """The class's open question and its votes."""
     trails: CandidateTrails | None = None
     """Draws a trail question's candidates (set by the classroom)."""
-    """The class's open question and its votes."""
+    replay_view: ReplayView | None = None
+    """Draws a replay with other gains beside the recorded run (set by the classroom)."""
     bring_back: Callable[[], None] = lambda: None
     """End every student's own experiment (set by the classroom)."""
     send_setup: Callable[[], None] = lambda: None
@@ -515,7 +518,7 @@ def make_panel(
             "Arrows: **black** velocity · **green** APE · **purple** damping · "
             "**red** gyroscopic. Trail: green on the path → red off it."
         )
-    folder, panel.history = add_history_folder(gui, session, gate, owner)
+    folder, panel.history = add_history_folder(gui, session, gate, owner, shared.replay_view)
     panel.folders.append(folder)
     panel.folders.append(add_demo_folder(gui, session, gate, owner))
     return panel

@@ -172,6 +172,8 @@ class Session:
         self._scrubbed: Moment | None = None
         """The past moment shown while scrubbing (None: the run's present)."""
         self._player: tuple[Tape, int] | None = None
+        self._held: dict[str, Any] = {}
+        """Settings held over a tape being played (replaying a motion with other gains)."""
         """The tape played and the index of its next event (None: the run is live)."""
         self.last_tape: Tape | None = None
         """The input tape of the run the last reset ended (None: none since the switch)."""
@@ -415,7 +417,8 @@ class Session:
         ):
             self._fork_here()  # going on from the moment shown, with the settings as they are
         if p.play is not None:
-            self._start_playing(p.play)
+            tape, held = p.play if isinstance(p.play, tuple) else (p.play, None)
+            self._start_playing(tape, held)
             return
         if self._player is not None and (
             p.changes or p.goal is not None or p.reset or p.restore_goal or p.switch
@@ -534,10 +537,26 @@ class Session:
         """The tape being played (None: the run is live)."""
         return None if self._player is None else self._player[0]
 
-    def _start_playing(self, tape: Tape) -> None:
-        """Load the tape's scenario, start at step 0 and play its events as they come."""
-        if tape.robot != self._robot.name or tape.scenario != self._scenario:
-            self._load(tape.scenario)
+    @property
+    def held(self) -> dict[str, Any]:
+        """Settings held over the tape being played (empty: it plays as recorded)."""
+        return dict(self._held) if self._player is not None else {}
+
+    def _start_playing(self, tape: Tape, held: dict[str, Any] | None = None) -> None:
+        """Load the tape's scenario, start at step 0 and play its events as they come.
+
+        ``held``: settings set from the start and kept (the tape's own changes of them are
+        left out): the same hand motion with other gains, as :func:`gyrodemo.replay`.
+        """
+        if tape.robot != self._robot.name or tape.scenario.name != self._scenario.name:
+            self._load(tape.scenario)  # another arm or preset: meshes and panel anew
+        else:
+            back = settings_of(tape.scenario, self._scenario)  # the same one, other settings
+            if back:
+                self._apply_changes(back)
+        self._held = dict(held or {})
+        if self._held:
+            self._apply_changes(self._held)
         self._reset()
         self._player = (tape, 0)
         self._play_due()
@@ -556,11 +575,13 @@ class Session:
                 self._record_goal()
                 self._motion_t0 = self._main.sim.t
             elif isinstance(event, ChangeEvent):
-                self._apply_changes(dict(event.changes))
+                kept = {k: v for k, v in event.changes.items() if k not in self._held}
+                if kept:
+                    self._apply_changes(kept)
             i += 1  # a pause is the operator's, not the demo's: playing goes on
         self._player = (tape, i)
         if step >= tape.steps:  # the end: again from the start, with the tape's first settings
-            back = settings_of(tape.scenario, self._scenario)
+            back = settings_of(gd.with_changes(tape.scenario, **self._held), self._scenario)
             if back:
                 self._apply_changes(back)
             self._reset()

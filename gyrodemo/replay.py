@@ -90,11 +90,12 @@ def replay(
     result.metrics = compute_metrics(result, ctrl)
     if not ctrl.joint_law and result.t.size:
         dim = 2 if robot.planar else 3
-        worst = 0.0
+        deviation = np.zeros(len(result.t))
         for (start, path), (end, _) in zip(paths, [*paths[1:], (len(result.t), None)]):
             if end > start:
-                worst = max(worst, float(np.max(path.deviation(result.p[start:end, :dim]))))
-        result.metrics[ctrl.path.deviation_metric] = worst
+                deviation[start:end] = path.deviation(result.p[start:end, :dim])
+        result.deviation_m = deviation
+        result.metrics[ctrl.path.deviation_metric] = float(np.max(deviation))
     if diverged is not None:
         raise SimulationDiverged(str(diverged), result=result, time_s=diverged.time_s)
     return result

@@ -612,6 +612,9 @@ class Result:
     diverged: bool = False
     tau_gyro: np.ndarray | None = None
     """Gyroscopic joint torque the controller computed at each sample (N, nv)."""
+    deviation_m: np.ndarray | None = None
+    """Each sample's distance from the desired path in force then (N,) [m]; None for the
+    joint-space law, which has no path."""
 
 
 def simulate(scenario: Scenario, robot: Robot | None = None) -> Result:
@@ -650,6 +653,8 @@ def simulate(scenario: Scenario, robot: Robot | None = None) -> Result:
         diverged = err
     result = _finish(robot, ctrl, scenario, log, diverged is not None)
     result.metrics = compute_metrics(result, ctrl)
+    if not ctrl.joint_law:
+        result.deviation_m = ctrl.path.deviation(result.p[:, : 2 if robot.planar else 3])
     if diverged is not None:
         raise SimulationDiverged(str(diverged), result=result, time_s=diverged.time_s)
     return result

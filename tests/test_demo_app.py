@@ -137,3 +137,42 @@ def test_save_a_demo_open_it_again_and_export_the_plots(tmp_path):
         assert not app.session.errors and not app.draw_errors
     finally:
         app.stop()
+
+
+def test_replay_my_motion_with_these_gains_plays_it_beside_the_recorded_run():
+    from test_classroom import notices
+
+    app = serve(port=free_port(), block=False, print_status=False)
+    app.session.intent.set_loop(False)
+    c = WireClient(f"ws://127.0.0.1:{app.port}")
+    try:
+        assert wait_for(lambda: c.gizmo_owner("/goal") is not None, 30)
+        assert wait_for(lambda: app.session.latest().t > 1.0, 30)
+        goal = app.session.latest().goal + np.array([0.0, 0.1, 0.0])
+        c.move_gizmo("/goal", tuple(goal))  # a hand motion to replay
+        assert wait_for(lambda: app.session.latest().t > 2.5, 30)
+        slider = [u for u in [c.uuid_of("k_p^g gyro pos")] if u][0]
+        c.set_gui(slider, 0.0)
+        assert wait_for(lambda: app.session.scenario.k_pg == 0.0)
+        recorded = app.session.tape()
+        c.set_gui(c.uuid_of("Replay my motion with these gains"), True)
+        assert wait_for(lambda: app.session.playing is not None, 20)
+        assert app.session.held == {"k_pg": 0.0}
+        assert app.session.playing.steps >= recorded.steps - 100
+        assert wait_for(lambda: "/replay/recorded" in {m.get("name") for m in c.messages()})
+        titles = {m["props"].get("title") for m in c.messages() if m["type"] == "GuiUplotMessage"}
+        assert "Path deviation over the whole motion" in titles
+        assert any("The same hand motion with k_pg = 0" in n for n in notices(c))
+        # the arm replays the motion with k_pg held at 0 from the start
+        assert wait_for(lambda: app.session.latest().t > 0.5, 20)
+        assert app.session.scenario.k_pg == 0.0
+        # a drag takes over: the comparison goes
+        c.move_gizmo("/goal", tuple(goal + np.array([0.0, -0.05, 0.0])))
+        assert wait_for(lambda: app.session.playing is None, 10)
+        removed = lambda: {  # noqa: E731
+            m.get("name") for m in c.messages() if m["type"] == "RemoveSceneNodeMessage"
+        }
+        assert wait_for(lambda: "/replay/recorded" in removed(), 10)
+    finally:
+        c.close()
+        app.stop()
