@@ -6,7 +6,8 @@
 - **Open demo** uploads one, through the gate's upload path (size-capped, its parts
   checked) and :func:`gyrodemo.demo_file.from_json` (every key, type and range): a bad file
   gets a message naming what is wrong, to that presenter, and changes nothing. A good one
-  plays, looping, until someone drags or changes a setting.
+  plays, looping, until someone drags or changes a setting, and that presenter's camera
+  moves to the view it was saved with.
 - **Publish as web page** downloads a zip of :func:`app.publish.publish`'s folder: the run
   re-simulated headless and recorded, with viser's player (one publish at a time).
 - **Plots as CSV** and **Plots as PNG** download the live plots' window.
@@ -106,6 +107,9 @@ def add_demo_folder(gui: Any, session: Session, gate: Gate, owner: int | None) -
             client.add_notification("Demo not opened", str(err), color="red")
             return
         session.intent.request_play(demo.tape)
+        if demo.view is not None:  # the camera it was saved with, for this presenter
+            client.camera.position = demo.view.position
+            client.camera.look_at = demo.view.look_at
         client.add_notification(
             "Demo playing",
             f"{demo.tape.scenario.name}, {demo.tape.duration_s:.1f} s, looping: drag the goal"

@@ -104,8 +104,17 @@ def test_save_a_demo_open_it_again_and_export_the_plots(tmp_path):
             saved = demo_file.from_json(downloads(c)[name])
             assert saved.tape.scenario == app.session.scenario and saved.tape.steps > 1000
             # open it again: it plays
-            upload(c, "Open demo", downloads(c)[name])
+            moved = demo_file.Demo(saved.tape, demo_file.View((1.5, -1.2, 1.1), (0.0, 0.0, 0.2)))
+            upload(c, "Open demo", demo_file.to_json(moved).encode())
             assert wait_for(lambda: app.session.playing is not None, 10)
+            assert wait_for(
+                lambda: any(
+                    np.allclose(m["position"], (1.5, -1.2, 1.1))
+                    for m in c.messages()
+                    if m["type"] == "SetCameraPositionMessage"
+                )
+            )
+            assert camera is not None
             assert app.session.playing.steps == saved.tape.steps
             # a bad file: a message naming the problem, and the demo plays on
             upload(c, "Open demo", b'{"format": "gyrodemo-demo", "version": 3}')
