@@ -19,7 +19,7 @@ def test_a_served_demo_plays_until_someone_drags_the_goal(tmp_path):
     demo_file.save(demo_file.Demo(tape), str(path))
     app = serve(port=free_port(), block=False, print_status=False, demo=str(path))
     try:
-        assert app.session.playing is not None
+        assert wait_for(lambda: app.session.playing is not None)  # the session thread's tick
         c = WireClient(f"ws://127.0.0.1:{app.port}")
         try:
             assert wait_for(lambda: app.session.latest().t > 1.0, 30)
