@@ -262,6 +262,28 @@ def _cmd_export(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    import time
+
+    from gyrodemo.sweep import load_spec, sweep
+    from gyrodemo.sweep_report import write_all
+
+    spec = load_spec(args.spec)
+    out = Path(args.out)
+    start = time.perf_counter()
+    rows = sweep(spec, workers=args.workers, dask=args.dask)
+    seconds = time.perf_counter() - start
+    where = (
+        f"Dask ({args.dask})" if args.dask else f"a local pool of {args.workers or os.cpu_count()}"
+    )
+    written = write_all(rows, spec, out, seconds, where)
+    diverged = sum(1 for row in rows if row["diverged"])
+    print(
+        f"{len(rows)} runs in {seconds:.1f} s ({diverged} diverged): {', '.join(map(str, written))}"
+    )
+    return 0
+
+
 def _cmd_bench(args: argparse.Namespace) -> int:
     from gyrodemo.bench import run_bench
 
@@ -377,6 +399,19 @@ def build_parser() -> argparse.ArgumentParser:
         help="change a field of the scenario (not of a demo)",
     )
     p.set_defaults(func=_cmd_export)
+
+    p = sub.add_parser("sweep", help="run a scenario over a grid of settings (SPEC.toml)")
+    p.add_argument("spec", help="the sweep spec: base, metrics and [grid] (see the README)")
+    p.add_argument("--out", required=True, help="the folder for results.csv, map.png, summary.md")
+    p.add_argument(
+        "--workers", type=int, default=None, help="local worker processes (default: cores)"
+    )
+    p.add_argument(
+        "--dask",
+        metavar="local|tcp://HOST:PORT",
+        help="run on Dask: a LocalCluster on this machine, or a running scheduler",
+    )
+    p.set_defaults(func=_cmd_sweep)
 
     p = sub.add_parser("reproduce", help="rerun every thesis result and write a report")
     p.add_argument("--out", default="reproduction", help="output directory")
