@@ -268,8 +268,30 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     from gyrodemo.sweep import load_spec, sweep
     from gyrodemo.sweep_report import write_all
 
-    spec = load_spec(args.spec)
     out = Path(args.out)
+    if args.workspace is not None:
+        from gyrodemo import workspace_map
+
+        if args.spec is not None:
+            raise ValueError("give a SPEC or --workspace ROBOT, not both")
+        start = time.perf_counter()
+        base, pairs = workspace_map.workspace_map(
+            args.workspace, args.pairs, seed=args.seed, workers=args.workers, dask=args.dask
+        )
+        seconds = time.perf_counter() - start
+        command = (
+            f"gyrodemo sweep --workspace {args.workspace} --pairs {args.pairs} --seed {args.seed}"
+        )
+        written = workspace_map.write(pairs, base, out, seconds, command)
+        numbers = workspace_map.summary_numbers(pairs)
+        print(
+            f"{len(pairs)} pairs in {seconds:.1f} s: median ratio {numbers['median_ratio']:.3f},"
+            f" {100 * numbers['fraction_improved']:.0f} % improved: {', '.join(map(str, written))}"
+        )
+        return 0
+    if args.spec is None:
+        raise ValueError("give a SPEC.toml, or --workspace ROBOT --pairs N")
+    spec = load_spec(args.spec)
     start = time.perf_counter()
     rows = sweep(spec, workers=args.workers, dask=args.dask)
     seconds = time.perf_counter() - start
@@ -401,7 +423,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_export)
 
     p = sub.add_parser("sweep", help="run a scenario over a grid of settings (SPEC.toml)")
-    p.add_argument("spec", help="the sweep spec: base, metrics and [grid] (see the README)")
+    p.add_argument(
+        "spec", nargs="?", help="the sweep spec: base, metrics and [grid] (see the README)"
+    )
+    p.add_argument(
+        "--workspace", metavar="ROBOT", help="map start/goal pairs with and without k^g instead"
+    )
+    p.add_argument("--pairs", type=int, default=100, help="start/goal pairs (--workspace)")
+    p.add_argument("--seed", type=int, default=0, help="the pairs' random seed (--workspace)")
     p.add_argument("--out", required=True, help="the folder for results.csv, map.png, summary.md")
     p.add_argument(
         "--workers", type=int, default=None, help="local worker processes (default: cores)"

@@ -219,12 +219,30 @@ def sweep(
         progress: Show a progress bar on stderr.
 
     """
-    cells = spec.cells
-    jobs = [(spec.base, cell, spec.metrics) for cell in cells]
+    jobs = [(spec.base, cell, spec.metrics) for cell in spec.cells]
+    return run_jobs(jobs, workers=workers, dask=dask, progress=progress)
+
+
+def run_jobs(
+    jobs: Sequence[tuple[Any, ...]],
+    *,
+    workers: int | None = None,
+    dask: str | None = None,
+    progress: bool = True,
+) -> list[Row]:
+    """:func:`run_cell` of each (scenario, changes, metrics) job; the rows in job order.
+
+    Args:
+        jobs: The cells' arguments.
+        workers: See :func:`sweep`.
+        dask: See :func:`sweep`.
+        progress: Show a progress bar on stderr.
+
+    """
     rows: list[Row | None] = [None] * len(jobs)
     bar = tqdm(total=len(jobs), desc="sweep", unit="run", file=sys.stderr, disable=not progress)
     with bar:
-        for i, row in _run(jobs, workers, dask):
+        for i, row in _run(list(jobs), workers, dask):
             rows[i] = row
             bar.update()
     return [row for row in rows if row is not None]

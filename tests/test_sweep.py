@@ -98,3 +98,29 @@ def test_the_grid_takes_the_scenarios_numbers_and_the_paths_parameters():
     fields = numeric_fields()
     assert {"k_pg", "K_p", "C_d", "dt_s", "rho", "circle_radius"} <= set(fields)
     assert "path" not in fields and "robot" not in fields
+
+
+def test_the_workspace_map_compares_each_pair_with_and_without_steering(tmp_path, capsys):
+    from gyrodemo import workspace_map
+
+    base, rows = workspace_map.workspace_map("planar2", 6, seed=3, workers=2, progress=False)
+    assert base.name == "line-2dof" and len(rows) == 6
+    for row in rows:
+        floor = workspace_map.FLOOR_M
+        expected = max(row["dev_gyro_m"], floor) / max(row["dev_free_m"], floor)
+        assert row["ratio"] == pytest.approx(expected)
+        moved = (
+            (row["goal_x"] - row["start_x"]) ** 2 + (row["goal_y"] - row["start_y"]) ** 2
+        ) ** 0.5
+        assert moved >= workspace_map.MIN_MOVE_M - 1e-9
+    numbers = workspace_map.summary_numbers(rows)
+    assert numbers["fraction_improved"] > 0.5  # steering straightens most of the planar arm's paths
+    assert workspace_map.sample_pairs(base, 3, seed=3) == workspace_map.sample_pairs(
+        base, 3, seed=3
+    )
+    out = tmp_path / "map"
+    assert main(["sweep", "--workspace", "planar2", "--pairs", "4", "--out", str(out)]) == 0
+    assert {p.name for p in out.iterdir()} == {"results.csv", "map.png", "summary.md"}
+    assert "median worst-deviation ratio" in (out / "summary.md").read_text()
+    assert main(["sweep", "--workspace", "nosuch", "--out", str(out)]) == 2
+    assert "no line-following preset for 'nosuch'" in capsys.readouterr().err
