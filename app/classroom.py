@@ -26,6 +26,7 @@ import segno
 import viser
 
 from .candidate_trails import CandidateTrails
+from .explore_panel import Explorer
 from .inbound import Gate
 from .panel import Panel, Shared, make_panel
 from .quiz_viewers import QuizViewers
@@ -142,7 +143,9 @@ class Classroom:
             roles,
         )
         self.shared = Shared(
-            trails=CandidateTrails(server.scene), replay_view=ReplayView(server, plots_tab)
+            trails=CandidateTrails(server.scene),
+            replay_view=ReplayView(server, plots_tab),
+            explorer=Explorer(),
         )
         self.quiz_viewers = QuizViewers(server, gate, self.shared.quiz)
         self.sandboxes = Sandboxes(

@@ -36,6 +36,7 @@ from gyrodemo.messages import quote
 
 from .candidate_trails import CandidateTrails
 from .demo_panel import add_demo_folder
+from .explore_panel import ExploreControls, Explorer, add_explore_folder
 from .history_panel import HistoryControls, add_history_folder
 from .inbound import Gate
 from .quiz import Quiz
@@ -159,6 +160,8 @@ class Shared:
     """Draws a trail question's candidates (set by the classroom)."""
     replay_view: ReplayView | None = None
     """Draws a replay with other gains beside the recorded run (set by the classroom)."""
+    explorer: Explorer | None = None
+    """The class's gain map and its background workers (set by the classroom)."""
     bring_back: Callable[[], None] = lambda: None
     """End every student's own experiment (set by the classroom)."""
     send_setup: Callable[[], None] = lambda: None
@@ -250,6 +253,8 @@ class Panel:
     """The quiz controls of the "Class" folder (classroom only)."""
     history: HistoryControls | None = None
     """The timeline and Fork here."""
+    explore: ExploreControls | None = None
+    """The gain map's progress and picture."""
     folders: list[Any] = dataclasses.field(default_factory=list)
     commands: list[Any] = dataclasses.field(default_factory=list)
     """Keyboard shortcuts (viser's command palette entries)."""
@@ -375,6 +380,8 @@ class Panel:
             self.quiz.sync(viewers)
         if self.history is not None:
             self.history.sync(snap, self._put)
+        if self.explore is not None:
+            self.explore.sync()
 
 
 def _show(handle: Any, value: object) -> None:
@@ -520,6 +527,9 @@ def make_panel(
         )
     folder, panel.history = add_history_folder(gui, session, gate, owner, shared.replay_view)
     panel.folders.append(folder)
+    if shared.explorer is not None:
+        folder, panel.explore = add_explore_folder(gui, session, gate, owner, shared.explorer)
+        panel.folders.append(folder)
     panel.folders.append(add_demo_folder(gui, session, gate, owner))
     return panel
 

@@ -9,16 +9,14 @@ from __future__ import annotations
 
 import io
 
-import matplotlib
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import gyrodemo as gd
 
-import gyrodemo as gd  # noqa: E402
-
-from . import probe  # noqa: E402
-from .plots import UNITS, charts_for  # noqa: E402
+from . import probe
+from .plots import UNITS, charts_for
 
 DATA_UNITS = {"deviation": "m", "orientation": "deg", "energy": "J", "power": "W"}
 
@@ -52,7 +50,8 @@ def plots_png(rows: np.ndarray, sc: gd.Scenario, nv: int) -> bytes:
     charts = charts_for(sc, nv)
     col = {name: i for i, name in enumerate(probe.columns(sc.law))}
     t = rows[:, col["t"]]
-    fig, axes = plt.subplots(len(charts), 1, figsize=(8, 2.2 * len(charts)), sharex=True)
+    fig = Figure(figsize=(8, 2.2 * len(charts)))  # no pyplot: safe from any thread
+    axes = fig.subplots(len(charts), 1, sharex=True)
     for ax, (key, (title, series)) in zip(np.atleast_1d(axes), charts.items()):
         unit = DATA_UNITS.get(key, UNITS[key][0][0])
         for label, column, color in series:
@@ -66,6 +65,6 @@ def plots_png(rows: np.ndarray, sc: gd.Scenario, nv: int) -> bytes:
     fig.suptitle(f"{sc.name}: {sc.description}", fontsize=9)
     fig.tight_layout()
     buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=110)
-    plt.close(fig)
+    fig.set_dpi(110)
+    FigureCanvasAgg(fig).print_png(buffer)
     return buffer.getvalue()

@@ -110,6 +110,8 @@ class App:
             self._render.join(5.0)
         self.session.stop()
         self.classroom.sandboxes.close()
+        if self.classroom.shared.explorer is not None:
+            self.classroom.shared.explorer.close()
         self.server.stop()
         if self._noise is not None:
             quiet_logs.uninstall(self._noise)

@@ -1,0 +1,65 @@
+"""The app's one scheduler for background work: worker processes at the lowest priority.
+
+Gain maps (:mod:`app.explore`) and any other long headless work go here, never on the
+server's own interpreter (its GIL draws every client and steps the class run). The
+workers start on first use, one per core, each lowering its own priority to nice
+:data:`NICE`, so the class run, the server and the students' sandboxes get the cores
+first and the background work takes what is left.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import threading
+from collections.abc import Callable
+from concurrent.futures import Future, ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
+from typing import Any
+
+NICE = 19
+
+
+def _lower_priority() -> None:
+    try:
+        os.nice(NICE)
+    except OSError:  # pragma: no cover - a platform without nice
+        pass
+
+
+class BackgroundPool:
+    """Low-priority worker processes, shared by every background job of the app.
+
+    Args:
+        workers: Worker processes (default: the cores).
+
+    """
+
+    def __init__(self, workers: int | None = None):
+        self.workers = workers or os.cpu_count() or 1
+        self._pool: ProcessPoolExecutor | None = None
+        self._lock = threading.Lock()
+
+    def submit(self, fn: Callable[..., Any], *args: Any) -> Future[Any]:
+        """Run ``fn(*args)`` in a worker (``fn`` must be a top-level function)."""
+        with self._lock:
+            for _ in range(2):
+                if self._pool is None:
+                    self._pool = ProcessPoolExecutor(
+                        max_workers=self.workers,
+                        mp_context=multiprocessing.get_context("spawn"),  # the server has threads
+                        initializer=_lower_priority,
+                    )
+                try:
+                    return self._pool.submit(fn, *args)
+                except BrokenProcessPool:  # a worker died: the executor is done for; anew
+                    self._pool.shutdown(wait=False, cancel_futures=True)
+                    self._pool = None
+            raise RuntimeError("the background workers cannot start")
+
+    def close(self) -> None:
+        """Stop the workers (pending work is cancelled)."""
+        with self._lock:
+            if self._pool is not None:
+                self._pool.shutdown(wait=False, cancel_futures=True)
+                self._pool = None

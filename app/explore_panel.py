@@ -1,0 +1,196 @@
+"""A presenter's "Explore gains" folder: map a metric over two settings, load a cell.
+
+The axes (setting, from, to, steps) and the metric are checked like any sweep spec
+(:func:`gyrodemo.sweep.make_spec`) before anything runs; a bad choice is a message to that
+presenter. One map runs at a time for the class (a second *Map it* replaces it); every
+presenter's folder shows it as it fills in. viser's plots send no clicks back, so a cell is
+picked with two dropdowns and *Load these gains*.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import threading
+import time
+from typing import Any
+
+import viser
+
+import gyrodemo as gd
+from gyrodemo.sweep import InvalidSpec
+
+from .background import BackgroundPool
+from .explore import DEFAULT_X, DEFAULT_Y, MAX_SIDE, METRIC, Exploration, axis
+from .inbound import Gate
+from .session import Session
+
+FIELDS = ("k_pg", "rho", "k_og", "K_p", "C_d")
+"""The settings a map may go across (each a number every task-law scenario has)."""
+REFRESH_S = 1.0
+"""The map's picture is redrawn at most this often while it fills in."""
+
+
+class Explorer:
+    """The class's one gain map and the low-priority workers it runs on."""
+
+    def __init__(self, pool: BackgroundPool | None = None):
+        self.pool = pool or BackgroundPool()
+        self.current: Exploration | None = None
+        self._lock = threading.Lock()
+
+    def start(
+        self,
+        base: gd.Scenario,
+        x: tuple[str, tuple[float, ...]],
+        y: tuple[str, tuple[float, ...]],
+        metric: str,
+    ) -> Exploration:
+        """Start a map (cancelling the one running)."""
+        with self._lock:
+            if self.current is not None and not self.current.finished:
+                self.current.cancel()
+            self.current = Exploration(self.pool, base, x, y, metric)
+            return self.current
+
+    def close(self) -> None:
+        """Cancel what runs and stop the workers."""
+        if self.current is not None:
+            self.current.cancel()
+        self.pool.close()
+
+
+@dataclasses.dataclass
+class ExploreControls:
+    """One presenter's handles of the folder."""
+
+    explorer: Explorer
+    progress: Any
+    picture: Any
+    x_pick: Any
+    y_pick: Any
+    shown: tuple[int, int] = (-1, 0)
+    """(id of the exploration, cells done) last drawn."""
+    drawn_at: float = 0.0
+
+    def sync(self) -> None:
+        """Progress and picture of the class's map (redrawn at most every REFRESH_S)."""
+        job = self.explorer.current
+        if job is None:
+            return
+        key = (id(job), job.done)
+        now = time.monotonic()
+        if key == self.shown or (now - self.drawn_at < REFRESH_S and not job.finished):
+            return
+        self.shown, self.drawn_at = key, now
+        state = "cancelled" if job.cancelled else ("done" if job.finished else "running")
+        best = job.best()
+        line = f"{job.done} of {job.total} runs · {state}"
+        if best is not None:
+            at = f"{job.x_field} = {best[0]:g}, {job.y_field} = {best[1]:g}"
+            line += f" · lowest {job.metric} at {at}"
+        self.progress.content = line
+        self.picture.image = job.image()
+        self.picture.visible = True
+        xs, ys = [f"{v:g}" for v in job.xs], [f"{v:g}" for v in job.ys]
+        if tuple(self.x_pick.options) != tuple(xs):
+            self.x_pick.options, self.y_pick.options = xs, ys
+            self.x_pick.label, self.y_pick.label = f"Cell {job.x_field}", f"Cell {job.y_field}"
+
+
+def add_explore_folder(
+    gui: Any, session: Session, gate: Gate, owner: int | None, explorer: Explorer
+) -> tuple[Any, ExploreControls]:
+    """Add the folder to the panel being built; its controls are registered for ``owner``."""
+
+    # each control is registered with the gate as soon as it exists: a client may use it
+    # the moment it arrives
+    def button(label: str, hint: str | None = None) -> Any:
+        handle = gui.add_button(label, hint=hint)
+        gate.button(handle, label, owner=owner)
+        return handle
+
+    def choice(label: str, options: Any, value: str) -> Any:
+        handle = gui.add_dropdown(label, options, initial_value=value)
+        gate.choice(handle, label, owner=owner)
+        return handle
+
+    def number(label: str, value: float, lo: float, hi: float, step: float) -> Any:
+        handle = gui.add_number(label, initial_value=value, min=lo, max=hi, step=step)
+        gate.number(handle, label, lo, hi, owner=owner)
+        return handle
+
+    with gui.add_folder("Explore gains", expand_by_default=False) as folder:
+        boxes = {}
+        for key, (field, low, high, count) in (("x", DEFAULT_X), ("y", DEFAULT_Y)):
+            boxes[key] = (
+                choice(f"{key} setting", FIELDS, field),
+                number(f"{key} from", low, -1e6, 1e6, 0.1),
+                number(f"{key} to", high, -1e6, 1e6, 0.1),
+                number(f"{key} steps", count, 1, MAX_SIDE, 1),
+            )
+        metric = gui.add_text("Metric", initial_value=METRIC)
+        gate.text(metric, "Metric", 64, owner=owner)
+        run = button("Map it", "Run the grid in the background (the class keeps going)")
+        cancel = button("Cancel map")
+        progress = gui.add_markdown("No map yet.")
+        picture = gui.add_image(_blank(), label="Map", visible=False)
+        x_pick = choice("Cell x", ["–"], "–")
+        y_pick = choice("Cell y", ["–"], "–")
+        load = button("Load these gains", "Set the live run to the picked cell")
+        png = button("Map as PNG")
+        csv = button("Map as CSV")
+    controls = ExploreControls(explorer, progress, picture, x_pick, y_pick)
+
+    @run.on_click
+    def _(event: viser.GuiEvent) -> None:
+        client = event.client
+        if client is None:
+            return
+        try:
+            axes = []
+            for field_box, low_box, high_box, count_box in boxes.values():
+                count = int(count_box.value)
+                axes.append(
+                    (str(field_box.value), axis(float(low_box.value), float(high_box.value), count))
+                )
+            if axes[0][0] == axes[1][0]:
+                raise InvalidSpec("the two settings must differ")
+            explorer.start(session.scenario, axes[0], axes[1], str(metric.value))
+        except InvalidSpec as err:
+            client.add_notification("Not mapped", str(err), color="red")
+            return
+        progress.content = "starting…"
+
+    @cancel.on_click
+    def _(event: viser.GuiEvent) -> None:
+        if event.client is not None and explorer.current is not None:
+            dropped = explorer.current.cancel()
+            event.client.add_notification("Map cancelled", f"{dropped} runs dropped.", color="blue")
+
+    @load.on_click
+    def _(event: viser.GuiEvent) -> None:
+        client, job = event.client, explorer.current
+        if client is None or job is None or x_pick.value == "–":
+            return
+        changes = {job.x_field: float(x_pick.value), job.y_field: float(y_pick.value)}
+        try:
+            session.propose(**changes)
+        except ValueError as err:
+            client.add_notification("Not loaded", str(err), color="red")
+
+    def download(kind: str, event: viser.GuiEvent) -> None:
+        client, job = event.client, explorer.current
+        if client is None or job is None:
+            return
+        content = job.png() if kind == "png" else job.csv()
+        client.send_file_download(f"{job.base.name}-map.{kind}", content, save_immediately=True)
+
+    png.on_click(lambda event: download("png", event))
+    csv.on_click(lambda event: download("csv", event))
+    return folder, controls
+
+
+def _blank() -> Any:
+    import numpy as np
+
+    return np.full((8, 8, 3), 255, dtype=np.uint8)
