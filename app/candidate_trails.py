@@ -8,7 +8,9 @@ of them; they go when the question ends or another is asked.
 
 from __future__ import annotations
 
+import math
 import threading
+import time
 from typing import Any
 
 import numpy as np
@@ -47,11 +49,23 @@ class CandidateTrails:
         self._nodes: list[Any] = []
         self._serial: int | None = None
         self._lock = threading.Lock()
+        self._claimed_at = -math.inf
 
     @property
     def serial(self) -> int | None:
         """The quiz serial the drawn candidates belong to (None: none drawn)."""
         return self._serial
+
+    def claim(self, every_s: float) -> float:
+        """Claim the right to ask a trail question now: 0, or the seconds still to wait.
+
+        One question per ``every_s`` for the whole class, whoever asks.
+        """
+        with self._lock:
+            wait = self._claimed_at + every_s - time.monotonic()
+            if wait <= 0.0:
+                self._claimed_at = time.monotonic()
+            return max(0.0, wait)
 
     def show(self, found: list[Candidate], serial: int) -> None:
         """Draw ``found`` for the question of quiz serial ``serial``."""

@@ -34,6 +34,9 @@ from .session import Session
 
 MIN_TAPE_S = 1.0
 """A run younger than this saves the run before it instead (a reset just happened)."""
+HEAVY = threading.Lock()
+"""One publish or plot figure at a time for the whole server: each is seconds of CPU on
+the server's own interpreter, and a presenter pressing in a loop must not stall the class."""
 
 
 def demo_tape(session: Session) -> gd.Tape:
@@ -67,7 +70,7 @@ def zipped(folder: Path) -> bytes:
 
 def add_demo_folder(gui: Any, session: Session, gate: Gate, owner: int | None) -> Any:
     """Add the folder to the panel being built; its controls are registered for ``owner``."""
-    busy = threading.Lock()
+    busy = HEAVY
     with gui.add_folder("Demo & export", expand_by_default=False) as folder:
         save = gui.add_button("Save demo", hint="Download this run's inputs and view (JSON)")
         opener = gui.add_upload_button(
@@ -105,6 +108,11 @@ def add_demo_folder(gui: Any, session: Session, gate: Gate, owner: int | None) -
             demo = demo_file.from_json(opener.value.content)
         except demo_file.InvalidDemo as err:
             client.add_notification("Demo not opened", str(err), color="red")
+            return
+        except Exception as err:  # noqa: BLE001 - whatever a hostile file provokes
+            client.add_notification(
+                "Demo not opened", f"unreadable file ({type(err).__name__})", color="red"
+            )
             return
         session.intent.request_play(demo.tape)
         if demo.view is not None:  # the camera it was saved with, for this presenter
@@ -151,11 +159,16 @@ def add_demo_folder(gui: Any, session: Session, gate: Gate, owner: int | None) -
             return
         snap = session.latest()
         rows, sc, nv = snap.plots, snap.scenario, snap.robot.nv
+        if not busy.acquire(blocking=False):
+            client.add_notification("One moment", "Another file is being made.", color="yellow")
+            return
         try:
             content = plots_csv(rows, sc, nv) if kind == "csv" else plots_png(rows, sc, nv)
         except ValueError as err:
             client.add_notification("No plots yet", str(err), color="yellow")
             return
+        finally:
+            busy.release()
         client.send_file_download(f"{sc.name}-plots.{kind}", content, save_immediately=True)
 
     csv.on_click(lambda event: plots_file("csv", event))

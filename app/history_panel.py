@@ -23,6 +23,7 @@ from gyrodemo.demo_file import settings_of
 from .demo_panel import MIN_TAPE_S, demo_tape
 from .history import KEEP_S
 from .inbound import Gate
+from .publish import MAX_SECONDS
 from .replay_view import ReplayView
 from .session import Session
 from .snapshot import Snapshot
@@ -86,9 +87,24 @@ def add_history_folder(
         client = event.client
         if client is None or replay_view is None:
             return
+        if not replay_view.busy.acquire(blocking=False):
+            client.add_notification("One moment", "A replay is being prepared.", color="yellow")
+            return
+        try:
+            replay_again(client)
+        finally:
+            replay_view.busy.release()
+
+    def replay_again(client: viser.ClientHandle) -> None:
+        assert replay_view is not None
         tape = demo_tape(session)
         if tape.duration_s < MIN_TAPE_S:
             client.add_notification("Nothing to replay", "Let the run go first.", color="yellow")
+            return
+        if tape.duration_s > MAX_SECONDS:
+            client.add_notification(
+                "Too long", f"Replays take runs of up to {MAX_SECONDS:g} s.", color="yellow"
+            )
             return
         held = settings_of(session.scenario, tape.scenario)
         if not held:
@@ -114,7 +130,8 @@ def add_history_folder(
 
     @fork.on_click
     def _(event: viser.GuiEvent) -> None:
-        if event.client is not None:
+        # disabled while live, but a client may press a disabled button by its uuid
+        if event.client is not None and session.scrubbed_t is not None:
             session.intent.request_fork()
             session.intent.set_paused(False)
 

@@ -27,6 +27,10 @@ from .quiz import Quiz, tally_text
 from .session import Session
 
 NO_QUESTION = "(this scenario's lesson has no question)"
+TRAILS_EVERY_S = 3.0
+"""Least time between two "Which trail?" questions (each simulates 2-3 runs and redraws
+the candidates for every viewer)."""
+
 LABEL_CHARS = 70
 
 
@@ -127,6 +131,12 @@ def add_quiz_controls(
     @trail.on_click
     def _(event: viser.GuiEvent) -> None:
         if event.client is None or trails is None:
+            return
+        wait = trails.claim(TRAILS_EVERY_S)
+        if wait > 0.0:
+            event.client.add_notification(
+                "One moment", f"Ask again in {wait:.1f} s.", color="yellow"
+            )
             return
         sc = session.scenario
         try:

@@ -47,6 +47,8 @@ class ReplayView:
         self._folder: Any = None
         self._tape: gd.Tape | None = None
         self._lock = threading.Lock()
+        self.busy = threading.Lock()
+        """Held while a replay is prepared: one at a time for the whole server."""
 
     @property
     def tape(self) -> gd.Tape | None:

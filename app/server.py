@@ -36,6 +36,8 @@ from .views import Views
 
 FRAME_S = 1.0 / 30.0
 PLOT_S = 0.2
+NOTICE_REPEAT_S = 5.0
+"""A notice to everyone is not repeated within this time."""
 STATUS_S = 0.25
 PRINT_S = 10.0
 
@@ -224,7 +226,17 @@ def serve(
     )
     server.gui.main_panel.dock_right()
 
+    told: dict[tuple[str, str], float] = {}
+
     def notify(title: str, body: str, color: NoticeColor) -> None:
+        # the same notice at most once per NOTICE_REPEAT_S: a fault that recurs every tick
+        # must not flood every screen
+        now = time.monotonic()
+        if now - told.get((title, body), -math.inf) < NOTICE_REPEAT_S:
+            return
+        told[(title, body)] = now
+        if len(told) > 100:
+            told.clear()
         for client in server.get_clients().values():
             client.add_notification(title, body, color=color, auto_close_seconds=8.0)
 

@@ -301,7 +301,7 @@ class Session:
                 pending = self.intent.take()
                 self._guard(self._apply, pending)
                 running = not pending.paused and self.status == "running"
-                self._recorder.pause(self._main.sim.step_count, not running)
+                self._guard(self._record_pause, not running)
                 if running:
                     owed += min(wall, 0.25) * pending.slowmo
                     n = int(owed / self._dt + 1e-9)
@@ -409,9 +409,13 @@ class Session:
         worth keeping). The status and the pause then agree again: running.
         """
         diverged = self.status == "diverged"
-        if p.scrub is not None:
-            self._scrub_to(p.scrub)
-            return
+        try:
+            self._apply_inputs(p, diverged)
+        finally:
+            if p.scrub is not None:  # last: the tick's other inputs are not lost to it
+                self._scrub_to(p.scrub)
+
+    def _apply_inputs(self, p: Pending, diverged: bool) -> None:
         if self._scrubbed is not None and (
             p.fork or p.changes or p.goal is not None or p.steps or not p.paused or p.restore_goal
         ):
@@ -489,6 +493,11 @@ class Session:
         """The past time shown while scrubbing (None: the present)."""
         return None if self._scrubbed is None else self._scrubbed.t
 
+    def _record_pause(self, paused: bool) -> None:
+        """Note a pause on the tape (not while a past moment is shown: it is not the run's)."""
+        if self._scrubbed is None:
+            self._recorder.pause(self._main.sim.step_count, paused)
+
     def _history_text(self) -> str:
         """The history's description, refreshed once a second (it sums every array)."""
         now = time.monotonic()
@@ -562,13 +571,35 @@ class Session:
         self._play_due()
 
     def _play_due(self) -> None:
-        """Apply the tape's events due at this step (the step the live run applied them)."""
+        """Apply the tape's events due at this step (the step the live run applied them).
+
+        At the tape's end the run starts again with the tape's first settings. A tape
+        whose event cannot be applied stops playing (the run goes on live) rather than
+        failing every tick.
+        """
         if self._player is None:
             return
+        try:
+            self._apply_due()
+            tape = self._player[0]
+            if self._main.sim.step_count >= tape.steps:  # again from the start
+                back = settings_of(gd.with_changes(tape.scenario, **self._held), self._scenario)
+                if back:
+                    self._apply_changes(back)
+                self._reset()
+                self._player = (tape, 0)
+                self._apply_due()  # the step-0 events (a tape has at least one step)
+        except Exception:
+            self._player = None
+            raise
+
+    def _apply_due(self) -> None:
+        assert self._player is not None
         tape, i = self._player
         step = self._main.sim.step_count
         while i < len(tape.events) and tape.events[i].step <= step:
             event = tape.events[i]
+            i += 1  # (a pause is the operator's, not the demo's: playing goes on)
             if isinstance(event, GoalEvent):
                 for arm in (self._main, self._ghost):
                     place_goal(arm.sim.controller, event)
@@ -578,15 +609,7 @@ class Session:
                 kept = {k: v for k, v in event.changes.items() if k not in self._held}
                 if kept:
                     self._apply_changes(kept)
-            i += 1  # a pause is the operator's, not the demo's: playing goes on
         self._player = (tape, i)
-        if step >= tape.steps:  # the end: again from the start, with the tape's first settings
-            back = settings_of(gd.with_changes(tape.scenario, **self._held), self._scenario)
-            if back:
-                self._apply_changes(back)
-            self._reset()
-            self._player = (tape, 0)
-            self._play_due()
 
     def _steps_to_next_event(self) -> int | None:
         """Physics steps until the tape's next event or its end (None: not playing)."""

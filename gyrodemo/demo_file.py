@@ -29,6 +29,7 @@ import numpy as np
 
 from gyrodemo.errors import InvalidScenario
 from gyrodemo.params import declared
+from gyrodemo.replay import check_tape
 from gyrodemo.scenario import SETTABLE_FIELDS, Scenario, scenario, scenario_names, with_changes
 from gyrodemo.tape import ChangeEvent, Event, GoalEvent, PauseEvent, Tape
 
@@ -102,7 +103,7 @@ def from_json(raw: str | bytes) -> Demo:
         raise InvalidDemo(f"a demo file may be at most {MAX_BYTES // 1024} kB, not {len(raw):,} B")
     try:
         data = json.loads(raw)
-    except (ValueError, UnicodeDecodeError) as err:
+    except (ValueError, UnicodeDecodeError, RecursionError) as err:
         raise InvalidDemo(f"not a demo file: the JSON does not parse ({err})") from None
     if not isinstance(data, dict) or data.get("format") != FORMAT:
         raise InvalidDemo(f'not a demo file: "format" must be "{FORMAT}"')
@@ -135,8 +136,8 @@ def from_json(raw: str | bytes) -> Demo:
     if not math.isclose(dt_s, sc.dt_s, rel_tol=1e-12):
         raise InvalidDemo(f"dt_s must be the scenario's physics step, {sc.dt_s:g}")
     steps = data["steps"]
-    if isinstance(steps, bool) or not isinstance(steps, int) or not 0 <= steps:
-        raise InvalidDemo("steps must be a whole number >= 0")
+    if isinstance(steps, bool) or not isinstance(steps, int) or not 1 <= steps <= 10**9:
+        raise InvalidDemo("steps must be a whole number from 1 to 10^9")
     if steps * dt_s > MAX_DURATION_S:
         raise InvalidDemo(
             f"a demo may last at most {MAX_DURATION_S:g} s; this one lasts {steps * dt_s:g} s"
@@ -161,7 +162,12 @@ def from_json(raw: str | bytes) -> Demo:
                 raise InvalidDemo(f"events[{i}].changes: {err}") from None
         events.append(event)
     view = _view(data["view"]) if "view" in data else None
-    return Demo(Tape(sc, robot, dt_s, tuple(events), steps), view)
+    tape = Tape(sc, robot, dt_s, tuple(events), steps)
+    try:
+        check_tape(tape)  # well-formed is not enough: every event must fit the arm
+    except ValueError as err:
+        raise InvalidDemo(str(err)) from None
+    return Demo(tape, view)
 
 
 # ---------------------------------------------------------------------- inside

@@ -32,6 +32,37 @@ def place_goal(ctrl: Controller, event: GoalEvent) -> None:
     ctrl.path.params[:] = event.path_params
 
 
+GOAL_LIMIT_M = 10.0
+"""Farthest a recorded goal may lie from the base in any coordinate (the scenarios' limit)."""
+
+
+def check_tape(tape: Tape, robot: Robot | None = None) -> None:
+    """Apply every event of ``tape`` to a fresh simulator, without stepping.
+
+    A tape read from a file may be well-formed and still not fit its arm: a goal of the
+    wrong size or too far, a path state of another length, a change the scenario refuses.
+
+    Raises:
+        ValueError: The first event that does not fit, named by its index.
+
+    """
+    if robot is None:
+        robot = load_robot(tape.scenario.robot, ee_frame=tape.scenario.ee_frame or None)
+    if robot.name != tape.robot:
+        raise ValueError(f"the tape was recorded on {tape.robot}, not {robot.name}")
+    sim = Simulator(robot, tape.scenario)
+    for i, event in enumerate(tape.events):
+        try:
+            if isinstance(event, GoalEvent):
+                if np.max(np.abs(event.position)) > GOAL_LIMIT_M:
+                    raise ValueError(f"the goal is over {GOAL_LIMIT_M:g} m away")
+                place_goal(sim.controller, event)
+            elif isinstance(event, ChangeEvent):
+                sim.apply_changes(**event.changes)
+        except ValueError as err:  # InvalidScenario is a ValueError too
+            raise ValueError(f"events[{i}] does not fit {robot.name}: {err}") from None
+
+
 def replay(
     tape: Tape, changes: Mapping[str, Any] | None = None, robot: Robot | None = None
 ) -> Result:

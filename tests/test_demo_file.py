@@ -84,6 +84,31 @@ def broken(text: str, **edits) -> str:
             lambda t: broken(t, events=json.loads(t)["events"][::-1]),
             "comes before",
         ),
+        (lambda t: broken(t, steps=0), "steps must be a whole number from 1"),
+        (lambda t: broken(t, steps=10**400), "steps must be a whole number from 1"),
+        (lambda t: "[" * 100_000 + "]" * 100_000, "does not parse"),
+        # well-formed, but not for this arm: refused before anything plays
+        (
+            lambda t: broken(
+                t,
+                events=[
+                    (e := json.loads(t)["events"][0]) | {"path_params": [*e["path_params"], 0.0]}
+                ],
+            ),
+            "events[0] does not fit wam7",
+        ),
+        (
+            lambda t: broken(t, events=[json.loads(t)["events"][0] | {"position": [0.1, 0.2]}]),
+            "events[0] does not fit wam7",
+        ),
+        (
+            lambda t: broken(t, events=[json.loads(t)["events"][0] | {"position": [1e6, 0, 0]}]),
+            "over 10 m away",
+        ),
+        (
+            lambda t: broken(t, events=[json.loads(t)["events"][0] | {"axis": [0, 0, 0]}]),
+            "events[0] does not fit wam7",
+        ),
     ],
 )
 def test_a_bad_demo_file_is_refused_with_a_reason(saved, make, message):

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
 import gyrodemo as gd
@@ -79,3 +81,66 @@ def test_the_history_keeps_only_the_last_minute():
 def test_an_empty_history_says_so():
     assert History().at(1.0) is None
     assert "nothing yet" in History().describe()
+
+
+def test_scrubbing_after_a_gain_change_keeps_the_session_running():
+    """Scrubbing back past a recorded change once killed the session thread."""
+    from tools.waits import free_port, wait_for
+    from tools.wire import WireClient
+
+    from gyrodemo.app.server import serve
+
+    app = serve(port=free_port(), block=False, print_status=False)
+    app.session.intent.set_loop(False)
+    c = WireClient(f"ws://127.0.0.1:{app.port}")
+    try:
+        assert wait_for(lambda: len(app.classroom.panels) == 1, 30)
+        assert wait_for(lambda: app.session.latest().t > 2.0, 30)
+        c.set_gui(c.uuid_of("k_p^g gyro pos"), 55.0)
+        assert wait_for(lambda: app.session.scenario.k_pg == 55.0)
+        time.sleep(0.3)
+        c.set_gui(c.uuid_of("Go back (s)"), 1.0)
+        assert wait_for(lambda: app.session.scrubbed_t is not None)
+        time.sleep(0.5)  # ticks while scrubbed: nothing may break
+        assert app.session.alive and not app.session.errors
+        c.set_gui(c.uuid_of("Fork here"), True)
+        assert wait_for(lambda: app.session.scrubbed_t is None)
+        t = app.session.latest().t
+        assert wait_for(lambda: app.session.latest().t > t + 0.3)
+        assert app.session.alive and not app.session.errors
+    finally:
+        c.close()
+        app.stop()
+
+
+def test_a_scrub_does_not_drop_the_other_inputs_of_its_tick():
+    session = Session(gd.scenario("wam7-gyro-axis"))
+    session.run_headless(1.0)
+    session.intent.change(k_pg=44.0)  # another presenter's slider, the same tick
+    session.intent.request_scrub(0.5)
+    session.run_headless(0.0)
+    assert session.scrubbed_t is not None
+    assert session.scenario.k_pg == 44.0  # kept; a fork goes on with it
+
+
+def test_a_tape_that_does_not_fit_stops_playing_and_the_run_goes_on():
+    import dataclasses
+
+    from gyrodemo.tape import GoalEvent, TapeRecorder
+
+    sc = gd.scenario("wam7-gyro-axis")
+    session = Session(sc)
+    rec = TapeRecorder(sc, "wam7", sc.dt_s)
+    ctrl = gd.Controller(session.latest().robot, sc)
+    rec.goal(0, ctrl.goal, ctrl.path.params)
+    tape = rec.tape(2000)
+    bad = dataclasses.replace(tape.events[0], path_params=np.zeros(99))  # not this path's
+    tape = dataclasses.replace(tape, events=(tape.events[0], dataclasses.replace(bad, step=500)))
+    assert isinstance(tape.events[1], GoalEvent)
+    session.intent.request_play(tape)
+    session.run_headless(1.0)
+    assert session.playing is None  # stopped at the event it could not apply
+    assert len(session.errors) == 1  # once, not every tick
+    t = session.latest().t
+    session.run_headless(0.3)
+    assert session.latest().t > t
