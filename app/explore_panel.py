@@ -26,6 +26,9 @@ from .session import Session
 
 FIELDS = ("k_pg", "rho", "k_og", "K_p", "C_d")
 """The settings a map may go across (each a number every task-law scenario has)."""
+RANGES = {"k_pg": (0.0, 200.0), "rho": (10.0, 200.0), "k_og": (0.0, 50.0), "K_p": (2.0, 50.0)}
+RANGES["C_d"] = (0.5, 5.0)
+"""The range a setting's axis starts with when it is chosen."""
 REFRESH_S = 1.0
 """The map's picture is redrawn at most this often while it fills in."""
 
@@ -140,6 +143,44 @@ def add_explore_folder(
         png = button("Map as PNG")
         csv = button("Map as CSV")
     controls = ExploreControls(explorer, progress, picture, x_pick, y_pick)
+    plan = gui.add_markdown("")  # what Map it will run, as the axes are set
+    plan.order = run.order - 0.5
+
+    def show_plan(_: Any = None) -> None:
+        (fx, lx, hx, nx), (fy, ly, hy, ny) = boxes.values()
+        runs = int(nx.value) * int(ny.value)
+        plan.content = (
+            f"Map it: {int(nx.value)} × {int(ny.value)} = {runs} runs, {fx.value}"
+            f" {lx.value:g}–{hx.value:g} × {fy.value} {ly.value:g}–{hy.value:g}"
+        )
+
+    def range_for(field_box: Any, low_box: Any, high_box: Any) -> Any:
+        def update(_: Any) -> None:  # a new setting starts from its usual range
+            low_box.value, high_box.value = RANGES[str(field_box.value)]
+            show_plan()
+
+        return update
+
+    for field_box, low_box, high_box, count_box in boxes.values():
+        field_box.on_update(range_for(field_box, low_box, high_box))
+        for box in (low_box, high_box, count_box):
+            box.on_update(show_plan)
+    metric.on_update(show_plan)
+
+    def show_cell(_: Any) -> None:
+        job = explorer.current
+        if job is None or "–" in (x_pick.value, y_pick.value):
+            return
+        i, j = job.ys.index(float(y_pick.value)), job.xs.index(float(x_pick.value))
+        value = job.values[i, j]
+        shown = "diverged" if job.diverged[i, j] else f"{job.metric} = {value:.4g}"
+        plan.content = (
+            f"Cell {job.x_field} = {x_pick.value}, {job.y_field} = {y_pick.value}: {shown}"
+        )
+
+    x_pick.on_update(show_cell)
+    y_pick.on_update(show_cell)
+    show_plan()
 
     @run.on_click
     def _(event: viser.GuiEvent) -> None:
