@@ -95,7 +95,11 @@ def add_demo_folder(gui: Any, session: Session, gate: Gate, owner: int | None) -
         client = event.client
         if client is None:
             return
-        demo = demo_file.Demo(demo_tape(session), camera_view(client))
+        tape = demo_tape(session)
+        if tape.steps < 1:
+            client.add_notification("Nothing to save", "Let the run go first.", color="yellow")
+            return
+        demo = demo_file.Demo(tape, camera_view(client))
         name = f"{demo.tape.scenario.name}-demo.json"
         client.send_file_download(name, demo_file.to_json(demo).encode(), save_immediately=True)
 
