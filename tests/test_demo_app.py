@@ -168,8 +168,11 @@ def test_replay_my_motion_with_these_gains_plays_it_beside_the_recorded_run():
         assert app.session.held == {"k_pg": 0.0}
         assert app.session.playing.steps >= recorded.steps - 100
         assert wait_for(lambda: "/replay/recorded" in {m.get("name") for m in c.messages()})
-        titles = {m["props"].get("title") for m in c.messages() if m["type"] == "GuiUplotMessage"}
-        assert "Path deviation over the whole motion" in titles
+
+        def titles() -> set[str]:
+            return {m["props"].get("title") for m in c.messages() if m["type"] == "GuiUplotMessage"}
+
+        assert wait_for(lambda: "Path deviation over the whole motion" in titles())
         assert any("The same hand motion with k_pg = 0" in n for n in notices(c))
         # the arm replays the motion with k_pg held at 0 from the start
         assert wait_for(lambda: app.session.latest().t > 0.5, 20)

@@ -21,7 +21,7 @@ import sys
 import threading
 import time
 
-from .wire import watch
+from .wire import WireClient, watch
 
 STATUS = re.compile(r"real-time factor = ([0-9.na]+)\s+clients = (\d+)")
 SANDBOXES = re.compile(r"sandboxes = (\d+)\s+sandbox real-time factor min = ([0-9.]+|\s*–\s*)")
@@ -73,6 +73,7 @@ def run(
     scenario: str | None = None,
     classroom: bool = False,
     sandboxes: int = 0,
+    explore: bool = False,
 ) -> dict[str, float]:
     """Serve, watch with ``clients`` viewers for ``seconds``; return the measurements.
 
@@ -80,6 +81,8 @@ def run(
     of their own); else every client presents, with its own panel and gizmo.
     ``sandboxes``: that many viewers (a classroom of them) each fork their own run; the
     class and the sandboxes' real-time factors come from the status lines once all run.
+    ``explore``: one more client, a presenter, starts a 20 × 20 gain map ("Explore gains")
+    while the others watch; the result adds how many of its runs finished meanwhile.
     """
     if sandboxes:
         classroom, clients = True, sandboxes
@@ -102,9 +105,13 @@ def run(
         while not any("serving" in ln for ln in lines) and time.monotonic() < end:
             time.sleep(0.1)
         counts: list[int] = []
+        mapper = _start_map(port) if explore else None
         t0, cpu0 = time.monotonic(), _cpu_s(proc.pid)
         press = "Try it yourself" if sandboxes else None
         asyncio.run(_watchers(f"ws://127.0.0.1:{port}", clients, seconds, counts, press))
+        runs_done = _map_progress(mapper) if mapper is not None else -1
+        if mapper is not None:
+            mapper.close()
         wall, cpu = time.monotonic() - t0, _cpu_s(proc.pid) - cpu0
         workers_cpu = _children_cpu_s(proc.pid)  # sandbox workers start with the first fork
     finally:
@@ -135,7 +142,9 @@ def run(
             "server_cpu_percent": 100.0 * cpu / wall,
             "workers_cpu_percent": 100.0 * workers_cpu / wall,
         }
+    extra = {"map_runs_done": runs_done} if explore else {}
     return {
+        **extra,
         "clients": clients,
         "rtf_min": min(loaded) if loaded else float("nan"),
         "rtf_mean": sum(loaded) / len(loaded) if loaded else float("nan"),
@@ -143,6 +152,25 @@ def run(
         "mbytes_per_client_per_s": sum(counts) / max(1, len(counts)) / wall / 1e6,
         "server_cpu_percent": 100.0 * cpu / wall,
     }
+
+
+def _start_map(port: int) -> WireClient:
+    """A presenter that starts a 20 x 20 gain map (it stays connected)."""
+    c = WireClient(f"ws://127.0.0.1:{port}")
+    end = time.monotonic() + 60
+    while c.uuid_of("Map it") is None and time.monotonic() < end:
+        time.sleep(0.1)
+    time.sleep(1.0)  # the folder's callbacks are wired
+    c.set_gui(c.uuid_of("x steps"), 20)
+    c.set_gui(c.uuid_of("y steps"), 20)
+    c.set_gui(c.uuid_of("Map it"), True)
+    return c
+
+
+def _map_progress(c: WireClient) -> int:
+    """Runs of the map done, from the last progress line the presenter was sent."""
+    done = [int(m.group(1)) for m in re.finditer(r"(\d+) of 400 runs", str(c.messages()))]
+    return max(done, default=0)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -155,8 +183,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--sandboxes", type=int, default=0, help="N viewers, each forking its own run"
     )
+    parser.add_argument(
+        "--explore", action="store_true", help="a presenter runs a 20x20 gain map meanwhile"
+    )
     args = parser.parse_args(argv)
-    result = run(args.clients, args.seconds, args.scenario, args.classroom, args.sandboxes)
+    result = run(
+        args.clients, args.seconds, args.scenario, args.classroom, args.sandboxes, args.explore
+    )
     print(
         " ".join(f"{k}={v:.3f}" if isinstance(v, float) else f"{k}={v}" for k, v in result.items())
     )
