@@ -10,6 +10,7 @@ into the live run.
 
 from __future__ import annotations
 
+import dataclasses
 import io
 import math
 import threading
@@ -38,6 +39,47 @@ def axis(low: float, high: float, count: int) -> tuple[float, ...]:
     """``count`` values evenly from ``low`` to ``high``, rounded to 4 significant digits."""
     values = np.linspace(low, high, count) if count > 1 else np.array([low])
     return tuple(float(f"{v:.4g}") for v in values)
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class MapPicture:
+    """The data of a map's figure."""
+
+    values: np.ndarray
+    diverged: np.ndarray
+    xs: tuple[float, ...]
+    ys: tuple[float, ...]
+    labels: tuple[str, str, str]
+    """(x field, y field, metric)."""
+    title: str
+
+
+def draw_map(picture: MapPicture) -> np.ndarray:
+    """The map as an RGB array: top-level, so it also runs in a worker process.
+
+    Drawing takes ~0.15 s of Python; the panel has a worker do it, off the server's
+    interpreter, so the class's drawing never waits for it.
+    """
+    canvas = FigureCanvasAgg(_figure(picture))
+    canvas.draw()
+    return np.ascontiguousarray(np.asarray(canvas.buffer_rgba())[:, :, :3])
+
+
+def _figure(p: MapPicture) -> Figure:
+    """The heat map (matplotlib's object API: no pyplot state, safe from any thread)."""
+    fig = Figure(figsize=(5.6, 4.2), dpi=80)
+    ax = fig.subplots()
+    image = ax.imshow(p.values, origin="lower", aspect="auto", cmap="viridis")
+    ax.set_xticks(range(len(p.xs)), [f"{v:g}" for v in p.xs], rotation=45)
+    ax.set_yticks(range(len(p.ys)), [f"{v:g}" for v in p.ys])
+    ax.set_xlabel(p.labels[0])
+    ax.set_ylabel(p.labels[1])
+    fig.colorbar(image, ax=ax, label=p.labels[2])
+    for i, j in zip(*np.nonzero(p.diverged)):
+        ax.text(j, i, "×", ha="center", va="center", color="red")
+    ax.set_title(p.title, fontsize=10)
+    fig.tight_layout()
+    return fig
 
 
 class Exploration:
@@ -89,36 +131,29 @@ class Exploration:
         i, j = np.unravel_index(np.nanargmin(self.values), self.values.shape)
         return self.xs[j], self.ys[i]
 
+    def picture(self) -> MapPicture:
+        """What the figure shows, as plain data (to draw here or in another process)."""
+        with self._lock:
+            values, diverged = self.values.copy(), self.diverged.copy()
+        state = "cancelled" if self.cancelled and self.done < self.total else ""
+        return MapPicture(
+            values,
+            diverged,
+            self.xs,
+            self.ys,
+            (self.x_field, self.y_field, self.metric),
+            f"{self.base.name} {state}".strip(),
+        )
+
     def image(self) -> np.ndarray:
-        """The map as an RGB image array (for the panel)."""
-        canvas = FigureCanvasAgg(self._figure())
-        canvas.draw()
-        return np.ascontiguousarray(np.asarray(canvas.buffer_rgba())[:, :, :3])
+        """The map as an RGB image array."""
+        return draw_map(self.picture())
 
     def png(self) -> bytes:
         """The map as a PNG (a heat map; × where a run diverged)."""
         buffer = io.BytesIO()
-        FigureCanvasAgg(self._figure()).print_png(buffer)
+        FigureCanvasAgg(_figure(self.picture())).print_png(buffer)
         return buffer.getvalue()
-
-    def _figure(self) -> Figure:
-        """The heat map (matplotlib's object API: no pyplot state, safe from any thread)."""
-        with self._lock:
-            values, diverged = self.values.copy(), self.diverged.copy()
-        fig = Figure(figsize=(5.6, 4.2), dpi=80)
-        ax = fig.subplots()
-        image = ax.imshow(values, origin="lower", aspect="auto", cmap="viridis")
-        ax.set_xticks(range(len(self.xs)), [f"{v:g}" for v in self.xs], rotation=45)
-        ax.set_yticks(range(len(self.ys)), [f"{v:g}" for v in self.ys])
-        ax.set_xlabel(self.x_field)
-        ax.set_ylabel(self.y_field)
-        fig.colorbar(image, ax=ax, label=self.metric)
-        for i, j in zip(*np.nonzero(diverged)):
-            ax.text(j, i, "×", ha="center", va="center", color="red")
-        state = "cancelled" if self.cancelled and self.done < self.total else ""
-        ax.set_title(f"{self.base.name} {state}".strip(), fontsize=10)
-        fig.tight_layout()
-        return fig
 
     def csv(self) -> bytes:
         """The map as a table: x, y, the metric, diverged (empty: not run)."""

@@ -20,7 +20,7 @@ import gyrodemo as gd
 from gyrodemo.sweep import InvalidSpec
 
 from .background import BackgroundPool
-from .explore import DEFAULT_X, DEFAULT_Y, MAX_SIDE, METRIC, Exploration, axis
+from .explore import DEFAULT_X, DEFAULT_Y, MAX_SIDE, METRIC, Exploration, axis, draw_map
 from .inbound import Gate
 from .session import Session
 
@@ -29,15 +29,17 @@ FIELDS = ("k_pg", "rho", "k_og", "K_p", "C_d")
 RANGES = {"k_pg": (0.0, 200.0), "rho": (10.0, 200.0), "k_og": (0.0, 50.0), "K_p": (2.0, 50.0)}
 RANGES["C_d"] = (0.5, 5.0)
 """The range a setting's axis starts with when it is chosen."""
-REFRESH_S = 1.0
+REFRESH_S = 2.0
 """The map's picture is redrawn at most this often while it fills in."""
 
 
 class Explorer:
-    """The class's one gain map and the low-priority workers it runs on."""
+    """The class's one gain map, the low-priority workers it runs on, and one that draws it."""
 
     def __init__(self, pool: BackgroundPool | None = None):
         self.pool = pool or BackgroundPool()
+        self.painter = BackgroundPool(workers=1)
+        """Draws the map's picture (its own worker: the sweep's are busy with cells)."""
         self.current: Exploration | None = None
         self._lock = threading.Lock()
 
@@ -60,6 +62,7 @@ class Explorer:
         if self.current is not None:
             self.current.cancel()
         self.pool.close()
+        self.painter.close()
 
 
 @dataclasses.dataclass
@@ -74,6 +77,8 @@ class ExploreControls:
     shown: tuple[int, int] = (-1, 0)
     """(id of the exploration, cells done) last drawn."""
     drawn_at: float = 0.0
+    painting: Any = None
+    """The picture being drawn in the painter's worker (a Future), or None."""
 
     def sync(self) -> None:
         """Progress and picture of the class's map (redrawn at most every REFRESH_S)."""
@@ -84,6 +89,8 @@ class ExploreControls:
         now = time.monotonic()
         if key == self.shown or (now - self.drawn_at < REFRESH_S and not job.finished):
             return
+        if self.painting is not None and not self.painting.done():
+            return  # the last picture is still being drawn: this state on the next sync
         self.shown, self.drawn_at = key, now
         state = "cancelled" if job.cancelled else ("done" if job.finished else "running")
         best = job.best()
@@ -92,12 +99,19 @@ class ExploreControls:
             at = f"{job.x_field} = {best[0]:g}, {job.y_field} = {best[1]:g}"
             line += f" · lowest {job.metric} at {at}"
         self.progress.content = line
-        self.picture.image = job.image()
-        self.picture.visible = True
+        self.painting = self.explorer.painter.submit(draw_map, job.picture())
+        self.painting.add_done_callback(self._painted)
         xs, ys = [f"{v:g}" for v in job.xs], [f"{v:g}" for v in job.ys]
         if tuple(self.x_pick.options) != tuple(xs):
             self.x_pick.options, self.y_pick.options = xs, ys
             self.x_pick.label, self.y_pick.label = f"Cell {job.x_field}", f"Cell {job.y_field}"
+
+    def _painted(self, future: Any) -> None:
+        """The worker's picture arrived: show it (viser only encodes it)."""
+        if future.cancelled() or future.exception() is not None:
+            return
+        self.picture.image = future.result()
+        self.picture.visible = True
 
 
 def add_explore_folder(

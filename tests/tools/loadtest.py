@@ -118,7 +118,7 @@ def run(
         proc.terminate()
         proc.wait(10)
     samples = [(float(m.group(1)), int(m.group(2))) for ln in lines if (m := STATUS.search(ln))]
-    loaded = [r for r, c in samples if c == clients]
+    loaded = [r for r, c in samples if c == clients + (1 if explore else 0)]
     boxed = [
         (float(m.group(1)), float(m.group(2)))
         for ln in lines
