@@ -27,6 +27,7 @@ from gyrodemo.scenario import (
     with_changes,
 )
 from gyrodemo.simulation import Result, Simulator, simulate
+from gyrodemo.sweeps import sweep
 from gyrodemo.tape import Tape
 
 __all__ = [
@@ -55,6 +56,7 @@ __all__ = [
     "scenario",
     "scenario_names",
     "simulate",
+    "sweep",
     "validate",
     "with_changes",
 ]

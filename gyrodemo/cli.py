@@ -265,10 +265,15 @@ def _cmd_export(args: argparse.Namespace) -> int:
 def _cmd_sweep(args: argparse.Namespace) -> int:
     import time
 
-    from gyrodemo.sweep import load_spec, sweep
     from gyrodemo.sweep_report import write_all
+    from gyrodemo.sweeps import load_spec, run_spec
 
     out = Path(args.out)
+    if args.scheduler is not None and args.dask is not None:
+        raise ValueError("give --dask local or --scheduler tcp://HOST:PORT, not both")
+    dask = args.scheduler if args.scheduler is not None else args.dask
+    if args.scheduler is not None and not args.scheduler.startswith("tcp://"):
+        raise ValueError(f"--scheduler must be tcp://HOST:PORT, not {args.scheduler!r}")
     if args.workspace is not None:
         from gyrodemo import workspace_map
 
@@ -276,7 +281,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
             raise ValueError("give a SPEC or --workspace ROBOT, not both")
         start = time.perf_counter()
         base, pairs = workspace_map.workspace_map(
-            args.workspace, args.pairs, seed=args.seed, workers=args.workers, dask=args.dask
+            args.workspace, args.pairs, seed=args.seed, workers=args.workers, dask=dask
         )
         seconds = time.perf_counter() - start
         command = (
@@ -293,11 +298,9 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         raise ValueError("give a SPEC.toml, or --workspace ROBOT --pairs N")
     spec = load_spec(args.spec)
     start = time.perf_counter()
-    rows = sweep(spec, workers=args.workers, dask=args.dask)
+    rows = run_spec(spec, workers=args.workers, dask=dask)
     seconds = time.perf_counter() - start
-    where = (
-        f"Dask ({args.dask})" if args.dask else f"a local pool of {args.workers or os.cpu_count()}"
-    )
+    where = f"Dask ({dask})" if dask else f"a local pool of {args.workers or os.cpu_count()}"
     written = write_all(rows, spec, out, seconds, where)
     diverged = sum(1 for row in rows if row["diverged"])
     print(
@@ -435,11 +438,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--workers", type=int, default=None, help="local worker processes (default: cores)"
     )
-    p.add_argument(
-        "--dask",
-        metavar="local|tcp://HOST:PORT",
-        help="run on Dask: a LocalCluster on this machine, or a running scheduler",
-    )
+    p.add_argument("--dask", choices=["local"], help="run on Dask: a LocalCluster on this machine")
+    p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on a running Dask cluster")
     p.set_defaults(func=_cmd_sweep)
 
     p = sub.add_parser("reproduce", help="rerun every thesis result and write a report")

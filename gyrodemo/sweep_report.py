@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from gyrodemo.sweep import Row, SweepSpec
+from gyrodemo.sweeps import Row, SweepSpec
 
 
 def columns(spec: SweepSpec) -> list[str]:

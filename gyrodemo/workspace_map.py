@@ -4,7 +4,7 @@
 within the middle :data:`LIMIT_SHARE` of each joint's range, and a goal where the end
 effector is at another such sample (so it is reachable), at least :data:`MIN_MOVE_M` away.
 Each pair runs the robot's line-following preset twice, with its gyroscopic gains and with
-them at zero (the same cells as any sweep, :func:`gyrodemo.sweep.run_cell`, on the same
+them at zero (the same cells as any sweep, :func:`gyrodemo.sweeps.run_cell`, on the same
 executors), and is reported by:
 
 - the worst-deviation ratio ``max(dev_gyro, floor) / max(dev_free, floor)`` with a floor of
@@ -28,7 +28,7 @@ import numpy as np
 
 from gyrodemo.robots import load_robot
 from gyrodemo.scenario import Scenario, scenario, scenario_names
-from gyrodemo.sweep import InvalidSpec, Row, run_jobs
+from gyrodemo.sweeps import InvalidSpec, Row, run_jobs
 
 FLOOR_M = 1e-3
 LIMIT_SHARE = 0.8

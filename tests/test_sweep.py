@@ -7,7 +7,7 @@ import csv
 import pytest
 
 from gyrodemo.cli import main
-from gyrodemo.sweep import InvalidSpec, load_spec, make_spec, numeric_fields, sweep
+from gyrodemo.sweeps import InvalidSpec, load_spec, make_spec, numeric_fields, run_spec
 
 README_SPEC = """\
 base = "line-2dof"
@@ -44,14 +44,14 @@ def test_the_local_pool_and_a_dask_local_cluster_give_the_same_table(tmp_path):
     spec = tmp_path / "spec.toml"
     spec.write_text(README_SPEC)
     loaded = load_spec(spec)
-    on_pool = sweep(loaded, workers=2, progress=False)
-    on_dask = sweep(loaded, workers=2, dask="local", progress=False)
+    on_pool = run_spec(loaded, workers=2, progress=False)
+    on_dask = run_spec(loaded, workers=2, dask="local", progress=False)
     assert on_pool == on_dask and len(on_pool) == 6
 
 
 def test_a_diverging_cell_is_a_row_not_a_crash():
     spec = make_spec("line-2dof", {"K_p": [10, 1000], "dt_s": [0.01]}, ["max_path_deviation_m"])
-    rows = sweep(spec, workers=1, progress=False)
+    rows = run_spec(spec, workers=1, progress=False)
     assert [r["diverged"] for r in rows] == [False, True]
     assert rows[1]["K_p"] == 1000.0
 
@@ -124,3 +124,31 @@ def test_the_workspace_map_compares_each_pair_with_and_without_steering(tmp_path
     assert "median worst-deviation ratio" in (out / "summary.md").read_text()
     assert main(["sweep", "--workspace", "nosuch", "--out", str(out)]) == 2
     assert "no line-following preset for 'nosuch'" in capsys.readouterr().err
+
+
+def test_a_running_dask_scheduler_takes_the_same_sweep(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    spec = make_spec("line-2dof", {"k_pg": [0, 100]}, ["max_path_deviation_m"])
+    cluster = distributed.LocalCluster(
+        n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None
+    )
+    try:
+        on_cluster = run_spec(spec, dask=cluster.scheduler_address, progress=False)
+    finally:
+        cluster.close()
+    assert on_cluster == run_spec(spec, workers=1, progress=False)
+
+
+def test_gd_sweep_takes_a_grid_or_random_start_goal_pairs():
+    import gyrodemo as gd
+
+    rows = gd.sweep(
+        "line-2dof", {"k_pg": [0, 100]}, ["max_path_deviation_m"], workers=1, progress=False
+    )
+    assert [r["k_pg"] for r in rows] == [0.0, 100.0]
+    pairs = gd.sweep("line-2dof", samples=3, seed=1, workers=1, progress=False)
+    assert len(pairs) == 3 and all(
+        len(r["q0"]) == 2 and len(r["goal_position"]) == 2 for r in pairs
+    )
+    with pytest.raises(InvalidSpec, match="a grid or samples"):
+        gd.sweep("line-2dof")

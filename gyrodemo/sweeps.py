@@ -203,6 +203,56 @@ Executor = Callable[[Callable[..., Row], list[tuple[Any, ...]]], Iterable[tuple[
 
 
 def sweep(
+    base: str | Scenario,
+    grid: Mapping[str, Sequence[Any]] | None = None,
+    metrics: Sequence[str] = ("max_path_deviation_m",),
+    *,
+    samples: int | None = None,
+    seed: int = 0,
+    workers: int | None = None,
+    dask: str | None = None,
+    progress: bool = True,
+) -> list[Row]:
+    """Run ``base`` over a grid of settings, or over random start/goal pairs (``gd.sweep``).
+
+    Args:
+        base: A preset's name or a scenario.
+        grid: Flat field name to its values (every combination runs), or None with
+            ``samples``.
+        metrics: The metrics each row keeps.
+        samples: N random start/goal pairs instead of a grid: starts as joint angles in
+            the middle of the joints' ranges, goals where the end effector is at another
+            such sample (:func:`gyrodemo.workspace_map.sample_pairs`); the rows add the
+            start angles ``q0`` and the goal ``goal_position``.
+        seed: The pairs' random seed.
+        workers: See :func:`run_spec`.
+        dask: See :func:`run_spec`.
+        progress: Show a progress bar on stderr.
+
+    Raises:
+        InvalidSpec: See :func:`make_spec`; also both or neither of grid and samples.
+
+    """
+    if (grid is None) == (samples is None):
+        raise InvalidSpec("give a grid or samples (one of them)")
+    if grid is not None:
+        return run_spec(
+            make_spec(base, grid, metrics), workers=workers, dask=dask, progress=progress
+        )
+    from gyrodemo.workspace_map import sample_pairs
+
+    sc = scenario(base) if isinstance(base, str) else base
+    available = metric_names(sc)
+    for m in metrics:
+        if m not in available:
+            raise InvalidSpec(f"unknown metric {m!r}; valid metrics: {', '.join(available)}")
+    assert samples is not None
+    pairs = sample_pairs(sc, samples, seed)
+    jobs = [(sc, {"q0": p.q0, "goal_position": p.goal}, tuple(metrics)) for p in pairs]
+    return run_jobs(jobs, workers=workers, dask=dask, progress=progress)
+
+
+def run_spec(
     spec: SweepSpec,
     *,
     workers: int | None = None,
