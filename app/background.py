@@ -1,10 +1,12 @@
 """The app's one scheduler for background work: worker processes at the lowest priority.
 
-Gain maps (:mod:`app.explore`) and any other long headless work go here, never on the
-server's own interpreter (its GIL draws every client and steps the class run). The
-workers start on first use, one per core, each lowering its own priority to nice
-:data:`NICE`, so the class run, the server and the students' sandboxes get the cores
-first and the background work takes what is left.
+Headless work goes here, never on the server's own interpreter (its GIL draws every
+client and steps the class run): gain maps' cells (:mod:`app.explore`) in the *bulk*
+lane, one worker per core; and the short jobs a presenter waits for (a published page, a
+trail question's candidates, a replay's comparison, a map's picture) in the *quick* lane,
+one worker of its own, so they need not queue behind a map's hundreds of cells. The
+workers start on first use and lower their own priority to nice :data:`NICE`, so the
+class run, the server and the students' sandboxes get the cores first.
 """
 
 from __future__ import annotations
@@ -63,3 +65,20 @@ class BackgroundPool:
             if self._pool is not None:
                 self._pool.shutdown(wait=False, cancel_futures=True)
                 self._pool = None
+
+
+class Background:
+    """The app's two lanes of background work (see the module docs)."""
+
+    def __init__(self, workers: int | None = None):
+        self.bulk = BackgroundPool(workers)
+        self.quick = BackgroundPool(1)
+
+    def run(self, fn: Callable[..., Any], *args: Any, timeout_s: float = 180.0) -> Any:
+        """``fn(*args)`` in the quick lane, waited for (from a callback thread, not the GIL)."""
+        return self.quick.submit(fn, *args).result(timeout=timeout_s)
+
+    def close(self) -> None:
+        """Stop both lanes."""
+        self.bulk.close()
+        self.quick.close()

@@ -25,6 +25,7 @@ import numpy as np
 import segno
 import viser
 
+from .background import Background
 from .candidate_trails import CandidateTrails
 from .explore_panel import Explorer
 from .inbound import Gate
@@ -142,10 +143,11 @@ class Classroom:
             scene,
             roles,
         )
+        background = Background()  # the app's one scheduler of headless work
         self.shared = Shared(
             trails=CandidateTrails(server.scene),
-            replay_view=ReplayView(server, plots_tab),
-            explorer=Explorer(),
+            replay_view=ReplayView(server, plots_tab, background),
+            explorer=Explorer(background),
         )
         self.quiz_viewers = QuizViewers(server, gate, self.shared.quiz)
         self.sandboxes = Sandboxes(

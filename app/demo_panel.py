@@ -9,17 +9,14 @@
   plays, looping, until someone drags or changes a setting, and that presenter's camera
   moves to the view it was saved with.
 - **Publish as web page** downloads a zip of :func:`app.publish.publish`'s folder: the run
-  re-simulated headless and recorded, with viser's player (one publish at a time).
+  re-simulated headless and recorded, with viser's player, in a background worker (one
+  publish at a time).
 - **Plots as CSV** and **Plots as PNG** download the live plots' window.
 """
 
 from __future__ import annotations
 
-import io
-import tempfile
 import threading
-import zipfile
-from pathlib import Path
 from typing import Any
 
 import viser
@@ -27,9 +24,10 @@ import viser
 import gyrodemo as gd
 from gyrodemo import demo_file
 
+from .background import Background
 from .inbound import Gate
 from .plot_export import plots_csv, plots_png
-from .publish import publish
+from .publish import publish_zip
 from .session import Session
 
 MIN_TAPE_S = 1.0
@@ -59,17 +57,13 @@ def camera_view(client: viser.ClientHandle) -> demo_file.View | None:
     )
 
 
-def zipped(folder: Path) -> bytes:
-    """The files of ``folder`` in a zip, under a folder named like it."""
-    buffer = io.BytesIO()
-    with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as archive:
-        for path in sorted(folder.iterdir()):
-            archive.write(path, f"{folder.name}/{path.name}")
-    return buffer.getvalue()
+def add_demo_folder(
+    gui: Any, session: Session, gate: Gate, owner: int | None, background: Background
+) -> Any:
+    """Add the folder to the panel being built; its controls are registered for ``owner``.
 
-
-def add_demo_folder(gui: Any, session: Session, gate: Gate, owner: int | None) -> Any:
-    """Add the folder to the panel being built; its controls are registered for ``owner``."""
+    ``background`` runs the publishing (its quick lane).
+    """
     busy = HEAVY
     with gui.add_folder("Demo & export", expand_by_default=False) as folder:
         save = gui.add_button("Save demo", hint="Download this run's inputs and view (JSON)")
@@ -144,16 +138,12 @@ def add_demo_folder(gui: Any, session: Session, gate: Gate, owner: int | None) -
                     "Nothing to publish", "Let the run go first.", color="yellow"
                 )
                 return
-            with tempfile.TemporaryDirectory() as tmp:
-                folder = Path(tmp) / f"{tape.scenario.name}-page"
-                try:
-                    publish(folder, tape=tape)
-                except (ValueError, gd.SimulationDiverged) as err:
-                    client.add_notification("Not published", str(err), color="red")
-                    return
-                client.send_file_download(
-                    f"{folder.name}.zip", zipped(folder), save_immediately=True
-                )
+            try:  # re-simulated and recorded in a background worker
+                name, content = background.run(publish_zip, tape)
+            except (ValueError, gd.SimulationDiverged) as err:
+                client.add_notification("Not published", str(err), color="red")
+                return
+            client.send_file_download(name, content, save_immediately=True)
         finally:
             busy.release()
 

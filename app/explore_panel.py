@@ -19,7 +19,7 @@ import viser
 import gyrodemo as gd
 from gyrodemo.sweeps import InvalidSpec
 
-from .background import BackgroundPool
+from .background import Background
 from .explore import DEFAULT_X, DEFAULT_Y, MAX_SIDE, METRIC, Exploration, axis, draw_map
 from .inbound import Gate
 from .session import Session
@@ -36,10 +36,11 @@ REFRESH_S = 2.0
 class Explorer:
     """The class's one gain map, the low-priority workers it runs on, and one that draws it."""
 
-    def __init__(self, pool: BackgroundPool | None = None):
-        self.pool = pool or BackgroundPool()
-        self.painter = BackgroundPool(workers=1)
-        """Draws the map's picture (its own worker: the sweep's are busy with cells)."""
+    def __init__(self, background: Background | None = None):
+        self.background = background or Background()
+        self.pool = self.background.bulk
+        self.painter = self.background.quick
+        """Draws the map's picture (its own lane: the bulk one is busy with cells)."""
         self.current: Exploration | None = None
         self._lock = threading.Lock()
 
@@ -61,8 +62,7 @@ class Explorer:
         """Cancel what runs and stop the workers."""
         if self.current is not None:
             self.current.cancel()
-        self.pool.close()
-        self.painter.close()
+        self.background.close()
 
 
 @dataclasses.dataclass

@@ -34,6 +34,7 @@ import gyrodemo as gd
 from gyrodemo import ape, orientations, paths
 from gyrodemo.messages import quote
 
+from .background import Background
 from .candidate_trails import CandidateTrails
 from .demo_panel import add_demo_folder
 from .explore_panel import ExploreControls, Explorer, add_explore_folder
@@ -468,7 +469,10 @@ def make_panel(
                 if event.client is not None:
                     shared.send_setup()
 
-            panel.quiz = add_quiz_controls(gui, session, gate, shared.quiz, owner, shared.trails)
+            background = shared.explorer.background if shared.explorer is not None else None
+            panel.quiz = add_quiz_controls(
+                gui, session, gate, shared.quiz, owner, shared.trails, background
+            )
 
     with gui.add_folder("Scenario & robot") as folder:
         panel.folders.append(folder)
@@ -530,7 +534,8 @@ def make_panel(
     if shared.explorer is not None:
         folder, panel.explore = add_explore_folder(gui, session, gate, owner, shared.explorer)
         panel.folders.append(folder)
-    panel.folders.append(add_demo_folder(gui, session, gate, owner))
+    background = shared.explorer.background if shared.explorer is not None else Background()
+    panel.folders.append(add_demo_folder(gui, session, gate, owner, background))
     return panel
 
 

@@ -88,6 +88,25 @@ def publish(
     return Published(out, seconds, frames, len(recording), total)
 
 
+def publish_zip(tape: gd.Tape) -> tuple[str, bytes]:
+    """:func:`publish` a tape into a temporary folder; (a file name, the folder zipped).
+
+    Top-level, so the app runs it in a background worker.
+    """
+    import io
+    import tempfile
+    import zipfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp) / f"{tape.scenario.name}-page"
+        publish(folder, tape=tape)
+        buffer = io.BytesIO()
+        with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as archive:
+            for path in sorted(folder.iterdir()):
+                archive.write(path, f"{folder.name}/{path.name}")
+        return f"{folder.name}.zip", buffer.getvalue()
+
+
 def _record(sc: gd.Scenario, tape: gd.Tape | None, seconds: float) -> tuple[int, bytes]:
     """Simulate and draw the run into a throwaway server; (frames, the .viser bytes)."""
     server = viser.ViserServer(host="127.0.0.1", port=_free_port(), verbose=False)

@@ -19,6 +19,7 @@ from typing import Any
 import viser
 
 from . import trail_question
+from .background import Background
 from .candidate_trails import CandidateTrails
 from .inbound import Gate
 from .lessons import lesson_for
@@ -99,6 +100,7 @@ def add_quiz_controls(
     quiz: Quiz,
     owner: int | None,
     trails: CandidateTrails | None = None,
+    background: Background | None = None,
 ) -> QuizControls:
     """Add the quiz controls to the folder being built and wire them to ``session``.
 
@@ -139,8 +141,12 @@ def add_quiz_controls(
             )
             return
         sc = session.scenario
-        try:
-            found = trail_question.candidates(sc)
+        try:  # the candidate runs simulate in a background worker, if there is one
+            found = (
+                background.run(trail_question.candidates, sc)
+                if background is not None
+                else trail_question.candidates(sc)
+            )
         except trail_question.NoTrailQuestion as err:
             event.client.add_notification("No trail question", str(err), color="yellow")
             return

@@ -23,6 +23,7 @@ import viser.uplot as up
 
 import gyrodemo as gd
 
+from .background import Background
 from .candidate_trails import dashed
 from .plots import AXIS_FONT_PX, GHOST, MAIN, axes_for, legend_html
 from .viser_compat import set_uplot_data
@@ -38,11 +39,15 @@ class ReplayView:
     Args:
         server: The viser server (everyone sees the comparison).
         plots_tab: The class's plot tab, where the overlay goes (None: no overlay).
+        background: Where the two runs are simulated (its quick lane).
 
     """
 
-    def __init__(self, server: viser.ViserServer, plots_tab: Any = None):
+    def __init__(
+        self, server: viser.ViserServer, plots_tab: Any = None, background: Background | None = None
+    ):
         self.server, self.plots_tab = server, plots_tab
+        self.background = background or Background()
         self._nodes: list[Any] = []
         self._folder: Any = None
         self._tape: gd.Tape | None = None
@@ -55,18 +60,18 @@ class ReplayView:
         """The tape compared (None: nothing shown)."""
         return self._tape
 
-    def show(self, tape: gd.Tape, held: dict[str, Any], robot: gd.Robot | None = None) -> str:
+    def show(self, tape: gd.Tape, held: dict[str, Any]) -> str:
         """Simulate both runs headless and draw them; a one-line summary of the comparison.
 
         Raises:
             InvalidScenario: ``held`` is not a valid change of the tape's scenario.
 
         """
-        recorded = gd.replay(tape, robot=robot)
-        try:
-            replayed: gd.Result | None = gd.replay(tape, held, robot=robot)
-        except gd.SimulationDiverged as err:
-            replayed = err.result
+        # both simulated in a background worker, off the server's interpreter
+        recorded = self.background.run(replay_or_partial, tape, {})
+        replayed = self.background.run(replay_or_partial, tape, held)
+        if recorded is None:
+            raise gd.InvalidScenario("the recorded run diverges at once: nothing to compare")
         with self._lock:
             self._clear()
             trail = recorded.x[np.linspace(0, len(recorded.x) - 1, POINTS).round().astype(int)]
@@ -138,6 +143,14 @@ class ReplayView:
             self._folder.remove()
             self._folder = None
         self._tape = None
+
+
+def replay_or_partial(tape: gd.Tape, held: dict[str, Any]) -> gd.Result | None:
+    """:func:`gyrodemo.replay`, or the run up to where it diverged (None: not even a step)."""
+    try:
+        return gd.replay(tape, held)
+    except gd.SimulationDiverged as err:
+        return err.result
 
 
 def _halfway(trail: np.ndarray) -> np.ndarray:

@@ -300,7 +300,10 @@ class Session:
             with self._step_lock:  # a fork reads the state between two ticks
                 pending = self.intent.take()
                 self._guard(self._apply, pending)
-                running = not pending.paused and self.status == "running"
+                # (a pause the inputs themselves asked for, a question frozen at its start,
+                # holds from this tick on)
+                paused = pending.paused or self.intent.paused
+                running = not paused and self.status == "running"
                 self._guard(self._record_pause, not running)
                 if running:
                     owed += min(wall, 0.25) * pending.slowmo
