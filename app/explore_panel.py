@@ -71,6 +71,8 @@ class ExploreControls:
 
     explorer: Explorer
     progress: Any
+    bar: Any
+    """The progress bar (percent of the map's runs done)."""
     picture: Any
     x_pick: Any
     y_pick: Any
@@ -99,6 +101,8 @@ class ExploreControls:
             at = f"{job.x_field} = {best[0]:g}, {job.y_field} = {best[1]:g}"
             line += f" · lowest {job.metric} at {at}"
         self.progress.content = line
+        self.bar.value = 100.0 * job.done / job.total
+        self.bar.animated = not job.finished
         self.painting = self.explorer.painter.submit(draw_map, job.picture())
         self.painting.add_done_callback(self._painted)
         xs, ys = [f"{v:g}" for v in job.xs], [f"{v:g}" for v in job.ys]
@@ -150,13 +154,14 @@ def add_explore_folder(
         run = button("Map it", "Run the grid in the background (the class keeps going)")
         cancel = button("Cancel map")
         progress = gui.add_markdown("No map yet.")
+        bar = gui.add_progress_bar(0.0)
         picture = gui.add_image(_blank(), label="Map", visible=False)
         x_pick = choice("Cell x", ["–"], "–")
         y_pick = choice("Cell y", ["–"], "–")
         load = button("Load these gains", "Set the live run to the picked cell")
         png = button("Map as PNG")
         csv = button("Map as CSV")
-    controls = ExploreControls(explorer, progress, picture, x_pick, y_pick)
+    controls = ExploreControls(explorer, progress, bar, picture, x_pick, y_pick)
     plan = gui.add_markdown("")  # what Map it will run, as the axes are set
     plan.order = run.order - 0.5
 

@@ -30,6 +30,8 @@ def test_a_map_fills_in_loads_a_cell_and_cancels():
         # physics: more k_p^g keeps the hand nearer the line, at either rho
         assert job.values[0, 0] > job.values[0, 2] and job.values[1, 0] > job.values[1, 2]
         assert wait_for(lambda: any("6 of 6 runs · done" in str(m) for m in c.messages()), 10)
+        bar = app.classroom.panels[next(iter(app.classroom.panels))].explore.bar
+        assert wait_for(lambda: bar.value == 100.0 and not bar.animated)
         # pick a cell and load its gains into the live run
         cells = (c.uuid_of("Cell x"), c.uuid_of("Cell y"))  # relabelled "Cell k_pg", "Cell rho"
         assert wait_for(lambda: "Cell k_pg" in str(c.messages()), 10)
