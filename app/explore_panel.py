@@ -81,6 +81,8 @@ class ExploreControls:
     drawn_at: float = 0.0
     painting: Any = None
     """The picture being drawn in the painter's worker (a Future), or None."""
+    show_cell: Any = None
+    """Refreshes the picked cell's line (as its value comes in)."""
 
     def sync(self) -> None:
         """Progress and picture of the class's map (redrawn at most every REFRESH_S)."""
@@ -105,6 +107,8 @@ class ExploreControls:
         self.bar.animated = not job.finished
         self.painting = self.explorer.painter.submit(draw_map, job.picture())
         self.painting.add_done_callback(self._painted)
+        if self.show_cell is not None:
+            self.show_cell()
         xs, ys = [f"{v:g}" for v in job.xs], [f"{v:g}" for v in job.ys]
         if tuple(self.x_pick.options) != tuple(xs):
             self.x_pick.options, self.y_pick.options = xs, ys
@@ -151,6 +155,7 @@ def add_explore_folder(
             )
         metric = gui.add_text("Metric", initial_value=METRIC)
         gate.text(metric, "Metric", 64, owner=owner)
+        plan = gui.add_markdown("")  # what Map it will run, as the axes are set
         run = button("Map it", "Run the grid in the background (the class keeps going)")
         cancel = button("Cancel map")
         progress = gui.add_markdown("No map yet.")
@@ -158,12 +163,11 @@ def add_explore_folder(
         picture = gui.add_image(_blank(), label="Map", visible=False)
         x_pick = choice("Cell x", ["–"], "–")
         y_pick = choice("Cell y", ["–"], "–")
+        cell = gui.add_markdown("")  # the picked cell's value
         load = button("Load these gains", "Set the live run to the picked cell")
         png = button("Map as PNG")
         csv = button("Map as CSV")
     controls = ExploreControls(explorer, progress, bar, picture, x_pick, y_pick)
-    plan = gui.add_markdown("")  # what Map it will run, as the axes are set
-    plan.order = run.order - 0.5
 
     def show_plan(_: Any = None) -> None:
         (fx, lx, hx, nx), (fy, ly, hy, ny) = boxes.values()
@@ -186,19 +190,26 @@ def add_explore_folder(
             box.on_update(show_plan)
     metric.on_update(show_plan)
 
-    def show_cell(_: Any) -> None:
+    def show_cell(_: Any = None) -> None:
         job = explorer.current
         if job is None or "–" in (x_pick.value, y_pick.value):
             return
-        i, j = job.ys.index(float(y_pick.value)), job.xs.index(float(x_pick.value))
+        try:
+            i, j = job.ys.index(float(y_pick.value)), job.xs.index(float(x_pick.value))
+        except ValueError:  # the picks of another map, not yet replaced
+            return
         value = job.values[i, j]
-        shown = "diverged" if job.diverged[i, j] else f"{job.metric} = {value:.4g}"
-        plan.content = (
-            f"Cell {job.x_field} = {x_pick.value}, {job.y_field} = {y_pick.value}: {shown}"
-        )
+        if job.diverged[i, j]:
+            shown = "diverged"
+        elif value != value:
+            shown = "not run yet"
+        else:
+            shown = f"{job.metric} = {value:.4g}"
+        cell.content = f"{job.x_field} = {x_pick.value}, {job.y_field} = {y_pick.value}: {shown}"
 
     x_pick.on_update(show_cell)
     y_pick.on_update(show_cell)
+    controls.show_cell = show_cell
     show_plan()
 
     @run.on_click
