@@ -53,6 +53,7 @@ from gyrodemo.scenario import (
     with_changes,
 )
 from gyrodemo.simulation import simulate
+from gyrodemo.start_goal import sample_pairs
 
 MAX_CELLS = 100_000
 """Most cells one sweep may have."""
@@ -222,7 +223,7 @@ def sweep(
         metrics: The metrics each row keeps.
         samples: N random start/goal pairs instead of a grid: starts as joint angles in
             the middle of the joints' ranges, goals where the end effector is at another
-            such sample (:func:`gyrodemo.workspace_map.sample_pairs`); the rows add the
+            such sample (:func:`gyrodemo.start_goal.sample_pairs`); the rows add the
             start angles ``q0`` and the goal ``goal_position``.
         seed: The pairs' random seed.
         workers: See :func:`run_spec`.
@@ -239,15 +240,16 @@ def sweep(
         return run_spec(
             make_spec(base, grid, metrics), workers=workers, dask=dask, progress=progress
         )
-    from gyrodemo.workspace_map import sample_pairs
-
     sc = scenario(base) if isinstance(base, str) else base
     available = metric_names(sc)
     for m in metrics:
         if m not in available:
             raise InvalidSpec(f"unknown metric {m!r}; valid metrics: {', '.join(available)}")
     assert samples is not None
-    pairs = sample_pairs(sc, samples, seed)
+    try:
+        pairs = sample_pairs(sc, samples, seed)
+    except ValueError as err:
+        raise InvalidSpec(f"samples: {err}") from None
     jobs = [(sc, {"q0": p.q0, "goal_position": p.goal}, tuple(metrics)) for p in pairs]
     return run_jobs(jobs, workers=workers, dask=dask, progress=progress)
 

@@ -18,7 +18,6 @@ the median ratio and the fraction of pairs improved.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from collections.abc import Sequence
 from pathlib import Path
@@ -26,24 +25,14 @@ from typing import Any
 
 import numpy as np
 
-from gyrodemo.robots import load_robot
+from gyrodemo import start_goal
 from gyrodemo.scenario import Scenario, scenario, scenario_names
+from gyrodemo.start_goal import Pair
 from gyrodemo.sweeps import InvalidSpec, Row, run_jobs
 
 FLOOR_M = 1e-3
-LIMIT_SHARE = 0.8
-MIN_MOVE_M = 0.1
+MIN_MOVE_M = start_goal.MIN_MOVE_M
 METRICS = ("max_path_deviation_m", "time_to_goal_s")
-
-
-@dataclasses.dataclass(frozen=True)
-class Pair:
-    """One start (joint angles) and goal (end-effector position)."""
-
-    q0: tuple[float, ...]
-    goal: tuple[float, ...]
-    start_x: tuple[float, float, float]
-    """Where the end effector starts (m)."""
 
 
 def base_for(robot: str) -> Scenario:
@@ -66,25 +55,16 @@ def base_for(robot: str) -> Scenario:
 
 
 def sample_pairs(base: Scenario, n: int, seed: int = 0) -> list[Pair]:
-    """``n`` start/goal pairs for ``base``'s robot, reproducible from ``seed``."""
-    if not 1 <= n <= 10_000:
-        raise InvalidSpec(f"--pairs must be 1 to 10000, not {n}")
-    robot = load_robot(base.robot)
-    lo, hi = robot.model.lowerPositionLimit, robot.model.upperPositionLimit
-    mid, half = 0.5 * (lo + hi), 0.5 * (hi - lo) * LIMIT_SHARE
-    rng = np.random.default_rng(seed)
-    dim = 2 if robot.planar else 3
-    pairs: list[Pair] = []
-    while len(pairs) < n:
-        q_start = mid + half * rng.uniform(-1.0, 1.0, len(lo))
-        q_goal = mid + half * rng.uniform(-1.0, 1.0, len(lo))
-        x_start = robot.ee_placement(q_start).translation
-        x_goal = robot.ee_placement(q_goal).translation
-        if np.linalg.norm(x_goal[:dim] - x_start[:dim]) < MIN_MOVE_M:
-            continue
-        start = (float(x_start[0]), float(x_start[1]), float(x_start[2]))
-        pairs.append(Pair(tuple(map(float, q_start)), tuple(map(float, x_goal[:dim])), start))
-    return pairs
+    """``n`` start/goal pairs (:func:`gyrodemo.start_goal.sample_pairs`).
+
+    Raises:
+        InvalidSpec: ``n`` out of range.
+
+    """
+    try:
+        return start_goal.sample_pairs(base, n, seed)
+    except ValueError as err:
+        raise InvalidSpec(f"--{err}") from None
 
 
 def workspace_map(

@@ -62,10 +62,11 @@ def test_presentation_mode_restyles_only_its_own_client(app):
 
 
 def test_a_narrow_canvas_gets_one_column_and_a_chosen_layout_sticks(app):
+    before = set(app.views.views)  # (an earlier test's client may not be gone yet)
     c = WireClient(f"ws://127.0.0.1:{app.port}")
     try:
-        assert wait_for(lambda: len(app.views.views) >= 1)
-        cid = max(app.views.views)
+        assert wait_for(lambda: set(app.views.views) - before)
+        (cid,) = set(app.views.views) - before
         view = app.views.views[cid]
         c.send("ViewerCameraMessage", **{**CAMERA, "image_width": 420, "image_height": 720})
         assert wait_for(lambda: view.layout == COMPACT)
