@@ -219,7 +219,9 @@ def test_a_sandbox_plots_its_own_run_for_its_owner_only(app):
             c.close()
 
 
-def test_forking_in_a_loop_is_refused_to_that_viewer_alone(app):
+def test_forking_in_a_loop_is_refused_to_that_viewer_alone(app, monkeypatch):
+    from gyrodemo.app.sandbox import views
+
     sandboxes = app.classroom.sandboxes
     mine, other = connect(app), connect(app)
     try:
@@ -227,12 +229,16 @@ def test_forking_in_a_loop_is_refused_to_that_viewer_alone(app):
         mine.set_gui(mine.uuid_of("Back to class"), True)
         assert wait_for(lambda: sandboxes.sandbox_of(mine.client_id) is None)
         assert wait_for(lambda: mine.uuid_of("Try it yourself") is not None)
-        mine.set_gui(mine.uuid_of("Try it yourself"), True)  # again, at once
+        # "at once": however slow this machine was to fork, the last fork is recent
+        monkeypatch.setattr(views, "FORK_EVERY_S", 600.0)
+        mine.set_gui(mine.uuid_of("Try it yourself"), True)  # again
         assert wait_for(lambda: any("A new experiment every" in n for n in notices(mine)))
         assert sandboxes.sandbox_of(mine.client_id) is None
         assert not any("A new experiment every" in n for n in notices(other))
-        fork(app, other)  # another viewer forks meanwhile: not limited by mine
-        fork(app, mine)  # and once the interval has passed, so may I
+        other.set_gui(other.uuid_of("Try it yourself"), True)  # another viewer meanwhile
+        assert wait_for(lambda: sandboxes.sandbox_of(other.client_id) is not None, 30)
+        monkeypatch.setattr(views, "FORK_EVERY_S", 0.0)  # the interval over: I may again
+        fork(app, mine)
     finally:
         mine.close()
         other.close()
