@@ -108,7 +108,7 @@ def test_which_trail_draws_the_candidates_for_everyone_and_ends_with_the_questio
         # the dashed candidates and their letters reach the viewer; the run waits at its start
         drawn = ("LineSegmentsMessage", "LabelMessage")
         assert wait_for(lambda: "/quiz/trails/A" in scene_names(viewer, "/quiz/", drawn))
-        assert "/quiz/trails/B/label" in scene_names(viewer, "/quiz/", drawn)
+        assert wait_for(lambda: "/quiz/trails/B/label" in scene_names(viewer, "/quiz/", drawn))
         assert wait_for(lambda: app.session.latest().paused and app.session.latest().t < 0.05)
         answer = f"{question.correct + 1}. {question.answers[question.correct]}"
         assert wait_for(lambda: viewer.uuid_of(answer) is not None)
