@@ -53,15 +53,9 @@ def test_scrub_shows_the_run_as_it_was_and_a_fork_goes_on_from_there_with_new_ga
     result = gd.replay(tape, robot=session.latest().robot)
     last = int(round(result.t[-1] / tape.dt_s))
     again = gd.Simulator(session.latest().robot, sc)
-    from gyrodemo.replay import place_goal
-    from gyrodemo.tape import ChangeEvent, GoalEvent
+    from test_replay import apply_events
 
-    for event in tape.events:
-        again.advance(event.step - again.step_count)
-        if isinstance(event, GoalEvent):
-            place_goal(again.controller, event)
-        elif isinstance(event, ChangeEvent):
-            again.apply_changes(**event.changes)
+    apply_events(again, tape)
     again.advance(tape.steps - again.step_count)
     np.testing.assert_allclose(again.q, session.checkpoint()[0].q, rtol=0, atol=1e-9)
     assert last <= tape.steps

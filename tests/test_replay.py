@@ -32,6 +32,16 @@ def drive(sc: gd.Scenario, robot: gd.Robot):
     return rec.tape(sim.step_count), np.array(qs)
 
 
+def apply_events(sim: gd.Simulator, tape) -> None:
+    """Step ``sim`` to each of the tape's events and apply it, by hand (not gd.replay)."""
+    for event in tape.events:
+        sim.advance(event.step - sim.step_count)
+        if isinstance(event, GoalEvent):
+            place_goal(sim.controller, event)
+        elif isinstance(event, ChangeEvent):
+            sim.apply_changes(**event.changes)
+
+
 @pytest.mark.parametrize("name", ["wam7-gyro-axis", "line-2dof"])
 def test_a_tape_replays_its_run_to_1e_9(name):
     sc = gd.scenario(name)
@@ -99,12 +109,7 @@ def test_the_apps_session_records_a_tape_its_run_replays_exactly():
     assert 0 <= tape.steps - last <= 10
     # the live run's inputs applied at their steps in a plain simulator: the live state
     sim = gd.Simulator(session.latest().robot, sc)
-    for event in tape.events:
-        sim.advance(event.step - sim.step_count)
-        if isinstance(event, GoalEvent):
-            place_goal(sim.controller, event)
-        elif isinstance(event, ChangeEvent):
-            sim.apply_changes(**event.changes)
+    apply_events(sim, tape)
     sim.advance(last - sim.step_count)
     np.testing.assert_allclose(result.q[-1], sim.q, rtol=0, atol=1e-9)  # replay() agrees
     sim.advance(tape.steps - sim.step_count)
