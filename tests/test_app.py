@@ -290,9 +290,13 @@ def test_turning_the_planar_gizmo_sets_the_goal_theta():
         wxyz = (np.cos(theta / 2), 0.0, 0.0, np.sin(theta / 2))
         c.move_gizmo("/goal", (0.1, 0.35, 0.0), wxyz)
         ctrl = app.session.sim.controller
-        assert wait_for(lambda: abs(ctrl.goal_theta - theta) < 1e-9, timeout=20)
+        ghost = app.session.ghost.controller
+        # one tick places the goal on the arm, then on the ghost: wait for both
+        assert wait_for(
+            lambda: max(abs(k.goal_theta - theta) for k in (ctrl, ghost)) < 1e-9, timeout=20
+        )
         assert np.allclose(ctrl.goal_position, [0.1, 0.35])
-        assert app.session.ghost.controller.goal_theta == pytest.approx(theta)
+        assert np.allclose(ghost.goal_position, [0.1, 0.35])
 
         # the arm turns its end effector toward the new θ
         def ee_theta() -> float:
