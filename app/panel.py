@@ -31,7 +31,7 @@ from typing import TYPE_CHECKING, Any
 import viser
 
 import gyrodemo as gd
-from gyrodemo import ape, orientations, paths
+from gyrodemo import ape, gains, orientations, paths
 from gyrodemo.messages import quote
 
 from .background import Background
@@ -68,16 +68,34 @@ PATH_SLIDERS: tuple[tuple[str, str, float, float, float], ...] = tuple(
 )
 """Every registered path's sliders, from the parameters each path declares."""
 PATH_FIELDS = frozenset(field for field, *_ in PATH_SLIDERS)
+SCHEDULE_SLIDERS: tuple[tuple[str, str, float, float, float], ...] = tuple(
+    (name, p.slider.label, p.slider.low, p.slider.high, p.slider.step)
+    for name, p in gains.gain_params().items()
+    if p.slider is not None
+)
+"""Every registered k_p^g schedule's sliders, shown while that schedule is chosen."""
+SCHEDULE_FIELDS = frozenset(field for field, *_ in SCHEDULE_SLIDERS)
 SIM_SLIDERS: tuple[tuple[str, str, float, float, float], ...] = (
     ("control_rate_hz", "control [Hz] 0=all", 0.0, 2000.0, 10.0),
     ("velocity_noise", "vel. noise [rad/s]", 0.0, 0.5, 0.005),
 )
 
 
-LABELS: dict[str, str] = {
-    field: label for field, label, *_ in (*GAIN_SLIDERS, *PATH_SLIDERS, *SIM_SLIDERS)
+CHOICE_LABELS: dict[str, str] = {
+    "ape": "APE shape",
+    "orientation": "Orientation",
+    "path": "Path",
+    "k_pg_mode": "k_p^g schedule",
 }
-"""Each slider's scenario field and the label the student sees."""
+"""The dropdowns of the law's plug-ins, by scenario field."""
+LABELS: dict[str, str] = {
+    **{
+        field: label
+        for field, label, *_ in (*GAIN_SLIDERS, *SCHEDULE_SLIDERS, *PATH_SLIDERS, *SIM_SLIDERS)
+    },
+    **CHOICE_LABELS,
+}
+"""Each slider's and dropdown's scenario field and the label the student sees."""
 
 
 def in_labels(message: str) -> str:
@@ -337,8 +355,9 @@ class Panel:
         except ValueError:
             sc = snap.scenario
         own = {p.name for p in paths.path_type(sc.path).params_declared}
+        own |= {p.name for p in gains.gain_schedule(sc.k_pg_mode).params_declared}
         for field, h in self.sliders.items():
-            if field in PATH_FIELDS:
+            if field in PATH_FIELDS or field in SCHEDULE_FIELDS:
                 visible = field in own
                 if h.visible != visible:
                     h.visible = visible
@@ -358,7 +377,7 @@ class Panel:
         orient = orientations.modes_for(planar=snap.robot.planar)
         if tuple(dd["orientation"].options) != orient:
             dd["orientation"].options = orient
-        for key in ("ape", "orientation", "path"):
+        for key in ("ape", "orientation", "path", "k_pg_mode"):
             self._put(dd[key], getattr(sc, key))
         assert self.toggles_friction is not None and self.loop is not None
         self._put(self.toggles_friction, shown_value(sc.coulomb) > 0.0)
@@ -502,20 +521,18 @@ def make_panel(
         panel.folders.append(folder)
         for spec in GAIN_SLIDERS:
             panel._add_slider(*spec)
-        for key, label, options in (
-            ("ape", "APE shape", ape.ape_kinds()),
-            (
-                "orientation",
-                "Orientation",
-                orientations.modes_for(planar=session.robot.planar),
-            ),
-            ("path", "Path", paths.path_kinds()),
+        for key, options in (
+            ("ape", ape.ape_kinds()),
+            ("orientation", orientations.modes_for(planar=session.robot.planar)),
+            ("path", paths.path_kinds()),
+            ("k_pg_mode", gains.gain_kinds()),
         ):
+            label = CHOICE_LABELS[key]
             h = gui.add_dropdown(label, options, initial_value=getattr(sc, key))
             gate.choice(h, label, owner=owner)
             panel.dropdowns[key] = h
             panel._bind(h, _change_of(key), _current_of(session, key))
-        for spec in PATH_SLIDERS:
+        for spec in (*SCHEDULE_SLIDERS, *PATH_SLIDERS):
             panel._add_slider(*spec)
         _exact_value_box(panel)
     with gui.add_folder("Display") as folder:

@@ -31,6 +31,9 @@ from gyrodemo.report.sweeps import (
     K_PG_SWEEP_2DOF,
     K_PG_SWEEP_WAM4,
     RHO_SWEEP_2DOF,
+    SPEEDNORM_EQUAL_TORQUE_K_PG,
+    SPEEDNORM_WAM_RUNS,
+    SPEEDNORM_WAM_V_REF,
     planar3_links_m,
 )
 from gyrodemo.scenario import FIELD_NAMES, Scenario, scenario, with_changes
@@ -159,7 +162,25 @@ def plan(quick: bool = False) -> dict[str, Scenario]:
         k_jg=2.0,
         q_bar=tuple(0.3 * c for c in base.q_bar),
     )
+    _plan_beyond(add)
     return jobs
+
+
+def _plan_beyond(add: Any) -> None:
+    """The runs of "Beyond the thesis": its Ch. 5 future work, beside the thesis's method."""
+    add("circle-3dof-speednorm", "circle-3dof-speednorm")
+    add(
+        f"circle-3dof/k_pg={SPEEDNORM_EQUAL_TORQUE_K_PG:g}",
+        "circle-3dof",
+        k_pg=SPEEDNORM_EQUAL_TORQUE_K_PG,
+    )
+    for name in SPEEDNORM_WAM_RUNS:
+        add(
+            f"{name}/speednorm",
+            name,
+            k_pg_mode="speed-normalised",
+            k_pg_v_ref=SPEEDNORM_WAM_V_REF,
+        )
 
 
 def _run_one(item: tuple[str, Scenario]) -> tuple[str, Result, float]:

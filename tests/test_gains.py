@@ -43,3 +43,39 @@ def test_the_constant_schedule_is_the_thesis_s_law() -> None:
     assert gain(37.5, np.array([0.3, -0.1, 0.2]), 3, np.zeros(4)) == 37.5
     with pytest.raises(gd.InvalidScenario, match="choose one of constant"):
         gd.with_changes(gd.scenario("line-2dof"), k_pg_mode="wild")
+
+
+def test_the_speed_normalised_gain_is_k_pg_times_v_ref_over_the_floored_speed() -> None:
+    arm = gd.load_robot("wam7")
+    sc = gd.with_changes(
+        gd.scenario("wam7-gyro-axis"),
+        k_pg_mode="speed-normalised",
+        k_pg_v_ref=0.7,
+        k_pg_v_min=0.05,
+    )
+    ctrl = gd.Controller(arm, sc)
+    rng = np.random.default_rng(3)
+    for scale in (1e-3, 0.1, 1.0, 3.0):  # below the floor and above it
+        q = arm.q_home + rng.uniform(-0.5, 0.5, arm.nv)
+        v = rng.normal(0.0, scale, arm.nv)
+        ctrl.torque(q, v)
+        speed = float(np.linalg.norm(ctrl.step.p_dot[:3]))
+        expected = sc.k_pg * 0.7 / max(speed, 0.05)
+        assert ctrl.step._state[kernels.ST_K_PG] == pytest.approx(expected, rel=1e-12)
+
+
+@pytest.mark.parametrize("name", ["circle-3dof-speednorm", "wam7-gyro-axis"])
+def test_with_the_speed_normalised_gain_the_energy_only_falls(name: str) -> None:
+    sc = gd.with_changes(gd.scenario(name), k_pg_mode="speed-normalised", duration_s=2.0)
+    res = gd.simulate(sc)
+    assert np.all(np.abs(res.gyro_power_w) < 1e-9)
+    # V = T + Û never rises: the steering costs nothing, only damping dissipates
+    assert np.max(np.diff(res.energy_j)) < 1e-9
+    assert res.energy_j[-1] < 0.5 * res.energy_j[0]
+
+
+def test_the_speed_normalised_gain_follows_the_circle_closer_than_the_constant_one() -> None:
+    sn = gd.simulate(gd.scenario("circle-3dof-speednorm"))
+    const = gd.simulate(gd.with_changes(gd.scenario("circle-3dof-speednorm"), k_pg_mode="constant"))
+    assert sn.metrics["max_contour_error_m"] < 0.012  # the thesis's 1.2 cm
+    assert sn.metrics["max_contour_error_m"] < 0.5 * const.metrics["max_contour_error_m"]

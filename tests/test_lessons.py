@@ -29,6 +29,9 @@ LABELS = {
     "ape": "APE shape",
     "orientation": "Orientation",
     "path": "Path",
+    "k_pg_mode": "k_p^g schedule",
+    "k_pg_v_ref": "v_ref [m/s]",
+    "k_pg_v_min": "v_min [m/s]",
     "coulomb": "Friction",
 }
 """The panel's control for each scenario field a step may change."""

@@ -165,6 +165,21 @@ def test_log_cosh_beats_quadratic_under_friction(report: tuple[Path, dict[str, A
         assert _metric(doc, f"{arm}/logcosh", "final_position_error_m") < quad
 
 
+def test_beyond_the_thesis_the_speed_normalised_gain_beats_the_thesis_s_circle(
+    report: tuple[Path, dict[str, Any]],
+) -> None:
+    out, doc = report
+    sn = _metric(doc, "circle-3dof-speednorm", "max_contour_error_m")
+    assert sn < 0.012  # the thesis's own 1.2 cm
+    assert sn < _metric(doc, "circle-3dof/k_pg=400", "max_contour_error_m")  # equal peak torque
+    for name in ("line-wam4", "wam7-gyro-axis"):  # and the WAM lines near their ends
+        for where in ("start_deviation_m", "end_deviation_m"):
+            assert _metric(doc, f"{name}/speednorm", where) < _metric(doc, name, where)
+    report_md = (out / "REPORT.md").read_text()
+    beyond = report_md.index("## Beyond the thesis")
+    assert report_md.index("A speed-normalised gyroscopic gain") > beyond
+
+
 def test_the_report_takes_every_thesis_number_from_the_scenario_files() -> None:
     # a Row's thesis value is a name or a call (rows.thesis reads the scenario's [thesis]
     # or [thesis_runs] table), never a number typed into the report's code

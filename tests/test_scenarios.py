@@ -39,6 +39,11 @@ def test_every_gyroscopic_scenario_has_a_kg0_twin() -> None:
         if sc.k_pg > 0 or sc.k_og > 0 or sc.k_jg > 0:
             if name.endswith(("-chatter", "-filtered")):
                 continue
+            if name.endswith("-speednorm"):  # a schedule of a zero gain is zero: its base's twin
+                base = name.removesuffix("-speednorm")
+                zero = gd.with_changes(sc, k_pg=0.0, k_og=0.0, k_jg=0.0)
+                assert gd.simulate(zero).metrics == gd.simulate(gd.scenario(f"{base}-kg0")).metrics
+                continue
             twin = gd.scenario(f"{name}-kg0")
             assert twin.k_pg == twin.k_og == twin.k_jg == 0.0
             assert dataclasses.replace(

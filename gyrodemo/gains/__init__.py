@@ -11,12 +11,14 @@ import importlib
 
 from gyrodemo import params
 from gyrodemo.gains.base import MAX_PARAMS, GainSchedule
+from gyrodemo.params import Param
 from gyrodemo.registry import Registry
 
-BUILT_IN: tuple[str, ...] = ("gyrodemo.gains.constant",)
+BUILT_IN: tuple[str, ...] = ("gyrodemo.gains.constant", "gyrodemo.gains.speed_normalised")
 """The shipped schedule modules, each exposing its class as ``SCHEDULE``."""
 
 _REGISTRY: Registry[type[GainSchedule]] = Registry("gain schedule")
+_PARAMS: dict[str, Param] = {}
 
 
 def register(schedule: type[GainSchedule]) -> type[GainSchedule]:
@@ -31,6 +33,8 @@ def register(schedule: type[GainSchedule]) -> type[GainSchedule]:
     _REGISTRY.check_free(schedule.kind, schedule)  # before its parameters are declared
     params.declare(schedule.params_declared, section="law", owner=schedule.__name__)
     _REGISTRY.add(schedule.kind, schedule, same=schedule)
+    for param in schedule.params_declared:
+        _PARAMS[param.name] = param
     return schedule
 
 
@@ -47,6 +51,11 @@ def gain_schedule(kind: str) -> type[GainSchedule]:
 
     """
     return _REGISTRY.get(kind)
+
+
+def gain_params() -> dict[str, Param]:
+    """Every registered schedule's parameters by flat name."""
+    return dict(_PARAMS)
 
 
 for _module in BUILT_IN:

@@ -11,6 +11,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
+from gyrodemo.report.beyond_gain import section_speed_normalised
 from gyrodemo.report.chatter import chatter_measures, gyro_torque, section_chatter
 from gyrodemo.report.joint import band_fit, section_joint_gyro
 from gyrodemo.report.markdown import render, write_report
@@ -37,6 +38,7 @@ SECTIONS: tuple[Callable[[Runs, Path, Extra], Section], ...] = (
     section_wam7_full,
     section_wam7_axis,
     section_joint_gyro,
+    section_speed_normalised,
 )
 
 

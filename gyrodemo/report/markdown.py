@@ -39,7 +39,9 @@ def _row_md(row: Row) -> str:
 
 def render(sections: list[Section], doc: Mapping[str, Any], fig_rel: str) -> str:
     """The report as markdown: summary, one table of every number, then a section per scenario."""
-    rows = [r for s in sections for r in s.rows]
+    thesis_sections = [s for s in sections if not s.beyond]
+    beyond = [s for s in sections if s.beyond]
+    rows = [r for s in thesis_sections for r in s.rows]
     off = [r for r in rows if r.off]
     quick = " — QUICK mode: shortened runs" if doc["quick"] else ""
     lines = [
@@ -55,11 +57,25 @@ def render(sections: list[Section], doc: Mapping[str, Any], fig_rel: str) -> str
         "|---|---|---|---|---|---|---|",
     ]
     lines += [_row_md(r) for r in rows]
+    lines += _sections_md(thesis_sections, "##", fig_rel)
+    if beyond:
+        lines += ["", "## Beyond the thesis", "", prose.text("beyond-intro"), ""]
+        lines += [
+            "| scenario | ref | quantity | thesis's method or value | ours | ratio | note |",
+            "|---|---|---|---|---|---|---|",
+        ]
+        lines += [_row_md(r) for s in beyond for r in s.rows]
+        lines += _sections_md(beyond, "###", fig_rel)
+    return "\n".join(lines) + "\n"
+
+
+def _sections_md(sections: list[Section], heading: str, fig_rel: str) -> list[str]:
+    lines: list[str] = []
     for s in sections:
-        lines += ["", f"## {s.title} ({s.ref})", "", f'<a id="{s.id}"></a>', "", s.body, ""]
+        lines += ["", f"{heading} {s.title} ({s.ref})", "", f'<a id="{s.id}"></a>', "", s.body, ""]
         for name, caption in s.figures:
             lines += [f"![{caption}]({fig_rel}/{name})", "", f"*{caption}*", ""]
-    return "\n".join(lines) + "\n"
+    return lines
 
 
 def write_report(

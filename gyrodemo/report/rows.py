@@ -63,6 +63,8 @@ class Section:
     rows: list[Row]
     figures: list[tuple[str, str]]
     """(file name in the figure directory, caption)."""
+    beyond: bool = False
+    """Beyond the thesis (its Ch. 5 future work): reported after the thesis's results."""
 
 
 def m(res: Result, key: str) -> float:

@@ -46,3 +46,14 @@ def planar3_links_m() -> tuple[float, float, float]:
     l1, l2 = (float(np.linalg.norm(model.jointPlacements[j].translation)) for j in (2, 3))
     l3 = float(np.linalg.norm(model.frames[robot.ee_frame_id].placement.translation))
     return l1, l2, l3
+
+
+SPEEDNORM_EQUAL_TORQUE_K_PG = 400.0
+"""Beyond the thesis: the constant k_p^g whose circle-3dof run peaks at the same joint torque
+as circle-3dof-speednorm's (1.77 N m both, measured): the fair constant-gain rival."""
+SPEEDNORM_WAM_RUNS = ("line-wam4", "line-wam4-goal2", "wam7-gyro-axis")
+"""The WAM runs rerun with the speed-normalised gain (their start and end deviations)."""
+SPEEDNORM_WAM_V_REF = 1.0
+"""v_ref on the WAMs (m/s): about their peak hand speed, so k ≥ k_p^g all the way."""
+END_FRACTION = 0.2
+""""Near the start / end": the first and last 20 % of the way along the chord."""
