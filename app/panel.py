@@ -59,6 +59,7 @@ GAIN_SLIDERS: tuple[tuple[str, str, float, float, float], ...] = (
     ("k_og", "k_o^g gyro rot", 0.0, 100.0, 0.5),
     ("lam", "lambda logcosh", 0.5, 100.0, 0.5),
     ("gamma", "gamma rot APE", 0.0, 20.0, 0.1),
+    ("lam_o", "lambda_o rot logcosh", 0.5, 100.0, 0.5),
     ("k_jg", "k_g joint gyro", 0.0, 50.0, 0.5),
 )
 PATH_SLIDERS: tuple[tuple[str, str, float, float, float], ...] = tuple(
@@ -84,6 +85,7 @@ SIM_SLIDERS: tuple[tuple[str, str, float, float, float], ...] = (
 CHOICE_LABELS: dict[str, str] = {
     "ape": "APE shape",
     "orientation": "Orientation",
+    "orientation_ape": "Orientation APE",
     "path": "Path",
     "k_pg_mode": "k_p^g schedule",
 }
@@ -377,7 +379,7 @@ class Panel:
         orient = orientations.modes_for(planar=snap.robot.planar)
         if tuple(dd["orientation"].options) != orient:
             dd["orientation"].options = orient
-        for key in ("ape", "orientation", "path", "k_pg_mode"):
+        for key in ("ape", "orientation", "orientation_ape", "path", "k_pg_mode"):
             self._put(dd[key], getattr(sc, key))
         assert self.toggles_friction is not None and self.loop is not None
         self._put(self.toggles_friction, shown_value(sc.coulomb) > 0.0)
@@ -524,6 +526,7 @@ def make_panel(
         for key, options in (
             ("ape", ape.ape_kinds()),
             ("orientation", orientations.modes_for(planar=session.robot.planar)),
+            ("orientation_ape", ape.ape_kinds()),
             ("path", paths.path_kinds()),
             ("k_pg_mode", gains.gain_kinds()),
         ):

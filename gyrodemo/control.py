@@ -45,7 +45,7 @@ _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 LAW_ONLY_SETTINGS = frozenset(
     (
         *("K_p", "lam", "gamma", "C_d", "k_pg", "k_og", "k_jg", "ape", "q_bar"),
-        *("gravity_compensation", "k_pg_mode"),
+        *("gravity_compensation", "k_pg_mode", "orientation_ape", "lam_o"),
     )
 )
 """Settings that only change numbers in the law, not the path: a change of one of them
@@ -179,11 +179,16 @@ class Controller:
         law_array[kernels.LAW_GAIN : kernels.LAW_GAIN + gains.MAX_PARAMS] = 0.0
         for i, param in enumerate(schedule.params_declared):
             law_array[kernels.LAW_GAIN + i] = sc.value(param.name)
+        self.orientation_ape = ape.ape_shape(law.orientation_ape)
+        """The orientation APE's shape (gyrodemo.orientations.shape)."""
+        self.lam_o = float(law.lam_o)
+        law_array[kernels.LAW_LAM_O] = self.lam_o
         parts = (
             paths.path_type(sc.path).__module__,
             type(self.mode).__module__,
             type(self.ape).__module__,
             schedule.__module__,
+            type(self.orientation_ape).__module__,
         )
         self._task_step = compose.step_kernel(*parts)
         self._advance_step = compose.advance_kernel(*parts)

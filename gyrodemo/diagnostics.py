@@ -11,6 +11,8 @@ import pinocchio as pin
 
 from gyrodemo import kernels, measures
 from gyrodemo.control import Controller
+from gyrodemo.orientations.base import Potential
+from gyrodemo.orientations.shape import shaped_potential
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -64,7 +66,7 @@ def ape_potentials(ctrl: Controller, x: np.ndarray, R: np.ndarray) -> tuple[floa
     terms = [ctrl.ape.potential(ei, k, ctrl.lam) for k, ei in zip(ctrl.K, e)]
     if ctrl.planar_pose:
         return float(terms[0] + terms[1]), float(terms[2])
-    return float(sum(terms)), float(ctrl.mode.potential(R, ctrl.orientation_goal, ctrl.gamma))
+    return float(sum(terms)), float(orientation_potential(ctrl, R))
 
 
 def ape_potential_series(ctrl: Controller, x: np.ndarray, R: np.ndarray) -> np.ndarray:
@@ -84,7 +86,13 @@ def ape_potential_series(ctrl: Controller, x: np.ndarray, R: np.ndarray) -> np.n
     total = np.zeros(len(x))
     for i, k in enumerate(ctrl.K):
         total += ctrl.ape.potential(e[:, i], k, ctrl.lam)
-    return total + ctrl.mode.potential(R, ctrl.orientation_goal, ctrl.gamma)
+    return total + orientation_potential(ctrl, R)
+
+
+def orientation_potential(ctrl: Controller, R: np.ndarray) -> Potential:
+    """Û_o of a rotation (3, 3), or of each of a stack (N, 3, 3), in the law's shape (J)."""
+    quadratic = ctrl.mode.potential(R, ctrl.orientation_goal, ctrl.gamma)
+    return shaped_potential(ctrl.orientation_ape, quadratic, ctrl.gamma, ctrl.lam_o)
 
 
 def potential(ctrl: Controller, q: np.ndarray) -> float:

@@ -18,7 +18,7 @@ Layouts, by named index:
 
 - ``law`` (:data:`LAW_SIZE` floats): the task mode (a whole number stored as a float),
   λ, k_p^g, γ, k_o^g, K (3), the goal task point (3), the goal rotation R̄ by rows (9), the
-  goal axis ā (3) and the gain schedule's parameters (4). See the ``LAW_*`` constants.
+  goal axis ā (3), the gain schedule's parameters (4) and λ_o. See the ``LAW_*`` constants.
 - ``out`` (:func:`out_size` floats): the task state (``ST_*``, world frame), then the wrench
   W (4 rows of (force, torque), ``W_*``), the twists, then the held torque and its
   gyroscopic part. The step allocates nothing: Numba cannot cache a kernel that is
@@ -48,7 +48,9 @@ LAW_AXIS = 20
 """ā (3)."""
 LAW_GAIN = 23
 """The gain schedule's parameters (4, in declared order; see gyrodemo.gains)."""
-LAW_SIZE = 27
+LAW_LAM_O = 27
+"""λ_o, the sharpness of the orientation APE's shape (gyrodemo.orientation_ape)."""
+LAW_SIZE = 28
 
 ST_P, ST_P_DOT, ST_V_BAR, ST_OMEGA, ST_OMEGA_BAR, ST_POWER, ST_K_PG = 0, 3, 6, 9, 12, 15, 16
 """Task state: p, ṗ, v̄, ω, ω̄ (3 each, world frame), gyroscopic power with the true velocity,

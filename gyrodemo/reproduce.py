@@ -174,6 +174,8 @@ def _plan_beyond(add: Any) -> None:
         "circle-3dof",
         k_pg=SPEEDNORM_EQUAL_TORQUE_K_PG,
     )
+    add("wam7-friction-orientation-quadratic", "wam7-friction-orientation-quadratic")
+    add("wam7-friction-orientation-logcosh", "wam7-friction-orientation-logcosh")
     for name in SPEEDNORM_WAM_RUNS:
         add(
             f"{name}/speednorm",

@@ -117,6 +117,11 @@ class Scenario:
     """Log-cosh APE sharpness λ (1/m)."""
     gamma: float = setting(1.0, section="law", range=(0.0, 100.0), unit="N m")
     """Orientation APE gain γ (N m)."""
+    orientation_ape: ApeShape = setting("quadratic", section="law")
+    """Shape of the orientation APE over s = √(2Û_o/γ) (``quadratic`` is the thesis's
+    (4.9)/(4.12); ``logcosh``: γ/λ_o log cosh(λ_o s)); any kind in :mod:`gyrodemo.ape`."""
+    lam_o: float = setting(10.0, section="law", range=(0.1, 500.0), unit="")
+    """Sharpness λ_o of a log-cosh orientation APE (s is dimensionless: 2 sin(φ/2))."""
     C_d: float | Vec = setting(0.5, section="law", range=(0.0, 50.0), unit="N m s/rad")
     """Joint damping (N m s/rad)."""
     k_pg: float = setting(0.0, section="law", range=(0.0, 1000.0), unit="N s²/m²")
@@ -251,7 +256,7 @@ def _choices(name: str) -> tuple[str, ...]:
         return paths.path_kinds()
     if name == "orientation":
         return orientations.orientation_kinds()
-    if name == "ape":
+    if name in ("ape", "orientation_ape"):
         return ape.ape_kinds()
     if name == "k_pg_mode":
         return gains.gain_kinds()
@@ -310,7 +315,7 @@ _KIND_OF_TYPE: dict[object, Kind] = {
 
 
 def _kind_of(name: str, hint: object) -> Kind:
-    if name in ("path", "orientation", "ape", "k_pg_mode"):
+    if name in ("path", "orientation", "ape", "orientation_ape", "k_pg_mode"):
         return "choice"
     if get_origin(hint) is Literal:
         return "choice"

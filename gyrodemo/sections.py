@@ -56,6 +56,8 @@ class LawSettings:
     K_p: float | Vec
     lam: float
     gamma: float
+    orientation_ape: str
+    lam_o: float
     C_d: float | Vec
     k_pg: float
     k_og: float

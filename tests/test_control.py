@@ -117,6 +117,36 @@ def test_ape_terms_are_minus_the_potential_gradient(name: str, orientation: str,
             assert np.linalg.norm(terms["ape_orientation"]) > 1e-4
 
 
+@pytest.mark.parametrize(
+    ("name", "orientation", "lam_o"),
+    [("wam7", "full", 10.0), ("wam7", "axis", 4.0), ("panda", "full", 40.0), ("ur5", "axis", 1.0)],
+)
+def test_a_log_cosh_orientation_ape_is_minus_its_potential_gradient(
+    name: str, orientation: str, lam_o: float
+) -> None:
+    robot = gd.load_robot(name)
+    sc = dataclasses.replace(
+        gyro_scenario(robot, orientation), orientation_ape="logcosh", lam_o=lam_o, gamma=2.0
+    )
+    ctrl = gd.Controller(robot, sc)
+    quadratic = gd.Controller(robot, dataclasses.replace(sc, orientation_ape="quadratic"))
+    rng = np.random.default_rng(4)
+    for _ in range(6):
+        q, v = random_state(robot, rng)
+        _, terms = ctrl.torque(q, v)
+        expected = -fd_gradient(ctrl, q, 1)
+        assert np.allclose(terms["ape_orientation"], expected, atol=1e-6, rtol=1e-5)
+        # the same direction as the thesis's torque, scaled by tanh(λ_o s) / s
+        _, quad = quadratic.torque(q, v)
+        ratio = (
+            terms["ape_orientation"]
+            @ quad["ape_orientation"]
+            / np.sum(quad["ape_orientation"] ** 2)
+        )
+        assert np.allclose(terms["ape_orientation"], ratio * quad["ape_orientation"], atol=1e-9)
+        assert 0.0 < ratio <= lam_o * (1 + 1e-12)
+
+
 @pytest.mark.parametrize("orientation", ["full", "axis"])
 def test_orientation_terms_follow_the_rotation_vector_for_small_errors(orientation: str) -> None:
     # e_o = ½ Σ r_i × r̄_i and ω̄ = (R̄Rᵀ − I)^∨ both ≈ the world-frame rotation vector w

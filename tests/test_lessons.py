@@ -29,6 +29,8 @@ LABELS = {
     "ape": "APE shape",
     "orientation": "Orientation",
     "path": "Path",
+    "orientation_ape": "Orientation APE",
+    "lam_o": "lambda_o rot logcosh",
     "k_pg_mode": "k_p^g schedule",
     "k_pg_v_ref": "v_ref [m/s]",
     "k_pg_v_min": "v_min [m/s]",

@@ -113,3 +113,23 @@ def test_every_combination_compiles_to_one_cached_step() -> None:
     assert step_kernel(*parts) is first
     other = step_kernel("gyrodemo.paths.circle", *parts[1:])
     assert other is not first
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_each_mode_returns_its_squared_error_for_the_orientation_ape_s_shape(kind: str) -> None:
+    # s² = 2Û_o/γ: what the law reshapes (gyrodemo.orientations.shape); −1 with no Û_o
+    mode = orientations.orientation_mode(kind)
+    module = importlib.import_module(type(mode).__module__)
+    rng = np.random.default_rng(5)
+    for _ in range(10):
+        R, R_goal = random_rotation(rng), random_rotation(rng)
+        axis = rng.normal(size=3)
+        goal = OrientationGoal(R_goal, axis / np.linalg.norm(axis), 0.3)
+        s2 = module.orientation(
+            2.0, R_goal.ravel(), goal.axis, np.ascontiguousarray(R), np.zeros(3), np.zeros(3)
+        )
+        if mode.angle_in_task or not mode.steers:
+            assert s2 == -1.0
+        else:
+            assert s2 == pytest.approx(2.0 * mode.potential(R, goal, 2.0) / 2.0, rel=1e-12)
+            assert 0.0 <= s2 <= 4.0

@@ -180,6 +180,19 @@ def test_beyond_the_thesis_the_speed_normalised_gain_beats_the_thesis_s_circle(
     assert report_md.index("A speed-normalised gyroscopic gain") > beyond
 
 
+def test_beyond_the_thesis_a_log_cosh_orientation_ape_beats_friction(
+    report: tuple[Path, dict[str, Any]],
+) -> None:
+    _, doc = report
+    quad = "wam7-friction-orientation-quadratic"
+    lc = "wam7-friction-orientation-logcosh"
+    assert _metric(doc, lc, "final_orientation_error_deg") < 0.25 * _metric(
+        doc, quad, "final_orientation_error_deg"
+    )
+    peaks = [_metric(doc, run, "peak_restoring_torque_nm") for run in (quad, lc)]
+    assert peaks[0] == pytest.approx(peaks[1], rel=2e-3)
+
+
 def test_the_report_takes_every_thesis_number_from_the_scenario_files() -> None:
     # a Row's thesis value is a name or a call (rows.thesis reads the scenario's [thesis]
     # or [thesis_runs] table), never a number typed into the report's code

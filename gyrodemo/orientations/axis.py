@@ -24,8 +24,11 @@ def orientation(
     R: np.ndarray,
     omega_bar: np.ndarray,
     torque: np.ndarray,
-) -> None:
-    """ω̄ = a × ā and the torque γ ω̄ (a: the EEF z axis, ā: ``axis``)."""
+) -> float:
+    """ω̄ = a × ā and the torque γ ω̄ (a: the EEF z axis, ā: ``axis``); returns s².
+
+    s² = 2Û_o/γ = 2 (1 − āᵀa) = ‖a − ā‖², summed from the differences.
+    """
     a0, a1, a2 = R[0, 2], R[1, 2], R[2, 2]
     b0, b1, b2 = axis[0], axis[1], axis[2]
     omega_bar[0] = a1 * b2 - a2 * b1
@@ -33,6 +36,7 @@ def orientation(
     omega_bar[2] = a0 * b1 - a1 * b0
     for i in range(3):
         torque[i] = gamma * omega_bar[i]
+    return (a0 - b0) ** 2 + (a1 - b1) ** 2 + (a2 - b2) ** 2
 
 
 def axis_frame(axis: np.ndarray, R: np.ndarray) -> np.ndarray:

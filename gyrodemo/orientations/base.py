@@ -4,11 +4,14 @@ An orientation mode says what the end effector's rotation should do: nothing, ma
 goal rotation R̄, point its z axis along ā, or (planar arms) reach a goal angle θ̄. One
 module per mode holds a compiled ``orientation(gamma, g, axis, R, omega_bar, torque)`` (by
 that name): from γ, R̄ by rows (``g``, 9), ā and the EEF rotation R it writes the desired
-angular velocity ω̄ and the orientation APE torque (world frame, 3 each; both arrive
-zeroed). It depends on no layout of the law's buffers. And a class meeting
+angular velocity ω̄ and the thesis's (quadratic) orientation APE torque (world frame, 3
+each; both arrive zeroed), and returns s² = 2Û_o/γ, the squared error that torque is γ
+times the gradient of ½s² of (−1 when the mode has no orientation potential of its own).
+It depends on no layout of the law's buffers. And a class meeting
 :class:`OrientationMode`. Its module is registered with one line in
 :mod:`gyrodemo.orientations`; :mod:`gyrodemo.compose` builds the step kernel of each
-(path, orientation) pair from the two modules' compiled functions.
+(path, orientation) pair from the two modules' compiled functions, and reshapes the
+torque by the orientation APE shape (:mod:`gyrodemo.orientations.shape`).
 """
 
 from __future__ import annotations

@@ -29,8 +29,12 @@ def orientation(
     R: np.ndarray,
     omega_bar: np.ndarray,
     torque: np.ndarray,
-) -> None:
-    """Torque γ e_o and ω̄ = vee(skew(R̄ Rᵀ)), with R̄ by rows in ``g`` (9)."""
+) -> float:
+    """Torque γ e_o and ω̄ = vee(skew(R̄ Rᵀ)), with R̄ by rows in ``g`` (9); returns s².
+
+    s² = 2Û_o/γ = tr(I − R̄ᵀR) = ½ ‖R − R̄‖²_F, summed from the differences (exact near
+    the goal, where 3 − tr(R̄ᵀR) would cancel).
+    """
     ex = 0.0
     ey = 0.0
     ez = 0.0
@@ -46,6 +50,11 @@ def orientation(
     omega_bar[0] = 0.5 * (_goal_times_rt(g, R, 2, 1) - _goal_times_rt(g, R, 1, 2))
     omega_bar[1] = 0.5 * (_goal_times_rt(g, R, 0, 2) - _goal_times_rt(g, R, 2, 0))
     omega_bar[2] = 0.5 * (_goal_times_rt(g, R, 1, 0) - _goal_times_rt(g, R, 0, 1))
+    s2 = 0.0
+    for i in range(3):
+        for j in range(3):
+            s2 += (R[i, j] - g[3 * i + j]) ** 2
+    return 0.5 * s2
 
 
 class FullOrientation:

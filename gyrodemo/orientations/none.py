@@ -23,8 +23,9 @@ def orientation(
     R: np.ndarray,
     omega_bar: np.ndarray,
     torque: np.ndarray,
-) -> None:
-    """Nothing: no torque, no ω̄ (the law cleared both)."""
+) -> float:
+    """Nothing: no torque, no ω̄ (the law cleared both); −1: no potential to shape."""
+    return -1.0
 
 
 class NoOrientation:

@@ -24,8 +24,12 @@ def orientation(
     R: np.ndarray,
     omega_bar: np.ndarray,
     torque: np.ndarray,
-) -> None:
-    """Nothing: θ's torque is the position APE's third axis (kernels.place_task_force)."""
+) -> float:
+    """Nothing: θ's torque is the position APE's third axis (kernels.place_task_force).
+
+    Returns −1: no orientation potential of its own (θ's is shaped by the position APE).
+    """
+    return -1.0
 
 
 class PlanarPose:
