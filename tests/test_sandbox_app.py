@@ -225,10 +225,12 @@ def test_forking_in_a_loop_is_refused_to_that_viewer_alone(app, monkeypatch):
     sandboxes = app.classroom.sandboxes
     mine, other = connect(app), connect(app)
     try:
+        first_button = mine.uuid_of("Try it yourself")
         fork(app, mine)
         mine.set_gui(mine.uuid_of("Back to class"), True)
         assert wait_for(lambda: sandboxes.sandbox_of(mine.client_id) is None)
-        assert wait_for(lambda: mine.uuid_of("Try it yourself") is not None)
+        # back in class, the button is a new one (the first went with the fork)
+        assert wait_for(lambda: mine.uuid_of("Try it yourself") not in (None, first_button))
         # "at once": however slow this machine was to fork, the last fork is recent
         monkeypatch.setattr(views, "FORK_EVERY_S", 600.0)
         mine.set_gui(mine.uuid_of("Try it yourself"), True)  # again

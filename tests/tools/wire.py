@@ -150,13 +150,16 @@ class WireClient:
         return [m for raw in list(self.frames) for m in with_arrays(*decode_frame(raw))]
 
     def uuid_of(self, label: str) -> str | None:
-        """The uuid of the latest GUI element labelled ``label`` this client was sent.
+        """The uuid of the latest GUI element labelled ``label`` this client still has.
 
-        What a browser knows: the elements in its own panel (needs ``keep=True``).
+        What a browser knows: the elements in its own panel (needs ``keep=True``); one
+        the server removed since (a button that was replaced) is gone.
         """
         found = None
         for m in self.messages():
-            if m["type"].startswith("Gui") and m.get("props", {}).get("label") == label:
+            if m["type"] == "GuiRemoveMessage" and m.get("uuid") == found:
+                found = None
+            elif m["type"].startswith("Gui") and m.get("props", {}).get("label") == label:
                 found = m["uuid"]
         return found
 
