@@ -114,6 +114,9 @@ def in_labels(message: str) -> str:
 
 EXACT_LABEL = "Exact value"
 EXACT_MAX_CHARS = 64
+WORD_LABEL = "Word to write"
+WORD_MAX_CHARS = 64
+"""What the gate lets through; the path's own check then says what it writes (a-z, 12)."""
 
 
 def parse_exact(text: str) -> tuple[str, float]:
@@ -269,6 +272,10 @@ class Panel:
     toggles_friction: viser.GuiCheckboxHandle | None = None
     loop: viser.GuiCheckboxHandle | None = None
     lock: viser.GuiCheckboxHandle | None = None
+    word: viser.GuiTextHandle | None = None
+    """The word a writing path writes (shown while the path is one)."""
+    write: viser.GuiButtonHandle | None = None
+    """Writes the word typed in :attr:`word`."""
     viewers: viser.GuiMarkdownHandle | None = None
     quiz: QuizControls | None = None
     """The quiz controls of the "Class" folder (classroom only)."""
@@ -356,8 +363,13 @@ class Panel:
             sc = self._pending_scenario()
         except ValueError:
             sc = snap.scenario
-        own = {p.name for p in paths.path_type(sc.path).params_declared}
-        own |= {p.name for p in gains.gain_schedule(sc.k_pg_mode).params_declared}
+        own = _declared_names(sc)
+        if self.word is not None and self.write is not None:
+            writes = "text" in own
+            if self.word.visible != writes:
+                self.word.visible = self.write.visible = writes
+            if writes:
+                self._put(self.word, str(sc.value("text")))
         for field, h in self.sliders.items():
             if field in PATH_FIELDS or field in SCHEDULE_FIELDS:
                 visible = field in own
@@ -538,6 +550,7 @@ def make_panel(
         for spec in (*SCHEDULE_SLIDERS, *PATH_SLIDERS):
             panel._add_slider(*spec)
         _exact_value_box(panel)
+        _word_box(panel)
     with gui.add_folder("Display") as folder:
         panel.folders.append(folder)
         for key, label in DISPLAY_TOGGLES:
@@ -582,6 +595,48 @@ def _exact_value_box(panel: Panel) -> None:
                 panel.gate.tell(event.client.client_id, EXACT_LABEL, in_labels(str(err)))
                 return  # the text stays, so it can be corrected
         _show(box, "")  # applied: the slider shows the value (widened to it)
+
+
+def _word_box(panel: Panel) -> None:
+    """The word of a writing path: typed in a box, written when **Write it** is pressed.
+
+    A button rather than the box's own updates, which arrive as the presenter types: "h",
+    "he", "hel" would each restart the writing.
+    """
+    sc = panel.session.scenario
+    writes = "text" in _declared_names(sc)
+    box = panel.gui.add_text(
+        WORD_LABEL,
+        initial_value=str(sc.value("text")) if writes else "",
+        hint="lower-case a-z and spaces, up to 12 characters, then Write it",
+        visible=writes,
+    )
+    panel.gate.text(box, WORD_LABEL, WORD_MAX_CHARS, owner=panel.owner)
+    button = panel.gui.add_button("Write it", visible=writes)
+    panel.gate.button(button, "Write it", owner=panel.owner)
+    panel.word, panel.write = box, button
+
+    @box.on_update
+    def _(event: viser.GuiEvent) -> None:
+        if event.client is not None:
+            panel._touch(box)  # hold the class's word off the box while it is typed in
+
+    @button.on_click
+    def _(event: viser.GuiEvent) -> None:
+        if event.client is None:
+            return
+        panel._touch(box)
+        with panel._propose_lock:
+            try:
+                panel.session.propose(text=box.value)
+            except Exception as err:  # noqa: BLE001 - refuse anything, never raise
+                panel.gate.tell(event.client.client_id, WORD_LABEL, in_labels(str(err)))
+
+
+def _declared_names(sc: gd.Scenario) -> set[str]:
+    """The flat names the scenario's path and gain schedule declare."""
+    names = {p.name for p in paths.path_type(sc.path).params_declared}
+    return names | {p.name for p in gains.gain_schedule(sc.k_pg_mode).params_declared}
 
 
 def _run(action: Callable[[], None]) -> Callable[[Any], None]:

@@ -50,7 +50,7 @@ from {ape} import force
 from {gain} import gain
 from {orientation} import orientation
 from {orientation_ape} import force as orientation_force
-from {path} import velocity
+from {path} import {path_names}
 
 
 @njit(cache=True)
@@ -58,10 +58,12 @@ def task_step(J, x, R, v, v_true, g, law, params, out):
     kin, vel = (J, x, R), (v, v_true, g)
     dim = kernels.task_begin(kin, vel, law, out)
     W = out[kernels.OUT_W : kernels.OUT_W + 24].reshape((4, 6))
-    for i in range(dim):
-        e = law[kernels.LAW_GOAL + i] - out[kernels.ST_P + i]
-        kernels.place_task_force(law, i, force(e, law[kernels.LAW_K + i], law[kernels.LAW_LAM]), W)
     velocity(params, out[kernels.ST_P : kernels.ST_P + 3], dim, out[kernels.ST_V_BAR :])
+    target = out[kernels.ST_TARGET : kernels.ST_TARGET + 3]
+    {attract}
+    for i in range(dim):
+        e = target[i] - out[kernels.ST_P + i]
+        kernels.place_task_force(law, i, force(e, law[kernels.LAW_K + i], law[kernels.LAW_LAM]), W)
     gamma = law[kernels.LAW_GAMMA]
     s2 = orientation(
         gamma,
@@ -124,6 +126,10 @@ def advance_step(M, b, g, Jw, x, R, controller, params, work, log, k, t, dt, vma
         v[i] = v_new[i]
     return speed
 '''
+
+_GOAL_AS_IS = """for i in range(3):
+        target[i] = law[kernels.LAW_GOAL + i]"""
+_GOAL_OF_PATH = """attractor(params, law[kernels.LAW_GOAL : kernels.LAW_GOAL + 3], dim, target)"""
 
 _LOADED: dict[tuple[str, ...], tuple[StepKernel, AdvanceKernel]] = {}
 _LOCK = threading.Lock()
@@ -221,7 +227,10 @@ def _load(
         gain_module,
         orientation_ape_module,
     )
+    moves_goal = hasattr(importlib.import_module(path_module), "attractor")
     source = _TEMPLATE.format(
+        attract=_GOAL_OF_PATH if moves_goal else _GOAL_AS_IS,
+        path_names="attractor, velocity" if moves_goal else "velocity",
         path=path_module,
         orientation=orientation_module,
         ape=ape_module,

@@ -13,6 +13,7 @@ from gyrodemo import kernels, measures
 from gyrodemo.control import Controller
 from gyrodemo.orientations.base import Potential
 from gyrodemo.orientations.shape import shaped_potential
+from gyrodemo.paths.base import moves_goal
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -62,7 +63,9 @@ def ape_potentials(ctrl: Controller, x: np.ndarray, R: np.ndarray) -> tuple[floa
     pose task the θ term is Û_o. Otherwise Û_o is the orientation mode's.
     """
     p = ctrl.task_point(x, R)
-    e = [g - c for g, c in zip(ctrl.goal_task, p)]
+    path = ctrl.path
+    goal = path.target() if moves_goal(path) else ctrl.goal_task
+    e = [g - c for g, c in zip(goal, p)]
     terms = [ctrl.ape.potential(ei, k, ctrl.lam) for k, ei in zip(ctrl.K, e)]
     if ctrl.planar_pose:
         return float(terms[0] + terms[1]), float(terms[2])
@@ -82,7 +85,9 @@ def ape_potential_series(ctrl: Controller, x: np.ndarray, R: np.ndarray) -> np.n
         p = np.column_stack([x[:, :2], theta])
     else:
         p = x[:, :dim]
-    e = np.asarray(ctrl.goal_task, dtype=float)[None, :] - p
+    path = ctrl.path
+    goal = path.targets(p) if moves_goal(path) else np.asarray(ctrl.goal_task, dtype=float)[None]
+    e = goal - p
     total = np.zeros(len(x))
     for i, k in enumerate(ctrl.K):
         total += ctrl.ape.potential(e[:, i], k, ctrl.lam)

@@ -20,10 +20,15 @@ The arena's and the log's layouts are defined once, here, for Python and compile
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 from numba import njit
 
 from gyrodemo import kernels
+from gyrodemo.numba_cache import drop_if_stale
+
+drop_if_stale(Path(__file__).parent, ("kernels", "fused"))  # before anything compiled is called
 
 Arr = np.ndarray
 

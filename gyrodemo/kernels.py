@@ -55,7 +55,9 @@ LAW_SIZE = 28
 ST_P, ST_P_DOT, ST_V_BAR, ST_OMEGA, ST_OMEGA_BAR, ST_POWER, ST_K_PG = 0, 3, 6, 9, 12, 15, 16
 """Task state: p, ṗ, v̄, ω, ω̄ (3 each, world frame), gyroscopic power with the true velocity,
 and the position gyroscopic gain the step used (after its schedule)."""
-ST_SIZE = 17
+ST_TARGET = 17
+"""The APE's goal the step pulled toward (3): the law's goal, or a path's waypoint."""
+ST_SIZE = 20
 W_APE_POSITION, W_APE_ORIENTATION, W_GYRO_POSITION, W_GYRO_ORIENTATION = 0, 1, 2, 3
 """Rows of the wrench W, each (force, torque) in the world frame."""
 OUT_W = ST_SIZE

@@ -11,6 +11,7 @@ from gyrodemo.control import Controller
 from gyrodemo.measures import (
     signed_angle_deg,
 )
+from gyrodemo.paths.base import moves_goal
 from gyrodemo.scenario import Scenario
 
 
@@ -83,4 +84,8 @@ def compute_metrics(res: Run, ctrl: Controller) -> dict[str, float]:
     theta = res.p[:, 2] if ctrl.planar_pose else np.full(len(res.t), np.nan)
     spatial = not ctrl.robot.planar
     m.update(ctrl.mode.metrics(res.R, theta, ctrl.orientation_goal, spatial=spatial))
+    if moves_goal(path):  # writing: the ink's error, the switches' work
+        from gyrodemo.waypoint_metrics import waypoint_metrics
+
+        m.update(waypoint_metrics(res, ctrl))
     return m

@@ -16,8 +16,9 @@ from collections.abc import Sequence
 from gyrodemo.errors import InvalidScenario
 from gyrodemo.messages import quote
 
-Value = float | tuple[float, ...] | None
-"""A parameter's value: one number, a tuple of numbers (a vector), or None (the default)."""
+Value = float | tuple[float, ...] | str | None
+"""A parameter's value: one number, a tuple of numbers (a vector), a text (a word to
+write), or None (the default)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -43,6 +44,8 @@ class Param:
         lengths: () for a number; else the allowed entry counts of a vector.
         optional: A vector that may be None (then the path picks a value itself).
         slider: How a panel shows it (None: no slider, e.g. a vector).
+        chars: A text parameter's allowed characters ('' = a number or a vector); its
+            length is 1 to ``high`` characters, not only spaces.
 
     """
 
@@ -55,11 +58,17 @@ class Param:
     lengths: tuple[int, ...] = ()
     optional: bool = False
     slider: Slider | None = None
+    chars: str = ""
 
     @property
     def is_vector(self) -> bool:
         """True when the value is a tuple of numbers, not one number."""
         return bool(self.lengths)
+
+    @property
+    def is_text(self) -> bool:
+        """True when the value is a text of :attr:`chars`."""
+        return bool(self.chars)
 
     def range_text(self) -> str:
         """The valid range as ``[low, high]`` with its unit."""
@@ -68,6 +77,8 @@ class Param:
 
     def valid_text(self) -> str:
         """What a value may be, in words, for an error message."""
+        if self.is_text:
+            return f"1 to {self.high:g} characters of {quote(self.chars)}, not only spaces"
         if not self.is_vector:
             return f"a number in {self.range_text()}"
         counts = " or ".join(str(n) for n in self.lengths)
@@ -82,6 +93,8 @@ class Param:
                 the message names the parameter and says what is valid.
 
         """
+        if self.is_text:
+            return self._text(value)
         if not self.is_vector:
             if not _is_number(value):
                 raise InvalidScenario(
@@ -96,6 +109,21 @@ class Param:
             counts = " or ".join(str(n) for n in self.lengths)
             raise InvalidScenario(f"{self.name} must have {counts} entries, got {len(value)}")
         return tuple(self._in_range(float(x), x) for x in value)
+
+    def _text(self, value: object) -> str:
+        if not isinstance(value, str):
+            raise InvalidScenario(f"{self.name} must be {self.valid_text()}, got {quote(value)}")
+        if not 1 <= len(value) <= self.high or not value.strip():
+            raise InvalidScenario(
+                f"{self.name} must be {self.valid_text()}, got {len(value)} characters"
+            )
+        lacking = sorted(set(value) - set(self.chars))
+        if lacking:
+            shown = ", ".join(quote(c) for c in lacking[:5]) + (" …" if len(lacking) > 5 else "")
+            raise InvalidScenario(
+                f"{self.name} has characters it cannot take ({shown}); valid: {self.valid_text()}"
+            )
+        return value
 
     def _in_range(self, x: float, given: object) -> float:
         if not math.isfinite(x) or not self.low <= x <= self.high:

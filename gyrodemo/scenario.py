@@ -332,6 +332,8 @@ FIELD_KINDS: dict[str, Kind] = {
 
 
 def _param_kind(param: Param) -> Kind:
+    if param.is_text:
+        return "text"
     if not param.is_vector:
         return "number"
     return "optional_vector" if param.optional else "vector"

@@ -35,6 +35,8 @@ LABELS = {
     "k_pg_v_ref": "v_ref [m/s]",
     "k_pg_v_min": "v_min [m/s]",
     "coulomb": "Friction",
+    "text": "Word to write",
+    "x_height": "x-height [m]",
 }
 """The panel's control for each scenario field a step may change."""
 

@@ -85,7 +85,9 @@ def test_energy_never_rises_with_damping_and_no_noise(
         assert drift < 2e-3
         return
     assert res.metrics["energy_increase_j"] <= 1e-6 * res.energy_j[0] + 1e-9
-    assert res.energy_j[-1] < res.energy_j[0]
+    # writing: each waypoint switch moves the APE goal and does work, booked in switch_work_j
+    switched_in = res.metrics.get("switch_work_j", 0.0)
+    assert res.energy_j[-1] - switched_in < res.energy_j[0]
 
 
 def test_gyroscopic_power_is_zero_without_noise(results: dict[str, gd.Result]) -> None:

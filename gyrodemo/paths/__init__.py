@@ -21,6 +21,7 @@ BUILT_IN: tuple[str, ...] = (
     "gyrodemo.paths.no_path",
     "gyrodemo.paths.ellipse",
     "gyrodemo.paths.polyline",
+    "gyrodemo.paths.strokes",
 )
 """The shipped path modules, each exposing its class as ``PATH``: one line per path."""
 

@@ -10,6 +10,12 @@ what drawing and metrics need. One module per path holds:
   ``build`` classmethod places it from its parameters, the anchor (where the end effector
   starts) and the goal.
 
+A path whose APE goal moves (writing, :mod:`gyrodemo.paths.strokes`) also holds a compiled
+``attractor(params, goal, dim, out)`` that writes the APE's goal of this step into ``out``,
+and its class sets ``moves_goal = True`` and gives ``target()`` (the goal now) and
+``targets(points)`` (the goal at each point of a trajectory, from the path's start), which
+the energy accounting reads; for the others the APE pulls to the scenario's goal.
+
 Its module is registered with one line in :mod:`gyrodemo.paths`. :mod:`gyrodemo.compose`
 puts the velocity into one compiled step kernel with the law and the orientation mode.
 """
@@ -17,7 +23,7 @@ puts the velocity into one compiled step kernel with the law and the orientation
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
-from typing import Any, ClassVar, Protocol
+from typing import Any, ClassVar, Protocol, TypeGuard
 
 import numpy as np
 
@@ -89,6 +95,25 @@ class Path(Protocol):
         None for a closed curve, which has no one length from start to goal.
         """
         ...
+
+
+class MovingGoal(Protocol):
+    """A path whose APE goal steps from waypoint to waypoint (see the module docstring)."""
+
+    moves_goal: ClassVar[bool]
+
+    def target(self) -> np.ndarray:
+        """The APE's goal now (dim,)."""
+        ...
+
+    def targets(self, points: np.ndarray) -> np.ndarray:
+        """The APE's goal at each point of a trajectory from the path's start (N, dim)."""
+        ...
+
+
+def moves_goal(path: object) -> TypeGuard[MovingGoal]:
+    """True for a path whose APE goal moves from waypoint to waypoint."""
+    return bool(getattr(path, "moves_goal", False))
 
 
 def evaluate(velocity: VelocityKernel, params: np.ndarray, x: Floats) -> np.ndarray:
