@@ -34,6 +34,7 @@ from gyrodemo.report.sweeps import (
     SPEEDNORM_EQUAL_TORQUE_K_PG,
     SPEEDNORM_WAM_RUNS,
     SPEEDNORM_WAM_V_REF,
+    WRITE_C_D_SWEEP,
     planar3_links_m,
 )
 from gyrodemo.scenario import FIELD_NAMES, Scenario, scenario, with_changes
@@ -72,7 +73,7 @@ def _shorten(sc: Scenario, quick: bool) -> Scenario:
     q̇(t₀) by s scales time by 1/s and leaves θ(t) unchanged, so 3× the start speed for a
     third of the time gives the same band as the full run.
     """
-    if not quick:
+    if not quick or sc.path == "strokes":  # a word is written whole or not at all
         return sc
     if sc.law == "joint":
         return dataclasses.replace(
@@ -174,6 +175,12 @@ def _plan_beyond(add: Any) -> None:
         "circle-3dof",
         k_pg=SPEEDNORM_EQUAL_TORQUE_K_PG,
     )
+    add("write-hello", "write", text="hello")
+    add("write-hello-kg0", "write-kg0", text="hello")
+    add("write-planar-hello", "write-planar", text="hello")
+    add("write-planar-hello-kg0", "write-planar-kg0", text="hello")
+    for c_d in WRITE_C_D_SWEEP:
+        add(f"write-hello/C_d={c_d:g}", "write", text="hello", C_d=c_d)
     add("wam7-friction-orientation-quadratic", "wam7-friction-orientation-quadratic")
     add("wam7-friction-orientation-logcosh", "wam7-friction-orientation-logcosh")
     for name in SPEEDNORM_WAM_RUNS:

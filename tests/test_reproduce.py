@@ -193,6 +193,19 @@ def test_beyond_the_thesis_a_log_cosh_orientation_ape_beats_friction(
     assert peaks[0] == pytest.approx(peaks[1], rel=2e-3)
 
 
+def test_beyond_the_thesis_the_wam_writes_hello_in_ten_seconds_within_a_centimetre(
+    report: tuple[Path, dict[str, Any]],
+) -> None:
+    out, doc = report
+    assert _metric(doc, "write-hello", "time_s") <= 10.0
+    assert _metric(doc, "write-hello", "max_contour_error_m") <= 0.01
+    assert _metric(doc, "write-hello", "rms_contour_error_m") < _metric(
+        doc, "write-hello-kg0", "rms_contour_error_m"
+    )
+    assert _metric(doc, "write-hello", "energy_increase_j") < 1e-9
+    assert (out / "figures" / "write-hello-tradeoff.png").is_file()
+
+
 def test_the_report_takes_every_thesis_number_from_the_scenario_files() -> None:
     # a Row's thesis value is a name or a call (rows.thesis reads the scenario's [thesis]
     # or [thesis_runs] table), never a number typed into the report's code

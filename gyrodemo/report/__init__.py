@@ -13,6 +13,7 @@ from pathlib import Path
 
 from gyrodemo.report.beyond_gain import section_speed_normalised
 from gyrodemo.report.beyond_orientation import section_orientation_friction
+from gyrodemo.report.beyond_writing import section_writing
 from gyrodemo.report.chatter import chatter_measures, gyro_torque, section_chatter
 from gyrodemo.report.joint import band_fit, section_joint_gyro
 from gyrodemo.report.markdown import render, write_report
@@ -39,6 +40,7 @@ SECTIONS: tuple[Callable[[Runs, Path, Extra], Section], ...] = (
     section_wam7_full,
     section_wam7_axis,
     section_joint_gyro,
+    section_writing,
     section_speed_normalised,
     section_orientation_friction,
 )
