@@ -276,6 +276,8 @@ class Panel:
     """The word a writing path writes (shown while the path is one)."""
     write: viser.GuiButtonHandle | None = None
     """Writes the word typed in :attr:`word`."""
+    _word_shown: str = ""
+    """The class's word the box last showed: a draft being typed stays until it changes."""
     viewers: viser.GuiMarkdownHandle | None = None
     quiz: QuizControls | None = None
     """The quiz controls of the "Class" folder (classroom only)."""
@@ -368,8 +370,10 @@ class Panel:
             writes = "text" in own
             if self.word.visible != writes:
                 self.word.visible = self.write.visible = writes
-            if writes:
-                self._put(self.word, str(sc.value("text")))
+            word = str(sc.value("text")) if writes else ""
+            if writes and word != self._word_shown:
+                self._word_shown = word
+                _show(self.word, word)
         for field, h in self.sliders.items():
             if field in PATH_FIELDS or field in SCHEDULE_FIELDS:
                 visible = field in own
@@ -612,6 +616,7 @@ def _word_box(panel: Panel) -> None:
         visible=writes,
     )
     panel.gate.text(box, WORD_LABEL, WORD_MAX_CHARS, owner=panel.owner)
+    panel._word_shown = str(box.value)
     button = panel.gui.add_button("Write it", visible=writes)
     panel.gate.button(button, "Write it", owner=panel.owner)
     panel.word, panel.write = box, button

@@ -19,6 +19,7 @@ import viser
 
 import gyrodemo as gd
 from gyrodemo.orientations.base import GoalKind
+from gyrodemo.paths.strokes import plane_axes
 from gyrodemo.rotations import wxyz_from_matrix
 
 from .catalog import ghost_of
@@ -100,6 +101,15 @@ def goal_kind(snap: Snapshot) -> GoalKind:
 def goal_matters(sc: gd.Scenario) -> bool:
     """False under the joint-space law: it steers joint velocities, there is no goal or path."""
     return sc.law != "joint"
+
+
+def writes(sc: gd.Scenario) -> bool:
+    """True when the run writes a word: the class watches the word, read from its front."""
+    return sc.law != "joint" and sc.path == "strokes"
+
+
+WRITING_TURN_DEG = 45.0
+"""How far from the writing plane's normal the camera may turn to see past the arm."""
 
 
 def _reach_points(snap: Snapshot) -> np.ndarray:
@@ -280,9 +290,13 @@ def view_direction(snap: Snapshot) -> np.ndarray:
         view = np.array([0.0, -0.6, 1.0])
         return view / np.linalg.norm(view)
     az0 = _preferred_azimuth(snap)
+    widest = 90.0
+    if writes(snap.scenario):  # from in front of the word, so it reads left to right
+        _, _, normal = plane_axes(snap.goal, planar=False)
+        az0, widest = math.atan2(normal[1], normal[0]), WRITING_TURN_DEG
     if not goal_matters(snap.scenario) or len(snap.path) < 2:
         return _direction(az0, ELEVATION_RAD)
-    turns = np.radians(np.arange(-90.0, 91.0, 15.0))
+    turns = np.radians(np.arange(-widest, widest + 1.0, 15.0))
     ups = ELEVATION_RAD + np.radians(np.arange(-20.0, 31.0, 10.0))
     turn, up = (a.ravel() for a in np.meshgrid(turns, ups))
     views = np.stack([_direction(az0 + t, e) for t, e in zip(turn, up)])

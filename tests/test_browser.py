@@ -573,3 +573,49 @@ def test_the_timeline_goes_back_and_forks_in_the_browser(tmp_path):
         assert not app.draw_errors and not app.session.errors
     finally:
         app.stop()
+
+
+def test_a_typed_word_is_written_and_a_word_the_font_lacks_is_refused():
+    sync_api = pytest.importorskip("playwright.sync_api")
+    from gyrodemo.app.server import serve
+
+    app = serve(scenario="write", port=free_port(), block=False, print_status=False)
+    SHOTS.mkdir(exist_ok=True)
+    try:
+        with sync_api.sync_playwright() as p:
+            browser = launch(p)
+            for width, height in ((1600, 900), (1280, 720)):
+                page = browser.new_page(viewport={"width": width, "height": height})
+                page.goto(app.url)
+                page.wait_for_selector("canvas", timeout=60_000)
+                control(page, "Word to write").first.wait_for(timeout=60_000)
+                shown = app.session.scenario.value("text")  # the box shows the class's word
+                box = page.get_by_role("textbox").filter(has_text="")
+                boxes = [box.nth(i) for i in range(box.count())]
+                (box,) = [b for b in boxes if b.input_value() == shown]
+                word = "gyro" if width == 1600 else "hi"
+                box.fill(word)
+                time.sleep(1.0)  # the draft reaches the server and stays in the box
+                assert box.input_value() == word
+                write = page.locator("button:visible").filter(has_text=re.compile(r"^Write it$"))
+                write.first.evaluate("e => e.click()")
+                ctrl = app.session.sim.controller
+                assert wait_for(lambda c=ctrl, w=word: c.scenario.value("text") == w, 10)
+                time.sleep(4.0)  # the arm writes: the pen is on the new word's strokes
+                pen = app.session.latest().main.ee[None]
+                assert float(ctrl.path.deviation(pen)[0]) < 0.03
+                page.screenshot(path=str(SHOTS / f"write-{word}-{width}.png"))
+                box.fill("Hi!")
+                time.sleep(1.0)
+                write.first.evaluate("e => e.click()")
+                notice = page.locator(".mantine-Notification-root").filter(has_text="Word to write")
+                notice.first.wait_for(timeout=10_000)
+                assert (
+                    "a-z" in notice.first.inner_text() or "cannot take" in notice.first.inner_text()
+                )
+                assert app.session.scenario.value("text") == word  # nothing lost
+                page.screenshot(path=str(SHOTS / f"write-refused-{width}.png"))
+                page.close()
+            browser.close()
+    finally:
+        app.server.stop()

@@ -36,7 +36,7 @@ def test_the_word_ends_at_the_goal_and_lies_in_its_plane() -> None:
     _, _, normal = plane_axes(goal, planar=False)
     points = wall.polyline()
     assert np.allclose((points - goal) @ normal, 0.0, atol=1e-12)  # one vertical plane
-    assert abs(normal[2]) < 1e-12 and normal @ goal < 0.0  # facing the base
+    assert abs(normal[2]) < 1e-12 and normal @ goal > 0.0  # read from beyond, facing the base
     assert np.ptp(points[:, 2]) == pytest.approx(0.10, abs=1e-9)  # ascenders: 10 cm
     for kind, _, start, end, center, sweep in wall.segments:
         if kind == "arc":

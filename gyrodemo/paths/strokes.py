@@ -24,9 +24,9 @@ goal, so it changes the potential energy by a jump that the energy accounting bo
 switch's work (:mod:`gyrodemo.waypoint_metrics`); between switches the energy only falls.
 
 Placement: the word lies in the arm's plane for a planar arm, else in the vertical plane
-facing the robot at the goal (its horizontal axis to the right of the line from the base to
-the goal, as seen from the base). The goal is where the pen stops: the end of the last
-stroke, so dragging the goal moves the whole word.
+at the goal across the line from the base, to be read from beyond it, facing the robot.
+The goal is where the pen stops: the end of the last stroke, so dragging the goal moves
+the whole word.
 """
 
 from __future__ import annotations
@@ -203,8 +203,10 @@ def attractor(fp: np.ndarray, goal: np.ndarray, dim: int, out: np.ndarray) -> No
 def plane_axes(goal: np.ndarray, planar: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(right, up, normal): the writing plane's axes in task coordinates.
 
-    Planar arms write in their plane (x, y); spatial arms in the vertical plane at the goal
-    that faces the base, right-handed as seen from the base.
+    Planar arms write in their plane (x, y), read from above; spatial arms in the vertical
+    plane at the goal across the line from the base, read from beyond it (a class facing the
+    robot, which writes on a pane between them): the normal points from the base toward the
+    reader, and right × up = normal.
     """
     if planar:
         return np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0]), np.array([0.0, 0.0, 1.0])
@@ -213,8 +215,8 @@ def plane_axes(goal: np.ndarray, planar: bool) -> tuple[np.ndarray, np.ndarray, 
         ahead = np.array([1.0, 0.0, 0.0])
     ahead /= np.linalg.norm(ahead)
     up = np.array([0.0, 0.0, 1.0])
-    right = np.cross(ahead, up)
-    return right, up, -ahead  # the normal points back at the writer: arcs' ccw as drawn
+    right = np.cross(up, ahead)
+    return right, up, ahead
 
 
 def _split(segment: font.Segment) -> list[font.Segment]:
