@@ -83,7 +83,7 @@ def scenario_for_robot(robot: str) -> gd.Scenario:
     return gd.with_changes(line, rho=50.0)
 
 
-GHOST_ZEROS = {"k_pg": 0.0, "k_og": 0.0, "k_jg": 0.0}
+GHOST_ZEROS = {"k_pg": 0.0, "k_og": 0.0, "k_jg": 0.0, "k_obs": 0.0}
 """What the ghost changes: every gyroscopic gain to zero."""
 
 

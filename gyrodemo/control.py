@@ -29,6 +29,7 @@ from gyrodemo.orientations.base import OrientationGoal, OrientationMode
 from gyrodemo.paths.base import Floats, Path
 from gyrodemo.robots import Robot
 from gyrodemo.scenario import Scenario, validate
+from gyrodemo.sections import LawSettings
 
 TERM_NAMES = (
     "gravity",
@@ -46,6 +47,7 @@ LAW_ONLY_SETTINGS = frozenset(
     (
         *("K_p", "lam", "gamma", "C_d", "k_pg", "k_og", "k_jg", "ape", "q_bar"),
         *("gravity_compensation", "k_pg_mode", "orientation_ape", "lam_o"),
+        *("obstacle", "k_obs", "obstacle_margin", "k_repel", "repel_margin"),
     )
 )
 """Settings that only change numbers in the law, not the path: a change of one of them
@@ -179,6 +181,7 @@ class Controller:
         law_array[kernels.LAW_GAIN : kernels.LAW_GAIN + gains.MAX_PARAMS] = 0.0
         for i, param in enumerate(schedule.params_declared):
             law_array[kernels.LAW_GAIN + i] = sc.value(param.name)
+        self._pack_obstacle(law, robot.planar)
         self.orientation_ape = ape.ape_shape(law.orientation_ape)
         """The orientation APE's shape (gyrodemo.orientations.shape)."""
         self.lam_o = float(law.lam_o)
@@ -192,6 +195,33 @@ class Controller:
         )
         self._task_step = compose.step_kernel(*parts)
         self._advance_step = compose.advance_kernel(*parts)
+
+    def _pack_obstacle(self, law: LawSettings, planar: bool) -> None:
+        """The obstacle's sphere (circle, planar) and gains into the law's array."""
+        at = kernels.LAW_OBSTACLE
+        block = self._law[at : at + 9]
+        block[:] = 0.0
+        self.obstacle = None if law.obstacle is None else tuple(float(v) for v in law.obstacle)
+        """(centre..., radius) of the obstacle, or None."""
+        self.repel = (float(law.k_repel), float(law.repel_margin))
+        """(k_repel, repel_margin) of the obstacle's repelling potential."""
+        if self.obstacle is None:
+            return
+        want = 3 if planar else 4
+        if len(self.obstacle) != want:
+            kind = "(x, y, radius)" if planar else "(x, y, z, radius)"
+            got = len(self.obstacle)
+            raise ValueError(f"obstacle must be {kind} for this arm, got {got} numbers")
+        *center, radius = self.obstacle
+        if not radius > 0.0:
+            raise ValueError(f"obstacle radius must be > 0 m, got {radius:g}")
+        block[kernels.OBS_ON] = 1.0
+        block[kernels.OBS_CENTER : kernels.OBS_CENTER + len(center)] = center
+        block[kernels.OBS_RADIUS] = radius
+        block[kernels.OBS_K] = law.k_obs
+        block[kernels.OBS_MARGIN] = law.obstacle_margin
+        block[kernels.OBS_K_REPEL] = law.k_repel
+        block[kernels.OBS_REPEL_MARGIN] = law.repel_margin
 
     def set_gains(self, scenario: Scenario, changed: Collection[str] | None = None) -> None:
         """Take every gain and field shape from ``scenario``; keep the goal and anchor.

@@ -67,9 +67,10 @@ def ape_potentials(ctrl: Controller, x: np.ndarray, R: np.ndarray) -> tuple[floa
     goal = path.target() if moves_goal(path) else ctrl.goal_task
     e = [g - c for g, c in zip(goal, p)]
     terms = [ctrl.ape.potential(ei, k, ctrl.lam) for k, ei in zip(ctrl.K, e)]
+    repel = float(obstacle_potential(ctrl, np.asarray(p, dtype=float)[None])[0])
     if ctrl.planar_pose:
-        return float(terms[0] + terms[1]), float(terms[2])
-    return float(sum(terms)), float(orientation_potential(ctrl, R))
+        return float(terms[0] + terms[1]) + repel, float(terms[2])
+    return float(sum(terms)) + repel, float(orientation_potential(ctrl, R))
 
 
 def ape_potential_series(ctrl: Controller, x: np.ndarray, R: np.ndarray) -> np.ndarray:
@@ -91,7 +92,33 @@ def ape_potential_series(ctrl: Controller, x: np.ndarray, R: np.ndarray) -> np.n
     total = np.zeros(len(x))
     for i, k in enumerate(ctrl.K):
         total += ctrl.ape.potential(e[:, i], k, ctrl.lam)
-    return total + orientation_potential(ctrl, R)
+    return total + obstacle_potential(ctrl, p) + orientation_potential(ctrl, R)
+
+
+def obstacle_potential(ctrl: Controller, points: np.ndarray) -> np.ndarray:
+    """The obstacle's repelling potential ½ k_r (m_r − d)² (d < m_r) at task points (J).
+
+    Args:
+        ctrl: The controller (its obstacle and repelling gains).
+        points: Task points (N, dim); their position coordinates are measured.
+
+    """
+    points = np.atleast_2d(np.asarray(points, dtype=float))
+    if ctrl.obstacle is None:
+        return np.zeros(len(points))
+    clearance = obstacle_clearance(ctrl, points)
+    k_repel, margin = ctrl.repel
+    return np.where(clearance < margin, 0.5 * k_repel * (margin - clearance) ** 2, 0.0)
+
+
+def obstacle_clearance(ctrl: Controller, points: np.ndarray) -> np.ndarray:
+    """Distance (m) of task points (N, dim) from the obstacle's surface (inf without one)."""
+    points = np.atleast_2d(np.asarray(points, dtype=float))
+    if ctrl.obstacle is None:
+        return np.full(len(points), np.inf)
+    *center, radius = ctrl.obstacle
+    n = len(center)
+    return np.linalg.norm(points[:, :n] - np.asarray(center), axis=1) - radius
 
 
 def orientation_potential(ctrl: Controller, R: np.ndarray) -> Potential:

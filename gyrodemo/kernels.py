@@ -50,14 +50,31 @@ LAW_GAIN = 23
 """The gain schedule's parameters (4, in declared order; see gyrodemo.gains)."""
 LAW_LAM_O = 27
 """λ_o, the sharpness of the orientation APE's shape (gyrodemo.orientation_ape)."""
-LAW_SIZE = 28
+LAW_OBSTACLE = 28
+"""The obstacle (9): on (1) or off (0), centre (3), radius, k_obs, steering margin, k_repel,
+repelling margin (see :func:`obstacle_terms`)."""
+OBS_ON, OBS_CENTER, OBS_RADIUS, OBS_K, OBS_MARGIN, OBS_K_REPEL, OBS_REPEL_MARGIN = (
+    0,
+    1,
+    4,
+    5,
+    6,
+    7,
+    8,
+)
+LAW_SIZE = 37
 
 ST_P, ST_P_DOT, ST_V_BAR, ST_OMEGA, ST_OMEGA_BAR, ST_POWER, ST_K_PG = 0, 3, 6, 9, 12, 15, 16
 """Task state: p, ṗ, v̄, ω, ω̄ (3 each, world frame), gyroscopic power with the true velocity,
 and the position gyroscopic gain the step used (after its schedule)."""
 ST_TARGET = 17
 """The APE's goal the step pulled toward (3): the law's goal, or a path's waypoint."""
-ST_SIZE = 20
+ST_W_FIELD = 20
+"""The weighted field the position gyroscopic force turns ṗ toward (3): k_p^g v̄ plus the
+obstacle's steering k_obs s(d) n."""
+ST_CLEARANCE = 23
+"""The task point's clearance from the obstacle's surface (m; +inf without one)."""
+ST_SIZE = 24
 W_APE_POSITION, W_APE_ORIENTATION, W_GYRO_POSITION, W_GYRO_ORIENTATION = 0, 1, 2, 3
 """Rows of the wrench W, each (force, torque) in the world frame."""
 OUT_W = ST_SIZE
@@ -157,17 +174,59 @@ def gyro_scalars(u: Arr, u_bar: Arr, n: int) -> tuple[float, float]:
 
 
 @njit(cache=_CACHE)
+def obstacle_terms(law: Arr, st: Arr, dim: int, W: Arr) -> None:
+    """The obstacle's two forces on the task point, within its margins (Ch. 5, ref. [68]).
+
+    With d the clearance from the sphere (circle, for a planar arm) and n the outward
+    normal: a steering part k_obs s(d) n added to the gyroscopic field (so its force
+    k_obs s(d) (n ‖ṗ‖² − ṗ (ṗ·n)) turns ṗ away from the obstacle and does no work),
+    s(d) = (1 − d/m)² for d < m; and a repelling force k_r (m_r − d) n for d < m_r, the
+    gradient of the potential ½ k_r (m_r − d)² (so it keeps the energy non-increasing).
+    """
+    st[ST_CLEARANCE] = math.inf
+    if law[LAW_OBSTACLE + OBS_ON] == 0.0:
+        return
+    planar_pose = int(law[LAW_MODE]) == MODE_PLANAR_POSE
+    n_pos = 2 if (planar_pose or dim == 2) else 3
+    o = LAW_OBSTACLE
+    dist2 = 0.0
+    for i in range(n_pos):
+        dist2 += (st[ST_P + i] - law[o + OBS_CENTER + i]) ** 2
+    dist = math.sqrt(dist2)
+    d = dist - law[o + OBS_RADIUS]
+    st[ST_CLEARANCE] = d
+    if dist < 1e-12:
+        return
+    margin, repel_margin = law[o + OBS_MARGIN], law[o + OBS_REPEL_MARGIN]
+    steer = law[o + OBS_K] * (1.0 - d / margin) ** 2 if 0.0 < margin and d < margin else 0.0
+    repel = law[o + OBS_K_REPEL] * (repel_margin - d) if d < repel_margin else 0.0
+    _, r0, r1, r2 = task_rows(int(law[LAW_MODE]))
+    rows = (r0, r1, r2)
+    for i in range(n_pos):
+        normal = (st[ST_P + i] - law[o + OBS_CENTER + i]) / dist
+        st[ST_W_FIELD + i] += steer * normal
+        W[W_APE_POSITION, rows[i]] += repel * normal
+
+
+@njit(cache=_CACHE)
 def gyro_wrench(law: Arr, st: Arr, dim: int, W: Arr, k_pg: float) -> None:
-    """The gyroscopic forces on the task point (gain k_pg) and on the rotation into W."""
+    """The gyroscopic forces on the task point (toward the weighted field) and the rotation.
+
+    The weighted field is k_pg v̄ plus the obstacle's steering (:func:`obstacle_terms`).
+    """
     mode = int(law[LAW_MODE])
     _, r0, r1, r2 = task_rows(mode)
     st[ST_K_PG] = k_pg
-    if k_pg != 0.0:
-        pd, vb = st[ST_P_DOT : ST_P_DOT + 3], st[ST_V_BAR : ST_V_BAR + 3]
-        s2, dot = gyro_scalars(pd, vb, dim)
+    for i in range(3):
+        st[ST_W_FIELD + i] = k_pg * st[ST_V_BAR + i]
+    obstacle_terms(law, st, dim, W)
+    wf = st[ST_W_FIELD : ST_W_FIELD + 3]
+    if wf[0] != 0.0 or wf[1] != 0.0 or wf[2] != 0.0:
+        pd = st[ST_P_DOT : ST_P_DOT + 3]
+        s2, dot = gyro_scalars(pd, wf, dim)
         rows = (r0, r1, r2)
         for i in range(dim):
-            W[W_GYRO_POSITION, rows[i]] = k_pg * (vb[i] * s2 - pd[i] * dot)
+            W[W_GYRO_POSITION, rows[i]] = wf[i] * s2 - pd[i] * dot
     k_og = law[LAW_K_OG]
     if k_og != 0.0:
         om, omb = st[ST_OMEGA : ST_OMEGA + 3], st[ST_OMEGA_BAR : ST_OMEGA_BAR + 3]
@@ -268,27 +327,30 @@ def joint_law(
 
 @njit(cache=_CACHE)
 def task_gyro_factors(J: Arr, law: Arr, out: Arr, U: Arr, V: Arr) -> None:
-    """U, V (nv × 4) with τ_g = U Vᵀ q̇ = Σ k (g hᵀ − h gᵀ) q̇, g = Jᵀ v̄, h = Jᵀ ẋ.
+    """U, V (nv × 4) with τ_g = U Vᵀ q̇ = Σ (g hᵀ − h gᵀ) q̇, g = Jᵀ w, h = Jᵀ ẋ.
+
+    w is the weighted field of the step (k_p^g v̄ plus the obstacle's steering), and the
+    orientation pair is k_o^g (Jᵀ ω̄, Jᵀ ω).
 
     Reads the task state (and the scheduled gain) the last step left in ``out``.
     """
     nv = J.shape[1]
     dim, r0, r1, r2 = task_rows(int(law[LAW_MODE]))
-    k_pg, k_og = out[ST_K_PG], law[LAW_K_OG]
+    k_og = law[LAW_K_OG]
     st = out
     for c in range(nv):
-        g = J[r0, c] * st[ST_V_BAR] + J[r1, c] * st[ST_V_BAR + 1]
+        g = J[r0, c] * st[ST_W_FIELD] + J[r1, c] * st[ST_W_FIELD + 1]
         h = J[r0, c] * st[ST_P_DOT] + J[r1, c] * st[ST_P_DOT + 1]
         if dim == 3:
-            g += J[r2, c] * st[ST_V_BAR + 2]
+            g += J[r2, c] * st[ST_W_FIELD + 2]
             h += J[r2, c] * st[ST_P_DOT + 2]
         go = 0.0
         ho = 0.0
         for i in range(3):
             go += J[3 + i, c] * st[ST_OMEGA_BAR + i]
             ho += J[3 + i, c] * st[ST_OMEGA + i]
-        U[c, 0] = k_pg * g
-        U[c, 1] = -k_pg * h
+        U[c, 0] = g
+        U[c, 1] = -h
         U[c, 2] = k_og * go
         U[c, 3] = -k_og * ho
         V[c, 0] = h

@@ -8,6 +8,7 @@ from typing import Protocol
 import numpy as np
 
 from gyrodemo.control import Controller
+from gyrodemo.diagnostics import obstacle_clearance
 from gyrodemo.measures import (
     signed_angle_deg,
 )
@@ -84,6 +85,8 @@ def compute_metrics(res: Run, ctrl: Controller) -> dict[str, float]:
     theta = res.p[:, 2] if ctrl.planar_pose else np.full(len(res.t), np.nan)
     spatial = not ctrl.robot.planar
     m.update(ctrl.mode.metrics(res.R, theta, ctrl.orientation_goal, spatial=spatial))
+    if ctrl.obstacle is not None:
+        m["min_clearance_m"] = float(np.min(obstacle_clearance(ctrl, res.p[:, :dim_pos])))
     if moves_goal(path):  # writing: the ink's error, the switches' work
         from gyrodemo.waypoint_metrics import waypoint_metrics
 

@@ -30,11 +30,15 @@ from gyrodemo.report.sweeps import (
     K_JG_SWEEP,
     K_PG_SWEEP_2DOF,
     K_PG_SWEEP_WAM4,
+    OBSTACLE_PAIRS,
+    OBSTACLE_QUICK_PAIRS,
+    OBSTACLE_VARIANTS,
     RHO_SWEEP_2DOF,
     SPEEDNORM_EQUAL_TORQUE_K_PG,
     SPEEDNORM_WAM_RUNS,
     SPEEDNORM_WAM_V_REF,
     WRITE_C_D_SWEEP,
+    obstacle_pairs,
     planar3_links_m,
 )
 from gyrodemo.scenario import FIELD_NAMES, Scenario, scenario, with_changes
@@ -73,8 +77,8 @@ def _shorten(sc: Scenario, quick: bool) -> Scenario:
     q̇(t₀) by s scales time by 1/s and leaves θ(t) unchanged, so 3× the start speed for a
     third of the time gives the same band as the full run.
     """
-    if not quick or sc.path == "strokes":  # a word is written whole or not at all
-        return sc
+    if not quick or sc.path == "strokes" or sc.obstacle is not None:
+        return sc  # a word is written whole; a hand goes round the sphere all the way
     if sc.law == "joint":
         return dataclasses.replace(
             sc, v0=tuple(3.0 * v for v in sc.v0), duration_s=sc.duration_s / 3.0
@@ -163,12 +167,16 @@ def plan(quick: bool = False) -> dict[str, Scenario]:
         k_jg=2.0,
         q_bar=tuple(0.3 * c for c in base.q_bar),
     )
-    _plan_beyond(add)
+    _plan_beyond(add, quick)
     return jobs
 
 
-def _plan_beyond(add: Any) -> None:
-    """The runs of "Beyond the thesis": its Ch. 5 future work, beside the thesis's method."""
+def _plan_beyond(add: Any, quick: bool) -> None:
+    """The runs of "Beyond the thesis": its Ch. 5 future work, beside the thesis's method.
+
+    Quick mode runs :data:`OBSTACLE_QUICK_PAIRS` obstacle pairs, without and with the
+    obstacle term only.
+    """
     add("circle-3dof-speednorm", "circle-3dof-speednorm")
     add(
         f"circle-3dof/k_pg={SPEEDNORM_EQUAL_TORQUE_K_PG:g}",
@@ -181,6 +189,21 @@ def _plan_beyond(add: Any) -> None:
     add("write-planar-hello-kg0", "write-planar-kg0", text="hello")
     for c_d in WRITE_C_D_SWEEP:
         add(f"write-hello/C_d={c_d:g}", "write", text="hello", C_d=c_d)
+    add("obstacle-wam7", "obstacle-wam7")
+    add("obstacle-wam7-kg0", "obstacle-wam7-kg0")
+    pairs = obstacle_pairs(OBSTACLE_QUICK_PAIRS if quick else OBSTACLE_PAIRS)
+    for i, (q0, goal, sphere) in enumerate(pairs):
+        for variant, changes in OBSTACLE_VARIANTS.items():
+            if quick and variant not in ("none", "both"):
+                continue
+            add(
+                f"obstacle-wam7/pair{i:02d}-{variant}",
+                "obstacle-wam7",
+                q0=q0,
+                goal_position=goal,
+                obstacle=sphere,
+                **changes,
+            )
     add("wam7-friction-orientation-quadratic", "wam7-friction-orientation-quadratic")
     add("wam7-friction-orientation-logcosh", "wam7-friction-orientation-logcosh")
     for name in SPEEDNORM_WAM_RUNS:
@@ -192,6 +215,23 @@ def _plan_beyond(add: Any) -> None:
         )
 
 
+THINNED = ("obstacle-wam7/pair",)
+"""Run ids (prefixes) whose sections read only metrics and a coarse trajectory: their
+samples are thinned to :data:`THIN_EVERY` in the worker (200 full WAM logs are ~0.8 GB)."""
+THIN_EVERY = 50
+
+
+def _thin(res: Result) -> Result:
+    """The run with every :data:`THIN_EVERY`-th sample (and the last); metrics unchanged."""
+    keep = np.unique(np.r_[np.arange(0, len(res.t), THIN_EVERY), len(res.t) - 1])
+    arrays = {
+        f.name: getattr(res, f.name)[keep]
+        for f in dataclasses.fields(res)
+        if isinstance(getattr(res, f.name), np.ndarray) and len(getattr(res, f.name)) == len(res.t)
+    }
+    return dataclasses.replace(res, **arrays)
+
+
 def _run_one(item: tuple[str, Scenario]) -> tuple[str, Result, float]:
     run_id, sc = item
     start = time.perf_counter()
@@ -201,6 +241,8 @@ def _run_one(item: tuple[str, Scenario]) -> tuple[str, Result, float]:
         if err.result is None:
             raise
         res = err.result
+    if run_id.startswith(THINNED):
+        res = _thin(res)
     return run_id, res, time.perf_counter() - start
 
 

@@ -130,6 +130,17 @@ class Scenario:
     """Orientation gyroscopic gain k_o^g."""
     k_pg_mode: GainSchedule = setting("constant", section="law")
     """How k_p^g is scheduled: a kind registered in :mod:`gyrodemo.gains` (constant, ...)."""
+    obstacle: Vec | None = setting(None, section="law", range=(-5.0, 5.0), unit="m")
+    """A spherical obstacle for the end effector: (x, y, z, radius), or (x, y, radius) for a
+    planar arm (a circle in its plane); None: none. Only the end effector avoids it."""
+    k_obs: float = setting(0.0, section="law", range=(0.0, 10000.0), unit="N s²/m²")
+    """Gyroscopic steering away from the obstacle (work-free), within obstacle_margin."""
+    obstacle_margin: float = setting(0.1, section="law", range=(0.001, 2.0), unit="m")
+    """Clearance within which the steering acts, fading as (1 − d/margin)²."""
+    k_repel: float = setting(0.0, section="law", range=(0.0, 100000.0), unit="N/m")
+    """Stiffness of the repelling potential ½ k_repel (repel_margin − d)² near the surface."""
+    repel_margin: float = setting(0.02, section="law", range=(0.0, 1.0), unit="m")
+    """Clearance within which the repelling potential acts."""
     path: PathKind = setting("line", section="path")
     """The desired path: a kind registered in :mod:`gyrodemo.paths` (line, circle, none, ...)."""
     plugin_params: tuple[tuple[str, ParamValue], ...] = setting((), section="plugins")
@@ -349,6 +360,7 @@ def kind_of(name: str) -> Kind:
 _LENGTHS: dict[str, tuple[int, ...]] = {
     "goal_position": (0, 2, 3),
     "goal_axis": (3,),
+    "obstacle": (3, 4),
 }
 _LENGTHS.update({n: p.lengths for n, p in params.declared().items() if p.is_vector})
 

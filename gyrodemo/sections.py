@@ -62,6 +62,11 @@ class LawSettings:
     k_pg: float
     k_og: float
     k_pg_mode: str
+    obstacle: Vec | None
+    k_obs: float
+    obstacle_margin: float
+    k_repel: float
+    repel_margin: float
     q_bar: Vec
     k_jg: float
     gravity_compensation: bool

@@ -97,9 +97,10 @@ def test_a_step_names_the_control_it_asks_for():
     for lesson in lessons.lessons().values():
         for step in lesson.steps:
             for field in step.changes:
-                assert LABELS[field] in step.text or f"`{field} = " in step.text, (
+                label = LABELS.get(field, "(no control: Exact value)")
+                assert label in step.text or f"`{field} = " in step.text, (
                     f"{lesson.name}: step {step.text[:40]!r} changes {field} without naming"
-                    f" {LABELS[field]!r} or typing `{field} = ...` in Exact value"
+                    f" {label!r} or typing `{field} = ...` in Exact value"
                 )
 
 

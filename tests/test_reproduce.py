@@ -206,6 +206,16 @@ def test_beyond_the_thesis_the_wam_writes_hello_in_ten_seconds_within_a_centimet
     assert (out / "figures" / "write-hello-tradeoff.png").is_file()
 
 
+def test_beyond_the_thesis_the_hand_goes_round_every_sphere_and_reaches_its_goal(
+    report: tuple[Path, dict[str, Any]],
+) -> None:
+    _, doc = report
+    assert _metric(doc, "obstacle-wam7", "reach_fraction") >= 0.9
+    assert _metric(doc, "obstacle-wam7", "min_clearance_m") > 0.0  # never inside a sphere
+    assert _metric(doc, "obstacle-wam7", "energy_increase_j") < 1e-9
+    assert _metric(doc, "obstacle-wam7", "inside_fraction_none") > 0.3  # the thesis's law
+
+
 def test_the_report_takes_every_thesis_number_from_the_scenario_files() -> None:
     # a Row's thesis value is a name or a call (rows.thesis reads the scenario's [thesis]
     # or [thesis_runs] table), never a number typed into the report's code

@@ -45,13 +45,14 @@ def test_every_gyroscopic_scenario_has_a_kg0_twin() -> None:
                 assert gd.simulate(zero).metrics == gd.simulate(gd.scenario(f"{base}-kg0")).metrics
                 continue
             twin = gd.scenario(f"{name}-kg0")
-            assert twin.k_pg == twin.k_og == twin.k_jg == 0.0
+            assert twin.k_pg == twin.k_og == twin.k_jg == twin.k_obs == 0.0
             assert dataclasses.replace(
                 twin,
                 name=name,
                 k_pg=sc.k_pg,
                 k_og=sc.k_og,
                 k_jg=sc.k_jg,
+                k_obs=sc.k_obs,  # the obstacle's steering is gyroscopic too
                 description=sc.description,
                 notes=sc.notes,
                 twin_of="",

@@ -19,6 +19,7 @@ GYRO_LINE_SCENARIOS = [
     if gd.scenario(n).path == "line"
     and gd.scenario(n).k_pg > 0
     and gd.scenario(n).orientation != "planar"
+    and gd.scenario(n).obstacle is None  # a detour round a sphere is meant to leave the line
     and f"{n}-kg0" in gd.scenario_names()
 ]
 

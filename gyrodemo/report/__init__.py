@@ -12,6 +12,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from gyrodemo.report.beyond_gain import section_speed_normalised
+from gyrodemo.report.beyond_obstacle import section_obstacle
 from gyrodemo.report.beyond_orientation import section_orientation_friction
 from gyrodemo.report.beyond_writing import section_writing
 from gyrodemo.report.chatter import chatter_measures, gyro_torque, section_chatter
@@ -43,6 +44,7 @@ SECTIONS: tuple[Callable[[Runs, Path, Extra], Section], ...] = (
     section_writing,
     section_speed_normalised,
     section_orientation_friction,
+    section_obstacle,
 )
 
 

@@ -59,3 +59,34 @@ END_FRACTION = 0.2
 """"Near the start / end": the first and last 20 % of the way along the chord."""
 WRITE_C_D_SWEEP = (2.0, 3.0, 4.0, 5.0, 6.0, 8.0)
 """Beyond the thesis: joint damping of the WAM7 writing hello (the time-error trade-off)."""
+OBSTACLE_PAIRS = 50
+"""Beyond the thesis: random start/goal pairs of the WAM7, each with a sphere on its line."""
+OBSTACLE_QUICK_PAIRS = 12
+"""The pairs of a quick run, with only the "none" and "both" variants (24 runs, not 200)."""
+OBSTACLE_SEED = 16
+OBSTACLE_RADIUS_M = 0.08
+"""The sphere's radius, at most 30 % of the line's length (so start and goal lie clear)."""
+OBSTACLE_VARIANTS: dict[str, dict[str, float]] = {
+    "none": {"k_obs": 0.0, "k_repel": 0.0},
+    "repel": {"k_obs": 0.0},
+    "steer": {"k_repel": 0.0},
+    "both": {},
+}
+"""What each part of the avoidance does: none (the thesis's law), the repelling potential
+alone, the gyroscopic steering alone, both (obstacle-wam7 as set)."""
+
+
+def obstacle_pairs(
+    n: int = OBSTACLE_PAIRS,
+) -> list[tuple[tuple[float, ...], tuple[float, ...], tuple[float, ...]]]:
+    """(q0, goal, obstacle) of the first ``n`` random pairs: a sphere centred on each line."""
+    from gyrodemo.scenario import scenario
+    from gyrodemo.start_goal import sample_pairs
+
+    out = []
+    for pair in sample_pairs(scenario("obstacle-wam7"), OBSTACLE_PAIRS, seed=OBSTACLE_SEED)[:n]:
+        start, goal = np.asarray(pair.start_x), np.asarray(pair.goal)
+        radius = min(OBSTACLE_RADIUS_M, 0.3 * float(np.linalg.norm(goal - start)))
+        center = 0.5 * (start + goal)
+        out.append((pair.q0, pair.goal, (*map(float, center), radius)))
+    return out
