@@ -26,6 +26,7 @@ from .catalog import ghost_of
 from .inbound import Gate
 from .kinematics import LinkPoser, follow
 from .meshes import VisualPart, inflated, surface_samples, visual_parts
+from .obstacle_view import ObstacleView
 from .pose_deltas import SentPoses
 from .snapshot import ArmView, Snapshot
 from .trails import ChunkedTrail
@@ -496,6 +497,8 @@ class Scene:
         on_goal: Called with (position (3,), rotation (3, 3)) when a client drags the goal;
             the position is already clamped onto the robot's reach.
         gate: The inbound gate; it is told the goal gizmo's bound.
+        on_obstacle: Called with the obstacle's new centre when a presenter drags it
+            (None: the obstacle is drawn but not draggable).
 
     """
 
@@ -504,10 +507,13 @@ class Scene:
         server: viser.ViserServer,
         on_goal: Callable[[np.ndarray, np.ndarray], None],
         gate: Gate | None = None,
+        on_obstacle: Callable[[tuple[float, ...]], None] | None = None,
     ) -> None:
         self.server = server
         self.on_goal = on_goal
         self.gate = gate
+        self.obstacle = ObstacleView(server, on_obstacle, gate)
+        """The obstacle sphere and the presenters' gizmos that drag it."""
         self._snap: Snapshot | None = None
         self._gizmos: dict[int, _Gizmo] = {}
         self._presenting: dict[int, viser.ClientHandle] = {}
@@ -595,6 +601,7 @@ class Scene:
             presenting = list(self._presenting.values())
         for client in presenting:  # the robot changed: new limits, size, rotations
             self._make_gizmo(client, snap)
+        self.obstacle.build(snap, presenting)
         self.version = snap.version
 
     def _add_arm(
@@ -693,6 +700,7 @@ class Scene:
             self._presenting[client.client_id] = client
         if self._snap is not None:
             self._make_gizmo(client, self._snap)
+            self.obstacle.add(client, self._snap)
 
     def _make_gizmo(self, client: viser.ClientHandle, snap: Snapshot) -> None:
         with self._gizmo_lock:
@@ -728,6 +736,7 @@ class Scene:
             gizmo = self._gizmos.pop(client_id, None)
         if self.gate is not None:
             self.gate.unregister_gizmo("/goal", owner=client_id)
+        self.obstacle.remove(client_id)
         if gizmo is not None:
             try:
                 gizmo.handle.remove()
@@ -856,6 +865,7 @@ class Scene:
             if self.badge.text != text:
                 self.badge.text = text
             self._follow_goal(snap)
+            self.obstacle.draw(snap)
         self._snap = snap
 
     def _ghost_duplicates(self, snap: Snapshot) -> bool:

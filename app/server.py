@@ -16,7 +16,7 @@ import sys
 import threading
 import time
 import traceback
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import viser
@@ -158,6 +158,21 @@ class App:
             self._stop.wait(max(0.0, FRAME_S - (time.perf_counter() - t0)))
 
 
+def _obstacle_mover(session: Session) -> Callable[[tuple[float, ...]], None]:
+    """A presenter's drag of the obstacle: its new centre, the radius kept, as a change."""
+
+    def move(center: tuple[float, ...]) -> None:
+        obstacle = session.scenario.obstacle
+        if obstacle is None or len(center) != len(obstacle) - 1:
+            return
+        try:
+            session.propose(obstacle=(*center, obstacle[-1]))
+        except ValueError:  # the gate bounds the pose; the session refuses the rest
+            pass
+
+    return move
+
+
 def serve(
     robot: str | None = None,
     scenario: str | None = None,
@@ -247,7 +262,12 @@ def serve(
         session = Session(sc, notify=notify)
         if tape is not None:
             session.intent.request_play(tape)
-        scene = Scene(server, on_goal=session.intent.set_goal, gate=gate)
+        scene = Scene(
+            server,
+            on_goal=session.intent.set_goal,
+            gate=gate,
+            on_obstacle=_obstacle_mover(session),
+        )
         readout = Readout.build(server)
         plots = Plots(server)
         room = Classroom(

@@ -1,0 +1,37 @@
+"""The obstacle in the app: drawn for everyone, dragged by a presenter, hostile drags refused."""
+
+from __future__ import annotations
+
+import numpy as np
+from tools.waits import free_port, wait_for
+from tools.wire import WireClient
+
+from gyrodemo.app.server import serve
+
+
+def test_a_presenter_drags_the_obstacle_and_a_bad_pose_changes_nothing():
+    app = serve(scenario="obstacle-wam7", port=free_port(), block=False, print_status=False)
+    try:
+        c = WireClient(f"ws://127.0.0.1:{app.port}")
+        assert wait_for(lambda: c.gizmo_owner("/obstacle_gizmo") is not None, 20)
+        spheres = [
+            m
+            for m in c.messages()
+            if m.get("name") == "/obstacle" and m["type"] == "IcosphereMessage"
+        ]
+        assert spheres and spheres[-1]["props"]["radius"] == 0.08  # everyone sees the sphere
+        before = app.session.scenario.obstacle
+        assert before is not None
+        c.move_gizmo("/obstacle_gizmo", (-0.3, 0.0, 0.1))
+        assert wait_for(lambda: app.session.sim.controller.obstacle == (-0.3, 0.0, 0.1, 0.08), 10)
+        assert app.session.scenario.obstacle == (-0.3, 0.0, 0.1, 0.08)  # the radius is kept
+        for bad in ((np.nan, 0.0, 0.0), (1e9, 0.0, 0.0)):
+            c.move_gizmo("/obstacle_gizmo", bad)
+        c.move_gizmo("/goal", (-0.5, -0.5, 0.2))  # a later good message still goes through
+        assert wait_for(
+            lambda: np.allclose(app.session.sim.controller.goal_position, [-0.5, -0.5, 0.2])
+        )
+        assert app.session.scenario.obstacle == (-0.3, 0.0, 0.1, 0.08)
+        assert np.isfinite(app.session.latest().main.ee).all()
+    finally:
+        app.server.stop()
