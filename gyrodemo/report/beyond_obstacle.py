@@ -76,17 +76,35 @@ def section_obstacle(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
     fig, (ax0, ax1) = plt.subplots(1, 2, figsize=(10.5, 4.2))
     gyro, twin = runs["obstacle-wam7"], runs["obstacle-wam7-kg0"]
     sphere = np.asarray(gyro.scenario.obstacle)
+    start, goal = gyro.x[0], np.asarray(gyro.goal)
+    along = (goal - start) / np.linalg.norm(goal - start)
+    rel = gyro.x - start
+    off = rel - np.outer(rel @ along, along)
+    side = off[int(np.argmax(np.linalg.norm(off, axis=1)))]
+    side /= np.linalg.norm(side)  # the plane of the line and of the detour
+
+    def flat(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        r = np.atleast_2d(points) - start
+        return r @ along, r @ side
+
     a = np.linspace(0.0, 2.0 * np.pi, 200)
-    for res, label, color in ((gyro, "k^g > 0", "tab:red"), (twin, "k^g = 0", "tab:blue")):
-        ax0.plot(res.x[:, 0], res.x[:, 2], color=color, lw=1.4, label=label)
-    ax0.fill(sphere[0] + sphere[3] * np.cos(a), sphere[2] + sphere[3] * np.sin(a), color="0.8")
-    ax0.plot(*gyro.x[0, [0, 2]], "kx", ms=8)
-    ax0.plot(gyro.goal[0], gyro.goal[2], "ko", mfc="none", ms=8)
+    cu, cv = flat(sphere[:3])
+    ax0.fill(cu + sphere[3] * np.cos(a), cv + sphere[3] * np.sin(a), color="0.8")
+    for res, label, color in (
+        (gyro, "steering + repelling", "tab:red"),
+        (twin, "k^g = 0: repelling shell only", "tab:blue"),
+    ):
+        u, v = flat(res.x)
+        ax0.plot(u, v, color=color, lw=1.4, label=label)
+    gu, gv = flat(goal)
+    ax0.plot([0.0, gu[0]], [0.0, gv[0]], ":", color="0.4", lw=1.0, label="straight line")
+    ax0.plot(0.0, 0.0, "kx", ms=8)
+    ax0.plot(gu, gv, "ko", mfc="none", ms=8)
     ax0.set_aspect("equal", adjustable="datalim")
-    ax0.set_xlabel("x (m)")
-    ax0.set_ylabel("z (m)")
+    ax0.set_xlabel("along the line (m)")
+    ax0.set_ylabel("across it, toward the detour (m)")
     ax0.legend(fontsize=8)
-    ax0.set_title("obstacle-wam7: the hand's path (side view) and the sphere", fontsize=9)
+    ax0.set_title("obstacle-wam7: the hand in the plane of the line and its detour", fontsize=9)
     for k, variant in enumerate(variants):
         clearance = [100 * m(r, "min_clearance_m") for r in pair_runs(runs, variant)]
         ax1.scatter(
@@ -101,7 +119,7 @@ def section_obstacle(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
     )
     ax1.set_ylabel("closest approach to the surface (cm); < 0: inside")
     ax1.set_title(
-        f"{OBSTACLE_PAIRS} random WAM7 start/goal pairs, a sphere on each line", fontsize=9
+        f"{pairs} random WAM7 start/goal pairs, a sphere on each line", fontsize=9
     )
     ax1.grid(True, alpha=0.3)
     fig.tight_layout()
