@@ -161,3 +161,10 @@ def signed_angle_deg(v: ArrayLike, ref: ArrayLike) -> np.ndarray:
     else:
         ang = np.degrees(np.arccos(np.clip(dots / safe, -1.0, 1.0)))
     return np.where(norms > _MIN_NORM, ang, 0.0)
+
+
+def energy_increase(energy: np.ndarray) -> float:
+    """Largest rise of an energy signal along the run: max over t of V(t) − min_{s≤t} V(s)."""
+    if energy.size == 0:
+        return 0.0
+    return float(np.max(energy - np.minimum.accumulate(energy)))

@@ -10,10 +10,12 @@ import numpy as np
 from gyrodemo.control import Controller
 from gyrodemo.diagnostics import obstacle_clearance
 from gyrodemo.measures import (
+    energy_increase,
     signed_angle_deg,
 )
 from gyrodemo.paths.base import moves_goal
 from gyrodemo.scenario import Scenario
+from gyrodemo.waypoint_metrics import waypoint_metrics
 
 
 class Run(Protocol):
@@ -43,13 +45,6 @@ class Run(Protocol):
     """V = T + Û [J], (N,)."""
     anchor: np.ndarray
     """Start of the desired path (a task point)."""
-
-
-def energy_increase(energy: np.ndarray) -> float:
-    """Largest rise of an energy signal along the run: max over t of V(t) − min_{s≤t} V(s)."""
-    if energy.size == 0:
-        return 0.0
-    return float(np.max(energy - np.minimum.accumulate(energy)))
 
 
 def compute_metrics(res: Run, ctrl: Controller) -> dict[str, float]:
@@ -88,7 +83,5 @@ def compute_metrics(res: Run, ctrl: Controller) -> dict[str, float]:
     if ctrl.obstacle is not None:
         m["min_clearance_m"] = float(np.min(obstacle_clearance(ctrl, res.p[:, :dim_pos])))
     if moves_goal(path):  # writing: the ink's error, the switches' work
-        from gyrodemo.waypoint_metrics import waypoint_metrics
-
         m.update(waypoint_metrics(res, ctrl))
     return m

@@ -11,12 +11,22 @@ away, the gyroscopic force does no work).
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
 from gyrodemo.control import Controller
-from gyrodemo.metrics import Run, energy_increase
+from gyrodemo.measures import energy_increase
+from gyrodemo.scenario import Scenario
+
+
+class Samples(Protocol):
+    """What :func:`waypoint_metrics` reads of a run (a :class:`~gyrodemo.simulation.Result`)."""
+
+    scenario: Scenario
+    t: np.ndarray
+    p: np.ndarray
+    energy_j: np.ndarray
 
 
 def _position_potential(ctrl: Controller, goal: np.ndarray, p: np.ndarray) -> np.ndarray:
@@ -63,7 +73,7 @@ def ink_coverage(path: Any, pen: np.ndarray, spacing_m: float = 0.001) -> float:
     return float(np.mean(covered))
 
 
-def waypoint_metrics(res: Run, ctrl: Controller) -> dict[str, float]:
+def waypoint_metrics(res: Samples, ctrl: Controller) -> dict[str, float]:
     """The writing's measures: time, the ink's error and coverage, the switches' work.
 
     time_s, the ink's max and RMS contour error and its coverage, the pen-up moves' error

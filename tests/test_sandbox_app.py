@@ -99,7 +99,7 @@ def test_lock_pauses_sandboxes_and_bring_back_ends_them(app):
         assert wait_for(lambda: sandboxes.sandbox_of(a.client_id) is None)
         assert sandboxes.sandbox_of(b.client_id) is None
         assert sid_b not in sandboxes.pool.sandboxes()
-        assert a.uuid_of("Try it yourself") is not None  # and they may fork again
+        assert wait_for(lambda: a.uuid_of("Try it yourself") is not None)  # may fork again
     finally:
         for c in (presenter, a, b):
             c.close()

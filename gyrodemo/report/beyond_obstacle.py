@@ -118,9 +118,7 @@ def section_obstacle(runs: Runs, fig_dir: Path, extra: Extra) -> Section:
         rotation=12,
     )
     ax1.set_ylabel("closest approach to the surface (cm); < 0: inside")
-    ax1.set_title(
-        f"{pairs} random WAM7 start/goal pairs, a sphere on each line", fontsize=9
-    )
+    ax1.set_title(f"{pairs} random WAM7 start/goal pairs, a sphere on each line", fontsize=9)
     ax1.grid(True, alpha=0.3)
     fig.tight_layout()
     fig.savefig(fig_dir / "obstacle-wam7.png", dpi=110)
