@@ -57,7 +57,7 @@ SPEEDNORM_WAM_V_REF = 1.0
 """v_ref on the WAMs (m/s): about their peak hand speed, so k ≥ k_p^g all the way."""
 END_FRACTION = 0.2
 """"Near the start / end": the first and last 20 % of the way along the chord."""
-WRITE_C_D_SWEEP = (2.0, 3.0, 4.0, 5.0, 6.0, 8.0)
+WRITE_C_D_SWEEP = (4.0, 5.0, 6.0, 8.0, 10.0, 12.0)
 """Beyond the thesis: joint damping of the WAM7 writing hello (the time-error trade-off)."""
 OBSTACLE_PAIRS = 50
 """Beyond the thesis: random start/goal pairs of the WAM7, each with a sphere on its line."""
