@@ -424,10 +424,16 @@ def wrist_radius(robot: gd.Robot, arm: ArmView) -> float:
     return float(min(np.percentile(np.linalg.norm(pts - arm.ee, axis=1), 90), WRIST_MAX_M))
 
 
+PEN_UP_RGB = np.array([215, 215, 210])
+"""The trail where a writing path's pen was up: faint on the ground, so the ink stands out."""
+
+
 def _deviation_colors(dev: np.ndarray) -> np.ndarray:
     s = np.clip(dev / TRAIL_DEV_RED_M, 0.0, 1.0)[:, None]
     green, red = np.array([20, 170, 70]), np.array([220, 40, 30])
-    return ((1 - s) * green + s * red).astype(np.uint8)
+    colors = (1 - s) * green + s * red
+    colors[dev < 0.0] = PEN_UP_RGB  # the session marks pen-up rows with a negative deviation
+    return colors.astype(np.uint8)
 
 
 def _segments(points: np.ndarray) -> np.ndarray:

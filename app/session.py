@@ -24,6 +24,7 @@ from gyrodemo import diagnostics
 from gyrodemo.control import only_law
 from gyrodemo.demo_file import settings_of
 from gyrodemo.orientations.base import FrameGoal
+from gyrodemo.paths.base import moves_goal
 from gyrodemo.replay import place_goal
 from gyrodemo.sim_state import SimState
 from gyrodemo.tape import ChangeEvent, GoalEvent, Tape, TapeRecorder
@@ -52,6 +53,8 @@ SETTLED_GOAL_M = 0.02
 """An arm has settled when its EEF is this slow and this close to the goal."""
 TRAIL_DT_S = 0.01
 TRAIL_STEP_M = 0.003
+PEN_UP = -1.0
+"""A trail row's deviation while a writing path's pen is up (drawn faint, not as ink)."""
 """A trail point every 10 ms, and only once the EEF moved 3 mm: an arm at rest keeps its
 whole trail (and the scene sends nothing new)."""
 TRAIL_LEN = 600
@@ -105,6 +108,8 @@ class _Arm:
         if self._trail_last is not None and (np.linalg.norm(x - self._trail_last) < TRAIL_STEP_M):
             return None
         dev = math.nan if ctrl.joint_law else probe.path_deviation(ctrl, x)
+        if moves_goal(ctrl.path) and not ctrl.path.inking():
+            dev = PEN_UP  # writing: the pen is off the page, the trail is the ink
         row = [*x, 0.0 if math.isnan(dev) else dev]
         self.trail.push(row)
         self._trail_last = x.copy()

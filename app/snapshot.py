@@ -24,7 +24,8 @@ class ArmView:
     R: np.ndarray
     """End-effector rotation (3, 3)."""
     trail: np.ndarray
-    """Past EEF positions and their path deviation, (N, 4): x, y, z [m], deviation [m]."""
+    """Past EEF positions and their path deviation, (N, 4): x, y, z [m], deviation [m]
+    (negative: a writing path's pen was up there)."""
     trail_version: int = 0
     """Changes whenever the trail does (nothing to redraw while it stays)."""
     trail_count: int = 0

@@ -83,3 +83,20 @@ def test_thinned_plots_keep_the_newest_sample_and_the_window() -> None:
     assert len(out) <= 100 and out[-1, 0] == 299.0 and out[0, 0] <= 2.0
     assert np.all(np.diff(out[:, 0]) == 3.0)
     assert len(thinned(rows[:50], 100)) == 50  # short windows are sent whole
+
+
+def test_a_writing_trail_is_the_ink_and_its_pen_up_moves_are_faint():
+    import gyrodemo as gd
+    from gyrodemo.app.scene import PEN_UP_RGB, _deviation_colors
+    from gyrodemo.app.session import Session
+
+    session = Session(gd.scenario("write"))
+    snap = session.run_headless(7.0)  # "hello" is written by 6.6 s
+    trail = snap.main.trail
+    pen_up = trail[:, 3] < 0.0
+    assert pen_up.any() and (~pen_up).sum() > 2 * pen_up.sum()  # mostly ink, some moves
+    path = session.sim.controller.path
+    ink = trail[~pen_up, :3]
+    assert np.max(path.deviation(ink)) < 0.012  # the ink lies on the strokes
+    colors = _deviation_colors(trail[:, 3])
+    assert (colors[pen_up] == PEN_UP_RGB).all() and not (colors[~pen_up] == PEN_UP_RGB).all(1).any()

@@ -110,6 +110,10 @@ class MovingGoal(Protocol):
         """The APE's goal at each point of a trajectory from the path's start (N, dim)."""
         ...
 
+    def inking(self) -> bool:
+        """Whether the pen is down now (the trail drawn as ink); False on a pen-up move."""
+        ...
+
 
 def moves_goal(path: object) -> TypeGuard[MovingGoal]:
     """True for a path whose APE goal moves from waypoint to waypoint."""

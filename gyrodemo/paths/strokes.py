@@ -376,6 +376,10 @@ class StrokesPath:
         """The APE's goal now (dim,)."""
         return np.asarray(self.segments[self.active_segment][3], dtype=float)
 
+    def inking(self) -> bool:
+        """Whether the pen is down now: the active segment is a stroke, not a pen-up move."""
+        return bool(self.segments[self.active_segment][1])
+
     def segment_deviation(self, points: np.ndarray, index: int) -> np.ndarray:
         """Distance (m) of each point from segment ``index``."""
         pts = np.atleast_2d(np.asarray(points, dtype=float))
