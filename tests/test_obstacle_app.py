@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 from tools.waits import free_port, wait_for
 from tools.wire import WireClient
@@ -35,3 +37,37 @@ def test_a_presenter_drags_the_obstacle_and_a_bad_pose_changes_nothing():
         assert np.isfinite(app.session.latest().main.ee).all()
     finally:
         app.server.stop()
+
+
+def test_in_a_class_only_a_presenter_drags_the_obstacle_and_a_viewer_s_forgery_is_dropped():
+    from test_classroom import PASSCODE, connect, present
+
+    app = serve(
+        scenario="obstacle-wam7",
+        host="127.0.0.1",
+        port=free_port(),
+        block=False,
+        print_status=False,
+        classroom=True,
+        passcode=PASSCODE,
+        urls=("http://192.0.2.7:8080",),
+    )
+    try:
+        presenter, viewer = present(app), connect(app)
+        assert wait_for(lambda: presenter.gizmo_owner("/obstacle_gizmo") is not None, 20)
+        assert wait_for(lambda: any(m.get("name") == "/obstacle" for m in viewer.messages()))
+        assert viewer.gizmo_owner("/obstacle_gizmo") is None  # a viewer sees, cannot drag
+        before = app.session.scenario.obstacle
+        owner = presenter.gizmo_owner("/obstacle_gizmo")
+        viewer.move_gizmo("/obstacle_gizmo", (0.5, 0.5, 0.5), owner=owner)  # forged
+        viewer.move_gizmo("/obstacle_gizmo", (0.5, 0.5, 0.5))
+        time.sleep(0.5)
+        assert app.session.scenario.obstacle == before  # nothing a viewer sent took
+        presenter.move_gizmo("/obstacle_gizmo", (-0.3, 0.0, 0.1))
+        assert wait_for(lambda: app.session.scenario.obstacle == (-0.3, 0.0, 0.1, 0.08), 10)
+        assert before != app.session.scenario.obstacle
+        assert not any(
+            m.get("name") == "/obstacle_gizmo" for m in viewer.messages() if "position" in m
+        )  # the presenter's drag reached no viewer's gizmo (it has none)
+    finally:
+        app.stop()
