@@ -95,32 +95,35 @@ _SEG = 17
 
 
 @njit(cache=True)
+def _at(fp: np.ndarray, i: int) -> tuple[float, float, float]:
+    """Three entries of ``fp`` from ``i`` as a value (no allocation in the step)."""
+    return fp[i], fp[i + 1], fp[i + 2]
+
+
+@njit(cache=True)
 def _passed(fp: np.ndarray, s: int, p: np.ndarray, dim: int) -> bool:
-    """The hand at p has reached or passed the end of segment s."""
-    d2 = 0.0
-    for k in range(dim):
-        d2 += (p[k] - fp[s + _END + k]) ** 2
-    if math.sqrt(d2) <= fp[s + _REACH]:
+    """The hand at p has reached or passed the end of segment s.
+
+    Points and parameters are zero beyond ``dim``, so every sum runs over three entries.
+    """
+    px, py, pz = p[0], p[1], p[2] if dim == 3 else 0.0
+    ex, ey, ez = _at(fp, s + _END)
+    if math.sqrt((px - ex) ** 2 + (py - ey) ** 2 + (pz - ez) ** 2) <= fp[s + _REACH]:
         return True
+    ax, ay, az = _at(fp, s + _START)
     if fp[s + _KIND] == 0.0:
-        along = 0.0
-        for k in range(dim):
-            along += (p[k] - fp[s + _START + k]) * (fp[s + _END + k] - fp[s + _START + k])
+        along = (px - ax) * (ex - ax) + (py - ay) * (ey - ay) + (pz - az) * (ez - az)
         return along >= fp[s + _LEN] ** 2
     # an arc: the angle turned from its start, in its direction of travel, in [0, 2π)
-    r0 = np.zeros(3)
-    r1 = np.zeros(3)
-    n = fp[s + _NORMAL : s + _NORMAL + 3]
-    for k in range(dim):
-        r0[k] = fp[s + _START + k] - fp[s + _CENTER + k]
-        r1[k] = p[k] - fp[s + _CENTER + k]
-    h = r1[0] * n[0] + r1[1] * n[1] + r1[2] * n[2]
-    for k in range(3):
-        r1[k] -= h * n[k]
-    cross = (r0[1] * r1[2] - r0[2] * r1[1]) * n[0]
-    cross += (r0[2] * r1[0] - r0[0] * r1[2]) * n[1]
-    cross += (r0[0] * r1[1] - r0[1] * r1[0]) * n[2]
-    dot = r0[0] * r1[0] + r0[1] * r1[1] + r0[2] * r1[2]
+    cx, cy, cz = _at(fp, s + _CENTER)
+    nx, ny, nz = _at(fp, s + _NORMAL)
+    r0x, r0y, r0z = ax - cx, ay - cy, az - cz
+    r1x, r1y, r1z = px - cx, py - cy, pz - cz
+    h = r1x * nx + r1y * ny + r1z * nz
+    r1x, r1y, r1z = r1x - h * nx, r1y - h * ny, r1z - h * nz
+    cross = (r0y * r1z - r0z * r1y) * nx + (r0z * r1x - r0x * r1z) * ny
+    cross += (r0x * r1y - r0y * r1x) * nz
+    dot = r0x * r1x + r0y * r1y + r0z * r1z
     sweep = fp[s + _SWEEP]
     turned = math.atan2(cross, dot) * (1.0 if sweep > 0.0 else -1.0)
     if turned < 0.0:
@@ -147,45 +150,39 @@ def velocity(fp: np.ndarray, p: np.ndarray, dim: int, out: np.ndarray) -> None:
         return
     s = _HEAD + _SEG * advance(fp, p, dim)
     rho = fp[_RHO]
-    t = np.zeros(3)
-    z = np.zeros(3)
+    px, py, pz = p[0], p[1], p[2] if dim == 3 else 0.0
+    ax, ay, az = _at(fp, s + _START)
     if fp[s + _KIND] == 0.0:
-        along = 0.0
-        for k in range(dim):
-            t[k] = (fp[s + _END + k] - fp[s + _START + k]) / fp[s + _LEN]
-            along += (p[k] - fp[s + _START + k]) * t[k]
-        for k in range(dim):
-            z[k] = p[k] - fp[s + _START + k] - along * t[k]
+        ex, ey, ez = _at(fp, s + _END)
+        length = fp[s + _LEN]
+        tx, ty, tz = (ex - ax) / length, (ey - ay) / length, (ez - az) / length
+        along = (px - ax) * tx + (py - ay) * ty + (pz - az) * tz
+        zx, zy, zz = px - ax - along * tx, py - ay - along * ty, pz - az - along * tz
     else:
-        n = fp[s + _NORMAL : s + _NORMAL + 3]
-        d = np.zeros(3)
-        for k in range(dim):
-            d[k] = p[k] - fp[s + _CENTER + k]
-        h = d[0] * n[0] + d[1] * n[1] + d[2] * n[2]
-        for k in range(3):
-            d[k] -= h * n[k]
-        dist = math.sqrt(d[0] ** 2 + d[1] ** 2 + d[2] ** 2)
+        cx, cy, cz = _at(fp, s + _CENTER)
+        nx, ny, nz = _at(fp, s + _NORMAL)
+        dx, dy, dz = px - cx, py - cy, pz - cz
+        h = dx * nx + dy * ny + dz * nz
+        dx, dy, dz = dx - h * nx, dy - h * ny, dz - h * nz
+        dist = math.sqrt(dx * dx + dy * dy + dz * dz)
         if dist < 1e-12:  # at the centre: the radial direction of the start
-            for k in range(dim):
-                d[k] = fp[s + _START + k] - fp[s + _CENTER + k]
-            dist = math.sqrt(d[0] ** 2 + d[1] ** 2 + d[2] ** 2)
-        radius2 = 0.0
-        for k in range(dim):
-            radius2 += (fp[s + _START + k] - fp[s + _CENTER + k]) ** 2
-        radius = math.sqrt(radius2)
+            dx, dy, dz = ax - cx, ay - cy, az - cz
+            dist = math.sqrt(dx * dx + dy * dy + dz * dz)
+        radius = math.sqrt((ax - cx) ** 2 + (ay - cy) ** 2 + (az - cz) ** 2)
         sign = 1.0 if fp[s + _SWEEP] > 0.0 else -1.0
-        u = d / dist
-        t[0] = sign * (n[1] * u[2] - n[2] * u[1])
-        t[1] = sign * (n[2] * u[0] - n[0] * u[2])
-        t[2] = sign * (n[0] * u[1] - n[1] * u[0])
-        for k in range(3):
-            z[k] = (dist - radius) * u[k] + h * n[k]
-    z2 = 0.0
-    for k in range(dim):
-        z2 += z[k] * z[k]
-    scale = 1.0 / math.sqrt(1.0 + rho * rho * z2)
-    for k in range(dim):
-        out[k] = (t[k] - rho * z[k]) * scale
+        ux, uy, uz = dx / dist, dy / dist, dz / dist
+        tx, ty, tz = (
+            sign * (ny * uz - nz * uy),
+            sign * (nz * ux - nx * uz),
+            sign * (nx * uy - ny * ux),
+        )
+        gap = dist - radius
+        zx, zy, zz = gap * ux + h * nx, gap * uy + h * ny, gap * uz + h * nz
+    scale = 1.0 / math.sqrt(1.0 + rho * rho * (zx * zx + zy * zy + zz * zz))
+    out[0] = (tx - rho * zx) * scale
+    out[1] = (ty - rho * zy) * scale
+    if dim == 3:
+        out[2] = (tz - rho * zz) * scale
 
 
 @njit(cache=True)
