@@ -57,8 +57,12 @@ ASPECT = 0.83
 PHONE_ASPECT = 0.7
 """Canvas width / height below which a canvas is a phone's (390×844: 0.46); a tablet
 upright (768×1024: 0.75) or a projector is not."""
-PHONE_SHOWN = 0.5
-"""The fraction of a phone's canvas, from the top, that viser's control sheet leaves."""
+PHONE_SHOWN = 0.4
+"""The fraction of a phone's canvas, from the top, that viser's control sheet leaves.
+
+viser's mobile sheet is fixed to the bottom and grows with its contents up to 60 % of the
+height (its ``maxHeight``), so only the top 40 % is always free: a question's answers or an
+open folder must not push the sheet over the arm."""
 LINK_RADIUS_M = 0.1
 FRAME_FILL = 0.62
 """Half the view the workspace fills (margin for the ghost's bow and the gizmo)."""
@@ -127,10 +131,13 @@ def _thin(points: np.ndarray, n: int) -> np.ndarray:
     return points if len(points) <= n else points[np.linspace(0, len(points) - 1, n).astype(int)]
 
 
-def _workspace_points(snap: Snapshot, trails: bool = False) -> np.ndarray:
+def _workspace_points(
+    snap: Snapshot, trails: bool = False, way: np.ndarray | None = None
+) -> np.ndarray:
     # links are bulky around their joint origins: pad each joint by a link radius
     pad = LINK_RADIUS_M * np.vstack([np.eye(3), -np.eye(3)])
-    joints = (snap.main.joint_position[:, None, :] + pad[None]).reshape(-1, 3)
+    joints = snap.main.joint_position if way is None else np.vstack([snap.main.joint_position, way])
+    joints = (joints[:, None, :] + pad[None]).reshape(-1, 3)
     if goal_matters(snap.scenario):
         task = np.vstack([snap.goal[None], snap.path.reshape(-1, 3)])
     else:
@@ -141,16 +148,20 @@ def _workspace_points(snap: Snapshot, trails: bool = False) -> np.ndarray:
     return np.vstack(pts)
 
 
-def workspace(snap: Snapshot, trails: bool = False) -> tuple[np.ndarray, float]:
+def workspace(
+    snap: Snapshot, trails: bool = False, way: np.ndarray | None = None
+) -> tuple[np.ndarray, float]:
     """Centre and radius [m] of what the class must see.
 
     Args:
         snap: The run: the arm, its start and, unless the law is joint-space, goal and path
             (joint law: the end effector's reach instead).
         trails: Also the two arms' trails as they are now.
+        way: Joint positions of the arm on its way to the goal and at it (n, 3) [m]
+            (:func:`joints_on_the_way`), which may reach beyond its start pose.
 
     """
-    pts = _workspace_points(snap, trails)
+    pts = _workspace_points(snap, trails, way)
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     return 0.5 * (lo + hi), max(0.2, 0.5 * float(np.linalg.norm(hi - lo)))
 
@@ -278,7 +289,20 @@ def _poses_on_the_way(snap: Snapshot) -> list[tuple[np.ndarray, np.ndarray]]:
     return poses + [poser.poses(q) for q in follow(robot, q0, points)]
 
 
-def view_direction(snap: Snapshot) -> np.ndarray:
+def joints_on_the_way(snap: Snapshot) -> np.ndarray:
+    """Joint positions (n, 3) [m] of the arm now, on its way along the path and at the goal.
+
+    The arm at its goal pose may stand where its start pose does not (an elbow swung out):
+    the camera frames these too. Under the joint-space law there is no path: the pose now.
+    """
+    if not goal_matters(snap.scenario):
+        return snap.main.joint_position
+    return np.vstack([position for _, position in _poses_on_the_way(snap)])
+
+
+def view_direction(
+    snap: Snapshot, poses: list[tuple[np.ndarray, np.ndarray]] | None = None
+) -> np.ndarray:
     """Unit vector from what the class watches toward the camera.
 
     Planar arms are seen from above at an angle. 3-D arms from the side of the desired line,
@@ -305,7 +329,7 @@ def view_direction(snap: Snapshot) -> np.ndarray:
     hidden = np.mean(
         [
             hidden_share(targets, arm_surface(snap.robot, wxyz, pos), views)
-            for wxyz, pos in _poses_on_the_way(snap)
+            for wxyz, pos in (poses if poses is not None else _poses_on_the_way(snap))
         ],
         axis=0,
     )
@@ -365,6 +389,7 @@ def camera_view(
     aspect: float = ASPECT,
     view: np.ndarray | None = None,
     trails: bool = False,
+    way: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """(look_at, eye) that fit the workspace's projection in the view.
 
@@ -377,12 +402,13 @@ def camera_view(
         aspect: Canvas width / height.
         view: Direction toward the eye; default :func:`view_direction`.
         trails: Fit the trails as they are now too.
+        way: The arm's joints on its way to the goal (see :func:`workspace`).
 
     """
     if view is None:
         view = view_direction(snap)
     shown = PHONE_SHOWN if aspect < PHONE_ASPECT else 1.0
-    return fit_view(_workspace_points(snap, trails), view, vfov_rad, aspect, shown)
+    return fit_view(_workspace_points(snap, trails, way), view, vfov_rad, aspect, shown)
 
 
 class _Showable(Protocol):
@@ -530,6 +556,8 @@ class Scene:
         """What each arm's link frames were last sent (poses are thinned; see pose_deltas)."""
         self._frame_count = 0
         self._view: np.ndarray | None = None
+        self._way: np.ndarray | None = None
+        """The arm's joints on its way to the goal (framed with the rest; see workspace)."""
         self._aspects: dict[int, float] = {}
         self._own_ghost: tuple[gd.Scenario | None, bool] = (None, False)
         self.ghost_shown = True
@@ -600,7 +628,9 @@ class Scene:
             color=(250, 250, 250),
             visible=goal_kind(snap) == "axis",
         )
-        self._view = view_direction(snap)
+        poses = _poses_on_the_way(snap) if goal_matters(snap.scenario) else []
+        self._view = view_direction(snap, poses)
+        self._way = np.vstack([pos for _, pos in poses]) if poses else None
         self._snap = snap
         self._frame_camera(snap)
         with self._gizmo_lock:
@@ -785,7 +815,7 @@ class Scene:
         New clients get the framing for :data:`ASPECT`; connected ones for their canvas (as
         told to :meth:`frame_for`, else as their camera reports it).
         """
-        centre, eye = camera_view(snap, view=self._view)
+        centre, eye = camera_view(snap, view=self._view, way=self._way)
         cam = self.server.initial_camera
         cam.position, cam.look_at = eye, centre
         for client in self.server.get_clients().values():
@@ -834,7 +864,7 @@ class Scene:
         aspect = aspect or told or ASPECT
         if self._view is None:
             self._view = view_direction(snap)
-        look_at, eye = camera_view(snap, fov, aspect, view=self._view, trails=trails)
+        look_at, eye = camera_view(snap, fov, aspect, view=self._view, trails=trails, way=self._way)
         try:
             # position first: viser's position setter drags look_at along with it
             cam.position = eye

@@ -96,6 +96,8 @@ class ClientView:
     """The aspect the camera was last framed for."""
     refits: int = 0
     """Reports that may still re-frame for a canvas whose size arrived late."""
+    reframe_pending: bool = False
+    """A framing is scheduled (see :meth:`Views._reframe_soon`)."""
     layout_box: viser.GuiDropdownHandle | None = None
     presentation_box: viser.GuiCheckboxHandle | None = None
     style: viser.GuiHtmlHandle | None = None
@@ -182,6 +184,17 @@ class Views:
         def _(camera: viser.CameraHandle) -> None:
             self._camera_reported(owner, camera.image_width, camera.image_height)
 
+        # viser counts a client as connected on its first camera report and runs this
+        # callback only then, so that report came before the handler above: take it now.
+        # A phone's canvas never resizes afterwards (its control sheet floats over it), and
+        # a camera left alone reports nothing more: waiting for a second report left every
+        # phone that joined a running class with the framing made for another screen.
+        try:
+            width, height = client.camera.image_width, client.camera.image_height
+        except AssertionError:  # no report yet: the handler above takes the first one
+            return
+        self._camera_reported(owner, width, height)
+
     def _disconnected(self, client: viser.ClientHandle) -> None:
         with self._lock:
             self.views.pop(client.client_id, None)
@@ -209,16 +222,32 @@ class Views:
                 view.reframe_due = False
         if changed:
             self._apply_layout(view, target)
-        elif reframe and self.reframe is not None:
-            # not on this very report: the browser is still settling its canvas and camera
-            # (framing on a client's first report left some views zoomed in too far)
-            timer = threading.Timer(REFRAME_AFTER_S, self._reframe_now, args=(client_id,))
-            timer.daemon = True
-            timer.start()
+        elif reframe:
+            self._reframe_soon(view)
+
+    def _reframe_soon(self, view: ClientView) -> None:
+        """Frame a client's camera :data:`REFRAME_AFTER_S` from now (once, however often asked).
+
+        Not at once: the browser is still settling its canvas and camera (framing on a
+        client's first report left some views zoomed in too far).
+        """
+        if self.reframe is None:
+            return
+        with self._lock:
+            if view.reframe_pending:
+                return
+            view.reframe_pending = True
+        timer = threading.Timer(REFRAME_AFTER_S, self._reframe_now, args=(view.client.client_id,))
+        timer.daemon = True
+        timer.start()
 
     def _reframe_now(self, client_id: int) -> None:
         view = self._view(client_id)
-        if view is not None and self.reframe is not None and view.aspect > 0:
+        if view is None:
+            return
+        with self._lock:
+            view.reframe_pending = False
+        if self.reframe is not None and view.aspect > 0:
             try:
                 view.framed_aspect = view.aspect
                 self.reframe(view.client, view.aspect)
@@ -256,7 +285,11 @@ class Views:
             set_props_for(self.server, client.client_id, handle, visible=layout != COMPACT)
         with self._lock:
             view.layout = layout
-            view.reframe_due = True  # once the canvas has its new size
+            # framed in a moment, and again if the canvas then reports a new size (a docked
+            # panel resizes it; a phone's floating sheet does not, and sends no report)
+            view.reframe_due = False
+            view.refits = 2
+        self._reframe_soon(view)
 
     # ---------------------------------------------------------------- presentation
     def set_presentation(self, client_id: int, on: bool) -> None:
