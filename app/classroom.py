@@ -4,7 +4,7 @@ viser's server-scoped GUI takes an update from any client and re-broadcasts it t
 which is why every tab used to drive every tab. Here every control that changes the class
 run is per-client GUI (``client.gui``, ``client.scene``), created only for presenters and
 registered with the inbound gate for that one client; viewers get the server-scoped
-readout, plots, lesson and the passive goal marker, and a passcode box. A viewer that
+readout, plots, lesson and the passive goal marker, and a login (:mod:`.login`). A viewer that
 replays a presenter's messages, uuids and all, is dropped by the gate (the controls are
 not its own) and by viser (they are not in its GUI scope).
 
@@ -15,7 +15,6 @@ the URL and its QR code; the passcode is printed in the terminal only.
 
 from __future__ import annotations
 
-import dataclasses
 import socket
 import threading
 from collections.abc import Sequence
@@ -29,15 +28,17 @@ from .background import Background
 from .candidate_trails import CandidateTrails
 from .explore_panel import Explorer
 from .inbound import Gate
+from .login import Login
 from .panel import Panel, Shared, make_panel
 from .quiz_viewers import QuizViewers
 from .replay_view import ReplayView
-from .roles import PASSCODE_MAX, Roles
+from .roles import Roles
 from .sandbox.pool import DEFAULT_MAX_SANDBOXES
 from .sandbox.views import Sandboxes
 from .scene import Scene
 from .session import Session
 from .snapshot import Snapshot
+from .viser_compat import on_this_machine
 
 
 def lan_addresses() -> list[str]:
@@ -103,11 +104,6 @@ def qr_terminal(url: str) -> str:
     return out.getvalue()
 
 
-@dataclasses.dataclass
-class _Login:
-    folder: viser.GuiFolderHandle
-
-
 class Classroom:
     """Presenters and viewers of one class run.
 
@@ -121,6 +117,8 @@ class Classroom:
         max_sandboxes: Most students' own experiments at once (classroom only).
         plots_tab: The class's plot tab, where a student's own charts go.
         class_status: The class's status line (hidden for a student watching their own run).
+        local_presenter: A browser on the server's own machine presents without the
+            passcode (see :mod:`gyrodemo.app.login`).
 
     """
 
@@ -135,7 +133,9 @@ class Classroom:
         max_sandboxes: int = DEFAULT_MAX_SANDBOXES,
         plots_tab: Any = None,
         class_status: Any = None,
+        local_presenter: bool = True,
     ) -> None:
+        self.local_presenter = local_presenter
         self.server, self.session, self.gate, self.scene, self.roles = (
             server,
             session,
@@ -162,7 +162,7 @@ class Classroom:
         self.shared.bring_back = self.sandboxes.bring_back_all
         self.shared.send_setup = self.sandboxes.send_class_setup
         self.panels: dict[int, Panel] = {}
-        self._logins: dict[int, _Login] = {}
+        self._logins: dict[int, Login] = {}
         self._here: set[int] = set()
         """Connected clients (a panel built for one that has left is thrown away)."""
         self._lock = threading.Lock()
@@ -219,40 +219,17 @@ class Classroom:
             self.gate.forget(client.client_id)
 
     def _offer_login(self, client: viser.ClientHandle) -> None:
-        gui, owner = client.gui, client.client_id
-        with gui.add_folder("Presenter", expand_by_default=False) as folder:
-            code = gui.add_text("Passcode", initial_value="")
-            enter = gui.add_button("Present")
-        self.gate.text(code, "Passcode", PASSCODE_MAX, owner=owner)
-        self.gate.button(enter, "Present", owner=owner)
-        with self._lock:
-            self._logins[owner] = _Login(folder)
+        owner = client.client_id
+        local = self.local_presenter and on_this_machine(self.server, owner)
 
-        @enter.on_click
-        def _(event: viser.GuiEvent) -> None:
-            if event.client is None:
-                return
-            outcome = self.roles.try_passcode(owner, str(code.value))
-            if outcome == "presenter":
-                with self._lock:
-                    login = self._logins.pop(owner, None)
-                if login is not None:
-                    login.folder.remove()
-                client.add_notification(
-                    "Presenting",
-                    "You now drive the class run.",
-                    color="green",
-                    auto_close_seconds=4,
-                )
-                self._present(client)
-                return
-            wait = self.roles.retry_in_s()
-            body = (
-                "Wrong passcode."
-                if outcome == "wrong"
-                else f"Too many attempts; try again in {wait:.0f} s."
-            )
-            client.add_notification("Not a presenter", body, color="red", auto_close_seconds=5)
+        def presenting() -> None:
+            with self._lock:
+                self._logins.pop(owner, None)
+            self._present(client)
+
+        login = Login(client, self.gate, self.roles, local, presenting)
+        with self._lock:
+            self._logins[owner] = login
 
     def _join_panel(self, urls: Sequence[str]) -> None:
         gui = self.server.gui

@@ -23,15 +23,28 @@ GUESSES_BURST = 5
 GUESS_EVERY_S = 3.0
 """Wrong passcodes: 5 at once, then one every 3 s for all clients together (~1 200 an hour)."""
 
-PASSCODE_MAX = 64
-"""Longest passcode the login box takes."""
+PASSCODE_MIN, PASSCODE_MAX = 4, 12
+"""Digits a passcode has: it is typed on the login keypad (see :mod:`gyrodemo.app.login`)."""
+PASSCODE_DIGITS = 8
+"""Digits of a random passcode (27 bits: at one guess every 3 s, ~9 years to try half)."""
 
 Attempt = Literal["presenter", "wrong", "throttled"]
 
 
 def new_passcode() -> str:
-    """A random presenter passcode: 12 URL-safe characters (72 bits), easy to type once."""
-    return secrets.token_urlsafe(9)
+    """A random presenter passcode of :data:`PASSCODE_DIGITS` digits."""
+    return "".join(secrets.choice("0123456789") for _ in range(PASSCODE_DIGITS))
+
+
+def passcode_problem(passcode: str) -> str | None:
+    """Why ``passcode`` cannot be the presenter passcode, or None if it can."""
+    digits = passcode.isascii() and passcode.isdigit()
+    if digits and PASSCODE_MIN <= len(passcode) <= PASSCODE_MAX:
+        return None
+    return (
+        f"the passcode must be {PASSCODE_MIN} to {PASSCODE_MAX} digits, got {len(passcode)} "
+        f"{'digits' if digits else 'characters'} (presenters type it on a keypad that shows dots)"
+    )
 
 
 @dataclasses.dataclass
@@ -52,8 +65,9 @@ class Roles:
     """The presenter's "lock class" switch: later parts (sandboxes, quiz) respect it."""
 
     def __post_init__(self) -> None:
-        if not 4 <= len(self.passcode) <= PASSCODE_MAX or not self.passcode.isprintable():
-            raise ValueError(f"the passcode must be 4 to {PASSCODE_MAX} printable characters")
+        problem = passcode_problem(self.passcode)
+        if problem is not None:
+            raise ValueError(problem)
         self._presenters: set[int] = set()
         self._lock = threading.Lock()
         self._tokens = float(GUESSES_BURST)
@@ -67,6 +81,11 @@ class Roles:
                 self._presenters.add(client_id)
             return True
         return False
+
+    def grant(self, client_id: int) -> None:
+        """Make ``client_id`` a presenter without a passcode (the server's own machine)."""
+        with self._lock:
+            self._presenters.add(client_id)
 
     def left(self, client_id: int) -> None:
         """A client disconnected."""

@@ -28,7 +28,7 @@ from .classroom import Classroom, announce, class_urls
 from .inbound import Gate
 from .panel import Panel, Readout
 from .plots import Plots
-from .roles import Roles
+from .roles import Roles, passcode_problem
 from .sandbox.pool import DEFAULT_MAX_SANDBOXES
 from .scene import Scene
 from .session import NoticeColor, Session
@@ -185,6 +185,7 @@ def serve(
     urls: Sequence[str] = (),
     max_sandboxes: int = DEFAULT_MAX_SANDBOXES,
     demo: str | None = None,
+    local_presenter: bool = True,
 ) -> App:
     """Start the app.
 
@@ -204,6 +205,8 @@ def serve(
         max_sandboxes: Most students' own experiments at once (classroom).
         demo: A demo file (:mod:`gyrodemo.demo_file`) to play, looping, until someone
             drags the goal or changes a setting, which takes over from there.
+        local_presenter: In a classroom, a browser on this machine presents without the
+            passcode (False behind a reverse proxy, where every browser comes from here).
 
     Raises:
         ValueError: Unknown robot or scenario (the message lists the valid ones), or a
@@ -220,6 +223,9 @@ def serve(
         sc = tape.scenario
     else:
         sc = catalog.choose(robot, scenario)
+    problem = None if passcode is None else passcode_problem(passcode)
+    if problem is not None:
+        raise ValueError(problem)
     _check_port_free(host, port)
     server = viser.ViserServer(host=host, port=port, label="gyrodemo", verbose=False)
 
@@ -280,6 +286,7 @@ def serve(
             max_sandboxes,
             plots_tab=plots.tab_plots,
             class_status=readout.status,
+            local_presenter=local_presenter,
         )
     except Exception:
         server.stop()

@@ -250,6 +250,26 @@ def send_to(server: viser.ViserServer, client_id: int, message: Any) -> bool:
     return True
 
 
+LOOPBACK_HOSTS = ("127.0.0.1", "::1", "::ffff:127.0.0.1")
+"""Addresses a websocket from the server's own machine comes from (not 127.0.0.2 etc.)."""
+
+
+def remote_host(server: viser.ViserServer, client_id: int) -> str | None:
+    """The address a client's websocket connects from; None if it has left.
+
+    viser keeps each live connection in ``WebsockServer._live_connections`` (checked by
+    :func:`check`); the address is the TCP peer's, as the kernel reports it.
+    """
+    connection = server._websock_server._live_connections.get(client_id)
+    address = None if connection is None else connection.remote_address
+    return None if not address else str(address[0])
+
+
+def on_this_machine(server: viser.ViserServer, client_id: int) -> bool:
+    """Whether a client connects from the machine that runs the server (loopback)."""
+    return remote_host(server, client_id) in LOOPBACK_HOSTS
+
+
 # ---------------------------------------------------------------------- per-client layout
 def place_panel_for(
     client: viser.ClientHandle,

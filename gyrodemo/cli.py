@@ -345,6 +345,7 @@ def _cmd_serve(args: argparse.Namespace) -> int:
             passcode=args.passcode,
             max_sandboxes=args.max_sandboxes,
             demo=args.demo,
+            local_presenter=not args.no_local_presenter,
         )
     except ViserMismatch as err:  # a one-line error naming the viser it needs
         raise ValueError(str(err)) from None
@@ -376,7 +377,15 @@ def build_parser() -> argparse.ArgumentParser:
         help="a class: students watch, presenters enter the passcode to drive the run",
     )
     p.add_argument(
-        "--passcode", default=None, help="the presenter passcode (default: a random one)"
+        "--passcode",
+        default=None,
+        help="the presenter passcode, 4-12 digits, typed on a keypad (default: a random one)",
+    )
+    p.add_argument(
+        "--no-local-presenter",
+        action="store_true",
+        help="--classroom: this machine's browser needs the passcode too (behind a reverse "
+        "proxy or tunnel, where every browser connects from this machine)",
     )
     p.add_argument(
         "--max-sandboxes",

@@ -12,6 +12,7 @@ import pytest
 from tools.waits import free_port, wait_for
 
 CHROMIUM = "/usr/bin/chromium"
+PASSCODE = "24681357"
 README_PICTURE = Path(__file__).resolve().parents[1] / "docs" / "screenshot.png"
 """Rewritten only when GYRODEMO_UPDATE_SCREENSHOT=1, so a test run leaves the tree clean."""
 
@@ -118,8 +119,9 @@ def test_a_presenter_and_a_viewer_in_two_browsers(tmp_path):
         block=False,
         print_status=False,
         classroom=True,
-        passcode="correct-horse",
+        passcode=PASSCODE,
         urls=("http://192.0.2.7:8080",),
+        local_presenter=False,  # this machine's browser types the passcode too
     )
     try:
         with sync_api.sync_playwright() as p:
@@ -133,12 +135,10 @@ def test_a_presenter_and_a_viewer_in_two_browsers(tmp_path):
 
             # the presenter opens the Presenter folder, types the passcode, presses Present
             presenter.get_by_text("Presenter", exact=True).first.evaluate("e => e.click()")
-            row = presenter.get_by_text("Passcode", exact=True).first.locator(
-                "xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]"
-            )
-            box = row.locator("input").first
-            box.fill("correct-horse")
-            box.press("Enter")
+            type_on_keypad(presenter, PASSCODE)
+            SHOTS.mkdir(exist_ok=True)
+            presenter.screenshot(path=str(SHOTS / "keypad-typed-1600x900.png"), timeout=120_000)
+            assert PASSCODE[:4] not in presenter.inner_text("body")  # dots, never digits
             present = presenter.locator("button:visible").filter(has_text=re.compile(r"^Present$"))
             present.first.evaluate("e => e.click()")
             control(presenter, "k_p^g gyro pos").first.wait_for(timeout=30_000)
@@ -230,7 +230,7 @@ def test_the_3d_view_keeps_most_of_a_projector_or_tablet_screen(width, height):
 
 
 def serve_classroom():
-    """A classroom app on loopback with the passcode the browser tests type."""
+    """A classroom app on loopback: these browsers are on its machine and present at once."""
     from gyrodemo.app.server import serve
 
     return serve(
@@ -239,9 +239,18 @@ def serve_classroom():
         block=False,
         print_status=False,
         classroom=True,
-        passcode="correct-horse",
+        passcode=PASSCODE,
         urls=("http://192.0.2.7:8080",),
     )
+
+
+def type_on_keypad(page, passcode: str) -> None:
+    """Press the login keypad's keys for ``passcode``; wait for a dot per digit."""
+    from gyrodemo.app.login import DOT
+
+    for n, digit in enumerate(passcode, start=1):
+        button(page, digit).first.evaluate("e => e.click()")
+        page.get_by_text(DOT * n, exact=True).first.wait_for(timeout=30_000)
 
 
 def button(page, text: str):
@@ -250,7 +259,7 @@ def button(page, text: str):
 
 
 def presenter_and_viewer(browser, app):
-    """(presenter at 1600x900, viewer at 1280x720) pages; the presenter typed the passcode."""
+    """(presenter at 1600x900, viewer at 1280x720) pages; the presenter pressed Present."""
     viewer = browser.new_context(viewport={"width": 1280, "height": 720}).new_page()
     presenter = browser.new_context(viewport={"width": 1600, "height": 900}).new_page()
     for page in (viewer, presenter):
@@ -258,11 +267,8 @@ def presenter_and_viewer(browser, app):
         page.wait_for_selector("canvas", timeout=60_000)
         page.get_by_text("Presenter", exact=True).first.wait_for(timeout=60_000)
     presenter.get_by_text("Presenter", exact=True).first.evaluate("e => e.click()")
-    row = presenter.get_by_text("Passcode", exact=True).first.locator(
-        "xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]"
-    )
-    row.locator("input").first.fill("correct-horse")
-    button(presenter, "Present").first.evaluate("e => e.click()")
+    button(presenter, "Present").first.wait_for(timeout=60_000)
+    button(presenter, "Present").first.evaluate("e => e.click()")  # this machine: no passcode
     return presenter, viewer
 
 

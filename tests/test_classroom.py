@@ -11,10 +11,13 @@ from tools.wire import WireClient
 
 from gyrodemo.app import roles as roles_module
 from gyrodemo.app.classroom import announce, class_urls, qr_image
+from gyrodemo.app.login import DOT, LOCAL_TEXT
 from gyrodemo.app.roles import Roles
 from gyrodemo.app.server import App, serve
 
-PASSCODE = "correct-horse"
+PASSCODE = "24681357"
+STUDENT = "127.0.0.2"
+"""Where the tests' other devices connect from (127.0.0.1 is the server's own machine)."""
 
 
 def serve_classroom() -> App:
@@ -37,18 +40,43 @@ def app():
     app.stop()
 
 
-def connect(app: App) -> WireClient:
+def connect(app: App, source: str | None = STUDENT) -> WireClient:
+    """A client from another device (``source``; None: the server's own machine)."""
     before = set(app.server.get_clients())
-    c = WireClient(f"ws://127.0.0.1:{app.port}")
+    c = WireClient(f"ws://127.0.0.1:{app.port}", source=source)
     assert wait_for(lambda: set(app.server.get_clients()) - before)
     (c.client_id,) = set(app.server.get_clients()) - before  # type: ignore[attr-defined]
-    assert wait_for(lambda: c.uuid_of("Passcode") is not None or c.uuid_of("Scenario"))
+    assert wait_for(lambda: c.uuid_of("Present") is not None or c.uuid_of("Scenario"))
     return c
 
 
+def keypad_keys(c: WireClient) -> dict[str, str]:
+    """The uuid of the keypad row holding each key."""
+    rows = {}
+    for m in c.messages():
+        if m["type"] == "GuiButtonGroupMessage":
+            for key in m["props"]["options"]:
+                rows[key] = m["uuid"]
+    return rows
+
+
+def shown_dots(c: WireClient) -> int | None:
+    """How many dots the keypad's display shows now (None: no display)."""
+    found = None
+    for m in c.messages():
+        content = m.get("props", {}).get("_markdown") or m.get("updates", {}).get("_markdown")
+        if isinstance(content, str) and content.startswith("Passcode: "):
+            found = content.count(DOT)
+    return found
+
+
 def log_in(app: App, c: WireClient, passcode: str = PASSCODE) -> None:
-    c.set_gui(c.uuid_of("Passcode"), passcode)
-    time.sleep(0.1)
+    """Type ``passcode`` on the keypad, one press at a time as a person does, then Present."""
+    keys = keypad_keys(c)
+    c.set_gui(keys["Clear"], "Clear")
+    for n, digit in enumerate(passcode, start=1):
+        c.set_gui(keys[digit], digit)
+        assert wait_for(lambda n=n: shown_dots(c) == n), (n, shown_dots(c))
     c.set_gui(c.uuid_of("Present"), True)
 
 
@@ -72,7 +100,7 @@ def test_a_viewer_sees_the_class_but_no_control_and_no_gizmo(app):
         for label in ("k_p^g gyro pos", "K_p stiffness", "Scenario", "Reset", "Lock class"):
             assert viewer.uuid_of(label) is None, label
         assert viewer.gizmo_owner() is None  # a passive marker only
-        assert viewer.uuid_of("Passcode") is not None
+        assert set(keypad_keys(viewer)) >= set("0123456789")
         types = {m["type"] for m in viewer.messages()}
         assert "GuiUplotMessage" in types  # the live plots
         assert not app.roles.is_presenter(viewer.client_id)
@@ -83,7 +111,7 @@ def test_a_viewer_sees_the_class_but_no_control_and_no_gizmo(app):
 def test_the_passcode_grants_presenter_a_wrong_one_does_not(app):
     c = connect(app)
     try:
-        log_in(app, c, "wrong guess")
+        log_in(app, c, "13579")
         assert wait_for(lambda: notices(c))
         assert "Wrong passcode" in notices(c)[0]
         assert c.client_id not in app.classroom.panels
@@ -169,12 +197,89 @@ def test_two_presenters_panels_agree_after_either_changes_a_gain(app):
         b.close()
 
 
+def strings_in(c: WireClient) -> list[str]:
+    """Every string in every message a client was sent, but the uuids (no one reads those)."""
+    out: list[str] = []
+
+    def walk(value) -> None:
+        if isinstance(value, str):
+            out.append(value)
+        elif isinstance(value, dict):
+            for k, v in value.items():
+                if not str(k).endswith("uuid"):
+                    walk(v)
+        elif isinstance(value, (list, tuple)):
+            for v in value:
+                walk(v)
+
+    for m in c.messages():
+        walk(m)
+    return out
+
+
+def test_the_keypad_shows_a_dot_per_digit_and_never_the_digits(app):
+    typist, onlooker = connect(app), connect(app, source="127.0.0.3")
+    try:
+        keys = keypad_keys(typist)
+        assert set(keys) == set("0123456789") | {"Clear", "⌫"}
+        for n, digit in enumerate(PASSCODE[:5], start=1):
+            typist.set_gui(keys[digit], digit)
+            assert wait_for(lambda n=n: shown_dots(typist) == n)
+        typist.set_gui(keys["⌫"], "⌫")  # a slip, taken back
+        assert wait_for(lambda: shown_dots(typist) == 4)
+        for n, digit in enumerate(PASSCODE[4:], start=5):
+            typist.set_gui(keys[digit], digit)
+            assert wait_for(lambda n=n: shown_dots(typist) == n)
+        assert shown_dots(onlooker) == 0  # each device types on its own keypad
+        typist.set_gui(typist.uuid_of("Present"), True)
+        assert wait_for(lambda: typist.client_id in app.classroom.panels)
+        for c in (typist, onlooker):  # no screen was sent the digits, whole or in part
+            assert not [t for t in strings_in(c) if PASSCODE[:3] in t or PASSCODE[-3:] in t]
+    finally:
+        typist.close()
+        onlooker.close()
+
+
+def test_this_machines_browser_presents_without_a_passcode(app):
+    here = connect(app, source=None)
+    try:
+        assert LOCAL_TEXT in strings_in(here) and not keypad_keys(here)
+        here.set_gui(here.uuid_of("Present"), True)
+        assert wait_for(lambda: here.client_id in app.classroom.panels)
+        assert wait_for(lambda: here.uuid_of("k_p^g gyro pos") is not None)
+    finally:
+        here.close()
+
+
+def test_behind_a_proxy_this_machine_types_the_passcode_too():
+    app = serve(
+        host="127.0.0.1",
+        port=free_port(),
+        block=False,
+        print_status=False,
+        classroom=True,
+        passcode=PASSCODE,
+        local_presenter=False,
+    )
+    try:
+        here = connect(app, source=None)
+        assert LOCAL_TEXT not in strings_in(here) and keypad_keys(here)
+        here.set_gui(here.uuid_of("Present"), True)  # nothing typed: refused
+        assert wait_for(lambda: bool(notices(here)))
+        assert "Wrong passcode" in notices(here)[0] and not app.roles.is_presenter(here.client_id)
+        log_in(app, here)
+        assert wait_for(lambda: here.client_id in app.classroom.panels)
+        here.close()
+    finally:
+        app.stop()
+
+
 def test_guessing_is_throttled_for_the_whole_server_not_per_client(app):
     wrong_before = app.roles.wrong_guesses
     outcomes: list[str] = []
     for _ in range(roles_module.GUESSES_BURST + 4):
         guesser = connect(app)  # a new connection each time: a new client id
-        log_in(app, guesser, "guess")
+        log_in(app, guesser, "1111")
         assert wait_for(lambda c=guesser: bool(notices(c)))
         outcomes.append(notices(guesser)[0])
         guesser.close()
@@ -186,16 +291,19 @@ def test_guessing_is_throttled_for_the_whole_server_not_per_client(app):
 
 def test_roles_budget_and_passcodes():
     now = [0.0]
-    roles = Roles(classroom=True, passcode="abcd", clock=lambda: now[0])
-    results = [roles.try_passcode(i, "nope") for i in range(8)]
+    roles = Roles(classroom=True, passcode="4321", clock=lambda: now[0])
+    results = [roles.try_passcode(i, "0000") for i in range(8)]
     assert results[: roles_module.GUESSES_BURST] == ["wrong"] * roles_module.GUESSES_BURST
     assert set(results[roles_module.GUESSES_BURST :]) == {"throttled"}
-    assert roles.try_passcode(99, "abcd") == "throttled"  # even the right one waits
+    assert roles.try_passcode(99, "4321") == "throttled"  # even the right one waits
     now[0] += roles_module.GUESS_EVERY_S
-    assert roles.try_passcode(99, "abcd") == "presenter" and roles.is_presenter(99)
-    assert len(Roles(classroom=True).passcode) >= 12  # random by default
-    with pytest.raises(ValueError, match="passcode"):
-        Roles(classroom=True, passcode="ab")
+    assert roles.try_passcode(99, "4321") == "presenter" and roles.is_presenter(99)
+    random_code = Roles(classroom=True).passcode  # random by default, typed on the keypad
+    assert len(random_code) == roles_module.PASSCODE_DIGITS and random_code.isdigit()
+    with pytest.raises(ValueError, match="4 to 12 digits"):
+        Roles(classroom=True, passcode="12")
+    with pytest.raises(ValueError, match="keypad"):
+        Roles(classroom=True, passcode="correct-horse")
     assert Roles(classroom=False).joined(3)  # on loopback everyone presents
 
 

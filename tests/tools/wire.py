@@ -8,6 +8,7 @@ share URL); the load test opens many of them. Incoming messages are read and dro
 from __future__ import annotations
 
 import asyncio
+import socket
 import threading
 from typing import Any
 
@@ -113,12 +114,20 @@ class WireClient:
 
     Args:
         url: ``ws://host:port``.
+        keep: Keep every frame received (for :meth:`messages`).
+        source: The local address to connect from: another loopback address
+            (``127.0.0.2``, ...) is another device to the server; default the kernel's
+            choice (``127.0.0.1``: the server's own machine).
 
     """
 
-    def __init__(self, url: str, keep: bool = True):
+    def __init__(self, url: str, keep: bool = True, source: str | None = None):
+        sock = None
+        if source is not None:
+            host, port = url.split("//", 1)[1].rsplit(":", 1)
+            sock = socket.create_connection((host, int(port)), 10, source_address=(source, 0))
         self.ws = websockets.sync.client.connect(
-            url, subprotocols=[SUBPROTOCOL], max_size=None, open_timeout=10
+            url, sock=sock, subprotocols=[SUBPROTOCOL], max_size=None, open_timeout=10
         )
         self.received = 0
         self.bytes = 0
