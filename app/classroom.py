@@ -16,6 +16,7 @@ the URL and its QR code; the passcode is printed in the terminal only.
 from __future__ import annotations
 
 import dataclasses
+import ipaddress
 import socket
 import threading
 from collections.abc import Sequence
@@ -61,15 +62,76 @@ def lan_addresses() -> list[str]:
     return [a for a in dict.fromkeys(found) if not a.startswith("127.") and a != "0.0.0.0"]
 
 
+def is_loopback(host: str) -> bool:
+    """True if ``host`` is this machine only: no other device can reach it.
+
+    That is 127.x, ::1, localhost, or a name that resolves to loopback addresses alone
+    (Debian maps the host name to 127.0.1.1).
+    """
+    name = host.strip().strip("[]")
+    if name.casefold() in ("localhost", "localhost.localdomain", "ip6-localhost"):
+        return True
+    try:
+        return ipaddress.ip_address(name).is_loopback
+    except ValueError:
+        pass
+    try:
+        found = {str(info[4][0]) for info in socket.getaddrinfo(name, None)}
+    except (OSError, UnicodeError):
+        return False
+    return bool(found) and all(ipaddress.ip_address(a.split("%")[0]).is_loopback for a in found)
+
+
 def class_urls(host: str, port: int) -> list[str]:
-    """Where students open the app: the bound address, or every LAN address for 0.0.0.0."""
+    """Where students open the app: the bound address, or every LAN address for 0.0.0.0.
+
+    None for a loopback address: no other device can reach it.
+    """
     if host in ("0.0.0.0", "::", ""):
         return [f"http://{a}:{port}" for a in lan_addresses()]
-    return [f"http://{host}:{port}"]
+    if is_loopback(host):
+        return []
+    return [f"http://{_bracketed(host)}:{port}"]
 
 
-def announce(urls: Sequence[str], passcode: str) -> str:
-    """What the terminal shows a lecturer: the URL(s), a QR code, the passcode."""
+def _bracketed(host: str) -> str:
+    """An IPv6 address in a URL goes in brackets."""
+    return f"[{host}]" if ":" in host and not host.startswith("[") else host
+
+
+def loopback_warning(host: str) -> str:
+    """What the terminal tells a lecturer who started a class on a loopback address."""
+    return (
+        f"[gyrodemo] warning: --host {host} is a loopback address: no other device (a "
+        "student's phone or laptop, the projector's computer) can reach this server, so "
+        "nobody can join the class.\n"
+        "[gyrodemo]          For a class, leave out --host (a classroom listens on every "
+        "interface) or give --host 0.0.0.0."
+    )
+
+
+def announce(urls: Sequence[str], passcode: str, here: str | None = None) -> str:
+    """What the terminal shows a lecturer: the URL(s), a QR code, the passcode.
+
+    Args:
+        urls: Where students open the app (none: they cannot).
+        passcode: The presenter passcode.
+        here: For a loopback server, the address for a browser on this machine (no QR
+            code: no other device can open it).
+
+    """
+    passcode_line = (
+        f"[gyrodemo] presenter passcode: {passcode}  (open the panel's Presenter folder and "
+        "enter it; it is shown here only)"
+    )
+    if not urls and here is not None:
+        return "\n".join(
+            [
+                f"[gyrodemo] classroom on this machine only: open {here} in a browser on "
+                "this computer; students cannot join (no QR code)",
+                passcode_line,
+            ]
+        )
     if not urls:
         return (
             "[gyrodemo] classroom: no network address found; students cannot join "
@@ -78,10 +140,7 @@ def announce(urls: Sequence[str], passcode: str) -> str:
     lines = [f"[gyrodemo] classroom: students open {urls[0]}"]
     lines += [f"[gyrodemo]            or {url}" for url in urls[1:]]
     lines.append(qr_terminal(urls[0]))
-    lines.append(
-        f"[gyrodemo] presenter passcode: {passcode}  (open the panel's Presenter folder and "
-        "enter it; it is shown here only)"
-    )
+    lines.append(passcode_line)
     return "\n".join(lines)
 
 
@@ -121,6 +180,8 @@ class Classroom:
         max_sandboxes: Most students' own experiments at once (classroom only).
         plots_tab: The class's plot tab, where a student's own charts go.
         class_status: The class's status line (hidden for a student watching their own run).
+        local_only: The server listens on loopback: the join panel says students cannot
+            join, and how to restart it.
 
     """
 
@@ -135,6 +196,7 @@ class Classroom:
         max_sandboxes: int = DEFAULT_MAX_SANDBOXES,
         plots_tab: Any = None,
         class_status: Any = None,
+        local_only: bool = False,
     ) -> None:
         self.server, self.session, self.gate, self.scene, self.roles = (
             server,
@@ -167,7 +229,7 @@ class Classroom:
         """Connected clients (a panel built for one that has left is thrown away)."""
         self._lock = threading.Lock()
         if roles.classroom:
-            self._join_panel(urls)
+            self._join_panel(urls, local_only)
         server.on_client_connect(self._connected)
         server.on_client_disconnect(self._disconnected)
 
@@ -254,10 +316,16 @@ class Classroom:
             )
             client.add_notification("Not a presenter", body, color="red", auto_close_seconds=5)
 
-    def _join_panel(self, urls: Sequence[str]) -> None:
+    def _join_panel(self, urls: Sequence[str], local_only: bool) -> None:
         gui = self.server.gui
         with gui.add_folder("Join this class", expand_by_default=False):
-            if not urls:
+            if not urls and local_only:
+                gui.add_markdown(
+                    "This server listens on **this machine only** (loopback): no other "
+                    "device can reach it, so students cannot join. Restart it with "
+                    "`--host 0.0.0.0` (or without `--host`)."
+                )
+            elif not urls:
                 gui.add_markdown("No network address found: students cannot join.")
             for url in urls[:3]:
                 gui.add_markdown(f"Open **{url}** on your phone or laptop.")

@@ -1,10 +1,11 @@
 """Publish a run as a folder of static files that plays in any browser, with no Python.
 
-The run is simulated again headless into a throwaway viser server that nobody connects
-to: a :class:`~app.session.Session` plays the demo's tape (or runs the scenario from its
-start), a :class:`~app.scene.Scene` draws each published frame (arm, ghost, trails, path,
-forces), and viser's scene serializer records it, 30 frames a second, into a ``.viser``
-file. Nothing per-client or interactive is drawn: there are no clients.
+The run is simulated again headless into a viser server that is never bound
+(:func:`app.viser_compat.offline_server`: no listening socket, no banner): a
+:class:`~app.session.Session` plays the demo's tape (or runs the scenario from its start), a
+:class:`~app.scene.Scene` draws each published frame (arm, ghost, trails, path, forces), and
+viser's scene serializer records it, 30 frames a second, into a ``.viser`` file. Nothing
+per-client or interactive is drawn: there are no clients.
 
 The folder:
 
@@ -22,7 +23,6 @@ import html
 import importlib.metadata
 import math
 import shutil
-import socket
 from pathlib import Path
 
 import viser
@@ -32,6 +32,7 @@ from gyrodemo.figures import plot_result
 
 from .scene import Display, Scene
 from .session import PUBLISH_S, Session
+from .viser_compat import offline_server
 
 PLAYER = "player.html"
 RECORDING = "recording.viser"
@@ -108,8 +109,8 @@ def publish_zip(tape: gd.Tape) -> tuple[str, bytes]:
 
 
 def _record(sc: gd.Scenario, tape: gd.Tape | None, seconds: float) -> tuple[int, bytes]:
-    """Simulate and draw the run into a throwaway server; (frames, the .viser bytes)."""
-    server = viser.ViserServer(host="127.0.0.1", port=_free_port(), verbose=False)
+    """Simulate and draw the run into an unbound server; (frames, the .viser bytes)."""
+    server = offline_server()
     try:
         session = Session(sc)
         if tape is not None:
@@ -129,12 +130,6 @@ def _record(sc: gd.Scenario, tape: gd.Tape | None, seconds: float) -> tuple[int,
         return frames, serializer.serialize()
     finally:
         server.stop()
-
-
-def _free_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
 
 
 def _copy_licence(target: Path) -> None:

@@ -24,7 +24,7 @@ import viser
 from gyrodemo import demo_file
 
 from . import catalog, lessons, quiet_logs, viser_compat
-from .classroom import Classroom, announce, class_urls
+from .classroom import Classroom, announce, class_urls, is_loopback, loopback_warning
 from .inbound import Gate
 from .panel import Panel, Readout
 from .plots import Plots
@@ -70,6 +70,8 @@ class App:
     def url(self) -> str:
         """Where to open the app on this machine."""
         host = "localhost" if self.host in ("127.0.0.1", "0.0.0.0", "::") else self.host
+        if ":" in host and not host.startswith("["):
+            host = f"[{host}]"  # an IPv6 address
         return f"http://{host}:{self.port}"
 
     @property
@@ -257,8 +259,9 @@ def serve(
 
     try:
         roles = Roles(classroom, passcode) if passcode else Roles(classroom)
+        local_only = classroom and not urls and is_loopback(host)
         if classroom and not urls:
-            urls = class_urls(host, server.get_port())
+            urls = class_urls(host, server.get_port())  # none on loopback
         session = Session(sc, notify=notify)
         if tape is not None:
             session.intent.request_play(tape)
@@ -280,6 +283,7 @@ def serve(
             max_sandboxes,
             plots_tab=plots.tab_plots,
             class_status=readout.status,
+            local_only=local_only,
         )
     except Exception:
         server.stop()
@@ -320,10 +324,13 @@ def serve(
     if print_status:
         if classroom:
             print(f"[gyrodemo] serving {sc.name} on {sc.robot} to a class", flush=True)
-            print(announce(app.urls, roles.passcode), flush=True)
+            if local_only:
+                print(loopback_warning(host), file=sys.stderr, flush=True)
+            here = app.url if local_only else None
+            print(announce(app.urls, roles.passcode, here=here), flush=True)
         else:
             print(f"[gyrodemo] serving {sc.name} on {sc.robot}: open {app.url}", flush=True)
-        if not classroom and host not in ("127.0.0.1", "localhost", "::1"):
+        if not classroom and not is_loopback(host):
             print(
                 f"[gyrodemo] warning: serving on {host} without --classroom: anyone who can "
                 "reach this port drives the run; use --classroom for a class",

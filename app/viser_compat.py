@@ -9,14 +9,16 @@ installed viser differs, and ``pyproject.toml`` pins viser to that minor version
 from __future__ import annotations
 
 import asyncio
+import threading
 import weakref
 from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from typing import Any, Protocol
 
 import numpy as np
 import viser
-from viser import _gui_api, _gui_handles, _messages
-from viser.infra import _infra
+from viser import _gui_api, _gui_handles, _messages, _scene_api, _viser
+from viser.infra import _async_message_buffer, _infra
 
 
 class Gate(Protocol):
@@ -66,6 +68,9 @@ INTERNALS = (
     ("viser._gui_api.GuiApi", "_next_layout_counter"),
     ("viser._gui_handles", "CONTROL_PANEL_ID"),
     ("viser._gui_handles.GuiUplotHandle", "_queue_update"),
+    ("viser._viser", "InitialCameraConfig"),
+    ("viser.infra.WebsockServer", "_background_worker"),
+    ("viser.infra._async_message_buffer", "AsyncMessageBuffer"),
 )
 """(owner, attribute) pairs the app uses that are not viser's public API."""
 
@@ -93,6 +98,8 @@ def missing_internals(server: viser.ViserServer | None = None) -> list[str]:
         "viser._gui_api.GuiApi": _gui_api.GuiApi,
         "viser._gui_handles": _gui_handles,
         "viser._gui_handles.GuiUplotHandle": _gui_handles.GuiUplotHandle,
+        "viser._viser": _viser,
+        "viser.infra._async_message_buffer": _async_message_buffer,
     }
     missing = [f"{o}.{a}" for o, a in INTERNALS if not hasattr(owners[o], a)]
     if server is not None:
@@ -135,6 +142,79 @@ def refuse_share_requests(server: viser.ViserServer, on_refused: Callable[[int],
     ws.unregister_handler(_messages.ShareUrlRequest)  # drops every handler of this type
     ws.register_handler(_messages.ShareUrlRequest, lambda client_id, _msg: on_refused(client_id))
     server.request_share_url = lambda *args, **kwargs: None  # type: ignore[method-assign]
+
+
+# ---------------------------------------------------------------------- recording offline
+class _UnboundWebsockServer(viser.infra.WebsockServer):
+    """viser's websocket server with its event loop and broadcast buffer, never serving.
+
+    ``WebsockServer.start`` runs ``_background_worker`` on a thread, which makes the event
+    loop and the persistent broadcast buffer (what a scene serializer snapshots) and then
+    binds a port and serves. This worker makes the same two and waits for ``stop``,
+    binding nothing; viser's own ``start`` and ``stop`` run around it unchanged.
+    """
+
+    def _background_worker(self, ready_sem: threading.Semaphore) -> None:
+        loop = asyncio.new_event_loop()
+        asyncio.set_event_loop(loop)
+        self._stop_event = asyncio.Event()
+        self._background_event_loop = loop
+        self._broadcast_buffer = _async_message_buffer.AsyncMessageBuffer(
+            loop, persistent_messages=True
+        )
+        ready_sem.release()
+        try:
+            loop.run_until_complete(self._stop_event.wait())
+        finally:
+            loop.close()
+
+
+def offline_server() -> viser.ViserServer:
+    """A ``ViserServer`` that opens no socket and prints nothing: for recording a scene.
+
+    ``ViserServer.__init__`` always binds a port, serves the client, and prints its
+    banner. A published page needs only its scene API and ``get_scene_serializer()``, so
+    this builds the same object the way viser 1.1's ``__init__`` does (the attributes it
+    sets, the same reset of scene and GUI at the end) around a websocket server that is
+    never bound. ``tests/test_publish.py`` checks that it has exactly the attributes of a
+    real server, so a viser that changes its ``__init__`` fails there. Call ``stop()``
+    when done, as for a real one.
+    """
+    check()
+    server = viser.ViserServer.__new__(viser.ViserServer)
+    ws = _UnboundWebsockServer(
+        host="127.0.0.1",
+        port=0,
+        message_class=_messages.Message,
+        http_server_root=None,
+        verbose=False,
+        backlog_done_message=_messages.ReplayDoneMessage(),
+    )
+    attrs: dict[str, Any] = server.__dict__  # set as viser's __init__ sets them
+    attrs["_websock_server"] = ws
+    attrs["_initial_camera"] = _viser.InitialCameraConfig(broadcast=ws.queue_message)
+    attrs["_connection"] = ws
+    attrs["_connected_clients"] = {}
+    attrs["_client_lock"] = threading.Lock()
+    attrs["_scene_lifecycle_lock"] = threading.RLock()
+    attrs["_client_connect_cb"] = []
+    attrs["_client_disconnect_cb"] = []
+    attrs["_thread_executor"] = ThreadPoolExecutor(max_workers=4)
+    ws.start()
+    attrs["_share_tunnel"] = None
+    attrs["_share_tunnel_lock"] = threading.Lock()
+    attrs["_event_loop"] = ws._broadcast_buffer.event_loop
+    attrs["scene"] = _scene_api.SceneApi(
+        server, thread_executor=server._thread_executor, event_loop=server._event_loop
+    )
+    attrs["gui"] = _gui_api.GuiApi(
+        server, thread_executor=server._thread_executor, event_loop=server._event_loop
+    )
+    server.scene.reset()
+    server.scene.set_up_direction("+z")
+    server.gui.reset()
+    server.gui.set_panel_label(None)
+    return server
 
 
 # ---------------------------------------------------------------------- the inbound gate

@@ -10,7 +10,7 @@ from tools.waits import free_port, wait_for
 from tools.wire import WireClient
 
 from gyrodemo.app import roles as roles_module
-from gyrodemo.app.classroom import announce, class_urls, qr_image
+from gyrodemo.app.classroom import announce, class_urls, is_loopback, qr_image
 from gyrodemo.app.roles import Roles
 from gyrodemo.app.server import App, serve
 
@@ -62,6 +62,74 @@ def present(app: App) -> WireClient:
 
 def notices(c: WireClient) -> list[str]:
     return [m["props"]["body"] for m in c.messages() if m["type"] == "NotificationShowMessage"]
+
+
+QR_BLOCKS = set("▀▄█")
+"""What a QR code drawn in the terminal is made of."""
+
+
+@pytest.mark.parametrize(
+    ("host", "loopback"),
+    [
+        ("127.0.0.1", True),
+        ("127.0.1.1", True),
+        ("::1", True),
+        ("[::1]", True),
+        ("localhost", True),
+        ("LocalHost", True),
+        ("0.0.0.0", False),
+        ("::", False),
+        ("192.0.2.7", False),
+    ],
+)
+def test_loopback_hosts_are_told_apart(host, loopback):
+    assert is_loopback(host) is loopback
+    if loopback:
+        assert class_urls(host, 8080) == []  # no student can open it
+
+
+def test_a_loopback_classroom_warns_and_offers_no_students_url(capsys):
+    app = serve(
+        host="127.0.0.1",
+        port=free_port(),
+        block=False,
+        print_status=True,
+        classroom=True,
+        passcode=PASSCODE,
+    )
+    try:
+        out, err = capsys.readouterr()
+        assert app.urls == ()
+        assert "no other device" in err and "--host 0.0.0.0" in err
+        assert "students open" not in out and not QR_BLOCKS & set(out)
+        assert f"this machine only: open http://localhost:{app.port}" in out
+        assert PASSCODE in out
+        viewer = connect(app)
+        try:
+            assert wait_for(lambda: any("this machine only" in str(m) for m in viewer.messages()))
+            assert not any(m["type"] == "GuiImageMessage" for m in viewer.messages())
+        finally:
+            viewer.close()
+    finally:
+        app.stop()
+
+
+def test_a_network_classroom_prints_the_students_url_and_its_qr_code(capsys):
+    app = serve(
+        host="127.0.0.1",
+        port=free_port(),
+        block=False,
+        print_status=True,
+        classroom=True,
+        passcode=PASSCODE,
+        urls=("http://192.0.2.7:8080",),
+    )
+    try:
+        out, err = capsys.readouterr()
+        assert "students open http://192.0.2.7:8080" in out and QR_BLOCKS & set(out)
+        assert "no other device" not in err
+    finally:
+        app.stop()
 
 
 def test_a_viewer_sees_the_class_but_no_control_and_no_gizmo(app):

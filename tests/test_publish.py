@@ -1,0 +1,130 @@
+"""Publishing a run opens no listening socket and prints no banner; the page still plays."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import viser
+from tools.waits import free_port
+
+import gyrodemo as gd
+from gyrodemo.app import viser_compat
+from gyrodemo.app.publish import RECORDING, publish, publish_zip
+
+LISTEN = "0A"
+"""The state column of a listening TCP socket in /proc/net/tcp."""
+
+
+def listeners(pid: int | str) -> set[str]:
+    """The inodes of the TCP sockets (IPv4 and IPv6) process ``pid`` listens on."""
+    owned: set[str] = set()
+    try:
+        for fd in os.listdir(f"/proc/{pid}/fd"):
+            try:
+                target = os.readlink(f"/proc/{pid}/fd/{fd}")
+            except OSError:
+                continue  # closed meanwhile
+            if target.startswith("socket:["):
+                owned.add(target[len("socket:[") : -1])
+        rows: list[list[str]] = []
+        for table in ("tcp", "tcp6"):
+            with open(f"/proc/{pid}/net/{table}") as f:
+                rows += [line.split() for line in f.readlines()[1:]]
+    except (FileNotFoundError, ProcessLookupError):
+        return set()  # the process has ended
+    return {row[9] for row in rows if row[3] == LISTEN and row[9] in owned}
+
+
+def test_listeners_sees_a_listening_socket():
+    """The probe itself: a socket this process listens on is found, and gone once closed."""
+    import socket
+
+    before = listeners("self")
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        s.listen()
+        assert len(listeners("self") - before) == 1
+    assert listeners("self") <= before
+
+
+def test_the_offline_server_has_every_attribute_a_real_one_has():
+    """viser_compat builds a ViserServer as viser 1.1's __init__ does; a changed one fails."""
+    real = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
+    try:
+        offline = viser_compat.offline_server()
+        try:
+            assert set(vars(offline)) == set(vars(real))
+            assert set(vars(offline._websock_server)) == set(vars(real._websock_server))
+            box = offline.scene.add_box("/box", dimensions=(0.1, 0.1, 0.1), color=(10, 20, 200))
+            serializer = offline.get_scene_serializer()
+            box.position = (0.0, 0.0, 1.0)
+            serializer.insert_sleep(0.1)
+            assert len(serializer.serialize()) > 100
+        finally:
+            offline.stop()
+    finally:
+        real.stop()
+
+
+def test_export_opens_no_listening_socket_and_prints_no_banner(tmp_path):
+    out = tmp_path / "page"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "gyrodemo", "export", "line-2dof", "--set", "duration_s=3"]
+        + ["--out", str(out)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    seen: set[str] = set()
+    samples = 0
+    while proc.poll() is None:
+        seen |= listeners(proc.pid)
+        samples += 1
+        time.sleep(0.01)
+    stdout, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == 0, stderr
+    assert samples > 20  # it ran long enough to be watched
+    assert not seen, f"export listened on {len(seen)} socket(s)"
+    assert stderr == ""  # viser's banner and "(viser) Server stopped" are gone
+    assert stdout.splitlines() == [stdout.strip()] and stdout.startswith(f"wrote {out}")
+    assert (out / RECORDING).stat().st_size > 1000
+
+
+def test_the_apps_publish_opens_no_listening_socket(tmp_path):
+    """The app's Publish as web page (``publish_zip``) runs in-process here, watched."""
+    from test_replay import drive
+
+    sc = gd.with_changes(gd.scenario("line-2dof"), duration_s=2.0)
+    tape, _ = drive(sc, gd.load_robot(sc.robot))
+    before = listeners("self")
+    new: set[str] = set()
+    done = threading.Event()
+
+    def watch() -> None:
+        while not done.is_set():
+            new.update(listeners("self") - before)
+            time.sleep(0.005)
+
+    watcher = threading.Thread(target=watch)
+    watcher.start()
+    try:
+        name, content = publish_zip(tape)
+    finally:
+        done.set()
+        watcher.join()
+    assert not new
+    assert name == "line-2dof-page.zip" and len(content) > 10_000
+
+
+def test_a_published_scenario_holds_a_recording_the_player_reads(tmp_path):
+    sc = gd.with_changes(gd.scenario("line-2dof"), duration_s=1.0)
+    result = publish(tmp_path, scenario=sc)
+    data = (tmp_path / RECORDING).read_bytes()
+    assert result.frames == 30 and len(data) == result.recording_bytes > 1000
+    assert f"playbackPath={RECORDING}" in (tmp_path / "index.html").read_text()
+    assert Path(tmp_path / "player.html").stat().st_size > 100_000
