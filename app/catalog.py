@@ -1,11 +1,22 @@
-"""Which scenario to run: defaults, a scenario for any robot, and the k^g = 0 ghost."""
+"""Which scenario to run: defaults, the presenter's menu, a scenario for any robot, the ghost.
+
+The menu (:func:`menu`) is the "Scenario" dropdown: one human title per shipped scenario but
+the ``-kg0`` twins (the ghost arm runs the twin beside every run), the default first, then
+in the thesis's order, so the list reads grouped by chapter and figure. A title is made of
+the scenario file's own metadata: its ``thesis_ref`` (shortened to "Fig 4.6", "Remark 5",
+"Ch 5", "Table A.1"; "Other arm" for a demo on an arm the thesis did not use), its robot's
+``label`` and its ``title``, e.g. "Fig 4.6 · WAM 7 · cup upright on a line".
+"""
 
 from __future__ import annotations
 
 import dataclasses
+import functools
+import re
 
 import gyrodemo as gd
 from gyrodemo import orientations
+from gyrodemo.robots import ROBOT_SPECS
 
 DEFAULT_SCENARIO = "wam7-gyro-axis"
 """The 7-DoF WAM carrying a 'cup' along a straight line: the ghost (k^g = 0) visibly
@@ -19,6 +30,94 @@ PREFERRED = {
     "planar2": "line-2dof",
     "planar3": "line-3dof",
 }
+
+
+MENU_SEPARATOR = " · "
+_REF = re.compile(r"^(Figs?|Table|Remark|Ch\.?)\s*(?:([A-Z])\.)?(\d+)(?:\.(\d+))?")
+"""The head of a ``thesis_ref``: its kind and number ("Fig 3.7", "Table A.1", "Ch. 5")."""
+
+
+def _ref(thesis_ref: str) -> tuple[str, tuple[int, ...]]:
+    """A reference's short label and where it sorts (the thesis's order).
+
+    Figures of Ch. 3 and 4 by number, then remarks (their reference names no chapter),
+    then Ch. 5's future work, the appendix, and last demos on other arms.
+    """
+    m = _REF.match(thesis_ref.strip())
+    if m is None:
+        other = thesis_ref.strip().lower().startswith("demo")
+        return ("Other arm" if other else ""), (6 if other else 7,)
+    kind, appendix, major, minor = m.group(1), m.group(2), int(m.group(3)), m.group(4)
+    kind = {"Figs": "Fig", "Ch.": "Ch"}.get(kind, kind)
+    number = (f"{appendix}." if appendix else "") + str(major) + (f".{minor}" if minor else "")
+    label = f"{kind} {number}"
+    if appendix:
+        return label, (5, ord(appendix), major, int(minor or 0))
+    if kind == "Remark":
+        return label, (3, major)
+    if kind == "Ch":
+        return label, (4, major)
+    return label, (2, major, int(minor or 0))
+
+
+def _robot_label(robot: str) -> str:
+    spec = ROBOT_SPECS.get(robot)
+    return spec.label if spec is not None and spec.label else robot
+
+
+def scenario_title(sc: gd.Scenario) -> str:
+    """A scenario's title in the menu: "Fig 4.6 · WAM 7 · cup upright on a line".
+
+    A ``-kg0`` twin ends in "· k^g = 0"; a scenario with no ``title`` gives its name.
+    """
+    parts = [_ref(sc.thesis_ref)[0], _robot_label(sc.robot), sc.title or sc.name]
+    if sc.twin_of:
+        parts.append("k^g = 0")
+    return MENU_SEPARATOR.join(p for p in parts if p)
+
+
+@functools.lru_cache(maxsize=1)
+def menu() -> tuple[tuple[str, str], ...]:
+    """The scenario dropdown's entries: (title, scenario name).
+
+    The default first, then in the thesis's order; every shipped scenario but the ``-kg0``
+    twins.
+
+    Raises:
+        ValueError: Two scenarios would get the same title (give one a ``title`` of its own).
+
+    """
+    robots = gd.robot_names()
+    first = default_scenario()
+    entries = []
+    for name in gd.scenario_names():
+        sc = gd.scenario(name)
+        if sc.twin_of:
+            continue
+        robot = robots.index(sc.robot) if sc.robot in robots else len(robots)
+        order = (0,) if name == first else _ref(sc.thesis_ref)[1]
+        entries.append((order, robot, name, scenario_title(sc)))
+    entries.sort()
+    titles = [title for *_, title in entries]
+    twice = sorted({t for t in titles if titles.count(t) > 1})
+    if twice:
+        raise ValueError(f"scenarios share a menu title: {', '.join(twice)}")
+    return tuple((title, name) for _, _, name, title in entries)
+
+
+def menu_for(sc: gd.Scenario) -> tuple[tuple[str, str], ...]:
+    """The menu while ``sc`` runs.
+
+    A scenario not in it (a twin given to ``serve``, an arm it was adapted to) is added at
+    the end, so the dropdown can show it.
+    """
+    entries = menu()
+    if any(name == sc.name for _, name in entries):
+        return entries
+    title = scenario_title(sc)
+    if any(t == title for t, _ in entries):
+        title = f"{title} ({sc.name})"
+    return (*entries, (title, sc.name))
 
 
 def default_scenario() -> str:

@@ -34,6 +34,7 @@ import gyrodemo as gd
 from gyrodemo import ape, gains, orientations, paths
 from gyrodemo.messages import quote
 
+from . import catalog
 from .background import Background
 from .candidate_trails import CandidateTrails
 from .demo_panel import add_demo_folder
@@ -385,12 +386,12 @@ class Panel:
             if value < h.min:
                 h.min = value
             self._put(h, value)
-        names = gd.scenario_names()
         dd = self.dropdowns
-        options = names if sc.name in names else [*names, sc.name]
-        if tuple(dd["scenario"].options) != tuple(options):
+        entries = catalog.menu_for(sc)
+        options = tuple(title for title, _ in entries)
+        if tuple(dd["scenario"].options) != options:
             dd["scenario"].options = options
-        self._put(dd["scenario"], sc.name)
+        self._put(dd["scenario"], _title_in(entries, sc.name))
         self._put(dd["robot"], sc.robot)
         orient = orientations.modes_for(planar=snap.robot.planar)
         if tuple(dd["orientation"].options) != orient:
@@ -420,6 +421,11 @@ class Panel:
             self.history.sync(snap, self._put)
         if self.explore is not None:
             self.explore.sync()
+
+
+def _title_in(entries: tuple[tuple[str, str], ...], name: str) -> str:
+    """The menu title of scenario ``name``."""
+    return next(title for title, entry in entries if entry == name)
 
 
 def _show(handle: Any, value: object) -> None:
@@ -513,9 +519,12 @@ def make_panel(
 
     with gui.add_folder("Scenario & robot") as folder:
         panel.folders.append(folder)
-        names = gd.scenario_names()
+        entries = catalog.menu_for(sc)
         dd_sc = gui.add_dropdown(
-            "Scenario", names if sc.name in names else [*names, sc.name], initial_value=sc.name
+            "Scenario",
+            [title for title, _ in entries],
+            initial_value=_title_in(entries, sc.name),
+            hint="In the thesis's order; the ghost arm runs each one's k^g = 0 twin",
         )
         dd_robot = gui.add_dropdown("Robot", gd.robot_names(), initial_value=sc.robot)
         panel.dropdowns.update(scenario=dd_sc, robot=dd_robot)
@@ -526,7 +535,10 @@ def make_panel(
         def _(event: viser.GuiEvent) -> None:
             if event.client is not None:  # even to the current one: it cancels a held switch
                 panel._touch(dd_sc)
-                session.intent.request_switch("scenario", dd_sc.value)
+                # the gate let through only a title on offer; the scenario it names
+                running = session.scenario
+                name = dict(catalog.menu_for(running)).get(dd_sc.value, running.name)
+                session.intent.request_switch("scenario", name)
 
         @dd_robot.on_update
         def _(event: viser.GuiEvent) -> None:

@@ -36,6 +36,8 @@ class RobotSpec:
     gravity: bool = True
     lock_joints: tuple[str, ...] = ()
     description: str = ""
+    label: str = ""
+    """A short name for menus ("WAM 7"); '' = the preset's name."""
 
 
 _PI = float(np.pi)
@@ -50,6 +52,7 @@ ROBOT_SPECS: dict[str, RobotSpec] = {
         planar=True,
         gravity=False,
         description="2-DoF horizontal planar arm of the thesis (Table 3.1)",
+        label="2-DoF arm",
     ),
     "planar3": RobotSpec(
         urdf="planar3.urdf",
@@ -60,6 +63,7 @@ ROBOT_SPECS: dict[str, RobotSpec] = {
         planar=True,
         gravity=False,
         description="3-DoF horizontal planar arm of the thesis (link 3 = link 2)",
+        label="3-DoF arm",
     ),
     "wam4": RobotSpec(
         urdf="wam4.urdf",
@@ -68,6 +72,7 @@ ROBOT_SPECS: dict[str, RobotSpec] = {
         q_home=(0.0, 0.52 * _PI, 0.0, 0.72 * _PI),
         default_goal=(0.2, -0.5, 0.5),
         description="4-DoF Barrett WAM, shoulder base frame, 0.35 m blank forearm tool",
+        label="WAM 4",
     ),
     "wam7": RobotSpec(
         urdf="wam7.urdf",
@@ -76,6 +81,7 @@ ROBOT_SPECS: dict[str, RobotSpec] = {
         q_home=(-3.11, 2.28, -1.44, 2.18, -0.91, 1.27, 2.10),
         default_goal=(-0.5, -0.5, 0.2),
         description="7-DoF Barrett WAM, shoulder base frame, end point at the wrist centre",
+        label="WAM 7",
     ),
     "panda": RobotSpec(
         urdf="panda_description/urdf/panda.urdf",
@@ -85,6 +91,7 @@ ROBOT_SPECS: dict[str, RobotSpec] = {
         default_goal=(0.3, 0.4, 0.6),
         lock_joints=("panda_finger_joint1", "panda_finger_joint2"),
         description="Franka Emika Panda (example-robot-data meshes)",
+        label="Panda",
     ),
     "ur5": RobotSpec(
         urdf="ur_description/urdf/ur5_robot.urdf",
@@ -93,6 +100,7 @@ ROBOT_SPECS: dict[str, RobotSpec] = {
         q_home=(0.0, -1.571, 1.571, -1.571, -1.571, 0.0),
         default_goal=(0.5, 0.4, 0.5),
         description="Universal Robots UR5 (example-robot-data meshes)",
+        label="UR5",
     ),
     "xarm7": RobotSpec(
         urdf="xarm_description/urdf/xarm7.urdf",
@@ -101,6 +109,7 @@ ROBOT_SPECS: dict[str, RobotSpec] = {
         q_home=(0.0, 0.0, 0.0, 0.8, 0.0, 0.8, 0.0),
         default_goal=(0.4, 0.35, 0.35),
         description="UFACTORY xArm7 (example-robot-data meshes)",
+        label="xArm7",
     ),
 }
 

@@ -90,6 +90,9 @@ class Scenario:
     robot: str = setting(section="start")
     description: str = setting("", section="about")
     thesis_ref: str = setting("", section="about")
+    title: str = setting("", section="about")
+    """What the run shows in a few words, for menus: "cup upright on a line" (the app's
+    scenario list puts the thesis reference and the robot before it)."""
     notes: str = setting("", section="about")
     """The choices this scenario makes where the thesis is silent, and why."""
     ee_frame: str = setting("", section="start")

@@ -14,6 +14,7 @@ from tools.waits import free_port, wait_for
 from tools.wire import WireClient
 
 import gyrodemo as gd
+from gyrodemo.app import catalog
 from gyrodemo.app.plots import UNITS, pick_unit
 from gyrodemo.app.scene import ASPECT, VFOV_RAD, camera_view
 from gyrodemo.app.server import App, serve
@@ -113,12 +114,91 @@ def test_switching_robot_rebuilds_scene_and_keeps_running(app: App, client: Wire
     )
     t = app.session.latest().t
     assert wait_for(lambda: app.session.latest().t > t + 0.2)
-    assert panel(app).dropdowns["scenario"].value == app.session.scenario.name
-    client.set_gui(panel(app).dropdowns["scenario"]._impl.uuid, "wam7-gyro-axis")
+    titles = {name: title for title, name in catalog.menu()}
+    assert wait_for(
+        lambda: panel(app).dropdowns["scenario"].value == titles[app.session.scenario.name]
+    )
+    client.set_gui(panel(app).dropdowns["scenario"]._impl.uuid, titles["wam7-gyro-axis"])
     assert wait_for(
         lambda: app.session.robot.name == "wam7" and app.scene.version == app.session.version
     )
     assert not app.draw_errors and not app.session.errors
+
+
+def _dropdown_options(c: WireClient, label: str) -> tuple[str, ...]:
+    """The options the client's dropdown ``label`` shows now (its latest message)."""
+    uuid, options = c.uuid_of(label), ()
+    for m in c.messages():
+        if m.get("uuid") == uuid and m["type"] == "GuiDropdownMessage":
+            options = tuple(m["props"]["options"])
+        elif m.get("uuid") == uuid and "options" in m.get("updates", {}):
+            options = tuple(m["updates"]["options"])
+    return options
+
+
+def test_the_scenario_menu_reads_by_chapter_the_default_first_and_no_twins():
+    entries = catalog.menu()
+    titles = [title for title, _ in entries]
+    names = [name for _, name in entries]
+    assert entries[0] == ("Fig 4.6 · WAM 7 · cup upright on a line", "wam7-gyro-axis")
+    assert names[0] == catalog.DEFAULT_SCENARIO
+    assert set(names) == {n for n in gd.scenario_names() if not n.endswith("-kg0")}
+    assert len(set(titles)) == len(titles) and all(len(t) <= 50 for t in titles)
+    # each title is the scenario's own reference, robot and title
+    for title, name in entries:
+        sc = gd.scenario(name)
+        ref, robot, what = title.split(" · ")
+        assert sc.thesis_ref.replace("Ch. ", "Ch ").startswith(ref) or ref == "Other arm", title
+        assert robot == gd.robots.ROBOT_SPECS[sc.robot].label and what == sc.title, title
+    # after the default, the thesis's order: contiguous groups, figures by number
+    groups = [t.split(" ")[0] for t in titles[1:]]
+    order = ["Fig", "Remark", "Ch", "Table", "Other"]
+    assert [g for i, g in enumerate(groups) if i == 0 or groups[i - 1] != g] == order
+    figures = [tuple(map(int, t.split(" ")[1].split("."))) for t in titles[1:] if t[:4] == "Fig "]
+    assert figures == sorted(figures) and figures[0] == (3, 2)
+
+
+def test_choosing_a_title_switches_the_run_and_a_name_or_a_twin_is_refused(
+    app: App, client: WireClient
+):
+    titles = {name: title for title, name in catalog.menu()}
+    assert wait_for(lambda: _dropdown_options(client, "Scenario") == tuple(titles.values()))
+    uuid = client.uuid_of("Scenario")
+    for refused in ("line-3dof", "wam7-gyro-axis-kg0", f"{titles['line-3dof']} "):
+        client.set_gui(uuid, refused)
+    time.sleep(0.5)
+    assert app.session.scenario.name == "wam7-gyro-axis"
+    client.set_gui(uuid, titles["line-3dof"])
+    assert wait_for(lambda: app.session.scenario.name == "line-3dof", 20)
+    assert wait_for(lambda: panel(app).dropdowns["scenario"].value == titles["line-3dof"])
+    client.set_gui(uuid, titles["wam7-gyro-axis"])
+    assert wait_for(
+        lambda: (
+            app.session.scenario.name == "wam7-gyro-axis"
+            and app.scene.version == app.session.version
+        ),
+        20,
+    )
+    assert not app.draw_errors and not app.session.errors
+
+
+def test_a_twin_served_from_the_command_line_shows_at_the_end_of_the_menu():
+    app = serve(scenario="wam7-gyro-axis-kg0", port=free_port(), block=False, print_status=False)
+    try:
+        c = WireClient(f"ws://127.0.0.1:{app.port}")
+        try:
+            twin = "Fig 4.6 · WAM 7 · cup upright on a line · k^g = 0"
+            assert wait_for(lambda: _dropdown_options(c, "Scenario")[-1:] == (twin,), 20)
+            assert wait_for(lambda: len(app.classroom.panels) == 1)
+            assert app.session.scenario.name == "wam7-gyro-axis-kg0"
+            assert panel(app).dropdowns["scenario"].value == twin
+            c.set_gui(c.uuid_of("Scenario"), twin)  # on offer: taken, and it stays
+            time.sleep(0.5)
+            assert app.session.scenario.name == "wam7-gyro-axis-kg0"
+        finally:
+            c.close()
+    finally:
+        app.stop()
 
 
 def test_a_diverging_run_pauses_notifies_and_resets():

@@ -9,6 +9,7 @@ import pytest
 from tools.waits import free_port, wait_for
 from tools.wire import WireClient
 
+from gyrodemo.app import catalog
 from gyrodemo.app import roles as roles_module
 from gyrodemo.app.classroom import announce, class_urls, is_loopback, qr_image
 from gyrodemo.app.roles import Roles
@@ -175,7 +176,7 @@ def test_a_viewer_replaying_a_presenters_messages_changes_nothing(app):
         for label, value in (
             ("k_p^g gyro pos", 5.0),
             ("K_p stiffness", 50.0),
-            ("Scenario", "line-2dof"),
+            ("Scenario", dict((n, t) for t, n in catalog.menu())["line-2dof"]),
             ("Robot", "planar2"),
             ("Reset", True),
             ("Pause", True),

@@ -25,8 +25,10 @@ import pytest
 from tools.waits import free_port, wait_for
 from tools.wire import CAMERA, WireClient, encode, non_finite_in
 
-from gyrodemo.app import inbound
+from gyrodemo.app import catalog, inbound
 from gyrodemo.app.server import App, serve
+
+TITLES = {name: title for title, name in catalog.menu()}
 
 OPENED: list[str] = []
 
@@ -136,7 +138,7 @@ def test_a_long_string_under_the_limit_is_refused_with_a_short_quote(app, victim
     assert wait_for(lambda: notices(attacker))
     (body,) = notices(attacker)
     assert body.startswith("Scenario: ") and len(body) < 600 and "zzzz" * 20 not in body
-    assert scenario.value == before == app.session.scenario.name
+    assert scenario.value == before == TITLES[app.session.scenario.name]
     assert notices(victim) == []  # to the sender only
 
 
@@ -424,11 +426,11 @@ def test_a_flood_of_valid_switches_costs_one_switch_a_second(app, attacker):
 
     scenario = own(app, attacker).dropdowns["scenario"]
     version, t0 = app.session.version, time.monotonic()
-    names = ["line-2dof", "line-3dof", "wam7-gyro-axis"]
+    names = [TITLES[n] for n in ("line-2dof", "line-3dof", "wam7-gyro-axis")]
     for i in range(120):
         attacker.set_gui(uuid(scenario), names[i % 3])
         time.sleep(0.01)
-    attacker.set_gui(uuid(scenario), "wam7-gyro-axis")
+    attacker.set_gui(uuid(scenario), TITLES["wam7-gyro-axis"])
     assert wait_for(lambda: app.session.scenario.name == "wam7-gyro-axis", timeout=15)
     time.sleep(SWITCH_EVERY_S + 0.5)
     assert app.session.scenario.name == "wam7-gyro-axis"  # the latest request won

@@ -57,6 +57,8 @@ import msgspec
 import numpy as np
 import websockets
 
+from gyrodemo.app import catalog
+
 from .waits import free_port, wait_for
 from .wire import CAMERA, SUBPROTOCOL, WireClient, decode_frame, encode, non_finite_in, watch
 
@@ -72,6 +74,8 @@ READOUT = re.compile(
 MiB = 1 << 20
 
 SCENARIO, ROBOT, KPG, APE, TRAILS = "Scenario", "Robot", "k_p^g gyro pos", "APE shape", "Trails"
+TITLES = {name: title for title, name in catalog.menu()}
+"""The scenario dropdown's option (its menu title) of each scenario name."""
 SLOWMO, PLAY, RESET = "Slow motion ×", "Play/Pause", "Reset"
 
 
@@ -646,8 +650,9 @@ def _alternative(victim: Watcher, label: str) -> Any:
     if kind == "GuiCheckboxMessage":
         return not current
     if kind == "GuiDropdownMessage":
-        if label == SCENARIO:
-            return "wam7-gyro-axis-kg0" if current != "wam7-gyro-axis-kg0" else "wam7-gyro-axis"
+        if label == SCENARIO:  # another of the WAM 7's (no new meshes), by its menu title
+            other = TITLES["wam7-tj-axis"]
+            return other if current != other else TITLES["wam7-gyro-axis"]
         return next(o for o in victim.options[uuid] if o != current)
     lo, hi = victim.ranges.get(uuid, (0.0, 1.0))
     current = float(current if isinstance(current, (int, float)) else lo)
@@ -1164,7 +1169,7 @@ def scenario_flood(ctx: Ctx) -> None:
     a = ctx.attacker()
     got0 = ctx.victim.bytes
     for i in paced(int(60 * ctx.sizes.flood_s), ctx.sizes.flood_s):
-        a.set_gui(ctx.ui(SCENARIO), ("panda-gyro-axis", "ur5-gyro-axis")[i % 2])
+        a.set_gui(ctx.ui(SCENARIO), (TITLES["panda-gyro-axis"], TITLES["ur5-gyro-axis"])[i % 2])
     time.sleep(0.5)
     mb = (ctx.victim.bytes - got0) / 1e6
     ctx.note(f"victim received {mb:.1f} MB in {ctx.sizes.flood_s:g} s")
