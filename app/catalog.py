@@ -16,6 +16,7 @@ import re
 
 import gyrodemo as gd
 from gyrodemo import orientations
+from gyrodemo.preset_changes import changes_line, preset_of
 from gyrodemo.robots import ROBOT_SPECS
 
 DEFAULT_SCENARIO = "wam7-gyro-axis"
@@ -211,3 +212,21 @@ def choose(robot: str | None, scenario: str | None) -> gd.Scenario:
     if robot is not None:
         return scenario_for_robot(robot)
     return gd.scenario(default_scenario())
+
+
+def preset_for(sc: gd.Scenario) -> gd.Scenario | None:
+    """The preset ``sc`` started from: the shipped one, or one adapted to another arm."""
+    base, at, robot = sc.name.rpartition("@")
+    if at and base in gd.scenario_names() and robot in gd.robot_names():
+        return adapt(gd.scenario(base), robot)
+    return preset_of(sc)
+
+
+@functools.lru_cache(maxsize=64)
+def changed_from_preset(sc: gd.Scenario) -> str:
+    """``k_o^g = 0 (preset 10)``: what the run changed from its preset; "" for nothing.
+
+    Cached by the (frozen, hashable) scenario: the readout and panels ask a few times a
+    second, the scenario changes only when someone changes it.
+    """
+    return changes_line(sc, preset_for(sc))

@@ -33,6 +33,7 @@ import viser
 import gyrodemo as gd
 from gyrodemo import ape, gains, orientations, paths
 from gyrodemo.messages import quote
+from gyrodemo.preset_changes import CHOICE_LABELS, SLIDER_LABELS
 
 from . import catalog
 from .background import Background
@@ -52,16 +53,20 @@ from .viser_compat import handle_uuid
 if TYPE_CHECKING:
     from viser._messages import HotkeyKey
 
-# field, label, UI low, UI high, step: clipped to gd.PARAM_RANGES below
-GAIN_SLIDERS: tuple[tuple[str, str, float, float, float], ...] = (
-    ("K_p", "K_p stiffness", 0.0, 100.0, 0.5),
-    ("C_d", "C_d damping", 0.0, 10.0, 0.05),
-    ("k_pg", "k_p^g gyro pos", 0.0, 300.0, 1.0),
-    ("k_og", "k_o^g gyro rot", 0.0, 100.0, 0.5),
-    ("lam", "lambda logcosh", 0.5, 100.0, 0.5),
-    ("gamma", "gamma rot APE", 0.0, 20.0, 0.1),
-    ("lam_o", "lambda_o rot logcosh", 0.5, 100.0, 0.5),
-    ("k_jg", "k_g joint gyro", 0.0, 50.0, 0.5),
+# field, label, UI low, UI high, step: clipped to gd.PARAM_RANGES below; the labels are
+# the library's (gyrodemo.preset_changes), which names changes from the preset the same way
+GAIN_SLIDERS: tuple[tuple[str, str, float, float, float], ...] = tuple(
+    (field, SLIDER_LABELS[field], lo, hi, step)
+    for field, lo, hi, step in (
+        ("K_p", 0.0, 100.0, 0.5),
+        ("C_d", 0.0, 10.0, 0.05),
+        ("k_pg", 0.0, 300.0, 1.0),
+        ("k_og", 0.0, 100.0, 0.5),
+        ("lam", 0.5, 100.0, 0.5),
+        ("gamma", 0.0, 20.0, 0.1),
+        ("lam_o", 0.5, 100.0, 0.5),
+        ("k_jg", 0.0, 50.0, 0.5),
+    )
 )
 PATH_SLIDERS: tuple[tuple[str, str, float, float, float], ...] = tuple(
     (name, p.slider.label, p.slider.low, p.slider.high, p.slider.step)
@@ -78,19 +83,9 @@ SCHEDULE_SLIDERS: tuple[tuple[str, str, float, float, float], ...] = tuple(
 """Every registered k_p^g schedule's sliders, shown while that schedule is chosen."""
 SCHEDULE_FIELDS = frozenset(field for field, *_ in SCHEDULE_SLIDERS)
 SIM_SLIDERS: tuple[tuple[str, str, float, float, float], ...] = (
-    ("control_rate_hz", "control [Hz] 0=all", 0.0, 2000.0, 10.0),
-    ("velocity_noise", "vel. noise [rad/s]", 0.0, 0.5, 0.005),
+    ("control_rate_hz", SLIDER_LABELS["control_rate_hz"], 0.0, 2000.0, 10.0),
+    ("velocity_noise", SLIDER_LABELS["velocity_noise"], 0.0, 0.5, 0.005),
 )
-
-
-CHOICE_LABELS: dict[str, str] = {
-    "ape": "APE shape",
-    "orientation": "Orientation",
-    "orientation_ape": "Orientation APE",
-    "path": "Path",
-    "k_pg_mode": "k_p^g schedule",
-}
-"""The dropdowns of the law's plug-ins, by scenario field."""
 LABELS: dict[str, str] = {
     **{
         field: label
@@ -202,13 +197,18 @@ class Readout:
 
     status: viser.GuiHtmlHandle
     description: viser.GuiHtmlHandle
+    changes: viser.GuiHtmlHandle
+    """What the run changed from its preset (hidden when nothing): for everyone."""
     shown_scenario: str = ""
+    shown_changes: str = ""
 
     @classmethod
     def build(cls, server: viser.ViserServer) -> Readout:
         """Add the readout at the top of the server's panel."""
         return cls(
-            server.gui.add_html(_readout_html("t = 0.00 s")), server.gui.add_html(_readout_html(""))
+            server.gui.add_html(_readout_html("t = 0.00 s")),
+            server.gui.add_html(_readout_html("")),
+            server.gui.add_html(_readout_html(""), visible=False),
         )
 
     def show(self, snap: Snapshot, viewers: int | None) -> None:
@@ -240,6 +240,16 @@ class Readout:
             self.description.content = _readout_html(
                 f"<i>{text}</i><br>{html.escape(snap.robot.description)}"
             )
+        changed = catalog.changed_from_preset(sc)
+        if changed != self.shown_changes:
+            self.shown_changes = changed
+            self.changes.content = _readout_html(changed_html(changed))
+            self.changes.visible = bool(changed)
+
+
+def changed_html(changed: str) -> str:
+    """The "changed from the preset" line as the readout and the panel show it."""
+    return f"⚠️ <b>Changed from the preset:</b> {html.escape(changed)}" if changed else ""
 
 
 def _readout_html(inner: str) -> str:
@@ -280,6 +290,8 @@ class Panel:
     _word_shown: str = ""
     """The class's word the box last showed: a draft being typed stays until it changes."""
     viewers: viser.GuiMarkdownHandle | None = None
+    changed: viser.GuiHtmlHandle | None = None
+    """What the run changed from its preset, atop Gains (hidden when nothing)."""
     quiz: QuizControls | None = None
     """The quiz controls of the "Class" folder (classroom only)."""
     history: HistoryControls | None = None
@@ -411,6 +423,12 @@ class Panel:
             label = "Play" if snap.paused else "Pause"
             if self.play.label != label:
                 self.play.label = label
+        if self.changed is not None:
+            line = catalog.changed_from_preset(snap.scenario)
+            content = changed_html(line) + (" <i>Reload preset</i> undoes it." if line else "")
+            if self.changed.content != content:
+                self.changed.content = content
+                self.changed.visible = bool(line)
         if self.viewers is not None:
             text = f"**{viewers}** viewer(s) connected"
             if self.viewers.content != text:
@@ -549,6 +567,7 @@ def make_panel(
     _simulation_folder(panel)
     with gui.add_folder("Gains", expand_by_default=True) as folder:
         panel.folders.append(folder)
+        panel.changed = gui.add_html("", visible=False)
         for spec in GAIN_SLIDERS:
             panel._add_slider(*spec)
         for key, options in (

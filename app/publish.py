@@ -29,6 +29,7 @@ import viser
 
 import gyrodemo as gd
 from gyrodemo.figures import plot_result
+from gyrodemo.preset_changes import changes_line, tape_changes_line
 
 from .scene import Display, Scene
 from .session import PUBLISH_S, Session
@@ -79,12 +80,13 @@ def publish(
     frames, recording = _record(sc, tape, seconds)
     (out / RECORDING).write_bytes(recording)
     result = gd.replay(tape) if tape is not None else gd.simulate(sc)
-    plot_result(result, out / FIGURE)
+    changed = tape_changes_line(tape) if tape is not None else changes_line(sc)
+    plot_result(result, out / FIGURE, changed=changed)
     client = Path(viser.__file__).parent / "client" / "build" / "index.html"
     shutil.copyfile(client, out / PLAYER)
     _copy_licence(out / "LICENSE-viser")
-    (out / "index.html").write_text(_entry_page(sc, result), encoding="utf-8")
-    (out / "README.txt").write_text(_readme(sc), encoding="utf-8")
+    (out / "index.html").write_text(_entry_page(sc, result, changed), encoding="utf-8")
+    (out / "README.txt").write_text(_readme(sc, changed), encoding="utf-8")
     total = sum(f.stat().st_size for f in out.iterdir() if f.is_file())
     return Published(out, seconds, frames, len(recording), total)
 
@@ -143,29 +145,36 @@ def _copy_licence(target: Path) -> None:
     )
 
 
-def _entry_page(sc: gd.Scenario, result: gd.Result) -> str:
+def _entry_page(sc: gd.Scenario, result: gd.Result, changed: str) -> str:
     rows = "".join(
         f"<tr><td>{html.escape(k)}</td><td>{v:.4g}</td></tr>"
         for k, v in result.metrics.items()
         if isinstance(v, float) and math.isfinite(v)
     )
     title = html.escape(sc.description or sc.name)
+    head = title + (f" — changed from the preset: {html.escape(changed)}" if changed else "")
+    note = (
+        f'<p class="changed">⚠️ <b>Changed from the preset:</b> {html.escape(changed)}</p>\n'
+        if changed
+        else ""
+    )
     return f"""<!doctype html>
 <html lang="en"><head><meta charset="utf-8">
 <meta name="viewport" content="width=device-width, initial-scale=1">
-<title>{title} (gyrodemo)</title>
+<title>{head} (gyrodemo)</title>
 <style>
 body {{ margin: 0; font-family: sans-serif; display: flex; flex-wrap: wrap; height: 100vh; }}
 #player {{ flex: 3 1 640px; border: 0; min-height: 60vh; }}
 #side {{ flex: 1 1 360px; overflow: auto; padding: 12px; box-sizing: border-box; }}
 #side img {{ width: 100%; }}
 td {{ padding: 1px 8px 1px 0; font-size: 13px; }}
+.changed {{ background: #fff3cd; padding: 6px 8px; border-radius: 4px; }}
 </style></head>
 <body>
 <iframe id="player" src="{PLAYER}?playbackPath={RECORDING}" title="the run, in 3-D"></iframe>
 <div id="side">
 <h2>{title}</h2>
-<p>Scenario <code>{html.escape(sc.name)}</code> on <code>{html.escape(sc.robot)}</code>,
+{note}<p>Scenario <code>{html.escape(sc.name)}</code> on <code>{html.escape(sc.robot)}</code>,
 recorded with gyrodemo. Play, pause and scrub with the bar under the 3-D view; drag to turn
 it.</p>
 <img src="{FIGURE}" alt="the run's path and errors over time">
@@ -175,10 +184,11 @@ it.</p>
 """
 
 
-def _readme(sc: gd.Scenario) -> str:
+def _readme(sc: gd.Scenario, changed: str) -> str:
     return (
         f"gyrodemo recording of {sc.name} ({sc.robot}).\n\n"
-        "Host this folder as static files, e.g. `python -m http.server` in it and open\n"
+        + (f"Changed from the preset: {changed}\n\n" if changed else "")
+        + "Host this folder as static files, e.g. `python -m http.server` in it and open\n"
         "http://localhost:8000/ (any static web host works; opening index.html from disk\n"
         "does not, as browsers block its fetch of recording.viser from file:// pages).\n\n"
         "player.html is viser's client build (MIT licence, LICENSE-viser).\n"

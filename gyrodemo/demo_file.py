@@ -15,7 +15,12 @@ The layout (``version`` 1)::
                  "axis": [...], "theta": 0.0, "anchor": [...], "path_params": [...]},
                 {"step": 2400, "kind": "change", "changes": {"k_pg": 80.0}},
                 {"step": 5000, "kind": "pause", "paused": true}],
-     "view": {"position": [x, y, z], "look_at": [x, y, z]}}
+     "view": {"position": [x, y, z], "look_at": [x, y, z]},
+     "changed_from_preset": "k_p^g = 40 (preset 30)"}
+
+``changed_from_preset`` (written only when something differs) says in words what the run
+changed from its preset (:func:`gyrodemo.preset_changes.tape_changes_line`), for whoever
+opens the file; reading ignores it, as ``settings`` and the events are the truth.
 """
 
 from __future__ import annotations
@@ -29,6 +34,7 @@ import numpy as np
 
 from gyrodemo.errors import InvalidScenario
 from gyrodemo.params import declared
+from gyrodemo.preset_changes import tape_changes_line
 from gyrodemo.replay import check_tape
 from gyrodemo.scenario import SETTABLE_FIELDS, Scenario, scenario, scenario_names, with_changes
 from gyrodemo.tape import ChangeEvent, Event, GoalEvent, PauseEvent, Tape
@@ -41,6 +47,8 @@ MAX_EVENTS = 20_000
 MAX_DURATION_S = 600.0
 """Longest run a demo may replay (the scenario's own duration limit)."""
 MAX_PATH_PARAMS = 256
+MAX_NOTE_CHARS = 4000
+"""Longest ``changed_from_preset`` line read."""
 
 
 class InvalidDemo(ValueError):
@@ -88,6 +96,9 @@ def to_json(demo: Demo) -> str:
     }
     if demo.view is not None:
         data["view"] = {"position": list(demo.view.position), "look_at": list(demo.view.look_at)}
+    changed = tape_changes_line(tape)
+    if changed:
+        data["changed_from_preset"] = changed
     return json.dumps(data, separators=(",", ":"))
 
 
@@ -113,10 +124,16 @@ def from_json(raw: str | bytes) -> Demo:
             f" version {VERSION}"
         )
     keys = {"format", "version", "scenario", "settings", "robot", "dt_s", "steps", "events"}
-    unknown = sorted(set(data) - keys - {"view"})
+    optional = {"view", "changed_from_preset"}
+    unknown = sorted(set(data) - keys - optional)
     if unknown:
         raise InvalidDemo(
-            f"unknown key {unknown[0]!r}; valid keys: {', '.join(sorted(keys))}, view"
+            f"unknown key {unknown[0]!r}; valid keys: {', '.join(sorted(keys | optional))}"
+        )
+    note = data.get("changed_from_preset", "")
+    if not isinstance(note, str) or len(note) > MAX_NOTE_CHARS:
+        raise InvalidDemo(
+            f"changed_from_preset must be a text of at most {MAX_NOTE_CHARS} characters"
         )
     missing = sorted(keys - set(data))
     if missing:

@@ -8,6 +8,7 @@ PNG and returns nothing.
 
 from __future__ import annotations
 
+import textwrap
 from collections.abc import Sequence
 from functools import lru_cache
 from pathlib import Path
@@ -23,6 +24,7 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from gyrodemo import measures  # noqa: E402
 from gyrodemo.control import Controller  # noqa: E402
+from gyrodemo.preset_changes import changes_line  # noqa: E402
 from gyrodemo.robots import Robot, load_robot  # noqa: E402
 from gyrodemo.simulation import Result  # noqa: E402
 
@@ -228,12 +230,14 @@ def plot_band(
     _save(fig, path)
 
 
-def plot_result(res: Result, path: Path) -> None:
+def plot_result(res: Result, path: Path, changed: str | None = None) -> None:
     """Overview of one run (``gyrodemo run S --plot f.png``): path and errors over time.
 
     Planar arms get the planar path (start ×, goal ○, desired path); others the 3-D path.
     The right panel shows the distance to the goal, and the orientation error if the run
-    controls orientation.
+    controls orientation. The title says what the run changed from its preset, if
+    anything: ``changed`` (default: :func:`gyrodemo.preset_changes.changes_line` of the
+    run's scenario).
 
     Raises:
         ValueError: The run has no samples (it diverged at its first step).
@@ -270,5 +274,9 @@ def plot_result(res: Result, path: Path) -> None:
         ax.legend(fontsize=8)
     ax.set_xlabel("t (s)")
     ax.grid(True, alpha=0.3)
-    fig.suptitle(f"{res.scenario.name}: {res.scenario.description}", fontsize=10)
+    title = f"{res.scenario.name}: {res.scenario.description}"
+    changed = changes_line(res.scenario) if changed is None else changed
+    if changed:
+        title += "\n" + textwrap.shorten(f"changed from the preset: {changed}", 160)
+    fig.suptitle(title, fontsize=10)
     _save(fig, path)

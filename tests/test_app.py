@@ -201,6 +201,41 @@ def test_a_twin_served_from_the_command_line_shows_at_the_end_of_the_menu():
         app.stop()
 
 
+def _html_shown(c: WireClient, needle: str) -> bool:
+    """The client's latest content of an HTML element holding ``needle`` is visible."""
+    state: dict[str, tuple[str, bool]] = {}
+    for m in c.messages():
+        if m["type"] == "GuiHtmlMessage":
+            state[m["uuid"]] = (m["props"]["content"], m["props"]["visible"])
+        elif m["type"] == "GuiUpdateMessage" and m["uuid"] in state:
+            content, visible = state[m["uuid"]]
+            updates = m["updates"]
+            state[m["uuid"]] = (updates.get("content", content), updates.get("visible", visible))
+    return any(needle in content and visible for content, visible in state.values())
+
+
+def test_a_change_from_the_preset_is_shown_to_everyone_until_reload_preset(
+    app: App, client: WireClient
+):
+    preset = app.session.scenario.k_og
+    assert app.readout.shown_changes == "" and not app.readout.changes.visible
+    viewer = WireClient(f"ws://127.0.0.1:{app.port}")  # a second tab: what everyone sees
+    try:
+        app.session.propose(k_og=0.0)  # what Reveal of the k_o^g question does
+        line = f"k_o^g = 0 (preset {preset:g})"
+        assert wait_for(lambda: app.readout.shown_changes == line and app.readout.changes.visible)
+        assert wait_for(lambda: all(_html_shown(c, line) for c in (client, viewer)))
+        changed = panel(app).changed
+        assert changed is not None
+        assert wait_for(lambda: changed.visible and "Reload preset" in changed.content)
+        app.session.intent.request_reload()
+        assert wait_for(lambda: app.session.scenario.k_og == preset)
+        assert wait_for(lambda: not app.readout.changes.visible and not changed.visible)
+        assert wait_for(lambda: not _html_shown(viewer, line))
+    finally:
+        viewer.close()
+
+
 def test_a_diverging_run_pauses_notifies_and_resets():
     app = serve(port=free_port(), block=False, print_status=False)
     try:
