@@ -1,10 +1,11 @@
 """Publish a run as a folder of static files that plays in any browser, with no Python.
 
-The run is simulated again headless into a throwaway viser server that nobody connects
-to: a :class:`~app.session.Session` plays the demo's tape (or runs the scenario from its
-start), a :class:`~app.scene.Scene` draws each published frame (arm, ghost, trails, path,
-forces), and viser's scene serializer records it, 30 frames a second, into a ``.viser``
-file. Nothing per-client or interactive is drawn: there are no clients.
+The run is simulated again headless into a viser server that is never bound
+(:func:`app.viser_compat.offline_server`: no listening socket, no banner): a
+:class:`~app.session.Session` plays the demo's tape (or runs the scenario from its start), a
+:class:`~app.scene.Scene` draws each published frame (arm, ghost, trails, path, forces), and
+viser's scene serializer records it, 30 frames a second, into a ``.viser`` file. Nothing
+per-client or interactive is drawn: there are no clients.
 
 The folder:
 
@@ -22,16 +23,17 @@ import html
 import importlib.metadata
 import math
 import shutil
-import socket
 from pathlib import Path
 
 import viser
 
 import gyrodemo as gd
 from gyrodemo.figures import plot_result
+from gyrodemo.preset_changes import changes_line, tape_changes_line
 
 from .scene import Display, Scene
 from .session import PUBLISH_S, Session
+from .viser_compat import offline_server
 
 PLAYER = "player.html"
 RECORDING = "recording.viser"
@@ -78,12 +80,13 @@ def publish(
     frames, recording = _record(sc, tape, seconds)
     (out / RECORDING).write_bytes(recording)
     result = gd.replay(tape) if tape is not None else gd.simulate(sc)
-    plot_result(result, out / FIGURE)
+    changed = tape_changes_line(tape) if tape is not None else changes_line(sc)
+    plot_result(result, out / FIGURE, changed=changed)
     client = Path(viser.__file__).parent / "client" / "build" / "index.html"
     shutil.copyfile(client, out / PLAYER)
     _copy_licence(out / "LICENSE-viser")
-    (out / "index.html").write_text(_entry_page(sc, result), encoding="utf-8")
-    (out / "README.txt").write_text(_readme(sc), encoding="utf-8")
+    (out / "index.html").write_text(_entry_page(sc, result, changed), encoding="utf-8")
+    (out / "README.txt").write_text(_readme(sc, changed), encoding="utf-8")
     total = sum(f.stat().st_size for f in out.iterdir() if f.is_file())
     return Published(out, seconds, frames, len(recording), total)
 
@@ -108,8 +111,8 @@ def publish_zip(tape: gd.Tape) -> tuple[str, bytes]:
 
 
 def _record(sc: gd.Scenario, tape: gd.Tape | None, seconds: float) -> tuple[int, bytes]:
-    """Simulate and draw the run into a throwaway server; (frames, the .viser bytes)."""
-    server = viser.ViserServer(host="127.0.0.1", port=_free_port(), verbose=False)
+    """Simulate and draw the run into an unbound server; (frames, the .viser bytes)."""
+    server = offline_server()
     try:
         session = Session(sc)
         if tape is not None:
@@ -131,12 +134,6 @@ def _record(sc: gd.Scenario, tape: gd.Tape | None, seconds: float) -> tuple[int,
         server.stop()
 
 
-def _free_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
 def _copy_licence(target: Path) -> None:
     dist = importlib.metadata.distribution("viser")
     for file in dist.files or ():
@@ -148,29 +145,36 @@ def _copy_licence(target: Path) -> None:
     )
 
 
-def _entry_page(sc: gd.Scenario, result: gd.Result) -> str:
+def _entry_page(sc: gd.Scenario, result: gd.Result, changed: str) -> str:
     rows = "".join(
         f"<tr><td>{html.escape(k)}</td><td>{v:.4g}</td></tr>"
         for k, v in result.metrics.items()
         if isinstance(v, float) and math.isfinite(v)
     )
     title = html.escape(sc.description or sc.name)
+    head = title + (f" — changed from the preset: {html.escape(changed)}" if changed else "")
+    note = (
+        f'<p class="changed">⚠️ <b>Changed from the preset:</b> {html.escape(changed)}</p>\n'
+        if changed
+        else ""
+    )
     return f"""<!doctype html>
 <html lang="en"><head><meta charset="utf-8">
 <meta name="viewport" content="width=device-width, initial-scale=1">
-<title>{title} (gyrodemo)</title>
+<title>{head} (gyrodemo)</title>
 <style>
 body {{ margin: 0; font-family: sans-serif; display: flex; flex-wrap: wrap; height: 100vh; }}
 #player {{ flex: 3 1 640px; border: 0; min-height: 60vh; }}
 #side {{ flex: 1 1 360px; overflow: auto; padding: 12px; box-sizing: border-box; }}
 #side img {{ width: 100%; }}
 td {{ padding: 1px 8px 1px 0; font-size: 13px; }}
+.changed {{ background: #fff3cd; padding: 6px 8px; border-radius: 4px; }}
 </style></head>
 <body>
 <iframe id="player" src="{PLAYER}?playbackPath={RECORDING}" title="the run, in 3-D"></iframe>
 <div id="side">
 <h2>{title}</h2>
-<p>Scenario <code>{html.escape(sc.name)}</code> on <code>{html.escape(sc.robot)}</code>,
+{note}<p>Scenario <code>{html.escape(sc.name)}</code> on <code>{html.escape(sc.robot)}</code>,
 recorded with gyrodemo. Play, pause and scrub with the bar under the 3-D view; drag to turn
 it.</p>
 <img src="{FIGURE}" alt="the run's path and errors over time">
@@ -180,10 +184,11 @@ it.</p>
 """
 
 
-def _readme(sc: gd.Scenario) -> str:
+def _readme(sc: gd.Scenario, changed: str) -> str:
     return (
         f"gyrodemo recording of {sc.name} ({sc.robot}).\n\n"
-        "Host this folder as static files, e.g. `python -m http.server` in it and open\n"
+        + (f"Changed from the preset: {changed}\n\n" if changed else "")
+        + "Host this folder as static files, e.g. `python -m http.server` in it and open\n"
         "http://localhost:8000/ (any static web host works; opening index.html from disk\n"
         "does not, as browsers block its fetch of recording.viser from file:// pages).\n\n"
         "player.html is viser's client build (MIT licence, LICENSE-viser).\n"
