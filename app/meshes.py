@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import math
 from typing import Any
 
 import numpy as np
@@ -129,3 +130,57 @@ def surface_samples(
         R = matrix_from_wxyz(part.wxyz)
         out.append((part.joint_id, np.asarray(points) @ R.T + part.position))
     return out
+
+
+TOOL_MIN_M = 0.03
+"""An end point this far beyond every visual of its link sits at the tip of a tool."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Tool:
+    """What the end point sits at the tip of, beyond its link's visuals (a held pen).
+
+    A robot description draws the links; a frame-only end point past them (the WAM's
+    ``pen``) is held by something the description does not draw: the scene draws it as a
+    thin cylinder from the link's visuals to the end point.
+    """
+
+    joint_id: int
+    """The joint whose frame carries it."""
+    wxyz: np.ndarray
+    """Its orientation in that frame (its z axis along the tool)."""
+    position: np.ndarray
+    """Its middle in that frame [m]."""
+    length_m: float
+
+
+def tool(robot: Any) -> Tool | None:
+    """The tool from ``robot``'s end-point link to its end point; None if the link reaches it.
+
+    Args:
+        robot: A :class:`gyrodemo.Robot` (its model, visual model and end-point frame).
+
+    """
+    frame = robot.model.frames[robot.ee_frame_id]
+    joint_id = int(frame.parentJoint)
+    tip = np.asarray(frame.placement.translation, dtype=float)
+    length = float(np.linalg.norm(tip))
+    if length < TOOL_MIN_M:
+        return None
+    along = tip / length
+    reach = 0.0  # how far along the tool the link's own visuals go
+    for part in visual_parts(robot.visual_model):
+        if part.joint_id == joint_id:
+            local = np.asarray(part.mesh.vertices) @ matrix_from_wxyz(part.wxyz).T + part.position
+            reach = max(reach, float(np.max(local @ along)))
+    start = min(max(reach, 0.0), length)
+    if length - start < TOOL_MIN_M:
+        return None
+    z = np.array([0.0, 0.0, 1.0])
+    axis, c = np.cross(z, along), float(z @ along)
+    if np.linalg.norm(axis) < 1e-9:
+        wxyz = np.array([1.0, 0.0, 0.0, 0.0]) if c > 0 else np.array([0.0, 1.0, 0.0, 0.0])
+    else:  # the shortest turn of z onto the tool's direction
+        half = 0.5 * math.acos(max(-1.0, min(1.0, c)))
+        wxyz = np.concatenate([[math.cos(half)], math.sin(half) * axis / np.linalg.norm(axis)])
+    return Tool(joint_id, wxyz, 0.5 * (start + length) * along, length - start)

@@ -25,7 +25,7 @@ from gyrodemo.rotations import wxyz_from_matrix
 from .catalog import ghost_of
 from .inbound import Gate
 from .kinematics import LinkPoser, follow
-from .meshes import VisualPart, inflated, surface_samples, visual_parts
+from .meshes import Tool, VisualPart, inflated, surface_samples, tool, visual_parts
 from .obstacle_view import ObstacleView
 from .pose_deltas import SentPoses
 from .snapshot import ArmView, Snapshot
@@ -38,7 +38,14 @@ GHOST_INFLATE_M = 0.002
 ghost tints the arm instead of z-fighting it (viser has no depth offset or render order)."""
 GHOST_SAME_M = 1e-3
 """The ghost duplicates the arm when no joint or trail point of the two is farther apart."""
-GOAL_RGB = (240, 160, 0)
+GOAL_RGB = (15, 15, 15)
+"""The goal marker: near black, told apart from the ink (green to red), the path's orange
+and the links under every colour-vision deficiency (CIEDE2000 >= 35; tests/test_writing_view.py)."""
+PATH_RGB = (240, 160, 0)
+"""The desired path (and its field arrows)."""
+TOOL_RGB = (40, 90, 200)
+"""A held tool the robot description does not draw (the WAM's pen)."""
+TOOL_RADIUS_M = 0.006
 WRIST_MAX_M = 0.08
 """The goal ring clears the last link up to this radius (longer last links: their tip)."""
 ARROW_RGB = {  # velocity, APE, damping, gyroscopic
@@ -591,15 +598,16 @@ class Scene:
         )
         joint_ids = LinkPoser(robot).joint_ids
         parts = visual_parts(robot.visual_model)
+        held = tool(robot)
         self._frames = {
-            "arm": self._add_arm("/arm", joint_ids, parts, ghost=False),
-            "ghost": self._add_arm("/ghost", joint_ids, parts, ghost=True),
+            "arm": self._add_arm("/arm", joint_ids, parts, held, ghost=False),
+            "ghost": self._add_arm("/ghost", joint_ids, parts, held, ghost=True),
         }
         self._sent = {key: SentPoses(len(frames)) for key, frames in self._frames.items()}
         self.trail = ChunkedTrail(scene, "/trail/main", (20, 170, 70), 4.0, _deviation_colors)
         self.trail_ghost = ChunkedTrail(scene, "/trail/ghost", GHOST_RGB, 3.0)
         self.path = scene.add_line_segments(
-            "/path", _segments(snap.path), (240, 160, 0), thickness=3.0, thickness_units="screen"
+            "/path", _segments(snap.path), PATH_RGB, thickness=3.0, thickness_units="screen"
         )
         self._path_drawn = snap.path.copy()
         self.goal_shown = goal_matters(snap.scenario)
@@ -615,7 +623,7 @@ class Scene:
         self.field = scene.add_arrows(
             "/arrows/field",
             np.zeros((1, 2, 3)),
-            (240, 160, 0),
+            PATH_RGB,
             shaft_radius=0.002,
             head_radius=0.007,
             head_length=0.014,
@@ -641,7 +649,12 @@ class Scene:
         self.version = snap.version
 
     def _add_arm(
-        self, root: str, joint_ids: list[int], parts: list[VisualPart], ghost: bool
+        self,
+        root: str,
+        joint_ids: list[int],
+        parts: list[VisualPart],
+        held: Tool | None,
+        ghost: bool,
     ) -> list[viser.FrameHandle]:
         scene = self.server.scene
         frames = [scene.add_frame(f"{root}/j{j}", show_axes=False) for j in joint_ids]
@@ -677,6 +690,17 @@ class Scene:
                     wxyz=wxyz,
                     position=position,
                 )
+        if held is not None and not ghost:  # the pen the description does not draw
+            # (not on the ghost: a translucent cylinder there washed out the whole view in
+            # Chromium, seen in screenshots; the ghost's pen tip is its trail)
+            scene.add_cylinder(
+                f"{root}/j{held.joint_id}/tool",
+                radius=TOOL_RADIUS_M,
+                height=held.length_m,
+                color=TOOL_RGB,
+                wxyz=held.wxyz,
+                position=held.position,
+            )
         return frames
 
     def _add_goal(self, snap: Snapshot) -> None:

@@ -77,7 +77,7 @@ ROBOT_SPECS: dict[str, RobotSpec] = {
     "wam7": RobotSpec(
         urdf="wam7.urdf",
         source="assets",
-        ee_frames=("wrist_center", "flange"),
+        ee_frames=("wrist_center", "flange", "pen"),
         q_home=(-3.11, 2.28, -1.44, 2.18, -0.91, 1.27, 2.10),
         default_goal=(-0.5, -0.5, 0.2),
         description="7-DoF Barrett WAM, shoulder base frame, end point at the wrist centre",

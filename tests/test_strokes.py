@@ -98,7 +98,7 @@ def test_the_goal_steps_on_when_reached_or_passed_and_never_back() -> None:
 
 
 def test_the_gyroscopic_force_of_writing_does_no_work_and_the_ape_is_its_potential() -> None:
-    robot = gd.load_robot("wam7")
+    robot = gd.load_robot("wam7", ee_frame="pen")  # write's end point: the pen's tip
     ctrl = gd.Controller(robot, gd.scenario("write"))
     rng = np.random.default_rng(5)
     model, data = robot.model, robot.model.createData()
@@ -130,7 +130,7 @@ def test_the_gyroscopic_force_of_writing_does_no_work_and_the_ape_is_its_potenti
 
 def test_between_waypoints_the_energy_only_falls_and_each_switch_is_booked() -> None:
     res = gd.simulate(gd.scenario("write"))
-    robot = gd.load_robot("wam7")
+    robot = gd.load_robot("wam7", ee_frame=res.scenario.ee_frame)
     ctrl = gd.Controller(robot, res.scenario)
     active = ctrl.path.active_series(res.p)
     switched = np.nonzero(np.diff(active))[0] + 1
@@ -183,7 +183,7 @@ def test_text_is_set_from_the_command_line_and_changes_the_word() -> None:
 
     sc = gd.with_changes(gd.scenario("write"), text=parse_value("text", "gyro"))
     assert sc.value("text") == "gyro"
-    path = gd.Controller(gd.load_robot("wam7"), sc).path
+    path = gd.Controller(gd.load_robot("wam7", ee_frame=sc.ee_frame), sc).path
     assert isinstance(path, StrokesPath)
     inked = sum(1 for _, ink, *_ in path.segments if ink)
     expected = sum(len(_split(s)) for c in "gyro" for s in font.GLYPHS[c].segments if s.ink)

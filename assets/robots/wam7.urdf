@@ -259,4 +259,20 @@
       <inertia ixx="1e-12" ixy="0" ixz="0" iyy="1e-12" iyz="0" izz="1e-12"/>
     </inertial>
   </link>
+  <!-- a pen held in the tool plate, its tip 0.20 m beyond the flange (the writing scenarios:
+       every link stays well behind the page, so the class sees the word) -->
+  <joint name="pen_joint" type="fixed">
+    <parent link="link7"/>
+    <child link="pen"/>
+    <origin xyz="0 0 0.26" rpy="0 0 0"/>
+  </joint>
+  <!-- pen tip frame -->
+  <link name="pen">
+    <!-- frame-only link: placeholder inertial (1e-9 kg), negligible -->
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="1e-09"/>
+      <inertia ixx="1e-12" ixy="0" ixz="0" iyy="1e-12" iyz="0" izz="1e-12"/>
+    </inertial>
+  </link>
 </robot>
