@@ -94,25 +94,11 @@ class _Arm:
 
     def push_trail(self) -> list[float] | None:
         """Add the end effector to the trail if it moved; the row added (None: none)."""
-        ctrl = self.sim.controller
-        last = ctrl.last
-        if last is None and not ctrl.joint_law:
-            return None  # not controlled yet
-        if last is not None and self.sim.scenario.control_rate_hz == 0:
-            x = last.x  # controlled every step: the EEF one step ago, for both arms alike
-        else:
-            # sampled control: the last state is as old as the last control step, and the
-            # display's own evaluations refresh only the arm's, which would offset its trail
-            # from the ghost's; the EEF from the joint angles now is the same for both
-            x = self.sim.robot.ee_placement(self.sim.q).translation.copy()
-        if self._trail_last is not None and (np.linalg.norm(x - self._trail_last) < TRAIL_STEP_M):
+        row = trail_row(self.sim, self._trail_last)
+        if row is None:
             return None
-        dev = math.nan if ctrl.joint_law else probe.path_deviation(ctrl, x)
-        if moves_goal(ctrl.path) and not ctrl.path.inking():
-            dev = PEN_UP  # writing: the pen is off the page, the trail is the ink
-        row = [*x, 0.0 if math.isnan(dev) else dev]
         self.trail.push(row)
-        self._trail_last = x.copy()
+        self._trail_last = np.array(row[:3])
         self.trail_version += 1
         self.trail_count += 1
         return row
@@ -133,6 +119,33 @@ class _Arm:
         self.trail_version += 1
         self.trail_count = 0
         self.trail_epoch += 1
+
+
+def trail_row(sim: gd.Simulator, last: np.ndarray | None) -> list[float] | None:
+    """The trail row of ``sim``'s end effector now, (x, y, z, deviation); None if not due.
+
+    Not due before the law has run, or while the EEF lies within :data:`TRAIL_STEP_M` of
+    ``last`` (the previous row's position). The deviation is the distance from the desired
+    path [m] (0 without one), :data:`PEN_UP` while a writing path's pen is up. The class
+    run's arms and the sandboxes' (:mod:`app.sandbox.worker`) draw their trails from it.
+    """
+    ctrl = sim.controller
+    state = ctrl.last
+    if state is None and not ctrl.joint_law:
+        return None  # not controlled yet
+    if state is not None and sim.scenario.control_rate_hz == 0:
+        x = state.x  # controlled every step: the EEF one step ago, for both arms alike
+    else:
+        # sampled control: the last state is as old as the last control step, and the
+        # display's own evaluations refresh only the arm's, which would offset its trail
+        # from the ghost's; the EEF from the joint angles now is the same for both
+        x = sim.robot.ee_placement(sim.q).translation.copy()
+    if last is not None and np.linalg.norm(x - last) < TRAIL_STEP_M:
+        return None
+    dev = math.nan if ctrl.joint_law else probe.path_deviation(ctrl, x)
+    if moves_goal(ctrl.path) and not ctrl.path.inking():
+        dev = PEN_UP  # writing: the pen is off the page, the trail is the ink
+    return [*(float(c) for c in x), 0.0 if math.isnan(dev) else dev]
 
 
 class Session:
@@ -406,7 +419,7 @@ class Session:
         """
         if self._main.sim.t - self._motion_t0 >= self._scenario.duration_s:
             return True
-        return all(_settled(arm.sim) for arm in (self._main, self._ghost))
+        return all(settled(arm.sim) for arm in (self._main, self._ghost))
 
     # ------------------------------------------------------------------ intent
     def _apply(self, p: Pending) -> None:
@@ -738,7 +751,7 @@ class Session:
             self._snapshot = snap
 
 
-def _settled(sim: gd.Simulator) -> bool:
+def settled(sim: gd.Simulator) -> bool:
     """The arm's EEF is at rest at the goal (not yet controlled: not settled)."""
     last = sim.controller.last
     if last is None:

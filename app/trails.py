@@ -110,7 +110,10 @@ class ChunkedTrail:
         return np.stack([c[:-1], c[1:]], axis=1)
 
     def _add(self, name: str, rows: np.ndarray) -> viser.LineSegmentsHandle:
-        colored = self._colors is not None and len(rows) >= 2
+        # per-vertex colours from the start, even for the empty live chunk: the browser's
+        # line keeps the colour mode it was made with (a uniform one later given per-vertex
+        # colours drew the live chunk pale)
+        colored = self._colors is not None
         return self._scene.add_line_segments(
             name,
             segments(rows[:, :3]),

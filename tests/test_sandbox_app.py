@@ -15,6 +15,7 @@ from gyrodemo.app.sandbox.views import FORK_EVERY_S
 @pytest.fixture(scope="module")
 def app():
     app = serve_classroom()
+    assert wait_for(lambda: app.scene.version >= 0, 60)  # forks wait for the class scene
     yield app
     app.stop()
 

@@ -8,7 +8,8 @@ own sandboxes. Their owners get a :class:`~app.sandbox.protocol.Notice` ("worker
 and the worker is replaced, so they can fork again.
 
 One reader thread waits on every worker's pipe and process sentinel at once; it keeps the
-latest frame of each sandbox and its last :data:`PLOT_ROWS` plot rows (for its charts),
+latest frame of each sandbox, its last :data:`PLOT_ROWS` plot rows (for its charts), the
+trails of its arm and ghost and its desired path (:class:`Trails`, for its owner's scene),
 and hands notices to ``on_notice``.
 """
 
@@ -28,6 +29,7 @@ import numpy as np
 from gyrodemo.sim_state import SimState
 
 from ..ring import Ring
+from ..session import TRAIL_LEN
 from . import protocol, worker
 
 DEFAULT_MAX_SANDBOXES = 40
@@ -43,6 +45,52 @@ PLOT_ROWS = 100
 
 class PoolFull(RuntimeError):
     """Every sandbox place is taken; the message says how many there are."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Trails:
+    """What a sandbox's owner sees drawn of its run besides the arms (copies)."""
+
+    main: np.ndarray
+    """The arm's last :data:`~app.session.TRAIL_LEN` trail rows (n, 4), oldest first."""
+    main_count: int
+    """Rows the arm's trail received since the run (re)started (``ChunkedTrail.draw``)."""
+    ghost: np.ndarray
+    """The same of the ghost (m, 4)."""
+    ghost_count: int
+    epoch: int
+    """Changes whenever the run starts over."""
+    path: np.ndarray
+    """The desired path in the world (k, 3); empty when there is none."""
+
+
+class _Drawn:
+    """The trails and path of one sandbox as the reader receives them."""
+
+    def __init__(self) -> None:
+        self.rings = (Ring(TRAIL_LEN, 4), Ring(TRAIL_LEN, 4))
+        self.counts = [0, 0]
+        self.epoch = 0
+        self.path = np.zeros((0, 3))
+
+    def take(self, frame: protocol.Frame) -> None:
+        if frame.epoch != self.epoch:  # started over: the last run's trails go
+            self.epoch = frame.epoch
+            for ring in self.rings:
+                ring.clear()
+            self.counts = [0, 0]
+        for i, rows in enumerate((frame.trail, frame.ghost_trail)):
+            for row in rows:
+                self.rings[i].push(row)
+            self.counts[i] += len(rows)
+        if frame.path is not None:
+            self.path = frame.path
+
+    def copy(self) -> Trails:
+        main, ghost = self.rings
+        return Trails(
+            main.rows(), self.counts[0], ghost.rows(), self.counts[1], self.epoch, self.path
+        )
 
 
 @dataclasses.dataclass
@@ -78,6 +126,7 @@ class SandboxPool:
         self._rows: dict[int, Ring] = {}
         self._rows_seen: dict[int, int] = {}
         """Plot rows received per sandbox (so a reader knows when there are new ones)."""
+        self._drawn: dict[int, _Drawn] = {}
         self._ids = itertools.count(1)
         self._mutex = threading.Lock()
         self._closed = False
@@ -172,6 +221,12 @@ class SandboxPool:
                 return np.zeros((0, 0)), 0
             return ring.rows(), self._rows_seen[sandbox]
 
+    def trails(self, sandbox: int) -> Trails | None:
+        """A sandbox's trails and desired path as received (None before its first frame)."""
+        with self._mutex:
+            drawn = self._drawn.get(sandbox)
+            return None if drawn is None else drawn.copy()
+
     def worker_pids(self) -> list[int]:
         """The process id of each worker (for the load test, and a test that kills one)."""
         return [w.process.pid for w in self._workers]
@@ -252,9 +307,10 @@ class SandboxPool:
                 self._replace(w)
 
     def _keep(self, frame: protocol.Frame) -> None:
-        """Keep a frame and its plot rows (the mutex held)."""
+        """Keep a frame, its plot rows and its trail points (the mutex held)."""
         sid = frame.sandbox
         self._frames[sid] = frame
+        self._drawn.setdefault(sid, _Drawn()).take(frame)
         if len(frame.rows):
             ring = self._rows.get(sid)
             if ring is None:
@@ -265,8 +321,9 @@ class SandboxPool:
             self._rows_seen[sid] += len(frame.rows)
 
     def _forget(self, sandbox: int) -> None:
-        """Forget a sandbox's frame and plot rows (the mutex held)."""
+        """Forget a sandbox's frame, plot rows and trails (the mutex held)."""
         self._frames.pop(sandbox, None)
+        self._drawn.pop(sandbox, None)
         self._rows.pop(sandbox, None)
         self._rows_seen.pop(sandbox, None)
 

@@ -2,8 +2,8 @@
 
 Commands go to the worker as ``(verb, sandbox id, *arguments)``; every value in them has
 been checked by the server first. Reports come back as :class:`Frame` (a sandbox's latest
-state, :data:`~app.sandbox.worker.PUBLISH_S` apart, with
-the plot rows sampled since the last one) and :class:`Notice` (a sandbox failed or ended).
+state, :data:`~app.sandbox.worker.PUBLISH_S` apart, with the plot rows and trail points
+added since the last one) and :class:`Notice` (a sandbox failed or ended).
 """
 
 from __future__ import annotations
@@ -36,6 +36,8 @@ class Frame:
     """Joint configuration."""
     ee: np.ndarray
     """End-effector position (3,)."""
+    R: np.ndarray
+    """End-effector rotation (3, 3) (the cup's)."""
     ghost_q: np.ndarray | None
     """The sandbox ghost's configuration (None: it has none)."""
     rtf: float
@@ -43,6 +45,17 @@ class Frame:
     paused: bool
     rows: np.ndarray
     """Plot rows (:mod:`app.probe`) sampled since the previous frame, (k, width), k ≥ 0."""
+    trail: np.ndarray
+    """Trail rows (x, y, z, deviation; :func:`app.session.trail_row`) of the arm added
+    since the previous frame, (k, 4), k ≥ 0."""
+    ghost_trail: np.ndarray
+    """The same of the ghost, (k, 4)."""
+    epoch: int
+    """Changes whenever the run starts over (a gain changed, a replay): the trails so far
+    belong to the last run and are dropped."""
+    path: np.ndarray | None
+    """The desired path in the world (n, 3) when it changed since the previous frame (a
+    fork, a goal moved, a start over); None: as before."""
 
 
 @dataclasses.dataclass(frozen=True)

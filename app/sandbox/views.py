@@ -3,13 +3,21 @@
 A viewer's "Try it yourself" forks the class run as it is now (``Session.checkpoint``)
 into a sandbox of the :class:`~app.sandbox.pool.SandboxPool`. Only that viewer sees it:
 
-- its arm and its ghost replace the class ones by name. Client-scoped frames named like the
-  class arm's and ghost's link frames shadow them for that client alone, so the meshes
-  (already in the browser) move with the sandbox and nothing heavy is sent again. The class
-  trails and arrows are shadowed by hidden frames.
+- its scene replaces the class's by name (viser shows a client-scoped node instead of the
+  server's of the same name, to that client alone, and hides what hangs below a hidden one):
+  client-scoped frames named like the class arm's and ghost's link frames, so the meshes
+  (already in the browser) move with the sandbox and nothing heavy is sent again; its own
+  desired path (``/path``: re-anchored where its goal moved), cup (``/cup``), goal gizmo
+  (``/goal``, the class marker's ball and ring riding on it; its own badge) and obstacle;
+  hidden frames over the class's trails, arrows and replay comparison (``/trail``,
+  ``/arrows``, ``/replay``: every chunk below them with them); and its own trails under
+  ``/sandbox/trail``, arm and ghost, coloured as the class's (the arm's by its deviation,
+  the pen-up rows of a word faint), from the trail points its worker sends. Nothing of the
+  class run shows in that browser but the floor; "Back to class" removes it all.
 - its panel (a client-scoped folder) has the gain sliders, each registered with the gate
   for that viewer and checked again against the sandbox's own scenario before it is sent
-  to the worker, and "Back to class", which drops the sandbox and its shadows.
+  to the worker (a change starts the run over, so the trail shows it from the first step),
+  and "Back to class", which drops the sandbox and its shadows.
 - its charts: a client-scoped folder "My run: live plots" nested at the top of the class's
   plot tab (viser lets a client's element nest in a server container), above the class's
   own charts, so the student compares the two; the class status line is hidden for that
@@ -17,8 +25,8 @@ into a sandbox of the :class:`~app.sandbox.pool.SandboxPool`. Only that viewer s
 
 A presenter's "Bring everyone back" drops every sandbox; "Send my setup to everyone"
 re-forks each from the class run as it is then; "Lock class" pauses them and takes their
-shadows away (the students see the class) until unlocked, when they resume
-where they were. A switch of the class to another arm ends every sandbox (the link frames
+shadows away (the students see the class) until unlocked, when they resume where they
+were. A switch of the class to another arm ends every sandbox (the link frames
 it shadows are another arm's), with a notice. Poses go as the class arm's do: at the drawing rate,
 only the links that moved (:mod:`app.pose_deltas`).
 """
@@ -35,14 +43,18 @@ import numpy as np
 import viser
 
 import gyrodemo as gd
+from gyrodemo.rotations import wxyz_from_matrix
 
 from ..inbound import Gate
 from ..kinematics import LinkPoser
+from ..obstacle_view import OBSTACLE_RGB, sphere_of
 from ..panel import scaled, shown_value, slider_range
 from ..plots import Charts
 from ..pose_deltas import SentPoses
-from ..scene import Scene, goal_gizmo, goal_matters
+from ..scene import GHOST_RGB, Scene, _deviation_colors, goal_gizmo, goal_kind, goal_matters
 from ..session import Session
+from ..snapshot import Snapshot
+from ..trails import ChunkedTrail, segments
 from ..viser_compat import remove_once, set_props_for
 from .pool import DEFAULT_MAX_SANDBOXES, PoolFull, SandboxPool
 from .protocol import Notice
@@ -59,8 +71,15 @@ FORK_EVERY_S = 2.0
 """Least time between one viewer's forks: each takes a checkpoint of the class run and a
 worker's set-up, so Try / Back pressed in a loop is refused, to that viewer alone."""
 """How often the sandbox panel's time line is refreshed."""
-HIDDEN_IN_SANDBOX = ("/trail", "/arrows")
-"""Class nodes a sandbox's owner does not see (shadowed by hidden frames)."""
+HIDDEN_IN_SANDBOX = ("/trail", "/arrows", "/replay")
+"""Class nodes a sandbox's owner does not see: hidden frames of the same names hide them
+and everything below (each chunk of the class trails)."""
+OWN_ROOT = "/sandbox"
+"""Where the sandbox's own nodes without a class namesake (its trails) hang."""
+TRAIL_RGB = (20, 170, 70)
+PATH_RGB = (240, 160, 0)
+CUP_RGB = (250, 250, 250)
+"""As the class scene draws them (:mod:`app.scene`)."""
 
 
 @dataclasses.dataclass
@@ -73,6 +92,13 @@ class _Owned:
     controls: list[Any] = dataclasses.field(default_factory=list)
     scenario: gd.Scenario | None = None
     shadows: list[Any] = dataclasses.field(default_factory=list)
+    """The client-scoped nodes that stand in for the class's (children go with them)."""
+    trails: tuple[ChunkedTrail, ChunkedTrail] | None = None
+    """The sandbox's trails, arm and ghost, under :data:`OWN_ROOT`."""
+    path: Any = None
+    path_drawn: np.ndarray | None = None
+    cup: Any = None
+    badge: Any = None
     links: list[Any] = dataclasses.field(default_factory=list)
     ghost_links: list[Any] = dataclasses.field(default_factory=list)
     sent: SentPoses | None = None
@@ -127,6 +153,8 @@ class Sandboxes:
         self._owned: dict[int, _Owned] = {}
         self._lock = threading.RLock()
         self._locked = False
+        self._draws = 0
+        """Calls of :meth:`draw` (trails go every third)."""
         robot = session.latest().robot
         self._robot = robot.name
         """The class's arm: a switch to another ends the sandboxes (see draw)."""
@@ -250,18 +278,25 @@ class Sandboxes:
                         )
             if self._pool is None or self._locked or self._poser is None:
                 return
+            self._draws += 1
             for owned in self._owned.values():
                 if owned.sandbox is None or owned.sent is None:
                     continue
+                if self._draws % 3 == 0:  # 10 Hz, as the class's trails
+                    self._draw_trails(owned, owned.sandbox)
                 frame = self._pool.latest(owned.sandbox)
-                if frame is None or frame.t == owned.shown_t:
+                if frame is None:
                     continue
-                owned.shown_t = frame.t
                 now = time.monotonic()
                 if owned.status is not None and now - owned.status_at >= STATUS_S:
-                    owned.status_at = now
+                    owned.status_at = now  # checked on: the last frame before a pause shows
                     rtf = "–" if math.isnan(frame.rtf) else f"{frame.rtf:.2f}"
-                    owned.status.content = f"t = **{frame.t:.2f} s** · real-time factor {rtf}"
+                    text = f"t = **{frame.t:.2f} s** · real-time factor {rtf}"
+                    if owned.status.content != text:
+                        owned.status.content = text
+                if frame.t == owned.shown_t:
+                    continue
+                owned.shown_t = frame.t
                 arms = [(frame.q, owned.sent, owned.links)]
                 if frame.ghost_q is not None and owned.ghost_sent is not None:
                     arms.append((frame.ghost_q, owned.ghost_sent, owned.ghost_links))
@@ -269,6 +304,24 @@ class Sandboxes:
                     wxyz, position = self._poser.poses(q)
                     for i in sent.due(wxyz, position):
                         links[i].wxyz, links[i].position = wxyz[i], position[i]
+                if owned.cup is not None and owned.cup.visible:
+                    owned.cup.position = frame.ee + frame.R[:, 2] * 0.06
+                    owned.cup.wxyz = wxyz_from_matrix(frame.R)
+
+    def _draw_trails(self, owned: _Owned, sandbox: int) -> None:
+        """Send what is new of the sandbox's trails, and its path if it moved."""
+        assert self._pool is not None
+        drawn = self._pool.trails(sandbox)
+        if drawn is None or owned.trails is None:
+            return
+        main, ghost = owned.trails
+        main.draw(drawn.main, drawn.main_count, drawn.epoch)
+        ghost.draw(drawn.ghost, drawn.ghost_count, drawn.epoch)
+        if owned.path is not None and (
+            owned.path_drawn is None or not np.array_equal(drawn.path, owned.path_drawn)
+        ):
+            owned.path.points = segments(drawn.path)
+            owned.path_drawn = drawn.path
 
     def update_plots(self) -> None:
         """Send each sandbox's new plot rows to its owner's charts (the render thread, 5 Hz)."""
@@ -306,6 +359,11 @@ class Sandboxes:
                     "Class locked", "The presenter has locked the class.", color="yellow"
                 )
                 return
+            if self.scene.version < 0:  # the class scene, whose arm a fork shadows, is not up
+                client.add_notification(
+                    "One moment", "The class scene is still loading: try again.", color="yellow"
+                )
+                return
             wait = owned.forked_at + FORK_EVERY_S - time.monotonic()
             if wait > 0.0:
                 client.add_notification(
@@ -334,7 +392,11 @@ class Sandboxes:
         assert sc is not None
         controls: list[Any] = []
         with owned.folder:
-            controls.append(gui.add_markdown("**Your own run**: these sliders move only it."))
+            controls.append(
+                gui.add_markdown(
+                    "**Your own run**: these sliders move only it; each change starts it over."
+                )
+            )
             owned.status = gui.add_markdown("starting…")
             controls.append(owned.status)
             for field, label, lo, hi, step in SANDBOX_SLIDERS:
@@ -389,10 +451,37 @@ class Sandboxes:
         self._unshadow(owned)
 
     def _shadow(self, owned: _Owned) -> None:
+        """Draw the sandbox for its owner in place of the class run (see the module doc)."""
         scene, cid = owned.client.scene, owned.client.client_id
+        snap = self.session.latest()
+        sc = owned.scenario
+        assert sc is not None and owned.sandbox is not None and self._pool is not None
         owned.shadows = [
             scene.add_frame(name, show_axes=False, visible=False) for name in HIDDEN_IN_SANDBOX
         ]
+        owned.shadows.append(scene.add_frame(OWN_ROOT, show_axes=False))
+        owned.trails = (
+            ChunkedTrail(scene, f"{OWN_ROOT}/trail/main", TRAIL_RGB, 4.0, _deviation_colors),
+            ChunkedTrail(scene, f"{OWN_ROOT}/trail/ghost", GHOST_RGB, 3.0),
+        )
+        drawn = self._pool.trails(owned.sandbox)
+        path = snap.path if drawn is None else drawn.path  # at the fork: the class's
+        owned.path = scene.add_line_segments(
+            "/path",
+            segments(path),
+            PATH_RGB,
+            thickness=3.0,
+            thickness_units="screen",
+            visible=goal_matters(sc),
+        )
+        owned.path_drawn = path
+        at = dataclasses.replace(snap, scenario=sc)
+        owned.cup = scene.add_cylinder(
+            "/cup", radius=0.035, height=0.08, color=CUP_RGB, visible=goal_kind(at) == "axis"
+        )
+        owned.shadows += [owned.path, owned.cup, self._obstacle(owned, at)]
+        if drawn is not None:
+            self._draw_trails(owned, owned.sandbox)
         names = self.scene.link_frame_names("arm")
         ghost_names = self.scene.link_frame_names("ghost")
         owned.links = [scene.add_frame(name, show_axes=False) for name in names]
@@ -402,14 +491,45 @@ class Sandboxes:
         owned.shown_t = math.nan
         if self.class_status is not None:
             set_props_for(self.server, cid, self.class_status, visible=False)
-        snap = self.session.latest()
-        if goal_matters(snap.scenario):
-            # its own goal gizmo: shadows the class's "/goal" marker, drives only this run
+        if goal_matters(sc):
+            # its own goal gizmo: shadows the class's "/goal" marker, drives only this run;
+            # the marker's ball and ring ride on it, its badge speaks of this goal
             if owned.goal is None:
                 owned.goal = (snap.goal.copy(), snap.goal_rotation.copy())
-            at = dataclasses.replace(snap, goal=owned.goal[0], goal_rotation=owned.goal[1])
+            at = dataclasses.replace(at, goal=owned.goal[0], goal_rotation=owned.goal[1])
             owned.shadows.append(goal_gizmo(owned.client, at, self._goal_mover(owned)))
             self.gate.gizmo("/goal", snap.reach.bound(), owner=cid)
+            owned.badge = scene.add_label(
+                "/goal/badge",
+                self._badge_text(owned.goal[0]),
+                position=(0.0, 0.0, self.scene.ring_radius),
+                anchor="bottom-center",
+                font_screen_scale=0.9,
+                depth_test=False,
+            )
+        else:  # no goal in this run: none of the class's either
+            owned.shadows.append(scene.add_frame("/goal", show_axes=False, visible=False))
+
+    def _badge_text(self, goal: np.ndarray) -> str:
+        """The goal badge's words for the sandbox's goal (as the class's: app.scene)."""
+        reach = self.session.latest().reach
+        far = np.linalg.norm(goal - reach.centre) > 0.98 * reach.outer
+        return "goal: out of reach" if far else "goal"
+
+    def _obstacle(self, owned: _Owned, at: Snapshot) -> Any:
+        """The sandbox's obstacle over the class's "/obstacle" (a hidden frame: none)."""
+        scene, found = owned.client.scene, sphere_of(at)
+        if found is None:
+            return scene.add_frame("/obstacle", show_axes=False, visible=False)
+        center, radius = found
+        return scene.add_icosphere(
+            "/obstacle",
+            radius=radius,
+            color=OBSTACLE_RGB,
+            opacity=0.55,
+            scale=(1.0, 1.0, 0.05) if at.robot.planar else 1.0,
+            position=center,
+        )
 
     def _goal_mover(self, owned: _Owned) -> Any:
         def move(goal: np.ndarray, rotation: np.ndarray) -> None:
@@ -418,6 +538,10 @@ class Sandboxes:
                 if sc is None or sid is None or self._pool is None:
                     return
                 owned.goal = (goal.copy(), rotation.copy())
+                if owned.badge is not None:
+                    text = self._badge_text(goal)
+                    if owned.badge.text != text:
+                        owned.badge.text = text
                 frame = gd.orientation_mode(sc.orientation).from_frame(rotation)
                 planar = self.session.latest().robot.planar
                 position = goal[:2] if planar else goal
@@ -428,12 +552,16 @@ class Sandboxes:
     def _unshadow(self, owned: _Owned) -> None:
         if owned.links and self.class_status is not None:
             set_props_for(self.server, owned.client.client_id, self.class_status, visible=True)
+        anchors = {link.name.rsplit("/", 1)[0] for link in owned.links + owned.ghost_links}
         for node in owned.shadows + owned.links + owned.ghost_links:
-            node.remove()
+            node.remove()  # and what hangs below it in the client's scope (trails, badge)
+        for name in anchors - {""}:  # the frames viser made above the link frames ("/arm")
+            owned.client.scene.remove_by_name(name)
         if owned.shadows:
             self.gate.unregister_gizmo("/goal", owner=owned.client.client_id)
         owned.shadows, owned.links, owned.ghost_links = [], [], []
         owned.sent = owned.ghost_sent = None
+        owned.trails = owned.path = owned.path_drawn = owned.cup = owned.badge = None
 
     def _clear_controls(self, owned: _Owned) -> None:
         for handle in owned.controls:

@@ -7,7 +7,14 @@ running sandbox by the wall time since its last tick (at most :data:`MAX_CATCH_U
 once, so a stalled worker slows its sandboxes rather than freezing them), and sends each
 sandbox's :class:`~app.sandbox.protocol.Frame` every :data:`PUBLISH_S`, with a plot row
 (:func:`app.probe.plot_row`: errors, energies, powers, torques of arm and ghost) every
-:data:`PLOT_ROW_S` of simulated time for the sandbox's own charts.
+:data:`PLOT_ROW_S` of simulated time for the sandbox's own charts, and the trail points of
+arm and ghost added since the last frame (as the class run's: one every
+:data:`~app.session.TRAIL_DT_S` once the hand moved, :func:`app.session.trail_row`).
+
+A sandbox runs as the class run does: a change of its gains starts it over from the
+scenario's start (so its trail shows those gains from the first step, next to its ghost's),
+a moved goal retargets it on the way, and once both arms have settled (or the scenario's
+duration passed) for :data:`~app.session.REPLAY_AFTER_S` it starts over again.
 """
 
 from __future__ import annotations
@@ -25,6 +32,7 @@ from gyrodemo.sim_state import SimState
 
 from .. import probe
 from ..catalog import ghost_changes
+from ..session import REPLAY_AFTER_S, TRAIL_DT_S, settled, trail_row
 from . import protocol
 
 TICK_S = 1.0 / 100.0
@@ -49,6 +57,40 @@ class _Sandbox:
     rtf: float = math.nan
     next_row_t: float = -math.inf
     """Simulated time of the next plot row."""
+    trail_last: list[np.ndarray | None] = dataclasses.field(default_factory=lambda: [None, None])
+    """Where the last trail point of the arm and of the ghost lies (None: none yet)."""
+    trail_new: tuple[list[list[float]], list[list[float]]] = dataclasses.field(
+        default_factory=lambda: ([], [])
+    )
+    """Trail rows of the arm and the ghost not yet sent."""
+    epoch: int = 0
+    """Counts the starts over (see :attr:`protocol.Frame.epoch`)."""
+    path: np.ndarray | None = None
+    """The desired path, when it changed and was not sent yet."""
+    motion_t0: float = 0.0
+    """Simulated time the current motion began (the start, a fork, a goal moved)."""
+    settled_s: float = 0.0
+    """Wall seconds the motion has been over (see :func:`_motion_over`)."""
+
+    def arms(self) -> list[gd.Simulator]:
+        """The arm, and its ghost if it has one."""
+        return [self.sim] if self.ghost is None else [self.sim, self.ghost]
+
+    def new_path(self) -> None:
+        """The desired path changed (fork, goal, start over): send it with the next frame."""
+        self.path = probe.path_points(self.sim.controller)
+
+    def start_over(self) -> None:
+        """Both arms back to the scenario's start at rest, their trails cleared."""
+        for sim in self.arms():
+            sim.reset()
+        self.trail_last = [None, None]
+        self.trail_new = ([], [])
+        self.epoch += 1
+        self.next_row_t = -math.inf
+        self.motion_t0 = self.sim.t
+        self.settled_s = 0.0
+        self.new_path()
 
 
 def run(conn: Connection) -> None:
@@ -79,9 +121,9 @@ def run(conn: Connection) -> None:
 
 
 def _frame(sid: int, box: _Sandbox) -> protocol.Frame:
-    """The sandbox's frame: its state, and a plot row if one is due."""
+    """The sandbox's frame: its state, a plot row if one is due, the new trail points."""
     sim = box.sim
-    ee = sim.controller.robot.ee_placement(sim.q).translation
+    T_world_ee = sim.controller.robot.ee_placement(sim.q)
     ghost_q = None if box.ghost is None else box.ghost.q.copy()
     width = probe.row_width(sim.scenario.law, sim.controller.robot.nv)
     rows = np.zeros((0, width))
@@ -89,7 +131,39 @@ def _frame(sid: int, box: _Sandbox) -> protocol.Frame:
     if sim.t >= box.next_row_t and controlled:
         box.next_row_t = sim.t + PLOT_ROW_S
         rows = np.asarray([probe.plot_row(sim, box.ghost)])
-    return protocol.Frame(sid, sim.t, sim.q.copy(), ee, ghost_q, box.rtf, box.paused, rows)
+    trail, ghost_trail = (np.asarray(new, dtype=float).reshape(-1, 4) for new in box.trail_new)
+    box.trail_new = ([], [])
+    path, box.path = box.path, None
+    return protocol.Frame(
+        sid,
+        sim.t,
+        sim.q.copy(),
+        T_world_ee.translation.copy(),
+        T_world_ee.rotation.copy(),
+        ghost_q,
+        box.rtf,
+        box.paused,
+        rows,
+        trail,
+        ghost_trail,
+        box.epoch,
+        path,
+    )
+
+
+def _motion_over(box: _Sandbox) -> bool:
+    """Both arms settled at the goal, or the scenario's duration passed since the motion began."""
+    if box.sim.t - box.motion_t0 >= box.sim.scenario.duration_s:
+        return True
+    return all(settled(sim) for sim in box.arms())
+
+
+def _push_trails(box: _Sandbox) -> None:
+    for i, sim in enumerate(box.arms()):
+        row = trail_row(sim, box.trail_last[i])
+        if row is not None:
+            box.trail_new[i].append(row)
+            box.trail_last[i] = np.array(row[:3])
 
 
 def _advance(
@@ -99,10 +173,16 @@ def _advance(
     box.owed_s += due
     steps = int(box.owed_s / sim.dt)
     box.owed_s -= steps * sim.dt
+    every = max(1, round(TRAIL_DT_S / sim.dt))
     try:
-        sim.advance(steps)
-        if box.ghost is not None:
-            box.ghost.advance(steps)
+        done = 0
+        while done < steps:  # in batches up to each trail point, as the class run
+            chunk = min(steps - done, every - sim.step_count % every)
+            for arm in box.arms():
+                arm.advance(chunk)
+            done += chunk
+            if sim.step_count % every == 0:
+                _push_trails(box)
     except gd.SimulationDiverged as err:
         del boxes[sid]
         conn.send(protocol.Notice(sid, "diverged", str(err)))
@@ -112,6 +192,9 @@ def _advance(
     if box.window[1] >= RTF_WINDOW_S:
         box.rtf = box.window[0] / box.window[1]
         box.window[:] = [0.0, 0.0]
+    box.settled_s = box.settled_s + wall if _motion_over(box) else 0.0
+    if box.settled_s >= REPLAY_AFTER_S:
+        box.start_over()  # the loop, as the class run's
 
 
 def _apply(
@@ -124,9 +207,11 @@ def _apply(
     try:
         if verb == protocol.FORK:
             state, ghost = command[2], command[3]
-            boxes[sid] = _Sandbox(
+            forked = boxes[sid] = _Sandbox(
                 _fork(robots, state), None if ghost is None else _fork(robots, ghost)
             )
+            forked.motion_t0 = forked.sim.t
+            forked.new_path()
             return
         box = boxes.get(sid)
         if box is None:
@@ -135,11 +220,13 @@ def _apply(
             box.sim.apply_changes(**command[2])
             if box.ghost is not None:
                 box.ghost.apply_changes(**ghost_changes(command[2]))  # its k^g stay zero
+            box.start_over()  # the new gains from the first step: the trail shows them
         elif verb == protocol.GOAL:
             position, rotation, axis, theta = command[2:6]
-            for sim in (box.sim, box.ghost):
-                if sim is not None:
-                    sim.controller.set_goal(position, rotation, axis, theta=theta)
+            for sim in box.arms():
+                sim.controller.set_goal(position, rotation, axis, theta=theta)
+            box.motion_t0, box.settled_s = box.sim.t, 0.0  # retargeted on the way
+            box.new_path()
         elif verb in (protocol.PAUSE, protocol.RESUME):
             box.paused = verb == protocol.PAUSE
             box.window[:] = [0.0, 0.0]
