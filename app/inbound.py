@@ -109,6 +109,30 @@ def finite_vector(value: object, n: int, bound: float) -> tuple[float, ...]:
     return out
 
 
+def number_check(lo: float, hi: float) -> Callable[[Any], float]:
+    """The check of a slider or number box: a finite number in [lo, hi]."""
+
+    def check(value: Any) -> float:
+        number = finite_number(value)
+        if not lo <= number <= hi:
+            raise Refusal(f"{quote(value)} is outside {lo:g} to {hi:g}")
+        return number
+
+    return check
+
+
+def press(value: Any) -> bool:
+    """The check of a button: a press is ``True``.
+
+    Raises:
+        Refusal: Anything else.
+
+    """
+    if value is not True:
+        raise Refusal(f"{quote(value)} is not a press")
+    return True
+
+
 @dataclasses.dataclass(frozen=True)
 class Control:
     """A registered GUI input: its label and the check of a new value."""
@@ -244,14 +268,7 @@ class Gate:
         self, handle: Any, label: str, lo: float, hi: float, owner: int | None = None
     ) -> None:
         """A slider or number box: finite values in [lo, hi]."""
-
-        def check(value: Any) -> float:
-            number = finite_number(value)
-            if not lo <= number <= hi:
-                raise Refusal(f"{quote(value)} is outside {lo:g} to {hi:g}")
-            return number
-
-        self.register(handle, label, check, owner)
+        self.register(handle, label, number_check(lo, hi), owner)
 
     def choice(self, handle: Any, label: str, owner: int | None = None) -> None:
         """A dropdown: one of the options it shows now (compared, never loaded)."""
@@ -289,13 +306,7 @@ class Gate:
 
     def button(self, handle: Any, label: str, owner: int | None = None) -> None:
         """A button: a press is ``True``."""
-
-        def check(value: Any) -> bool:
-            if value is not True:
-                raise Refusal(f"{quote(value)} is not a press")
-            return True
-
-        self.register(handle, label, check, owner, button=True)
+        self.register(handle, label, press, owner, button=True)
 
     def gizmo(self, name: str, bound_m: float, owner: int | None = None) -> None:
         """Transform controls ``name``: finite poses with every coordinate within ±bound.

@@ -12,15 +12,19 @@ import time
 
 import numpy as np
 import pytest
-from test_classroom import connect, serve_classroom
+from test_classroom import connect, notices, present, serve_classroom
 from test_sandbox_app import fork
 from tools.scene_tree import Following, SceneTree
 from tools.waits import wait_for
 
 import gyrodemo as gd
+from gyrodemo.app.sandbox.views import SANDBOX_SLIDERS
 
 NEUTRAL = {"/ground"}
 """Nodes no run owns: the floor."""
+SLIDERS = [label for _, label, *_ in SANDBOX_SLIDERS]
+LOCKED = "The presenter locked the class"
+"""What every student is told, and what a locked student's panel says."""
 
 
 @pytest.fixture(scope="module")
@@ -162,3 +166,102 @@ def test_my_k_pg_shows_in_my_trail_within_a_second(app):
         assert near(pts, old).max() > 0.02  # ...visibly not the class gain's
     finally:
         mine.close()
+
+
+# ---------------------------------------------------------------------- the lock
+def gui_props(c, uuid: str) -> dict:
+    """The props a client holds for the GUI element ``uuid`` (creation, then updates)."""
+    props: dict = {}
+    for m in c.messages():
+        if m.get("uuid") != uuid:
+            continue
+        if m["type"] == "GuiUpdateMessage":
+            props.update(m["updates"])
+        elif m["type"].startswith("Gui") and "props" in m:
+            props = dict(m["props"])
+    return props
+
+
+def texts_in(c, folder_label: str) -> list[str]:
+    """The markdown a client shows in the folder ``folder_label`` now."""
+    folder = c.uuid_of(folder_label)
+    shown: dict[str, str] = {}
+    for m in c.messages():
+        if m["type"] == "GuiMarkdownMessage" and m.get("container_uuid") == folder:
+            shown[m["uuid"]] = m["props"]["_markdown"]
+        elif m["type"] == "GuiUpdateMessage" and m["uuid"] in shown:
+            shown[m["uuid"]] = m["updates"].get("_markdown", shown[m["uuid"]])
+        elif m["type"] == "GuiRemoveMessage":
+            shown.pop(m.get("uuid"), None)
+    return list(shown.values())
+
+
+def titles(c) -> list[str]:
+    return [m["props"]["title"] for m in c.messages() if m["type"] == "NotificationShowMessage"]
+
+
+def test_a_locked_student_is_told_their_controls_are_off_and_a_slider_is_refused(app):
+    sandboxes = app.classroom.sandboxes
+    presenter, student, other = present(app), connect(app), connect(app)
+    try:
+        sid = fork(app, student)
+        owned = sandboxes._owned[student.client_id]
+        controls = {label: student.uuid_of(label) for label in [*SLIDERS, "Back to class"]}
+        assert all(controls.values())
+        assert not any(gui_props(student, u).get("disabled") for u in controls.values())
+        k_pg = owned.scenario.k_pg
+        lock = presenter.uuid_of("Lock class")
+        presenter.set_gui(lock, True)
+
+        # every student is told; the one with a sandbox, and the one without
+        for c in (student, other):
+            assert wait_for(lambda c=c: any(LOCKED in n for n in notices(c)), 10)
+        assert not any(LOCKED in n for n in notices(presenter))
+        # the sandbox's controls are disabled, and the panel says why
+        assert wait_for(
+            lambda: all(gui_props(student, u).get("disabled") for u in controls.values())
+        )
+        texts = texts_in(student, "My own experiment")
+        assert any(LOCKED in t for t in texts), texts
+        assert not any("these sliders move only it" in t for t in texts), texts
+        try_button = other.uuid_of("Try it yourself")
+        assert wait_for(lambda: gui_props(other, try_button).get("disabled") is True)
+        assert any(LOCKED in t for t in texts_in(other, "My own experiment"))
+        assert wait_for(lambda: sandboxes.pool.latest(sid).paused)
+
+        # a slider moved anyway (a browser would not let it) is refused, to that student alone
+        epoch, t = sandboxes.pool.latest(sid).epoch, sandboxes.pool.latest(sid).t
+        before = {c: len(notices(c)) for c in (presenter, student, other)}
+        student.set_gui(controls["My k_p^g gyro pos"], 0.0)
+        refusal = "My k_p^g gyro pos: the presenter locked the class"
+        assert wait_for(lambda: any(refusal in n for n in notices(student)[before[student] :]))
+        assert "Not applied" in titles(student)
+        time.sleep(0.5)
+        assert owned.scenario.k_pg == k_pg
+        frame = sandboxes.pool.latest(sid)
+        assert (frame.epoch, frame.t) == (epoch, t)  # neither started over nor moved on
+        for c in (presenter, other):
+            assert not any(refusal in n for n in notices(c)[before[c] :])
+
+        # unlocked: the controls are back, the panel too, the sandbox goes on where it was
+        presenter.set_gui(lock, False)
+        assert wait_for(
+            lambda: not any(gui_props(student, u).get("disabled") for u in controls.values())
+        )
+        assert wait_for(
+            lambda: any(
+                "these sliders move only it" in t for t in texts_in(student, "My own experiment")
+            )
+        )
+        assert not any(LOCKED in t for t in texts_in(student, "My own experiment"))
+        assert wait_for(lambda: gui_props(other, try_button).get("disabled") is False)
+        assert "Class unlocked" in titles(student)
+        assert wait_for(lambda: sandboxes.pool.latest(sid).t > t + 0.2)
+        assert sandboxes.pool.latest(sid).epoch == epoch  # resumed, not started over
+        student.set_gui(controls["My k_p^g gyro pos"], 0.0)  # and a slider works again
+        assert wait_for(lambda: owned.scenario.k_pg == 0.0)
+    finally:
+        if app.classroom.shared.locked:
+            app.classroom.shared.locked = False
+        for c in (presenter, student, other):
+            c.close()

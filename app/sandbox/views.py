@@ -26,7 +26,9 @@ into a sandbox of the :class:`~app.sandbox.pool.SandboxPool`. Only that viewer s
 A presenter's "Bring everyone back" drops every sandbox; "Send my setup to everyone"
 re-forks each from the class run as it is then; "Lock class" pauses them and takes their
 shadows away (the students see the class) until unlocked, when they resume where they
-were. A switch of the class to another arm ends every sandbox (the link frames
+were. Every student is told of the lock and its end; while locked their panel says so, its
+controls are disabled, and the gate refuses a value sent anyway, naming the control, to
+that student alone. A switch of the class to another arm ends every sandbox (the link frames
 it shadows are another arm's), with a notice. Poses go as the class arm's do: at the drawing rate,
 only the links that moved (:mod:`app.pose_deltas`).
 """
@@ -45,7 +47,7 @@ import viser
 import gyrodemo as gd
 from gyrodemo.rotations import wxyz_from_matrix
 
-from ..inbound import Gate
+from ..inbound import Gate, Refusal, number_check, press
 from ..kinematics import LinkPoser
 from ..obstacle_view import OBSTACLE_RGB, sphere_of
 from ..panel import scaled, shown_value, slider_range
@@ -80,6 +82,18 @@ TRAIL_RGB = (20, 170, 70)
 PATH_RGB = (240, 160, 0)
 CUP_RGB = (250, 250, 250)
 """As the class scene draws them (:mod:`app.scene`)."""
+LOCKED = "The presenter locked the class"
+LOCKED_REFUSAL = "the presenter locked the class; it works again once they unlock it"
+"""Why the gate refuses a locked student's sandbox control (after its label)."""
+NOTE = {
+    (False, False): "Fork the class run and change it: only you see it.",
+    (False, True): f"**{LOCKED}.** Everyone watches the class run; *Try it yourself* comes"
+    " back when it is unlocked.",
+    (True, False): "**Your own run**: these sliders move only it; each change starts it over.",
+    (True, True): f"**{LOCKED}.** You see the class run; yours is paused where it was and its"
+    " controls are off until it is unlocked.",
+}
+"""The panel's first line by (has a sandbox, locked)."""
 
 
 @dataclasses.dataclass
@@ -90,6 +104,10 @@ class _Owned:
     client: viser.ClientHandle
     folder: Any
     controls: list[Any] = dataclasses.field(default_factory=list)
+    inputs: list[Any] = dataclasses.field(default_factory=list)
+    """The panel's sliders and buttons (disabled while the class is locked)."""
+    note: Any = None
+    """The panel's first line (it says when the class is locked)."""
     scenario: gd.Scenario | None = None
     shadows: list[Any] = dataclasses.field(default_factory=list)
     """The client-scoped nodes that stand in for the class's (children go with them)."""
@@ -220,20 +238,38 @@ class Sandboxes:
                 )
 
     def set_locked(self, locked: bool) -> None:
-        """Lock: pause every sandbox and show the class; unlock: resume where they were."""
+        """Lock: pause every sandbox and show the class; unlock: resume where they were.
+
+        Every student is told; their panel says so and its controls are disabled while
+        locked (the gate refuses what is sent anyway: see :meth:`_unless_locked`).
+        """
         with self._lock:
             if locked == self._locked:
                 return
             self._locked = locked
             for owned in self._owned.values():
-                if owned.sandbox is None or self._pool is None:
-                    continue
+                pool, sid = self._pool, owned.sandbox
+                running = pool is not None and sid is not None
+                if pool is not None and sid is not None:
+                    if locked:
+                        pool.pause(sid)
+                        self._unshadow(owned)
+                    else:
+                        self._shadow(owned)
+                        pool.resume(sid)
+                self._show_lock(owned)
                 if locked:
-                    self._pool.pause(owned.sandbox)
-                    self._unshadow(owned)
+                    body = f"{LOCKED}: everyone watches the class run."
+                    if running:
+                        body += " Your own run is paused where it was."
+                    owned.client.add_notification("Class locked", body, color="yellow")
                 else:
-                    self._shadow(owned)
-                    self._pool.resume(owned.sandbox)
+                    body = (
+                        "Your own run goes on where it was."
+                        if running
+                        else "You may try it yourself again."
+                    )
+                    owned.client.add_notification("Class unlocked", body, color="blue")
 
     def counts(self) -> tuple[int, float]:
         """(sandboxes running, their lowest real-time factor; NaN if none has one)."""
@@ -341,11 +377,43 @@ class Sandboxes:
         self._clear_controls(owned)
         gui, cid = owned.client.gui, owned.client.client_id
         with owned.folder:
-            note = gui.add_markdown("Fork the class run and change it: only you see it.")
+            owned.note = gui.add_markdown(NOTE[(False, self._locked)])
             button = gui.add_button("Try it yourself")
-        self.gate.button(button, "Try it yourself", owner=cid)
+        self._register(button, "Try it yourself", press, cid, button=True)
         button.on_click(lambda event: self._fork(owned, event))
-        owned.controls = [note, button]
+        owned.controls = [owned.note, button]
+        owned.inputs = [button]
+        self._show_lock(owned)
+
+    def _show_lock(self, owned: _Owned) -> None:
+        """The panel's first line and its controls as the lock has them."""
+        if owned.note is not None:
+            text = NOTE[(owned.sandbox is not None, self._locked)]
+            if owned.note.content != text:
+                owned.note.content = text
+        for handle in owned.inputs:
+            if handle.disabled != self._locked:
+                handle.disabled = self._locked
+
+    def _register(
+        self, handle: Any, label: str, check: Any, owner: int, button: bool = False
+    ) -> None:
+        """Register a sandbox control with the gate, refused while the class is locked."""
+        self.gate.register(handle, label, self._unless_locked(check), owner, button=button)
+
+    def _unless_locked(self, check: Any) -> Any:
+        """``check``, but refusing every value while the class is locked.
+
+        The gate tells the sender alone, naming the control ("My K_p stiffness: the
+        presenter locked the class; ...").
+        """
+
+        def guarded(value: Any) -> Any:
+            if self._locked:
+                raise Refusal(LOCKED_REFUSAL)
+            return check(value)
+
+        return guarded
 
     def _fork(self, owned: _Owned, event: viser.GuiEvent) -> None:
         if event.client is None or event.client.client_id != owned.client.client_id:
@@ -391,26 +459,26 @@ class Sandboxes:
         sc = owned.scenario
         assert sc is not None
         controls: list[Any] = []
+        inputs: list[Any] = []
         with owned.folder:
-            controls.append(
-                gui.add_markdown(
-                    "**Your own run**: these sliders move only it; each change starts it over."
-                )
-            )
+            owned.note = gui.add_markdown(NOTE[(True, self._locked)])
+            controls.append(owned.note)
             owned.status = gui.add_markdown("starting…")
             controls.append(owned.status)
             for field, label, lo, hi, step in SANDBOX_SLIDERS:
                 value = shown_value(sc.value(field))
                 low, high = slider_range(field, lo, hi, value)
                 slider = gui.add_slider(label, min=low, max=high, step=step, initial_value=value)
-                self.gate.number(slider, label, *gd.PARAM_RANGES[field], owner=cid)
+                self._register(slider, label, number_check(*gd.PARAM_RANGES[field]), cid)
                 slider.on_update(self._changer(owned, field, slider))
-                controls.append(slider)
+                inputs.append(slider)
             back = gui.add_button("Back to class")
-            self.gate.button(back, "Back to class", owner=cid)
+            self._register(back, "Back to class", press, cid, button=True)
             back.on_click(lambda event: self._back(owned, event))
-            controls.append(back)
-        owned.controls = controls
+            inputs.append(back)
+        owned.controls = controls + inputs
+        owned.inputs = inputs
+        self._show_lock(owned)
         if self.plots_tab is not None:
             nv = self.session.latest().robot.nv
             with self.plots_tab, gui.add_folder("My run: live plots", order=-1.0) as folder:
@@ -424,6 +492,8 @@ class Sandboxes:
                 return
             with self._lock:
                 if owned.sandbox is None or owned.scenario is None or self._pool is None:
+                    return
+                if self._locked:  # passed the gate just before the lock
                     return
                 changes = {field: scaled(owned.scenario.value(field), slider.value)}
                 try:
@@ -439,6 +509,8 @@ class Sandboxes:
         if event.client is None or event.client.client_id != owned.client.client_id:
             return
         with self._lock:
+            if self._locked:
+                return
             self._end(owned)
             self._offer_button(owned)
 
@@ -567,7 +639,7 @@ class Sandboxes:
         for handle in owned.controls:
             self.gate.unregister(handle)
             handle.remove()
-        owned.controls = []
+        owned.controls, owned.inputs, owned.note = [], [], None
         if owned.plots is not None:
             remove_once(owned.plots)
         owned.plots = owned.charts = None
