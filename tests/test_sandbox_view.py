@@ -18,6 +18,7 @@ from tools.scene_tree import Following, SceneTree
 from tools.waits import wait_for
 
 import gyrodemo as gd
+from gyrodemo.app.probe import COL
 from gyrodemo.app.sandbox.views import SANDBOX_SLIDERS
 
 NEUTRAL = {"/ground"}
@@ -164,6 +165,10 @@ def test_my_k_pg_shows_in_my_trail_within_a_second(app):
         pts = theirs(mine)
         assert near(pts, new).max() < 0.002  # the new gain's run...
         assert near(pts, old).max() > 0.02  # ...visibly not the class gain's
+        # its charts began again with it: their time runs from the new start, forward
+        rows, _ = sandboxes.pool.plot_rows(sid)
+        t = rows[:, COL["t"]]
+        assert t[0] < 0.2 and np.all(np.diff(t) > 0), t
     finally:
         mine.close()
 

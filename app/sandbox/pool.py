@@ -310,7 +310,10 @@ class SandboxPool:
         """Keep a frame, its plot rows and its trail points (the mutex held)."""
         sid = frame.sandbox
         self._frames[sid] = frame
-        self._drawn.setdefault(sid, _Drawn()).take(frame)
+        drawn = self._drawn.setdefault(sid, _Drawn())
+        if frame.epoch != drawn.epoch and sid in self._rows:
+            self._rows[sid].clear()  # started over: its charts begin again, as its trails
+        drawn.take(frame)
         if len(frame.rows):
             ring = self._rows.get(sid)
             if ring is None:
