@@ -114,3 +114,24 @@ def test_a_forked_ghost_continues_the_class_ghost_and_keeps_its_gains(pool: Sand
     ghost.advance(round((first.t - run.t) / run.dt))
     assert first.ghost_q is not None
     assert np.allclose(first.ghost_q, ghost.q, rtol=0, atol=1e-9)
+
+
+def test_a_writing_sandbox_sends_its_ink_and_marks_the_pen_up_rows(pool: SandboxPool) -> None:
+    """Its trail, as the class's: on the strokes, the pen-up rows marked (drawn faint)."""
+    from gyrodemo.app.session import PEN_UP
+
+    sc = gd.scenario("write")
+    sim = gd.Simulator(gd.load_robot(sc.robot, ee_frame=sc.ee_frame or None), sc)
+    sid = pool.fork(sim.state())
+
+    def some_of_both() -> bool:
+        drawn = pool.trails(sid)
+        dev = np.zeros(0) if drawn is None else drawn.main[:, 3]
+        return bool((dev == PEN_UP).any() and (dev >= 0.0).sum() > 20)
+
+    assert wait_for(some_of_both, timeout=60)
+    drawn = pool.trails(sid)
+    assert drawn is not None and drawn.main_count >= len(drawn.main) > 0
+    assert len(drawn.path) > 10  # the strokes it writes, for its owner's /path
+    ink = drawn.main[drawn.main[:, 3] >= 0.0]
+    assert ink[:, 3].max() < 0.03  # the ink lies on the strokes
