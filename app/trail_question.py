@@ -18,6 +18,7 @@ is no question (:class:`NoTrailQuestion` says why).
 from __future__ import annotations
 
 import dataclasses
+import functools
 import itertools
 import math
 import random
@@ -119,11 +120,14 @@ class Camera:
             )
 
 
+@functools.lru_cache(maxsize=8)
 def class_camera(sc: gd.Scenario, canvas_px: tuple[int, int] = CANVAS_PX) -> Camera:
     """The camera the app frames for ``sc``'s start on a canvas of ``canvas_px`` (w, h).
 
     The framing :func:`app.scene.camera_view` gives a client whose canvas has that size,
     at viser's default field of view, with the run at its start (the question resets it).
+    Kept for the next question over the same setup (a session and the view's search cost
+    about 0.5 CPU-s; the worker that asks lives on).
     """
     snap = Session(sc).run_headless(0.0)
     width, height = canvas_px
