@@ -241,7 +241,7 @@ def one_round(
         row = presenter.get_by_text("Passcode", exact=True).first.locator(
             "xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]"
         )
-        row.locator("input").first.fill(PASSCODE)
+        row.locator("input").first.fill(PASSCODE, force=True)  # a busy page is never "stable"
         out["present"] = _timed(
             server,
             "present",
