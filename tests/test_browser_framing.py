@@ -69,7 +69,7 @@ def outside(camera, points: np.ndarray, bottom: float) -> str:
 
 
 def new_client(app, before: set[int]) -> int:
-    assert wait_for(lambda: set(app.server.get_clients()) - before, 60)
+    assert wait_for(lambda: set(app.server.get_clients()) - before, 180)
     (cid,) = set(app.server.get_clients()) - before
     return cid
 

@@ -6,8 +6,8 @@ lecturer's first use pays (worker processes start on first use), and opens a pre
 (1920×1080) and a student (1280×720) in headless system Chromium:
 
 - *open*: the student's page is asked for → its "Try it yourself" button shows;
-- *present*: the presenter presses Present (on this machine: no passcode) → its Gains and Class controls
-  show ("k_p^g gyro pos" and "Which trail?");
+- *present*: the presenter presses Present (on this machine: no passcode) → its Gains and
+  Class controls show ("k_p^g gyro pos" and "Which trail?");
 - *ask*: the presenter presses "Ask the class" → the answers show on the student;
 - *which trail*: the presenter presses "Which trail?" → "Trail A" shows on the student (the
   server sends the curves right after the question, in the same callback);
