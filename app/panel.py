@@ -14,7 +14,8 @@ Programmatic updates (``event.client is None``: the panel syncing itself) are ig
 syncing never loops back into intent.
 
 The :class:`Readout` (time, real-time factor, state, viewers, the scenario's description)
-is server-scoped: every viewer sees it.
+is server-scoped: every viewer sees it. Its status line is pinned (:data:`PINNED_CSS`): it
+stays in view however far the panel is scrolled.
 """
 
 from __future__ import annotations
@@ -43,11 +44,12 @@ from .explore_panel import ExploreControls, Explorer, add_explore_folder
 from .history_panel import HistoryControls, add_history_folder
 from .inbound import Gate
 from .quiz import Quiz
-from .quiz_panel import QuizControls, add_quiz_controls
+from .quiz_panel import QuizControls, add_open_question_folder, add_quiz_controls
 from .replay_view import ReplayView
 from .scene import Display
 from .session import Session
 from .snapshot import Snapshot
+from .views import PRESENTER_COLUMN_CSS
 from .viser_compat import handle_uuid
 
 if TYPE_CHECKING:
@@ -188,17 +190,31 @@ class Shared:
     """Re-fork every student's experiment from the class run (set by the classroom)."""
 
 
+PINNED_CSS = """<style>
+.mantine-ScrollArea-viewport div[style*="overflow: hidden"]:has(.gd-status) {
+  overflow: clip !important; }
+div:has(> .gd-status) { position: sticky; top: 0; bottom: 0; z-index: 20;
+  background: var(--mantine-color-body); box-shadow: 0 1px 0 rgba(0, 0, 0, 0.08); }
+</style>"""
+"""Pins the status line in its panel (viser 1.1's DOM: each GUI element in a ``div`` of the
+panel's scrolled column; a folder's ``overflow: hidden`` body made a scroll container
+that held a sticky element still, ``clip`` clips the same without)."""
+
+
 @dataclasses.dataclass
 class Readout:
     """The server-scoped status line and scenario description every viewer sees.
 
-    HTML with the class ``gd-readout``, which presentation mode enlarges per client.
+    HTML with the class ``gd-readout``, which presentation mode enlarges per client; the
+    status line also has ``gd-status``, by which :data:`PINNED_CSS` keeps it in view.
     """
 
     status: viser.GuiHtmlHandle
     description: viser.GuiHtmlHandle
     changes: viser.GuiHtmlHandle
     """What the run changed from its preset (hidden when nothing): for everyone."""
+    pin: viser.GuiHtmlHandle | None = None
+    """The style sheet that pins :attr:`status` (no box of its own)."""
     shown_scenario: str = ""
     shown_changes: str = ""
 
@@ -206,9 +222,10 @@ class Readout:
     def build(cls, server: viser.ViserServer) -> Readout:
         """Add the readout at the top of the server's panel."""
         return cls(
-            server.gui.add_html(_readout_html("t = 0.00 s")),
+            server.gui.add_html(_readout_html("t = 0.00 s", status=True)),
             server.gui.add_html(_readout_html("")),
             server.gui.add_html(_readout_html(""), visible=False),
+            server.gui.add_html(PINNED_CSS, order=-1e6),
         )
 
     def show(self, snap: Snapshot, viewers: int | None) -> None:
@@ -229,7 +246,8 @@ class Readout:
         who = "" if viewers is None else f" · {viewers} viewer(s)"
         warn = "<br>⚠️ <b>goal out of reach</b>" if not snap.reachable else ""
         content = _readout_html(
-            f"t = <b>{snap.t:.2f} s</b> · {speed}keeping up ×{rtf} · {state}{who}{warn}"
+            f"t = <b>{snap.t:.2f} s</b> · {speed}keeping up ×{rtf} · {state}{who}{warn}",
+            status=True,
         )
         if self.status.content != content:
             self.status.content = content
@@ -252,9 +270,10 @@ def changed_html(changed: str) -> str:
     return f"⚠️ <b>Changed from the preset:</b> {html.escape(changed)}" if changed else ""
 
 
-def _readout_html(inner: str) -> str:
+def _readout_html(inner: str, status: bool = False) -> str:
     style = "font-size:15px;margin:2px 0 6px 0;padding:0 0.6em"
-    return f'<div class="gd-readout" style="{style}">{inner}</div>'
+    classes = "gd-readout gd-status" if status else "gd-readout"
+    return f'<div class="{classes}" style="{style}">{inner}</div>'
 
 
 @dataclasses.dataclass
@@ -301,17 +320,19 @@ class Panel:
     folders: list[Any] = dataclasses.field(default_factory=list)
     commands: list[Any] = dataclasses.field(default_factory=list)
     """Keyboard shortcuts (viser's command palette entries)."""
+    others: list[Any] = dataclasses.field(default_factory=list)
+    """What else the panel added at its top level (its style sheet, the open question's
+    folder, which shows and hides itself and so is not among :attr:`folders`)."""
     _touched: dict[str, float] = dataclasses.field(default_factory=dict)
     _propose_lock: threading.Lock = dataclasses.field(default_factory=threading.Lock)
 
     def remove(self) -> None:
         """Take the panel off its presenter's screen."""
-        for folder in self.folders:
-            folder.remove()
+        for handle in (*self.folders, *self.commands, *self.others):
+            handle.remove()
         self.folders.clear()
-        for command in self.commands:
-            command.remove()
         self.commands.clear()
+        self.others.clear()
 
     # ------------------------------------------------------------------ changes
     def _touch(self, handle: Any) -> None:
@@ -494,7 +515,10 @@ def make_panel(
     """
     panel = Panel(gui, session, gate, shared, owner)
     sc = session.scenario
+    panel.others.append(gui.add_html(PRESENTER_COLUMN_CSS, order=-1e6))
     if classroom:
+        live = add_open_question_folder(gui)
+        panel.others.append(live)
         with gui.add_folder("Class", expand_by_default=True) as folder:
             panel.folders.append(folder)
             panel.viewers = gui.add_markdown("")
@@ -532,7 +556,7 @@ def make_panel(
 
             background = shared.explorer.background if shared.explorer is not None else None
             panel.quiz = add_quiz_controls(
-                gui, session, gate, shared.quiz, owner, shared.trails, background
+                gui, session, gate, shared.quiz, owner, live, shared.trails, background
             )
 
     with gui.add_folder("Scenario & robot") as folder:

@@ -8,11 +8,17 @@ simulated headless and drawn as labelled dashed curves, the class's gains will d
 any slider change) and plays it from the start: the run that proves the answer. "End
 question" takes the folders away; the revealed changes stay (**Reload preset** undoes
 them).
+
+While a question is open, what the presenter does next is the first thing in their panel:
+an "Open question" folder at the top holds *Reveal*, the live tally in type large enough
+to read from the back of a room (:data:`TALLY_PX`), *End question* and the question's
+text; it is hidden while no question is open.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import html
 import re
 from typing import Any
 
@@ -24,7 +30,7 @@ from .candidate_trails import CandidateTrails
 from .inbound import Gate
 from .lessons import lesson_for
 from .questions import Question
-from .quiz import Quiz, tally_text
+from .quiz import Quiz, QuizState
 from .session import Session
 
 NO_QUESTION = "(this scenario's lesson has no question)"
@@ -33,6 +39,39 @@ TRAILS_EVERY_S = 3.0
 the candidates for every viewer)."""
 
 LABEL_CHARS = 70
+OPEN_LABEL = "Open question"
+OPEN_ORDER = -999.0
+"""The "Open question" folder's place: first in a presenter's panel (viewers' question
+folders take -1000, and a presenter has none)."""
+TALLY_PX = 24
+"""The tally's smallest type (px): read from the back of a room on a projector."""
+BAR = "rgba(214, 39, 40, 0.22)"
+RIGHT_BAR = "rgba(47, 158, 68, 0.35)"
+
+
+def tally_html(state: QuizState, viewers: int) -> str:
+    """The live tally as HTML: each answer, a bar of its share, its votes; who voted.
+
+    Every line is at least :data:`TALLY_PX`; the right answer is ticked once revealed.
+    """
+    question = state.question
+    if question is None:
+        return ""
+    total = sum(state.tally)
+    rows = []
+    for i, (answer, count) in enumerate(zip(question.answers, state.tally)):
+        right = state.revealed and i == question.correct
+        share = 100 * count / total if total else 0.0
+        bar = f"linear-gradient(90deg, {RIGHT_BAR if right else BAR} {share:.0f}%, transparent 0)"
+        mark = " ✔" if right else ""
+        rows.append(
+            f'<div style="display:flex;gap:.4em;align-items:baseline;padding:1px 4px;'
+            f'background:{bar}"><span style="flex:1">{i + 1}. {html.escape(answer)}{mark}</span>'
+            f"<b>{count}</b></div>"
+        )
+    rows.append(f'<div style="padding:2px 4px">{total} of {viewers} viewers voted.</div>')
+    style = f"font-size:{TALLY_PX}px;line-height:1.25;margin:4px 0;padding:0 0.4em"
+    return f'<div class="gd-tally" style="{style}">{"".join(rows)}</div>'
 
 
 def question_label(index: int, question: Question) -> str:
@@ -54,6 +93,10 @@ class QuizControls:
     reveal: Any
     end: Any
     tally: Any
+    live: Any
+    """The "Open question" folder (Reveal, the tally, End question): shown while one is."""
+    asked: Any
+    """The open question's text, below the tally."""
     scenario: str = ""
     questions: tuple[Question, ...] = ()
 
@@ -76,9 +119,10 @@ class QuizControls:
         _set(self.trail, "disabled", not trail_question.steers(self.session.scenario))
         _set(self.reveal, "disabled", not open_ or state.revealed)
         _set(self.end, "disabled", not open_)
-        text = tally_text(state, viewers) if open_ else "No question open."
-        if self.tally.content != text:
-            self.tally.content = text
+        _set(self.live, "visible", open_)
+        text = "" if state.question is None else re.sub(r"[*`]", "", state.question.text)
+        _set(self.asked, "content", _ASKED.format(html.escape(" ".join(text.split()))))
+        _set(self.tally, "content", tally_html(state, viewers))
 
     def chosen(self) -> Question | None:
         """The question the dropdown shows (None if the lesson has none)."""
@@ -88,9 +132,21 @@ class QuizControls:
         return None
 
 
+_ASKED = '<div style="font-size:0.95em;margin:2px 0 4px;padding:0 0.6em;opacity:.8">{}</div>'
+"""The asked question under the tally (the panel's own type: presentation mode enlarges it)."""
+
+
 def _set(handle: Any, attribute: str, value: Any) -> None:
     if getattr(handle, attribute) != value:
         setattr(handle, attribute, value)
+
+
+def add_open_question_folder(gui: Any) -> Any:
+    """The (hidden) "Open question" folder at the top of a presenter's panel.
+
+    Made before the folder that holds the other quiz controls, so it is not inside it.
+    """
+    return gui.add_folder(OPEN_LABEL, order=OPEN_ORDER, expand_by_default=True, visible=False)
 
 
 def add_quiz_controls(
@@ -99,22 +155,27 @@ def add_quiz_controls(
     gate: Gate,
     quiz: Quiz,
     owner: int | None,
+    live: Any,
     trails: CandidateTrails | None = None,
     background: Background | None = None,
 ) -> QuizControls:
     """Add the quiz controls to the folder being built and wire them to ``session``.
 
-    ``trails`` draws a trail question's candidates (None: no "Which trail?" button works).
+    Choosing and asking go in the folder being built; *Reveal*, the tally and *End
+    question* in ``live`` (:func:`add_open_question_folder`). ``trails`` draws a trail
+    question's candidates (None: no "Which trail?" button works).
     """
     choose = gui.add_dropdown("Question", [NO_QUESTION], initial_value=NO_QUESTION)
     ask = gui.add_button("Ask the class", hint="Freeze the run at its start and ask")
     trail = gui.add_button(
         "Which trail?", hint="Draw 2-3 candidate runs as dashed trails and ask which one it is"
     )
-    reveal = gui.add_button("Reveal", hint="Show the answer and the votes, and play the run")
-    end = gui.add_button("End question")
-    tally = gui.add_markdown("No question open.")
-    controls = QuizControls(session, quiz, choose, ask, trail, reveal, end, tally)
+    with live:  # the question's text last: the room has it on their own screens
+        reveal = gui.add_button("Reveal", hint="Show the answer and the votes, and play the run")
+        tally = gui.add_html("")
+        end = gui.add_button("End question")
+        asked = gui.add_html("")
+    controls = QuizControls(session, quiz, choose, ask, trail, reveal, end, tally, live, asked)
     controls.refresh()
     gate.choice(choose, "Question", owner=owner)
     gate.button(ask, "Ask the class", owner=owner)

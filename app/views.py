@@ -8,12 +8,15 @@ client alone (:func:`gyrodemo.app.viser_compat.place_panel_for`):
 - **side by side** (wide screens): plots above the lesson docked left, controls right;
 - **one column** (a projector's 1280×720, a tablet): the plots docked below the controls on
   the right, so the 3-D view keeps most of the width and the readout stays at the top of the
-  column; the lesson is a minimized rail on the left edge that opens beside the plots.
+  column; the lesson is a minimized rail on the left edge that opens beside the plots, narrow
+  enough that the 3-D view keeps half of a 1280-px screen. A presenter's controls get 60 % of
+  the column's height (:data:`PRESENTER_COLUMN_CSS`).
 
 "auto" switches with hysteresis (the aspect is measured under the layout in force, so the
 thresholds differ by direction). **Presentation mode** (the P key) enlarges the readout,
-legends, chart titles and ticks, and the lesson for that client only (a client-scoped style
-sheet, plus the charts' tick fonts), and hides a presenter's less essential folders.
+legends, chart titles and ticks, the control panel's labels and slider ticks, and the
+lesson for that client only (a client-scoped style sheet, plus the charts' tick fonts); it
+hides a presenter's less essential folders and puts *Gains* first.
 
 Every client gets a "View" folder; its inputs are registered with the gate for that client.
 """
@@ -43,6 +46,13 @@ MAIN_WIDTH_PX = 384
 """The control panel: viser's "large" control width, 24 em."""
 COLUMN_WIDTH_PX = 340
 """The one column of controls above plots (1024 px wide: 62 % left for the 3-D view)."""
+PRESENTATION_COLUMN_PX = 360
+"""The column in presentation mode (1280 px wide: 68 % left for the 3-D view)."""
+PANEL_EDGE_PX = 4
+"""What viser adds to a docked panel's width (its resize handle)."""
+LESSON_RAIL_PX = 640 - COLUMN_WIDTH_PX - 2 * PANEL_EDGE_PX - 8
+"""The lesson opened beside a column: with the column, at most half of a 1280-px screen."""
+PRESENTATION_LESSON_RAIL_PX = 640 - PRESENTATION_COLUMN_PX - 2 * PANEL_EDGE_PX - 8
 
 TOO_NARROW = 0.75
 """Canvas width / height, side by side, below which "auto" goes to one column.
@@ -55,15 +65,38 @@ ROOM_FOR_SIDE_BY_SIDE = 1.9
 REFRAME_AFTER_S = 1.0
 """The camera is framed this long after the canvas report that asks for it."""
 
-PRESENTATION_CSS = """<style>
-.gd-readout { font-size: 24px !important; line-height: 1.35 !important; }
-.gd-legend { font-size: 20px !important; }
-.u-title { font-size: 22px !important; }
+PANEL_SELECTOR = ".mantine-ScrollArea-viewport:has(.gd-status)"
+"""The control panel's scrolled column in viser 1.1's DOM (the one holding the status line)."""
+PRESENTATION_LABEL_PX = 16.5
+"""Presentation mode's smallest label in the control panel. viser sizes labels, folder
+titles in em (0.875 of the panel's type), its buttons and boxes in rem, slider ticks in rem
+(0.6)."""
+PRESENTATION_TICK_PX = 14
+PRESENTATION_CSS = f"""<style>
+.gd-readout {{ font-size: 24px !important; line-height: 1.35 !important; }}
+.gd-legend {{ font-size: 20px !important; }}
+.u-title {{ font-size: 22px !important; }}
+{PANEL_SELECTOR} {{ font-size: {PRESENTATION_LABEL_PX / 0.875:.2f}px; }}
+{PANEL_SELECTOR} .mantine-Slider-markLabel {{ font-size: {PRESENTATION_TICK_PX}px !important; }}
+{PANEL_SELECTOR} :is(.mantine-Button-root, .mantine-Input-input) {{
+  font-size: {PRESENTATION_LABEL_PX}px !important; }}
+{PANEL_SELECTOR} .mantine-Slider-root {{ margin-bottom: 0.4em; }}
 </style>"""
 """What presentation mode restyles, for one client (the classes the app's HTML carries)."""
 PRESENTATION_AXIS_PX = 20
 SHOWN_IN_PRESENTATION = ("Simulation", "Gains")
 """A presenter's folders kept in presentation mode; the others are hidden."""
+FIRST_IN_PRESENTATION = "Gains"
+"""The folder presentation mode puts first (Simulation's buttons have keys: Space, S, R, G)."""
+PRESENTER_COLUMN_CSS = """<style>
+div[style*="flex: 0.5 1 0px"]:has(.gd-status) { flex: 0.6 1 0px !important; }
+div[style*="flex: 0.5 1 0px"]:has(.gd-status) ~ div[style*="flex: 0.5 1 0px"] {
+  flex: 0.4 1 0px !important; }
+</style>"""
+"""A presenter's one column: 60 % of its height for the controls, 40 % for the plots below.
+
+viser 1.1 splits a column in equal flex shares and sends no way to set them; this matches
+only the untouched equal split, so dragging the divider still resizes."""
 KEYS_TEXT = (
     "Keys: **Space** play/pause · **S** step · **R** reset · **G** reset goal · "
     "**P** presentation mode (or Ctrl+K for all commands)"
@@ -103,6 +136,8 @@ class ClientView:
     style: viser.GuiHtmlHandle | None = None
     lesson: viser.GuiHtmlHandle | None = None
     """This client's large lesson (presentation mode), in place of the server's."""
+    orders: dict[str, float] = dataclasses.field(default_factory=dict)
+    """The presenter's folders' own places, by label, while presentation mode moves one."""
 
 
 class Views:
@@ -269,10 +304,12 @@ class Views:
         wide_px = PLOTS_WIDTH_PX + 100 * view.presentation
         left = {"kind": "edge", "edge": "left"}
         if layout == COMPACT:
-            client.gui.main_panel.set_width(COLUMN_WIDTH_PX + 60 * view.presentation)
+            column = PRESENTATION_COLUMN_PX if view.presentation else COLUMN_WIDTH_PX
+            rail = PRESENTATION_LESSON_RAIL_PX if view.presentation else LESSON_RAIL_PX
+            client.gui.main_panel.set_width(column)
             # the lesson on demand: a rail on the left edge that opens beside the plots
             # (out of the plots' stack first, or it would move with them)
-            place_panel_for(client, self.plots.lesson_panel, left, wide_px, collapsed=True)
+            place_panel_for(client, self.plots.lesson_panel, left, rail, collapsed=True)
             split = {"kind": "split", "anchor_uuid": MAIN_PANEL, "side": "below"}
             place_panel_for(client, self.plots.side, split)
         else:
@@ -314,9 +351,19 @@ class Views:
                 view.lesson = None
         set_props_for(self.server, client_id, self.plots.lesson, visible=not on)
         self.restyle_charts(client_id)
-        for folder in self.presenter_folders(client_id):
-            folder.visible = (not on) or folder.label in SHOWN_IN_PRESENTATION
+        self._trim_panel(view, self.presenter_folders(client_id), on)
         self._apply_layout(view, view.layout)  # wider panels for larger text
+
+    @staticmethod
+    def _trim_panel(view: ClientView, folders: list[Any], on: bool) -> None:
+        """Presentation mode: only the essential folders, :data:`FIRST_IN_PRESENTATION` first."""
+        for folder in folders:
+            view.orders.setdefault(folder.label, folder.order)
+            folder.visible = (not on) or folder.label in SHOWN_IN_PRESENTATION
+        kept = [view.orders[f.label] for f in folders if f.label in SHOWN_IN_PRESENTATION]
+        for folder in folders:
+            if folder.label == FIRST_IN_PRESENTATION:
+                folder.order = min(kept) - 0.5 if on else view.orders[folder.label]
 
     def rebuilt(self, scenario_name: str) -> None:
         """The plots and lesson were rebuilt for ``scenario_name``: restyle for presenters."""

@@ -30,10 +30,12 @@ def app():
 
 
 def _styles(client: WireClient) -> list[str]:
+    """The presentation-mode style sheets the client got (not the readout's pin, which
+    every client has, nor a presenter's column split)."""
     return [
         str(m["props"]["content"])
         for m in client.messages()
-        if m["type"] == "GuiHtmlMessage" and "<style>" in str(m["props"].get("content", ""))
+        if m["type"] == "GuiHtmlMessage" and ".u-title" in str(m["props"].get("content", ""))
     ]
 
 
@@ -53,8 +55,12 @@ def test_presentation_mode_restyles_only_its_own_client(app):
         folders = {f.label: f.visible for f in app.classroom.panels[id_a].folders}
         assert folders["Simulation"] and folders["Gains"] and not folders["Display"]
         assert all(f.visible for f in app.classroom.panels[id_b].folders)
+        order = {f.label: f.order for f in app.classroom.panels[id_a].folders}
+        assert order["Gains"] < order["Simulation"]  # Gains first: Simulation has keys
         app.views.set_presentation(id_a, False)
         assert all(f.visible for f in app.classroom.panels[id_a].folders)
+        order = {f.label: f.order for f in app.classroom.panels[id_a].folders}
+        assert order["Scenario & robot"] < order["Simulation"] < order["Gains"]
         assert app.views.presenting() == []
     finally:
         a.close()
