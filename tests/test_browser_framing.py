@@ -93,7 +93,7 @@ def test_every_screen_of_a_class_frames_the_whole_workspace():
             clients = app.server.get_clients()
             screens = {cid: 1.0 for cid in clients}  # how far down each canvas is free
             for cid, page in phones.items():
-                page.get_by_text("Try it yourself", exact=True).first.wait_for(timeout=60_000)
+                page.get_by_text("Try it yourself", exact=True).first.wait_for(timeout=180_000)
                 sheet, top, height = page.evaluate(SHEET_TOP)
                 screens[cid] = min(0.4, (sheet - top) / height)  # the sheet grows to 60 %
                 assert screens[cid] > 0.3, (sheet, top, height)

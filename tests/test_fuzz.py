@@ -124,8 +124,9 @@ def notices(client: WireClient) -> list[str]:
 
 # ------------------------------------------------------------------ size and strings
 def test_a_frame_over_the_limit_closes_only_the_senders_connection(app, attacker):
-    rss = rss_mb()
-    attacker.send("GuiUpdateMessage", uuid="x", updates={"value": "a" * (8 << 20)})
+    frame = encode("GuiUpdateMessage", uuid="x", updates={"value": "a" * (8 << 20)})
+    rss = rss_mb()  # after the client, in this same process, built its 8 MB frame
+    attacker.ws.send(frame)
     assert wait_for(lambda: not attacker.open)
     assert attacker.ws.close_code == 1009  # message too big
     assert rss_mb() - rss < 20
