@@ -21,17 +21,18 @@ STUDENT = "127.0.0.2"
 """Where the tests' other devices connect from (127.0.0.1 is the server's own machine)."""
 
 
-def serve_classroom() -> App:
-    """A classroom app on loopback, its passcode :data:`PASSCODE`."""
-    return serve(
-        host="127.0.0.1",
-        port=free_port(),
-        block=False,
-        print_status=False,
-        classroom=True,
-        passcode=PASSCODE,
-        urls=("http://192.0.2.7:8080",),
-    )
+def serve_classroom(**overrides) -> App:
+    """A classroom app on loopback, its passcode :data:`PASSCODE` (``overrides``: of serve's)."""
+    options = {
+        "host": "127.0.0.1",
+        "port": free_port(),
+        "block": False,
+        "print_status": False,
+        "classroom": True,
+        "passcode": PASSCODE,
+        "urls": ("http://192.0.2.7:8080",),
+    }
+    return serve(**{**options, **overrides})
 
 
 @pytest.fixture(scope="module")
@@ -118,14 +119,7 @@ def test_loopback_hosts_are_told_apart(host, loopback):
 
 
 def test_a_loopback_classroom_warns_and_offers_no_students_url(capsys):
-    app = serve(
-        host="127.0.0.1",
-        port=free_port(),
-        block=False,
-        print_status=True,
-        classroom=True,
-        passcode=PASSCODE,
-    )
+    app = serve_classroom(print_status=True, urls=())
     try:
         out, err = capsys.readouterr()
         assert app.urls == ()
@@ -144,15 +138,7 @@ def test_a_loopback_classroom_warns_and_offers_no_students_url(capsys):
 
 
 def test_a_network_classroom_prints_the_students_url_and_its_qr_code(capsys):
-    app = serve(
-        host="127.0.0.1",
-        port=free_port(),
-        block=False,
-        print_status=True,
-        classroom=True,
-        passcode=PASSCODE,
-        urls=("http://192.0.2.7:8080",),
-    )
+    app = serve_classroom(print_status=True)
     try:
         out, err = capsys.readouterr()
         assert "students open http://192.0.2.7:8080" in out and QR_BLOCKS & set(out)
@@ -321,15 +307,7 @@ def test_this_machines_browser_presents_without_a_passcode(app):
 
 
 def test_behind_a_proxy_this_machine_types_the_passcode_too():
-    app = serve(
-        host="127.0.0.1",
-        port=free_port(),
-        block=False,
-        print_status=False,
-        classroom=True,
-        passcode=PASSCODE,
-        local_presenter=False,
-    )
+    app = serve_classroom(local_presenter=False)
     try:
         here = connect(app, source=None)
         assert LOCAL_TEXT not in strings_in(here) and keypad_keys(here)

@@ -40,18 +40,9 @@ def test_a_presenter_drags_the_obstacle_and_a_bad_pose_changes_nothing():
 
 
 def test_in_a_class_only_a_presenter_drags_the_obstacle_and_a_viewer_s_forgery_is_dropped():
-    from test_classroom import PASSCODE, connect, present
+    from test_classroom import connect, present, serve_classroom
 
-    app = serve(
-        scenario="obstacle-wam7",
-        host="127.0.0.1",
-        port=free_port(),
-        block=False,
-        print_status=False,
-        classroom=True,
-        passcode=PASSCODE,
-        urls=("http://192.0.2.7:8080",),
-    )
+    app = serve_classroom(scenario="obstacle-wam7")
     try:
         presenter, viewer = present(app), connect(app)
         assert wait_for(lambda: presenter.gizmo_owner("/obstacle_gizmo") is not None, 20)
