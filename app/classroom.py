@@ -25,6 +25,7 @@ import numpy as np
 import segno
 import viser
 
+from . import presence
 from .background import Background
 from .candidate_trails import CandidateTrails
 from .explore_panel import Explorer
@@ -230,8 +231,7 @@ class Classroom:
         self._lock = threading.Lock()
         if roles.classroom:
             self._join_panel(urls, local_only)
-        server.on_client_connect(self._connected)
-        server.on_client_disconnect(self._disconnected)
+        presence.track(server, self._connected, self._disconnected)
 
     # ---------------------------------------------------------------- lifecycle
     def _connected(self, client: viser.ClientHandle) -> None:

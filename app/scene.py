@@ -862,7 +862,8 @@ class Scene:
             if not (math.isfinite(aspect) and aspect > 0.0):
                 raise ValueError(f"aspect must be a positive number, not {aspect!r}")
             with self._gizmo_lock:
-                self._aspects[client.client_id] = float(aspect)
+                if client.client_id in self.server.get_clients():  # not one that has left
+                    self._aspects[client.client_id] = float(aspect)
         snap = self._snap
         if snap is None:
             return

@@ -23,7 +23,7 @@ import viser
 
 from gyrodemo import demo_file
 
-from . import catalog, lessons, quiet_logs, viser_compat
+from . import catalog, lessons, presence, quiet_logs, viser_compat
 from .classroom import Classroom, announce, class_urls, is_loopback, loopback_warning
 from .inbound import Gate
 from .panel import Panel, Readout
@@ -363,8 +363,7 @@ def _replay_for_first_viewer(server: viser.ViserServer, session: Session) -> Non
     lock = threading.Lock()
     viewers: set[int] = set()
 
-    @server.on_client_connect
-    def _(client: viser.ClientHandle) -> None:
+    def arrived(client: viser.ClientHandle) -> None:
         with lock:
             first = not viewers
             viewers.add(client.client_id)
@@ -375,10 +374,11 @@ def _replay_for_first_viewer(server: viser.ViserServer, session: Session) -> Non
             else:
                 session.intent.request_reset()
 
-    @server.on_client_disconnect
-    def _(client: viser.ClientHandle) -> None:
+    def left(client: viser.ClientHandle) -> None:
         with lock:
             viewers.discard(client.client_id)
+
+    presence.track(server, arrived, left)
 
 
 def _check_port_free(host: str, port: int) -> None:

@@ -181,6 +181,8 @@ class Session:
         """Simulated seconds stepped in total (for the real-time factor)."""
         self.resets = 0
         """Runs restarted from the start (Reset, the loop, a first viewer)."""
+        self.loops = 0
+        """Of those, the loop's own restarts (the motion over, a tape at its end)."""
         self.last_run_s = math.nan
         """Simulated time at which the last reset ended the run [s]."""
         self.history = History()
@@ -410,6 +412,12 @@ class Session:
         self._settled_s = self._settled_s + wall_s if self.motion_over() else 0.0
         if self._settled_s >= REPLAY_AFTER_S:
             self._reset()
+            self.loops += 1
+
+    @property
+    def requested_resets(self) -> int:
+        """Restarts someone asked for (Reset, a first viewer, a switch), not the loop's."""
+        return self.resets - self.loops
 
     def motion_over(self) -> bool:
         """True once both arms settled at the goal, or the scenario's duration passed.
@@ -608,6 +616,7 @@ class Session:
                 if back:
                     self._apply_changes(back)
                 self._reset()
+                self.loops += 1
                 self._player = (tape, 0)
                 self._apply_due()  # the step-0 events (a tape has at least one step)
         except Exception:

@@ -32,7 +32,7 @@ from typing import Any
 
 import viser
 
-from . import lessons
+from . import lessons, presence
 from .inbound import Gate
 from .plots import AXIS_FONT_PX, Plots, axes_for
 from .viser_compat import MAIN_PANEL, handle_uuid, place_panel_for, set_props_for
@@ -175,8 +175,7 @@ class Views:
         self.errors: collections.deque[str] = collections.deque(maxlen=20)
         """The latest errors of camera framing (bounded; the app keeps running)."""
         self._lock = threading.Lock()
-        server.on_client_connect(self._connected)
-        server.on_client_disconnect(self._disconnected)
+        presence.track(server, self._connected, self._disconnected)
 
     # ---------------------------------------------------------------- lifecycle
     def _connected(self, client: viser.ClientHandle) -> None:

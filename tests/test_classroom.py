@@ -185,7 +185,7 @@ def test_a_viewer_replaying_a_presenters_messages_changes_nothing(app):
     viewer = connect(app)
     try:
         sc, goal = app.session.scenario, app.session.latest().goal.copy()
-        resets, paused = app.session.resets, app.session.intent.paused
+        resets, paused = app.session.requested_resets, app.session.intent.paused
         owner = presenter.gizmo_owner()
         for label, value in (
             ("k_p^g gyro pos", 5.0),
@@ -203,7 +203,7 @@ def test_a_viewer_replaying_a_presenters_messages_changes_nothing(app):
         time.sleep(1.0)
         assert app.session.scenario == sc
         assert np.allclose(app.session.latest().goal, goal)
-        assert app.session.resets == resets and app.session.intent.paused == paused
+        assert app.session.requested_resets == resets and app.session.intent.paused == paused
         assert app.session.intent.slowmo == 1.0 and not app.classroom.shared.locked
         refusals = [n for n in notices(presenter) + notices(viewer) if "drive the class" not in n]
         assert refusals == []  # dropped unseen

@@ -10,6 +10,8 @@ and open files stay clean.
 
 from __future__ import annotations
 
+import ctypes
+import gc
 import logging
 import math
 import os
@@ -22,6 +24,7 @@ from pathlib import Path
 import msgspec
 import numpy as np
 import pytest
+import viser
 from tools.waits import free_port, wait_for
 from tools.wire import CAMERA, WireClient, encode, non_finite_in
 
@@ -42,6 +45,13 @@ sys.addaudithook(_audit)  # stays for the process; it only records paths
 
 
 def rss_mb() -> float:
+    """Resident memory of this process [MB], after handing freed heap back to the system.
+
+    What is measured is memory held, not glibc's free lists: without the trim, one run
+    measured +42 MB after all attacks of which +20 MB were free heap kept in the arenas.
+    """
+    gc.collect()
+    ctypes.CDLL("libc.so.6").malloc_trim(0)
     for line in Path("/proc/self/status").read_text().splitlines():
         if line.startswith("VmRSS:"):
             return int(line.split()[1]) / 1024.0
@@ -248,14 +258,14 @@ def test_bad_values_are_refused_naming_the_control(app, attacker, control, value
     }
     handle = handles[control]
     before = handle.value
-    resets = app.session.resets
+    resets = app.session.requested_resets  # the loop may restart the run meanwhile
     attacker.send("GuiUpdateMessage", uuid=uuid(handle), updates={"value": value})
     assert wait_for(lambda: notices(attacker))
     (body,) = notices(attacker)
     label = next(c.label for c in app.gate._controls.values() if c.handle is handle)
     assert handle.value == before
     assert body.startswith(f"{label}: ") and reason in body
-    assert handle.value == before and app.session.resets == resets
+    assert handle.value == before and app.session.requested_resets == resets
     # the sender's own control is put back to the server's value
     restore = [
         m
@@ -336,10 +346,10 @@ def test_shortcuts_fire_only_for_their_own_client(app, victim, attacker):
     """A client may trigger its own keyboard shortcuts, never another client's."""
     victims = app.classroom.panels[_victim_id(app, attacker)].commands
     reset = next(c for c in victims if c.label == "Reset")
-    resets = app.session.resets
+    resets = app.session.requested_resets
     attacker.send("CommandTriggerMessage", uuid=uuid(reset))  # the victim's Reset key
     time.sleep(0.5)
-    assert app.session.resets == resets
+    assert app.session.requested_resets == resets
     mine = next(c for c in app.classroom.panels[attacker.client_id].commands if c.label == "Reset")
     attacker.send("CommandTriggerMessage", uuid=uuid(mine))
     assert wait_for(lambda: app.session.resets > resets)
@@ -448,10 +458,32 @@ def test_reconnect_churn_and_bare_tcp_probes_leave_nothing_behind(app, caplog, c
             pass
     assert wait_for(lambda: len(app.server.get_clients()) <= 1, timeout=15)
     assert len(app.gate._clients) <= 1
+    # nothing of a closed tab is kept, even of one that closed while its panel was built
+    here = set(app.server.get_clients())
+    assert wait_for(lambda: set(app.views.views) <= here and set(app.classroom.panels) <= here)
+    assert set(app.scene._aspects) <= here
+    assert wait_for(lambda: _client_handles_kept(app) <= here)
     assert not [r for r in caplog.records if r.exc_info or "handshake" in r.getMessage()]
     out, err = capfd.readouterr()
     assert "Traceback" not in out + err
     assert err.count("before a websocket handshake") <= 1
+
+
+def test_tabs_opened_and_closed_leave_no_memory_behind(app):
+    rounds = []
+    for _ in range(3):
+        for _ in range(50):
+            WireClient(f"ws://127.0.0.1:{app.port}").close()
+        assert wait_for(lambda: len(app.server.get_clients()) <= 1, timeout=15)
+        assert wait_for(lambda: _client_handles_kept(app) <= set(app.server.get_clients()))
+        rounds.append(rss_mb())
+    assert rounds[2] - rounds[1] < 5.0  # once warm, 50 more tabs keep nothing of theirs
+
+
+def _client_handles_kept(app: App) -> set[int]:
+    """Ids of every viser ClientHandle still alive in the process (panels, views, tables)."""
+    gc.collect()
+    return {o.client_id for o in gc.get_objects() if isinstance(o, viser.ClientHandle)}
 
 
 def test_memory_after_the_attacks_is_flat(app, victim, baseline):
