@@ -328,7 +328,10 @@ class Classroom:
             watching = [
                 client for cid, client in self.server.get_clients().items() if cid not in presenters
             ]
-            self.quiz_viewers.sync(watching, len(watching))
+            away = [
+                c.client_id for c in watching if self.sandboxes.sandbox_of(c.client_id) is not None
+            ]
+            self.quiz_viewers.sync(watching, len(watching), away)
             if self.shared.trails is not None:
                 self.shared.trails.clear_unless(self.shared.quiz.state().serial)
             self.sandboxes.set_locked(self.shared.locked)

@@ -13,13 +13,16 @@ from __future__ import annotations
 
 import dataclasses
 import threading
-from collections.abc import Iterable
+from collections.abc import Collection, Iterable
 from typing import Any
 
 import viser
 
 from .inbound import Gate
 from .quiz import Quiz, QuizState, tally_text
+
+AWAY = "It is about the **class run**: *Back to class* shows it, and any curves it draws."
+"""Told to a viewer in their own sandbox while a question is open."""
 
 
 @dataclasses.dataclass
@@ -46,8 +49,21 @@ class QuizViewers:
         self._shown: dict[int, _Shown] = {}
         self._lock = threading.Lock()
 
-    def sync(self, viewers: Iterable[viser.ClientHandle], viewer_count: int) -> None:
-        """Bring every viewer's folder to the quiz's state."""
+    def sync(
+        self,
+        viewers: Iterable[viser.ClientHandle],
+        viewer_count: int,
+        in_sandbox: Collection[int] = (),
+    ) -> None:
+        """Bring every viewer's folder to the quiz's state.
+
+        Args:
+            viewers: Who answers (every client but the presenters).
+            viewer_count: How many that is (the tally's denominator).
+            in_sandbox: Of them, those watching their own run, who are told the question is
+                about the class's (its curves are not drawn over their sandbox).
+
+        """
         state = self.quiz.state()
         here = {client.client_id: client for client in viewers}
         with self._lock:
@@ -61,7 +77,7 @@ class QuizViewers:
                 if state.question is not None and shown is None:
                     shown = self._shown[cid] = self._build(client, state)
                 if shown is not None:
-                    self._update(cid, shown, state, viewer_count)
+                    self._update(cid, shown, state, viewer_count, cid in in_sandbox)
 
     def forget(self, client_id: int) -> None:
         """A client left, or became a presenter: its folder goes."""
@@ -99,7 +115,9 @@ class QuizViewers:
 
         return vote
 
-    def _update(self, cid: int, shown: _Shown, state: QuizState, viewer_count: int) -> None:
+    def _update(
+        self, cid: int, shown: _Shown, state: QuizState, viewer_count: int, away: bool
+    ) -> None:
         question = state.question
         assert question is not None
         cast = self.quiz.vote_of(cid)
@@ -113,6 +131,8 @@ class QuizViewers:
             lines.append(f"Your vote: **{question.answers[cast]}**. Wait for the reveal.")
         else:
             lines.append("Predict, then press your answer: one vote each.")
+        if away:
+            lines.append(AWAY)
         text = "\n\n".join(lines)
         if text != shown.shown_text:
             shown.text.content = text

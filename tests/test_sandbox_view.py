@@ -126,6 +126,31 @@ def test_a_forked_student_sees_their_own_run_and_nothing_of_the_class(app):
         mine.close()
 
 
+def test_the_class_questions_curves_stay_out_of_a_sandbox(app):
+    """*Which trail?* draws candidates of the class run; a forked student's view is their own
+    run, so the curves are hidden there, while the question still reaches their panel."""
+    presenter, mine = present(app), connect(app)
+    me = str(mine.client_id)
+    try:
+        fork(app, mine)
+        assert wait_for(lambda: presenter.uuid_of("Which trail?") is not None)
+        presenter.set_gui(presenter.uuid_of("Which trail?"), True)
+        quiz = app.classroom.shared.quiz
+        assert wait_for(lambda: quiz.state().question is not None, 60)
+        assert wait_for(lambda: "/quiz/trails/A" in tree(mine).variants, 30)
+        assert wait_for(lambda: mine.uuid_of("1. Trail A") is not None, 10)
+        scene = tree(mine)
+        assert not [n for n in scene.visible() if n.startswith("/quiz/")]
+        assert not_mine(scene, me) == []
+        # and the student is told where the curves are
+        assert wait_for(lambda: any("Back to class" in t for t in texts_in(mine, "Question")), 10)
+        presenter.set_gui(presenter.uuid_of("End question"), True)
+        assert wait_for(lambda: quiz.state().question is None)
+    finally:
+        presenter.close()
+        mine.close()
+
+
 def test_my_k_pg_shows_in_my_trail_within_a_second(app):
     """Setting *My k_p^g* starts the sandbox over; its owner's trail shows the new gain.
 

@@ -73,9 +73,10 @@ FORK_EVERY_S = 2.0
 """Least time between one viewer's forks: each takes a checkpoint of the class run and a
 worker's set-up, so Try / Back pressed in a loop is refused, to that viewer alone."""
 """How often the sandbox panel's time line is refreshed."""
-HIDDEN_IN_SANDBOX = ("/trail", "/arrows", "/replay")
+HIDDEN_IN_SANDBOX = ("/trail", "/arrows", "/replay", "/quiz")
 """Class nodes a sandbox's owner does not see: hidden frames of the same names hide them
-and everything below (each chunk of the class trails)."""
+and everything below (each chunk of the class trails; a question's candidate curves, which
+are trails of the class run, not of the sandbox's)."""
 OWN_ROOT = "/sandbox"
 """Where the sandbox's own nodes without a class namesake (its trails) hang."""
 TRAIL_RGB = (20, 170, 70)
