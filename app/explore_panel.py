@@ -31,6 +31,9 @@ RANGES["C_d"] = (0.5, 5.0)
 """The range a setting's axis starts with when it is chosen."""
 REFRESH_S = 2.0
 """The map's picture is redrawn at most this often while it fills in."""
+MAP_LABEL = "Gain map"
+MAP_ORDER = -998.0
+"""Just under an open question (:data:`app.quiz_panel.OPEN_ORDER`), above everything else."""
 
 
 class Explorer:
@@ -76,6 +79,8 @@ class ExploreControls:
     picture: Any
     x_pick: Any
     y_pick: Any
+    folder: Any = None
+    """The "Gain map" folder, shown from the first map on."""
     shown: tuple[int, int] = (-1, 0)
     """(id of the exploration, cells done) last drawn."""
     drawn_at: float = 0.0
@@ -89,6 +94,8 @@ class ExploreControls:
         job = self.explorer.current
         if job is None:
             return
+        if self.folder is not None and not self.folder.visible:
+            self.folder.visible = True
         key = (id(job), job.done)
         now = time.monotonic()
         if key == self.shown or (now - self.drawn_at < REFRESH_S and not job.finished):
@@ -157,9 +164,16 @@ def add_explore_folder(
         gate.text(metric, "Metric", 64, owner=owner)
         plan = gui.add_markdown("")  # what Map it will run, as the axes are set
         run = button("Map it", "Run the grid in the background (the class keeps going)")
-        cancel = button("Cancel map")
+        gui.add_markdown(f"The map shows in **{MAP_LABEL}**, at the top, once it starts.")
+    # the map itself near the top, under an open question: once it runs, it is what the
+    # presenter is doing (at 1280x720 this folder's end is well below the fold)
+    shown_at_once = explorer.current is not None
+    with gui.add_folder(
+        MAP_LABEL, order=MAP_ORDER, expand_by_default=True, visible=shown_at_once
+    ) as map_folder:
         progress = gui.add_markdown("No map yet.")
         bar = gui.add_progress_bar(0.0)
+        cancel = button("Cancel map")
         picture = gui.add_image(_blank(), label="Map", visible=False)
         x_pick = choice("Cell x", ["–"], "–")
         y_pick = choice("Cell y", ["–"], "–")
@@ -167,7 +181,7 @@ def add_explore_folder(
         load = button("Load these gains", "Set the live run to the picked cell")
         png = button("Map as PNG")
         csv = button("Map as CSV")
-    controls = ExploreControls(explorer, progress, bar, picture, x_pick, y_pick)
+    controls = ExploreControls(explorer, progress, bar, picture, x_pick, y_pick, map_folder)
 
     def show_plan(_: Any = None) -> None:
         (fx, lx, hx, nx), (fy, ly, hy, ny) = boxes.values()

@@ -141,7 +141,8 @@ def test_a_presenter_and_a_viewer_in_two_browsers(tmp_path):
             assert PASSCODE[:4] not in presenter.inner_text("body")  # dots, never digits
             present = presenter.locator("button:visible").filter(has_text=re.compile(r"^Present$"))
             present.first.evaluate("e => e.click()")
-            control(presenter, "k_p^g gyro pos").first.wait_for(timeout=30_000)
+            # a panel in under 2 s on a quiet machine; CI's may be loaded (30 s ran out once)
+            control(presenter, "k_p^g gyro pos").first.wait_for(timeout=120_000)
             assert len(app.classroom.panels) == 1
 
             # the viewer has no control that changes the class run, and no gizmo

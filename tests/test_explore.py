@@ -26,6 +26,16 @@ def test_a_map_fills_in_loads_a_cell_and_cancels():
         assert wait_for(lambda: explorer.current is not None and explorer.current.finished, 120)
         job = explorer.current
         assert job.done == 6 and (job.x_field, job.y_field) == ("k_pg", "rho")
+        # the map shows near the top of the panel, above Gains, once it runs
+        folders = {
+            m["props"]["label"]: m["props"]["order"]
+            for m in c.messages()
+            if m["type"] == "GuiFolderMessage"
+        }
+        others = [v for k, v in folders.items() if k not in ("Gain map", "Open question")]
+        assert folders["Gain map"] < min(others)
+        panel = app.classroom.panels[next(iter(app.classroom.panels))]
+        assert wait_for(lambda: panel.explore.folder.visible)
         assert job.xs == (0.0, 100.0, 200.0) and job.ys == (10.0, 200.0)
         # physics: more k_p^g keeps the hand nearer the line, at either rho
         assert job.values[0, 0] > job.values[0, 2] and job.values[1, 0] > job.values[1, 2]

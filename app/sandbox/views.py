@@ -169,6 +169,9 @@ class Sandboxes:
         self.max_sandboxes = max_sandboxes
         self._workers = workers
         self._pool: SandboxPool | None = None
+        self._warming = False
+        """Whether the workers are started (or starting) ahead of the first fork."""
+        self._closed = False
         self._owned: dict[int, _Owned] = {}
         self._lock = threading.RLock()
         self._locked = False
@@ -192,6 +195,31 @@ class Sandboxes:
             owned = _Owned(None, client, folder)
             self._owned[client.client_id] = owned
             self._offer_button(owned)
+            first = not self._warming
+            self._warming = True
+        if first:
+            threading.Thread(target=self._warm, name="sandbox-warm", daemon=True).start()
+
+    def _warm(self) -> None:
+        """Start the workers, and have each build a run of the class's, before anyone forks.
+
+        A worker process imports the library and loads the compiled step for its arm: seconds
+        a student pressing *Try it yourself* would otherwise wait for, the first time. Done
+        once the first student arrives (a room with no students starts no workers).
+        """
+        pool = SandboxPool(self._workers, self.max_sandboxes, self._notice)
+        with self._lock:
+            if self._pool is not None or self._closed:
+                pool.close()
+                return
+            self._pool = pool
+        try:
+            state, ghost = self.session.checkpoint()
+            # the least busy worker takes each fork: one for each worker, then all dropped
+            for sid in [pool.fork(state, ghost) for _ in pool.worker_pids()]:
+                pool.drop(sid)
+        except PoolFull:  # students forked meanwhile: those workers are warm anyway
+            pass
 
     def withdraw(self, client_id: int) -> None:
         """A viewer left or became a presenter: its sandbox and folder go."""
@@ -289,13 +317,16 @@ class Sandboxes:
 
     @property
     def pool(self) -> SandboxPool | None:
-        """The worker pool (None until the first fork)."""
+        """The worker pool (None until the first student arrives)."""
         return self._pool
 
     def close(self) -> None:
         """Stop the workers."""
-        if self._pool is not None:
-            self._pool.close()
+        with self._lock:
+            self._closed = True
+            pool = self._pool
+        if pool is not None:
+            pool.close()
 
     # ------------------------------------------------------------------ drawing
     def draw(self) -> None:
