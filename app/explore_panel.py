@@ -81,6 +81,8 @@ class ExploreControls:
     y_pick: Any
     folder: Any = None
     """The "Gain map" folder, shown from the first map on."""
+    cancel: Any = None
+    """*Cancel map*: enabled while the map runs."""
     shown: tuple[int, int] = (-1, 0)
     """(id of the exploration, cells done) last drawn."""
     drawn_at: float = 0.0
@@ -112,6 +114,8 @@ class ExploreControls:
         self.progress.content = line
         self.bar.value = 100.0 * job.done / job.total
         self.bar.animated = not job.finished
+        if self.cancel is not None and self.cancel.disabled != job.finished:
+            self.cancel.disabled = job.finished
         self.painting = self.explorer.painter.submit(draw_map, job.picture())
         self.painting.add_done_callback(self._painted)
         if self.show_cell is not None:
@@ -181,7 +185,7 @@ def add_explore_folder(
         load = button("Load these gains", "Set the live run to the picked cell")
         png = button("Map as PNG")
         csv = button("Map as CSV")
-    controls = ExploreControls(explorer, progress, bar, picture, x_pick, y_pick, map_folder)
+    controls = ExploreControls(explorer, progress, bar, picture, x_pick, y_pick, map_folder, cancel)
 
     def show_plan(_: Any = None) -> None:
         (fx, lx, hx, nx), (fy, ly, hy, ny) = boxes.values()

@@ -42,6 +42,7 @@ def test_a_map_fills_in_loads_a_cell_and_cancels():
         assert wait_for(lambda: any("6 of 6 runs · done" in str(m) for m in c.messages()), 10)
         bar = app.classroom.panels[next(iter(app.classroom.panels))].explore.bar
         assert wait_for(lambda: bar.value == 100.0 and not bar.animated)
+        assert wait_for(lambda: panel.explore.cancel.disabled)  # nothing left to cancel
         # pick a cell and load its gains into the live run
         cells = (c.uuid_of("Cell x"), c.uuid_of("Cell y"))  # relabelled "Cell k_pg", "Cell rho"
         assert wait_for(lambda: "Cell k_pg" in str(c.messages()), 10)
