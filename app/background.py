@@ -17,12 +17,17 @@ import threading
 from collections.abc import Callable
 from concurrent.futures import Future, ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
+from multiprocessing.connection import Connection
 from typing import Any
+
+from gyrodemo.lifeline import hold_on, lifeline
 
 NICE = 19
 
 
-def _lower_priority() -> None:
+def _start_worker(line: Connection) -> None:
+    """In each worker: die with the server (see :mod:`gyrodemo.lifeline`), then yield the cores."""
+    hold_on(line)
     try:
         os.nice(NICE)
     except OSError:  # pragma: no cover - a platform without nice
@@ -50,7 +55,8 @@ class BackgroundPool:
                     self._pool = ProcessPoolExecutor(
                         max_workers=self.workers,
                         mp_context=multiprocessing.get_context("spawn"),  # the server has threads
-                        initializer=_lower_priority,
+                        initializer=_start_worker,
+                        initargs=(lifeline(),),
                     )
                 try:
                     return self._pool.submit(fn, *args)
@@ -62,9 +68,16 @@ class BackgroundPool:
     def close(self) -> None:
         """Stop the workers (pending work is cancelled)."""
         with self._lock:
-            if self._pool is not None:
-                self._pool.shutdown(wait=False, cancel_futures=True)
-                self._pool = None
+            pool, self._pool = self._pool, None
+        if pool is None:
+            return
+        # a running cell or question would hold its worker for seconds more: end them now
+        processes = list(getattr(pool, "_processes", {}).values())
+        pool.shutdown(wait=False, cancel_futures=True)
+        for process in processes:
+            process.terminate()
+        for process in processes:
+            process.join(timeout=5.0)
 
 
 class Background:

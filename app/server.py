@@ -21,7 +21,7 @@ from typing import Any
 
 import viser
 
-from gyrodemo import demo_file
+from gyrodemo import demo_file, lifeline
 
 from . import catalog, lessons, presence, quiet_logs, viser_compat
 from .classroom import Classroom, announce, class_urls, is_loopback, loopback_warning
@@ -345,13 +345,14 @@ def serve(
                 flush=True,
             )
     if block:
-        try:
-            while True:
-                time.sleep(1.0)
-        except KeyboardInterrupt:
-            pass
-        finally:
-            app.stop()
+        # Ctrl-C, SIGTERM (a service manager) and SIGHUP (a closed terminal) stop the app
+        # and its workers in order; the process then ends by that signal
+        with lifeline.ended_by_signals():
+            try:
+                while True:
+                    time.sleep(1.0)
+            finally:
+                app.stop()
     return app
 
 

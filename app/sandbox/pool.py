@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from gyrodemo.lifeline import lifeline
 from gyrodemo.sim_state import SimState
 
 from ..ring import Ring
@@ -253,7 +254,7 @@ class SandboxPool:
     def _start(self) -> _Worker:
         ours, theirs = self._context.Pipe()
         process = self._context.Process(
-            target=worker.run, args=(theirs,), name="gyrodemo-sandbox", daemon=True
+            target=worker.run, args=(theirs, lifeline()), name="gyrodemo-sandbox", daemon=True
         )
         process.start()
         theirs.close()

@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 
 import gyrodemo as gd
+from gyrodemo.lifeline import hold_on
 from gyrodemo.sim_state import SimState
 
 from .. import probe
@@ -93,8 +94,16 @@ class _Sandbox:
         self.new_path()
 
 
-def run(conn: Connection) -> None:
-    """The worker's main loop, until a stop command or the pipe closes."""
+def run(conn: Connection, line: Connection | None = None) -> None:
+    """The worker's main loop, until a stop command or the pipe closes.
+
+    Args:
+        conn: Commands in, frames and notices out.
+        line: A :func:`gyrodemo.lifeline.lifeline`: the worker exits when the server dies.
+
+    """
+    if line is not None:
+        hold_on(line)
     robots: dict[tuple[str, str], gd.Robot] = {}
     boxes: dict[int, _Sandbox] = {}
     last = time.perf_counter()

@@ -1,0 +1,105 @@
+"""Worker processes that never outlive the program that started them.
+
+Two halves:
+
+- :func:`ended_by_signals` turns SIGTERM and SIGHUP (a service manager's stop, a closed
+  terminal) into the same orderly exit as Ctrl-C: the ``finally`` blocks run, so the
+  program stops its pools; then the process ends by the signal it got, so whoever started
+  it sees the conventional status (``-15`` from :mod:`subprocess`, ``143`` in a shell).
+- :func:`lifeline` and :func:`hold_on`: an out-of-memory kill or SIGKILL runs no
+  ``finally``. Each worker is handed the read end of a pipe whose only write end stays in
+  the parent; when the parent dies, however it dies, the kernel closes that end, the
+  worker's read reaches end-of-file and the worker exits at once. (A
+  ``ProcessPoolExecutor``'s workers would not notice otherwise: each holds both ends of its
+  call queue, so they wait on it for good, re-parented to PID 1. Linux's parent-death
+  signal fires when the *thread* that started the child ends, which a pool started from a
+  callback thread does.)
+"""
+
+from __future__ import annotations
+
+import contextlib
+import multiprocessing
+import os
+import signal
+import threading
+from collections.abc import Iterator
+from multiprocessing.connection import Connection
+
+ENDING_SIGNALS = (signal.SIGTERM, signal.SIGHUP)
+"""Signals that end a program in order (SIGINT already does: KeyboardInterrupt)."""
+
+_lock = threading.Lock()
+_ends: tuple[Connection, Connection] | None = None
+
+
+class Ended(BaseException):
+    """Raised in the main thread by an ending signal (a BaseException, like Ctrl-C's)."""
+
+    def __init__(self, signum: int):
+        super().__init__(f"ended by {signal.Signals(signum).name}")
+        self.signum = signum
+
+
+@contextlib.contextmanager
+def ended_by_signals() -> Iterator[None]:
+    """Run the body; SIGTERM, SIGHUP and SIGINT end it through its ``finally`` blocks.
+
+    After the body has unwound, the process ends by the signal it got (its default action
+    restored), so its exit status is the conventional one. Call from the main thread.
+    """
+
+    def end(signum: int, _frame: object) -> None:
+        raise Ended(signum)
+
+    previous = {s: signal.signal(s, end) for s in ENDING_SIGNALS}
+    got: int | None = None
+    try:
+        yield
+    except Ended as ended:
+        got = ended.signum
+    except KeyboardInterrupt:
+        got = signal.SIGINT
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+    if got is not None:
+        die_by(got)
+
+
+def die_by(signum: int) -> None:
+    """End this process by ``signum`` with its default action (the conventional status)."""
+    signal.signal(signum, signal.SIG_DFL)
+    os.kill(os.getpid(), signum)
+    os._exit(128 + signum)  # pragma: no cover - only if the signal was blocked
+
+
+def lifeline() -> Connection:
+    """The read end to hand to a worker process (see :func:`hold_on`); call in the parent.
+
+    One pipe for the whole process: its write end is never written, never handed to a
+    child, and closes only when this process ends.
+    """
+    global _ends
+    with _lock:
+        if _ends is None:
+            _ends = multiprocessing.Pipe(duplex=False)
+        return _ends[0]
+
+
+def hold_on(line: Connection) -> None:
+    """In a worker: exit the moment the parent that gave ``line`` is gone.
+
+    Starts a daemon thread that waits on ``line``; it wakes only at end-of-file, when the
+    parent's end closed, and ends the worker with status 1 without running its cleanup
+    (there is no one left to report to).
+    """
+
+    def wait() -> None:
+        try:
+            while True:
+                line.recv_bytes()  # nothing is ever sent: returns only by raising
+        except (EOFError, OSError):
+            os._exit(1)
+
+    threading.Thread(target=wait, name="lifeline", daemon=True).start()
