@@ -20,7 +20,7 @@ from concurrent.futures.process import BrokenProcessPool
 from multiprocessing.connection import Connection
 from typing import Any
 
-from gyrodemo.lifeline import hold_on, lifeline
+from gyrodemo.lifeline import end_pool, hold_on, lifeline
 
 NICE = 19
 
@@ -71,13 +71,7 @@ class BackgroundPool:
             pool, self._pool = self._pool, None
         if pool is None:
             return
-        # a running cell or question would hold its worker for seconds more: end them now
-        processes = list(getattr(pool, "_processes", {}).values())
-        pool.shutdown(wait=False, cancel_futures=True)
-        for process in processes:
-            process.terminate()
-        for process in processes:
-            process.join(timeout=5.0)
+        end_pool(pool)  # a running cell or question would hold its worker seconds more
 
 
 class Background:

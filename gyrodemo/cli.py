@@ -13,7 +13,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from gyrodemo import __version__
+from gyrodemo import __version__, lifeline
 from gyrodemo.messages import quote
 from gyrodemo.robots import ROBOT_SPECS, robot_names
 from gyrodemo.scenario import scenario, scenario_names, with_changes
@@ -477,12 +477,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``gyrodemo`` console script."""
     args = build_parser().parse_args(argv)
     try:
-        return int(args.func(args) or 0)
+        # Ctrl-C, SIGTERM and SIGHUP unwind the command (its pools stop), then end the
+        # process by that signal: the conventional status (130, 143, 129 in a shell)
+        with lifeline.ended_by_signals():
+            return int(args.func(args) or 0)
     except (ValueError, OSError) as err:
         print(f"gyrodemo: error: {err}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        return 130
 
 
 if __name__ == "__main__":

@@ -24,6 +24,7 @@ import os
 import signal
 import threading
 from collections.abc import Iterator
+from concurrent.futures import ProcessPoolExecutor
 from multiprocessing.connection import Connection
 
 ENDING_SIGNALS = (signal.SIGTERM, signal.SIGHUP)
@@ -87,6 +88,21 @@ def lifeline() -> Connection:
         return _ends[0]
 
 
+def end_pool(pool: ProcessPoolExecutor) -> None:
+    """Stop a pool now: queued work cancelled, running work ended with its worker.
+
+    ``shutdown`` alone lets each running call finish (a map's cell, a sweep's run: seconds),
+    and the ``with`` statement's waits for every queued one too.
+    """
+    found = getattr(pool, "_processes", None) or {}
+    processes = list(found.values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        process.terminate()
+    for process in processes:
+        process.join(timeout=5.0)
+
+
 def hold_on(line: Connection) -> None:
     """In a worker: exit the moment the parent that gave ``line`` is gone.
 
@@ -94,6 +110,8 @@ def hold_on(line: Connection) -> None:
     parent's end closed, and ends the worker with status 1 without running its cleanup
     (there is no one left to report to).
     """
+    if _ends is not None:  # a forked worker got the write end too: its copy must go
+        _ends[1].close()
 
     def wait() -> None:
         try:

@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
+from gyrodemo.lifeline import end_pool, hold_on, lifeline
 from gyrodemo.report import build_sections, write_report
 from gyrodemo.report.sweeps import (
     EXTRA_STARTS_3DOF,
@@ -267,11 +268,18 @@ def run_all(jobs: Mapping[str, Scenario], workers: int | None = None) -> dict[st
                 bar.set_postfix_str(run_id[:40], refresh=False)
                 bar.update()
         else:
-            with ProcessPoolExecutor(max_workers=workers) as pool:
+            pool = ProcessPoolExecutor(
+                max_workers=workers, initializer=hold_on, initargs=(lifeline(),)
+            )
+            try:
                 for run_id, res, _ in pool.map(_run_one, items):
                     results[run_id] = res
                     bar.set_postfix_str(run_id[:40], refresh=False)
                     bar.update()
+            except BaseException:  # Ctrl-C, a signal: stop the workers now, not after
+                end_pool(pool)
+                raise
+            pool.shutdown()
     return {run_id: results[run_id] for run_id in jobs}
 
 

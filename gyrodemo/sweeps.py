@@ -35,6 +35,8 @@ from typing import Any
 
 from tqdm import tqdm
 
+from gyrodemo.lifeline import end_pool, hold_on, lifeline
+
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover - Python 3.10
@@ -311,9 +313,15 @@ def _run(
         for i, job in enumerate(jobs):
             yield i, run_cell(*job)
         return
-    with ProcessPoolExecutor(max_workers=workers) as pool:
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=hold_on, initargs=(lifeline(),))
+    try:
         chunks = max(1, len(jobs) // (4 * workers))
         yield from enumerate(pool.map(run_cell, *zip(*jobs), chunksize=chunks))
+    except BaseException:  # Ctrl-C, a signal (see gyrodemo.lifeline): stop now, not after
+        end_pool(pool)
+        raise
+    else:
+        pool.shutdown()
 
 
 def _run_dask(

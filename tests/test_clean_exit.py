@@ -140,3 +140,41 @@ def test_a_killed_server_s_workers_notice_and_exit_by_themselves(server):
     t0 = time.monotonic()
     assert wait_for(lambda: not alive(workers), 5), [name_of(p) for p in alive(workers)]
     assert time.monotonic() - t0 < 5.0
+
+
+SWEEP_SPEC = """base = "wam7-gyro-axis"
+metrics = ["max_path_deviation_m"]
+[grid]
+k_pg = [0, 20, 40, 60, 80, 100, 120, 140, 160, 180]
+rho = [10, 20, 40, 80, 160]
+"""
+"""50 five-second runs: minutes of work, so the sweep is signalled mid-way."""
+
+
+def start_sweep(tmp_path: Path, *where: str) -> tuple[subprocess.Popen, set[int]]:
+    """``gyrodemo sweep`` on a local pool (or ``where``) with its workers running."""
+    spec = tmp_path / "spec.toml"
+    spec.write_text(SWEEP_SPEC)
+    process = subprocess.Popen(
+        [sys.executable, "-m", "gyrodemo", "sweep", str(spec), "--out", str(tmp_path / "out")]
+        + ["--workers", "2", *where],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    need = 2 if not where else 3  # the pool's two workers; a cluster's nannies and workers
+    assert wait_for(lambda: len(children_of(process.pid)) >= need, 120)
+    return process, children_of(process.pid)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("where", [(), ("--dask", "local")], ids=["local-pool", "dask-local"])
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGKILL])
+def test_a_sweep_s_workers_end_with_it(tmp_path, where, signum):
+    process, workers = start_sweep(tmp_path, *where)
+    try:
+        process.send_signal(signum)
+        assert process.wait(timeout=20) == -signum
+        assert wait_for(lambda: not alive(workers), 5), [name_of(p) for p in alive(workers)]
+    finally:
+        for pid in alive(workers):
+            os.kill(pid, signal.SIGKILL)
