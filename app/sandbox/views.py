@@ -205,8 +205,14 @@ class Sandboxes:
 
         A worker process imports the library and loads the compiled step for its arm: seconds
         a student pressing *Try it yourself* would otherwise wait for, the first time. Done
-        once the first student arrives (a room with no students starts no workers).
+        once the first student arrives (a room with no students starts no workers), and after
+        the class run's first step: on a fresh install that step compiles the kernels, which
+        the workers then load from Numba's cache instead of compiling them once more each.
         """
+        while self.session.simulated_s <= 0.0:
+            if self._closed or self.session.errors:
+                return
+            time.sleep(0.1)
         pool = SandboxPool(self._workers, self.max_sandboxes, self._notice)
         with self._lock:
             if self._pool is not None or self._closed:

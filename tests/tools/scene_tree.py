@@ -115,14 +115,20 @@ class SceneTree:
         return [name for name, found in self.variants.items() if owner in found]
 
     def points(self, prefix: str, owner: str | None = None) -> np.ndarray:
-        """End points of the shown line segments under ``prefix`` (n, 3) (of ``owner``)."""
-        found = [
-            np.asarray(v.props["points"], dtype=float).reshape(-1, 3)
-            for name, v in self.visible().items()
-            if name.startswith(prefix)
-            and v.type == "LineSegmentsMessage"
-            and (owner is None or v.owner == owner)
-        ]
+        """End points of the shown line segments under ``prefix`` (n, 3) (of ``owner``).
+
+        A zero-length segment draws nothing (an empty trail is sent as one), so it is left out.
+        """
+        found = []
+        for name, v in self.visible().items():
+            if (
+                name.startswith(prefix)
+                and v.type == "LineSegmentsMessage"
+                and (owner is None or v.owner == owner)
+            ):
+                pairs = np.asarray(v.props["points"], dtype=float).reshape(-1, 2, 3)
+                drawn = np.linalg.norm(pairs[:, 1] - pairs[:, 0], axis=1) > 0.0
+                found.append(pairs[drawn].reshape(-1, 3))
         return np.vstack(found) if found else np.zeros((0, 3))
 
 
