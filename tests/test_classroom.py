@@ -150,14 +150,12 @@ def test_a_network_classroom_prints_the_students_url_and_its_qr_code(capsys):
 def test_a_viewer_sees_the_class_but_no_control_and_no_gizmo(app):
     viewer = connect(app)
     try:
-        assert wait_for(lambda: viewer.received > 20)
-        time.sleep(0.5)
+        # the whole viewer page is sent: its plots and its keypad
+        assert wait_for(lambda: "GuiUplotMessage" in {m["type"] for m in viewer.messages()})
+        assert wait_for(lambda: set(keypad_keys(viewer)) >= set("0123456789"))
         for label in ("k_p^g gyro pos", "K_p stiffness", "Scenario", "Reset", "Lock class"):
             assert viewer.uuid_of(label) is None, label
         assert viewer.gizmo_owner() is None  # a passive marker only
-        assert set(keypad_keys(viewer)) >= set("0123456789")
-        types = {m["type"] for m in viewer.messages()}
-        assert "GuiUplotMessage" in types  # the live plots
         assert not app.roles.is_presenter(viewer.client_id)
     finally:
         viewer.close()

@@ -124,10 +124,13 @@ def test_save_a_demo_open_it_again_and_export_the_plots(tmp_path):
             assert wait_for(lambda: any("a file of 1 B to 1024 kB" in n for n in notices(c)))
             # the plots as a table and a figure (once the replayed demo has some)
             assert wait_for(lambda: len(app.session.latest().plots) > 10, 10)
-            c.set_gui(c.uuid_of("Plots as CSV"), True)
-            c.set_gui(c.uuid_of("Plots as PNG"), True)
+            # one file after the other, as a person clicks (a click while one is being made
+            # is told "One moment")
             stem = app.session.scenario.name
-            assert wait_for(lambda: {f"{stem}-plots.csv", f"{stem}-plots.png"} <= set(downloads(c)))
+            c.set_gui(c.uuid_of("Plots as CSV"), True)
+            assert wait_for(lambda: f"{stem}-plots.csv" in downloads(c), 30)
+            c.set_gui(c.uuid_of("Plots as PNG"), True)
+            assert wait_for(lambda: f"{stem}-plots.png" in downloads(c), 30)
             table = downloads(c)[f"{stem}-plots.csv"].decode().splitlines()
             assert table[0].startswith("t,dev,dev_ghost") and len(table) > 10
             assert downloads(c)[f"{stem}-plots.png"][:8] == b"\x89PNG\r\n\x1a\n"

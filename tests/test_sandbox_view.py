@@ -286,8 +286,10 @@ def test_a_locked_student_is_told_their_controls_are_off_and_a_slider_is_refused
         assert not any(LOCKED in t for t in texts_in(student, "My own experiment"))
         assert wait_for(lambda: gui_props(other, try_button).get("disabled") is False)
         assert "Class unlocked" in titles(student)
+        assert wait_for(lambda: sandboxes.pool.latest(sid).t != t)
+        moving = sandboxes.pool.latest(sid)
+        assert moving.epoch == epoch and moving.t > t  # resumed, not started over
         assert wait_for(lambda: sandboxes.pool.latest(sid).t > t + 0.2)
-        assert sandboxes.pool.latest(sid).epoch == epoch  # resumed, not started over
         student.set_gui(controls["My k_p^g gyro pos"], 0.0)  # and a slider works again
         assert wait_for(lambda: owned.scenario.k_pg == 0.0)
     finally:

@@ -194,6 +194,10 @@ def test_frame_for_fits_one_clients_canvas_and_remembers_it():
             far=1000.0,
         )
         assert wait_for(lambda: client.camera._state.update_timestamp != 0.0)
+        # the framing the report asks for (a moment later) is done before we frame it ourselves
+        view = app.views.views[client.client_id]
+        assert wait_for(lambda: view.framed_aspect == 400 / 768 and not view.reframe_pending)
+        assert wait_for(lambda: app.scene._aspects.get(client.client_id) == 400 / 768)
         for aspect in (0.5, 1.6):
             app.scene.frame_for(client, aspect)
             snap = app.session.latest()

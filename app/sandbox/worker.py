@@ -238,6 +238,8 @@ def _apply(
             box.new_path()
         elif verb in (protocol.PAUSE, protocol.RESUME):
             box.paused = verb == protocol.PAUSE
+            if not box.paused:  # resumed: shown where it was before the loop starts over
+                box.settled_s = 0.0
             box.window[:] = [0.0, 0.0]
             box.rtf = math.nan
         elif verb == protocol.DROP:
