@@ -243,6 +243,8 @@ class Readout:
             state = f"back at t = {snap.scrubbed_t:.2f} s: <b>Fork here</b> or Play goes on from it"
         if snap.status == "diverged":
             state = "<b>diverged: press Reset</b>"
+        if snap.compiling is not None:  # the run goes on uncompiled meanwhile
+            state += f" · preparing fast kernels, {100 * snap.compiling:.0f} %"
         who = "" if viewers is None else f" · {viewers} viewer(s)"
         warn = "<br>⚠️ <b>goal out of reach</b>" if not snap.reachable else ""
         content = _readout_html(

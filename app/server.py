@@ -21,7 +21,7 @@ from typing import Any
 
 import viser
 
-from gyrodemo import demo_file, lifeline
+from gyrodemo import demo_file, kernel_mode, lifeline
 
 from . import catalog, lessons, presence, quiet_logs, viser_compat
 from .classroom import Classroom, announce, class_urls, is_loopback, loopback_warning
@@ -101,6 +101,12 @@ class App:
             f"clients = {len(self.server.get_clients())}  "
             f"({snap.robot.name}, {snap.scenario.name}, {snap.status})"
         )
+        if self.session.kernels is not None:
+            line += (
+                "  kernels compiled"
+                if snap.compiling is None
+                else f"  preparing fast kernels {100 * snap.compiling:.0f} %"
+            )
         if self.roles.classroom:
             count, worst = self.classroom.sandboxes.counts()
             low = "  –  " if math.isnan(worst) else f"{worst:5.3f}"
@@ -120,7 +126,7 @@ class App:
         if self._noise is not None:
             quiet_logs.uninstall(self._noise)
 
-    def _render_loop(self, print_status: bool) -> None:
+    def _render_loop(self, print_status: bool, status_every_s: float = PRINT_S) -> None:
         last_plot = last_status = 0.0
         last_print = time.perf_counter()  # the first line once there is a real-time factor
         serial = -1
@@ -150,7 +156,7 @@ class App:
                     viewers = self.classroom.viewers() if self.roles.classroom else None
                     self.readout.show(snap, viewers)
                     self.classroom.sync(snap)
-                if print_status and t0 - last_print >= PRINT_S:
+                if print_status and t0 - last_print >= status_every_s:
                     last_print = t0
                     print(self.status_line(), flush=True)
             except Exception:  # noqa: BLE001 - drawing must never stop the app
@@ -188,6 +194,8 @@ def serve(
     max_sandboxes: int = DEFAULT_MAX_SANDBOXES,
     demo: str | None = None,
     local_presenter: bool = True,
+    compile_in_background: bool = False,
+    status_every_s: float = PRINT_S,
 ) -> App:
     """Start the app.
 
@@ -209,6 +217,10 @@ def serve(
             drags the goal or changes a setting, which takes over from there.
         local_presenter: In a classroom, a browser on this machine presents without the
             passcode (False behind a reverse proxy, where every browser comes from here).
+        compile_in_background: Run the law uncompiled while a child process compiles its
+            kernels (what ``gyrodemo serve`` does): on a fresh install the arm moves at
+            once instead of after the compile; the readout says how far it has come.
+        status_every_s: Seconds between two printed status lines.
 
     Raises:
         ValueError: Unknown robot or scenario (the message lists the valid ones), or a
@@ -268,7 +280,8 @@ def serve(
         local_only = classroom and not urls and is_loopback(host)
         if classroom and not urls:
             urls = class_urls(host, server.get_port())  # none on loopback
-        session = Session(sc, notify=notify)
+        kernels = kernel_mode.Preparation() if compile_in_background else None
+        session = Session(sc, notify=notify, kernels=kernels)
         if tape is not None:
             session.intent.request_play(tape)
         scene = Scene(
@@ -325,7 +338,10 @@ def serve(
     app._noise = quiet_logs.install(lambda line: print(line, file=sys.stderr, flush=True))
     session.start()
     app._render = threading.Thread(
-        target=app._render_loop, args=(print_status,), name="gyrodemo-render", daemon=True
+        target=app._render_loop,
+        args=(print_status, status_every_s),
+        name="gyrodemo-render",
+        daemon=True,
     )
     app._render.start()
     if print_status:

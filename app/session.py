@@ -20,7 +20,7 @@ from typing import Any, Literal
 import numpy as np
 
 import gyrodemo as gd
-from gyrodemo import diagnostics
+from gyrodemo import diagnostics, kernel_mode
 from gyrodemo.control import only_law
 from gyrodemo.demo_file import settings_of
 from gyrodemo.orientations.base import FrameGoal
@@ -157,7 +157,16 @@ class Session:
 
     """
 
-    def __init__(self, scenario: gd.Scenario, notify: Notify | None = None):
+    def __init__(
+        self,
+        scenario: gd.Scenario,
+        notify: Notify | None = None,
+        kernels: kernel_mode.Preparation | None = None,
+    ):
+        self.kernels = kernels
+        """Compiles the kernels in the background while the run goes on interpreted (None:
+        compiled in the foreground on first use, the library's default)."""
+        self._kernel_modules: list[str] = []
         self.intent = Intent()
         self.notify: Notify = notify or (lambda title, body, color: None)
         self.version = 0
@@ -265,11 +274,13 @@ class Session:
             self._thread.start()
 
     def stop(self, timeout: float = 5.0) -> None:
-        """Stop the session thread and wait for it."""
+        """Stop the session thread and wait for it (and the background compile)."""
         self._stop.set()
         if self._thread is not None:
             self._thread.join(timeout)
             self._thread = None
+        if self.kernels is not None:
+            self.kernels.close()
 
     def run_headless(self, seconds: float) -> Snapshot:
         """Step ``seconds`` of simulated time on this thread, publishing as the thread does.
@@ -320,6 +331,9 @@ class Session:
             with self._step_lock:  # a fork reads the state between two ticks
                 pending = self.intent.take()
                 self._guard(self._apply, pending)
+                if self.kernels is not None:
+                    self._guard(self._need_kernels)  # a setting may have changed the law's
+                    self._guard(self.kernels.poll)
                 # (a pause the inputs themselves asked for, a question frozen at its start,
                 # holds from this tick on)
                 paused = pending.paused or self.intent.paused
@@ -358,6 +372,21 @@ class Session:
                 time.sleep(delay)
             else:
                 next_tick = time.perf_counter()
+
+    def _need_kernels(self) -> None:
+        """Tell the preparation which kernels the run uses now (on a new one: compiled then)."""
+        if self.kernels is None:
+            return
+        sims = [self._main.sim, self._ghost.sim]
+        modules = kernel_mode.step_modules(sims)
+        if modules != self._kernel_modules:
+            self._kernel_modules = modules
+            self.kernels.need(sims)
+
+    @property
+    def compiling(self) -> float | None:
+        """How far the background compile has come (0..1); None: the kernels are compiled."""
+        return None if self.kernels is None else self.kernels.fraction
 
     def _guard(self, fn: Callable, *args: object) -> None:
         """Run one part of a tick; any error pauses with a message instead of killing us."""
@@ -697,6 +726,7 @@ class Session:
         robot = gd.load_robot(sc.robot, ee_frame=sc.ee_frame or None)
         main, ghost = _Arm(robot, sc), _Arm(robot, catalog.ghost_of(sc))
         self._robot, self._scenario, self._main, self._ghost = robot, sc, main, ghost
+        self._need_kernels()
         self.last_tape = None
         self._new_tape()
         self.history.clear()
@@ -755,6 +785,7 @@ class Session:
             scrubbed_t=self.scrubbed_t,
             history_end=self.history.span[1] if self.history.moments else 0.0,
             history_text=self._history_text(),
+            compiling=self.compiling,
         )
         with self._snap_lock:
             self._snapshot = snap

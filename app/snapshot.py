@@ -79,5 +79,8 @@ class Snapshot:
     """The past moment shown while scrubbing (None: the run's present)."""
     history_end: float = 0.0
     """The latest time one can go back to (s)."""
+    compiling: float | None = None
+    """How far the background compile of the kernels has come, 0..1 (None: compiled; the
+    run meanwhile goes on interpreted, as fast as real time allows)."""
     history_text: str = ""
     """What the history holds and its cap (:meth:`app.history.History.describe`)."""

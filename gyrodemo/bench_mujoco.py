@@ -94,7 +94,12 @@ class MujocoSameLaw:
         nv = v.shape[0]
         out = ctrl._out
         tau = out[kernels.OUT_TAU : kernels.OUT_TAU + nv]
-        law, params, zeros, task_step = ctrl._law, ctrl.path.params, np.zeros(nv), ctrl._task_step
+        law, params, zeros, task_step = (
+            ctrl._law,
+            ctrl.path.params,
+            np.zeros(nv),
+            ctrl.kernel_module.task_step,
+        )
         step1, step2, jac, body = mj.mj_step1, mj.mj_step2, mj.mj_jacBody, self.body
         t0 = time.perf_counter()
         for _ in range(steps):

@@ -12,8 +12,9 @@ import socket
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
-from gyrodemo import __version__, lifeline
+from gyrodemo import __version__, kernel_mode, lifeline
 from gyrodemo.messages import quote
 from gyrodemo.robots import ROBOT_SPECS, robot_names
 from gyrodemo.scenario import scenario, scenario_names, with_changes
@@ -200,6 +201,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
         plot = check_output_path("--plot", args.plot, figure_formats())
     res: Result | None
+    kernels = kernel_mode.prepared_for(sc)  # not compiled yet: interpreted, compiling aside
     try:
         if tape is not None:
             from gyrodemo.replay import replay
@@ -211,6 +213,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     except SimulationDiverged as err:
         print(f"diverged: {err}", file=sys.stderr)
         res, status = err.result, 3
+    finally:
+        kernels.close()
     if res is None:
         return status
     if (out or plot) and res.t.size == 0:
@@ -312,7 +316,11 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 def _cmd_bench(args: argparse.Namespace) -> int:
     from gyrodemo.bench import run_bench
 
-    results = run_bench(robots=args.robots or None, seconds=args.seconds)
+    results: dict[str, Any] = dict(run_bench(robots=args.robots or None, seconds=args.seconds))
+    if not args.no_cold:
+        from gyrodemo.bench_cold import cold_start
+
+        results["cold_start_s"] = cold_start()
     text = json.dumps(results, indent=2)
     if args.json:
         Path(args.json).write_text(text + "\n")
@@ -346,6 +354,8 @@ def _cmd_serve(args: argparse.Namespace) -> int:
             max_sandboxes=args.max_sandboxes,
             demo=args.demo,
             local_presenter=not args.no_local_presenter,
+            compile_in_background=True,
+            status_every_s=args.status_every,
         )
     except ViserMismatch as err:  # a one-line error naming the viser it needs
         raise ValueError(str(err)) from None
@@ -365,6 +375,13 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("serve", help="start the browser app")
     p.add_argument("--robot", choices=robot_names(), default=None)
     p.add_argument("--scenario", default=None, help="preset scenario (see `gyrodemo list`)")
+    p.add_argument(
+        "--status-every",
+        type=bench_seconds,
+        default=10.0,
+        metavar="SECONDS",
+        help="seconds between two printed status lines (default 10)",
+    )
     p.add_argument(
         "--host",
         default=None,
@@ -465,6 +482,11 @@ def build_parser() -> argparse.ArgumentParser:
         type=bench_seconds,
         default=1.0,
         help=f"simulated seconds per sample (at most {BENCH_MAX_SECONDS:g})",
+    )
+    p.add_argument(
+        "--no-cold",
+        action="store_true",
+        help="leave out cold_start_s (fresh launches on empty kernel caches, about a minute)",
     )
     p.set_defaults(func=_cmd_bench)
 

@@ -23,10 +23,11 @@ import os
 import sys
 import tempfile
 import threading
+import types
 from collections.abc import Callable
 from pathlib import Path
 
-from gyrodemo import fused, kernels
+from gyrodemo import fused, kernel_mode, kernels
 
 StepKernel = Callable[..., None]
 """``task_step(J, x, R, v, v_true, g, law, params, out)``: one control step, compiled."""
@@ -131,18 +132,22 @@ _GOAL_AS_IS = """for i in range(3):
         target[i] = law[kernels.LAW_GOAL + i]"""
 _GOAL_OF_PATH = """attractor(params, law[kernels.LAW_GOAL : kernels.LAW_GOAL + 3], dim, target)"""
 
-_LOADED: dict[tuple[str, ...], tuple[StepKernel, AdvanceKernel]] = {}
+_LOADED: dict[tuple[str, ...], types.ModuleType] = {}
 _LOCK = threading.Lock()
 
 
-def step_kernel(
+def step_module(
     path_module: str,
     orientation_module: str,
     ape_module: str,
     gain_module: str,
     orientation_ape_module: str = "gyrodemo.ape.quadratic",
-) -> StepKernel:
-    """The compiled step kernel of a path, an orientation mode, APE shapes and a schedule.
+) -> types.ModuleType:
+    """The generated module of a path, an orientation mode, APE shapes and a schedule.
+
+    Its ``task_step`` (:data:`StepKernel`) and ``advance_step`` (:data:`AdvanceKernel`) are
+    read from it at each use: :mod:`gyrodemo.kernel_mode` may swap them for their
+    uncompiled selves while they compile elsewhere.
 
     Args:
         path_module: Dotted name of a module with a compiled ``velocity``.
@@ -154,34 +159,23 @@ def step_kernel(
 
     """
     key = (path_module, orientation_module, ape_module, gain_module, orientation_ape_module)
-    return _kernels(*key)[0]
-
-
-def advance_kernel(
-    path_module: str,
-    orientation_module: str,
-    ape_module: str,
-    gain_module: str,
-    orientation_ape_module: str = "gyrodemo.ape.quadratic",
-) -> AdvanceKernel:
-    """The same combination's whole batched physics step (see :data:`AdvanceKernel`)."""
-    key = (path_module, orientation_module, ape_module, gain_module, orientation_ape_module)
-    return _kernels(*key)[1]
-
-
-def _kernels(
-    path_module: str,
-    orientation_module: str,
-    ape_module: str,
-    gain_module: str,
-    orientation_ape_module: str,
-) -> tuple[StepKernel, AdvanceKernel]:
-    key = (path_module, orientation_module, ape_module, gain_module, orientation_ape_module)
     with _LOCK:
         loaded = _LOADED.get(key)
         if loaded is None:
             loaded = _LOADED[key] = _load(*key)
     return loaded
+
+
+def step_kernel(*parts: str) -> StepKernel:
+    """The combination's compiled control step (see :func:`step_module` for ``parts``)."""
+    kernel: StepKernel = step_module(*parts).task_step
+    return kernel
+
+
+def advance_kernel(*parts: str) -> AdvanceKernel:
+    """The same combination's whole batched physics step (see :data:`AdvanceKernel`)."""
+    kernel: AdvanceKernel = step_module(*parts).advance_step
+    return kernel
 
 
 def kernel_dir() -> Path:
@@ -217,7 +211,7 @@ def _load(
     ape_module: str,
     gain_module: str,
     orientation_ape_module: str,
-) -> tuple[StepKernel, AdvanceKernel]:
+) -> types.ModuleType:
     modules = (
         kernels.__name__,
         fused.__name__,
@@ -251,4 +245,5 @@ def _load(
     module = importlib.util.module_from_spec(spec)
     sys.modules[name] = module  # Numba's cache finds the module by name when it loads
     spec.loader.exec_module(module)
-    return module.task_step, module.advance_step
+    kernel_mode.adopt(module)
+    return module

@@ -193,8 +193,8 @@ class Controller:
             schedule.__module__,
             type(self.orientation_ape).__module__,
         )
-        self._task_step = compose.step_kernel(*parts)
-        self._advance_step = compose.advance_kernel(*parts)
+        self.kernel_module = compose.step_module(*parts)
+        """The generated module of this law's combination: ``task_step``, ``advance_step``."""
 
     def _pack_obstacle(self, law: LawSettings, planar: bool) -> None:
         """The obstacle's sphere (circle, planar) and gains into the law's array."""
@@ -420,7 +420,9 @@ class Controller:
             return step
         J = pin.computeFrameJacobian(self.model, self.data, q, self.frame_id, _LWA)
         self._J = J  # self._x, self._R are live views of data.oMf[frame_id], now updated
-        self._task_step(J, self._x, self._R, v, v_true, g, self._law, self.path.params, self._out)
+        self.kernel_module.task_step(
+            J, self._x, self._R, v, v_true, g, self._law, self.path.params, self._out
+        )
         self._fresh = True
         return step
 
@@ -487,7 +489,8 @@ class Controller:
         own; after the steps call :meth:`took_batched_steps`.
         """
         g = self._data_g if self.gravity_compensation else self._zeros
-        return self._advance_step, self._arena, self.path.params, g, self.gravity_compensation
+        kernel = self.kernel_module.advance_step
+        return kernel, self._arena, self.path.params, g, self.gravity_compensation
 
     def took_batched_steps(self) -> None:
         """The batched step evaluated the law: :attr:`step`, :attr:`jacobian` are its."""

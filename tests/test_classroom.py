@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import time
 
 import numpy as np
@@ -250,13 +251,17 @@ def test_two_presenters_panels_agree_after_either_changes_a_gain(app):
         b.close()
 
 
+UUID = re.compile(r"[0-9a-f]{8}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{12}")
+
+
 def strings_in(c: WireClient) -> list[str]:
     """Every string in every message a client was sent, but the uuids (no one reads those)."""
     out: list[str] = []
 
     def walk(value) -> None:
         if isinstance(value, str):
-            out.append(value)
+            if not UUID.fullmatch(value):  # a container's or a tab's id, under another key
+                out.append(value)
         elif isinstance(value, dict):
             for k, v in value.items():
                 if not str(k).endswith("uuid"):

@@ -206,10 +206,11 @@ class Sandboxes:
         A worker process imports the library and loads the compiled step for its arm: seconds
         a student pressing *Try it yourself* would otherwise wait for, the first time. Done
         once the first student arrives (a room with no students starts no workers), and after
-        the class run's first step: on a fresh install that step compiles the kernels, which
-        the workers then load from Numba's cache instead of compiling them once more each.
+        the class run's first step and once its kernels are compiled (on a fresh install, in
+        the background): the workers then load them from Numba's cache instead of compiling
+        them once more each.
         """
-        while self.session.simulated_s <= 0.0:
+        while self.session.simulated_s <= 0.0 or self.session.compiling is not None:
             if self._closed or self.session.errors:
                 return
             time.sleep(0.1)

@@ -1,0 +1,193 @@
+"""The interim while Numba compiles: the same law interpreted, bit for bit, and the switch.
+
+``gyrodemo serve`` and ``gyrodemo run`` on a fresh install run the kernels uncompiled
+(:mod:`gyrodemo.kernel_mode`) while a child process compiles them; these tests hold that
+the interpreted law is the compiled one to the last bit on every shipped scenario, that
+nothing compiles in the program meanwhile, and that a cold start moves the arm before the
+compile is over and then switches.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import subprocess
+import sys
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+from numba.core import event
+from tools.waits import free_port, wait_for
+from tools.wire import CAMERA, WireClient
+
+import gyrodemo as gd
+from gyrodemo import fused, interpreted, kernel_mode, kernels
+
+STEPS = 120
+"""Batched steps per scenario in the comparison (then a few unbatched ones)."""
+
+
+@pytest.fixture
+def compiles() -> Iterator[list[str]]:
+    """The names of the functions Numba compiles while the test runs."""
+    names: list[str] = []
+
+    class Counter(event.Listener):
+        def on_start(self, ev: event.Event) -> None:
+            pass
+
+        def on_end(self, ev: event.Event) -> None:
+            names.append(ev.data["dispatcher"].py_func.__name__)
+
+    counter = Counter()
+    event.register("numba:compile", counter)
+    try:
+        yield names
+    finally:
+        event.unregister("numba:compile", counter)
+
+
+def _run(sc: gd.Scenario) -> tuple[np.ndarray, ...]:
+    robot = gd.load_robot(sc.robot, ee_frame=sc.ee_frame or None)
+    sim = gd.Simulator(robot, sc)
+    sim.advance(STEPS)
+    for _ in range(3):
+        sim.step()
+    tau, _ = sim.controller.torque(sim.q, sim.v)
+    return sim.q.copy(), sim.v.copy(), sim.tau_hold.copy(), tau
+
+
+def test_the_interpreted_law_is_the_compiled_one_bit_for_bit(compiles):
+    names = gd.scenario_names()
+    compiled = {name: _run(gd.scenario(name)) for name in names}  # compiles, if it must
+    compiles.clear()
+    kernel_mode.interpret()
+    try:
+        assert kernel_mode.interpreting()
+        interpreted_runs = {name: _run(gd.scenario(name)) for name in names}
+    finally:
+        kernel_mode.use_compiled()
+    assert not kernel_mode.interpreting()
+    assert compiles == []  # nothing compiled while interpreting: every kernel was swapped
+    for name in names:
+        for a, b in zip(compiled[name], interpreted_runs[name], strict=True):
+            assert np.array_equal(a, b), name
+    # and back to compiled: the dispatchers are in place again
+    assert type(kernels.woodbury_step).__name__ == "CPUDispatcher"
+
+
+@pytest.mark.parametrize("n", [1, 2, 6, 7, 9])
+def test_the_interpreted_twins_of_the_hot_loops_equal_the_compiled_loops(n):
+    rng = np.random.default_rng(n)
+    for _ in range(20):
+        A = rng.normal(size=(n, n))
+        M = A @ A.T + 0.1 * np.eye(n)
+        arm0, arm_implicit = rng.uniform(0, 0.1, n), rng.uniform(0.1, 0.3, n)
+        outs = [(np.zeros((n, n)), np.zeros(n), np.zeros((n, n))) for _ in range(2)]
+        fused.implicit_inverse(M, arm_implicit, arm0, *outs[0])
+        interpreted.implicit_inverse(M, arm_implicit, arm0, *outs[1])
+        for a, b in zip(*outs, strict=True):
+            assert np.array_equal(a, b)
+        Minv, k = outs[0][2], 4
+        U, V, a0 = rng.normal(size=(n, k)), rng.normal(size=(n, k)), rng.normal(size=n)
+        dt = float(rng.uniform(1e-4, 1e-2))
+        size = fused.woodbury_scratch_size(n, k)
+        results = [(np.zeros(n), np.zeros(size)) for _ in range(2)]
+        kernels.woodbury_step(Minv, U, V, a0, dt, *results[0])
+        interpreted.woodbury_step(Minv, U, V, a0, dt, *results[1])
+        for a, b in zip(*results, strict=True):
+            assert np.array_equal(a, b)
+
+
+def _cold_env(tmp_path: Path) -> dict[str, str]:
+    kernels_dir, cache = tmp_path / "kernels", tmp_path / "numba"
+    kernels_dir.mkdir()
+    cache.mkdir()
+    return dict(os.environ, GYRODEMO_KERNEL_DIR=str(kernels_dir), NUMBA_CACHE_DIR=str(cache))
+
+
+@pytest.mark.slow
+def test_a_cold_run_prints_what_a_warm_one_prints(tmp_path):
+    env = _cold_env(tmp_path)
+    cmd = [sys.executable, "-m", "gyrodemo", "run", "wam7-gyro-axis", "--json"]
+    cold = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300, check=True)
+    assert not list((tmp_path / "kernels").glob("*.ready"))  # over before the compile was
+    warm = subprocess.run(cmd, capture_output=True, text=True, timeout=300, check=True)
+    assert cold.stdout == warm.stdout
+    assert json.loads(cold.stdout)["metrics"]["max_gyro_power_w"] < 1e-9
+
+
+STATUS = re.compile(r"t = <b>([0-9.]+) s</b>")
+
+
+def _statuses(c: WireClient) -> list[str]:
+    shown = []
+    for m in c.messages():
+        content = m.get("content") or (m.get("updates") or {}).get("content")
+        if isinstance(content, str) and "gd-status" in content:
+            shown.append(content)
+    return shown
+
+
+@pytest.mark.slow
+def test_serve_on_a_cold_cache_moves_the_arm_while_compiling_then_switches(tmp_path):
+    env = _cold_env(tmp_path)
+    port = free_port()
+    cmd = [sys.executable, "-m", "gyrodemo", "serve", "--port", str(port)]
+    server = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    try:
+        c = None
+
+        def connected() -> bool:
+            nonlocal c
+            try:
+                c = WireClient(f"ws://127.0.0.1:{port}")
+            except OSError:
+                return False
+            return True
+
+        assert wait_for(connected, 60)
+        assert c is not None
+        c.send("ViewerCameraMessage", **CAMERA)
+
+        def moving_while_compiling() -> bool:
+            for content in _statuses(c):
+                match = STATUS.search(content)
+                if match and float(match.group(1)) > 0.5 and "preparing fast kernels" in content:
+                    return True
+            return False
+
+        # the arm moves (its run past 0.5 s) while the kernels are still being compiled
+        assert wait_for(moving_while_compiling, 60)
+        percents = [
+            int(m.group(1))
+            for content in _statuses(c)
+            if (m := re.search(r"preparing fast kernels, (\d+) %", content))
+        ]
+        assert percents == sorted(percents) and percents[-1] < 100
+        # then the kernels are compiled: the readout says so no more, and they are cached
+        assert wait_for(lambda: "preparing" not in _statuses(c)[-1], 240)
+        assert wait_for(lambda: bool(list((tmp_path / "kernels").glob("*.ready"))))
+        c.close()
+    finally:
+        server.terminate()
+        server.wait(10)
+    # a second launch finds them cached: compiled from the start, nothing prepared
+    ready = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            "import gyrodemo as gd; from gyrodemo import kernel_mode as k; "
+            "p = k.prepared_for(gd.scenario('wam7-gyro-axis')); "
+            "print(k.interpreting(), p.fraction); p.close()",
+        ],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=True,
+    )
+    assert ready.stdout.split() == ["False", "None"]
