@@ -125,10 +125,30 @@ def stamp_path(step_module: str) -> Path:
 
 
 def is_ready(step_module: str) -> bool:
-    """True when a :class:`Preparation` compiled ``step_module``'s kernels with this setup."""
+    """True when ``step_module``'s kernels are in Numba's cache for this setup.
+
+    Either a :class:`Preparation` compiled them (its stamp), or a program compiled them in
+    the foreground (both step kernels have an entry in Numba's cache index).
+    """
     try:
-        return stamp_path(step_module).read_text() == _stamp_text()
+        if stamp_path(step_module).read_text() == _stamp_text():
+            return True
     except OSError:
+        pass
+    module = sys.modules.get(step_module)
+    return module is not None and all(
+        _cached(module, attr) for attr in ("task_step", "advance_step")
+    )
+
+
+def _cached(module: types.ModuleType, attr: str) -> bool:
+    found = getattr(module, attr, None)
+    dispatcher: Any = (
+        found if isinstance(found, Dispatcher) else _saved.get((module.__name__, attr))
+    )
+    try:  # numba's cache index, as it loads it (empty when the source changed)
+        return bool(dispatcher is not None and dispatcher._cache._cache_file._load_index())
+    except Exception:  # noqa: BLE001 - another numba's layout: not known to be cached
         return False
 
 
@@ -257,9 +277,15 @@ class Preparation:
         self._process, self._conn = None, None
 
     def close(self) -> None:
-        """Stop compiling (what was compiled so far stays in Numba's cache)."""
+        """Stop compiling, and put the compiled functions back for whatever runs next.
+
+        What the child compiled so far stays in Numba's cache; a function not cached
+        compiles on its next call, as without a preparation.
+        """
         with self._lock:
             self.closed = True
+            if _interpreting:
+                use_compiled()
             if self._process is not None:
                 self._process.kill()
                 self._process.join(timeout=5.0)

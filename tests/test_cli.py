@@ -54,10 +54,23 @@ def test_bad_output_format(tmp_path, capsys) -> None:
 
 def test_bench_json_shape(tmp_path, capsys) -> None:
     out = tmp_path / "bench.json"
-    assert main(["bench", "--robots", "planar2", "--seconds", "0.05", "--json", str(out)]) == 0
+    args = ["bench", "--robots", "planar2", "--seconds", "0.05", "--json", str(out), "--no-cold"]
+    assert main(args) == 0
     data = json.loads(out.read_text())
     assert set(data["planar2"]) >= {"step_us", "floor_us"}
     assert data["planar2"]["step_us"] > 0 and data["planar2"]["floor_us"] > 0
+    assert "cold_start_s" not in data
+
+
+@pytest.mark.slow
+def test_bench_cold_start_times_fresh_launches_to_a_moving_arm() -> None:
+    from gyrodemo.bench_cold import cold_start
+
+    cold = cold_start(repeats=1)
+    assert cold["run_s"] > 0.5  # a whole eight-second run, imports included
+    assert cold["serve_first_second_s"] is not None and cold["serve_first_second_s"] > 1.0
+    assert cold["serve_compiled_s"] is not None
+    assert cold["serve_compiled_s"] > cold["serve_first_second_s"]  # moving before compiled
 
 
 def test_serve_max_sandboxes_defaults_to_the_pools_default_and_is_checked():

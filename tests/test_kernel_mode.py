@@ -191,3 +191,11 @@ def test_serve_on_a_cold_cache_moves_the_arm_while_compiling_then_switches(tmp_p
         check=True,
     )
     assert ready.stdout.split() == ["False", "None"]
+
+
+def test_a_run_in_this_process_leaves_the_kernels_compiled(capsys):
+    from gyrodemo.cli import main
+
+    assert main(["run", "line-2dof", "--set", "duration_s=0.05", "--json"]) == 0
+    assert not kernel_mode.interpreting()
+    assert type(kernels.woodbury_step).__name__ == "CPUDispatcher"
