@@ -38,9 +38,6 @@ if TYPE_CHECKING:
 _PREFIXES = ("gyrodemo.", "gyrodemo_step_")
 """Modules whose compiled functions are swapped: the package's, and the generated steps."""
 
-_TWINNED = ("gyrodemo.fused", "gyrodemo.kernels")
-"""Modules whose hottest loops have a faster interpreted twin in :mod:`gyrodemo.interpreted`."""
-
 _lock = threading.RLock()
 _interpreting = False
 _saved: dict[tuple[str, str], Dispatcher] = {}
@@ -96,16 +93,12 @@ def _kernel_modules() -> list[types.ModuleType]:
 
 
 def _swap(module: types.ModuleType) -> None:
-    from gyrodemo import interpreted
+    from gyrodemo.interpreted import TWINS
 
-    twins = {
-        interpreted.implicit_inverse.__name__: interpreted.implicit_inverse,
-        interpreted.woodbury_step.__name__: interpreted.woodbury_step,
-    }
     for attr, value in list(vars(module).items()):
         if isinstance(value, Dispatcher):
             _saved.setdefault((module.__name__, attr), value)
-            twin = twins.get(attr) if value.py_func.__module__ in _TWINNED else None
+            twin = TWINS.get(value.py_func.__module__, {}).get(value.py_func.__name__)
             setattr(module, attr, twin or value.py_func)
 
 
