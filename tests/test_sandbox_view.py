@@ -297,3 +297,36 @@ def test_a_locked_student_is_told_their_controls_are_off_and_a_slider_is_refused
             app.classroom.shared.locked = False
         for c in (presenter, student, other):
             c.close()
+
+
+class _HalfCompiled:
+    """A kernel preparation 40 % of the way (what ``Session.compiling`` reads)."""
+
+    fraction = 0.4
+
+    def need(self, sims: object) -> None:
+        pass
+
+    def poll(self) -> bool:
+        return False
+
+    def close(self) -> None:
+        pass
+
+
+def test_a_student_who_tries_while_the_kernels_compile_is_told_to_wait(app):
+    student = connect(app)
+    session, saved = app.session, app.session.kernels
+    try:
+        session.kernels = _HalfCompiled()  # as on a fresh install, in its first seconds
+        assert wait_for(lambda: student.uuid_of("Try it yourself") is not None)
+        before = len(notices(student))
+        student.set_gui(student.uuid_of("Try it yourself"), True)
+        wait = "The fast kernels are still being prepared (40 %): try again in a few seconds."
+        assert wait_for(lambda: wait in notices(student)[before:])
+        assert app.classroom.sandboxes.sandbox_of(student.client_id) is None  # no worker
+        session.kernels = saved  # compiled: the same button forks
+        assert fork(app, student) is not None
+    finally:
+        session.kernels = saved
+        student.close()

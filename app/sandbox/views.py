@@ -471,6 +471,15 @@ class Sandboxes:
                     "One moment", "The class scene is still loading: try again.", color="yellow"
                 )
                 return
+            compiling = self.session.compiling
+            if compiling is not None:  # workers would each compile them again, meanwhile
+                client.add_notification(
+                    "One moment",
+                    f"The fast kernels are still being prepared ({100 * compiling:.0f} %):"
+                    " try again in a few seconds.",
+                    color="yellow",
+                )
+                return
             wait = owned.forked_at + FORK_EVERY_S - time.monotonic()
             if wait > 0.0:
                 client.add_notification(
