@@ -28,6 +28,7 @@ import viser
 from . import presence
 from .background import Background
 from .candidate_trails import CandidateTrails
+from .devices import device_of, local_tab
 from .explore_panel import Explorer
 from .inbound import Gate
 from .login import Login
@@ -289,7 +290,8 @@ class Classroom:
                 self._logins.pop(owner, None)
             self._present(client)
 
-        login = Login(client, self.gate, self.roles, local, presenting)
+        device = device_of(self.server, owner) or local_tab(owner)  # (left: it goes anyway)
+        login = Login(client, self.gate, self.roles, local, presenting, device)
         with self._lock:
             self._logins[owner] = login
 
@@ -311,8 +313,14 @@ class Classroom:
 
     # ---------------------------------------------------------------- drawing
     def viewers(self) -> int:
-        """Connected clients that are not presenting."""
-        return max(0, len(self.server.get_clients()) - len(self.roles.presenters()))
+        """Devices watching: connected, not presenting (a device's tabs count once)."""
+        presenters = self.roles.presenters()
+        devices = {
+            device_of(self.server, cid) or local_tab(cid)
+            for cid in self.server.get_clients()
+            if cid not in presenters
+        }
+        return len(devices)
 
     def sync(self, snap: Snapshot) -> None:
         """Every presenter's panel to the class's truth (a few times a second)."""

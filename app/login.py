@@ -21,6 +21,7 @@ from collections.abc import Callable
 
 import viser
 
+from .devices import Device
 from .inbound import Gate
 from .roles import PASSCODE_MAX, Roles
 
@@ -48,6 +49,7 @@ class Login:
         roles: The passcode and the presenters.
         local: The client is on the server's own machine and presents without a passcode.
         on_presenter: Called once the client presents (after the folder is gone).
+        device: The device it connects from (its passcode attempts count there).
 
     """
 
@@ -58,8 +60,10 @@ class Login:
         roles: Roles,
         local: bool,
         on_presenter: Callable[[], None],
+        device: Device,
     ) -> None:
         self.client, self.gate, self.roles = client, gate, roles
+        self.device = device
         self.on_presenter = on_presenter
         self._typed = ""
         self._lock = threading.Lock()
@@ -115,11 +119,12 @@ class Login:
             guess, self._typed = self._typed, ""
         if self.display is not None:
             self.display.content = dots(0)
-        outcome = self.roles.try_passcode(self.client.client_id, guess)
+        device = self.device
+        outcome = self.roles.try_passcode(self.client.client_id, guess, device)
         if outcome == "presenter":
             self._became_presenter()
             return
-        wait = self.roles.retry_in_s()
+        wait = self.roles.retry_in_s(device)
         body = (
             "Wrong passcode."
             if outcome == "wrong"

@@ -1,4 +1,4 @@
-"""Predict, then reveal: the class's open question and its votes, one per viewer.
+"""Predict, then reveal: the class's open question and its votes, one per device.
 
 A presenter asks one of the lesson's questions (:mod:`app.questions`); every viewer gets
 its answers as buttons; each viewer's first vote counts and any later one is refused with
@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import threading
+from collections.abc import Hashable
 
 from .questions import Question
 
@@ -28,7 +29,7 @@ class QuizState:
     tally: tuple[int, ...]
     revealed: bool
     serial: int
-    voters: frozenset[int]
+    voters: frozenset[Hashable]
 
 
 class Quiz:
@@ -37,7 +38,7 @@ class Quiz:
     def __init__(self) -> None:
         self._lock = threading.Lock()
         self._question: Question | None = None
-        self._votes: dict[int, int] = {}
+        self._votes: dict[Hashable, int] = {}
         self._revealed = False
         self._serial = 0
 
@@ -50,8 +51,11 @@ class Quiz:
             self._serial += 1
             return self._serial
 
-    def vote(self, voter: int, answer: int) -> str | None:
+    def vote(self, voter: Hashable, answer: int) -> str | None:
         """Count ``voter``'s vote for answer ``answer``; None if counted, else why not.
+
+        The voter is a device (:mod:`gyrodemo.app.devices`): its tabs vote once together,
+        and a vote survives its tab's reconnect.
 
         A viewer votes once: a second vote (even for the same answer) is refused with the
         one it cast. No vote counts while no question is open or after the reveal.
@@ -66,11 +70,11 @@ class Quiz:
                 return f"Answer must be 1 to {len(question.answers)}."
             cast = self._votes.get(voter)
             if cast is not None:
-                return f"You voted already: {question.answers[cast]!r}. One vote each."
+                return f"You voted already: {question.answers[cast]!r}. One vote per device."
             self._votes[voter] = answer
             return None
 
-    def vote_of(self, voter: int) -> int | None:
+    def vote_of(self, voter: Hashable) -> int | None:
         """The answer ``voter`` voted for in the open question (None: has not)."""
         with self._lock:
             return self._votes.get(voter)

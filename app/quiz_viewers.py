@@ -18,6 +18,7 @@ from typing import Any
 
 import viser
 
+from .devices import device_of, local_tab
 from .inbound import Gate
 from .quiz import Quiz, QuizState, tally_text
 
@@ -103,7 +104,10 @@ class QuizViewers:
         def vote(event: viser.GuiEvent) -> None:
             if event.client is None or event.client.client_id != client.client_id:
                 return
-            refused = self.quiz.vote(client.client_id, answer)
+            device = device_of(self.server, client.client_id)
+            if device is None:  # it left meanwhile
+                return
+            refused = self.quiz.vote(device, answer)
             if refused is None:
                 client.add_notification(
                     "Vote counted", "Wait for the reveal.", color="green", auto_close_seconds=3
@@ -120,7 +124,7 @@ class QuizViewers:
     ) -> None:
         question = state.question
         assert question is not None
-        cast = self.quiz.vote_of(cid)
+        cast = self.quiz.vote_of(device_of(self.server, cid) or local_tab(cid))
         lines = [f"**{question.text}**"]
         if state.revealed:
             lines.append(f"Answer: **{question.answers[question.correct]}**")

@@ -2,8 +2,10 @@
 
 On loopback (``gyrodemo serve``) there is one person at the machine: every client is a
 presenter. In a classroom (``gyrodemo serve --classroom``) a client is a viewer until it
-enters the presenter passcode. Wrong guesses are throttled for the whole server, not per
-client: a reconnect is a new client id, so a per-client limit would not limit anything.
+enters the presenter passcode. Wrong guesses are throttled per device (its address, see
+:mod:`gyrodemo.app.devices`), not per client: a reconnect is a new client id, so a
+per-client limit would not limit anything, and one budget for the whole server let a
+guesser lock the lecturer out.
 A page reload is a new connection and asks for the passcode again; nothing is stored in
 the browser.
 """
@@ -12,16 +14,15 @@ from __future__ import annotations
 
 import dataclasses
 import hmac
-import math
 import secrets
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Hashable
 from typing import Literal
 
 GUESSES_BURST = 5
 GUESS_EVERY_S = 3.0
-"""Wrong passcodes: 5 at once, then one every 3 s for all clients together (~1 200 an hour)."""
+"""Passcode attempts: 5 at once, then one every 3 s, per device (~1 200 an hour each)."""
 
 PASSCODE_MIN, PASSCODE_MAX = 4, 12
 """Digits a passcode has: it is typed on the login keypad (see :mod:`gyrodemo.app.login`)."""
@@ -70,8 +71,8 @@ class Roles:
             raise ValueError(problem)
         self._presenters: set[int] = set()
         self._lock = threading.Lock()
-        self._tokens = float(GUESSES_BURST)
-        self._stamp = self.clock()
+        self._budgets: dict[Hashable, tuple[float, float]] = {}
+        """Each device's guesses left and when they were counted (full ones are dropped)."""
         self.wrong_guesses = 0
 
     def joined(self, client_id: int) -> bool:
@@ -102,28 +103,42 @@ class Roles:
         with self._lock:
             return set(self._presenters)
 
-    def try_passcode(self, client_id: int, guess: str) -> Attempt:
+    def try_passcode(self, client_id: int, guess: str, device: Hashable) -> Attempt:
         """Check a passcode; the right one makes ``client_id`` a presenter.
 
-        Every attempt, right or wrong, spends from one budget for the whole server, so
-        a script that guesses from many connections gets no more tries than one browser.
+        Every attempt, right or wrong, spends from its device's budget
+        (:data:`GUESSES_BURST`, one more every :data:`GUESS_EVERY_S`), however many tabs or
+        connections it guesses from; another device's budget is its own, so a guesser
+        never locks the lecturer out.
         """
         with self._lock:
-            now = self.clock()
-            self._tokens = min(GUESSES_BURST, self._tokens + (now - self._stamp) / GUESS_EVERY_S)
-            self._stamp = now
-            if self._tokens < 1.0:
+            tokens = self._refilled(device)
+            if tokens < 1.0:
                 return "throttled"
-            self._tokens -= 1.0
+            tokens -= 1.0
             if hmac.compare_digest(guess.encode(), self.passcode.encode()):
                 self._presenters.add(client_id)
-                self._tokens = min(GUESSES_BURST, self._tokens + 1.0)  # a success is free
+                tokens = min(GUESSES_BURST, tokens + 1.0)  # a success is free
+                self._budgets[device] = (tokens, self.clock())
                 return "presenter"
+            self._budgets[device] = (tokens, self.clock())
             self.wrong_guesses += 1
             return "wrong"
 
-    def retry_in_s(self) -> float:
-        """Seconds until the next passcode attempt is allowed (0 if now)."""
+    def retry_in_s(self, device: Hashable) -> float:
+        """Seconds until ``device`` may try a passcode again (0 if now)."""
         with self._lock:
-            missing = 1.0 - self._tokens - (self.clock() - self._stamp) / GUESS_EVERY_S
-            return max(0.0, missing * GUESS_EVERY_S) if math.isfinite(missing) else 0.0
+            missing = 1.0 - self._refilled(device)
+            return max(0.0, missing * GUESS_EVERY_S)
+
+    def _refilled(self, device: Hashable) -> float:
+        now = self.clock()
+        tokens, stamp = self._budgets.get(device, (float(GUESSES_BURST), now))
+        tokens = min(float(GUESSES_BURST), tokens + (now - stamp) / GUESS_EVERY_S)
+        self._budgets[device] = (tokens, now)
+        if len(self._budgets) > 256:  # devices whose budget is full again: nothing to keep
+            full = [d for d, (t, _) in self._budgets.items() if t >= GUESSES_BURST]
+            for d in full:
+                if d != device:
+                    del self._budgets[d]
+        return tokens

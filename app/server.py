@@ -23,7 +23,8 @@ import viser
 
 from gyrodemo import demo_file, kernel_mode, lifeline
 
-from . import catalog, lessons, presence, quiet_logs, viser_compat
+from . import admission, catalog, lessons, presence, quiet_logs, viser_compat
+from .admission import DEFAULT_MAX_CLIENTS, Admission
 from .classroom import Classroom, announce, class_urls, is_loopback, loopback_warning
 from .inbound import Gate
 from .panel import Panel, Readout
@@ -65,6 +66,8 @@ class App:
 
     urls: tuple[str, ...] = ()
     """Where students open the app (classroom: this machine's network addresses)."""
+    admission: Admission = dataclasses.field(default_factory=Admission)
+    """The connection caps, and what they refused."""
 
     @property
     def url(self) -> str:
@@ -196,6 +199,7 @@ def serve(
     local_presenter: bool = True,
     compile_in_background: bool = False,
     status_every_s: float = PRINT_S,
+    max_clients: int = DEFAULT_MAX_CLIENTS,
 ) -> App:
     """Start the app.
 
@@ -221,6 +225,8 @@ def serve(
             kernels (what ``gyrodemo serve`` does): on a fresh install the arm moves at
             once instead of after the compile; the readout says how far it has come.
         status_every_s: Seconds between two printed status lines.
+        max_clients: Most connections from other devices at once (each device at most
+            :data:`gyrodemo.app.admission.PER_DEVICE`; this machine is never refused).
 
     Raises:
         ValueError: Unknown robot or scenario (the message lists the valid ones), or a
@@ -255,6 +261,8 @@ def serve(
 
     gate = Gate(on_refused=tell_sender)
     viser_compat.install_gate(server, gate)
+    caps = Admission(max_clients=max_clients)
+    admission.install(server, caps)
     viser_compat.refuse_share_requests(server, lambda client_id: None)  # and the gate drops them
     server.gui.configure_theme(
         show_share_button=False, control_width="large", show_logo=False, brand_color=(214, 39, 40)
@@ -334,6 +342,7 @@ def serve(
         collections.deque(maxlen=100),
         threading.Event(),
         urls=tuple(urls),
+        admission=caps,
     )
     app._noise = quiet_logs.install(lambda line: print(line, file=sys.stderr, flush=True))
     session.start()

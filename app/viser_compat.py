@@ -105,8 +105,9 @@ def missing_internals(server: viser.ViserServer | None = None) -> list[str]:
     if server is not None:
         missing += [f"ViserServer().{a}" for a in SERVER_INTERNALS if not hasattr(server, a)]
         ws = getattr(server, "_websock_server", None)
-        if ws is not None and not hasattr(ws, "_live_connections"):
-            missing.append("WebsockServer()._live_connections")
+        for attr in ("_live_connections", "_client_connect_cb"):  # devices, admission
+            if ws is not None and not hasattr(ws, attr):
+                missing.append(f"WebsockServer().{attr}")
     return missing
 
 

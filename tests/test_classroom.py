@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import re
 import time
 
@@ -10,7 +11,7 @@ import pytest
 from tools.waits import free_port, wait_for
 from tools.wire import WireClient
 
-from gyrodemo.app import catalog
+from gyrodemo.app import catalog, viser_compat
 from gyrodemo.app import roles as roles_module
 from gyrodemo.app.classroom import announce, class_urls, is_loopback, qr_image
 from gyrodemo.app.login import DOT, LOCAL_TEXT
@@ -18,7 +19,6 @@ from gyrodemo.app.roles import Roles
 from gyrodemo.app.server import App, serve
 
 PASSCODE = "24681357"
-STUDENT = "127.0.0.2"
 """Where the tests' other devices connect from (127.0.0.1 is the server's own machine)."""
 
 
@@ -43,8 +43,21 @@ def app():
     app.stop()
 
 
-def connect(app: App, source: str | None = STUDENT) -> WireClient:
-    """A client from another device (``source``; None: the server's own machine)."""
+_devices = itertools.count()
+
+
+def new_device() -> str:
+    """A loopback address no test client has used: another device to the server."""
+    n = next(_devices)
+    return f"127.0.{10 + n // 250}.{2 + n % 250}"
+
+
+def connect(app: App, source: str | None | bool = True) -> WireClient:
+    """A client from another device (``source``: its address; True: a device of its own, as a
+    student's phone; None: the server's own machine)."""
+    if source is True:
+        source = new_device()
+    assert source is not False
     before = set(app.server.get_clients())
     c = WireClient(f"ws://127.0.0.1:{app.port}", source=source)
     assert wait_for(lambda: set(app.server.get_clients()) - before)
@@ -324,30 +337,36 @@ def test_behind_a_proxy_this_machine_types_the_passcode_too():
         app.stop()
 
 
-def test_guessing_is_throttled_for_the_whole_server_not_per_client(app):
+def test_guessing_is_throttled_per_device_and_never_locks_out_another(app):
     wrong_before = app.roles.wrong_guesses
+    guesser_device = new_device()
     outcomes: list[str] = []
     for _ in range(roles_module.GUESSES_BURST + 4):
-        guesser = connect(app)  # a new connection each time: a new client id
+        guesser = connect(app, guesser_device)  # a new connection each time: a new client id
         log_in(app, guesser, "1111")
         assert wait_for(lambda c=guesser: bool(notices(c)))
         outcomes.append(notices(guesser)[0])
         guesser.close()
     assert app.roles.wrong_guesses - wrong_before <= roles_module.GUESSES_BURST + 2
     assert any("Too many attempts" in o for o in outcomes)
-    time.sleep(roles_module.GUESS_EVERY_S * 2)  # the budget refills: the lecturer gets in
-    present(app).close()
+    assert app.roles.retry_in_s(guesser_device) > 0.0  # that device waits...
+    # ...and the lecturer, on another device, gets in at once: the budget is the guesser's
+    lecturer = present(app)
+    lecturer.close()
 
 
 def test_roles_budget_and_passcodes():
     now = [0.0]
     roles = Roles(classroom=True, passcode="4321", clock=lambda: now[0])
-    results = [roles.try_passcode(i, "0000") for i in range(8)]
+    results = [roles.try_passcode(i, "0000", "laptop") for i in range(8)]  # 8 tabs, one device
     assert results[: roles_module.GUESSES_BURST] == ["wrong"] * roles_module.GUESSES_BURST
     assert set(results[roles_module.GUESSES_BURST :]) == {"throttled"}
-    assert roles.try_passcode(99, "4321") == "throttled"  # even the right one waits
+    assert roles.try_passcode(99, "4321", "laptop") == "throttled"  # even the right one waits
+    assert roles.retry_in_s("laptop") == pytest.approx(roles_module.GUESS_EVERY_S)
+    assert roles.try_passcode(98, "4321", "phone") == "presenter"  # another device: at once
+    assert roles.retry_in_s("phone") == 0.0
     now[0] += roles_module.GUESS_EVERY_S
-    assert roles.try_passcode(99, "4321") == "presenter" and roles.is_presenter(99)
+    assert roles.try_passcode(99, "4321", "laptop") == "presenter" and roles.is_presenter(99)
     random_code = Roles(classroom=True).passcode  # random by default, typed on the keypad
     assert len(random_code) == roles_module.PASSCODE_DIGITS and random_code.isdigit()
     with pytest.raises(ValueError, match="4 to 12 digits"):
@@ -374,3 +393,50 @@ def test_the_join_panel_shows_the_url_and_a_qr_code(app):
     assert "http://192.0.2.7:8080" in text and "s3cret" in text and "localhost" not in text
     assert class_urls("192.0.2.9", 8080) == ["http://192.0.2.9:8080"]
     assert all("127.0.0.1" not in u and "localhost" not in u for u in class_urls("0.0.0.0", 80))
+
+
+def test_one_device_holds_at_most_four_connections_and_this_machine_any(app):
+    from gyrodemo.app.admission import PER_DEVICE
+
+    device = new_device()
+    refused_before = app.admission.refused
+    tabs = [connect(app, device) for _ in range(PER_DEVICE)]
+    try:
+        extra = WireClient(f"ws://127.0.0.1:{app.port}", source=device)
+        assert wait_for(lambda: extra.close_reason is not None)
+        assert "this device has 4 connections to the class already" in extra.close_reason
+        assert app.admission.refused == refused_before + 1
+        assert all(t.close_reason is None for t in tabs)  # the four go on
+        other = connect(app)  # another device is let in
+        local = [connect(app, None) for _ in range(PER_DEVICE + 1)]  # this machine: any number
+        for c in (other, *local):
+            c.close()
+        tabs.pop().close()  # a tab closed: room for one more from that device
+        assert wait_for(
+            lambda: (
+                sum(
+                    viser_compat.remote_host(app.server, cid) == device
+                    for cid in app.server.get_clients()
+                )
+                == PER_DEVICE - 1
+            )
+        )
+        tabs.append(connect(app, device))
+    finally:
+        for t in tabs:
+            t.close()
+
+
+def test_a_full_class_refuses_the_next_device_but_never_this_machine():
+    app = serve_classroom(max_clients=2)
+    try:
+        students = [connect(app), connect(app)]
+        extra = WireClient(f"ws://127.0.0.1:{app.port}", source=new_device())
+        assert wait_for(lambda: extra.close_reason is not None)
+        assert extra.close_reason == "the class is full (2 connections)"
+        lecturer = connect(app, None)  # the server's own machine is never refused
+        assert lecturer.close_reason is None
+        for c in (*students, lecturer):
+            c.close()
+    finally:
+        app.stop()

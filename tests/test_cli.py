@@ -73,6 +73,17 @@ def test_bench_cold_start_times_fresh_launches_to_a_moving_arm() -> None:
     assert cold["serve_compiled_s"] > cold["serve_first_second_s"]  # moving before compiled
 
 
+def test_serve_max_clients_defaults_to_the_admissions_default_and_is_checked():
+    from gyrodemo import cli
+    from gyrodemo.app.admission import DEFAULT_MAX_CLIENTS
+
+    assert cli.build_parser().parse_args(["serve"]).max_clients == DEFAULT_MAX_CLIENTS
+    assert cli.max_clients("30") == 30
+    for bad in ("0", "2001", "lots"):
+        with pytest.raises(argparse.ArgumentTypeError):
+            cli.max_clients(bad)
+
+
 def test_serve_max_sandboxes_defaults_to_the_pools_default_and_is_checked():
     from gyrodemo import cli
     from gyrodemo.app.sandbox.pool import DEFAULT_MAX_SANDBOXES

@@ -138,3 +138,42 @@ def test_which_trail_is_refused_with_a_reason_where_no_path_is_followed(app):
         assert app.classroom.shared.quiz.state().question is None
     finally:
         presenter.close()
+
+
+def test_one_device_votes_once_whatever_its_tabs_and_reconnects(app):
+    from test_classroom import new_device
+
+    presenter = present(app)
+    phone = new_device()
+    tab1, tab2, other = connect(app, phone), connect(app, phone), connect(app)
+    try:
+        question = lesson_for(app.session.scenario.name).questions[0]
+        right = f"{question.correct + 1}. {question.answers[question.correct]}"
+        assert wait_for(lambda: presenter.uuid_of("Ask the class") is not None)
+        presenter.set_gui(presenter.uuid_of("Ask the class"), True)
+        assert wait_for(lambda: tab1.uuid_of(right) and tab2.uuid_of(right))
+        quiz: Quiz = app.classroom.shared.quiz
+        tab1.set_gui(tab1.uuid_of(right), True)
+        assert wait_for(lambda: sum(quiz.state().tally) == 1)
+        tab2.set_gui(tab2.uuid_of(right), True)  # the same phone's other tab
+        assert wait_for(lambda: any("voted already" in n for n in notices(tab2)))
+        tally = app.classroom.panels[presenter.client_id].quiz.tally
+        assert wait_for(lambda: "1 of 2 viewers voted" in tally.content)  # two devices watch
+        # vote, leave, come back, vote again: still one vote, and it is shown as the phone's
+        tab1.close()
+        tab2.close()
+        again = connect(app, phone)
+        assert wait_for(lambda: again.uuid_of(right) is not None)
+        yours = f"Your vote: **{question.answers[question.correct]}**"
+        assert wait_for(lambda: any(yours in str(m.get("updates") or m.get("props"))
+                                    for m in again.messages()))  # fmt: skip
+        again.set_gui(again.uuid_of(right), True)
+        assert wait_for(lambda: any("voted already" in n for n in notices(again)))
+        assert sum(quiz.state().tally) == 1
+        other.set_gui(other.uuid_of(right), True)  # another device: counted
+        assert wait_for(lambda: sum(quiz.state().tally) == 2)
+        assert wait_for(lambda: "2 of 2 viewers voted" in tally.content)
+        again.close()
+    finally:
+        for c in (presenter, other):
+            c.close()

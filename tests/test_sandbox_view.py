@@ -330,3 +330,24 @@ def test_a_student_who_tries_while_the_kernels_compile_is_told_to_wait(app):
     finally:
         session.kernels = saved
         student.close()
+
+
+def test_one_device_runs_one_experiment_whatever_its_tabs(app):
+    from test_classroom import new_device
+
+    laptop = new_device()
+    first, second = connect(app, laptop), connect(app, laptop)
+    try:
+        fork(app, first)
+        assert wait_for(lambda: second.uuid_of("Try it yourself") is not None)
+        before = len(notices(second))
+        second.set_gui(second.uuid_of("Try it yourself"), True)
+        assert wait_for(lambda: any("One experiment per device" in t or "Another tab" in t
+                                    for t in notices(second)[before:]))  # fmt: skip
+        assert app.classroom.sandboxes.sandbox_of(second.client_id) is None
+        other = connect(app)  # another device forks as usual
+        assert fork(app, other) is not None
+        other.close()
+    finally:
+        first.close()
+        second.close()

@@ -47,6 +47,7 @@ import viser
 import gyrodemo as gd
 from gyrodemo.rotations import wxyz_from_matrix
 
+from ..devices import Device, device_of, local_tab
 from ..inbound import Gate, Refusal, number_check, press
 from ..kinematics import LinkPoser
 from ..obstacle_view import OBSTACLE_RGB, sphere_of
@@ -114,6 +115,8 @@ class _Owned:
     """The client-scoped nodes that stand in for the class's (children go with them)."""
     trails: tuple[ChunkedTrail, ChunkedTrail] | None = None
     """The sandbox's trails, arm and ghost, under :data:`OWN_ROOT`."""
+    device: Device = ""
+    """The device the viewer connects from: one sandbox per device, whatever its tabs."""
     path: Any = None
     path_drawn: np.ndarray | None = None
     cup: Any = None
@@ -193,6 +196,7 @@ class Sandboxes:
             gui = client.gui
             folder = gui.add_folder("My own experiment", order=-900.0, expand_by_default=True)
             owned = _Owned(None, client, folder)
+            owned.device = device_of(self.server, client.client_id) or local_tab(client.client_id)
             self._owned[client.client_id] = owned
             self._offer_button(owned)
             first = not self._warming
@@ -480,7 +484,17 @@ class Sandboxes:
                     color="yellow",
                 )
                 return
-            wait = owned.forked_at + FORK_EVERY_S - time.monotonic()
+            same_device = [o for o in self._owned.values() if o.device == owned.device]
+            if any(o.sandbox is not None for o in same_device):
+                client.add_notification(
+                    "One experiment per device",
+                    "Another tab or window of this device runs one: press Back to class"
+                    " there first.",
+                    color="yellow",
+                )
+                return
+            last = max(o.forked_at for o in same_device)  # its tabs share the pace
+            wait = last + FORK_EVERY_S - time.monotonic()
             if wait > 0.0:
                 client.add_notification(
                     "One moment",

@@ -135,9 +135,14 @@ class WireClient:
         self.keep = keep
         self.frames: list[bytes] = []
         """Every frame received, when ``keep``."""
+        self.close_reason: str | None = None
+        """Why the server closed the connection ("" for no reason), once it did."""
         self._reader = threading.Thread(target=self._read, daemon=True)
         self._reader.start()
-        self.send("ViewerCameraMessage", **CAMERA)
+        try:
+            self.send("ViewerCameraMessage", **CAMERA)
+        except websockets.exceptions.ConnectionClosed:
+            pass  # refused at once: close_reason says why
 
     def _read(self) -> None:
         try:
@@ -147,8 +152,8 @@ class WireClient:
                 self.largest = max(self.largest, len(raw))
                 if self.keep and isinstance(raw, bytes):
                     self.frames.append(raw)
-        except websockets.exceptions.ConnectionClosed:
-            pass
+        except websockets.exceptions.ConnectionClosed as closed:
+            self.close_reason = closed.rcvd.reason if closed.rcvd is not None else ""
 
     def messages(self) -> list[dict[str, Any]]:
         """Every message of the kept frames, decoded."""
