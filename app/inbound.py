@@ -57,6 +57,14 @@ REFUSALS_PER_S = 2.0
 REFUSAL_BURST = 4.0
 """Refusal notices per client: a flood of bad input shows a few toasts, not thousands."""
 
+FRAME_BYTES_PER_S = 128 * 1024
+FRAME_BYTES_BURST = 256 * 1024
+"""Bytes of messages (but file parts) each client may have decoded: a browser sends a few
+kB a second; a frame of 64 kB of empty containers costs the decoder milliseconds."""
+
+MAX_UNDECODABLE = 5
+"""Frames that are not viser messages before the connection is closed (a browser sends none)."""
+
 UPLOAD_STALE_S = 30.0
 """An upload with no part for this long may be replaced by a new one from the same client."""
 UPLOADS_PER_CONNECTION = 20
@@ -155,11 +163,11 @@ class _Budget:
     tokens: float
     stamp: float
 
-    def take(self, now: float) -> bool:
+    def take(self, now: float, n: float = 1.0) -> bool:
         self.tokens = min(self.burst, self.tokens + (now - self.stamp) * self.rate)
         self.stamp = now
-        if self.tokens >= 1.0:
-            self.tokens -= 1.0
+        if self.tokens >= n:
+            self.tokens -= n
             return True
         return False
 
@@ -194,6 +202,10 @@ class _Transfer:
 class _ClientState:
     messages: _Budget
     refusals: _Budget
+    frame_bytes: _Budget
+    """Bytes of frames (but file parts) it may have decoded: charged before decoding."""
+    undecodable: int = 0
+    """Frames that were not viser messages (at :data:`MAX_UNDECODABLE` it is cut off)."""
     held: dict[str, Any] = dataclasses.field(default_factory=dict)
     """Latest over-budget message per control key, delivered by :meth:`Gate.release`."""
     release_scheduled: bool = False
@@ -210,6 +222,10 @@ class GateStats:
     refused: int = 0
     dropped: int = 0
     """Messages of types or targets the app does not use, or undecodable ones."""
+    undecodable: int = 0
+    """Of those, frames that were not viser messages."""
+    over_byte_budget: int = 0
+    """Of those, frames dropped unread over their client's byte budget."""
     share_requests: int = 0
 
 
@@ -417,10 +433,30 @@ class Gate:
             for scope_name in [k for k in self._gizmos if k[0] == _scope(client_id)]:
                 del self._gizmos[scope_name]
 
-    def refuse_undecodable(self, client_id: int, size: int) -> None:
-        """A frame that is not a viser message (or not binary)."""
+    def refuse_undecodable(self, client_id: int, size: int) -> bool:
+        """A frame that is not a viser message (or not binary); True: close the connection.
+
+        A browser never sends one: after :data:`MAX_UNDECODABLE` the client is cut off.
+        """
         self.stats.dropped += 1
+        self.stats.undecodable += 1
         self._log_line(f"client {client_id}: dropped an undecodable message of {size} bytes")
+        state = self._state(client_id)
+        state.undecodable += 1
+        return state.undecodable >= MAX_UNDECODABLE
+
+    def frame_in(self, client_id: int, size: int) -> bool:
+        """Whether a frame of ``size`` bytes (not a file part) may be decoded now.
+
+        Its bytes are spent from the client's budget (:data:`FRAME_BYTES_PER_S`) before any
+        decoding: a frame over it is dropped unread (a browser's messages are far below).
+        """
+        if self._state(client_id).frame_bytes.take(self.clock(), float(size)):
+            return True
+        self.stats.dropped += 1
+        self.stats.over_byte_budget += 1
+        self._log_line(f"client {client_id}: dropped {size} bytes unread (over its byte budget)")
+        return False
 
     # ---------------------------------------------------------------- checks
     def _check(self, client_id: int, message: Any) -> str | None:
@@ -588,6 +624,7 @@ class Gate:
             state = _ClientState(
                 _Budget(MESSAGES_PER_S, BURST, BURST, now),
                 _Budget(REFUSALS_PER_S, REFUSAL_BURST, REFUSAL_BURST, now),
+                _Budget(FRAME_BYTES_PER_S, FRAME_BYTES_BURST, FRAME_BYTES_BURST, now),
             )
             self._clients[client_id] = state
         return state

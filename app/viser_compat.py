@@ -9,12 +9,14 @@ installed viser differs, and ``pyproject.toml`` pins viser to that minor version
 from __future__ import annotations
 
 import asyncio
+import dataclasses
 import threading
 import weakref
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
-from typing import Any, Protocol
+from typing import Any, Literal, Protocol
 
+import msgspec
 import numpy as np
 import viser
 from viser import _gui_api, _gui_handles, _messages, _scene_api, _viser
@@ -39,8 +41,11 @@ class Gate(Protocol):
     def forget(self, client_id: int) -> None:
         """The client left."""
 
-    def refuse_undecodable(self, client_id: int, size: int) -> None:
-        """A frame that is not a viser message."""
+    def refuse_undecodable(self, client_id: int, size: int) -> bool:
+        """A frame that is not a viser message; True: close the connection."""
+
+    def frame_in(self, client_id: int, size: int) -> bool:
+        """Whether a frame of ``size`` bytes (not a file part) may be decoded now."""
 
 
 MAX_MESSAGE_BYTES = 64 * 1024
@@ -102,6 +107,9 @@ def missing_internals(server: viser.ViserServer | None = None) -> list[str]:
         "viser.infra._async_message_buffer": _async_message_buffer,
     }
     missing = [f"{o}.{a}" for o, a in INTERNALS if not hasattr(owners[o], a)]
+    part_fields = {f.name for f in dataclasses.fields(_messages.FileTransferPart)}
+    if part_fields != set(_FilePartFrame.__struct_fields__) - {"type"}:
+        missing.append(f"viser._messages.FileTransferPart fields {sorted(part_fields)}")
     if server is not None:
         missing += [f"ViserServer().{a}" for a in SERVER_INTERNALS if not hasattr(server, a)]
         ws = getattr(server, "_websock_server", None)
@@ -281,19 +289,36 @@ async def _gated_consumer(
         if wait is not None:
             loop.call_later(wait, release)
 
+    async def undecodable(size: int) -> bool:
+        """Count it; close the connection after a few (True: closed)."""
+        if gate.refuse_undecodable(client_id, size):
+            await websocket.close(1008, "too many malformed messages")
+            return True
+        return False
+
     try:
         while True:
             raw = await websocket.recv()
             if not isinstance(raw, bytes):
-                gate.refuse_undecodable(client_id, len(raw))
+                if await undecodable(len(raw)):
+                    return
+                continue
+            # the cost is budgeted before any decoding: a large frame must be a file part,
+            # read by a strict decoder that stops at the first field of another shape; a
+            # small one spends its bytes from the client's budget first (over it: dropped
+            # unread)
+            if len(raw) > MAX_MESSAGE_BYTES:
+                if not is_file_part(raw):
+                    if await undecodable(len(raw)):
+                        return
+                    continue
+            elif not gate.frame_in(client_id, len(raw)):
                 continue
             try:
                 message = message_class.deserialize(raw)
             except Exception:  # noqa: BLE001 - any undecodable frame is dropped
-                gate.refuse_undecodable(client_id, len(raw))
-                continue
-            if len(raw) > MAX_MESSAGE_BYTES and not isinstance(message, _messages.FileTransferPart):
-                gate.refuse_undecodable(client_id, len(raw))
+                if await undecodable(len(raw)):
+                    return
                 continue
             admitted = gate.admit(client_id, message)
             if admitted is not None:
@@ -301,6 +326,32 @@ async def _gated_consumer(
             schedule()
     finally:
         gate.forget(client_id)
+
+
+class _FilePartFrame(msgspec.Struct, forbid_unknown_fields=True):
+    """A ``FileTransferPart`` as viser's browser sends it, and nothing else."""
+
+    type: Literal["FileTransferPart"]
+    source_component_uuid: str | None
+    transfer_uuid: str
+    part_index: int
+    content: bytes
+
+
+_FILE_PART = msgspec.msgpack.Decoder(_FilePartFrame)
+
+
+def is_file_part(raw: bytes) -> bool:
+    """Whether a frame is one file part: decoded strictly, failing at the first odd field.
+
+    A frame of half a million empty containers costs viser's decoder (which builds them all)
+    tens of milliseconds; this one rejects it at its first byte.
+    """
+    try:
+        _FILE_PART.decode(raw)
+    except (msgspec.DecodeError, msgspec.ValidationError):
+        return False
+    return True
 
 
 def handle_uuid(handle: Any) -> str:

@@ -1,0 +1,114 @@
+"""The cost of a hostile frame is budgeted before any work: decode bombs and byte floods.
+
+A frame of half a million empty msgpack arrays is under the frame cap; viser's decoder
+builds every one of them, with the GIL, on the event loop that serves every client. These
+tests send such frames over the websocket, as a script on a student's laptop would, and
+check the facts the class relies on: the bomb never reaches viser's decoder, its sender is
+cut off after a few, a flood of large-but-valid frames is dropped unread beyond its byte
+budget, and an honest viewer's stream and the run go on.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+import pytest
+from tools.waits import free_port, wait_for
+from tools.wire import WireClient, encode
+from viser.infra import _messages as infra_messages
+
+from gyrodemo.app import inbound
+from gyrodemo.app.server import App, serve
+from gyrodemo.app.viser_compat import MAX_MESSAGE_BYTES
+
+ATTACKER = "127.0.3.7"
+"""A student's laptop (another loopback address is another device)."""
+
+
+def bomb(containers: int) -> bytes:
+    """One msgpack array of ``containers`` empty arrays."""
+    return b"\xdd" + containers.to_bytes(4, "big") + b"\x90" * containers
+
+
+@pytest.fixture(scope="module")
+def app() -> Iterator[App]:
+    app = serve(port=free_port(), block=False, print_status=False, classroom=True)
+    app.gate.log = lambda line: None
+    try:
+        yield app
+    finally:
+        app.stop()
+
+
+@pytest.fixture
+def decoded(monkeypatch: pytest.MonkeyPatch) -> list[int]:
+    """The sizes of the frames viser's own decoder was given."""
+    sizes: list[int] = []
+    original = infra_messages.Message.deserialize.__func__  # type: ignore[attr-defined]
+
+    def counting(cls: type, raw: bytes) -> object:
+        sizes.append(len(raw))
+        return original(cls, raw)
+
+    monkeypatch.setattr(infra_messages.Message, "deserialize", classmethod(counting))
+    return sizes
+
+
+def _honest_viewer_goes_on(app: App, viewer: WireClient) -> None:
+    received, simulated = viewer.received, app.session.simulated_s
+    assert wait_for(lambda: viewer.received > received + 5 and app.session.simulated_s > simulated)
+    assert viewer.close_reason is None
+
+
+def test_a_decode_bomb_is_refused_unread_and_its_sender_cut_off(app, decoded):
+    viewer = WireClient(f"ws://127.0.0.1:{app.port}", source="127.0.3.8")
+    attacker = WireClient(f"ws://127.0.0.1:{app.port}", source=ATTACKER)
+    try:
+        assert wait_for(lambda: viewer.received > 10)
+        before = app.gate.stats.undecodable
+        for _ in range(inbound.MAX_UNDECODABLE + 3):
+            try:
+                attacker.ws.send(bomb(520_000))  # 520 kB: under the 516 KiB frame cap
+            except Exception:  # noqa: BLE001 - cut off before the last ones went
+                break
+        assert wait_for(lambda: attacker.close_reason is not None)
+        assert attacker.close_reason == "too many malformed messages"
+        assert app.gate.stats.undecodable - before == inbound.MAX_UNDECODABLE
+        assert not [n for n in decoded if n > MAX_MESSAGE_BYTES]  # never given to viser's decoder
+        _honest_viewer_goes_on(app, viewer)
+    finally:
+        viewer.close()
+        attacker.close()
+
+
+def test_small_bombs_are_cut_off_too_and_a_flood_of_valid_frames_is_dropped_unread(app, decoded):
+    viewer = WireClient(f"ws://127.0.0.1:{app.port}", source="127.0.3.9")
+    attacker = WireClient(f"ws://127.0.0.1:{app.port}", source="127.0.3.10")
+    try:
+        assert wait_for(lambda: viewer.received > 10)
+        # frames of 60 kB that are viser messages (a camera report with a long field): each
+        # decodes fine, so only the byte budget stands between them and the decoder
+        padded = encode("ViewerCameraMessage", padding="x" * 60_000)
+        assert len(padded) <= MAX_MESSAGE_BYTES
+        over_before = app.gate.stats.over_byte_budget
+        sent = 60
+        for _ in range(sent):
+            attacker.ws.send(padded)
+        assert wait_for(lambda: app.gate.stats.over_byte_budget - over_before > sent // 2)
+        handed = [n for n in decoded if n == len(padded)]
+        assert len(handed) <= inbound.FRAME_BYTES_BURST // len(padded) + 2  # the burst, no more
+        assert attacker.close_reason is None  # valid frames: held to the budget, not cut off
+        _honest_viewer_goes_on(app, viewer)
+        # small bombs are no viser messages either: within the budget, cut off after a few
+        small = WireClient(f"ws://127.0.0.1:{app.port}", source="127.0.3.11")
+        size = inbound.FRAME_BYTES_BURST // (inbound.MAX_UNDECODABLE + 3) - 8
+        for _ in range(inbound.MAX_UNDECODABLE + 3):
+            try:
+                small.ws.send(bomb(size))
+            except Exception:  # noqa: BLE001 - cut off before the last ones went
+                break
+        assert wait_for(lambda: small.close_reason == "too many malformed messages")
+        _honest_viewer_goes_on(app, viewer)
+    finally:
+        viewer.close()
+        attacker.close()
