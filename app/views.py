@@ -25,7 +25,9 @@ from __future__ import annotations
 
 import collections
 import dataclasses
+import math
 import threading
+import time
 import traceback
 from collections.abc import Callable
 from typing import Any
@@ -48,6 +50,8 @@ COLUMN_WIDTH_PX = 340
 """The one column of controls above plots (1024 px wide: 62 % left for the 3-D view)."""
 PRESENTATION_COLUMN_PX = 360
 """The column in presentation mode (1280 px wide: 68 % left for the 3-D view)."""
+PRESENTATION_EVERY_S = 0.25
+"""Shortest time between two applications of one client's presentation mode."""
 PANEL_EDGE_PX = 4
 """What viser adds to a docked panel's width (its resize handle)."""
 LESSON_RAIL_PX = 640 - COLUMN_WIDTH_PX - 2 * PANEL_EDGE_PX - 8
@@ -138,6 +142,12 @@ class ClientView:
     """This client's large lesson (presentation mode), in place of the server's."""
     orders: dict[str, float] = dataclasses.field(default_factory=dict)
     """The presenter's folders' own places, by label, while presentation mode moves one."""
+    wanted: bool = False
+    """Presentation mode as last asked for (applied at most every :data:`PRESENTATION_EVERY_S`)."""
+    presentation_at: float = -math.inf
+    """When presentation mode was last applied (monotonic seconds)."""
+    presentation_pending: bool = False
+    """A later application of :attr:`wanted` is scheduled."""
 
 
 class Views:
@@ -175,6 +185,10 @@ class Views:
         self.errors: collections.deque[str] = collections.deque(maxlen=20)
         """The latest errors of camera framing (bounded; the app keeps running)."""
         self._lock = threading.Lock()
+        self.restyles = 0
+        """Presentation-mode changes applied (for tests and the attack tool)."""
+        self._presenting = threading.Lock()
+        """Held while one client's presentation mode is applied (see set_presentation)."""
         presence.track(server, self._connected, self._disconnected)
 
     # ---------------------------------------------------------------- lifecycle
@@ -212,7 +226,7 @@ class Views:
 
         @toggle.on_trigger
         def _(_: Any) -> None:
-            self.set_presentation(owner, not view.presentation)
+            self.set_presentation(owner, not view.wanted)
 
         @client.camera.on_update
         def _(camera: viser.CameraHandle) -> None:
@@ -329,10 +343,49 @@ class Views:
 
     # ---------------------------------------------------------------- presentation
     def set_presentation(self, client_id: int, on: bool) -> None:
-        """Presentation mode on or off for one client."""
+        """Presentation mode on or off for one client.
+
+        Applied at once, but at most every :data:`PRESENTATION_EVERY_S` per client: a
+        faster toggling is applied as its last wish when that time comes (nothing lost,
+        and a tab toggling 50 times a second costs the server 4 restyles a second).
+        """
         view = self._view(client_id)
         if view is None:
             return
+        with self._lock:
+            view.wanted = on
+            wait = view.presentation_at + PRESENTATION_EVERY_S - time.monotonic()
+            if wait > 0.0:
+                if not view.presentation_pending:
+                    view.presentation_pending = True
+                    timer = threading.Timer(wait, self._apply_presentation, args=(client_id,))
+                    timer.daemon = True
+                    timer.start()
+                return
+            view.presentation_at = time.monotonic()
+        self._apply_presentation(client_id)
+
+    def _apply_presentation(self, client_id: int) -> None:
+        view = self._view(client_id)
+        if view is None:
+            return
+        # one at a time for all clients: each adds its large lesson inside the server's
+        # lesson tab, whose container context viser allows one holder of at once
+        with self._presenting:
+            with self._lock:
+                view.presentation_pending = False
+                view.presentation_at = time.monotonic()
+                on = view.wanted
+            if on == view.presentation and (view.style is not None) == on:
+                return
+            try:
+                self._restyle(view, on)
+            except Exception:  # noqa: BLE001 - a client that left mid-way
+                self.errors.append(traceback.format_exc())
+
+    def _restyle(self, view: ClientView, on: bool) -> None:
+        client_id = view.client.client_id
+        self.restyles += 1
         view.presentation = on
         box: Any = view.presentation_box  # (viser's typing hides the value setter)
         if box is not None and box.value != on:

@@ -351,3 +351,35 @@ def test_one_device_runs_one_experiment_whatever_its_tabs(app):
     finally:
         first.close()
         second.close()
+
+
+def test_try_before_the_class_scene_is_built_is_told_to_wait_and_forks_nothing(monkeypatch):
+    import threading
+
+    from gyrodemo.app.scene import Scene
+
+    go = threading.Event()
+    build = Scene.build
+
+    def held_build(self, snap):  # the first build waits, as on a slow start
+        go.wait(60)
+        return build(self, snap)
+
+    monkeypatch.setattr(Scene, "build", held_build)
+    early = serve_classroom()
+    try:
+        student = connect(early)
+        assert wait_for(lambda: student.uuid_of("Try it yourself") is not None)
+        assert early.scene.version < 0  # not built yet
+        student.set_gui(student.uuid_of("Try it yourself"), True)
+        wait = "The class scene is still loading: try again."
+        assert wait_for(lambda: wait in notices(student))
+        assert early.classroom.sandboxes.sandbox_of(student.client_id) is None
+        go.set()  # built: the same button forks, and its arm has its link frames
+        assert wait_for(lambda: early.scene.version >= 0, 60)
+        assert fork(early, student) is not None
+        assert not early.draw_errors
+        student.close()
+    finally:
+        go.set()
+        early.stop()

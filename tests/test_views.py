@@ -84,3 +84,36 @@ def test_a_narrow_canvas_gets_one_column_and_a_chosen_layout_sticks(app):
         assert view.layout == COMPACT
     finally:
         c.close()
+
+
+def test_tabs_toggling_presentation_mode_fast_cost_a_few_restyles_and_end_as_last_asked(app, capfd):
+    from gyrodemo.app.views import PRESENTATION_EVERY_S
+
+    before = set(app.views.views)
+    tabs = [WireClient(f"ws://127.0.0.1:{app.port}") for _ in range(6)]
+    try:
+        assert wait_for(lambda: len(set(app.views.views) - before) == len(tabs))
+        boxes = []
+        for t in tabs:
+            assert wait_for(lambda t=t: t.uuid_of("Presentation mode") is not None)
+            boxes.append(t.uuid_of("Presentation mode"))
+        restyles, admitted = app.views.restyles, app.gate.stats.admitted
+        started = time.monotonic()
+        presses = 40
+        for i in range(presses):  # every tab at once, as fast as the socket takes them
+            for t, box in zip(tabs, boxes, strict=True):
+                t.set_gui(box, i % 2 == 0)
+        last = (presses - 1) % 2 == 0
+        # every press handled (admitted by the gate, held or not), then the last wish applied
+        assert wait_for(lambda: app.gate.stats.admitted - admitted >= len(tabs) * 2)
+        ids = sorted(set(app.views.views) - before)
+        assert wait_for(lambda: all(app.views.views[i].presentation == last for i in ids), 20)
+        assert wait_for(lambda: not any(app.views.views[i].presentation_pending for i in ids))
+        spent = time.monotonic() - started
+        per_tab = spent / PRESENTATION_EVERY_S + 2
+        assert app.views.restyles - restyles <= len(tabs) * per_tab
+        assert not app.views.errors
+        assert "already active as a context" not in capfd.readouterr().err
+    finally:
+        for t in tabs:
+            t.close()
