@@ -503,8 +503,8 @@ class Gate:
             )
             return f"drag:{message.name}" if known else None
         if isinstance(message, _messages.ViewerCameraMessage):
-            for field in ("wxyz", "position", "look_at", "up_direction"):
-                finite_vector(getattr(message, field), len(getattr(message, field)), 1e6)
+            for field, n in (("wxyz", 4), ("position", 3), ("look_at", 3), ("up_direction", 3)):
+                finite_vector(getattr(message, field), n, 1e6)  # of its own length, not any
             for field in ("fov", "near", "far"):
                 finite_number(getattr(message, field))
             for field in ("image_width", "image_height"):  # the layout reads them

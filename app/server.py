@@ -101,7 +101,7 @@ class App:
         speed = "  –  " if math.isnan(snap.playback) else f"{snap.playback:5.3f}"
         line = (
             f"[gyrodemo] t_sim = {snap.t:8.2f} s  speed = {speed}  real-time factor = {rtf}  "
-            f"clients = {len(self.server.get_clients())}  "
+            f"clients = {viser_compat.connections(self.server)}  "
             f"({snap.robot.name}, {snap.scenario.name}, {snap.status})"
         )
         if self.session.kernels is not None:

@@ -397,6 +397,14 @@ def remote_host(server: viser.ViserServer, client_id: int) -> str | None:
     return None if not address else str(address[0])
 
 
+def connections(server: viser.ViserServer) -> int:
+    """Open websockets: tabs that have not reported a camera yet count too.
+
+    viser's ``get_clients`` leaves those out until they do.
+    """
+    return len(server._websock_server._live_connections)
+
+
 def on_this_machine(server: viser.ViserServer, client_id: int) -> bool:
     """Whether a client connects from the machine that runs the server (loopback)."""
     return remote_host(server, client_id) in LOOPBACK_HOSTS

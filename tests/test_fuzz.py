@@ -15,6 +15,7 @@ import gc
 import logging
 import math
 import os
+import re
 import socket
 import sys
 import time
@@ -316,6 +317,17 @@ def test_nan_camera_reports_are_dropped(app, attacker):
     assert notices(attacker) == []  # the camera is the client's own business
 
 
+@pytest.mark.parametrize(
+    "field, value",
+    [("position", []), ("position", [1.0, 2.0]), ("wxyz", [1.0, 0.0, 0.0]), ("look_at", [0.0] * 9)],
+)
+def test_camera_vectors_of_the_wrong_length_are_dropped(app, attacker, field, value):
+    refused = app.gate.stats.refused
+    attacker.send("ViewerCameraMessage", **{**CAMERA, field: value})
+    assert wait_for(lambda: app.gate.stats.refused > refused)  # before viser stores it
+    assert notices(attacker) == []
+
+
 # (viser's decoder coerces 1.5, "720" and True to whole numbers: those are sizes like any)
 @pytest.mark.parametrize("size", [-1, 10**9, None, "wide", [720]])
 def test_absurd_canvas_sizes_are_dropped_and_change_no_layout(app, attacker, size):
@@ -553,3 +565,16 @@ def test_hostile_uploads_are_refused_to_their_sender_and_play_nothing(app, attac
         part(f"loop-{i}", 0, b"not json!!")
     assert wait_for(lambda: any("files per visit" in n for n in notices(attacker)), 20)
     assert app.session.playing is None  # nothing was played
+
+
+def test_a_tab_that_never_reports_its_camera_is_counted_in_the_status_line(app):
+    def clients() -> int:
+        return int(re.search(r"clients = (\d+)", app.status_line()).group(1))
+
+    before = clients()
+    silent = WireClient(f"ws://127.0.0.1:{app.port}", camera=False)  # a script, not a browser
+    try:
+        assert wait_for(lambda: clients() == before + 1)
+    finally:
+        silent.close()
+    assert wait_for(lambda: clients() == before)

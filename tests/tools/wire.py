@@ -118,10 +118,11 @@ class WireClient:
         source: The local address to connect from: another loopback address
             (``127.0.0.2``, ...) is another device to the server; default the kernel's
             choice (``127.0.0.1``: the server's own machine).
+        camera: Send the first camera report at once, as a browser does.
 
     """
 
-    def __init__(self, url: str, keep: bool = True, source: str | None = None):
+    def __init__(self, url: str, keep: bool = True, source: str | None = None, camera: bool = True):
         sock = None
         if source is not None:
             host, port = url.split("//", 1)[1].rsplit(":", 1)
@@ -140,7 +141,8 @@ class WireClient:
         self._reader = threading.Thread(target=self._read, daemon=True)
         self._reader.start()
         try:
-            self.send("ViewerCameraMessage", **CAMERA)
+            if camera:  # (a tab that never reports one is not a client to viser)
+                self.send("ViewerCameraMessage", **CAMERA)
         except websockets.exceptions.ConnectionClosed:
             pass  # refused at once: close_reason says why
 
