@@ -30,6 +30,7 @@ import viser
 import gyrodemo as gd
 from gyrodemo.figures import plot_result
 from gyrodemo.preset_changes import changes_line, tape_changes_line
+from gyrodemo.simulation import check_fits
 
 from .scene import Display, Scene
 from .session import PUBLISH_S, Session
@@ -39,6 +40,8 @@ PLAYER = "player.html"
 RECORDING = "recording.viser"
 FIGURE = "plots.png"
 MAX_SECONDS = 120.0
+FILES = (RECORDING, FIGURE, PLAYER, "LICENSE-viser", "index.html", "README.txt")
+"""Every file a published folder holds."""
 """Longest run published (a 10-s wam7 run records about 1 MB)."""
 
 
@@ -76,7 +79,11 @@ def publish(
     seconds = tape.duration_s if tape is not None else sc.duration_s
     if seconds > MAX_SECONDS:
         raise ValueError(f"a published run may last at most {MAX_SECONDS:g} s, not {seconds:g} s")
+    check_fits(sc)  # the run's own checks before the recording's long work
     out.mkdir(parents=True, exist_ok=True)
+    for name in FILES:  # a link in the folder is replaced, never written through
+        if (out / name).is_symlink():
+            (out / name).unlink()
     frames, recording = _record(sc, tape, seconds)
     (out / RECORDING).write_bytes(recording)
     result = gd.replay(tape) if tape is not None else gd.simulate(sc)

@@ -53,6 +53,17 @@ def max_sandboxes(text: str) -> int:
     return value
 
 
+def max_clients(text: str) -> int:
+    """``serve --max-clients``: a whole number from 1 to 2000."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number (1 to 2000)") from None
+    if not 1 <= value <= 2000:
+        raise argparse.ArgumentTypeError(f"{value} is outside 1 to 2000")
+    return value
+
+
 def bench_seconds(text: str) -> float:
     """``bench --seconds``: a finite time above 0 and at most :data:`BENCH_MAX_SECONDS`.
 
@@ -162,6 +173,8 @@ def check_output_path(option: str, path: str, suffixes: Sequence[str]) -> Path:
         )
     if out.is_dir():
         raise ValueError(f"{option} {shown} is a folder; give a file name")
+    if out.is_symlink():
+        raise ValueError(f"{option} {shown} is a symbolic link; give the file itself")
     if not os.access(folder, os.W_OK):
         raise ValueError(f"{option} {shown}: folder {quote(str(folder))} is not writable")
     return out
@@ -239,19 +252,49 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return status
 
 
+def check_export_folder(path: str, files: Sequence[str], force: bool) -> Path:
+    """``export --out``: a folder to create, or one that holds only a page written before.
+
+    Args:
+        path: The folder given.
+        files: The names a published folder holds.
+        force: Write into a folder that holds other files too (they are left alone).
+
+    Raises:
+        ValueError: An empty name, a file in the folder's place, or a folder of other files
+            without ``force``.
+
+    """
+    if not path.strip():
+        raise ValueError("--out: give a folder name (an empty one is the current folder)")
+    out = Path(path)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out {quote(path)} is a file; give a folder")
+    if out.is_dir() and not force:
+        others = sorted(p.name for p in out.iterdir() if p.name not in files)
+        if others:
+            shown = ", ".join(others[:3]) + (", ..." if len(others) > 3 else "")
+            raise ValueError(
+                f"--out {quote(path)} holds other files ({shown}); give a new or empty folder,"
+                " or --force to write beside them"
+            )
+    return out
+
+
 def _cmd_export(args: argparse.Namespace) -> int:
-    from gyrodemo.app.publish import publish  # type: ignore[import-not-found]  # app/ is mapped in
+    from gyrodemo.app.publish import FILES, publish  # type: ignore[import-not-found]  # app/ mapped
 
     source = args.source
     changes = parse_assignments(args.set)
+    out = check_export_folder(args.out, FILES, args.force)
     if source in scenario_names():
-        result = publish(Path(args.out), scenario=with_changes(scenario(source), **changes))
+        result = publish(out, scenario=with_changes(scenario(source), **changes))
     elif Path(source).is_file():
         from gyrodemo.demo_file import load
 
         if changes:
             raise ValueError("--set applies to a scenario; a demo publishes as it was recorded")
-        result = publish(Path(args.out), tape=load(source).tape)
+        result = publish(out, tape=load(source).tape)
     else:
         raise ValueError(
             f"{quote(source)} is neither a demo file nor a preset scenario"
@@ -352,6 +395,7 @@ def _cmd_serve(args: argparse.Namespace) -> int:
             classroom=args.classroom,
             passcode=args.passcode,
             max_sandboxes=args.max_sandboxes,
+            max_clients=args.max_clients,
             demo=args.demo,
             local_presenter=not args.no_local_presenter,
             compile_in_background=True,
@@ -412,6 +456,14 @@ def build_parser() -> argparse.ArgumentParser:
         help="most students' own experiments at once (--classroom; default 40, 0 for none)",
     )
     p.add_argument(
+        "--max-clients",
+        type=max_clients,
+        default=200,  # app.admission.DEFAULT_MAX_CLIENTS (a test checks they agree)
+        metavar="N",
+        help="most connections from other devices at once (default 200; each device at most"
+        " 4; this machine is never refused)",
+    )
+    p.add_argument(
         "--demo",
         metavar="FILE",
         help="play a demo file, looping, until someone drags or changes a setting",
@@ -441,7 +493,12 @@ def build_parser() -> argparse.ArgumentParser:
         "export", help="publish a demo file or a scenario as a static web page that plays the run"
     )
     p.add_argument("source", help="a demo file, or a preset scenario's name")
-    p.add_argument("--out", required=True, help="the folder to write")
+    p.add_argument("--out", required=True, help="the folder to write (new, or a page's)")
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help="write into a folder that holds other files too (they are left alone)",
+    )
     p.add_argument(
         "--set",
         action="append",

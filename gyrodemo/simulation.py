@@ -635,16 +635,9 @@ def simulate(scenario: Scenario, robot: Robot | None = None) -> Result:
         SimulationDiverged: The run blew up; ``err.result`` holds it up to then.
 
     """
-    validate(scenario)
-    if robot is None:
-        robot = load_robot(scenario.robot)
-    if scenario.ee_frame:
-        robot = robot.with_ee_frame(scenario.ee_frame)
-    sim = Simulator(robot, scenario)
+    robot, sim, n_steps, n_log = _prepared(scenario, robot)
     ctrl = sim.controller
-    n_steps, n_log = _log_size(sim)
     nq, nv, dim = robot.model.nq, robot.model.nv, len(ctrl.goal_task)
-    _check_fits(sim, n_log, run_bytes(1, nq, nv, dim))
     log = RunLog(n_log, nq, nv, dim)
     diverged: SimulationDiverged | None = None
     try:
@@ -658,6 +651,34 @@ def simulate(scenario: Scenario, robot: Robot | None = None) -> Result:
     if diverged is not None:
         raise SimulationDiverged(str(diverged), result=result, time_s=diverged.time_s)
     return result
+
+
+def check_fits(scenario: Scenario, robot: Robot | None = None) -> None:
+    """Raise what :func:`simulate` would raise before it steps.
+
+    A bad scenario, or logs over :func:`memory_budget_bytes` (the message names the longest
+    duration that fits). For programs that do other work before simulating (``gyrodemo
+    export`` records the run first): they refuse at once instead of after that work.
+
+    Raises:
+        ValueError: As :func:`simulate`.
+
+    """
+    _prepared(scenario, robot)
+
+
+def _prepared(scenario: Scenario, robot: Robot | None) -> tuple[Robot, Simulator, int, int]:
+    """(robot, simulator, steps, log rows) of a checked run that fits its memory budget."""
+    validate(scenario)
+    if robot is None:
+        robot = load_robot(scenario.robot)
+    if scenario.ee_frame:
+        robot = robot.with_ee_frame(scenario.ee_frame)
+    sim = Simulator(robot, scenario)
+    n_steps, n_log = _log_size(sim)
+    nq, nv, dim = robot.model.nq, robot.model.nv, len(sim.controller.goal_task)
+    _check_fits(sim, n_log, run_bytes(1, nq, nv, dim))
+    return robot, sim, n_steps, n_log
 
 
 def memory_budget_bytes() -> int:

@@ -128,3 +128,53 @@ def test_a_published_scenario_holds_a_recording_the_player_reads(tmp_path):
     assert result.frames == 30 and len(data) == result.recording_bytes > 1000
     assert f"playbackPath={RECORDING}" in (tmp_path / "index.html").read_text()
     assert Path(tmp_path / "player.html").stat().st_size > 100_000
+
+
+def test_export_refuses_a_folder_of_other_files_an_empty_name_and_a_run_over_budget(
+    tmp_path, capsys
+):
+    from gyrodemo.cli import main
+
+    home = tmp_path / "home"
+    home.mkdir()
+    (home / "thesis.tex").write_text("my work")
+    assert main(["export", "line-2dof", "--out", str(home)]) == 2
+    assert "holds other files (thesis.tex)" in capsys.readouterr().err
+    assert sorted(p.name for p in home.iterdir()) == ["thesis.tex"]  # nothing written
+    assert main(["export", "line-2dof", "--out", ""]) == 2
+    assert "give a folder name" in capsys.readouterr().err
+    big = ["--set", "duration_s=120", "--set", "dt_s=1e-5", "--out", str(tmp_path / "big")]
+    assert main(["export", "wam7-gyro-axis", *big]) == 2  # at once, before any recording
+    assert "memory budget" in capsys.readouterr().err
+    assert not (tmp_path / "big").exists()
+
+
+def test_export_replaces_its_own_page_and_a_link_in_it_is_replaced_not_followed(tmp_path):
+    from gyrodemo.app.publish import FILES
+    from gyrodemo.cli import main
+
+    out, outside = tmp_path / "page", tmp_path / "outside.txt"
+    outside.write_text("not yours")
+    out.mkdir()
+    (out / "README.txt").symlink_to(outside)
+    args = ["export", "line-2dof", "--set", "duration_s=0.5", "--out", str(out)]
+    assert main(args) == 0
+    assert outside.read_text() == "not yours"
+    assert not (out / "README.txt").is_symlink()
+    assert main(args) == 0  # again: its own page is replaced
+    assert sorted(p.name for p in out.iterdir()) == sorted(FILES)
+    (out / "notes.md").write_text("mine")
+    assert main([*args, "--force"]) == 0  # beside other files, which stay
+    assert (out / "notes.md").read_text() == "mine"
+
+
+def test_run_out_refuses_a_symbolic_link(tmp_path, capsys):
+    from gyrodemo.cli import main
+
+    target = tmp_path / "elsewhere.csv"
+    target.write_text("keep")
+    link = tmp_path / "traj.csv"
+    link.symlink_to(target)
+    assert main(["run", "line-2dof", "--set", "duration_s=0.1", "--out", str(link)]) == 2
+    assert "is a symbolic link" in capsys.readouterr().err
+    assert target.read_text() == "keep"
