@@ -21,6 +21,7 @@ import multiprocessing
 import os
 import sys
 import threading
+import time
 import types
 from collections.abc import Iterable, Sequence
 from multiprocessing.connection import Connection
@@ -180,6 +181,7 @@ class Preparation:
         self.failure: str | None = None
         """Why compiling failed (the program then stays interpreted)."""
         self.closed = False
+        self._loader: threading.Thread | None = None
 
     @property
     def fraction(self) -> float | None:
@@ -221,43 +223,57 @@ class Preparation:
         self._process, self._conn = process, parent
 
     def poll(self) -> bool:
-        """Read the child's news; switch to compiled code if all wanted is ready.
+        """Read the child's news; switch to compiled code once all wanted is loaded.
+
+        When the child has cached everything, a thread loads each compiled function from
+        Numba's cache first (the run goes on interpreted meanwhile, instead of stalling on
+        the loads at its next step); the poll after that switches.
 
         Returns:
             True if this call switched to compiled code.
 
         """
         with self._lock:
-            conn = self._conn
-            if conn is None:
+            if self._conn is not None:
+                self._read()
+            if self._wanted or not _interpreting or self.failure is not None or self.closed:
                 return False
-            finished = False
-            try:
-                while conn.poll():
-                    kind, *rest = conn.recv()
-                    if kind == "progress":
-                        self.done, self.total = rest
-                    elif kind == "ready":
-                        self._compiled.add(rest[0])
-                        self._wanted.pop(rest[0], None)
-                    elif kind == "failed":
-                        self.failure = rest[0]
-                        finished = True
-                    elif kind == "end":
-                        finished = True
-            except (EOFError, OSError):
-                finished = True
-                if self._wanted and self.failure is None:
-                    self.failure = "the compiling process ended early"
-            if finished:
-                self._reap()
-                if self._wanted and self.failure is None and not self.closed:
-                    self._start()  # wanted while it was busy: another round
-                    return False
-            if self._wanted or not _interpreting or self.failure is not None:
+            if self._loader is None:
+                self._loader = threading.Thread(target=_load_cached, name="kernel-load")
+                self._loader.daemon = True
+                self._loader.start()
                 return False
+            if self._loader.is_alive():
+                return False
+            self._loader = None
             use_compiled()
             return True
+
+    def _read(self) -> None:
+        conn = self._conn
+        assert conn is not None
+        finished = False
+        try:
+            while conn.poll():
+                kind, *rest = conn.recv()
+                if kind == "progress":
+                    self.done, self.total = rest
+                elif kind == "ready":
+                    self._compiled.add(rest[0])
+                    self._wanted.pop(rest[0], None)
+                elif kind == "failed":
+                    self.failure = rest[0]
+                    finished = True
+                elif kind == "end":
+                    finished = True
+        except (EOFError, OSError):
+            finished = True
+            if self._wanted and self.failure is None:
+                self.failure = "the compiling process ended early"
+        if finished:
+            self._reap()
+            if self._wanted and self.failure is None and not self.closed:
+                self._start()  # wanted while it was busy: another round
 
     def _reap(self) -> None:
         if self._conn is not None:
@@ -293,6 +309,29 @@ _CALLED_FROM_PYTHON = (
 )
 """Compiled functions of :mod:`gyrodemo.kernels` and :mod:`gyrodemo.fused` a task-law run
 calls from Python (besides the step kernels): counted in the progress's total."""
+
+
+LOAD_DUTY = 0.25
+"""Share of the time :func:`_load_cached` takes the interpreter (it sleeps the rest): the
+interpreted run needs about two thirds of it to keep up with real time."""
+
+
+def _load_cached() -> None:
+    """Load every compiled function the program swapped out from Numba's cache, now.
+
+    At :data:`LOAD_DUTY`: after each load it sleeps three times as long, so the interpreted
+    run it shares the interpreter with keeps up meanwhile.
+    """
+    for dispatcher in list(_saved.values()):
+        start = time.perf_counter()
+        try:  # each signature numba's cache index holds (its key's first item)
+            index: Any = dispatcher._cache._cache_file._load_index()  # type: ignore[attr-defined]
+            for key in index:
+                dispatcher.compile(key[0])
+        except Exception:  # noqa: BLE001 - not cached here: it loads (or compiles) when called
+            continue
+        took = time.perf_counter() - start
+        time.sleep(took * (1.0 - LOAD_DUTY) / LOAD_DUTY)
 
 
 def prepared_for(sc: Scenario) -> Preparation:
@@ -336,6 +375,10 @@ def _compile_in_child(
 ) -> None:
     """The child: run each scenario's kernels once, compiled; say so as they are cached."""
     hold_on(line)
+    try:  # it yields to the run and to a browser on the same machine
+        os.nice(10)
+    except OSError:
+        pass
     try:
         from numba.core import event
 
@@ -350,8 +393,9 @@ def _compile_in_child(
 
             def on_end(self, ev: event.Event) -> None:
                 compiled.add(id(ev.data["dispatcher"]))
-                totals[0] = max(totals[0], len(compiled))
-                conn.send(("progress", len(compiled), totals[0]))
+                if totals[0]:  # (none before the total is known: it would read 100 %)
+                    totals[0] = max(totals[0], len(compiled))
+                    conn.send(("progress", len(compiled), totals[0]))
 
         event.register("numba:compile", _Counter())
         sims = [_simulator(gd, sc) for _, sc in scenarios]
@@ -363,8 +407,8 @@ def _compile_in_child(
 
         roots += [getattr(kernels, name) for name in _CALLED_FROM_PYTHON[0]]
         roots += [getattr(fused, name) for name in _CALLED_FROM_PYTHON[1]]
-        totals[0] = len(_reachable(roots))
-        conn.send(("progress", 0, totals[0]))
+        totals[0] = max(len(_reachable(roots)), len(compiled) + 1)
+        conn.send(("progress", len(compiled), totals[0]))
         for (name, sc), sim in zip(scenarios, sims, strict=True):
             exercise(gd, sc, sim)
             _mark_ready(name)
