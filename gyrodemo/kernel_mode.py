@@ -317,12 +317,26 @@ interpreted run needs about two thirds of it to keep up with real time."""
 
 
 def _load_cached() -> None:
-    """Load every compiled function the program swapped out from Numba's cache, now.
+    """Load the compiled functions the program calls from Python from Numba's cache, now.
+
+    The step kernels and the functions of :data:`_CALLED_FROM_PYTHON`: what they call is
+    in their own cached code. Others load on their first call, as usual.
 
     At :data:`LOAD_DUTY`: after each load it sleeps three times as long, so the interpreted
     run it shares the interpreter with keeps up meanwhile.
     """
-    for dispatcher in list(_saved.values()):
+    roots = [("task_step", "advance_step"), *_CALLED_FROM_PYTHON]  # their callees are inside
+    wanted = {
+        (name, attr)
+        for (name, attr) in _saved
+        if (name.startswith("gyrodemo_step_") and attr in roots[0])
+        or (name == "gyrodemo.kernels" and attr in roots[1])
+        or (name == "gyrodemo.fused" and attr in roots[2])
+    }
+    for key_name in sorted(wanted):
+        dispatcher = _saved.get(key_name)
+        if dispatcher is None:
+            continue
         start = time.perf_counter()
         try:  # each signature numba's cache index holds (its key's first item)
             index: Any = dispatcher._cache._cache_file._load_index()  # type: ignore[attr-defined]
