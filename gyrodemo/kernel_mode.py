@@ -21,7 +21,6 @@ import multiprocessing
 import os
 import sys
 import threading
-import time
 import types
 from collections.abc import Iterable, Sequence
 from multiprocessing.connection import Connection
@@ -181,7 +180,6 @@ class Preparation:
         self.failure: str | None = None
         """Why compiling failed (the program then stays interpreted)."""
         self.closed = False
-        self._loader: threading.Thread | None = None
 
     @property
     def fraction(self) -> float | None:
@@ -223,11 +221,10 @@ class Preparation:
         self._process, self._conn = process, parent
 
     def poll(self) -> bool:
-        """Read the child's news; switch to compiled code once all wanted is loaded.
+        """Read the child's news; switch to compiled code once all wanted is cached.
 
-        When the child has cached everything, a thread loads each compiled function from
-        Numba's cache first (the run goes on interpreted meanwhile, instead of stalling on
-        the loads at its next step); the poll after that switches.
+        Each compiled function then loads from Numba's cache on its first call (about half
+        a second for a whole step, at the next step: one real-time window falls short).
 
         Returns:
             True if this call switched to compiled code.
@@ -238,14 +235,6 @@ class Preparation:
                 self._read()
             if self._wanted or not _interpreting or self.failure is not None or self.closed:
                 return False
-            if self._loader is None:
-                self._loader = threading.Thread(target=_load_cached, name="kernel-load")
-                self._loader.daemon = True
-                self._loader.start()
-                return False
-            if self._loader.is_alive():
-                return False
-            self._loader = None
             use_compiled()
             return True
 
@@ -311,43 +300,6 @@ _CALLED_FROM_PYTHON = (
 calls from Python (besides the step kernels): counted in the progress's total."""
 
 
-LOAD_DUTY = 0.25
-"""Share of the time :func:`_load_cached` takes the interpreter (it sleeps the rest): the
-interpreted run needs about two thirds of it to keep up with real time."""
-
-
-def _load_cached() -> None:
-    """Load the compiled functions the program calls from Python from Numba's cache, now.
-
-    The step kernels and the functions of :data:`_CALLED_FROM_PYTHON`: what they call is
-    in their own cached code. Others load on their first call, as usual.
-
-    At :data:`LOAD_DUTY`: after each load it sleeps three times as long, so the interpreted
-    run it shares the interpreter with keeps up meanwhile.
-    """
-    roots = [("task_step", "advance_step"), *_CALLED_FROM_PYTHON]  # their callees are inside
-    wanted = {
-        (name, attr)
-        for (name, attr) in _saved
-        if (name.startswith("gyrodemo_step_") and attr in roots[0])
-        or (name == "gyrodemo.kernels" and attr in roots[1])
-        or (name == "gyrodemo.fused" and attr in roots[2])
-    }
-    for key_name in sorted(wanted):
-        dispatcher = _saved.get(key_name)
-        if dispatcher is None:
-            continue
-        start = time.perf_counter()
-        try:  # each signature numba's cache index holds (its key's first item)
-            index: Any = dispatcher._cache._cache_file._load_index()  # type: ignore[attr-defined]
-            for key in index:
-                dispatcher.compile(key[0])
-        except Exception:  # noqa: BLE001 - not cached here: it loads (or compiles) when called
-            continue
-        took = time.perf_counter() - start
-        time.sleep(took * (1.0 - LOAD_DUTY) / LOAD_DUTY)
-
-
 def prepared_for(sc: Scenario) -> Preparation:
     """A preparation for one run of ``sc``: compiled if cached, else interpreted meanwhile.
 
@@ -389,10 +341,6 @@ def _compile_in_child(
 ) -> None:
     """The child: run each scenario's kernels once, compiled; say so as they are cached."""
     hold_on(line)
-    try:  # it yields to the run and to a browser on the same machine
-        os.nice(10)
-    except OSError:
-        pass
     try:
         from numba.core import event
 

@@ -22,7 +22,7 @@ import sys
 import tempfile
 import time
 
-from tests.tools.wire import CAMERA, WireClient
+from tests.tools.wire import CAMERA, WireClient, decode_frame
 
 STATUS = re.compile(r"t = <b>([0-9.]+) s</b> · (?:speed ×[0-9.]+ · )?keeping up ×([0-9.–]+)")
 
@@ -33,12 +33,23 @@ def _free_port() -> int:
         return int(s.getsockname()[1])
 
 
-def _statuses(c: WireClient) -> list[str]:
-    out = []
-    for m in c.messages():
-        content = m.get("content") or (m.get("updates") or {}).get("content")
-        if isinstance(content, str) and "gd-status" in content:
-            out.append(content)
+def _statuses(c: WireClient, seen: dict[int, list[str]] | None = None) -> list[str]:
+    """The readout's status lines the client was sent, in order.
+
+    ``seen`` caches each frame's lines by index, so that polling decodes each frame once
+    (decoding them all at every poll starved the machine being measured).
+    """
+    cache = {} if seen is None else seen
+    out: list[str] = []
+    for i, raw in enumerate(list(c.frames)):
+        if i not in cache:
+            lines = []
+            for m in decode_frame(raw)[0]:
+                content = m.get("content") or (m.get("updates") or {}).get("content")
+                if isinstance(content, str) and "gd-status" in content:
+                    lines.append(content)
+            cache[i] = lines
+        out += cache[i]
     return out
 
 
@@ -68,8 +79,9 @@ def one_round(after_s: float, watch_s: float, scenario: str | None) -> dict[str,
             preparing = ""
             rtfs: list[float] = []
             seen = 0
+            decoded: dict[int, list[str]] = {}
             while time.perf_counter() - connected < watch_s:
-                shown = _statuses(c)
+                shown = _statuses(c, decoded)
                 for content in shown[seen:]:
                     match = STATUS.search(content)
                     if "preparing fast kernels" in content:
