@@ -59,6 +59,9 @@ from gyrodemo.start_goal import sample_pairs
 
 MAX_CELLS = 100_000
 """Most cells one sweep may have."""
+MAX_SIMULATED_S = 1_000_000.0
+"""Most simulated seconds one sweep may ask for, all cells together (about two hours of one
+core on the 7-DoF arm): 100 000 cells of 600 s would be 330 hours."""
 Row = dict[str, Any]
 
 
@@ -101,8 +104,8 @@ def make_spec(
 
     Raises:
         InvalidSpec: An unknown scenario, field or metric, an empty or non-numeric list of
-            values, a value out of the field's range, or over :data:`MAX_CELLS` cells; the
-            message lists what is valid.
+            values, a value out of the field's range, over :data:`MAX_CELLS` cells or
+            over :data:`MAX_SIMULATED_S` simulated seconds; the message lists what is valid.
 
     """
     if isinstance(base, str):
@@ -139,6 +142,13 @@ def make_spec(
     cells = math.prod(len(v) for v in checked.values())
     if cells > MAX_CELLS:
         raise InvalidSpec(f"the grid has {cells:,} cells; at most {MAX_CELLS:,}")
+    longest = max(checked.get("duration_s", (sc.duration_s,)))
+    if cells * longest > MAX_SIMULATED_S:
+        raise InvalidSpec(
+            f"the sweep would simulate up to {cells * longest:,.0f} s ({cells:,} cells of"
+            f" {longest:g} s); at most {MAX_SIMULATED_S:,.0f} s: fewer cells or a shorter"
+            " duration_s"
+        )
     available = metric_names(sc)
     if not metrics:
         raise InvalidSpec(f"metrics is empty; valid metrics: {', '.join(available)}")
@@ -161,6 +171,8 @@ def load_spec(path: str | Path) -> SweepSpec:
         raise InvalidSpec(f"cannot read {path}: {err.strerror}") from None
     except tomllib.TOMLDecodeError as err:
         raise InvalidSpec(f"{path} is not TOML: {err}") from None
+    except RecursionError:
+        raise InvalidSpec(f"{path} nests arrays or tables too deeply to be a sweep") from None
     keys = {"base", "metrics", "grid"}
     unknown = sorted(set(data) - keys)
     if unknown:

@@ -82,6 +82,12 @@ def test_a_diverging_cell_is_a_row_not_a_crash():
         ),
         ('base = "line-2dof"\nmetric = ["x"]\n', "unknown key 'metric'"),
         ("base = [", "is not TOML"),
+        ("x = " + "[" * 5000 + "]" * 5000 + "\n", "nests arrays or tables too deeply"),
+        (
+            'base = "line-2dof"\nmetrics = ["max_path_deviation_m"]\n[grid]\n'
+            "duration_s = [600]\nk_pg = [" + ", ".join(["1"] * 2000) + "]\n",
+            "would simulate up to 1,200,000 s (2,000 cells of 600 s)",
+        ),
     ],
 )
 def test_a_bad_spec_is_a_one_line_error_saying_what_is_valid(tmp_path, text, message, capsys):
