@@ -57,6 +57,9 @@ MAX_FRAME_BYTES = UPLOAD_PART_BYTES + 4096
 """Largest websocket frame read at all (a file part and its envelope); a larger one closes
 that connection. A frame over :data:`MAX_MESSAGE_BYTES` that is not a file part is dropped."""
 
+SUPPORTED_VERSION = "1.1.1"
+"""The one viser release the gate was checked against (``pyproject.toml`` pins it): its
+receive loop, message classes and fields are what :func:`install_gate` replaces and reads."""
 SUPPORTED_MINOR = (1, 1)
 """The viser minor version whose internals this module was written against."""
 
@@ -123,15 +126,13 @@ def check(server: viser.ViserServer | None = None) -> None:
     """Fail loudly unless the installed viser has every internal the app uses.
 
     Raises:
-        ViserMismatch: Wrong minor version or a missing internal; the message says which.
+        ViserMismatch: Another viser release or a missing internal; the message says which.
 
     """
-    minor = installed_minor()
-    if minor != SUPPORTED_MINOR:
-        want = ".".join(map(str, SUPPORTED_MINOR))
+    if viser.__version__ != SUPPORTED_VERSION:
         raise ViserMismatch(
-            f"gyrodemo's app needs viser {want}.x, found {viser.__version__}; "
-            f"install it with `pip install 'viser~={want}.0'`"
+            f"gyrodemo's app needs viser {SUPPORTED_VERSION}, found {viser.__version__}; "
+            f"install it with `pip install 'viser=={SUPPORTED_VERSION}'`"
         )
     missing = missing_internals(server)
     if missing:
@@ -254,9 +255,18 @@ def install_gate(server: viser.ViserServer, gate: Gate) -> None:
     Connections of servers without a gate run viser's own loop.
     """
     check(server)
-    _GATES[server._websock_server] = gate
+    ws_server = server._websock_server
+    _GATES[ws_server] = gate
     if _infra._message_consumer is not _gated_consumer:
         _infra._message_consumer = _gated_consumer
+    # fail closed: a connection that came in before the gate runs viser's own loop, ungated;
+    # it is closed (a browser reconnects, through the gate)
+    loop = getattr(ws_server, "_background_event_loop", None)
+    for websocket in list(ws_server._live_connections.values()):
+        if loop is not None:
+            asyncio.run_coroutine_threadsafe(
+                websocket.close(1012, "the server is starting: reconnect"), loop
+            )
 
 
 def _gate_of(websocket: Any) -> tuple[Gate, int] | None:

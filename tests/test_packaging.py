@@ -9,6 +9,8 @@ import sys
 from pathlib import Path
 
 import pytest
+import viser
+from tools.waits import free_port, wait_for
 
 import gyrodemo as gd
 from gyrodemo.app import lessons, viser_compat
@@ -84,14 +86,13 @@ def test_the_viser_internals_the_app_uses_are_there():
     viser_compat.check()
     deps = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]["dependencies"]
     (pin,) = [d for d in deps if d.startswith("viser")]
-    major, minor = viser_compat.SUPPORTED_MINOR
-    assert pin == f"viser~={major}.{minor}.0"
-    assert viser_compat.installed_minor() == viser_compat.SUPPORTED_MINOR
+    assert pin == f"viser=={viser_compat.SUPPORTED_VERSION}"  # exactly the release checked
+    assert viser_compat.viser.__version__ == viser_compat.SUPPORTED_VERSION
 
 
 def test_a_different_viser_is_refused_with_a_message(monkeypatch):
     monkeypatch.setattr(viser_compat.viser, "__version__", "1.2.0")
-    with pytest.raises(viser_compat.ViserMismatch, match=r"needs viser 1\.1\.x, found 1\.2\.0"):
+    with pytest.raises(viser_compat.ViserMismatch, match=r"needs viser 1\.1\.1, found 1\.2\.0"):
         viser_compat.check()
     monkeypatch.setattr(viser_compat, "INTERNALS", (("viser.ViserServer", "_no_such"),))
     assert viser_compat.missing_internals() == ["viser.ViserServer._no_such"]
@@ -123,3 +124,23 @@ def test_every_library_package_is_listed_for_the_wheel() -> None:
         if "__pycache__" not in init.parts
     }
     assert found <= listed, found - listed
+
+
+def test_a_connection_that_came_before_the_gate_is_closed_not_served_ungated():
+    from tools.wire import WireClient
+
+    from gyrodemo.app.inbound import Gate
+
+    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
+    try:
+        early = WireClient(f"ws://127.0.0.1:{server.get_port()}")
+        assert wait_for(lambda: len(server._websock_server._live_connections) == 1)
+        viser_compat.install_gate(server, Gate(on_refused=lambda *args: None))
+        assert wait_for(lambda: early.close_reason is not None)
+        assert early.close_reason == "the server is starting: reconnect"
+        late = WireClient(f"ws://127.0.0.1:{server.get_port()}")  # through the gate
+        assert wait_for(lambda: late.received > 0)
+        assert late.close_reason is None
+        late.close()
+    finally:
+        server.stop()
