@@ -1240,6 +1240,55 @@ def many_viewers(ctx: Ctx) -> None:
     ctx.note(f"{len(counts)} viewers read {sum(counts) / 1e6:.0f} MB")
 
 
+def decode_bomb(ctx: Ctx) -> None:
+    """Issue 25's decode bomb: 520 kB frames of 520 000 empty msgpack arrays, from a laptop."""
+    bomb = b"\xdd" + (520_000).to_bytes(4, "big") + b"\x90" * 520_000
+    sent = 0
+    end = time.monotonic() + ctx.sizes.flood_s
+    while time.monotonic() < end:
+        c = WireClient(ctx.url, keep=False, source="127.0.9.1")
+        ctx.clients.append(c)
+        while time.monotonic() < end and send_raw(c, bomb):
+            sent += 1
+        if not wait_for(lambda c=c: c.close_reason is not None, 5):
+            break
+    reasons = {c.close_reason for c in ctx.clients if c.close_reason}
+    ctx.note(f"{sent} bombs sent over {len(ctx.clients)} connections; closed: {sorted(reasons)}")
+
+
+def device_sockets(ctx: Ctx) -> None:
+    """Issue 25's socket flood: 500 websockets from one device, held for the flood time."""
+    counts: list[int] = []
+    n = 500 if not ctx.quick else 100
+
+    async def one() -> None:
+        sock = socket.create_connection(
+            (HOST, ctx.server.port), 10, source_address=("127.0.9.2", 0)
+        )
+        try:
+            async with websockets.connect(
+                ctx.url, sock=sock, subprotocols=[SUBPROTOCOL], max_size=None
+            ) as ws:
+                await ws.send(encode("ViewerCameraMessage", **CAMERA))
+                got = 0
+                end = time.monotonic() + ctx.sizes.flood_s
+                while time.monotonic() < end:
+                    try:
+                        got += len(await asyncio.wait_for(ws.recv(), 1.0))
+                    except asyncio.TimeoutError:
+                        continue
+                counts.append(got)
+        except websockets.exceptions.ConnectionClosed as closed:
+            counts.append(-1 if closed.rcvd and closed.rcvd.code == 1013 else 0)
+
+    async def go() -> None:
+        await asyncio.gather(*(one() for _ in range(n)), return_exceptions=True)
+
+    asyncio.run(go())
+    refused = sum(c == -1 for c in counts)
+    ctx.note(f"{n} sockets from one device: {refused} refused at once, {n - refused} served")
+
+
 def cpu_flood(ctx: Ctx) -> None:
     """Four attackers sending 60 kB refused updates (5 000 keys each) as fast as possible."""
     keys = {f"k{i:05d}": 0 for i in range(5000)}
@@ -1430,6 +1479,18 @@ ATTACKS: tuple[Attack, ...] = (
     Attack("cpu", "new: 4 × 60 kB refused updates, flat out", "—", cpu_flood, extra=True),
     Attack("other", "new: unused/server-side message types", "—", other_types, extra=True),
     Attack("http", "new: HTTP path traversal, 200 GETs", "—", http_paths, extra=True),
+    Attack(
+        "bomb",
+        "25.1 520 kB frames of 520 000 empty arrays, one laptop",
+        "class RTF 1.000 → 0.05-0.14; honest viewer 45 → 0-1 kB/s; never cut off",
+        decode_bomb,
+    ),
+    Attack(
+        "sockets",
+        "25.2 500 websockets from one device",
+        "all accepted; honest viewers 0-7 kB/s; RSS 271 → 520 MB, not returned",
+        device_sockets,
+    ),
 )
 
 
