@@ -24,6 +24,8 @@ import tempfile
 import time
 from typing import Any
 
+from gyrodemo.lifeline import dies_with_parent
+
 SCENARIO = "wam7-gyro-axis"
 LIMIT_S = 120.0
 """Longest a launch is watched."""
@@ -43,7 +45,14 @@ def cold_run_s() -> float:
         env = _fresh_env(root)
         cmd = [sys.executable, "-m", "gyrodemo", "run", SCENARIO, "--json"]
         start = time.perf_counter()
-        subprocess.run(cmd, env=env, check=True, capture_output=True, timeout=LIMIT_S)
+        subprocess.run(
+            cmd,
+            env=env,
+            check=True,
+            capture_output=True,
+            timeout=LIMIT_S,
+            preexec_fn=dies_with_parent,
+        )
         return time.perf_counter() - start
 
 
@@ -61,7 +70,12 @@ def cold_serve_s() -> tuple[float | None, float | None]:
         cmd += ["--status-every", "0.1"]
         start = time.perf_counter()
         server = subprocess.Popen(
-            cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True
+            cmd,
+            env=env,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.DEVNULL,
+            text=True,
+            preexec_fn=dies_with_parent,
         )
         first = compiled = None
         try:

@@ -19,6 +19,7 @@ Two halves:
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import multiprocessing
 import os
 import signal
@@ -26,6 +27,9 @@ import threading
 from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor
 from multiprocessing.connection import Connection
+
+PR_SET_PDEATHSIG = 1
+"""prctl(2)'s option: the signal a child gets when its parent dies."""
 
 ENDING_SIGNALS = (signal.SIGTERM, signal.SIGHUP)
 """Signals that end a program in order (SIGINT already does: KeyboardInterrupt)."""
@@ -121,3 +125,17 @@ def hold_on(line: Connection) -> None:
             os._exit(1)
 
     threading.Thread(target=wait, name="lifeline", daemon=True).start()
+
+
+def dies_with_parent() -> None:
+    """In a child, before ``exec``: the kernel ends it (SIGTERM) when its parent dies.
+
+    For ``subprocess.Popen(preexec_fn=dies_with_parent)`` of a program that holds no
+    lifeline of ours (``gyrodemo serve`` started by ``bench``): even a SIGKILL of the parent
+    leaves nothing running. Linux only; elsewhere it does nothing.
+    """
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
+    except (OSError, AttributeError):
+        pass

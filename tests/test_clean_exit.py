@@ -178,3 +178,24 @@ def test_a_sweep_s_workers_end_with_it(tmp_path, where, signum):
     finally:
         for pid in alive(workers):
             os.kill(pid, signal.SIGKILL)
+
+
+def test_a_program_bench_starts_dies_even_when_bench_is_killed():
+    parent = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            "import subprocess, sys, time\n"
+            "from gyrodemo.lifeline import dies_with_parent\n"
+            "child = subprocess.Popen(['sleep', '60'], preexec_fn=dies_with_parent)\n"
+            "print(child.pid, flush=True)\n"
+            "time.sleep(60)\n",
+        ],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    assert parent.stdout is not None
+    child = int(parent.stdout.readline())
+    parent.kill()  # SIGKILL: no cleanup of its own runs
+    parent.wait(10)
+    assert wait_for(lambda: not alive({child}), 5)

@@ -22,6 +22,7 @@ import sys
 import tempfile
 import time
 
+from gyrodemo.lifeline import dies_with_parent
 from tests.tools.wire import CAMERA, WireClient, decode_frame
 
 STATUS = re.compile(r"t = <b>([0-9.]+) s</b> · (?:speed ×[0-9.]+ · )?keeping up ×([0-9.–]+)")
@@ -62,7 +63,13 @@ def one_round(after_s: float, watch_s: float, scenario: str | None) -> dict[str,
         if scenario:
             cmd += ["--scenario", scenario]
         launched = time.perf_counter()
-        server = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        server = subprocess.Popen(
+            cmd,
+            env=env,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+            preexec_fn=dies_with_parent,
+        )
         try:
             time.sleep(after_s)
             c = None
