@@ -21,7 +21,7 @@ from typing import Any
 
 import viser
 
-from gyrodemo import demo_file, kernel_mode, lifeline
+from gyrodemo import demo_file, kernel_prep, lifeline
 
 from . import admission, catalog, lessons, presence, quiet_logs, viser_compat
 from .admission import DEFAULT_MAX_CLIENTS, Admission
@@ -247,6 +247,7 @@ def serve(
     if problem is not None:
         raise ValueError(problem)
     _check_port_free(host, port)
+    viser_compat.gate_receive_loops()  # before it listens: no connection goes ungated
     server = viser.ViserServer(host=host, port=port, label="gyrodemo", verbose=False)
 
     def tell_sender(client_id: int, label: str, reason: str, handle: Any) -> None:
@@ -288,7 +289,7 @@ def serve(
         local_only = classroom and not urls and is_loopback(host)
         if classroom and not urls:
             urls = class_urls(host, server.get_port())  # none on loopback
-        kernels = kernel_mode.Preparation() if compile_in_background else None
+        kernels = kernel_prep.Preparation() if compile_in_background else None
         session = Session(sc, notify=notify, kernels=kernels)
         if tape is not None:
             session.intent.request_play(tape)

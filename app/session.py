@@ -20,7 +20,7 @@ from typing import Any, Literal
 import numpy as np
 
 import gyrodemo as gd
-from gyrodemo import diagnostics, kernel_mode
+from gyrodemo import diagnostics, kernel_prep
 from gyrodemo.control import only_law
 from gyrodemo.demo_file import settings_of
 from gyrodemo.orientations.base import FrameGoal
@@ -161,7 +161,7 @@ class Session:
         self,
         scenario: gd.Scenario,
         notify: Notify | None = None,
-        kernels: kernel_mode.Preparation | None = None,
+        kernels: kernel_prep.Preparation | None = None,
     ):
         self.kernels = kernels
         """Compiles the kernels in the background while the run goes on interpreted (None:
@@ -378,7 +378,7 @@ class Session:
         if self.kernels is None:
             return
         sims = [self._main.sim, self._ghost.sim]
-        modules = kernel_mode.step_modules(sims)
+        modules = kernel_prep.step_modules(sims)
         if modules != self._kernel_modules:
             self._kernel_modules = modules
             self.kernels.need(sims)

@@ -257,16 +257,30 @@ def install_gate(server: viser.ViserServer, gate: Gate) -> None:
     check(server)
     ws_server = server._websock_server
     _GATES[ws_server] = gate
+    gate_receive_loops()
+    # fail closed: a connection that came in before the gate may already run viser's own
+    # loop, ungated; once its receive loop has surely started, it is closed unless it is
+    # the gate's (a browser reconnects, through the gate)
+    loop = getattr(ws_server, "_background_event_loop", None)
+    early = list(ws_server._live_connections.values())
+    if early and loop is not None:
+        asyncio.run_coroutine_threadsafe(_close_ungated(early), loop)
+
+
+def gate_receive_loops() -> None:
+    """From now on every new connection of this process runs the gate's receive loop.
+
+    Call it before creating a server that :func:`install_gate` will gate: a connection that
+    comes in between the two then waits (up to :data:`GATE_WAIT_S`) for its server's gate
+    instead of running viser's own loop, ungated. A server that never gets a gate serves
+    its connections with viser's own loop after that wait.
+    """
     if _infra._message_consumer is not _gated_consumer:
         _infra._message_consumer = _gated_consumer
-    # fail closed: a connection that came in before the gate runs viser's own loop, ungated;
-    # it is closed (a browser reconnects, through the gate)
-    loop = getattr(ws_server, "_background_event_loop", None)
-    for websocket in list(ws_server._live_connections.values()):
-        if loop is not None:
-            asyncio.run_coroutine_threadsafe(
-                websocket.close(1012, "the server is starting: reconnect"), loop
-            )
+
+
+GATE_WAIT_S = 2.0
+"""How long a new connection waits for its server's gate (see :func:`gate_receive_loops`)."""
 
 
 def _gate_of(websocket: Any) -> tuple[Gate, int] | None:
@@ -277,15 +291,35 @@ def _gate_of(websocket: Any) -> tuple[Gate, int] | None:
     return None
 
 
+_SERVED: weakref.WeakSet[Any] = weakref.WeakSet()
+"""The websockets whose messages the gate reads."""
+
+EARLY_CHECK_S = 1.0
+"""How long after the gate is installed the connections that came before it are checked."""
+
+
+async def _close_ungated(websockets: list[Any]) -> None:
+    await asyncio.sleep(EARLY_CHECK_S)
+    for websocket in websockets:
+        if websocket not in _SERVED:
+            await websocket.close(1012, "the server is starting: reconnect")
+
+
 async def _gated_consumer(
     websocket: Any, handle_message: Callable[[Any], None], message_class: type[Any]
 ) -> None:
     """Receive, gate and dispatch one connection's messages (see :func:`install_gate`)."""
     found = _gate_of(websocket)
+    waited = 0.0
+    while found is None and waited < GATE_WAIT_S:  # its server's gate may be on its way
+        await asyncio.sleep(0.01)
+        waited += 0.01
+        found = _gate_of(websocket)
     if found is None:  # a server without a gate (not the app's): viser's own loop
         await _VISER_CONSUMER(websocket, handle_message, message_class)
         return
     gate, client_id = found
+    _SERVED.add(websocket)
     websocket.protocol.max_message_size = MAX_FRAME_BYTES
     loop = asyncio.get_running_loop()
 

@@ -14,7 +14,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from gyrodemo import __version__, kernel_mode, lifeline
+from gyrodemo import __version__, lifeline
 from gyrodemo.messages import quote
 from gyrodemo.robots import ROBOT_SPECS, robot_names
 from gyrodemo.scenario import scenario, scenario_names, with_changes
@@ -214,7 +214,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
         plot = check_output_path("--plot", args.plot, figure_formats())
     res: Result | None
-    kernels = kernel_mode.prepared_for(sc)  # not compiled yet: interpreted, compiling aside
+    from gyrodemo import kernel_prep
+
+    kernels = kernel_prep.prepared_for(sc)  # not compiled yet: interpreted, compiling aside
     try:
         if tape is not None:
             from gyrodemo.replay import replay

@@ -21,13 +21,13 @@ import hashlib
 import importlib.util
 import os
 import sys
-import tempfile
 import threading
 import types
 from collections.abc import Callable
 from pathlib import Path
 
 from gyrodemo import fused, kernel_mode, kernels
+from gyrodemo.kernel_mode import kernel_dir
 
 StepKernel = Callable[..., None]
 """``task_step(J, x, R, v, v_true, g, law, params, out)``: one control step, compiled."""
@@ -176,23 +176,6 @@ def advance_kernel(*parts: str) -> AdvanceKernel:
     """The same combination's whole batched physics step (see :data:`AdvanceKernel`)."""
     kernel: AdvanceKernel = step_module(*parts).advance_step
     return kernel
-
-
-def kernel_dir() -> Path:
-    """Where the generated step modules (and Numba's cache of them) live."""
-    given = os.environ.get("GYRODEMO_KERNEL_DIR")
-    if given:
-        return Path(given)
-    base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
-    candidate = base / "gyrodemo" / "kernels"
-    try:
-        candidate.mkdir(parents=True, exist_ok=True)
-        probe = candidate / f".probe-{os.getpid()}"
-        probe.write_text("")
-        probe.unlink()
-    except OSError:
-        candidate = Path(tempfile.gettempdir()) / f"gyrodemo-kernels-{os.getuid()}"
-    return candidate
 
 
 def _source_digest(*modules: str) -> str:

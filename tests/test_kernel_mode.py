@@ -25,6 +25,7 @@ from tools.wire import CAMERA, WireClient
 
 import gyrodemo as gd
 from gyrodemo import fused, interpreted, kernel_mode, kernels
+from gyrodemo.app.viser_compat import EARLY_CHECK_S
 
 STEPS = 120
 """Batched steps per scenario in the comparison (then a few unbatched ones)."""
@@ -141,13 +142,14 @@ def test_serve_on_a_cold_cache_moves_the_arm_while_compiling_then_switches(tmp_p
     try:
         c = None
 
-        def connected() -> bool:
+        def connected() -> bool:  # (one that came during the start-up is closed: again)
             nonlocal c
             try:
                 c = WireClient(f"ws://127.0.0.1:{port}")
             except OSError:
                 return False
-            return True
+            # served through the gate: not closed once the early connections were checked
+            return not wait_for(lambda: c.close_reason is not None, EARLY_CHECK_S + 1.0)
 
         assert wait_for(connected, 60)
         assert c is not None
@@ -180,8 +182,8 @@ def test_serve_on_a_cold_cache_moves_the_arm_while_compiling_then_switches(tmp_p
         [
             sys.executable,
             "-c",
-            "import gyrodemo as gd; from gyrodemo import kernel_mode as k; "
-            "p = k.prepared_for(gd.scenario('wam7-gyro-axis')); "
+            "import gyrodemo as gd; from gyrodemo import kernel_mode as k, kernel_prep; "
+            "p = kernel_prep.prepared_for(gd.scenario('wam7-gyro-axis')); "
             "print(k.interpreting(), p.fraction); p.close()",
         ],
         env=env,

@@ -127,19 +127,34 @@ def test_every_library_package_is_listed_for_the_wheel() -> None:
 
 
 def test_a_connection_that_came_before_the_gate_is_closed_not_served_ungated():
-    from tools.wire import WireClient
+    import math
+
+    from tools.wire import CAMERA, WireClient
 
     from gyrodemo.app.inbound import Gate
 
+    nan_camera = {**CAMERA, "position": [math.nan, 0.0, 0.0]}  # a gate refuses it
     server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
     try:
         early = WireClient(f"ws://127.0.0.1:{server.get_port()}")
         assert wait_for(lambda: len(server._websock_server._live_connections) == 1)
-        viser_compat.install_gate(server, Gate(on_refused=lambda *args: None))
-        assert wait_for(lambda: early.close_reason is not None)
-        assert early.close_reason == "the server is starting: reconnect"
+        gate = Gate(on_refused=lambda *args: None)
+        viser_compat.install_gate(server, gate)
+        # served through the gate (its receive loop waited for it), or closed: never ungated
+        refused = gate.stats.refused
+        if early.close_reason is None:
+            early.send("ViewerCameraMessage", **nan_camera)
+        assert wait_for(
+            lambda: (
+                early.close_reason == "the server is starting: reconnect"
+                or gate.stats.refused > refused
+            )
+        )
         late = WireClient(f"ws://127.0.0.1:{server.get_port()}")  # through the gate
         assert wait_for(lambda: late.received > 0)
+        refused = gate.stats.refused
+        late.send("ViewerCameraMessage", **nan_camera)
+        assert wait_for(lambda: gate.stats.refused > refused)
         assert late.close_reason is None
         late.close()
     finally:

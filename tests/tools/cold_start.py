@@ -22,7 +22,9 @@ import sys
 import tempfile
 import time
 
+from gyrodemo.app.viser_compat import EARLY_CHECK_S
 from gyrodemo.lifeline import dies_with_parent
+from tests.tools.waits import wait_for
 from tests.tools.wire import CAMERA, WireClient, decode_frame
 
 STATUS = re.compile(r"t = <b>([0-9.]+) s</b> · (?:speed ×[0-9.]+ · )?keeping up ×([0-9.–]+)")
@@ -73,12 +75,15 @@ def one_round(after_s: float, watch_s: float, scenario: str | None) -> dict[str,
         try:
             time.sleep(after_s)
             c = None
-            while c is None and time.perf_counter() - launched < 60:
-                try:
+            while time.perf_counter() - launched < 60:  # (one that came during the start-up
+                try:  # is closed by the gate: a browser reconnects, so does this)
                     c = WireClient(f"ws://127.0.0.1:{port}")
                 except OSError:
                     time.sleep(0.05)
-            assert c is not None, "the server never listened"
+                    continue
+                if not wait_for(lambda c=c: c.close_reason is not None, EARLY_CHECK_S + 1.0):
+                    break  # served through the gate
+            assert c is not None and c.close_reason is None, "the server never served"
             connected = time.perf_counter()
             c.send("ViewerCameraMessage", **CAMERA)
             moving_at = None
