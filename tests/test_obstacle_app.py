@@ -16,12 +16,16 @@ def test_a_presenter_drags_the_obstacle_and_a_bad_pose_changes_nothing():
     try:
         c = WireClient(f"ws://127.0.0.1:{app.port}")
         assert wait_for(lambda: c.gizmo_owner("/obstacle_gizmo") is not None, 20)
-        spheres = [
-            m
-            for m in c.messages()
-            if m.get("name") == "/obstacle" and m["type"] == "IcosphereMessage"
-        ]
-        assert spheres and spheres[-1]["props"]["radius"] == 0.08  # everyone sees the sphere
+
+        def spheres() -> list[dict]:
+            return [
+                m
+                for m in c.messages()
+                if m.get("name") == "/obstacle" and m["type"] == "IcosphereMessage"
+            ]
+
+        assert wait_for(lambda: bool(spheres()), 20)  # (it may come after the gizmo)
+        assert spheres()[-1]["props"]["radius"] == 0.08  # everyone sees the sphere
         before = app.session.scenario.obstacle
         assert before is not None
         c.move_gizmo("/obstacle_gizmo", (-0.3, 0.0, 0.1))
