@@ -70,11 +70,15 @@ PHONE_SHOWN = 0.4
 viser's mobile sheet is fixed to the bottom and grows with its contents up to 60 % of the
 height (its ``maxHeight``), so only the top 40 % is always free: a question's answers or an
 open folder must not push the sheet over the arm."""
+CENTRING_STEPS = 40
+"""Bisection steps that centre a camera fit's other extent (to 1e-12 of its range)."""
 LINK_RADIUS_M = 0.1
 FRAME_FILL = 0.62
 """Half the view the workspace fills (margin for the ghost's bow and the gizmo)."""
 FRAME_MID_Y = -0.12
-"""Where the workspace sits vertically (NDC): a little low, clear of the top-left toast."""
+"""Where the workspace sits vertically (NDC): a little low, clear of the top-left toast.
+
+Not on a phone, where the band's bottom is viser's control sheet: there it is centred."""
 TRAIL_DEV_RED_M = 0.05
 """Path deviation drawn fully red."""
 ELEVATION_RAD = math.atan(0.6)
@@ -353,6 +357,13 @@ def fit_view(
 ) -> tuple[np.ndarray, np.ndarray]:
     """(look_at, eye) looking along ``-view`` so that ``points`` fill the canvas.
 
+    The projection's larger half-extent ends at :data:`FRAME_FILL` of the view, its middle
+    at :data:`FRAME_MID_Y` (normalised device coordinates), both of the band shown; the
+    other extent is centred. Solved exactly, not iterated: with the camera's orientation
+    fixed, "every point left of the box's right edge" is one linear bound on the eye per
+    edge (the edge's plane through the eye has every point on its inner side), so the
+    eye that makes the points touch two opposite edges follows from two equations.
+
     Args:
         points: What must be in view (n, 3) [m].
         view: Unit vector toward the eye.
@@ -361,33 +372,95 @@ def fit_view(
         shown_top: The fraction of the canvas height, from its top, left to the 3-D view
             (a phone's control sheet covers the rest): the points fill that band.
 
-    The projection's larger half-extent ends at :data:`FRAME_FILL` of the view, its middle
-    at :data:`FRAME_MID_Y` (normalised device coordinates), both of the band shown.
-
     """
-    band_mid = 1.0 - shown_top * (1.0 - FRAME_MID_Y)
-    lo, hi = points.min(axis=0), points.max(axis=0)
-    centre, radius = 0.5 * (lo + hi), max(0.2, 0.5 * float(np.linalg.norm(hi - lo)))
-    tan_v = math.tan(vfov_rad / 2)
-    tan_h = tan_v * aspect
-    look_at, distance = centre, radius / math.sin(min(vfov_rad / 2, math.atan(tan_h)))
-    right = np.cross(-view, [0.0, 0.0, 1.0])
+    pts = np.asarray(points, dtype=float).reshape(-1, 3)
+    forward = -np.asarray(view, dtype=float)
+    right = np.cross(forward, [0.0, 0.0, 1.0])
     if np.linalg.norm(right) < 1e-6:  # straight down: image up is +y
         right = np.array([1.0, 0.0, 0.0])
     right /= np.linalg.norm(right)
-    up = np.cross(right, -view)
-    for _ in range(8):  # perspective: near points spread, so fit the projection itself
-        eye = look_at + view * distance
-        rel = points - eye
-        depth = np.maximum(rel @ -view, 1e-3)
-        x, y = (rel @ right) / depth / tan_h, (rel @ up) / depth / tan_v
-        mid_x, mid_y = 0.5 * (x.max() + x.min()), 0.5 * (y.max() + y.min())
-        look_at = (
-            look_at + right * mid_x * distance * tan_h + up * (mid_y - band_mid) * distance * tan_v
-        )
-        extent = max(0.5 * (x.max() - x.min()), 0.5 * (y.max() - y.min()) / shown_top)
-        distance *= float(np.clip(extent / FRAME_FILL, 0.5, 2.0))
-    return look_at, look_at + view * distance
+    up = np.cross(right, forward)
+    band_mid_y = FRAME_MID_Y if shown_top >= 1.0 else 0.0  # a phone's band: centred
+    band_mid = 1.0 - shown_top * (1.0 - band_mid_y)
+    tan_v = math.tan(vfov_rad / 2)
+    tan_h = tan_v * aspect
+    boxes = (  # (image axis, its tangent, box low, box high) in normalised coordinates
+        (right, tan_h, -FRAME_FILL, FRAME_FILL),
+        (up, tan_v, band_mid - FRAME_FILL * shown_top, band_mid + FRAME_FILL * shown_top),
+    )
+    # per image axis: the eye's depth coordinate that makes the points touch both edges,
+    # and its lateral coordinate's bounds at a given depth (see _edge_bounds)
+    depths = [_touching_depth(pts, axis, t, lo, hi, forward) for axis, t, lo, hi in boxes]
+    eye_forward = min(depths)  # the farther back of the two, so both extents fit
+    eye = forward * eye_forward
+    for axis, t, lo, hi in boxes:
+        low, high = _edge_bounds(pts, axis, t, lo, hi, forward, eye_forward)
+        eye = eye + axis * _centred(pts @ axis, pts @ forward - eye_forward, t, lo, hi, low, high)
+    centre = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
+    distance = max(float((centre - eye) @ forward), 1e-3)
+    return eye + forward * distance, eye
+
+
+def _centred(
+    along: np.ndarray,
+    depth: np.ndarray,
+    tan: float,
+    lo: float,
+    hi: float,
+    low: float,
+    high: float,
+) -> float:
+    """The eye's coordinate in ``[low, high]`` that centres the projection in ``[lo, hi]``.
+
+    ``along``, ``depth``: the points' coordinates along the axis and ahead of the eye.
+    Moving the eye along the axis moves every projection the other way, so the middle of
+    the projection falls monotonically: bisection finds where it is the box's middle.
+    """
+    goal = 0.5 * (lo + hi)
+    for _ in range(CENTRING_STEPS):
+        mid = 0.5 * (low + high)
+        ndc = (along - mid) / depth / tan
+        if 0.5 * (ndc.max() + ndc.min()) > goal:
+            low = mid
+        else:
+            high = mid
+    return 0.5 * (low + high)
+
+
+def _edge_planes(
+    pts: np.ndarray, axis: np.ndarray, tan: float, lo: float, hi: float, forward: np.ndarray
+) -> tuple[float, float]:
+    """(m_hi, m_lo): the eye needs ``e_a - hi*tan*e_f >= m_hi`` and ``lo*tan*e_f - e_a >= m_lo``.
+
+    ``e_a``, ``e_f``: the eye's coordinates along ``axis`` and ``forward``. A point's
+    normalised coordinate ``(p - eye)·axis / ((p - eye)·forward) / tan`` is at most ``hi``
+    when ``p·(axis - hi*tan*forward) <= eye·(same)``, and at least ``lo`` likewise.
+    """
+    m_hi = float(np.max(pts @ (axis - hi * tan * forward)))
+    m_lo = float(np.max(pts @ (lo * tan * forward - axis)))
+    return m_hi, m_lo
+
+
+def _touching_depth(
+    pts: np.ndarray, axis: np.ndarray, tan: float, lo: float, hi: float, forward: np.ndarray
+) -> float:
+    """The eye's ``forward`` coordinate at which the points touch both edges of one axis."""
+    m_hi, m_lo = _edge_planes(pts, axis, tan, lo, hi, forward)
+    return (m_hi + m_lo) / ((lo - hi) * tan)
+
+
+def _edge_bounds(
+    pts: np.ndarray,
+    axis: np.ndarray,
+    tan: float,
+    lo: float,
+    hi: float,
+    forward: np.ndarray,
+    eye_forward: float,
+) -> tuple[float, float]:
+    """The eye's coordinate along ``axis`` that keeps the points in the box, as an interval."""
+    m_hi, m_lo = _edge_planes(pts, axis, tan, lo, hi, forward)
+    return m_hi + hi * tan * eye_forward, lo * tan * eye_forward - m_lo
 
 
 def camera_view(

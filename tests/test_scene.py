@@ -14,6 +14,8 @@ import gyrodemo as gd
 from gyrodemo.app.catalog import ghost_of
 from gyrodemo.app.meshes import inflated, visual_parts
 from gyrodemo.app.scene import (
+    FRAME_FILL,
+    FRAME_MID_Y,
     GHOST_INFLATE_M,
     PHONE_ASPECT,
     PHONE_SHOWN,
@@ -22,6 +24,7 @@ from gyrodemo.app.scene import (
     Scene,
     arm_surface,
     camera_view,
+    fit_view,
     ghost_duplicates_arm,
     hidden_share,
     view_direction,
@@ -171,6 +174,26 @@ def test_the_camera_keeps_the_workspace_in_any_canvas(name, aspect):
     if aspect < PHONE_ASPECT:
         # a phone: viser's control sheet covers the lower half, so all of it is above that
         assert y.min() > 1.0 - 2.0 * PHONE_SHOWN
+
+
+@pytest.mark.parametrize("seed", range(6))
+@pytest.mark.parametrize(("aspect", "shown"), [(0.46, PHONE_SHOWN), (0.83, 1.0), (1.78, 1.0)])
+def test_a_camera_fit_fills_one_extent_exactly_and_centres_the_other(seed, aspect, shown):
+    # tall, flat and scattered sets seen from any side: the fit is solved, not iterated (an
+    # iteration that overshot left some phones framed for a shifted band, by chance)
+    rng = np.random.default_rng(seed)
+    points = rng.normal(size=(40, 3)) * rng.uniform(0.05, 1.0, size=3) + rng.normal(size=3)
+    view = rng.normal(size=3)
+    view /= np.linalg.norm(view)
+    look_at, eye = fit_view(points, view, VFOV_RAD, aspect, shown)
+    assert np.allclose((eye - look_at) / np.linalg.norm(eye - look_at), view)
+    x, y, depth = _ndc(look_at, eye, points, aspect, VFOV_RAD)
+    assert (depth > 0).all()
+    mid = 1.0 - shown * (1.0 - (FRAME_MID_Y if shown >= 1.0 else 0.0))
+    half = (0.5 * np.ptp(x), 0.5 * np.ptp(y) / shown)
+    assert max(half) == pytest.approx(FRAME_FILL, abs=1e-9)  # the larger extent fills
+    assert 0.5 * (x.max() + x.min()) == pytest.approx(0.0, abs=1e-9)  # both are centred
+    assert 0.5 * (y.max() + y.min()) == pytest.approx(mid, abs=1e-9)
 
 
 def test_frame_for_fits_one_clients_canvas_and_remembers_it():

@@ -24,7 +24,6 @@ NO_QUESTION = {
     "panda-gyro-axis",
     "panda-gyro-axis-kg0",
     "ur5-gyro-axis",
-    "ur5-gyro-axis-kg0",
     "xarm7-gyro-axis",
     "xarm7-gyro-axis-kg0",
 }
