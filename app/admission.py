@@ -4,17 +4,22 @@ viser accepts every websocket. :func:`install` puts a check first among the webs
 server's connect callbacks, before viser builds a client for it: a connection over
 :data:`PER_DEVICE` from one device (see :mod:`gyrodemo.app.devices`), or over the server's
 total, is closed at once with a close reason that says why (the browser shows viser's
-"disconnected"), and counted, with at most one log line a second. The server's own machine
+"disconnected"), and counted, with at most one log line a second. A device that opens
+connections faster than :data:`JOINS_PER_S` (after a burst) is refused the same way: each
+join makes the server send the whole scene again. The server's own machine
 is never refused: the lecturer's tabs, and a class full of other devices must not lock them
 out.
 """
 
 from __future__ import annotations
 
+import collections
 import dataclasses
+import math
 import sys
 import threading
 import time
+from collections.abc import Callable
 from typing import Any
 
 import viser
@@ -25,6 +30,13 @@ PER_DEVICE = 4
 """Connections one device may hold (a phone, a laptop with a few tabs)."""
 DEFAULT_MAX_CLIENTS = 200
 """Connections the whole class may hold, by default (``serve --max-clients``)."""
+JOINS_BURST = 12
+JOINS_PER_S = 0.2
+"""Connections one device may open in a row, and then one per 5 s: each join costs the
+server the whole scene backlog sent again (the device's byte budget out); a phone that
+reloads a dozen times still gets in, a reconnect loop does not."""
+DEVICES_REMEMBERED = 4096
+"""Devices whose join budget is kept (the least recent are forgotten first)."""
 CLOSE_CODE = 1013
 """The websocket close code sent: "try again later"."""
 
@@ -37,8 +49,15 @@ class Admission:
     max_clients: int = DEFAULT_MAX_CLIENTS
     refused: int = 0
     """Connections closed at once, over a cap."""
+    joins_burst: float = JOINS_BURST
+    joins_per_s: float = JOINS_PER_S
+    clock: Callable[[], float] = time.monotonic
     _logged_at: float = -1e9
     _lock: threading.Lock = dataclasses.field(default_factory=threading.Lock)
+    _joins: collections.OrderedDict[str, tuple[float, float]] = dataclasses.field(
+        default_factory=collections.OrderedDict
+    )
+    """Each device's join budget: (tokens, when last filled)."""
 
     def reason(self, host: str | None, hosts: list[str | None]) -> str | None:
         """Why a connection from ``host`` is refused (None: admitted).
@@ -58,7 +77,22 @@ class Admission:
         others = sum(h not in LOOPBACK_HOSTS for h in hosts)
         if others > self.max_clients:
             return f"the class is full ({self.max_clients} connections)"
+        wait = self._join(host)
+        if wait > 0.0:
+            return f"this device reconnected too often: try again in {math.ceil(wait)} s"
         return None
+
+    def _join(self, host: str) -> float:
+        """Spend one of ``host``'s joins: 0 if it had one, else seconds until it has."""
+        now = self.clock()
+        with self._lock:
+            tokens, stamp = self._joins.pop(host, (self.joins_burst, now))
+            tokens = min(self.joins_burst, tokens + (now - stamp) * self.joins_per_s)
+            wait = 0.0 if tokens >= 1.0 else (1.0 - tokens) / self.joins_per_s
+            self._joins[host] = (tokens - 1.0 if wait == 0.0 else tokens, now)
+            while len(self._joins) > DEVICES_REMEMBERED:
+                self._joins.popitem(last=False)
+        return wait
 
     def count(self, client_id: int, host: str, reason: str) -> None:
         """Count a refusal; one log line a second at most."""

@@ -29,6 +29,7 @@ The gate keeps per-client state only while a client is connected (:meth:`Gate.fo
 
 from __future__ import annotations
 
+import collections
 import dataclasses
 import math
 import sys
@@ -61,6 +62,9 @@ FRAME_BYTES_PER_S = 128 * 1024
 FRAME_BYTES_BURST = 256 * 1024
 """Bytes of messages (but file parts) each client may have decoded: a browser sends a few
 kB a second; a frame of 64 kB of empty containers costs the decoder milliseconds."""
+
+DEVICES_REMEMBERED = 4096
+"""Devices whose budgets are kept after their tabs leave (the least recent go first)."""
 
 MAX_UNDECODABLE = 5
 """Frames that are not viser messages before the connection is closed (a browser sends none)."""
@@ -198,6 +202,14 @@ class _Transfer:
     stamp: float = 0.0
 
 
+def _new_budgets(now: float) -> tuple[_Budget, _Budget]:
+    """Full (messages, frame bytes) budgets."""
+    return (
+        _Budget(MESSAGES_PER_S, BURST, BURST, now),
+        _Budget(FRAME_BYTES_PER_S, FRAME_BYTES_BURST, FRAME_BYTES_BURST, now),
+    )
+
+
 @dataclasses.dataclass
 class _ClientState:
     messages: _Budget
@@ -236,6 +248,9 @@ class Gate:
         on_refused: Tells the sender (only) why a value was not applied.
         clock: Monotonic seconds (tests pass a fake).
         log: Where the rate-limited log line goes.
+        device_of: The device a client connects from (see :mod:`gyrodemo.app.devices`):
+            its tabs then share one budget of messages and of bytes, which outlives them
+            (a reconnect does not refill it). None: each client its own.
 
     """
 
@@ -244,7 +259,12 @@ class Gate:
         on_refused: Refused | None = None,
         clock: Callable[[], float] = time.monotonic,
         log: Callable[[str], None] | None = None,
+        device_of: Callable[[int], str | None] | None = None,
     ) -> None:
+        self.device_of = device_of
+        self._device_budgets: collections.OrderedDict[str, tuple[_Budget, _Budget]] = (
+            collections.OrderedDict()
+        )
         self.on_refused: Refused = on_refused or (lambda client, label, reason, handle: None)
         self.clock = clock
         self.log = log or (lambda line: print(line, file=sys.stderr, flush=True))
@@ -621,13 +641,26 @@ class Gate:
         state = self._clients.get(client_id)
         if state is None:
             now = self.clock()
+            messages, frame_bytes = self._budgets_of(client_id, now)
             state = _ClientState(
-                _Budget(MESSAGES_PER_S, BURST, BURST, now),
-                _Budget(REFUSALS_PER_S, REFUSAL_BURST, REFUSAL_BURST, now),
-                _Budget(FRAME_BYTES_PER_S, FRAME_BYTES_BURST, FRAME_BYTES_BURST, now),
+                messages, _Budget(REFUSALS_PER_S, REFUSAL_BURST, REFUSAL_BURST, now), frame_bytes
             )
             self._clients[client_id] = state
         return state
+
+    def _budgets_of(self, client_id: int, now: float) -> tuple[_Budget, _Budget]:
+        """(messages, frame bytes) budgets: its device's, shared by the device's tabs."""
+        device = self.device_of(client_id) if self.device_of is not None else None
+        if device is None:
+            return _new_budgets(now)
+        with self._lock:
+            budgets = self._device_budgets.get(device)
+            if budgets is None:
+                budgets = self._device_budgets[device] = _new_budgets(now)
+                while len(self._device_budgets) > DEVICES_REMEMBERED:
+                    self._device_budgets.popitem(last=False)
+            self._device_budgets.move_to_end(device)
+        return budgets
 
     def _log_line(self, line: str) -> None:
         now = self.clock()

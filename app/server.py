@@ -23,7 +23,7 @@ import viser
 
 from gyrodemo import demo_file, kernel_prep, lifeline
 
-from . import admission, catalog, lessons, presence, quiet_logs, viser_compat
+from . import admission, catalog, devices, lessons, presence, quiet_logs, viser_compat
 from .admission import DEFAULT_MAX_CLIENTS, Admission
 from .classroom import Classroom, announce, class_urls, is_loopback, loopback_warning
 from .inbound import Gate
@@ -260,7 +260,7 @@ def serve(
         if handle is not None:
             viser_compat.restore_value(server, client_id, handle)
 
-    gate = Gate(on_refused=tell_sender)
+    gate = Gate(on_refused=tell_sender, device_of=lambda cid: devices.device_of(server, cid))
     viser_compat.install_gate(server, gate)
     caps = Admission(max_clients=max_clients)
     admission.install(server, caps)

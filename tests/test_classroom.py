@@ -427,6 +427,25 @@ def test_one_device_holds_at_most_four_connections_and_this_machine_any(app):
             t.close()
 
 
+def test_a_device_that_reconnects_in_a_loop_is_refused_and_no_other(app):
+    # each join sends the whole scene again: a reconnect loop is the device's bytes out
+    from gyrodemo.app.admission import JOINS_BURST
+
+    device = new_device()
+    refused_before = app.admission.refused
+    for _ in range(JOINS_BURST):
+        connect(app, device).close()
+    extra = WireClient(f"ws://127.0.0.1:{app.port}", source=device)
+    assert wait_for(lambda: extra.close_reason is not None)
+    assert extra.close_reason.startswith("this device reconnected too often: try again in")
+    assert app.admission.refused == refused_before + 1
+    other = connect(app)  # another device is let in
+    local = [connect(app, None) for _ in range(JOINS_BURST + 1)]  # this machine: always
+    for c in (other, *local):
+        assert c.close_reason is None
+        c.close()
+
+
 def test_a_full_class_refuses_the_next_device_but_never_this_machine():
     app = serve_classroom(max_clients=2)
     try:

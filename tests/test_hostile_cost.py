@@ -112,3 +112,31 @@ def test_small_bombs_are_cut_off_too_and_a_flood_of_valid_frames_is_dropped_unre
     finally:
         viewer.close()
         attacker.close()
+
+
+def test_a_devices_tabs_share_one_byte_budget_and_a_reconnect_does_not_refill_it(app, decoded):
+    # one laptop opening its four tabs, then closing and reopening them, to get four bursts
+    laptop = "127.0.3.12"
+    viewer = WireClient(f"ws://127.0.0.1:{app.port}", source="127.0.3.13")
+    padded = encode("ViewerCameraMessage", padding="y" * 60_000)
+    tabs: list[WireClient] = []
+    try:
+        assert wait_for(lambda: viewer.received > 10)
+        over_before = app.gate.stats.over_byte_budget
+        for _round in range(2):
+            batch = [WireClient(f"ws://127.0.0.1:{app.port}", source=laptop) for _ in range(4)]
+            tabs += batch
+            for tab in batch:
+                for _ in range(6):  # each tab alone stays within one burst (6 x 60 kB)
+                    tab.ws.send(padded)
+            assert wait_for(lambda: app.gate.stats.over_byte_budget - over_before >= 16)
+            for tab in batch:
+                tab.close()
+        handed = [n for n in decoded if n == len(padded)]
+        # 48 frames sent, about 3 MB in a second or two: the device's one burst, not 8 of them
+        assert len(handed) <= inbound.FRAME_BYTES_BURST // len(padded) + 4
+        _honest_viewer_goes_on(app, viewer)
+    finally:
+        viewer.close()
+        for tab in tabs:
+            tab.close()

@@ -72,6 +72,8 @@ READOUT = re.compile(
     r"t = <b>([-0-9.]+) s</b> · (?:speed ×\S+ · )?keeping up ×(\S+) .*?· (.*?) · (\d+) viewer"
 )
 MiB = 1 << 20
+HONEST_SHARE = 0.9
+"""An attack hurts when the honest viewer's stream falls below this share of before."""
 
 SCENARIO, ROBOT, KPG, APE, TRAILS = "Scenario", "Robot", "k_p^g gyro pos", "APE shape", "Trails"
 TITLES = {name: title for title, name in catalog.menu()}
@@ -120,10 +122,11 @@ def _float(text: str) -> float:
 class Server:
     """``gyrodemo serve --port P`` in a subprocess; its log lines are kept with timestamps."""
 
-    def __init__(self) -> None:
+    def __init__(self, extra: tuple[str, ...] = ()) -> None:
+        """Start it; ``extra``: more ``gyrodemo serve`` arguments (e.g. ``--classroom``)."""
         self.port = free_port()
         self.url = f"ws://{HOST}:{self.port}"
-        cmd = [sys.executable, "-m", "gyrodemo", "serve", "--port", str(self.port)]
+        cmd = [sys.executable, "-m", "gyrodemo", "serve", "--port", str(self.port), *extra]
         self.proc = subprocess.Popen(
             cmd,
             cwd=ROOT,
@@ -295,6 +298,14 @@ class Watcher(WireClient):
             )
 
         return wait_for(done, timeout, 0.05)
+
+    def kbps(self, start: float, end: float) -> float:
+        """kB a second received between two ``time.monotonic()`` stamps (NaN: no window)."""
+        self.refresh()
+        if end - start < 0.2:
+            return math.nan
+        got = sum(n for stamp, n in self.sizes if start <= stamp < end)
+        return got / 1e3 / (end - start)
 
     def echoed(self, uuid: str, value: Any, since: float) -> bool:
         """The victim saw ``uuid`` take ``value`` at or after ``since``."""
@@ -546,6 +557,10 @@ class Row:
     """The server's CPU cores just before the attack."""
     crashed: bool = False
     hurts: list[str] = dataclasses.field(default_factory=list)
+    kbps_pre: float = math.nan
+    """The victim's (an honest viewer's) stream just before the attack [kB/s]."""
+    kbps_during: float = math.nan
+    """The same while the attack ran [kB/s]."""
 
 
 def measure(server: Server, attack: Attack, sizes: Sizes, quick: bool, home: dict) -> Row:
@@ -577,6 +592,8 @@ def measure(server: Server, attack: Attack, sizes: Sizes, quick: bool, home: dic
         t2 = time.monotonic()
         victim.refresh()
         row.seconds = t1 - t0
+        row.kbps_pre = victim.kbps(t_ready, t0)
+        row.kbps_during = victim.kbps(t0, t1)
         _victim_window(row, victim, t0, t1, t2)
         _connections(row, ctx)
         for s in ctx.sockets:
@@ -778,6 +795,8 @@ def _verdict(row: Row, home: dict) -> None:
             row.notes.append(f"{why} (the machine, not the attack)")
         else:
             h.append(why)
+    if row.kbps_during < HONEST_SHARE * row.kbps_pre:
+        h.append(f"honest stream {row.kbps_during:.0f} of {row.kbps_pre:.0f} kB/s")
     if "diverged" in row.states:
         h.append("run diverged")
     if row.frames_after < 2 and not row.crashed:
@@ -1526,6 +1545,25 @@ def table(rows: list[Row]) -> str:
     return "\n".join(out)
 
 
+def summary(rows: list[Row]) -> str:
+    """The short table: attack | honest viewer kB/s before → during | class RTF | RSS | verdict."""
+    out = [
+        "| attack | honest viewer kB/s, before → during | class RTF, min during | "
+        "server RSS MB, before → after → all left | verdict |",
+        "|---|---|---|---|---|",
+    ]
+    for r in rows:
+        a, b, c = r.rss
+        rtf = "–" if math.isnan(r.rtf_min) else f"{r.rtf_min:.2f}"
+        if r.notes and any("the machine, not the attack" in n for n in r.notes):
+            rtf += " (machine)"
+        stream = f"{r.kbps_pre:.0f} → {r.kbps_during:.0f}"
+        verdict = "holds" if not r.hurts else "HURTS: " + "; ".join(r.hurts)
+        cells = [r.attack.key, stream, rtf, f"{a:.0f} → {b:.0f} → {c:.0f}", verdict]
+        out.append("| " + " | ".join(cells).replace("\n", " ") + " |")
+    return "\n".join(out)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Command line: ``[--quick [--extra]] [--only KEY,KEY] [--log FILE]``."""
     parser = argparse.ArgumentParser(prog="python -m tests.tools.attack")
@@ -1584,6 +1622,8 @@ def main(argv: list[str] | None = None) -> int:
         if args.log:
             Path(args.log).write_bytes(b"".join(ln for _, ln in server.log))
     print(table(rows))
+    print()
+    print(summary(rows))
     hurt = [r for r in rows if r.hurts]
     print(
         f"\nServer RSS {rss_start:.0f} MB at the start, {rss_end:.0f} MB after every attack; "
