@@ -69,7 +69,8 @@ STATUS = re.compile(
     r"real-time factor =\s*([0-9.na]+)\s+clients = (\d+)\s+\(([^,]+), ([^,]+), (\w+)\)"
 )
 READOUT = re.compile(
-    r"t = <b>([-0-9.]+) s</b> · (?:speed ×\S+ · )?keeping up ×(\S+) .*?· (.*?) · (\d+) viewer"
+    r"t = <b>([-0-9.]+) s</b> · (?:speed ×\S+ · )?keeping up ×(\S+) .*?· ([^·<]*?)"
+    r"(?: · \d+ viewer|</div>)"
 )
 MiB = 1 << 20
 HONEST_SHARE = 0.9
@@ -1565,7 +1566,7 @@ def summary(rows: list[Row]) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Command line: ``[--quick [--extra]] [--only KEY,KEY] [--log FILE]``."""
+    """Command line: ``[--quick [--extra]] [--only KEY,KEY] [--log FILE] [--all] [--soak M]``."""
     parser = argparse.ArgumentParser(prog="python -m tests.tools.attack")
     parser.add_argument("--quick", action="store_true", help="smaller sizes: under a minute")
     parser.add_argument("--only", help="comma-separated attack keys (default: all)")
@@ -1575,6 +1576,17 @@ def main(argv: list[str] | None = None) -> int:
         help="with --quick: also our own attacks (the full run always has them)",
     )
     parser.add_argument("--log", help="write the server's whole log to this file")
+    parser.add_argument(
+        "--all",
+        action="store_true",
+        help="every attack: these, then the classroom's on a classroom server",
+    )
+    parser.add_argument(
+        "--soak",
+        type=float,
+        metavar="MINUTES",
+        help="repeat the whole mix for this long, sampling the server's RSS every 30 s",
+    )
     args = parser.parse_args(argv)
     sizes = QUICK if args.quick else FULL
     attacks = [a for a in ATTACKS if not (args.quick and not args.extra and a.extra)]
@@ -1598,6 +1610,8 @@ def main(argv: list[str] | None = None) -> int:
         }
         rss_start = server.rss_mb()
         close(first)
+        if args.soak:
+            return soak(server, attacks, sizes, args.quick, home, args.soak)
         for i, attack in enumerate(attacks, 1):
             if not server.alive:
                 print("[attack] the server died; starting a new one", file=sys.stderr, flush=True)
@@ -1639,7 +1653,73 @@ def main(argv: list[str] | None = None) -> int:
             print(f"- log of {r.attack.key}: {r.log_sample}")
         if r.toast_sample and r.toasts:
             print(f"- toast at victim during {r.attack.key}: {r.toast_sample}")
+    if args.all:
+        from .class_attacks import run_class_attacks
+
+        class_rows = run_class_attacks(quick=args.quick)
+        print("\nOn a classroom server (--classroom --passcode):\n")
+        print(summary(class_rows))
+        hurt += [r for r in class_rows if r.hurts]
     return 1 if hurt else 0
+
+
+SOAK_EVERY_S = 30.0
+SOAK_GROWTH_MB = 20.0
+"""A soak passes when the server's last RSS sample is within this of its first minute's."""
+
+
+def soak(
+    server: Server, attacks: list[Attack], sizes: Sizes, quick: bool, home: dict, minutes: float
+) -> int:
+    """Repeat ``attacks`` on ``server`` for ``minutes``; RSS every :data:`SOAK_EVERY_S`.
+
+    Prints one line per sample and the verdict: the last sample against the mean of the
+    first minute's (warm-up excluded from neither). Exit status 1 beyond
+    :data:`SOAK_GROWTH_MB` or if the server died.
+    """
+    samples: list[tuple[float, float]] = []
+    t0 = time.monotonic()
+    end = t0 + 60.0 * minutes
+    done = threading.Event()
+
+    def sample() -> None:
+        while not done.is_set():
+            samples.append((time.monotonic() - t0, server.rss_mb()))
+            print(f"[soak] {samples[-1][0]:7.0f} s  RSS {samples[-1][1]:.1f} MB", flush=True)
+            done.wait(SOAK_EVERY_S)
+
+    sampler = threading.Thread(target=sample, name="soak-rss", daemon=True)
+    sampler.start()
+    rounds = ran = 0
+    try:
+        while time.monotonic() < end and server.alive:
+            rounds += 1
+            for attack in attacks:
+                if time.monotonic() >= end or not server.alive:
+                    break
+                with contextlib.suppress(Exception):
+                    measure(server, attack, sizes, quick, home)
+                ran += 1
+        # every client has left: let the server settle, then take the last sample
+        time.sleep(sizes.left_s)
+        done.set()
+        sampler.join()
+        samples.append((time.monotonic() - t0, server.rss_mb()))
+    finally:
+        done.set()
+        alive = server.alive
+        server.stop()
+    first = [mb for t, mb in samples if t <= 60.0] or [samples[0][1]]
+    base, last = sum(first) / len(first), samples[-1][1]
+    ok = alive and last - base <= SOAK_GROWTH_MB
+    print(
+        f"\nSoak: {ran} attacks in {rounds} rounds over {(samples[-1][0]) / 60:.1f} min; "
+        f"RSS first minute {base:.1f} MB, last {last:.1f} MB ({last - base:+.1f} MB), "
+        f"peak {max(mb for _, mb in samples):.1f} MB; server "
+        f"{'alive' if alive else 'DIED'}: {'holds' if ok else 'FAILS'} "
+        f"(limit +{SOAK_GROWTH_MB:.0f} MB)"
+    )
+    return 0 if ok else 1
 
 
 if __name__ == "__main__":
