@@ -33,6 +33,7 @@ from . import catalog, probe
 from .history import History, Moment
 from .intent import Intent, Pending
 from .kinematics import LinkPoser, reach_estimate
+from .pacing import Pacer
 from .ring import Ring
 from .snapshot import ArmView, Snapshot
 
@@ -44,8 +45,6 @@ Notify = Callable[[str, str, NoticeColor], None]
 
 TICK_S = 1.0 / 60.0
 PUBLISH_S = 1.0 / 30.0
-MAX_BATCH_S = 0.2
-"""Most simulated time one tick may catch up; beyond it the run falls behind real time."""
 REPLAY_AFTER_S = 1.5
 """Wall-clock seconds both arms must stay settled before the loop replays the run."""
 SETTLED_SPEED_MPS = 0.01
@@ -321,7 +320,7 @@ class Session:
     # ------------------------------------------------------------------ the thread
     def _run(self) -> None:
         last = next_tick = last_pub = time.perf_counter()
-        owed = 0.0
+        pacer = Pacer()
         # wall start, simulated so far, wall time asked for (x slow motion), wall time running
         window = [last, self._simulated_s, 0.0, 0.0]
         pending: Pending
@@ -330,7 +329,11 @@ class Session:
             wall, last = now - last, now
             with self._step_lock:  # a fork reads the state between two ticks
                 pending = self.intent.take()
+                resets = self.resets
                 self._guard(self._apply, pending)
+                if self.resets != resets:  # a run starts from its beginning: owe nothing
+                    pacer.forgive()
+                    last = time.perf_counter()
                 if self.kernels is not None:
                     self._guard(self._need_kernels)  # a setting may have changed the law's
                     self._guard(self.kernels.poll)
@@ -340,13 +343,7 @@ class Session:
                 running = not paused and self.status == "running"
                 self._guard(self._record_pause, not running)
                 if running:
-                    owed += min(wall, 0.25) * pending.slowmo
-                    n = int(owed / self._dt + 1e-9)
-                    n_max = int(MAX_BATCH_S / self._dt)
-                    if n > n_max:
-                        n, owed = n_max, n_max * self._dt
-                    self._guard(self._advance, n)
-                    owed -= n * self._dt
+                    self._guard(self._advance, pacer.due(wall, pending.slowmo, self._dt))
                     window[2] += wall * pending.slowmo
                     window[3] += wall
                     if pending.loop:
@@ -354,7 +351,7 @@ class Session:
                 if not (running and pending.loop):
                     self._settled_s = 0.0
                 if not running:
-                    owed = 0.0
+                    pacer.forgive()
                     if pending.steps and self.status == "running":
                         self._guard(self._advance, pending.steps)
                 if now - window[0] >= 1.0:
