@@ -24,6 +24,7 @@ Every client gets a "View" folder; its inputs are registered with the gate for t
 from __future__ import annotations
 
 import collections
+import contextlib
 import dataclasses
 import math
 import threading
@@ -377,6 +378,12 @@ class Views:
                 view.presentation_at = time.monotonic()
                 on = view.wanted
             if on == view.presentation and (view.style is not None) == on:
+                # no restyle, but a box and a key press that cancelled out within the
+                # interval leave the box showing the other state: show this one
+                box: Any = view.presentation_box  # (viser's typing hides the value setter)
+                if box is not None and box.value != on:
+                    with contextlib.suppress(Exception):  # a client that left mid-way
+                        box.value = on
                 return
             try:
                 self._restyle(view, on)

@@ -117,3 +117,29 @@ def test_tabs_toggling_presentation_mode_fast_cost_a_few_restyles_and_end_as_las
     finally:
         for t in tabs:
             t.close()
+
+
+def test_a_box_and_a_key_that_cancel_out_leave_the_box_showing_the_mode(app, monkeypatch):
+    # the box is unticked and P pressed within one interval: no restyle is due, but the
+    # box must not keep showing "off" while the mode stays on
+    from gyrodemo.app import views
+
+    monkeypatch.setattr(views, "PRESENTATION_EVERY_S", 2.0)  # both surely within one
+    before = set(app.views.views)
+    tab = WireClient(f"ws://127.0.0.1:{app.port}")
+    try:
+        assert wait_for(lambda: len(set(app.views.views) - before) == 1)
+        (cid,) = set(app.views.views) - before
+        view = app.views.views[cid]
+        assert wait_for(lambda: tab.uuid_of("Presentation mode") is not None)
+        app.views.set_presentation(cid, True)  # on, at once
+        assert wait_for(lambda: view.presentation and view.presentation_box.value is True)
+        tab.set_gui(tab.uuid_of("Presentation mode"), False)  # unticked: held, the interval
+        assert wait_for(lambda: view.wanted is False)
+        app.views.set_presentation(cid, not view.wanted)  # what the P key does
+        assert wait_for(lambda: not view.presentation_pending)
+        assert view.presentation is True
+        assert view.presentation_box.value is True
+        assert not app.views.errors
+    finally:
+        tab.close()
