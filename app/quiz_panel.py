@@ -7,7 +7,7 @@ simulated headless and drawn as labelled dashed curves, the class's gains will d
 "Reveal" closes the voting, applies the question's changes to the class run (checked like
 any slider change) and plays it from the start: the run that proves the answer. "End
 question" takes the folders away; the revealed changes stay (**Reload preset** undoes
-them).
+them). Ended without a reveal, the class run, frozen for the vote, plays on unchanged.
 
 While a question is open, what the presenter does next is the first thing in their panel:
 an "Open question" folder at the top holds *Reveal*, the live tally in type large enough
@@ -234,7 +234,11 @@ def add_quiz_controls(
 
     @end.on_click
     def _(event: viser.GuiEvent) -> None:
-        if event.client is not None:
-            quiz.end()
+        if event.client is None:
+            return
+        revealed = quiz.state().revealed
+        quiz.end()
+        if not revealed:  # the run was frozen for the vote alone: let it go on as it is
+            session.intent.set_paused(False)
 
     return controls

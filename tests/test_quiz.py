@@ -71,6 +71,25 @@ def test_a_vote_counts_once_per_viewer_and_the_reveal_plays_the_answer(app):
             c.close()
 
 
+def test_a_question_ended_without_a_reveal_lets_the_class_run_go_on(app):
+    presenter, viewer = present(app), connect(app)
+    try:
+        assert wait_for(lambda: presenter.uuid_of("Ask the class") is not None)
+        presenter.set_gui(presenter.uuid_of("Ask the class"), True)
+        quiz: Quiz = app.classroom.shared.quiz
+        assert wait_for(lambda: quiz.state().question is not None)
+        assert wait_for(lambda: app.session.latest().paused and app.session.latest().t < 0.05)
+        changes_before = dict(app.session.scenario.__dict__)
+        presenter.set_gui(presenter.uuid_of("End question"), True)
+        assert wait_for(lambda: quiz.state().question is None)
+        # frozen for the vote alone: it plays on, and none of the question's changes applied
+        assert wait_for(lambda: not app.session.latest().paused and app.session.latest().t > 0.2)
+        assert dict(app.session.scenario.__dict__) == changes_before
+    finally:
+        presenter.close()
+        viewer.close()
+
+
 def test_votes_are_refused_with_a_reason_outside_an_open_question() -> None:
     question = lesson_for("line-2dof").questions[0]
     quiz = Quiz()
