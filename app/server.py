@@ -23,7 +23,16 @@ import viser
 
 from gyrodemo import demo_file, kernel_prep, lifeline
 
-from . import admission, catalog, devices, lessons, presence, quiet_logs, viser_compat
+from . import (
+    admission,
+    catalog,
+    devices,
+    lessons,
+    memory,
+    presence,
+    quiet_logs,
+    viser_compat,
+)
 from .admission import DEFAULT_MAX_CLIENTS, Admission
 from .classroom import Classroom, announce, class_urls, is_loopback, loopback_warning
 from .inbound import Gate
@@ -68,6 +77,8 @@ class App:
     """Where students open the app (classroom: this machine's network addresses)."""
     admission: Admission = dataclasses.field(default_factory=Admission)
     """The connection caps, and what they refused."""
+    trimmer: memory.Trimmer | None = None
+    """Hands the memory of tabs that left back to the system."""
 
     @property
     def url(self) -> str:
@@ -126,6 +137,8 @@ class App:
         if self.classroom.shared.explorer is not None:
             self.classroom.shared.explorer.close()
         self.server.stop()
+        if self.trimmer is not None:
+            self.trimmer.close()
         if self._noise is not None:
             quiet_logs.uninstall(self._noise)
 
@@ -344,6 +357,7 @@ def serve(
         threading.Event(),
         urls=tuple(urls),
         admission=caps,
+        trimmer=memory.install(server),
     )
     app._noise = quiet_logs.install(lambda line: print(line, file=sys.stderr, flush=True))
     session.start()
