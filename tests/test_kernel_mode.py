@@ -201,3 +201,47 @@ def test_a_run_in_this_process_leaves_the_kernels_compiled(capsys):
     assert main(["run", "line-2dof", "--set", "duration_s=0.05", "--json"]) == 0
     assert not kernel_mode.interpreting()
     assert type(kernels.woodbury_step).__name__ == "CPUDispatcher"
+
+
+PRELOAD_CHECK = """
+import gyrodemo as gd
+from gyrodemo import kernel_mode
+from gyrodemo.kernel_prep import _simulator, exercise
+
+sc = gd.scenario("line-2dof")
+kernel_mode.interpret()
+sim = _simulator(sc)  # its step module loads, and is swapped, while interpreting
+loaded = kernel_mode.preload()
+dispatchers = list(kernel_mode._saved.values())
+kernel_mode.use_compiled()
+def loads():  # versions loaded from Numba's cache so far
+    return sum(sum(d._cache_hits.values()) for d in dispatchers)
+before = loads()
+exercise(sc, sim)
+print(loaded, loads() - before)
+"""
+
+
+@pytest.mark.slow
+def test_preloading_leaves_nothing_to_load_at_the_switch(tmp_path):
+    # the kernels in a fresh cache, by a run in another process (as the compiling child does)
+    env = _cold_env(tmp_path)
+    warm = (
+        "import gyrodemo as gd\n"
+        "from gyrodemo.kernel_prep import _simulator, exercise\n"
+        "sc = gd.scenario('line-2dof'); exercise(sc, _simulator(sc))"
+    )
+    subprocess.run(
+        [sys.executable, "-c", warm], env=env, capture_output=True, timeout=300, check=True
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", PRELOAD_CHECK],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=True,
+    )
+    loaded, loaded_at_switch = (int(x) for x in done.stdout.split()[-2:])
+    assert loaded > 0
+    assert loaded_at_switch == 0  # every function the run calls was loaded beforehand
