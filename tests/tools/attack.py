@@ -73,6 +73,9 @@ READOUT = re.compile(
     r"(?: · \d+ viewer|</div>)"
 )
 MiB = 1 << 20
+BASELINE_S = 3.0
+"""How long the honest viewer's stream is measured before each attack (it varies with the
+motion: seconds, not one burst)."""
 HONEST_SHARE = 0.9
 """An attack hurts when the honest viewer's stream falls below this share of before."""
 
@@ -573,7 +576,7 @@ def measure(server: Server, attack: Attack, sizes: Sizes, quick: bool, home: dic
         if not victim.ready():
             row.notes.append("victim never got the page")
         cpu_ready, t_ready = server.cpu_s(), time.monotonic()
-        time.sleep(sizes.settle_s)
+        time.sleep(max(sizes.settle_s, BASELINE_S))
         victim.refresh()
         pre = [r[2] for r in victim.readouts if not math.isnan(r[2])]
         row.rtf_pre = min(pre[-3:]) if pre else math.nan
@@ -689,7 +692,7 @@ def _probe(row: Row, ctx: Ctx, home: dict) -> None:
         try:
             p0.ready()
             since = time.monotonic()
-            p0.set_gui(sc, home["scenario"])
+            p0.set_gui(p0.uuid.get(SCENARIO, sc), home["scenario"])
             wait_for(lambda: victim.echoed(sc, home["scenario"], since), 8.0)
             time.sleep(1.0)
         finally:
@@ -707,8 +710,10 @@ def _probe(row: Row, ctx: Ctx, home: dict) -> None:
         for label in labels:
             if label == PLAY:
                 continue
-            uuid = victim.uuid.get(label)
-            if uuid is None or p.uuid.get(label) != uuid:
+            # each tab has a panel of its own: the fresh client moves its control, and
+            # the victim's control of that label must follow
+            uuid, mine = victim.uuid.get(label), p.uuid.get(label)
+            if uuid is None or mine is None:
                 failed.append(f"{label} (gone)")
                 continue
             victim.refresh()
@@ -717,7 +722,7 @@ def _probe(row: Row, ctx: Ctx, home: dict) -> None:
             ok = True
             for value in (new, old):
                 since = time.monotonic()
-                p.set_gui(uuid, value)
+                p.set_gui(mine, value)
                 ok = wait_for(functools.partial(victim.echoed, uuid, value, since), timeout)
                 if not ok:
                     break

@@ -37,6 +37,7 @@ from typing import Any
 from gyrodemo.app.login import DOT
 
 from .attack import (
+    BASELINE_S,
     FULL,
     KPG,
     PLAY,
@@ -367,7 +368,7 @@ def measure_class(server: Server, attack: Attack, sizes: Sizes, quick: bool) -> 
         if isinstance(attack, ClassAttack) and attack.setup is not None:
             attack.setup(ctx)
         cpu_ready, t_ready = server.cpu_s(), time.monotonic()
-        time.sleep(max(sizes.settle_s, 1.0))  # a window to measure the victim's rate over
+        time.sleep(max(sizes.settle_s, BASELINE_S))  # a window to measure the victim's rate
         victim.refresh()
         pre = [r[2] for r in victim.readouts if not math.isnan(r[2])]
         row.rtf_pre = min(pre[-3:]) if pre else math.nan
