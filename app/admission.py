@@ -24,6 +24,7 @@ from typing import Any
 
 import viser
 
+from . import viser_compat
 from .viser_compat import LOOPBACK_HOSTS
 
 PER_DEVICE = 4
@@ -59,12 +60,14 @@ class Admission:
     )
     """Each device's join budget: (tokens, when last filled)."""
 
-    def reason(self, host: str | None, hosts: list[str | None]) -> str | None:
+    def reason(self, host: str | None, hosts: list[str | None], join: bool = True) -> str | None:
         """Why a connection from ``host`` is refused (None: admitted).
 
         Args:
             host: Its address.
             hosts: The addresses of every live connection, this one included.
+            join: Spend one of the device's joins (the check before the handshake does;
+                the one after it, for connections that raced past together, does not).
 
         """
         if host is None or host in LOOPBACK_HOSTS:
@@ -77,7 +80,7 @@ class Admission:
         others = sum(h not in LOOPBACK_HOSTS for h in hosts)
         if others > self.max_clients:
             return f"the class is full ({self.max_clients} connections)"
-        wait = self._join(host)
+        wait = self._join(host) if join else 0.0
         if wait > 0.0:
             return f"this device reconnected too often: try again in {math.ceil(wait)} s"
         return None
@@ -95,7 +98,7 @@ class Admission:
         return wait
 
     def count(self, client_id: int, host: str, reason: str) -> None:
-        """Count a refusal; one log line a second at most."""
+        """Count a refusal (``client_id`` -1: before it had one); one log line a second."""
         with self._lock:
             self.refused += 1
             now = time.monotonic()
@@ -103,16 +106,33 @@ class Admission:
                 return
             self._logged_at = now
             total = self.refused
+        who = "" if client_id < 0 else f" (client {client_id})"
         print(
-            f"[gyrodemo] refused a connection from {host} (client {client_id}): {reason}"
-            f" ({total} refused so far)",
+            f"[gyrodemo] refused a connection from {host}{who}: {reason} ({total} refused so far)",
             file=sys.stderr,
         )
 
 
 def install(server: viser.ViserServer, admission: Admission) -> None:
-    """Check every new websocket of ``server`` against ``admission`` before viser serves it."""
+    """Check every new websocket of ``server`` against ``admission`` before viser serves it.
+
+    Before its handshake (an HTTP 503 with the reason: the cheap refusal), and again once
+    viser has it (handshakes that raced past the caps together are closed then).
+    """
     ws_server = server._websock_server
+
+    def before_upgrade(host: str | None) -> str | None:
+        def host_of(ws: Any) -> str | None:
+            address = ws.remote_address
+            return None if not address else str(address[0])
+
+        live = [host_of(ws) for ws in list(ws_server._live_connections.values())]
+        reason = admission.reason(host, [*live, host])
+        if reason is not None and host is not None:
+            admission.count(-1, host, reason)
+        return reason
+
+    viser_compat.refuse_before_upgrade(server, before_upgrade)
 
     async def check(connection: Any) -> None:
         client_id = connection.client_id
@@ -126,7 +146,7 @@ def install(server: viser.ViserServer, admission: Admission) -> None:
             return None if not address else str(address[0])
 
         host = host_of(websocket)
-        reason = admission.reason(host, [host_of(ws) for ws in live.values()])
+        reason = admission.reason(host, [host_of(ws) for ws in live.values()], join=False)
         if reason is None or host is None:
             return
         admission.count(client_id, host, reason)

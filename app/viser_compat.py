@@ -14,6 +14,7 @@ import threading
 import weakref
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
+from http import HTTPStatus
 from typing import Any, Literal, Protocol
 
 import msgspec
@@ -21,6 +22,7 @@ import numpy as np
 import viser
 from viser import _gui_api, _gui_handles, _messages, _scene_api, _viser
 from viser.infra import _async_message_buffer, _infra
+from websockets.asyncio import server as websockets_server
 
 
 class Gate(Protocol):
@@ -232,6 +234,8 @@ _GATES: weakref.WeakKeyDictionary[Any, Gate] = weakref.WeakKeyDictionary()
 """The gate of each gated server, by its ``WebsockServer``."""
 
 _VISER_CONSUMER = _infra._message_consumer
+_WEBSOCKETS_SERVE = websockets_server.serve
+"""websockets' own server (viser's looks it up by name when it starts)."""
 """viser's own receive loop (decode a frame, hand it to every handler)."""
 
 
@@ -273,10 +277,53 @@ def gate_receive_loops() -> None:
     Call it before creating a server that :func:`install_gate` will gate: a connection that
     comes in between the two then waits (up to :data:`GATE_WAIT_S`) for its server's gate
     instead of running viser's own loop, ungated. A server that never gets a gate serves
-    its connections with viser's own loop after that wait.
+    its connections with viser's own loop after that wait. Servers created from now on
+    also ask :func:`refuse_before_upgrade`'s check before a websocket's handshake.
     """
     if _infra._message_consumer is not _gated_consumer:
         _infra._message_consumer = _gated_consumer
+    if websockets_server.serve is not _ServeWithAdmission:
+        websockets_server.serve = _ServeWithAdmission  # type: ignore[misc]
+
+
+UpgradeCheck = Callable[[str | None], str | None]
+"""(the connecting address) -> why its websocket is refused, or None to let it upgrade."""
+
+_UPGRADE_CHECKS: dict[int, tuple[weakref.ref[Any], UpgradeCheck]] = {}
+"""Each server's check, by its port (with its ``WebsockServer``, to skip a stopped one's)."""
+
+
+def refuse_before_upgrade(server: viser.ViserServer, check: UpgradeCheck) -> None:
+    """Ask ``check`` before each websocket handshake of ``server``: refused ones get a 503.
+
+    A websocket refused after its handshake (a connect callback closing it) has cost the
+    event loop a viser client, its message buffers and its producers: 500 of them at once
+    starved every honest viewer for seconds. Refused before, it costs an HTTP response.
+    Needs :func:`gate_receive_loops` before the server was created.
+    """
+    _UPGRADE_CHECKS[server.get_port()] = (weakref.ref(server._websock_server), check)
+
+
+def _admitting(inner: Callable[..., Any] | None) -> Callable[..., Any]:
+    def process_request(connection: Any, request: Any) -> Any:
+        if request.headers.get("Upgrade", "").lower() == "websocket":
+            local = connection.local_address
+            entry = _UPGRADE_CHECKS.get(int(local[1])) if local else None
+            if entry is not None and entry[0]() is not None:
+                remote = connection.remote_address
+                reason = entry[1](str(remote[0]) if remote else None)
+                if reason is not None:
+                    return connection.respond(HTTPStatus.SERVICE_UNAVAILABLE, reason)
+        return inner(connection, request) if inner is not None else None
+
+    return process_request
+
+
+class _ServeWithAdmission(_WEBSOCKETS_SERVE):
+    """``websockets.asyncio.server.serve`` with :func:`refuse_before_upgrade`'s check first."""
+
+    def __init__(self, *args: Any, process_request: Any = None, **kwargs: Any) -> None:
+        super().__init__(*args, process_request=_admitting(process_request), **kwargs)
 
 
 GATE_WAIT_S = 2.0

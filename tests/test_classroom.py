@@ -427,6 +427,31 @@ def test_one_device_holds_at_most_four_connections_and_this_machine_any(app):
             t.close()
 
 
+def test_a_devices_socket_flood_is_refused_before_its_handshakes(app):
+    # refused after the handshake, each socket cost a viser client and its producers:
+    # 500 at once starved every honest viewer; refused before it, an HTTP response each
+    import concurrent.futures
+
+    from tools.wire import _Refused
+
+    device = new_device()
+    honest = connect(app)
+    received = honest.received
+    with concurrent.futures.ThreadPoolExecutor(16) as pool:
+        flood = list(
+            pool.map(lambda _: WireClient(f"ws://127.0.0.1:{app.port}", source=device), range(60))
+        )
+    try:
+        refused = [c for c in flood if c.close_reason is not None]
+        assert len(refused) >= 56  # four may stay: its cap
+        assert sum(isinstance(c.ws, _Refused) for c in flood) >= 50  # before the handshake
+        assert wait_for(lambda: honest.received > received + 10)  # the class goes on
+        assert honest.close_reason is None
+    finally:
+        for c in (*flood, honest):
+            c.close()
+
+
 def test_a_device_that_reconnects_in_a_loop_is_refused_and_no_other(app):
     # each join sends the whole scene again: a reconnect loop is the device's bytes out
     from gyrodemo.app.admission import JOINS_BURST

@@ -1250,19 +1250,24 @@ def stalled(ctx: Ctx) -> None:
     ctx.note(f"RSS during: {ctx.server.rss_mb():.0f} MB")
 
 
-def many_viewers(ctx: Ctx) -> None:
-    """One attacker opens 150 reading viewers for the flood time."""
+def many_viewers(ctx: Ctx, source: str | None = None) -> None:
+    """150 reading viewers for the flood time (from ``source``; default this machine)."""
     counts: list[int] = []
 
     async def go() -> None:
         n = 150 if not ctx.quick else 40
         await asyncio.gather(
-            *(watch(ctx.url, ctx.sizes.flood_s + 2.0, counts) for _ in range(n)),
+            *(watch(ctx.url, ctx.sizes.flood_s + 2.0, counts, source=source) for _ in range(n)),
             return_exceptions=True,
         )
 
     asyncio.run(go())
-    ctx.note(f"{len(counts)} viewers read {sum(counts) / 1e6:.0f} MB")
+    ctx.note(f"{len(counts)} viewers let in, read {sum(counts) / 1e6:.0f} MB")
+
+
+def device_viewers(ctx: Ctx) -> None:
+    """One student's laptop opens 150 reading viewers."""
+    many_viewers(ctx, source="127.0.9.3")
 
 
 def decode_bomb(ctx: Ctx) -> None:
@@ -1303,6 +1308,8 @@ def device_sockets(ctx: Ctx) -> None:
                     except asyncio.TimeoutError:
                         continue
                 counts.append(got)
+        except websockets.exceptions.InvalidStatus:  # refused before its handshake
+            counts.append(-1)
         except websockets.exceptions.ConnectionClosed as closed:
             counts.append(-1 if closed.rcvd and closed.rcvd.code == 1013 else 0)
 
@@ -1500,7 +1507,14 @@ ATTACKS: tuple[Attack, ...] = (
     Attack("sybil-gains", "new: 10 clients × 60 valid gains/s", "—", sybil_gains, extra=True),
     Attack("sybil-resets", "new: 5 clients × 55 Resets/s", "—", sybil_resets, extra=True),
     Attack("stalled", "new: 5 viewers that never read", "—", stalled, extra=True),
-    Attack("viewers", "new: 150 viewers from one attacker", "—", many_viewers, extra=True),
+    Attack(
+        "viewers",
+        "new: 150 tabs on the server's own machine (trusted, never capped: a capacity test)",
+        "—",
+        many_viewers,
+        extra=True,
+    ),
+    Attack("device-viewers", "25.2 150 reading viewers from one laptop", "—", device_viewers),
     Attack("cpu", "new: 4 × 60 kB refused updates, flat out", "—", cpu_flood, extra=True),
     Attack("other", "new: unused/server-side message types", "—", other_types, extra=True),
     Attack("http", "new: HTTP path traversal, 200 GETs", "—", http_paths, extra=True),

@@ -127,17 +127,22 @@ class WireClient:
         if source is not None:
             host, port = url.split("//", 1)[1].rsplit(":", 1)
             sock = socket.create_connection((host, int(port)), 10, source_address=(source, 0))
-        self.ws = websockets.sync.client.connect(
-            url, sock=sock, subprotocols=[SUBPROTOCOL], max_size=None, open_timeout=10
-        )
+        self.close_reason: str | None = None
+        """Why the server closed the connection ("" for no reason), or refused it before
+        its handshake (the HTTP response's text), once it did."""
+        try:
+            self.ws: Any = websockets.sync.client.connect(
+                url, sock=sock, subprotocols=[SUBPROTOCOL], max_size=None, open_timeout=10
+            )
+        except websockets.exceptions.InvalidStatus as refused:
+            self.ws = _Refused()
+            self.close_reason = refused.response.body.decode(errors="replace").strip()
         self.received = 0
         self.bytes = 0
         self.largest = 0
         self.keep = keep
         self.frames: list[bytes] = []
         """Every frame received, when ``keep``."""
-        self.close_reason: str | None = None
-        """Why the server closed the connection ("" for no reason), once it did."""
         self._reader = threading.Thread(target=self._read, daemon=True)
         self._reader.start()
         try:
@@ -147,6 +152,8 @@ class WireClient:
             pass  # refused at once: close_reason says why
 
     def _read(self) -> None:
+        if isinstance(self.ws, _Refused):
+            return
         try:
             for raw in self.ws:
                 self.received += 1
@@ -232,15 +239,47 @@ class WireClient:
         self._reader.join(2.0)
 
 
-async def watch(url: str, seconds: float, counts: list[int], press: str | None = None) -> None:
+class _Refused:
+    """The websocket of a connection the server refused before its handshake."""
+
+    close_code = 1013
+
+    def send(self, data: Any) -> None:
+        raise websockets.exceptions.ConnectionClosed(None, None)
+
+    def close(self) -> None:
+        pass
+
+    def __iter__(self) -> Any:
+        return iter(())
+
+
+async def watch(
+    url: str,
+    seconds: float,
+    counts: list[int],
+    press: str | None = None,
+    source: str | None = None,
+) -> None:
     """Stay connected for ``seconds``, reading everything; add bytes read to ``counts``.
 
     ``press``: the label of a button to press once the server has sent it (a viewer's
-    "Try it yourself", for the sandbox load test).
+    "Try it yourself", for the sandbox load test). ``source``: the address to connect from
+    (another loopback address is another device). Refused by the server: adds nothing.
     """
-    async with websockets.connect(
-        url, subprotocols=[SUBPROTOCOL], max_size=None, open_timeout=30
-    ) as ws:  # type: ignore[list-item]
+    sock = None
+    if source is not None:
+        host, port = url.split("//", 1)[1].rsplit(":", 1)
+        sock = socket.create_connection((host, int(port)), 10, source_address=(source, 0))
+        sock.setblocking(False)
+    try:
+        connecting = websockets.connect(
+            url, sock=sock, subprotocols=[SUBPROTOCOL], max_size=None, open_timeout=30
+        )  # type: ignore[list-item]
+        ws = await connecting
+    except websockets.exceptions.InvalidStatus:
+        return
+    async with ws:
         await ws.send(encode("ViewerCameraMessage", **CAMERA))
         loop = asyncio.get_running_loop()
         end = loop.time() + seconds
