@@ -78,47 +78,6 @@ def use_compiled() -> None:
         _saved.clear()
 
 
-def preload(stop: threading.Event | None = None) -> int:
-    """Load every compiled function's cached machine code now, while still interpreting.
-
-    Otherwise each loads on its first call after :func:`use_compiled`: about half a second
-    for a whole step, all at once, in the thread that steps the run. Called on another
-    thread, the loading (mostly LLVM's, outside the interpreter lock) overlaps the
-    interpreted run instead. Each dispatcher's cached signatures for this machine are
-    compiled from the cache (Numba's ``compile`` looks there first).
-
-    Args:
-        stop: Set to give up early (the program is ending).
-
-    Returns:
-        How many compiled versions were loaded.
-
-    """
-    with _lock:
-        dispatchers = list(_saved.values())
-    loaded = 0
-    for dispatcher in dispatchers:
-        if stop is not None and stop.is_set():
-            break
-        for sig in _cached_signatures(dispatcher):
-            try:
-                dispatcher.compile(sig)
-            except Exception:  # noqa: BLE001 - then it loads (or compiles) on its first call
-                continue
-            loaded += 1
-    return loaded
-
-
-def _cached_signatures(dispatcher: Any) -> list[Any]:
-    """The signatures ``dispatcher`` has in Numba's cache for this machine's code."""
-    try:
-        index = dispatcher._cache._cache_file._load_index()
-        magic = dispatcher.targetctx.codegen().magic_tuple()
-    except Exception:  # noqa: BLE001 - another numba's layout: nothing known
-        return []
-    return [key[0] for key in index if len(key) > 1 and key[1] == magic]
-
-
 def _kernel_modules() -> list[types.ModuleType]:
     return [
         m

@@ -18,14 +18,7 @@ from typing import Any
 
 from numba.core.dispatcher import Dispatcher
 
-from gyrodemo.kernel_mode import (
-    interpret,
-    interpreting,
-    is_ready,
-    mark_ready,
-    preload,
-    use_compiled,
-)
+from gyrodemo.kernel_mode import interpret, interpreting, is_ready, mark_ready, use_compiled
 from gyrodemo.lifeline import hold_on, lifeline
 from gyrodemo.robots import load_robot
 from gyrodemo.scenario import Scenario, with_changes
@@ -60,9 +53,6 @@ class Preparation:
         self.failure: str | None = None
         """Why compiling failed (the program then stays interpreted)."""
         self.closed = False
-        self._loader: threading.Thread | None = None
-        """Loads the cached code beside the interpreted run (see :func:`preload`)."""
-        self._stop = threading.Event()
 
     @property
     def fraction(self) -> float | None:
@@ -106,9 +96,8 @@ class Preparation:
     def poll(self) -> bool:
         """Read the child's news; switch to compiled code once all wanted is cached.
 
-        Once it is, a thread loads the cached code (:func:`gyrodemo.kernel_mode.preload`)
-        while the run goes on interpreted, and a later call switches: loaded at the first
-        call instead, it held the run up for about half a second.
+        Each compiled function then loads from Numba's cache on its first call (about half
+        a second for a whole step, at the next step: one real-time window falls short).
 
         Returns:
             True if this call switched to compiled code.
@@ -119,14 +108,6 @@ class Preparation:
                 self._read()
             if self._wanted or not interpreting() or self.failure is not None or self.closed:
                 return False
-            if self._loader is None:  # all cached: load it beside the run, then switch
-                self._loader = threading.Thread(
-                    target=preload, args=(self._stop,), name="gyrodemo-load", daemon=True
-                )
-                self._loader.start()
-            if self._loader.is_alive():
-                return False
-            self._loader = None
             use_compiled()
             return True
 
@@ -172,10 +153,6 @@ class Preparation:
         What the child compiled so far stays in Numba's cache; a function not cached
         compiles on its next call, as without a preparation.
         """
-        self._stop.set()
-        loader = self._loader
-        if loader is not None:
-            loader.join(timeout=10.0)
         with self._lock:
             self.closed = True
             if interpreting():
