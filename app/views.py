@@ -148,7 +148,7 @@ class ClientView:
     presentation_at: float = -math.inf
     """When presentation mode was last applied (monotonic seconds)."""
     presentation_pending: bool = False
-    """A later application of :attr:`wanted` is scheduled."""
+    """An application of :attr:`wanted` is scheduled or under way (one at a time)."""
 
 
 class Views:
@@ -346,25 +346,30 @@ class Views:
     def set_presentation(self, client_id: int, on: bool) -> None:
         """Presentation mode on or off for one client.
 
-        Applied at once, but at most every :data:`PRESENTATION_EVERY_S` per client: a
-        faster toggling is applied as its last wish when that time comes (nothing lost,
-        and a tab toggling 50 times a second costs the server 4 restyles a second).
+        Applied at once, but at most every :data:`PRESENTATION_EVERY_S` per client, and
+        one application at a time per client: a faster toggling is applied as its last
+        wish when that time comes (nothing lost; a tab toggling 50 times a second costs the
+        server 4 restyles a second, and presses that come while the server is busy with
+        other tabs' restyles queue nothing but that one wish).
         """
         view = self._view(client_id)
         if view is None:
             return
         with self._lock:
             view.wanted = on
+            if view.presentation_pending:  # an application is due or under way: it takes this
+                return
+            view.presentation_pending = True
             wait = view.presentation_at + PRESENTATION_EVERY_S - time.monotonic()
             if wait > 0.0:
-                if not view.presentation_pending:
-                    view.presentation_pending = True
-                    timer = threading.Timer(wait, self._apply_presentation, args=(client_id,))
-                    timer.daemon = True
-                    timer.start()
+                self._apply_later(client_id, wait)
                 return
-            view.presentation_at = time.monotonic()
         self._apply_presentation(client_id)
+
+    def _apply_later(self, client_id: int, wait_s: float) -> None:
+        timer = threading.Timer(wait_s, self._apply_presentation, args=(client_id,))
+        timer.daemon = True
+        timer.start()
 
     def _apply_presentation(self, client_id: int) -> None:
         view = self._view(client_id)
@@ -374,21 +379,31 @@ class Views:
         # lesson tab, whose container context viser allows one holder of at once
         with self._presenting:
             with self._lock:
-                view.presentation_pending = False
                 view.presentation_at = time.monotonic()
                 on = view.wanted
-            if on == view.presentation and (view.style is not None) == on:
-                # no restyle, but a box and a key press that cancelled out within the
-                # interval leave the box showing the other state: show this one
-                box: Any = view.presentation_box  # (viser's typing hides the value setter)
-                if box is not None and box.value != on:
-                    with contextlib.suppress(Exception):  # a client that left mid-way
-                        box.value = on
-                return
             try:
-                self._restyle(view, on)
-            except Exception:  # noqa: BLE001 - a client that left mid-way
-                self.errors.append(traceback.format_exc())
+                self._present(view, on)
+            finally:
+                with self._lock:  # a wish that came meanwhile: its turn, once the time is due
+                    if view.wanted != on and client_id in self.views:
+                        self._apply_later(client_id, PRESENTATION_EVERY_S)
+                    else:
+                        view.presentation_pending = False
+
+    def _present(self, view: ClientView, on: bool) -> None:
+        """Show presentation mode ``on`` to ``view``'s client (no restyle if it has it)."""
+        if on == view.presentation and (view.style is not None) == on:
+            # no restyle, but a box and a key press that cancelled out within the
+            # interval leave the box showing the other state: show this one
+            box: Any = view.presentation_box  # (viser's typing hides the value setter)
+            if box is not None and box.value != on:
+                with contextlib.suppress(Exception):  # a client that left mid-way
+                    box.value = on
+            return
+        try:
+            self._restyle(view, on)
+        except Exception:  # noqa: BLE001 - a client that left mid-way
+            self.errors.append(traceback.format_exc())
 
     def _restyle(self, view: ClientView, on: bool) -> None:
         client_id = view.client.client_id

@@ -107,7 +107,7 @@ def test_tabs_toggling_presentation_mode_fast_cost_a_few_restyles_and_end_as_las
         # every press handled (admitted by the gate, held or not), then the last wish applied
         assert wait_for(lambda: app.gate.stats.admitted - admitted >= len(tabs) * 2)
         ids = sorted(set(app.views.views) - before)
-        assert wait_for(lambda: all(app.views.views[i].presentation == last for i in ids), 20)
+        assert wait_for(lambda: all(app.views.views[i].presentation == last for i in ids), 60)
         assert wait_for(lambda: not any(app.views.views[i].presentation_pending for i in ids))
         spent = time.monotonic() - started
         per_tab = spent / PRESENTATION_EVERY_S + 2

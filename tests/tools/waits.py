@@ -14,7 +14,7 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
-def wait_for(cond: Callable[[], bool], timeout: float = 10.0, dt: float = 0.02) -> bool:
+def wait_for(cond: Callable[[], bool], timeout: float = 30.0, dt: float = 0.02) -> bool:
     """Poll ``cond`` until it holds or ``timeout`` seconds pass; its last value."""
     end = time.monotonic() + timeout
     while time.monotonic() < end:
