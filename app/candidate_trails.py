@@ -24,16 +24,24 @@ and the ghost's blue)."""
 ROOT = "/quiz/trails"
 
 
-def dashed(trail: np.ndarray, dash_m: float = 0.012) -> np.ndarray:
-    """Every other piece of ``trail`` cut at ``dash_m`` of arc length: segments (N, 2, 3)."""
+DASH_M = 0.03
+"""A dash's length along the curve [m]: ≥ 9 px on a phone framing the workspace (≈300 px
+per metre at 390 px wide), so dashes 6 px thick stay dashes there (1.2 cm ran together)."""
+GAP_M = 0.02
+"""The gap between two dashes [m]."""
+
+
+def dashed(trail: np.ndarray, dash_m: float = DASH_M, gap_m: float = GAP_M) -> np.ndarray:
+    """``trail`` as dashes of ``dash_m`` with gaps of ``gap_m`` of arc length: (N, 2, 3)."""
     steps = np.linalg.norm(np.diff(trail, axis=0), axis=1)
     s = np.concatenate([[0.0], np.cumsum(steps)])
     if s[-1] <= 0.0:
         return np.zeros((0, 2, 3))
-    cuts = np.arange(0.0, s[-1], dash_m)
-    points = np.stack([np.interp(cuts, s, trail[:, k]) for k in range(3)], axis=1)
-    pairs = np.stack([points[:-1], points[1:]], axis=1)
-    return pairs[::2]
+    starts = np.arange(0.0, s[-1], dash_m + gap_m)
+    ends = np.minimum(starts + dash_m, s[-1])
+    keep = ends > starts
+    cuts = np.stack([starts[keep], ends[keep]], axis=1)  # (N, 2) arc lengths
+    return np.stack([np.interp(cuts, s, trail[:, k]) for k in range(3)], axis=-1)
 
 
 class CandidateTrails:

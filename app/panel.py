@@ -195,10 +195,14 @@ PINNED_CSS = """<style>
   overflow: clip !important; }
 div:has(> .gd-status) { position: sticky; top: 0; bottom: 0; z-index: 20;
   background: var(--mantine-color-body); box-shadow: 0 1px 0 rgba(0, 0, 0, 0.08); }
+div:has(> .mantine-Slider-root[data-disabled]) > .mantine-NumberInput-root {
+  visibility: hidden; }
 </style>"""
 """Pins the status line in its panel (viser 1.1's DOM: each GUI element in a ``div`` of the
 panel's scrolled column; a folder's ``overflow: hidden`` body made a scroll container
-that held a sticky element still, ``clip`` clips the same without)."""
+that held a sticky element still, ``clip`` clips the same without). Also hides the number
+box beside a disabled slider: viser 1.1 disables the slider but leaves its box typeable
+(a locked student's sandbox sliders; hidden, it is out of the Tab order too)."""
 
 
 @dataclasses.dataclass

@@ -78,6 +78,71 @@ def use_compiled() -> None:
         _saved.clear()
 
 
+def preload(stop: threading.Event | None = None) -> int:
+    """Load every compiled function's cached machine code now, while still interpreting.
+
+    Otherwise each loads on its first call after :func:`use_compiled`: about half a second
+    for a whole step, all at once, in the thread that steps the run. Called on another
+    thread, the loading (mostly LLVM's linking, outside the interpreter lock) overlaps the
+    interpreted run instead. Only what Numba's cache holds for this machine is loaded;
+    nothing is compiled here (a function not cached compiles on its first call, as before)
+    and the mode is not switched: that stays with the thread that steps the run.
+
+    Args:
+        stop: Set to give up early (the program is ending).
+
+    Returns:
+        How many compiled versions were loaded.
+
+    """
+    with _lock:
+        dispatchers = list(_saved.values())
+    loaded = 0
+    for dispatcher in dispatchers:
+        for sig in _cached_signatures(dispatcher):
+            if stop is not None and stop.is_set():
+                return loaded
+            loaded += _load_cached(dispatcher, sig)
+    return loaded
+
+
+def _load_cached(dispatcher: Any, sig: Any) -> bool:
+    """Add ``dispatcher``'s version for ``sig`` from Numba's cache; False if none is there.
+
+    What :meth:`numba.core.dispatcher.Dispatcher.compile` does before it compiles, without
+    the compiling: under Numba's compiler lock, so it never races a compile.
+    """
+    from numba.core import sigutils
+    from numba.core.compiler_lock import global_compiler_lock
+
+    try:
+        with global_compiler_lock:
+            args, _ = sigutils.normalize_signature(sig)
+            if dispatcher.overloads.get(tuple(args)) is not None:
+                return False  # loaded already (a call got there first)
+            cres = dispatcher._cache.load_overload(sig, dispatcher.targetctx)
+            if cres is None:
+                return False
+            if not cres.objectmode:
+                dispatcher.targetctx.insert_user_function(
+                    cres.entry_point, cres.fndesc, [cres.library]
+                )
+            dispatcher.add_overload(cres)
+            return True
+    except Exception:  # noqa: BLE001 - another numba's layout: it loads on its first call
+        return False
+
+
+def _cached_signatures(dispatcher: Any) -> list[Any]:
+    """The signatures ``dispatcher`` has in Numba's cache for this machine's code."""
+    try:
+        index = dispatcher._cache._cache_file._load_index()
+        magic = dispatcher.targetctx.codegen().magic_tuple()
+    except Exception:  # noqa: BLE001 - another numba's layout: nothing known
+        return []
+    return [key[0] for key in index if len(key) > 1 and key[1] == magic]
+
+
 def _kernel_modules() -> list[types.ModuleType]:
     return [
         m

@@ -9,7 +9,9 @@ run`` use it; the library's default (compile in the foreground on first use) is 
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
+import os
 import threading
 import types
 from collections.abc import Iterable, Sequence
@@ -18,7 +20,14 @@ from typing import Any
 
 from numba.core.dispatcher import Dispatcher
 
-from gyrodemo.kernel_mode import interpret, interpreting, is_ready, mark_ready, use_compiled
+from gyrodemo.kernel_mode import (
+    interpret,
+    interpreting,
+    is_ready,
+    mark_ready,
+    preload,
+    use_compiled,
+)
 from gyrodemo.lifeline import hold_on, lifeline
 from gyrodemo.robots import load_robot
 from gyrodemo.scenario import Scenario, with_changes
@@ -53,6 +62,9 @@ class Preparation:
         self.failure: str | None = None
         """Why compiling failed (the program then stays interpreted)."""
         self.closed = False
+        self._loader: threading.Thread | None = None
+        """Loads the cached code beside the interpreted run (see :func:`preload`)."""
+        self._stop = threading.Event()
 
     @property
     def fraction(self) -> float | None:
@@ -96,8 +108,9 @@ class Preparation:
     def poll(self) -> bool:
         """Read the child's news; switch to compiled code once all wanted is cached.
 
-        Each compiled function then loads from Numba's cache on its first call (about half
-        a second for a whole step, at the next step: one real-time window falls short).
+        Once it is, a thread loads the cached code (:func:`gyrodemo.kernel_mode.preload`)
+        while the run goes on interpreted, and a later call switches: loaded at the first
+        call instead, it held the run up for about half a second.
 
         Returns:
             True if this call switched to compiled code.
@@ -108,6 +121,14 @@ class Preparation:
                 self._read()
             if self._wanted or not interpreting() or self.failure is not None or self.closed:
                 return False
+            if self._loader is None:  # all cached: load it beside the run, then switch
+                self._loader = threading.Thread(
+                    target=preload, args=(self._stop,), name="gyrodemo-load", daemon=True
+                )
+                self._loader.start()
+            if self._loader.is_alive():
+                return False
+            self._loader = None
             use_compiled()
             return True
 
@@ -151,10 +172,16 @@ class Preparation:
         """Stop compiling, and put the compiled functions back for whatever runs next.
 
         What the child compiled so far stays in Numba's cache; a function not cached
-        compiles on its next call, as without a preparation.
+        compiles on its next call, as without a preparation. The loader of cached code,
+        if one runs, is stopped and joined first: nothing of this preparation outlives it.
         """
         with self._lock:
-            self.closed = True
+            self.closed = True  # (no poll starts a loader from now on)
+            self._stop.set()
+            loader, self._loader = self._loader, None
+        if loader is not None:
+            loader.join()  # (it stops between two functions: well under a second)
+        with self._lock:
             if interpreting():
                 use_compiled()
             if self._process is not None:
@@ -207,11 +234,18 @@ def _reachable(roots: Iterable[Dispatcher]) -> set[int]:
     return set(seen)
 
 
+COMPILE_NICE = 10
+"""The compiling child's niceness: on a machine with fewer free cores than the program
+needs, the interpreted run and the pages it serves come first, the compile takes the rest."""
+
+
 def _compile_in_child(
     scenarios: list[tuple[str, Scenario]], conn: Connection, line: Connection
 ) -> None:
     """The child: run each scenario's kernels once, compiled; say so as they are cached."""
     hold_on(line)
+    with contextlib.suppress(OSError, AttributeError):  # (a platform without nice)
+        os.nice(COMPILE_NICE)
     try:
         from numba.core import event
 

@@ -9,9 +9,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from tools.pages import CHROMIUM, button, launch
 from tools.waits import free_port, wait_for
 
-CHROMIUM = "/usr/bin/chromium"
 PASSCODE = "24681357"
 README_PICTURE = Path(__file__).resolve().parents[1] / "docs" / "screenshot.png"
 """Rewritten only when GYRODEMO_UPDATE_SCREENSHOT=1, so a test run leaves the tree clean."""
@@ -22,14 +22,6 @@ def control(page, label: str):
     return page.locator(
         "xpath=//*[not(ancestor-or-self::*[contains(@class,'gd-lesson')])]"
         f"[normalize-space(.)='{label}']"
-    )
-
-
-def launch(playwright):
-    """Headless system Chromium with software WebGL, as every test here opens it."""
-    return playwright.chromium.launch(
-        executable_path=CHROMIUM,
-        args=["--no-sandbox", "--disable-gpu", "--disable-background-networking"],
     )
 
 
@@ -252,11 +244,6 @@ def type_on_keypad(page, passcode: str) -> None:
     for n, digit in enumerate(passcode, start=1):
         button(page, digit).first.evaluate("e => e.click()")
         page.get_by_text(DOT * n, exact=True).first.wait_for(timeout=30_000)
-
-
-def button(page, text: str):
-    """The visible buttons reading exactly ``text``."""
-    return page.locator("button:visible").filter(has_text=re.compile(f"^{re.escape(text)}$"))
 
 
 def presenter_and_viewer(browser, app):

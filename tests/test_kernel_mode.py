@@ -201,3 +201,111 @@ def test_a_run_in_this_process_leaves_the_kernels_compiled(capsys):
     assert main(["run", "line-2dof", "--set", "duration_s=0.05", "--json"]) == 0
     assert not kernel_mode.interpreting()
     assert type(kernels.woodbury_step).__name__ == "CPUDispatcher"
+
+
+PRELOAD_CHECK = """
+import gyrodemo as gd
+from gyrodemo import kernel_mode
+from gyrodemo.kernel_prep import _simulator, exercise
+
+sc = gd.scenario("line-2dof")
+kernel_mode.interpret()
+sim = _simulator(sc)  # its step module loads, and is swapped, while interpreting
+loaded = kernel_mode.preload()
+dispatchers = list(kernel_mode._saved.values())
+kernel_mode.use_compiled()
+def loads():  # versions loaded from Numba's cache so far
+    return sum(sum(d._cache_hits.values()) for d in dispatchers)
+before = loads()
+exercise(sc, sim)
+print(loaded, loads() - before)
+"""
+
+
+@pytest.mark.slow
+def test_preloading_leaves_nothing_to_load_at_the_switch(tmp_path):
+    # the kernels in a fresh cache, by a run in another process (as the compiling child does)
+    env = _cold_env(tmp_path)
+    warm = (
+        "import gyrodemo as gd\n"
+        "from gyrodemo.kernel_prep import _simulator, exercise\n"
+        "sc = gd.scenario('line-2dof'); exercise(sc, _simulator(sc))"
+    )
+    subprocess.run(
+        [sys.executable, "-c", warm], env=env, capture_output=True, timeout=300, check=True
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", PRELOAD_CHECK],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=True,
+    )
+    loaded, loaded_at_switch = (int(x) for x in done.stdout.split()[-2:])
+    assert loaded > 0
+    assert loaded_at_switch == 0  # every function the run calls was loaded beforehand
+
+
+NOTHING_CACHED_CHECK = """
+import threading
+from numba.core import event
+import gyrodemo as gd
+from gyrodemo import kernel_mode
+from gyrodemo.kernel_prep import _simulator
+
+compiles = []
+class Count(event.Listener):
+    def on_start(self, ev): compiles.append(ev.data["dispatcher"])
+    def on_end(self, ev): pass
+event.register("numba:compile", Count())
+kernel_mode.interpret()
+sim = _simulator(gd.scenario("line-2dof"))
+print(kernel_mode.preload(), len(compiles), kernel_mode.interpreting())
+"""
+
+
+@pytest.mark.slow
+def test_preloading_an_empty_cache_compiles_nothing_and_switches_nothing(tmp_path):
+    # the loader runs beside an interpreted run: it may load, never compile or switch
+    done = subprocess.run(
+        [sys.executable, "-c", NOTHING_CACHED_CHECK],
+        env=_cold_env(tmp_path),
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=True,
+    )
+    loaded, compiled, interpreting = done.stdout.split()[-3:]
+    assert (loaded, compiled, interpreting) == ("0", "0", "True")
+
+
+NICE_CHECK = """
+import os, time
+import gyrodemo as gd
+from gyrodemo import kernel_prep
+p = kernel_prep.prepared_for(gd.scenario("line-2dof"))
+pid, mine = p._process.pid, os.getpriority(os.PRIO_PROCESS, 0)
+end = time.monotonic() + 60
+while os.getpriority(os.PRIO_PROCESS, pid) == mine and time.monotonic() < end:
+    time.sleep(0.05)
+print(mine, os.getpriority(os.PRIO_PROCESS, pid))
+p.close()
+"""
+
+
+@pytest.mark.slow
+def test_the_compiling_child_yields_the_cpu_to_the_run(tmp_path):
+    # on a machine with one free core the interpreted run and the pages come first
+    from gyrodemo.kernel_prep import COMPILE_NICE
+
+    done = subprocess.run(
+        [sys.executable, "-c", NICE_CHECK],
+        env=_cold_env(tmp_path),
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=True,
+    )
+    mine, child = (int(x) for x in done.stdout.split()[-2:])
+    assert child == min(mine + COMPILE_NICE, 19)

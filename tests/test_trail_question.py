@@ -180,9 +180,10 @@ def test_the_shuffle_moves_the_right_answer():
     assert len(places) > 1
 
 
-def test_dashes_are_every_other_piece_of_the_curve():
+def test_dashes_follow_the_curve_with_gaps_between_them():
     curve = np.column_stack([np.linspace(0, 0.24, 50), np.zeros(50), np.zeros(50)])
-    segments = dashed(curve, dash_m=0.012)
+    segments = dashed(curve, dash_m=0.03, gap_m=0.02)
     lengths = np.linalg.norm(segments[:, 1] - segments[:, 0], axis=1)
-    assert np.allclose(lengths, 0.012) and len(segments) == 10
-    assert np.allclose(segments[1, 0, 0] - segments[0, 0, 0], 0.024)  # a gap between dashes
+    assert np.allclose(lengths, 0.03) and len(segments) == 5
+    assert np.allclose(segments[1, 0, 0] - segments[0, 1, 0], 0.02)  # a gap between dashes
+    assert np.allclose(segments[:, :, 1:], 0.0)  # on the curve

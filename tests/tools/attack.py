@@ -448,6 +448,8 @@ class Ctx:
     probes: list[str] = dataclasses.field(default_factory=list)
     """Extra controls the fresh client must still be able to set."""
     moved_goal: bool = False
+    source: str | None = None
+    """The attacker's address: None for the server's own machine, else another device's."""
 
     @property
     def url(self) -> str:
@@ -459,7 +461,7 @@ class Ctx:
 
     def attacker(self, keep: bool = True) -> WireClient:
         """A new attacking client (closed by the harness)."""
-        c = WireClient(self.url, keep=keep)
+        c = WireClient(self.url, keep=keep, source=self.source)
         self.clients.append(c)
         return c
 
@@ -571,55 +573,27 @@ def measure(server: Server, attack: Attack, sizes: Sizes, quick: bool, home: dic
     """Run one attack with a fresh victim watching; measure everything listed above."""
     row = Row(attack)
     victim = Watcher(server.url)
-    ctx = Ctx(server, victim, sizes, quick, home["goal"])
-    try:
-        if not victim.ready():
-            row.notes.append("victim never got the page")
-        cpu_ready, t_ready = server.cpu_s(), time.monotonic()
-        time.sleep(max(sizes.settle_s, BASELINE_S))
-        victim.refresh()
-        pre = [r[2] for r in victim.readouts if not math.isnan(r[2])]
-        row.rtf_pre = min(pre[-3:]) if pre else math.nan
-        rss0, mark, t0 = server.rss_mb(), len(server.log), time.monotonic()
-        cpu0, mine0, busy0 = server.cpu_s(), time.process_time(), machine_busy_s()
-        row.cpu_pre = (cpu0 - cpu_ready) / max(time.monotonic() - t_ready, 1e-3)
-        try:
-            attack.run(ctx)
-        except Exception as err:  # noqa: BLE001 - report it in the row
-            row.notes.append(f"the attack itself raised {type(err).__name__}: {str(err)[:60]}")
-        t1 = time.monotonic()
-        wall = max(t1 - t0, 1e-3)
-        cpu, mine = server.cpu_s() - cpu0, time.process_time() - mine0
-        row.cpu = (cpu / wall, mine / wall, (machine_busy_s() - busy0 - cpu - mine) / wall)
-        time.sleep(sizes.settle_s)
-        rss1 = server.rss_mb()
-        t2 = time.monotonic()
-        victim.refresh()
-        row.seconds = t1 - t0
-        row.kbps_pre = victim.kbps(t_ready, t0)
-        row.kbps_during = victim.kbps(t0, t1)
-        _victim_window(row, victim, t0, t1, t2)
-        _connections(row, ctx)
+    ctx = Ctx(server, victim, sizes, quick, home["goal"], source=home.get("source"))
+
+    def release() -> None:
         for s in ctx.sockets:
             with contextlib.suppress(OSError):
                 s.close()
         for c in ctx.clients:
             close(c)
-        if server.alive and row.rtf_min < 0.95:
-            # the same wait without the attack: was the dip the attack or the machine?
-            c0 = time.monotonic()
-            time.sleep(min(max(row.seconds, 2.0), 8.0))
-            victim.refresh()
-            calm = [r[2] for r in victim.readouts if r[0] >= c0 and not math.isnan(r[2])]
-            row.rtf_control = min(calm) if calm else math.nan
-        if server.alive:
-            _probe(row, ctx, home)
-        close(victim)
-        time.sleep(sizes.left_s)
-        rss2 = server.rss_mb()
-        row.rss = (rss0, rss1, rss2)
-        _log_window(row, server.lines_since(mark))
-        row.crashed = not server.alive
+
+    try:
+        measured(
+            row,
+            server,
+            victim,
+            sizes,
+            run=lambda: attack.run(ctx),
+            kbps=victim.kbps,
+            release=release,
+            probe=lambda: _probe(row, ctx, home),
+            connections=lambda: _connections(row, ctx),
+        )
         row.notes[:0] = ctx.notes
     finally:
         close(victim)
@@ -627,6 +601,71 @@ def measure(server: Server, attack: Attack, sizes: Sizes, quick: bool, home: dic
             close(c)
     _verdict(row, home)
     return row
+
+
+def measured(
+    row: Row,
+    server: Server,
+    victim: Watcher,
+    sizes: Sizes,
+    run: Callable[[], None],
+    kbps: Callable[[float, float], float],
+    release: Callable[[], None],
+    probe: Callable[[], None],
+    setup: Callable[[], None] | None = None,
+    connections: Callable[[], None] | None = None,
+) -> None:
+    """The measurement of one attack, shared by this harness and the classroom one.
+
+    The victim's baseline (rate, real-time factor), the attack itself with the server's
+    and the machine's CPU over it, the window after it in which the victim must still
+    receive, the attacker's clients released, a control wait if the class fell behind,
+    the probe of the controls, and the server's RSS and log lines over it all, into ``row``.
+    """
+    if not victim.ready():
+        row.notes.append("victim never got the page")
+    if setup is not None:
+        setup()
+    cpu_ready, t_ready = server.cpu_s(), time.monotonic()
+    time.sleep(max(sizes.settle_s, BASELINE_S))  # a window to measure the victim's rate
+    victim.refresh()
+    pre = [r[2] for r in victim.readouts if not math.isnan(r[2])]
+    row.rtf_pre = min(pre[-3:]) if pre else math.nan
+    rss0, mark, t0 = server.rss_mb(), len(server.log), time.monotonic()
+    cpu0, mine0, busy0 = server.cpu_s(), time.process_time(), machine_busy_s()
+    row.cpu_pre = (cpu0 - cpu_ready) / max(t0 - t_ready, 1e-3)
+    try:
+        run()
+    except Exception as err:  # noqa: BLE001 - report it in the row
+        row.notes.append(f"the attack itself raised {type(err).__name__}: {str(err)[:60]}")
+    t1 = time.monotonic()
+    wall = max(t1 - t0, 1e-3)
+    cpu, mine = server.cpu_s() - cpu0, time.process_time() - mine0
+    row.cpu = (cpu / wall, mine / wall, (machine_busy_s() - busy0 - cpu - mine) / wall)
+    time.sleep(sizes.settle_s)  # the window in which the victim must still receive
+    rss1 = server.rss_mb()
+    t2 = time.monotonic()
+    victim.refresh()
+    row.seconds = t1 - t0
+    row.kbps_pre, row.kbps_during = kbps(t_ready, t0), kbps(t0, t1)
+    _victim_window(row, victim, t0, t1, t2)
+    if connections is not None:
+        connections()
+    release()
+    if server.alive and row.rtf_min < 0.95:
+        # the same wait without the attack: was the dip the attack or the machine?
+        c0 = time.monotonic()
+        time.sleep(min(max(row.seconds, 2.0), 8.0))
+        victim.refresh()
+        calm = [r[2] for r in victim.readouts if r[0] >= c0 and not math.isnan(r[2])]
+        row.rtf_control = min(calm) if calm else math.nan
+    if server.alive:
+        probe()
+    close(victim)
+    time.sleep(sizes.left_s)
+    row.rss = (rss0, rss1, server.rss_mb())
+    _log_window(row, server.lines_since(mark))
+    row.crashed = not server.alive
 
 
 def _victim_window(row: Row, victim: Watcher, t0: float, t1: float, t2: float) -> None:
@@ -1001,10 +1040,12 @@ def share(ctx: Ctx) -> None:
 
 def reconnects(ctx: Ctx) -> None:
     """300 connect-then-close cycles."""
+    refused = 0
     for _ in range(ctx.sizes.reconnects):
-        c = WireClient(ctx.url)
+        c = WireClient(ctx.url, source=ctx.source)
+        refused += c.close_reason is not None
         close(c)
-    ctx.note(f"{ctx.sizes.reconnects} reconnects")
+    ctx.note(f"{ctx.sizes.reconnects} reconnects ({refused} refused)")
 
 
 def bare_tcp(ctx: Ctx) -> None:
@@ -1596,6 +1637,12 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--log", help="write the server's whole log to this file")
     parser.add_argument(
+        "--device",
+        metavar="ADDRESS",
+        help="attack from this address, another device to the server (e.g. 127.0.0.5; "
+        "default: from the server's own machine, whose tabs are never capped)",
+    )
+    parser.add_argument(
         "--all",
         action="store_true",
         help="every attack: these, then the classroom's on a classroom server",
@@ -1626,6 +1673,7 @@ def main(argv: list[str] | None = None) -> int:
             "goal": first.goals[-1][1] if first.goals else [-0.5, -0.5, 0.2],
             "scenario": first.values[first.uuid[SCENARIO]],
             "backlog": first.backlog_bytes,
+            "source": args.device,
         }
         rss_start = server.rss_mb()
         close(first)
@@ -1692,10 +1740,25 @@ def soak(
 ) -> int:
     """Repeat ``attacks`` on ``server`` for ``minutes``; RSS every :data:`SOAK_EVERY_S`.
 
-    Prints one line per sample and the verdict: the last sample against the mean of the
-    first minute's (warm-up excluded from neither). Exit status 1 beyond
-    :data:`SOAK_GROWTH_MB` or if the server died.
+    A leak check, so the working set is established first: one warm-up pass of every
+    attack (the mix's peak: 150 tabs at once, the largest frames), then the soak's clock
+    starts. Prints one line per sample and the verdict: the last sample against the mean
+    of the soak's first minute (and, for the record, against the RSS at launch). Exit
+    status 1 beyond :data:`SOAK_GROWTH_MB` or if the server died.
     """
+    launch_mb = server.rss_mb()
+    warm = time.monotonic()
+    for attack in attacks:
+        if not server.alive:
+            break
+        with contextlib.suppress(Exception):
+            measure(server, attack, sizes, quick, home)
+    time.sleep(sizes.left_s)
+    print(
+        f"[soak] warm-up: {len(attacks)} attacks in {time.monotonic() - warm:.0f} s, "
+        f"RSS {launch_mb:.1f} → {server.rss_mb():.1f} MB",
+        flush=True,
+    )
     samples: list[tuple[float, float]] = []
     t0 = time.monotonic()
     end = t0 + 60.0 * minutes
@@ -1734,7 +1797,8 @@ def soak(
     print(
         f"\nSoak: {ran} attacks in {rounds} rounds over {(samples[-1][0]) / 60:.1f} min; "
         f"RSS first minute {base:.1f} MB, last {last:.1f} MB ({last - base:+.1f} MB), "
-        f"peak {max(mb for _, mb in samples):.1f} MB; server "
+        f"peak {max(mb for _, mb in samples):.1f} MB (at launch {launch_mb:.1f} MB, "
+        f"{last - launch_mb:+.1f}); server "
         f"{'alive' if alive else 'DIED'}: {'holds' if ok else 'FAILS'} "
         f"(limit +{SOAK_GROWTH_MB:.0f} MB)"
     )

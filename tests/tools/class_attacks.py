@@ -37,7 +37,6 @@ from typing import Any
 from gyrodemo.app.login import DOT
 
 from .attack import (
-    BASELINE_S,
     FULL,
     KPG,
     PLAY,
@@ -49,11 +48,9 @@ from .attack import (
     Sizes,
     Watcher,
     _connections,
-    _log_window,
     _verdict,
-    _victim_window,
     close,
-    machine_busy_s,
+    measured,
     paced,
     send,
 )
@@ -362,59 +359,36 @@ def measure_class(server: Server, attack: Attack, sizes: Sizes, quick: bool) -> 
     row = Row(attack)
     victim = ClassWatcher(server.url, VICTIM)
     ctx = ClassCtx(server, victim, sizes, quick, [0.0, 0.0, 0.0])
-    try:
-        if not victim.ready():
-            row.notes.append("victim never got the page")
-        if isinstance(attack, ClassAttack) and attack.setup is not None:
-            attack.setup(ctx)
-        cpu_ready, t_ready = server.cpu_s(), time.monotonic()
-        time.sleep(max(sizes.settle_s, BASELINE_S))  # a window to measure the victim's rate
-        victim.refresh()
-        pre = [r[2] for r in victim.readouts if not math.isnan(r[2])]
-        row.rtf_pre = min(pre[-3:]) if pre else math.nan
-        rss0, mark, t0 = server.rss_mb(), len(server.log), time.monotonic()
-        cpu0, mine0, busy0 = server.cpu_s(), time.process_time(), machine_busy_s()
-        row.cpu_pre = (cpu0 - cpu_ready) / max(t0 - t_ready, 1e-3)
+
+    def run() -> None:
         try:
             attack.run(ctx)
-        except Exception as err:  # noqa: BLE001 - report it in the row
-            row.notes.append(f"the attack itself raised {type(err).__name__}: {str(err)[:60]}")
+        except Exception as err:
             ctx.fail(f"attack raised {type(err).__name__}")
-        t1 = time.monotonic()
-        wall = max(t1 - t0, 1e-3)
-        cpu, mine = server.cpu_s() - cpu0, time.process_time() - mine0
-        row.cpu = (cpu / wall, mine / wall, (machine_busy_s() - busy0 - cpu - mine) / wall)
-        time.sleep(sizes.settle_s)  # the window in which the victim must still receive
-        rss1 = server.rss_mb()
-        t2 = time.monotonic()
-        victim.refresh()
-        row.seconds = t1 - t0
-        _victim_window(row, victim, t0, t1, t2)
-        row.kbps_pre, row.kbps_during = _kbps(victim, t_ready, t0), _kbps(victim, t0, t1)
-        _connections(row, ctx)
-        for c in ctx.clients:
+            raise
+
+    def release() -> None:
+        for c in (*ctx.clients, *ctx.helpers):
             close(c)
-        for c in ctx.helpers:
-            close(c)
-        if server.alive and row.rtf_min < 0.95:
-            # the same wait without the attack: was the dip the attack or the machine?
-            c0 = time.monotonic()
-            time.sleep(min(max(row.seconds, 2.0), 8.0))
-            victim.refresh()
-            calm = [r[2] for r in victim.readouts if r[0] >= c0 and not math.isnan(r[2])]
-            row.rtf_control = min(calm) if calm else math.nan
-        if server.alive:
-            probe(row, ctx)
-        close(victim)
-        time.sleep(sizes.left_s)
-        row.rss = (rss0, rss1, server.rss_mb())
-        _log_window(row, server.lines_since(mark))
-        row.crashed = not server.alive
+
+    setup = attack.setup if isinstance(attack, ClassAttack) else None
+    try:
+        measured(
+            row,
+            server,
+            victim,
+            sizes,
+            run=run,
+            kbps=functools.partial(_kbps, victim),
+            release=release,
+            probe=lambda: probe(row, ctx),
+            setup=None if setup is None else functools.partial(setup, ctx),
+            connections=lambda: _connections(row, ctx),
+        )
         row.notes[:0] = ctx.notes
     finally:
         close(victim)
-        for c in (*ctx.clients, *ctx.helpers):
-            close(c)
+        release()
     _verdict(row, {})
     row.hurts.extend(ctx.failures)
     return row

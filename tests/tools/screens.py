@@ -28,16 +28,15 @@ from __future__ import annotations
 
 import argparse
 import json
-import re
 import signal
 import sys
 import time
 from pathlib import Path
 from typing import Any
 
+from .pages import button, launch
 from .waits import free_port, wait_for
 
-CHROMIUM = "/usr/bin/chromium"
 PASSCODE = "24681357"
 PHONE_WIDTH = 600
 """Screens narrower than this are opened as phones (touch, is_mobile, pixel ratio 2)."""
@@ -115,11 +114,6 @@ def slider_off(rows: list) -> bool:
 
 def none_off(rows: list) -> bool:
     return bool(rows) and not any(d["slider"] or d["box"] for _, d in rows)
-
-
-def button(page, text: str):
-    """The visible buttons reading exactly ``text``."""
-    return page.locator("button:visible").filter(has_text=re.compile(f"^{re.escape(text)}$"))
 
 
 def control_row(page, label: str):
@@ -257,10 +251,7 @@ def one_size(sync_api, out: Path, size: str, only: str = "") -> dict:
     )
     try:
         with sync_api.sync_playwright() as p:
-            browser = p.chromium.launch(
-                executable_path=CHROMIUM,
-                args=["--no-sandbox", "--disable-gpu", "--disable-background-networking"],
-            )
+            browser = launch(p)
             try:
                 _items(app, browser, out, size, width, height, facts, shots, lesson_for, only)
             finally:
