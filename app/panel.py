@@ -195,7 +195,7 @@ PINNED_CSS = """<style>
   overflow: clip !important; }
 div:has(> .gd-status) { position: sticky; top: 0; bottom: 0; z-index: 20;
   background: var(--mantine-color-body); box-shadow: 0 1px 0 rgba(0, 0, 0, 0.08); }
-div:has(> .mantine-Slider-root[data-disabled]) > .mantine-NumberInput-root {
+div:has(> .mantine-Slider-root [data-disabled]) > .mantine-NumberInput-root {
   visibility: hidden; }
 </style>"""
 """Pins the status line in its panel (viser 1.1's DOM: each GUI element in a ``div`` of the

@@ -84,6 +84,35 @@ def fork_and_zero_k_pg(app, page, tap: bool = False):
     return owned
 
 
+MY_ROW_JS = """e => {
+  const row = e.closest('.mantine-Flex-root');
+  const slider = row.querySelector('.mantine-Slider-root');
+  const box = row.querySelector('input.mantine-NumberInput-input');
+  box.focus();
+  return {slider: slider.querySelector('[role=slider]').getAttribute('aria-disabled') === 'true',
+          box: box.checkVisibility({visibilityProperty: true}),
+          focusable: document.activeElement === box};
+}"""
+"""The "My …" row of a label: its slider disabled, its number box visible and focusable."""
+
+
+def assert_lock_disables_my_controls(app, page, shot) -> None:
+    """Lock the class: the student is told, and no "My …" control can be used, not even by
+    typing into the number box beside a slider (viser 1.1 leaves that one enabled); unlock:
+    both back."""
+    label = page.get_by_text("My k_p^g gyro pos", exact=True).first
+    app.classroom.shared.locked = True  # (the presenter's checkbox: tests/test_classroom.py)
+    page.get_by_text("The presenter locked the class", exact=False).first.wait_for(timeout=60_000)
+    locked = {"slider": True, "box": False, "focusable": False}
+    assert wait_for(lambda: label.evaluate(MY_ROW_JS) == locked, 30, 0.3), label.evaluate(MY_ROW_JS)
+    page.screenshot(path=str(shot), timeout=120_000)
+    app.classroom.shared.locked = False
+    unlocked = {"slider": False, "box": True, "focusable": True}
+    assert wait_for(lambda: label.evaluate(MY_ROW_JS) == unlocked, 30, 0.3), label.evaluate(
+        MY_ROW_JS
+    )
+
+
 def test_a_forked_student_sees_their_own_run_on_a_laptop_and_a_phone(tmp_path):
     sync_api = pytest.importorskip("playwright.sync_api")
 
@@ -108,6 +137,7 @@ def test_a_forked_student_sees_their_own_run_on_a_laptop_and_a_phone(tmp_path):
             viewer.screenshot(path=str(laptop), timeout=120_000)
             box = scene_canvas(viewer)
             assert red_share(laptop, box) > 5e-4  # the student's own bow, in the trail's red
+            assert_lock_disables_my_controls(app, viewer, SHOTS / "sandbox-locked-1280x720.png")
 
             button(viewer, "Back to class").first.evaluate("e => e.click()")
             assert wait_for(lambda: owned.sandbox is None, 20)

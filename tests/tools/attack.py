@@ -1292,8 +1292,9 @@ def stalled(ctx: Ctx) -> None:
 
 
 def many_viewers(ctx: Ctx, source: str | None = None) -> None:
-    """150 reading viewers for the flood time (from ``source``; default this machine)."""
+    """150 reading viewers for the flood time (from ``source``; default the attacker's)."""
     counts: list[int] = []
+    source = source or ctx.source
 
     async def go() -> None:
         n = 150 if not ctx.quick else 40

@@ -93,13 +93,13 @@ MY_INPUTS_JS = """() => {
     const slider = row.querySelector('.mantine-Slider-root');
     const box = row.querySelector('input.mantine-NumberInput-input');
     return [own(e), {
-      slider: slider ? slider.hasAttribute('data-disabled')
-        || slider.getAttribute('aria-disabled') === 'true' : null,
-      box: box ? box.disabled : null}];
+      slider: slider ? slider.querySelector('[role=slider]')?.getAttribute('aria-disabled')
+        === 'true' : null,
+      box: box ? box.disabled || !box.checkVisibility({visibilityProperty: true}) : null}];
   });
 }"""
-"""[label, {slider: disabled, box: its number box disabled}] for each "My …" sandbox control
-(None where the row has none)."""
+"""[label, {slider: disabled, box: its number box disabled or hidden}] for each "My …"
+sandbox control (None where the row has none)."""
 
 
 def all_off(rows: list) -> bool:
