@@ -9,9 +9,7 @@ run`` use it; the library's default (compile in the foreground on first use) is 
 
 from __future__ import annotations
 
-import contextlib
 import multiprocessing
-import os
 import threading
 import types
 from collections.abc import Iterable, Sequence
@@ -234,18 +232,11 @@ def _reachable(roots: Iterable[Dispatcher]) -> set[int]:
     return set(seen)
 
 
-COMPILE_NICE = 10
-"""The compiling child's niceness: on a machine with fewer free cores than the program
-needs, the interpreted run and the pages it serves come first, the compile takes the rest."""
-
-
 def _compile_in_child(
     scenarios: list[tuple[str, Scenario]], conn: Connection, line: Connection
 ) -> None:
     """The child: run each scenario's kernels once, compiled; say so as they are cached."""
     hold_on(line)
-    with contextlib.suppress(OSError, AttributeError):  # (a platform without nice)
-        os.nice(COMPILE_NICE)
     try:
         from numba.core import event
 

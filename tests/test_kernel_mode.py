@@ -278,34 +278,3 @@ def test_preloading_an_empty_cache_compiles_nothing_and_switches_nothing(tmp_pat
     )
     loaded, compiled, interpreting = done.stdout.split()[-3:]
     assert (loaded, compiled, interpreting) == ("0", "0", "True")
-
-
-NICE_CHECK = """
-import os, time
-import gyrodemo as gd
-from gyrodemo import kernel_prep
-p = kernel_prep.prepared_for(gd.scenario("line-2dof"))
-pid, mine = p._process.pid, os.getpriority(os.PRIO_PROCESS, 0)
-end = time.monotonic() + 60
-while os.getpriority(os.PRIO_PROCESS, pid) == mine and time.monotonic() < end:
-    time.sleep(0.05)
-print(mine, os.getpriority(os.PRIO_PROCESS, pid))
-p.close()
-"""
-
-
-@pytest.mark.slow
-def test_the_compiling_child_yields_the_cpu_to_the_run(tmp_path):
-    # on a machine with one free core the interpreted run and the pages come first
-    from gyrodemo.kernel_prep import COMPILE_NICE
-
-    done = subprocess.run(
-        [sys.executable, "-c", NICE_CHECK],
-        env=_cold_env(tmp_path),
-        capture_output=True,
-        text=True,
-        timeout=120,
-        check=True,
-    )
-    mine, child = (int(x) for x in done.stdout.split()[-2:])
-    assert child == min(mine + COMPILE_NICE, 19)

@@ -4,8 +4,10 @@ Each round launches ``gyrodemo serve`` with a fresh ``GYRODEMO_KERNEL_DIR`` and
 ``NUMBA_CACHE_DIR``, connects a viewer (as a browser does, over the websocket) ``--after``
 seconds later and reads what that viewer is shown: the readout's simulated time and
 real-time factor. It reports, per round, the wall time from connecting until the viewer's
-run is past 0.5 s of simulated time, the real-time factors shown from then on, the
-"preparing fast kernels" readout, and when the kernels were compiled.
+run is past 0.5 s of simulated time (from the connection served, and from the first try,
+as a browser that retries sees it), the real-time factors shown from then on and when
+each one under 0.95 came, the "preparing fast kernels" readout, and when the kernels were
+compiled.
 
     python -m tests.tools.cold_start --rounds 3
 """
@@ -90,6 +92,7 @@ def one_round(after_s: float, watch_s: float, scenario: str | None) -> dict[str,
             compiled_at = None
             preparing = ""
             rtfs: list[float] = []
+            dips: list[tuple[float, float, str]] = []
             seen = 0
             decoded: dict[int, list[str]] = {}
             while time.perf_counter() - connected < watch_s:
@@ -107,6 +110,17 @@ def one_round(after_s: float, watch_s: float, scenario: str | None) -> dict[str,
                         moving_at = time.perf_counter() - connected
                     elif moving_at is not None and match.group(2) != "–":
                         rtfs.append(float(match.group(2)))
+                        if rtfs[-1] < 0.95:
+                            at = time.perf_counter() - launched
+                            dips.append(
+                                (
+                                    round(at, 1),
+                                    rtfs[-1],
+                                    "compiling"
+                                    if preparing and compiled_at is None
+                                    else "compiled",
+                                )
+                            )
                 seen = len(shown)
                 time.sleep(0.05)
             c.close()
@@ -115,6 +129,10 @@ def one_round(after_s: float, watch_s: float, scenario: str | None) -> dict[str,
             server.wait(10)
     return {
         "moving_s": moving_at,
+        "moving_from_first_try_s": None
+        if moving_at is None
+        else moving_at + (connected - launched - after_s),
+        "dips": dips,
         "rtf_min": min(rtfs) if rtfs else None,
         "rtf_median": statistics.median(rtfs) if rtfs else None,
         "compiled_at_s": compiled_at,
@@ -136,9 +154,11 @@ def main(argv: list[str] | None = None) -> int:
         rounds.append(r)
         print(f"round {i + 1}: {r}", flush=True)
     moving = [r["moving_s"] for r in rounds if r["moving_s"] is not None]
+    tried = [r["moving_from_first_try_s"] for r in rounds if r["moving_s"] is not None]
     if moving:
         print(f"median seconds from connecting to a moving arm (t > 0.5 s): "
-              f"{statistics.median(moving):.2f}")  # fmt: skip
+              f"{statistics.median(moving):.2f}; from the first try "
+              f"({args.after} s after launch): {statistics.median(tried):.2f}")  # fmt: skip
     return 0
 
 
