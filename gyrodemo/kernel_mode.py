@@ -78,6 +78,11 @@ def use_compiled() -> None:
         _saved.clear()
 
 
+PRELOAD_PAUSE_S = 0.02
+"""Pause after each function loaded: the loading (about 25 functions, half a CPU-second) is
+spread over a second or so, so the interpreted run keeps its share of the interpreter."""
+
+
 def preload(stop: threading.Event | None = None) -> int:
     """Load every compiled function's cached machine code now, while still interpreting.
 
@@ -97,12 +102,15 @@ def preload(stop: threading.Event | None = None) -> int:
     """
     with _lock:
         dispatchers = list(_saved.values())
+    stop = stop if stop is not None else threading.Event()
     loaded = 0
     for dispatcher in dispatchers:
         for sig in _cached_signatures(dispatcher):
-            if stop is not None and stop.is_set():
+            if stop.is_set():
                 return loaded
-            loaded += _load_cached(dispatcher, sig)
+            if _load_cached(dispatcher, sig):
+                loaded += 1
+                stop.wait(PRELOAD_PAUSE_S)  # the run's thread gets the interpreter meanwhile
     return loaded
 
 
