@@ -93,8 +93,8 @@ class CandidateTrails:
                 self.scene.add_label(  # a child: removed with its curve
                     f"{name}/label",
                     candidate.label,
-                    position=tuple(at + np.array([0.0, 0.0, 0.03])),
-                    anchor="bottom-center",
+                    position=tuple(at),  # on its own curve, which it interrupts: no doubt
+                    anchor="center-center",  # which curve a letter names, on any screen
                     font_screen_scale=1.3,
                     depth_test=False,
                 )

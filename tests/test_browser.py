@@ -386,6 +386,17 @@ def test_which_trail_shows_dashed_candidates_in_the_viewers_browser(tmp_path):
         app.stop()
 
 
+SHEET_JS = """() => {
+  const sheet = Array.from(document.querySelectorAll('.mantine-Paper-root'))
+    .find(e => getComputedStyle(e).position === 'fixed');
+  const box = sheet.getBoundingClientRect();
+  const rights = Array.from(sheet.querySelectorAll('*')).filter(e => e.checkVisibility())
+    .map(e => e.getBoundingClientRect().right);
+  return {left: box.left, right: box.right, widest: Math.max(...rights)};
+}"""
+"""A phone's control sheet: its left and right edges, and the rightmost edge of its contents."""
+
+
 def test_a_phone_shows_the_arm_above_its_control_sheet_and_votes_from_it(tmp_path):
     sync_api = pytest.importorskip("playwright.sync_api")
     from PIL import Image
@@ -413,6 +424,10 @@ def test_a_phone_shows_the_arm_above_its_control_sheet_and_votes_from_it(tmp_pat
             top = pixels[: pixels.shape[0] // 2, :, :]
             blue = (top[:, :, 2] - top[:, :, 0] > 40) & (top[:, :, 2] > 120)  # the arm's links
             assert blue.mean() > 0.02, blue.mean()
+            # the control sheet spans the phone's width (viser's own is 20 em, right-aligned),
+            # and nothing in it runs past the right edge
+            sheet = phone.evaluate(SHEET_JS)
+            assert sheet["left"] <= 1 and sheet["right"] >= 389 and sheet["widest"] <= 390, sheet
             app.classroom.shared.quiz.ask(question)
             answer = f"{question.correct + 1}. {question.answers[question.correct]}"
             button(phone, answer).first.wait_for(timeout=30_000)
