@@ -746,6 +746,13 @@ def _probe(row: Row, ctx: Ctx, home: dict) -> None:
         row.late_nan = bool(p.nans)
         usual = (KPG,) if ctx.quick else (KPG, APE, TRAILS)
         labels = [*usual, *(x for x in ctx.probes if x not in usual)]
+
+        def has_all() -> bool:  # (the page arrives in parts: its later folders after ready)
+            p.refresh()
+            victim.refresh()
+            return all(p.uuid.get(x) and victim.uuid.get(x) for x in labels if x != PLAY)
+
+        wait_for(has_all, 10.0, 0.2)
         for label in labels:
             if label == PLAY:
                 continue
