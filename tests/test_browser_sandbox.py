@@ -13,6 +13,7 @@ import time
 import numpy as np
 import pytest
 from test_browser import CHROMIUM, SHOTS, button, launch, serve_classroom
+from tools.pages import DISMISS_JS
 from tools.waits import wait_for
 
 pytestmark = [
@@ -97,20 +98,23 @@ MY_ROW_JS = """e => {
 
 
 def assert_lock_disables_my_controls(app, page, shot) -> None:
-    """Lock the class: the student is told, and no "My …" control can be used, not even by
-    typing into the number box beside a slider (viser 1.1 leaves that one enabled); unlock:
-    both back."""
+    """Lock the class: the student is told, no "My …" control can be used, not even by
+    typing into the number box beside a slider (viser 1.1 leaves that one enabled), and the
+    own run's plots give way to the class's; unlock: all back."""
     label = page.get_by_text("My k_p^g gyro pos", exact=True).first
     app.classroom.shared.locked = True  # (the presenter's checkbox: tests/test_classroom.py)
     page.get_by_text("The presenter locked the class", exact=False).first.wait_for(timeout=60_000)
     locked = {"slider": True, "box": False, "focusable": False}
     assert wait_for(lambda: label.evaluate(MY_ROW_JS) == locked, 30, 0.3), label.evaluate(MY_ROW_JS)
+    own_plots = page.get_by_text("My run: live plots", exact=True)
+    assert wait_for(lambda: not own_plots.first.is_visible(), 30, 0.3)  # the class's plots
     page.screenshot(path=str(shot), timeout=120_000)
     app.classroom.shared.locked = False
     unlocked = {"slider": False, "box": True, "focusable": True}
     assert wait_for(lambda: label.evaluate(MY_ROW_JS) == unlocked, 30, 0.3), label.evaluate(
         MY_ROW_JS
     )
+    assert wait_for(lambda: own_plots.first.is_visible(), 30, 0.3)
 
 
 def test_a_forked_student_sees_their_own_run_on_a_laptop_and_a_phone(tmp_path):
@@ -155,6 +159,8 @@ def test_a_forked_student_sees_their_own_run_on_a_laptop_and_a_phone(tmp_path):
             phone.wait_for_selector("canvas", state="attached", timeout=120_000)
             time.sleep(2.0)
             fork_and_zero_k_pg(app, phone, tap=True)
+            phone.evaluate(DISMISS_JS)  # headless Chromium's own notice, over the arm
+            time.sleep(1.0)
             shot = SHOTS / "sandbox-own-run-phone-390x844.png"
             phone.screenshot(path=str(shot), timeout=120_000)
             # a phone frames the workspace into the top 40 % of its screen (app/scene.py

@@ -429,7 +429,7 @@ class Sandboxes:
         self._show_lock(owned)
 
     def _show_lock(self, owned: _Owned) -> None:
-        """The panel's first line and its controls as the lock has them."""
+        """The panel's first line, its controls and its own plots as the lock has them."""
         if owned.note is not None:
             text = NOTE[(owned.sandbox is not None, self._locked)]
             if owned.note.content != text:
@@ -437,6 +437,9 @@ class Sandboxes:
         for handle in owned.inputs:
             if handle.disabled != self._locked:
                 handle.disabled = self._locked
+        if owned.plots is not None and owned.plots.visible == self._locked:
+            # locked, everyone watches the class run: its plots, not the paused own run's
+            owned.plots.visible = not self._locked
 
     def _register(
         self, handle: Any, label: str, check: Any, owner: int, button: bool = False

@@ -20,3 +20,9 @@ def launch(playwright: Any) -> Any:
 def button(page: Any, text: str) -> Any:
     """The visible buttons reading exactly ``text``."""
     return page.locator("button:visible").filter(has_text=re.compile(f"^{re.escape(text)}$"))
+
+
+DISMISS_JS = """() => { for (const n of document.querySelectorAll('.mantine-Notification-root'))
+  if (n.innerText.includes('Software WebGL')) {
+    const b = n.querySelector('button.mantine-Notification-closeButton'); if (b) b.click(); } }"""
+"""Closes viser's "Software WebGL rendering detected" notice (headless Chromium's alone)."""

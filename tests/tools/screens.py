@@ -34,7 +34,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from .pages import button, launch
+from .pages import DISMISS_JS, button, launch
 from .waits import free_port, wait_for
 
 PASSCODE = "24681357"
@@ -204,12 +204,6 @@ def present(app, page) -> None:
     page.get_by_text("Presenter", exact=True).first.wait_for(timeout=WAIT_MS)
     assert wait_for(pressed, WAIT_MS / 1000, dt=1.0), "Present never took"
     page.get_by_text("Ask the class", exact=True).first.wait_for(state="attached", timeout=WAIT_MS)
-
-
-DISMISS_JS = """() => { for (const n of document.querySelectorAll('.mantine-Notification-root'))
-  if (n.innerText.includes('Software WebGL')) {
-    const b = n.querySelector('button.mantine-Notification-closeButton'); if (b) b.click(); } }"""
-"""Closes viser's "Software WebGL rendering detected" notice (headless Chromium's alone)."""
 
 
 def shoot(page, out: Path, name: str, size: str, shots: list[str]) -> None:
