@@ -20,6 +20,7 @@ repository's root:
     python -m tests.tools.latency                  # 3 rounds, warm Numba cache
     python -m tests.tools.latency --viewers 25     # with 25 websocket viewers watching
     python -m tests.tools.latency --cold --rounds 1  # an empty Numba cache (compiles)
+    python -m tests.tools.latency --one-browser    # one page at a time, the other side on the wire
 
 The machine's load (``/proc/loadavg``) is printed before and after each round; rerun if
 it was busy.
@@ -292,6 +293,87 @@ def one_round(
         server.close()
 
 
+def one_round_one_browser(
+    browser: Any, scenario: str | None, env: dict[str, str]
+) -> dict[str, float]:
+    """Every interval once with one browser at a time: the waiting side's page in Chromium,
+    the other side a viser wire client (a class's devices each draw on their own CPU; here
+    two software-WebGL pages would share the server's two cores)."""
+    from .latency_wire import _press
+    from .waits import wait_for
+    from .wire import WireClient
+
+    server = Server(scenario, env)
+    ws = server.url.replace("http", "ws")
+    wire_presenter = wire_student = None
+    try:
+        out: dict[str, float] = {}
+        wire_student = WireClient(ws, source="127.0.0.7")
+        assert wait_for(lambda: wire_student.uuid_of("Try it yourself") is not None, 60.0)
+        context = browser.new_context(viewport={"width": 1920, "height": 1080})
+        presenter = context.new_page()
+        presenter.set_default_timeout(TIMEOUT_MS)
+        presenter.goto(server.url, wait_until="commit")
+        _open_folder(presenter, "Presenter", "Present")
+        out["present"] = _timed(
+            server,
+            "present",
+            lambda: _click(_button(presenter, "Present")),
+            presenter.get_by_text("k_p^g gyro pos", exact=True),
+            _button(presenter, "Which trail?"),
+        )
+        context.close()  # the class stays presented (the server keeps the mode)
+        wire_student.close()
+        wire_presenter = WireClient(ws)
+        assert wait_for(lambda: wire_presenter.uuid_of("Present") is not None, 60.0)
+        _press(wire_presenter, "Present")
+        assert wait_for(lambda: wire_presenter.uuid_of("Ask the class") is not None, 60.0)
+        context = browser.new_context(viewport={"width": 1280, "height": 720})
+        student = context.new_page()
+        student.set_default_timeout(TIMEOUT_MS)
+        out["open"] = _timed(
+            server,
+            "open",
+            lambda: student.goto(server.url, wait_until="commit"),
+            _button(student, "Try it yourself"),
+        )
+        time.sleep(1.0)
+        out["ask"] = _timed(
+            server,
+            "ask",
+            lambda: _press(wire_presenter, "Ask the class"),
+            student.locator("button:visible").filter(has_text=re.compile(r"^1\. ")),
+        )
+        _press(wire_presenter, "End question")
+        time.sleep(1.0)
+        trail_a = _button(student, "1. Trail A")
+        out["which trail"] = _timed(
+            server, "which trail", lambda: _press(wire_presenter, "Which trail?"), trail_a
+        )
+        _press(wire_presenter, "End question")
+        own = student.get_by_text(re.compile(r"real-time factor"))
+        out["try it"] = _timed(
+            server, "try it", lambda: _click(_button(student, "Try it yourself")), own
+        )
+        _click(_button(student, "Back to class"))
+        _button(student, "Try it yourself").first.wait_for(timeout=TIMEOUT_MS)
+        time.sleep(3.5)  # past the fork and trail-question rate limits
+        out["which trail again"] = _timed(
+            server, "which trail again", lambda: _press(wire_presenter, "Which trail?"), trail_a
+        )
+        _press(wire_presenter, "End question")
+        out["try it again"] = _timed(
+            server, "try it again", lambda: _click(_button(student, "Try it yourself")), own
+        )
+        context.close()
+        return out
+    finally:
+        for c in (wire_presenter, wire_student):
+            if c is not None:
+                c.close()
+        server.close()
+
+
 def main(argv: list[str] | None = None) -> int:
     """Command line: ``[--rounds N] [--viewers N] [--cold] [--scenario NAME] [--shots DIR]``."""
     parser = argparse.ArgumentParser(prog="python -m tests.tools.latency")
@@ -300,6 +382,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--cold", action="store_true", help="an empty Numba cache each round")
     parser.add_argument("--scenario")
     parser.add_argument("--shots", type=Path, help="save the student's trail question here")
+    parser.add_argument(
+        "--one-browser",
+        action="store_true",
+        help="one Chromium page at a time (the waiting side's); the other side on the wire",
+    )
     parser.add_argument(
         "--profile",
         type=Path,
@@ -328,9 +415,12 @@ def main(argv: list[str] | None = None) -> int:
                     profile = args.profile.with_name(f"{args.profile.name}-{i + 1}.json")
                 MARKS.clear()
                 try:
-                    result = one_round(
-                        browser, args.scenario, env, args.viewers, args.shots, profile
-                    )
+                    if args.one_browser:
+                        result = one_round_one_browser(browser, args.scenario, env)
+                    else:
+                        result = one_round(
+                            browser, args.scenario, env, args.viewers, args.shots, profile
+                        )
                 finally:
                     if cache is not None:
                         cache.cleanup()
