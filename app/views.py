@@ -38,7 +38,7 @@ import viser
 from . import lessons, presence
 from .inbound import Gate
 from .plots import AXIS_FONT_PX, Plots, axes_for
-from .viser_compat import MAIN_PANEL, handle_uuid, place_panel_for, set_props_for
+from .viser_compat import MAIN_PANEL, handle_uuid, place_panel_for, remove_once, set_props_for
 
 AUTO, WIDE, COMPACT = "auto", "side by side", "one column"
 LAYOUTS = (AUTO, WIDE, COMPACT)
@@ -51,7 +51,7 @@ COLUMN_WIDTH_PX = 340
 """The one column of controls above plots (1024 px wide: 62 % left for the 3-D view)."""
 PRESENTATION_COLUMN_PX = 360
 """The column in presentation mode (1280 px wide: 68 % left for the 3-D view)."""
-PRESENTATION_EVERY_S = 0.25
+PRESENTATION_EVERY_S = 0.5
 """Shortest time between two applications of one client's presentation mode."""
 PANEL_EDGE_PX = 4
 """What viser adds to a docked panel's width (its resize handle)."""
@@ -349,7 +349,7 @@ class Views:
         Applied at once, but at most every :data:`PRESENTATION_EVERY_S` per client, and
         one application at a time per client: a faster toggling is applied as its last
         wish when that time comes (nothing lost; a tab toggling 50 times a second costs the
-        server 4 restyles a second, and presses that come while the server is busy with
+        server 2 restyles a second, and presses that come while the server is busy with
         other tabs' restyles queue nothing but that one wish).
         """
         view = self._view(client_id)
@@ -415,14 +415,18 @@ class Views:
         client = view.client
         if on and view.style is None:
             view.style = client.gui.add_html(PRESENTATION_CSS, order=-1e6)
-            with self.plots.tab_lesson:  # the client's own copy, in the server's tab
-                view.lesson = client.gui.add_html(lessons.wrapped(self.scenario_name(), large=True))
+            if view.lesson is None:
+                with self.plots.tab_lesson:  # the client's own copy, in the server's tab
+                    view.lesson = client.gui.add_html(
+                        lessons.wrapped(self.scenario_name(), large=True)
+                    )
+            else:  # kept hidden since the last time: ~70 kB not sent again
+                view.lesson.visible = True
         elif not on and view.style is not None:
             view.style.remove()
             view.style = None
             if view.lesson is not None:
-                view.lesson.remove()
-                view.lesson = None
+                view.lesson.visible = False
         set_props_for(self.server, client_id, self.plots.lesson, visible=not on)
         self.restyle_charts(client_id)
         self._trim_panel(view, self.presenter_folders(client_id), on)
@@ -448,6 +452,16 @@ class Views:
             if view.lesson is not None:
                 view.lesson.content = lessons.wrapped(scenario_name, large=True)
             set_props_for(self.server, view.client.client_id, self.plots.lesson, visible=False)
+        # a hidden large lesson is the old scenario's: made anew when next needed
+        with self._presenting:  # (not while a restyle shows it again)
+            with self._lock:
+                hidden = [v for v in self.views.values() if not v.presentation and v.lesson]
+                stale = [v.lesson for v in hidden]
+                for view in hidden:
+                    view.lesson = None
+            for lesson in stale:
+                with contextlib.suppress(Exception):  # a client that left mid-way
+                    remove_once(lesson)
 
     def restyle_charts(self, client_id: int | None = None) -> None:
         """Give the charts their tick fonts for each presenting client (after a rebuild)."""

@@ -67,6 +67,60 @@ def test_presentation_mode_restyles_only_its_own_client(app):
         b.close()
 
 
+def _large_lessons(client: WireClient) -> dict[str, dict]:
+    """uuid -> props of each large lesson (presentation mode's) the client was sent, with
+    its later updates."""
+    out: dict[str, dict] = {}
+    for m in client.messages():
+        content = str(m.get("props", {}).get("content", ""))
+        large = "gd-lesson" in content and "font-size:22px" in content
+        if m["type"] == "GuiHtmlMessage" and large and m["uuid"] not in out:
+            out[m["uuid"]] = dict(m["props"])
+        elif m["type"] == "GuiUpdateMessage" and m["uuid"] in out:
+            out[m["uuid"]].update(m["updates"])
+        elif m["type"] == "GuiRemoveMessage" and m["uuid"] in out:
+            out[m["uuid"]]["removed"] = True
+    return out
+
+
+def test_presentation_mode_sends_its_large_lesson_once_and_a_new_one_after_a_switch():
+    # the large lesson is ~70 kB: toggling hides and shows the client's copy; a scenario
+    # switch while it is hidden drops it, so the next time shows the new scenario's lesson
+    from gyrodemo.app.viser_compat import handle_uuid
+
+    app = serve(port=free_port(), block=False, print_status=False)
+    a = WireClient(f"ws://127.0.0.1:{app.port}")
+    try:
+        # the first scene build is a rebuild too: toggling starts after it
+        assert wait_for(lambda: len(app.views.views) == 1 and app.frames_drawn > 0)
+        (cid,) = app.views.views
+        view = app.views.views[cid]
+
+        def apply(on: bool) -> None:
+            app.views.set_presentation(cid, on)
+            assert wait_for(lambda: view.presentation == on and not view.presentation_pending)
+
+        for on in (True, False, True, False):
+            apply(on)
+        assert view.lesson is not None
+        mine = handle_uuid(view.lesson)
+        assert wait_for(lambda: _large_lessons(a).get(mine, {}).get("visible") is False)
+        copies = _large_lessons(a)
+        assert list(copies) == [mine]  # sent once for two presentations, hidden since
+        first = copies[mine]["content"]
+        app.session.intent.request_switch("scenario", "line-2dof")
+        assert wait_for(lambda: view.lesson is None)  # the hidden old one dropped
+        assert wait_for(lambda: _large_lessons(a)[mine].get("removed"))
+        apply(True)
+        assert view.lesson is not None
+        new = handle_uuid(view.lesson)
+        assert wait_for(lambda: new in _large_lessons(a))
+        assert new != mine and _large_lessons(a)[new]["content"] != first
+    finally:
+        a.close()
+        app.stop()
+
+
 def test_a_narrow_canvas_gets_one_column_and_a_chosen_layout_sticks(app):
     before = set(app.views.views)  # (an earlier test's client may not be gone yet)
     c = WireClient(f"ws://127.0.0.1:{app.port}")
