@@ -69,6 +69,11 @@ DEVICES_REMEMBERED = 4096
 MAX_UNDECODABLE = 5
 """Frames that are not viser messages before the connection is closed (a browser sends none)."""
 
+MAX_OVER_BYTE_BUDGET = 64
+"""Frames dropped over the byte budget before the connection is closed: a browser drops none,
+and each dropped frame still costs its reading on the event loop every client shares (a
+flood of 50 000 small frames a second slowed everyone's stream by 12 %)."""
+
 UPLOAD_STALE_S = 30.0
 """An upload with no part for this long may be replaced by a new one from the same client."""
 UPLOADS_PER_CONNECTION = 20
@@ -218,6 +223,8 @@ class _ClientState:
     """Bytes of frames (but file parts) it may have decoded: charged before decoding."""
     undecodable: int = 0
     """Frames that were not viser messages (at :data:`MAX_UNDECODABLE` it is cut off)."""
+    over_byte_budget: int = 0
+    """Frames dropped over the byte budget (at :data:`MAX_OVER_BYTE_BUDGET` it is cut off)."""
     held: dict[str, Any] = dataclasses.field(default_factory=dict)
     """Latest over-budget message per control key, delivered by :meth:`Gate.release`."""
     release_scheduled: bool = False
@@ -469,14 +476,25 @@ class Gate:
         """Whether a frame of ``size`` bytes (not a file part) may be decoded now.
 
         Its bytes are spent from the client's budget (:data:`FRAME_BYTES_PER_S`) before any
-        decoding: a frame over it is dropped unread (a browser's messages are far below).
+        decoding: a frame over it is dropped unread (a browser's messages are far below);
+        see :meth:`flooding` for when to stop reading the connection at all.
         """
-        if self._state(client_id).frame_bytes.take(self.clock(), float(size)):
+        state = self._state(client_id)
+        if state.frame_bytes.take(self.clock(), float(size)):
             return True
         self.stats.dropped += 1
         self.stats.over_byte_budget += 1
+        state.over_byte_budget += 1
         self._log_line(f"client {client_id}: dropped {size} bytes unread (over its byte budget)")
         return False
+
+    def flooding(self, client_id: int) -> bool:
+        """Whether its connection is to be closed: a flood goes on past its byte budget.
+
+        True once :data:`MAX_OVER_BYTE_BUDGET` of the client's frames were dropped over it
+        (reading a flood costs everyone).
+        """
+        return self._state(client_id).over_byte_budget >= MAX_OVER_BYTE_BUDGET
 
     # ---------------------------------------------------------------- checks
     def _check(self, client_id: int, message: Any) -> str | None:

@@ -341,6 +341,9 @@ def _gate_of(websocket: Any) -> tuple[Gate, int] | None:
 _SERVED: weakref.WeakSet[Any] = weakref.WeakSet()
 """The websockets whose messages the gate reads."""
 
+FLOOD_REASON = "far more messages than a browser sends: reload the page"
+"""The close reason of a connection cut off for flooding (see ``Gate.flooding``)."""
+
 EARLY_CHECK_S = 1.0
 """How long after the gate is installed the connections that came before it are checked."""
 
@@ -404,6 +407,9 @@ async def _gated_consumer(
                         return
                     continue
             elif not gate.frame_in(client_id, len(raw)):
+                if gate.flooding(client_id):
+                    await websocket.close(1008, FLOOD_REASON)
+                    return
                 continue
             try:
                 message = message_class.deserialize(raw)

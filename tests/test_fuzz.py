@@ -26,10 +26,12 @@ import msgspec
 import numpy as np
 import pytest
 import viser
+import websockets
 from tools.waits import free_port, wait_for
 from tools.wire import CAMERA, WireClient, encode, non_finite_in
 
-from gyrodemo.app import catalog, inbound
+from gyrodemo.app import catalog, inbound, viser_compat
+from gyrodemo.app.inbound import MAX_OVER_BYTE_BUDGET
 from gyrodemo.app.server import App, serve
 
 TITLES = {name: title for title, name in catalog.menu()}
@@ -166,27 +168,33 @@ def test_a_scenario_name_is_never_a_path(app, victim, attacker, tmp_path, name):
 
 # ------------------------------------------------------------ relays and uploads
 def test_form_dirty_relays_and_uploads_are_dropped_not_stored(app, victim, attacker):
-    rss = rss_mb()
+    rss, dropped = rss_mb(), app.gate.stats.dropped
     for i in range(5000):
         attacker.send("GuiFormDirtyMessage", uuid=f"junk-{i}")
-    for i in range(200):
-        attacker.send(
-            "FileTransferStartUpload",
-            source_component_uuid=uuid(own(app, attacker).sliders["K_p"]),
-            transfer_uuid=f"t{i}",
-            filename="x.bin",
-            mime_type="application/octet-stream",
-            part_count=1,
-            size_bytes=50_000,
-        )
-        attacker.send(
-            "FileTransferPart",
-            source_component_uuid=uuid(own(app, attacker).sliders["K_p"]),
-            transfer_uuid=f"t{i}",
-            part_index=0,
-            content=b"\0" * 50_000,
-        )
-    assert wait_for(lambda: app.gate.stats.dropped >= 5400)
+    slider = uuid(own(app, attacker).sliders["K_p"])
+    try:  # 10 MB of uploads to a slider: past the byte budget the sender is cut off
+        for i in range(200):
+            attacker.send(
+                "FileTransferStartUpload",
+                source_component_uuid=slider,
+                transfer_uuid=f"t{i}",
+                filename="x.bin",
+                mime_type="application/octet-stream",
+                part_count=1,
+                size_bytes=50_000,
+            )
+            attacker.send(
+                "FileTransferPart",
+                source_component_uuid=slider,
+                transfer_uuid=f"t{i}",
+                part_index=0,
+                content=b"\0" * 50_000,
+            )
+    except websockets.exceptions.ConnectionClosed:
+        pass
+    assert wait_for(lambda: attacker.close_reason is not None)
+    assert attacker.close_reason == viser_compat.FLOOD_REASON
+    assert wait_for(lambda: app.gate.stats.dropped - dropped >= 5000 + MAX_OVER_BYTE_BUDGET)
     assert not [m for m in victim.messages() if m["type"] == "GuiFormDirtyMessage"]
     late = WireClient(f"ws://127.0.0.1:{app.port}", keep=True)
     try:
@@ -405,8 +413,11 @@ def test_thirty_thousand_reset_clicks_cost_a_bounded_number_of_resets(app, attac
     )
     resets = app.session.resets
     t0 = time.monotonic()
-    for _ in range(30_000):
-        attacker.set_gui(uuid(reset), True)
+    try:  # ~1.8 MB of clicks: past the byte budget the clicker is cut off
+        for _ in range(30_000):
+            attacker.set_gui(uuid(reset), True)
+    except websockets.exceptions.ConnectionClosed:
+        assert attacker.close_reason == viser_compat.FLOOD_REASON
     assert wait_for(lambda: app.session.resets > resets)
     time.sleep(1.0)
     budget = inbound.BURST + inbound.MESSAGES_PER_S * (time.monotonic() - t0) + 5

@@ -5,11 +5,13 @@ builds every one of them, with the GIL, on the event loop that serves every clie
 tests send such frames over the websocket, as a script on a student's laptop would, and
 check the facts the class relies on: the bomb never reaches viser's decoder, its sender is
 cut off after a few, a flood of large-but-valid frames is dropped unread beyond its byte
-budget, and an honest viewer's stream and the run go on.
+budget (and a flood that goes on is cut off), and an honest viewer's stream and the run
+go on.
 """
 
 from __future__ import annotations
 
+import time
 from collections.abc import Iterator
 
 import pytest
@@ -17,9 +19,8 @@ from tools.waits import free_port, wait_for
 from tools.wire import WireClient, encode
 from viser.infra import _messages as infra_messages
 
-from gyrodemo.app import inbound
+from gyrodemo.app import inbound, viser_compat
 from gyrodemo.app.server import App, serve
-from gyrodemo.app.viser_compat import MAX_MESSAGE_BYTES
 
 ATTACKER = "127.0.3.7"
 """A student's laptop (another loopback address is another device)."""
@@ -74,7 +75,9 @@ def test_a_decode_bomb_is_refused_unread_and_its_sender_cut_off(app, decoded):
         assert wait_for(lambda: attacker.close_reason is not None)
         assert attacker.close_reason == "too many malformed messages"
         assert app.gate.stats.undecodable - before == inbound.MAX_UNDECODABLE
-        assert not [n for n in decoded if n > MAX_MESSAGE_BYTES]  # never given to viser's decoder
+        assert not [
+            n for n in decoded if n > viser_compat.MAX_MESSAGE_BYTES
+        ]  # never given to viser's decoder
         _honest_viewer_goes_on(app, viewer)
     finally:
         viewer.close()
@@ -89,7 +92,7 @@ def test_small_bombs_are_cut_off_too_and_a_flood_of_valid_frames_is_dropped_unre
         # frames of 60 kB that are viser messages (a camera report with a long field): each
         # decodes fine, so only the byte budget stands between them and the decoder
         padded = encode("ViewerCameraMessage", padding="x" * 60_000)
-        assert len(padded) <= MAX_MESSAGE_BYTES
+        assert len(padded) <= viser_compat.MAX_MESSAGE_BYTES
         over_before = app.gate.stats.over_byte_budget
         sent = 60
         for _ in range(sent):
@@ -112,6 +115,44 @@ def test_small_bombs_are_cut_off_too_and_a_flood_of_valid_frames_is_dropped_unre
     finally:
         viewer.close()
         attacker.close()
+
+
+def test_a_flood_of_small_valid_frames_cuts_its_sender_off_and_no_other_tab(app, decoded):
+    # 20 000 goal drags as fast as a socket takes them: every frame a valid viser message,
+    # each one still read on the event loop everyone shares, so past its budget the sender
+    # is cut off; its device's other tab, within the budget, stays
+    viewer = WireClient(f"ws://127.0.0.1:{app.port}", source="127.0.3.14")
+    flooder = WireClient(f"ws://127.0.0.1:{app.port}", source="127.0.3.15")
+    sibling = WireClient(f"ws://127.0.0.1:{app.port}", source="127.0.3.15")
+    drag = encode(
+        "TransformControlsUpdateMessage",
+        name="/goal",
+        wxyz=[1.0, 0.0, 0.0, 0.0],
+        position=[0.4, 0.1, 0.5],
+        owner="",
+    )
+    try:
+        assert wait_for(lambda: viewer.received > 10 and sibling.received > 10)
+        over_before = app.gate.stats.over_byte_budget
+        started = time.monotonic()
+        for _ in range(20_000):
+            try:
+                flooder.ws.send(drag)
+            except Exception:  # noqa: BLE001 - cut off before the last ones went
+                break
+        assert wait_for(lambda: flooder.close_reason is not None)
+        spent = time.monotonic() - started
+        assert flooder.close_reason == viser_compat.FLOOD_REASON
+        dropped = app.gate.stats.over_byte_budget - over_before
+        assert dropped == inbound.MAX_OVER_BYTE_BUDGET  # read no further once it flooded
+        handed = [n for n in decoded if n == len(drag)]  # the burst and the rate, no more
+        budget = inbound.FRAME_BYTES_BURST + inbound.FRAME_BYTES_PER_S * spent
+        assert len(handed) <= budget // len(drag) + 2
+        assert sibling.open and sibling.close_reason is None
+        _honest_viewer_goes_on(app, viewer)
+    finally:
+        for c in (viewer, flooder, sibling):
+            c.close()
 
 
 def test_a_devices_tabs_share_one_byte_budget_and_a_reconnect_does_not_refill_it(app, decoded):

@@ -77,7 +77,12 @@ BASELINE_S = 3.0
 """How long the honest viewer's stream is measured before each attack (it varies with the
 motion: seconds, not one burst)."""
 HONEST_SHARE = 0.9
-"""An attack hurts when the honest viewer's stream falls below this share of before."""
+"""An attack hurts when the honest viewer's stream falls below this share of before.
+
+The stream is counted in kB/s, as issue 25 measures it; its frames a second are shown too
+(a busy event loop sends fewer, fuller frames). Both vary without any attack: 50-62 kB/s
+and 24-26 frames/s in 4-s windows of a calm class run (the ``calm`` row shows it)."""
+
 
 SCENARIO, ROBOT, KPG, APE, TRAILS = "Scenario", "Robot", "k_p^g gyro pos", "APE shape", "Trails"
 TITLES = {name: title for title, name in catalog.menu()}
@@ -567,6 +572,10 @@ class Row:
     """The victim's (an honest viewer's) stream just before the attack [kB/s]."""
     kbps_during: float = math.nan
     """The same while the attack ran [kB/s]."""
+    fps_pre: float = math.nan
+    """Frames a second the victim received just before the attack (the server's cadence)."""
+    fps_during: float = math.nan
+    """The same while the attack ran."""
 
 
 def measure(server: Server, attack: Attack, sizes: Sizes, quick: bool, home: dict) -> Row:
@@ -648,6 +657,7 @@ def measured(
     victim.refresh()
     row.seconds = t1 - t0
     row.kbps_pre, row.kbps_during = kbps(t_ready, t0), kbps(t0, t1)
+    row.fps_pre, row.fps_during = frames_per_s(victim, t_ready, t0), frames_per_s(victim, t0, t1)
     _victim_window(row, victim, t0, t1, t2)
     if connections is not None:
         connections()
@@ -666,6 +676,11 @@ def measured(
     row.rss = (rss0, rss1, server.rss_mb())
     _log_window(row, server.lines_since(mark))
     row.crashed = not server.alive
+
+
+def frames_per_s(victim: Watcher, start: float, end: float) -> float:
+    """Frames a second the victim received between two ``time.monotonic()`` stamps."""
+    return sum(1 for stamp, _ in victim.sizes if start <= stamp < end) / max(end - start, 1e-3)
 
 
 def _victim_window(row: Row, victim: Watcher, t0: float, t1: float, t2: float) -> None:
@@ -848,7 +863,15 @@ def _verdict(row: Row, home: dict) -> None:
         else:
             h.append(why)
     if row.kbps_during < HONEST_SHARE * row.kbps_pre:
-        h.append(f"honest stream {row.kbps_during:.0f} of {row.kbps_pre:.0f} kB/s")
+        h.append(
+            f"honest stream {row.kbps_during:.0f} of {row.kbps_pre:.0f} kB/s "
+            f"({row.fps_during:.1f} of {row.fps_pre:.1f} frames/s)"
+        )
+    elif row.fps_during < HONEST_SHARE * row.fps_pre:
+        row.notes.append(
+            f"frames {row.fps_during:.1f} of {row.fps_pre:.1f}/s with the bytes held "
+            f"({row.kbps_during:.0f} of {row.kbps_pre:.0f} kB/s): fewer, fuller frames"
+        )
     if "diverged" in row.states:
         h.append("run diverged")
     if row.frames_after < 2 and not row.crashed:
@@ -1462,7 +1485,19 @@ def http_paths(ctx: Ctx) -> None:
     ctx.note(f"status codes {' '.join(codes)}; /etc/passwd leaked: {leaked}")
 
 
+def calm(ctx: Ctx) -> None:
+    """No attack: the flood time with nothing sent (the measure's own noise)."""
+    time.sleep(ctx.sizes.flood_s)
+    ctx.note("nothing sent")
+
+
 ATTACKS: tuple[Attack, ...] = (
+    Attack(
+        "calm",
+        "0. no attack (the measure's own noise)",
+        "–",
+        calm,
+    ),
     Attack(
         "strings",
         "1. 8/16/48 MiB strings as the Scenario value",
@@ -1615,9 +1650,9 @@ def table(rows: list[Row]) -> str:
 
 
 def summary(rows: list[Row]) -> str:
-    """The short table: attack | honest viewer kB/s before → during | class RTF | RSS | verdict."""
+    """The short table: attack | honest viewer's stream before → during | RTF | RSS | verdict."""
     out = [
-        "| attack | honest viewer kB/s, before → during | class RTF, min during | "
+        "| attack | honest viewer kB/s (frames/s), before → during | class RTF, min during | "
         "server RSS MB, before → after → all left | verdict |",
         "|---|---|---|---|---|",
     ]
@@ -1626,7 +1661,7 @@ def summary(rows: list[Row]) -> str:
         rtf = "–" if math.isnan(r.rtf_min) else f"{r.rtf_min:.2f}"
         if r.notes and any("the machine, not the attack" in n for n in r.notes):
             rtf += " (machine)"
-        stream = f"{r.kbps_pre:.0f} → {r.kbps_during:.0f}"
+        stream = f"{r.kbps_pre:.0f} ({r.fps_pre:.1f}) → {r.kbps_during:.0f} ({r.fps_during:.1f})"
         verdict = "holds" if not r.hurts else "HURTS: " + "; ".join(r.hurts)
         cells = [r.attack.key, stream, rtf, f"{a:.0f} → {b:.0f} → {c:.0f}", verdict]
         out.append("| " + " | ".join(cells).replace("\n", " ") + " |")

@@ -49,6 +49,7 @@ from .attack import (
     Watcher,
     _connections,
     _verdict,
+    calm,
     close,
     measured,
     paced,
@@ -79,6 +80,8 @@ PRESENTATION_STYLE = ".gd-readout { font-size: 24px"
 """In the style sheet presentation mode adds to a tab's page (app/views.py)."""
 CPU_RISE = 0.3
 """Server CPU cores an attack may add over its level just before it ("bounded")."""
+IDLE_TABS_S = 2.0
+"""The toggling tabs' idle window: the server's CPU with them connected, before they press."""
 
 
 def attacker(n: int) -> str:
@@ -696,9 +699,10 @@ def _cycle(ctx: ClassCtx, seconds: float) -> None:
 def toggling(base: Ctx) -> None:
     """10 tabs (10 devices: each inside its message budget) toggle presentation mode at 56/s.
 
-    Each alternates the View folder's checkbox and the P-key command. The server's CPU must
-    stay within :data:`CPU_RISE` cores of its level before (the log's tracebacks are the
-    row's); afterwards a tab's box must still turn it on and off.
+    Each alternates the View folder's checkbox and the P-key command. The server's CPU over
+    the flood must stay within :data:`CPU_RISE` cores of its level with the same tabs
+    connected and idle (ten students are allowed; what they press is the attack; the log's
+    tracebacks are the row's); afterwards a tab's box must still turn it on and off.
     """
     ctx = _cls(base)
     seconds = _run_for(ctx, 3.0)
@@ -720,6 +724,9 @@ def toggling(base: Ctx) -> None:
         assert box is not None and command is not None
         controls.append((t, box, command))
     sent = [0]
+    cpu0, t0 = ctx.server.cpu_s(), time.monotonic()
+    time.sleep(IDLE_TABS_S)
+    idle = (ctx.server.cpu_s() - cpu0) / max(time.monotonic() - t0, 1e-3)
     cpu0, t0 = ctx.server.cpu_s(), time.monotonic()
 
     def toggle(t: Tab, box: str, command: str) -> None:
@@ -746,8 +753,11 @@ def toggling(base: Ctx) -> None:
     fresh = ctx.tab(attacker(20))
     box = fresh.uuid("Presentation mode", "GuiCheckboxMessage") if _shows_box(fresh) else None
     applied_fresh = box is not None and _follows_box(fresh, box)
+    if cores > idle + CPU_RISE:
+        ctx.fail(f"server CPU {idle:.2f} → {cores:.2f} cores (tabs idle → toggling)")
     ctx.note(
-        f"{sent[0]} toggles from 10 devices in {seconds:g} s; server CPU {cores:.2f} cores; "
+        f"{sent[0]} toggles from 10 devices in {seconds:g} s; server CPU {idle:.2f} cores "
+        f"with the tabs idle, {cores:.2f} toggling; "
         f"afterwards its box turns it on and off: {applied} (flooding tab, quiet: {quiet}), "
         f"{applied_fresh} (new tab); "
         f"connections closed: {sum(not c.open for c in ctx.clients)}"
@@ -778,7 +788,7 @@ def _follows_box(t: Tab, box: str) -> bool:
     """Presentation mode follows ``box``: set to the other state, then back.
 
     Seen failing on a flooding tab: a box change and a P-key toggle that cancel out within
-    one application period (0.25 s) leave the server's box value at the other state than
+    one application period (0.5 s) leave the server's box value at the other state than
     the mode (``Views._apply_presentation`` returns early without syncing it); a press
     setting the box to the value the server already has is then no change to viser.
     """
@@ -790,14 +800,8 @@ def _follows_box(t: Tab, box: str) -> bool:
     return True
 
 
-def _cpu_bound(row: Row) -> None:
-    """Toggling: the server's CPU must stay within :data:`CPU_RISE` cores of its level before."""
-    server = row.cpu[0]
-    if not math.isnan(server) and not math.isnan(row.cpu_pre) and server > row.cpu_pre + CPU_RISE:
-        row.hurts.append(f"server CPU {row.cpu_pre:.2f} → {server:.2f} cores")
-
-
 CLASS_ATTACKS: tuple[Attack, ...] = (
+    Attack("calm", "0. no attack (the measure's own noise; the first row after start)", "–", calm),
     Attack(
         "lockout",
         "25.3 3 tabs of one device: Present with wrong codes 20×/s each",
@@ -854,8 +858,6 @@ def run_class_attacks(quick: bool, only: tuple[str, ...] = ()) -> list[Row]:
                 row.notes.append(f"harness: {type(err).__name__}: {str(err)[:60]}")
                 row.controls = "not probed"
                 _verdict(row, {})
-            if attack.key == "toggling":
-                _cpu_bound(row)
             rows.append(row)
     finally:
         server.stop()
