@@ -9,10 +9,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from tools.pages import CHROMIUM, button, launch
+from tools.pages import CHROMIUM, PASSCODE, button, launch, serve_classroom
 from tools.waits import free_port, wait_for
 
-PASSCODE = "24681357"
 README_PICTURE = Path(__file__).resolve().parents[1] / "docs" / "screenshot.png"
 """Rewritten only when GYRODEMO_UPDATE_SCREENSHOT=1, so a test run leaves the tree clean."""
 
@@ -220,21 +219,6 @@ def test_the_3d_view_keeps_most_of_a_projector_or_tablet_screen(width, height):
         assert not app.draw_errors and not app.session.errors
     finally:
         app.stop()
-
-
-def serve_classroom():
-    """A classroom app on loopback: these browsers are on its machine and present at once."""
-    from gyrodemo.app.server import serve
-
-    return serve(
-        host="127.0.0.1",
-        port=free_port(),
-        block=False,
-        print_status=False,
-        classroom=True,
-        passcode=PASSCODE,
-        urls=("http://192.0.2.7:8080",),
-    )
 
 
 def type_on_keypad(page, passcode: str) -> None:

@@ -7,6 +7,29 @@ from typing import Any
 
 CHROMIUM = "/usr/bin/chromium"
 """Debian's Chromium, which the tests drive (Playwright's own is not installed)."""
+PASSCODE = "24681357"
+"""The presenter passcode of :func:`serve_classroom`."""
+
+
+def serve_classroom() -> Any:
+    """A classroom app on loopback: a browser on its machine presents with one press.
+
+    In-process and not blocking; the QR code's address is a documentation address
+    (192.0.2.7) so that no page shows this machine's.
+    """
+    from gyrodemo.app.server import serve
+
+    from .waits import free_port
+
+    return serve(
+        host="127.0.0.1",
+        port=free_port(),
+        block=False,
+        print_status=False,
+        classroom=True,
+        passcode=PASSCODE,
+        urls=("http://192.0.2.7:8080",),
+    )
 
 
 def launch(playwright: Any) -> Any:

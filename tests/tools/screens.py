@@ -34,10 +34,9 @@ import time
 from pathlib import Path
 from typing import Any
 
-from .pages import DISMISS_JS, button, launch
-from .waits import free_port, wait_for
+from .pages import DISMISS_JS, button, launch, serve_classroom
+from .waits import wait_for
 
-PASSCODE = "24681357"
 PHONE_WIDTH = 600
 """Screens narrower than this are opened as phones (touch, is_mobile, pixel ratio 2)."""
 LAPTOP = {"width": 1280, "height": 720}
@@ -229,20 +228,11 @@ def step(facts: dict, name: str, fn) -> None:
 def one_size(sync_api, out: Path, size: str, only: str = "") -> dict:
     """Every screenshot at one size, with its own server; the facts measured."""
     from gyrodemo.app.lessons import lesson_for
-    from gyrodemo.app.server import serve
 
     width, height = size_of(size)
     facts: dict[str, Any] = {"size": size, "shots": []}
     shots: list[str] = facts["shots"]
-    app = serve(
-        host="127.0.0.1",
-        port=free_port(),
-        block=False,
-        print_status=False,
-        classroom=True,
-        passcode=PASSCODE,
-        urls=("http://192.0.2.7:8080",),
-    )
+    app = serve_classroom()
     try:
         with sync_api.sync_playwright() as p:
             browser = launch(p)
