@@ -1228,8 +1228,12 @@ def long_uuid(ctx: Ctx) -> None:
         send(a, "GuiUpdateMessage", uuid=f"{i}" + "u" * 60_000, updates={"value": 1.0})
         send(a, "GuiFormDirtyMessage", uuid=f"{i}" + "d" * 60_000)
     for _ in range(50):
-        a.move_gizmo("/goal" + "x" * 60_000, (0.0, 0.0, 0.0))
+        try:
+            a.move_gizmo("/goal" + "x" * 60_000, (0.0, 0.0, 0.0))
+        except (websockets.exceptions.ConnectionClosed, OSError):
+            break  # 24 MB in all: past its byte budget the sender is cut off
     time.sleep(0.5)
+    ctx.note(f"sender: {'open' if a.open else f'closed ({a.close_reason})'}")
 
 
 def type_confusion(ctx: Ctx) -> None:
