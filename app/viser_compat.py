@@ -49,6 +49,9 @@ class Gate(Protocol):
     def frame_in(self, client_id: int, size: int) -> bool:
         """Whether a frame of ``size`` bytes (not a file part) may be decoded now."""
 
+    def flooding(self, client_id: int) -> bool:
+        """Whether the client's frames keep coming past its byte budget (close it)."""
+
 
 MAX_MESSAGE_BYTES = 64 * 1024
 """Largest client message accepted but a file part; a camera report or a GUI update is
