@@ -206,6 +206,33 @@ class Server:
             self.proc.wait(5)
 
 
+def _try_it_twice(
+    server: Server,
+    student: Any,
+    trail_a: Any,
+    press: Callable[[str], None],
+    out: dict[str, float],
+) -> None:
+    """*try it*, then, once warm, *which trail again* and *try it again*, into ``out``.
+
+    ``press(label)`` presses a presenter's button (on its page or over the wire).
+    """
+    own = student.get_by_text(re.compile(r"real-time factor"))
+    out["try it"] = _timed(
+        server, "try it", lambda: _click(_button(student, "Try it yourself")), own
+    )
+    _click(_button(student, "Back to class"))
+    _button(student, "Try it yourself").first.wait_for(timeout=TIMEOUT_MS)
+    time.sleep(3.5)  # past the fork and trail-question rate limits
+    out["which trail again"] = _timed(
+        server, "which trail again", lambda: press("Which trail?"), trail_a
+    )
+    press("End question")
+    out["try it again"] = _timed(
+        server, "try it again", lambda: _click(_button(student, "Try it yourself")), own
+    )
+
+
 def one_round(
     browser: Any,
     scenario: str | None,
@@ -269,19 +296,8 @@ def one_round(
         )
         print(f"  student canvas {canvas}", flush=True)
         _click(_button(presenter, "End question"))
-        own = student.get_by_text(re.compile(r"real-time factor"))
-        out["try it"] = _timed(
-            server, "try it", lambda: _click(_button(student, "Try it yourself")), own
-        )
-        _click(_button(student, "Back to class"))
-        _button(student, "Try it yourself").first.wait_for(timeout=TIMEOUT_MS)
-        time.sleep(3.5)  # past the fork and trail-question rate limits
-        out["which trail again"] = _timed(
-            server, "which trail again", lambda: _click(_button(presenter, "Which trail?")), trail_a
-        )
-        _click(_button(presenter, "End question"))
-        out["try it again"] = _timed(
-            server, "try it again", lambda: _click(_button(student, "Try it yourself")), own
+        _try_it_twice(
+            server, student, trail_a, lambda label: _click(_button(presenter, label)), out
         )
         presenter.context.close()
         student.context.close()
@@ -351,20 +367,7 @@ def one_round_one_browser(
             server, "which trail", lambda: _press(wire_presenter, "Which trail?"), trail_a
         )
         _press(wire_presenter, "End question")
-        own = student.get_by_text(re.compile(r"real-time factor"))
-        out["try it"] = _timed(
-            server, "try it", lambda: _click(_button(student, "Try it yourself")), own
-        )
-        _click(_button(student, "Back to class"))
-        _button(student, "Try it yourself").first.wait_for(timeout=TIMEOUT_MS)
-        time.sleep(3.5)  # past the fork and trail-question rate limits
-        out["which trail again"] = _timed(
-            server, "which trail again", lambda: _press(wire_presenter, "Which trail?"), trail_a
-        )
-        _press(wire_presenter, "End question")
-        out["try it again"] = _timed(
-            server, "try it again", lambda: _click(_button(student, "Try it yourself")), own
-        )
+        _try_it_twice(server, student, trail_a, lambda label: _press(wire_presenter, label), out)
         context.close()
         return out
     finally:
