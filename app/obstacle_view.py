@@ -91,6 +91,8 @@ class ObstacleView:
         if found is None or self.on_move is None:
             return
         center = found[0]
+        if self.gate is not None:  # (before the client is sent it: its first drag passes)
+            self.gate.gizmo(GIZMO_NAME, BOUND_M, owner=client.client_id)
         handle = client.scene.add_transform_controls(
             GIZMO_NAME,
             scale=0.15,
@@ -109,8 +111,6 @@ class ObstacleView:
             dragged_at[0] = time.monotonic()
             on_move(tuple(float(v) for v in np.asarray(event.target.position)[:dims]))
 
-        if self.gate is not None:
-            self.gate.gizmo(GIZMO_NAME, BOUND_M, owner=client.client_id)
         with self._lock:
             self._gizmos[client.client_id] = (handle, dragged_at)
 

@@ -851,10 +851,10 @@ class Scene:
                 gizmo.dragged_at = time.monotonic()
             self.on_goal(goal, rotation)
 
+        if self.gate is not None:  # (before the client is sent it: its first drag passes)
+            self.gate.gizmo("/goal", snap.reach.bound(), owner=client.client_id)
         handle = goal_gizmo(client, snap, dragged)
         gizmo = _Gizmo(handle)
-        if self.gate is not None:
-            self.gate.gizmo("/goal", snap.reach.bound(), owner=client.client_id)
 
         with self._gizmo_lock:
             if client.client_id in self._presenting:

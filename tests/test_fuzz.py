@@ -416,7 +416,8 @@ def test_thirty_thousand_reset_clicks_cost_a_bounded_number_of_resets(app, attac
     try:  # ~1.8 MB of clicks: past the byte budget the clicker is cut off
         for _ in range(30_000):
             attacker.set_gui(uuid(reset), True)
-    except websockets.exceptions.ConnectionClosed:
+    except websockets.exceptions.ConnectionClosed:  # (the reader thread records why)
+        assert wait_for(lambda: attacker.close_reason is not None)
         assert attacker.close_reason == viser_compat.FLOOD_REASON
     assert wait_for(lambda: app.session.resets > resets)
     time.sleep(1.0)

@@ -5,10 +5,39 @@ from __future__ import annotations
 import time
 
 import numpy as np
+import viser
 from tools.waits import free_port, wait_for
 from tools.wire import WireClient
 
 from gyrodemo.app.server import serve
+
+
+def test_a_presenter_s_gizmos_are_accepted_by_the_gate_before_they_are_sent(monkeypatch):
+    """A browser may drag a gizmo the moment it arrives: the gate must know it by then.
+
+    (It was registered just after; a drag in between was dropped as an unknown gizmo.)
+    """
+    apps: list = []
+    known_when_sent: list[tuple[str, bool]] = []
+    add = viser.SceneApi.add_transform_controls
+
+    def add_and_check(self, name, *args, **kwargs):
+        if apps:
+            known = (self._owner_id, name) in apps[0].gate._gizmos
+            known_when_sent.append((name, known))
+        return add(self, name, *args, **kwargs)
+
+    monkeypatch.setattr(viser.SceneApi, "add_transform_controls", add_and_check)
+    app = serve(scenario="obstacle-wam7", port=free_port(), block=False, print_status=False)
+    apps.append(app)
+    try:
+        c = WireClient(f"ws://127.0.0.1:{app.port}")
+        assert wait_for(lambda: c.gizmo_owner("/obstacle_gizmo") is not None, 20)
+        assert wait_for(lambda: c.gizmo_owner("/goal") is not None, 20)
+        assert {name for name, _ in known_when_sent} == {"/goal", "/obstacle_gizmo"}
+        assert all(known for _, known in known_when_sent), known_when_sent
+    finally:
+        app.server.stop()
 
 
 def test_a_presenter_drags_the_obstacle_and_a_bad_pose_changes_nothing():

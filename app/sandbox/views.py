@@ -634,8 +634,8 @@ class Sandboxes:
             if owned.goal is None:
                 owned.goal = (snap.goal.copy(), snap.goal_rotation.copy())
             at = dataclasses.replace(at, goal=owned.goal[0], goal_rotation=owned.goal[1])
+            self.gate.gizmo("/goal", snap.reach.bound(), owner=cid)  # (before it is sent)
             owned.shadows.append(goal_gizmo(owned.client, at, self._goal_mover(owned)))
-            self.gate.gizmo("/goal", snap.reach.bound(), owner=cid)
             owned.badge = scene.add_label(
                 "/goal/badge",
                 self._badge_text(owned.goal[0]),
