@@ -21,6 +21,8 @@ repository's root:
     python -m tests.tools.latency --viewers 25     # with 25 websocket viewers watching
     python -m tests.tools.latency --cold --rounds 1  # an empty Numba cache (compiles)
     python -m tests.tools.latency --one-browser    # one page at a time, the other side on the wire
+    python -m tests.tools.latency --gpu-compositing  # composited as a device with a GPU
+    python -m tests.tools.latency --one-browser --think 3  # Present pressed 3 s after it shows
 
 The machine's load (``/proc/loadavg``) is printed before and after each round; rerun if
 it was busy.
@@ -51,6 +53,18 @@ from .wire import watch
 CHROMIUM = "/usr/bin/chromium"
 PASSCODE = "24681357"
 TIMEOUT_MS = 180_000
+GPU_COMPOSITING = [
+    "--ignore-gpu-blocklist",
+    "--use-gl=angle",
+    "--use-angle=swiftshader",
+    "--enable-unsafe-swiftshader",
+    "--enable-gpu-compositing",
+    "--enable-gpu-rasterization",
+]
+"""Chromium flags that composite a page as a device with a GPU does, the drawing itself
+still in software (SwiftShader): without them, a GPU-less Chromium composites in software
+and reads every WebGL frame back on the page's main thread (``GLES2::ReadPixels``, 4.2 s of
+a 5.1-s Present in a trace), a cost no device with a GPU pays."""
 TARGETS_S = {
     "open": 3.0,
     "present": 2.0,
@@ -310,11 +324,14 @@ def one_round(
 
 
 def one_round_one_browser(
-    browser: Any, scenario: str | None, env: dict[str, str]
+    browser: Any, scenario: str | None, env: dict[str, str], think_s: float = 0.0
 ) -> dict[str, float]:
     """Every interval once with one browser at a time: the waiting side's page in Chromium,
     the other side a viser wire client (a class's devices each draw on their own CPU; here
-    two software-WebGL pages would share the server's two cores)."""
+    two software-WebGL pages would share the server's two cores).
+
+    ``think_s``: the presenter's pause between its Present button showing and pressing it
+    (0: at once, while the page is still loading its scene)."""
     from .latency_wire import _press
     from .waits import wait_for
     from .wire import WireClient
@@ -331,6 +348,7 @@ def one_round_one_browser(
         presenter.set_default_timeout(TIMEOUT_MS)
         presenter.goto(server.url, wait_until="commit")
         _open_folder(presenter, "Presenter", "Present")
+        time.sleep(think_s)
         out["present"] = _timed(
             server,
             "present",
@@ -391,6 +409,17 @@ def main(argv: list[str] | None = None) -> int:
         help="one Chromium page at a time (the waiting side's); the other side on the wire",
     )
     parser.add_argument(
+        "--gpu-compositing",
+        action="store_true",
+        help="composite as a device with a GPU does (no WebGL read-back; drawing in software)",
+    )
+    parser.add_argument(
+        "--think",
+        type=float,
+        default=0.0,
+        help="with --one-browser: seconds between Present showing and pressing it",
+    )
+    parser.add_argument(
         "--profile",
         type=Path,
         help="py-spy the server into PROFILE-N.json (speedscope), intervals in PROFILE-N.marks",
@@ -404,7 +433,11 @@ def main(argv: list[str] | None = None) -> int:
     with sync_playwright() as p:
         browser = p.chromium.launch(
             executable_path=CHROMIUM,
-            args=["--no-sandbox", "--disable-gpu", "--disable-background-networking"],
+            args=[
+                "--no-sandbox",
+                "--disable-background-networking",
+                *(GPU_COMPOSITING if args.gpu_compositing else ["--disable-gpu"]),
+            ],
         )
         try:
             for i in range(args.rounds):
@@ -419,7 +452,7 @@ def main(argv: list[str] | None = None) -> int:
                 MARKS.clear()
                 try:
                     if args.one_browser:
-                        result = one_round_one_browser(browser, args.scenario, env)
+                        result = one_round_one_browser(browser, args.scenario, env, args.think)
                     else:
                         result = one_round(
                             browser, args.scenario, env, args.viewers, args.shots, profile
