@@ -22,6 +22,7 @@ import os
 import sys
 import tempfile
 import threading
+import time
 import types
 from pathlib import Path
 from typing import Any
@@ -79,8 +80,12 @@ def use_compiled() -> None:
 
 
 PRELOAD_PAUSE_S = 0.02
-"""Pause after each function loaded: the loading (about 25 functions, half a CPU-second) is
-spread over a second or so, so the interpreted run keeps its share of the interpreter."""
+"""Least pause after each function loaded."""
+PRELOAD_DUTY = 0.2
+"""Most of the interpreter's time the loading takes: after each function it pauses four
+times the CPU time that function took. The loading (56 versions for an arm and its ghost,
+0.4 CPU-seconds, the first alone 0.2-0.27) is spread over two seconds or
+so, beside an interpreted run that holds the interpreter about 70 % of the time."""
 
 
 def preload(stop: threading.Event | None = None) -> int:
@@ -88,8 +93,9 @@ def preload(stop: threading.Event | None = None) -> int:
 
     Otherwise each loads on its first call after :func:`use_compiled`: about half a second
     for a whole step, all at once, in the thread that steps the run. Called on another
-    thread, the loading (mostly LLVM's linking, outside the interpreter lock) overlaps the
-    interpreted run instead. Only what Numba's cache holds for this machine is loaded;
+    thread, the loading overlaps the interpreted run instead, taking at most
+    :data:`PRELOAD_DUTY` of the interpreter's time (it holds the interpreter lock for up
+    to ~45 ms at a time). Only what Numba's cache holds for this machine is loaded;
     nothing is compiled here (a function not cached compiles on its first call, as before)
     and the mode is not switched: that stays with the thread that steps the run.
 
@@ -108,9 +114,12 @@ def preload(stop: threading.Event | None = None) -> int:
         for sig in _cached_signatures(dispatcher):
             if stop.is_set():
                 return loaded
+            cpu_s = time.thread_time()
             if _load_cached(dispatcher, sig):
                 loaded += 1
-                stop.wait(PRELOAD_PAUSE_S)  # the run's thread gets the interpreter meanwhile
+                took_s = time.thread_time() - cpu_s
+                # the run's thread gets the interpreter meanwhile
+                stop.wait(max(PRELOAD_PAUSE_S, took_s * (1.0 / PRELOAD_DUTY - 1.0)))
     return loaded
 
 

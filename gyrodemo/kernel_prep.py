@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import multiprocessing
 import threading
+import time
 import types
 from collections.abc import Iterable, Sequence
 from multiprocessing.connection import Connection
@@ -31,6 +32,9 @@ from gyrodemo.robots import load_robot
 from gyrodemo.scenario import Scenario, with_changes
 from gyrodemo.simulation import Simulator, simulate
 
+EXIT_GRACE_S = 5.0
+"""How long a child that said its last may take to exit before it is killed."""
+
 
 def step_modules(sims: Iterable[Simulator]) -> list[str]:
     """The generated step modules the simulators' controllers run."""
@@ -50,6 +54,8 @@ class Preparation:
         interpret()  # until :meth:`need` finds the kernels cached
         self._lock = threading.Lock()
         self._process: Any = None
+        self._exiting: list[tuple[Any, float]] = []
+        """Children that said their last, with when to kill them if still running."""
         self._conn: Connection | None = None
         self._wanted: dict[str, Scenario] = {}
         self._compiled: set[str] = set()
@@ -117,6 +123,8 @@ class Preparation:
         with self._lock:
             if self._conn is not None:
                 self._read()
+            if self._exiting:
+                self._join_exited()
             if self._wanted or not interpreting() or self.failure is not None or self.closed:
                 return False
             if self._loader is None:  # all cached: load it beside the run, then switch
@@ -157,14 +165,29 @@ class Preparation:
                 self._start()  # wanted while it was busy: another round
 
     def _reap(self) -> None:
+        """The child said its last: close its pipe, and join it once it has exited.
+
+        Never waited for here (its exit takes about 0.3 s, which stalled the run's thread
+        and cost the run a second at 0.85 of real time): a later poll joins it, or kills
+        it after :data:`EXIT_GRACE_S`.
+        """
         if self._conn is not None:
             self._conn.close()
         if self._process is not None:
-            self._process.join(timeout=5.0)
-            if self._process.is_alive():
-                self._process.kill()
-                self._process.join()
+            self._exiting.append((self._process, time.monotonic() + EXIT_GRACE_S))
         self._process, self._conn = None, None
+
+    def _join_exited(self) -> None:
+        """Join the children that have exited; kill those past their grace."""
+        still = []
+        for process, deadline in self._exiting:
+            if process.is_alive() and time.monotonic() > deadline:
+                process.kill()
+            if process.is_alive():
+                still.append((process, deadline))
+            else:
+                process.join()
+        self._exiting = still
 
     def close(self) -> None:
         """Stop compiling, and put the compiled functions back for whatever runs next.
@@ -188,6 +211,12 @@ class Preparation:
                 if self._conn is not None:
                     self._conn.close()
                 self._process, self._conn = None, None
+            for process, _ in self._exiting:
+                process.join(timeout=EXIT_GRACE_S)
+                if process.is_alive():
+                    process.kill()
+                    process.join()
+            self._exiting = []
 
 
 _CALLED_FROM_PYTHON = (

@@ -278,3 +278,32 @@ def test_preloading_an_empty_cache_compiles_nothing_and_switches_nothing(tmp_pat
     )
     loaded, compiled, interpreting = done.stdout.split()[-3:]
     assert (loaded, compiled, interpreting) == ("0", "0", "True")
+
+
+def test_a_compiling_child_that_said_its_last_is_joined_later_never_waited_for():
+    # its exit took 0.3 s after its last word, in the thread that steps the run: a dip
+    import multiprocessing
+
+    from gyrodemo.kernel_prep import Preparation
+
+    context = multiprocessing.get_context("spawn")
+    may_exit = context.Event()
+    child = context.Process(target=may_exit.wait, daemon=True)  # slow to exit, until told
+    child.start()
+    parent_end, child_end = context.Pipe(duplex=False)
+    prep = Preparation()
+    try:
+        child_end.send(("end",))
+        prep._process, prep._conn = child, parent_end
+        prep.poll()  # reads its last word and returns, the child still running
+        assert child.is_alive() and prep._process is None
+        may_exit.set()
+        assert wait_for(lambda: not child.is_alive(), 30)
+        prep.poll()
+        assert child.exitcode == 0 and not prep._exiting  # joined
+    finally:
+        prep.close()
+        if child.is_alive():  # (a killed waiter may leave the event's lock held)
+            may_exit.set()
+        child.join(5)
+    assert not kernel_mode.interpreting()
