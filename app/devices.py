@@ -5,7 +5,7 @@ phone shares it (on a LAN where each device has its own address, as a classroom'
 gives). The server's own machine is the exception: each of its tabs is its own device (the
 lecturer's projector and laptop windows, and every test browser), since no student connects
 from it. Behind a reverse proxy every browser comes from the proxy's address; the limits per
-device then cannot tell students apart (see the README).
+device then cannot tell students apart (see docs/classroom.md).
 """
 
 from __future__ import annotations

@@ -512,7 +512,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("sweep", help="run a scenario over a grid of settings (SPEC.toml)")
     p.add_argument(
-        "spec", nargs="?", help="the sweep spec: base, metrics and [grid] (see the README)"
+        "spec", nargs="?", help="the sweep spec: base, metrics and [grid] (see docs/sweeps.md)"
     )
     p.add_argument(
         "--workspace", metavar="ROBOT", help="map start/goal pairs with and without k^g instead"

@@ -1,4 +1,4 @@
-"""Scalar measures of a run, each named with its unit (DESIGN.md)."""
+"""Scalar measures of a run, each named with its unit (`max_path_deviation_m`, ...)."""
 
 from __future__ import annotations
 

@@ -265,7 +265,8 @@ _CHOICES: dict[str, tuple[str, ...]] = {
 }
 
 
-def _choices(name: str) -> tuple[str, ...]:
+def choices(name: str) -> tuple[str, ...]:
+    """The values a choice setting (``kind_of(name) == "choice"``) may take."""
     if name == "path":
         return paths.path_kinds()
     if name == "orientation":
@@ -433,10 +434,10 @@ def _check_field(name: str, kind: Kind, value: object) -> None:
         if not isinstance(value, str):
             raise InvalidScenario(f"{name} must be a string, got {quote(value)}")
     elif kind == "choice":
-        choices = _choices(name)
-        if not isinstance(value, str) or value not in choices:
+        allowed = choices(name)
+        if not isinstance(value, str) or value not in allowed:
             raise InvalidScenario(
-                f"{name}={quote(value)} is not valid; choose one of {', '.join(choices)}"
+                f"{name}={quote(value)} is not valid; choose one of {', '.join(allowed)}"
             )
     elif kind == "flag":
         if not isinstance(value, (bool, np.bool_)):

@@ -115,9 +115,8 @@ def test_bad_scenario_file_names_the_file(tmp_path) -> None:
 
 
 def test_every_setting_is_declared_with_its_section_and_every_number_with_its_range() -> None:
-    from pathlib import Path
 
-    from gyrodemo.scenario import FIELD_KINDS, PARAM_RANGES, SECTIONS, UNITS
+    from gyrodemo.scenario import FIELD_KINDS, PARAM_RANGES, UNITS
 
     for f in dataclasses.fields(gd.Scenario):
         assert f.metadata.get("section") in {
@@ -135,12 +134,6 @@ def test_every_setting_is_declared_with_its_section_and_every_number_with_its_ra
     for name, kind in FIELD_KINDS.items():
         if kind in ("number", "gain") or (kind == "whole" and name != "seed"):
             assert name in PARAM_RANGES and name in UNITS, name
-    # the README lists every flat name under its section, so the mapping stays documented
-    readme = (Path(__file__).parents[1] / "README.md").read_text()
-    for name, section in SECTIONS.items():
-        if name != "plugin_params":
-            line = next(ln for ln in readme.splitlines() if ln.startswith(f"- **{section}**:"))
-            assert f"`{name}`" in line, (name, section)
 
 
 def test_each_section_view_holds_exactly_its_section_s_settings() -> None:

@@ -1,4 +1,4 @@
-"""Sweeps: the README's spec as written, the same table on a pool and on Dask, bad specs."""
+"""Sweeps: docs/sweeps.md's spec as written, the same table on a pool and on Dask, bad specs."""
 
 from __future__ import annotations
 
