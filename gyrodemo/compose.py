@@ -58,7 +58,7 @@ from {path} import {path_names}
 def task_step(J, x, R, v, v_true, g, law, params, out):
     kin, vel = (J, x, R), (v, v_true, g)
     dim = kernels.task_begin(kin, vel, law, out)
-    W = out[kernels.OUT_W : kernels.OUT_W + 24].reshape((4, 6))
+    W = out[kernels.OUT_W : kernels.OUT_TWIST].reshape((4, 6))
     velocity(params, out[kernels.ST_P : kernels.ST_P + 3], dim, out[kernels.ST_V_BAR :])
     target = out[kernels.ST_TARGET : kernels.ST_TARGET + 3]
     {attract}

@@ -94,7 +94,7 @@ class ControlStep:
             v_bar=three(kernels.ST_V_BAR),
             omega=three(kernels.ST_OMEGA),
             omega_bar=three(kernels.ST_OMEGA_BAR),
-            wrench=out[kernels.OUT_W : kernels.OUT_W + 24].reshape(4, 6),
+            wrench=out[kernels.OUT_W : kernels.OUT_TWIST].reshape(4, 6),
             gyro_power_view=st[kernels.ST_POWER : kernels.ST_POWER + 1],
             _state=st,
         )

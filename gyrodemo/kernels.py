@@ -16,13 +16,12 @@ compiled call, with no Python dispatch.
 
 Layouts, by named index:
 
-- ``law`` (:data:`LAW_SIZE` floats): the task mode (a whole number stored as a float),
-  λ, k_p^g, γ, k_o^g, K (3), the goal task point (3), the goal rotation R̄ by rows (9), the
-  goal axis ā (3), the gain schedule's parameters (4) and λ_o. See the ``LAW_*`` constants.
-- ``out`` (:func:`out_size` floats): the task state (``ST_*``, world frame), then the wrench
-  W (4 rows of (force, torque), ``W_*``), the twists, then the held torque and its
-  gyroscopic part. The step allocates nothing: Numba cannot cache a kernel that is
-  specialised on a function argument and allocates.
+- ``law`` (:data:`LAW_SIZE` floats): the table :data:`LAW_FIELDS` (the task mode, the
+  gains, the goal, the gain schedule's parameters, the obstacle); the ``LAW_*`` offsets.
+- ``out`` (:func:`out_size` floats): the table :data:`OUT_FIELDS` (the task state of
+  :data:`STATE_FIELDS`, world frame; the wrench W, 4 rows of (force, torque), ``W_*``; the
+  twists), then the held torque and its gyroscopic part. The step allocates nothing:
+  Numba cannot cache a kernel that is specialised on a function argument and allocates.
 - A path's parameter array is its own (see its module); its velocity function has the
   signature ``velocity(params, p, dim, out)`` and may keep state in ``params``.
 """
@@ -34,53 +33,81 @@ import math
 import numpy as np
 from numba import njit
 
+from gyrodemo.layout import SIZE, offsets
+
 MODE_PLANAR, MODE_PLANAR_POSE, MODE_SPATIAL = 0, 1, 2
 """Task modes: (x, y); (x, y, θ) from Jacobian rows 0, 1, 5; (x, y, z)."""
 
-LAW_MODE, LAW_LAM, LAW_K_PG, LAW_GAMMA, LAW_K_OG = 0, 1, 2, 3, 4
-LAW_K = 5
-"""K (3): the APE stiffness per task axis."""
-LAW_GOAL = 8
-"""The goal task point (3)."""
-LAW_R_GOAL = 11
-"""R̄ by rows (9)."""
-LAW_AXIS = 20
-"""ā (3)."""
-LAW_GAIN = 23
-"""The gain schedule's parameters (4, in declared order; see gyrodemo.gains)."""
-LAW_LAM_O = 27
-"""λ_o, the sharpness of the orientation APE's shape (gyrodemo.orientation_ape)."""
-LAW_OBSTACLE = 28
-"""The obstacle (9): on (1) or off (0), centre (3), radius, k_obs, steering margin, k_repel,
-repelling margin (see :func:`obstacle_terms`)."""
-OBS_ON, OBS_CENTER, OBS_RADIUS, OBS_K, OBS_MARGIN, OBS_K_REPEL, OBS_REPEL_MARGIN = (
-    0,
-    1,
-    4,
-    5,
-    6,
-    7,
-    8,
+LAW_FIELDS = (
+    ("MODE", 1),  # the task mode, a whole number stored as a float (MODE_*)
+    ("LAM", 1),  # λ, the log-cosh APE's sharpness
+    ("K_PG", 1),  # k_p^g
+    ("GAMMA", 1),  # γ, the orientation APE's gain
+    ("K_OG", 1),  # k_o^g
+    ("K", 3),  # K: the APE stiffness per task axis
+    ("GOAL", 3),  # the goal task point
+    ("R_GOAL", 9),  # R̄ by rows
+    ("AXIS", 3),  # ā
+    ("GAIN", 4),  # the gain schedule's parameters, in declared order (gyrodemo.gains)
+    ("LAM_O", 1),  # λ_o, the orientation APE shape's sharpness (gyrodemo.orientation_ape)
+    ("OBSTACLE", 9),  # the obstacle, by OBSTACLE_FIELDS (see obstacle_terms)
 )
-LAW_SIZE = 37
+"""The law's parameter buffer: (name, size) in order; the ``LAW_*`` offsets come from it."""
+_LAW = offsets(LAW_FIELDS)
+LAW_MODE, LAW_LAM, LAW_K_PG, LAW_GAMMA, LAW_K_OG = (
+    _LAW["MODE"],
+    _LAW["LAM"],
+    _LAW["K_PG"],
+    _LAW["GAMMA"],
+    _LAW["K_OG"],
+)
+LAW_K, LAW_GOAL, LAW_R_GOAL, LAW_AXIS = _LAW["K"], _LAW["GOAL"], _LAW["R_GOAL"], _LAW["AXIS"]
+LAW_GAIN, LAW_LAM_O, LAW_OBSTACLE = _LAW["GAIN"], _LAW["LAM_O"], _LAW["OBSTACLE"]
+LAW_SIZE = _LAW[SIZE]
 
-ST_P, ST_P_DOT, ST_V_BAR, ST_OMEGA, ST_OMEGA_BAR, ST_POWER, ST_K_PG = 0, 3, 6, 9, 12, 15, 16
-"""Task state: p, ṗ, v̄, ω, ω̄ (3 each, world frame), gyroscopic power with the true velocity,
-and the position gyroscopic gain the step used (after its schedule)."""
-ST_TARGET = 17
-"""The APE's goal the step pulled toward (3): the law's goal, or a path's waypoint."""
-ST_W_FIELD = 20
-"""The weighted field the position gyroscopic force turns ṗ toward (3): k_p^g v̄ plus the
-obstacle's steering k_obs s(d) n."""
-ST_CLEARANCE = 23
-"""The task point's clearance from the obstacle's surface (m; +inf without one)."""
-ST_SIZE = 24
+OBSTACLE_FIELDS = (
+    ("ON", 1),  # 1 on, 0 off
+    ("CENTER", 3),
+    ("RADIUS", 1),
+    ("K", 1),  # k_obs, the steering gain
+    ("MARGIN", 1),  # the steering margin
+    ("K_REPEL", 1),
+    ("REPEL_MARGIN", 1),
+)
+"""The obstacle's part of the law's buffer (at ``LAW_OBSTACLE``)."""
+_OBS = offsets(OBSTACLE_FIELDS)
+OBS_ON, OBS_CENTER, OBS_RADIUS, OBS_K = _OBS["ON"], _OBS["CENTER"], _OBS["RADIUS"], _OBS["K"]
+OBS_MARGIN, OBS_K_REPEL, OBS_REPEL_MARGIN = _OBS["MARGIN"], _OBS["K_REPEL"], _OBS["REPEL_MARGIN"]
+
+STATE_FIELDS = (
+    ("P", 3),  # the task point p (world frame)
+    ("P_DOT", 3),  # ṗ
+    ("V_BAR", 3),  # v̄
+    ("OMEGA", 3),  # ω
+    ("OMEGA_BAR", 3),  # ω̄
+    ("POWER", 1),  # the gyroscopic power with the true velocity
+    ("K_PG", 1),  # the position gyroscopic gain the step used (after its schedule)
+    ("TARGET", 3),  # the APE's goal the step pulled toward: the law's goal or a waypoint
+    ("W_FIELD", 3),  # the weighted field ṗ is turned toward: k_p^g v̄ + k_obs s(d) n
+    ("CLEARANCE", 1),  # the task point's clearance from the obstacle (m; +inf without one)
+)
+"""The task state at the head of ``out``: (name, size); the ``ST_*`` offsets come from it."""
+_ST = offsets(STATE_FIELDS)
+ST_P, ST_P_DOT, ST_V_BAR, ST_OMEGA = _ST["P"], _ST["P_DOT"], _ST["V_BAR"], _ST["OMEGA"]
+ST_OMEGA_BAR, ST_POWER, ST_K_PG = _ST["OMEGA_BAR"], _ST["POWER"], _ST["K_PG"]
+ST_TARGET, ST_W_FIELD, ST_CLEARANCE = _ST["TARGET"], _ST["W_FIELD"], _ST["CLEARANCE"]
+ST_SIZE = _ST[SIZE]
 W_APE_POSITION, W_APE_ORIENTATION, W_GYRO_POSITION, W_GYRO_ORIENTATION = 0, 1, 2, 3
 """Rows of the wrench W, each (force, torque) in the world frame."""
-OUT_W = ST_SIZE
-OUT_TWIST = OUT_W + 24
-"""The twist J q̇ (6), then the true twist J q̇_true (6): scratch of the step."""
-OUT_TAU = OUT_TWIST + 12
+
+OUT_FIELDS = (
+    ("STATE", ST_SIZE),  # the task state (STATE_FIELDS)
+    ("W", 4 * 6),  # the wrench W: 4 rows (W_*) of (force, torque)
+    ("TWIST", 2 * 6),  # the twist J q̇, then the true twist J q̇_true: scratch of the step
+)
+"""The step's ``out`` buffer up to the torques, which follow (2 nv: see :func:`out_size`)."""
+_OUT = offsets(OUT_FIELDS)
+OUT_W, OUT_TWIST, OUT_TAU = _OUT["W"], _OUT["TWIST"], _OUT[SIZE]
 
 
 def out_size(nv: int) -> int:
@@ -270,11 +297,11 @@ def task_begin(kin: Kin, vel: Vel, law: Arr, out: Arr) -> int:
 
     """
     st = out[0:ST_SIZE]
-    W = out[OUT_W : OUT_W + 24].reshape((4, 6))
+    W = out[OUT_W:OUT_TWIST].reshape((4, 6))
     for i in range(4):
         for j in range(6):
             W[i, j] = 0.0
-    dim = task_kinematics(kin, vel, law, st, out[OUT_TWIST : OUT_TWIST + 12])
+    dim = task_kinematics(kin, vel, law, st, out[OUT_TWIST:OUT_TAU])
     for i in range(3):
         st[ST_V_BAR + i] = 0.0
         st[ST_OMEGA_BAR + i] = 0.0
@@ -290,7 +317,7 @@ def task_finish(kin: Kin, vel: Vel, law: Arr, out: Arr, dim: int, k_pg: float) -
     J = kin[0]
     nv = J.shape[1]
     st = out[0:ST_SIZE]
-    W = out[OUT_W : OUT_W + 24].reshape((4, 6))
+    W = out[OUT_W:OUT_TWIST].reshape((4, 6))
     gyro_wrench(law, st, dim, W, k_pg)
     # gyroscopic power with the true velocity (zero unless noise breaks it)
     power = 0.0
