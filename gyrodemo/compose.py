@@ -88,9 +88,10 @@ def task_step(J, x, R, v, v_true, g, law, params, out):
 def advance_step(M, b, g, Jw, x, R, controller, params, work, log, k, t, dt, vmax):
     n = M.shape[0]
     law, out, J, U, V = fused.controller_views(controller, n)
-    parts = fused.work_views(work, fused.nq_of(work, n), n)
-    plant, tau_hold, tau, a, v_new, dq, support, v_before, Minv, q_before, state = parts[:11]
-    L, y, woodbury = parts[11:]
+    w = fused.work_views(work, fused.nq_of(work, n), n)
+    plant, tau_hold, tau, a, v_new, dq = w.plant, w.tau_hold, w.tau, w.a, w.v_new, w.dq
+    support, v_before, Minv, q_before, state = w.support, w.v_before, w.Minv, w.q_before, w.state
+    L, y, woodbury = w.L, w.y, w.woodbury
     nq = q_before.shape[0]
     q, v = state[:nq], state[nq:]
     fused.frame_jacobian(Jw, x, support, J)

@@ -20,6 +20,7 @@ The arena's and the log's layouts are defined once, here, for Python and compile
 
 from __future__ import annotations
 
+import collections
 from pathlib import Path
 
 import numpy as np
@@ -76,14 +77,37 @@ def controller_views(arena: Arr, nv: int) -> tuple[Arr, Arr, Arr, Arr, Arr]:
     return law, out, J, U, V
 
 
-@njit(cache=True, inline="always")
-def work_views(work: Arr, nq: int, nv: int) -> tuple[Arr, ...]:
-    """Views into the work arena, in order; nothing is copied.
+WorkViews = collections.namedtuple(
+    "WorkViews",
+    (
+        "plant",
+        "tau_hold",
+        "tau",
+        "a",
+        "v_new",
+        "dq",
+        "support",
+        "v_before",
+        "Minv",
+        "q_before",
+        "state",
+        "L",
+        "y",
+        "woodbury",
+    ),
+)
+"""The views :func:`work_views` returns, by name (a named tuple Numba compiles)."""
 
-    plant (5, nv) by ``kernels.PLANT_*`` rows, τ_hold, τ applied, a, q̇⁺, Δq, support (1
-    for each joint that moves the end effector, else 0), q̇ before the step, M'⁻¹ (nv, nv),
-    q before the step (nq), the state (q, q̇) (nq + nv), and the scratch of
-    :func:`implicit_inverse` (L (nv, nv), y (nv)) and of ``kernels.woodbury_step``.
+
+@njit(cache=True, inline="always")
+def work_views(work: Arr, nq: int, nv: int) -> WorkViews:
+    """Views into the work arena, by name; nothing is copied.
+
+    ``plant`` (5, nv) by ``kernels.PLANT_*`` rows, ``tau_hold``, ``tau`` (applied), ``a``,
+    ``v_new`` (q̇⁺), ``dq`` (Δq), ``support`` (1 for each joint that moves the end effector,
+    else 0), ``v_before`` (q̇ before the step), ``Minv`` (M'⁻¹, (nv, nv)), ``q_before``
+    (nq), ``state`` ((q, q̇), nq + nv), and the scratch of :func:`implicit_inverse` (``L``
+    (nv, nv), ``y`` (nv)) and of ``kernels.woodbury_step`` (``woodbury``).
     """
     n = nv
     plant = work[0 : 5 * n].reshape((5, n))
@@ -103,7 +127,7 @@ def work_views(work: Arr, nq: int, nv: int) -> tuple[Arr, ...]:
     state = work[o + nq : o + 2 * nq + n]
     o += 2 * nq + n
     woodbury = work[o : o + woodbury_scratch_size(n, WOODBURY_RANK)]
-    return (
+    return WorkViews(
         plant,
         tau_hold,
         tau,

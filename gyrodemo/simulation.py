@@ -99,9 +99,10 @@ class Simulator:
         self._work = np.zeros(fused.work_size(nq, nv))
         """Every buffer of the physics step, in one array (see fused.work_views)."""
         views = fused.work_views(self._work, nq, nv)
-        self._plant, self._w_tau_hold, self._tau_buf, self._a_buf = views[:4]
-        self._dq_buf, support, self._w_v_before = views[5:8]
-        self._w_q_before, state, self._woodbury = views[9], views[10], views[13]
+        self._plant, self._w_tau_hold = views.plant, views.tau_hold
+        self._tau_buf, self._a_buf, self._dq_buf = views.tau, views.a, views.dq
+        support, self._w_v_before = views.support, views.v_before
+        self._w_q_before, state, self._woodbury = views.q_before, views.state, views.woodbury
         self._q_state, self._v_state = state[:nq], state[nq:]
         """(q, q̇) of the batched steps, updated in place (see advance)."""
         data, ctrl = self.controller.data, self.controller
