@@ -282,6 +282,8 @@ class Gate:
         self._uploads: dict[str, UploadButton] = {}
         """Upload buttons by uuid."""
         self._input_at: dict[tuple[int, str], float] = {}
+        self._sent_values: dict[tuple[int, str], Any] = {}
+        """The checked value each client last sent each GUI control (see :meth:`sent_value`)."""
         """When each client last sent an acceptable value for each control (monotonic s)."""
         """Command palette entries (keyboard shortcuts): uuid -> (label, owner)."""
         """Bound of each gizmo by (viser owner scope, name)."""
@@ -406,6 +408,8 @@ class Gate:
         # stamped before viser applies the value: a sync from another thread must not
         # overwrite it in the moment before the app's callback reads it
         self._input_at[(client_id, key)] = time.monotonic()
+        if isinstance(message, _messages.GuiUpdateMessage):
+            self._sent_values[(client_id, key)] = message.updates["value"]
         state = self._state(client_id)
         if not state.held and state.messages.take(self.clock()):
             self.stats.admitted += 1
@@ -445,11 +449,22 @@ class Gate:
             return self._input_at.get((client_id, key), -math.inf)
         return max((t for (_, k), t in list(self._input_at.items()) if k == key), default=-math.inf)
 
+    def sent_value(self, client_id: int, handle: Any, default: Any) -> Any:
+        """The checked value ``client_id`` last sent control ``handle`` (``default``: none).
+
+        A client's latest wish, in the order its messages came: viser runs the callbacks of
+        one client's updates on a thread pool, in any order, and the server may have
+        written the control since (a stale application of an earlier wish), so the
+        handle's value at callback time is not always the last one the client sent.
+        """
+        return self._sent_values.get((client_id, handle_uuid(handle)), default)
+
     def forget(self, client_id: int) -> None:
         """Drop what the gate keeps about a client that left, and its own controls."""
         self._clients.pop(client_id, None)
         for entry in [e for e in list(self._input_at) if e[0] == client_id]:
             self._input_at.pop(entry, None)
+            self._sent_values.pop(entry, None)
         with self._lock:
             for key in [k for k, c in self._controls.items() if c.owner == client_id]:
                 del self._controls[key]

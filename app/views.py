@@ -222,8 +222,9 @@ class Views:
         @view.presentation_box.on_update
         def _(event: viser.GuiEvent) -> None:
             assert view.presentation_box is not None
-            if event.client is not None:
-                self.set_presentation(owner, bool(view.presentation_box.value))
+            if event.client is not None:  # (its last wish, not the box's value now)
+                box = view.presentation_box
+                self.set_presentation(owner, bool(self.gate.sent_value(owner, box, box.value)))
 
         @toggle.on_trigger
         def _(_: Any) -> None:

@@ -197,3 +197,28 @@ def test_a_box_and_a_key_that_cancel_out_leave_the_box_showing_the_mode(app, mon
         assert not app.views.errors
     finally:
         tab.close()
+
+
+def test_a_presentation_press_acts_on_the_value_its_tab_sent_not_the_box_s_value_now(app):
+    # viser runs a tab's callbacks on a thread pool, and the server may have written the box
+    # since (an earlier wish being applied): the press must act on what the tab last sent
+    import viser
+    from viser import _messages
+
+    before = set(app.views.views)
+    tab = WireClient(f"ws://127.0.0.1:{app.port}")
+    try:
+        assert wait_for(lambda: len(set(app.views.views) - before) == 1)
+        (cid,) = set(app.views.views) - before
+        view = app.views.views[cid]
+        assert wait_for(lambda: tab.uuid_of("Presentation mode") is not None)
+        box = view.presentation_box
+        sent = _messages.GuiUpdateMessage(tab.uuid_of("Presentation mode"), {"value": False})
+        assert app.gate.admit(cid, sent) is not None  # the tab's last word: off
+        box.value = True  # a stale application wrote the box meanwhile
+        (callback,) = box._impl.update_cb
+        callback(viser.GuiEvent(view.client, cid, box))  # that press's callback runs now
+        assert view.wanted is False
+        assert wait_for(lambda: view.presentation is False and not view.presentation_pending)
+    finally:
+        tab.close()
