@@ -28,9 +28,7 @@ import viser
 from . import presence
 from .background import Background
 from .candidate_trails import CandidateTrails
-from .devices import device_of, local_tab
 from .explore_panel import Explorer
-from .inbound import Gate
 from .login import Login
 from .panel import Panel, Shared, make_panel
 from .quiz_viewers import QuizViewers
@@ -41,7 +39,9 @@ from .sandbox.views import Sandboxes
 from .scene import Scene
 from .session import Session
 from .snapshot import Snapshot
-from .viser_compat import on_this_machine
+from .wire.devices import device_of, local_tab
+from .wire.inbound import Gate
+from .wire.viser_compat import on_this_machine
 
 
 def lan_addresses() -> list[str]:

@@ -25,10 +25,10 @@ import gyrodemo as gd
 from gyrodemo import demo_file
 
 from .background import Background
-from .inbound import Gate
 from .plot_export import plots_csv, plots_png
 from .publish import publish_zip
 from .session import Session
+from .wire.inbound import Gate
 
 MIN_TAPE_S = 1.0
 """A run younger than this saves the run before it instead (a reset just happened)."""

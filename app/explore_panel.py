@@ -21,8 +21,8 @@ from gyrodemo.sweeps import InvalidSpec
 
 from .background import Background
 from .explore import DEFAULT_X, DEFAULT_Y, MAX_SIDE, METRIC, Exploration, axis, draw_map
-from .inbound import Gate
 from .session import Session
+from .wire.inbound import Gate
 
 FIELDS = ("k_pg", "rho", "k_og", "K_p", "C_d")
 """The settings a map may go across (each a number every task-law scenario has)."""

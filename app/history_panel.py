@@ -22,11 +22,11 @@ from gyrodemo.demo_file import settings_of
 
 from .demo_panel import MIN_TAPE_S, demo_tape
 from .history import KEEP_S
-from .inbound import Gate
 from .publish import MAX_SECONDS
 from .replay_view import ReplayView
 from .session import Session
 from .snapshot import Snapshot
+from .wire.inbound import Gate
 
 
 @dataclasses.dataclass

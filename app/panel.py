@@ -42,7 +42,6 @@ from .candidate_trails import CandidateTrails
 from .demo_panel import add_demo_folder
 from .explore_panel import ExploreControls, Explorer, add_explore_folder
 from .history_panel import HistoryControls, add_history_folder
-from .inbound import Gate
 from .quiz import Quiz
 from .quiz_panel import QuizControls, add_open_question_folder, add_quiz_controls
 from .replay_view import ReplayView
@@ -50,7 +49,8 @@ from .scene import Display
 from .session import Session
 from .snapshot import Snapshot
 from .views import PRESENTER_COLUMN_CSS
-from .viser_compat import handle_uuid
+from .wire.inbound import Gate
+from .wire.viser_compat import handle_uuid
 
 if TYPE_CHECKING:
     from viser._messages import HotkeyKey

@@ -15,7 +15,7 @@ import gyrodemo as gd
 
 from . import probe
 from .snapshot import Snapshot
-from .viser_compat import set_uplot_data
+from .wire.viser_compat import set_uplot_data
 
 MAIN, GHOST = "#d62728", "#5b8def"
 BAND = "#999999"

@@ -1,7 +1,7 @@
 """Publish a run as a folder of static files that plays in any browser, with no Python.
 
 The run is simulated again headless into a viser server that is never bound
-(:func:`app.viser_compat.offline_server`: no listening socket, no banner): a
+(:func:`app.wire.viser_compat.offline_server`: no listening socket, no banner): a
 :class:`~app.session.Session` plays the demo's tape (or runs the scenario from its start), a
 :class:`~app.scene.Scene` draws each published frame (arm, ghost, trails, path, forces), and
 viser's scene serializer records it, 30 frames a second, into a ``.viser`` file. Nothing
@@ -34,7 +34,7 @@ from gyrodemo.simulation import check_fits
 
 from .scene import Display, Scene
 from .session import PUBLISH_S, Session
-from .viser_compat import offline_server
+from .wire.viser_compat import offline_server
 
 PLAYER = "player.html"
 RECORDING = "recording.viser"

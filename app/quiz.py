@@ -54,7 +54,7 @@ class Quiz:
     def vote(self, voter: Hashable, answer: int) -> str | None:
         """Count ``voter``'s vote for answer ``answer``; None if counted, else why not.
 
-        The voter is a device (:mod:`gyrodemo.app.devices`): its tabs vote once together,
+        The voter is a device (:mod:`gyrodemo.app.wire.devices`): its tabs vote once together,
         and a vote survives its tab's reconnect.
 
         A viewer votes once: a second vote (even for the same answer) is refused with the

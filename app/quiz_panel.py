@@ -27,11 +27,11 @@ import viser
 from . import trail_question
 from .background import Background
 from .candidate_trails import CandidateTrails
-from .inbound import Gate
 from .lessons import lesson_for
 from .questions import Question
 from .quiz import Quiz, QuizState
 from .session import Session
+from .wire.inbound import Gate
 
 NO_QUESTION = "(this scenario's lesson has no question)"
 TRAILS_EVERY_S = 3.0

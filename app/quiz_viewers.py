@@ -18,9 +18,9 @@ from typing import Any
 
 import viser
 
-from .devices import device_of, local_tab
-from .inbound import Gate
 from .quiz import Quiz, QuizState, tally_text
+from .wire.devices import device_of, local_tab
+from .wire.inbound import Gate
 
 AWAY = "It is about the **class run**: *Back to class* shows it, and any curves it draws."
 """Told to a viewer in their own sandbox while a question is open."""

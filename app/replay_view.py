@@ -26,7 +26,7 @@ import gyrodemo as gd
 from .background import Background
 from .candidate_trails import dashed
 from .plots import AXIS_FONT_PX, GHOST, MAIN, axes_for, legend_html
-from .viser_compat import set_uplot_data
+from .wire.viser_compat import set_uplot_data
 
 RECORDED_RGB = (40, 40, 40)
 ROOT = "/replay"

@@ -3,7 +3,7 @@
 On loopback (``gyrodemo serve``) there is one person at the machine: every client is a
 presenter. In a classroom (``gyrodemo serve --classroom``) a client is a viewer until it
 enters the presenter passcode. Wrong guesses are throttled per device (its address, see
-:mod:`gyrodemo.app.devices`), not per client: a reconnect is a new client id, so a
+:mod:`gyrodemo.app.wire.devices`), not per client: a reconnect is a new client id, so a
 per-client limit would not limit anything, and one budget for the whole server let a
 guesser lock the lecturer out.
 A page reload is a new connection and asks for the passcode again; nothing is stored in

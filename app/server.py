@@ -23,19 +23,8 @@ import viser
 
 from gyrodemo import demo_file, kernel_prep, lifeline
 
-from . import (
-    admission,
-    catalog,
-    devices,
-    lessons,
-    memory,
-    presence,
-    quiet_logs,
-    viser_compat,
-)
-from .admission import DEFAULT_MAX_CLIENTS, Admission
+from . import catalog, lessons, memory, presence
 from .classroom import Classroom, announce, class_urls, is_loopback, loopback_warning
-from .inbound import Gate
 from .panel import Panel, Readout
 from .plots import Plots
 from .roles import Roles, passcode_problem
@@ -43,6 +32,9 @@ from .sandbox.pool import DEFAULT_MAX_SANDBOXES
 from .scene import Scene
 from .session import NoticeColor, Session
 from .views import Views
+from .wire import admission, devices, quiet_logs, viser_compat
+from .wire.admission import DEFAULT_MAX_CLIENTS, Admission
+from .wire.inbound import Gate
 
 FRAME_S = 1.0 / 30.0
 PLOT_S = 0.2
@@ -239,7 +231,7 @@ def serve(
             once instead of after the compile; the readout says how far it has come.
         status_every_s: Seconds between two printed status lines.
         max_clients: Most connections from other devices at once (each device at most
-            :data:`gyrodemo.app.admission.PER_DEVICE`; this machine is never refused).
+            :data:`gyrodemo.app.wire.admission.PER_DEVICE`; this machine is never refused).
 
     Raises:
         ValueError: Unknown robot or scenario (the message lists the valid ones), or a

@@ -3,7 +3,7 @@
 viser has no media queries, and the plot panel, the readout and the lesson are server-scoped
 (drawn once for everyone). Each client reports its canvas size with every camera message;
 from its aspect the server picks that client's layout and places the plot panel for that
-client alone (:func:`gyrodemo.app.viser_compat.place_panel_for`):
+client alone (:func:`gyrodemo.app.wire.viser_compat.place_panel_for`):
 
 - **side by side** (wide screens): plots above the lesson docked left, controls right;
 - **one column** (a projector's 1280×720, a tablet): the plots docked below the controls on
@@ -36,9 +36,9 @@ from typing import Any
 import viser
 
 from . import lessons, presence
-from .inbound import Gate
 from .plots import AXIS_FONT_PX, Plots, axes_for
-from .viser_compat import MAIN_PANEL, handle_uuid, place_panel_for, remove_once, set_props_for
+from .wire.inbound import Gate
+from .wire.viser_compat import MAIN_PANEL, handle_uuid, place_panel_for, remove_once, set_props_for
 
 AUTO, WIDE, COMPACT = "auto", "side by side", "one column"
 LAYOUTS = (AUTO, WIDE, COMPACT)

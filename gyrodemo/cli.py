@@ -386,7 +386,7 @@ def _cmd_serve(args: argparse.Namespace) -> int:
     host = args.host if args.host is not None else ("0.0.0.0" if args.classroom else "127.0.0.1")
     check_bind(host, args.port)
     from gyrodemo.app.server import serve  # type: ignore[import-not-found]  # app/ is mapped in
-    from gyrodemo.app.viser_compat import ViserMismatch  # type: ignore[import-not-found]
+    from gyrodemo.app.wire.viser_compat import ViserMismatch  # type: ignore[import-not-found]
 
     try:
         serve(

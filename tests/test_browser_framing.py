@@ -48,7 +48,7 @@ def shipped() -> list[str]:
 
 def must_show(app) -> np.ndarray:
     """What the class must see: the arm now and on its way, the goal and the path."""
-    from gyrodemo.app.scene import _reach_points, goal_matters, joints_on_the_way
+    from gyrodemo.app.scene.framing import _reach_points, goal_matters, joints_on_the_way
 
     snap = app.session.latest()
     if not goal_matters(snap.scenario):

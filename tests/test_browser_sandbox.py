@@ -163,7 +163,7 @@ def test_a_forked_student_sees_their_own_run_on_a_laptop_and_a_phone(tmp_path):
             time.sleep(1.0)
             shot = SHOTS / "sandbox-own-run-phone-390x844.png"
             phone.screenshot(path=str(shot), timeout=120_000)
-            # a phone frames the workspace into the top 40 % of its screen (app/scene.py
+            # a phone frames the workspace into the top 40 % of its screen (app/scene/framing.py
             # PHONE_SHOWN): fewer of its pixels are the bow's
             assert red_share(shot, scene_canvas(phone)) > 2e-4
             browser.close()

@@ -11,12 +11,13 @@ import pytest
 from tools.waits import free_port, wait_for
 from tools.wire import WireClient
 
-from gyrodemo.app import catalog, viser_compat
+from gyrodemo.app import catalog
 from gyrodemo.app import roles as roles_module
 from gyrodemo.app.classroom import announce, class_urls, is_loopback, qr_image
 from gyrodemo.app.login import DOT, LOCAL_TEXT
 from gyrodemo.app.roles import Roles
 from gyrodemo.app.server import App, serve
+from gyrodemo.app.wire import viser_compat
 
 PASSCODE = "24681357"
 """Where the tests' other devices connect from (127.0.0.1 is the server's own machine)."""
@@ -396,7 +397,7 @@ def test_the_join_panel_shows_the_url_and_a_qr_code(app):
 
 
 def test_one_device_holds_at_most_four_connections_and_this_machine_any(app):
-    from gyrodemo.app.admission import PER_DEVICE
+    from gyrodemo.app.wire.admission import PER_DEVICE
 
     device = new_device()
     refused_before = app.admission.refused
@@ -454,7 +455,7 @@ def test_a_devices_socket_flood_is_refused_before_its_handshakes(app):
 
 def test_a_device_that_reconnects_in_a_loop_is_refused_and_no_other(app):
     # each join sends the whole scene again: a reconnect loop is the device's bytes out
-    from gyrodemo.app.admission import JOINS_BURST
+    from gyrodemo.app.wire.admission import JOINS_BURST
 
     device = new_device()
     refused_before = app.admission.refused

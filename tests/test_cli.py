@@ -75,7 +75,7 @@ def test_bench_cold_start_times_fresh_launches_to_a_moving_arm() -> None:
 
 def test_serve_max_clients_defaults_to_the_admissions_default_and_is_checked():
     from gyrodemo import cli
-    from gyrodemo.app.admission import DEFAULT_MAX_CLIENTS
+    from gyrodemo.app.wire.admission import DEFAULT_MAX_CLIENTS
 
     assert cli.build_parser().parse_args(["serve"]).max_clients == DEFAULT_MAX_CLIENTS
     assert cli.max_clients("30") == 30

@@ -30,9 +30,10 @@ import websockets
 from tools.waits import free_port, wait_for
 from tools.wire import CAMERA, WireClient, encode, non_finite_in
 
-from gyrodemo.app import catalog, inbound, viser_compat
-from gyrodemo.app.inbound import MAX_OVER_BYTE_BUDGET
+from gyrodemo.app import catalog
 from gyrodemo.app.server import App, serve
+from gyrodemo.app.wire import inbound, viser_compat
+from gyrodemo.app.wire.inbound import MAX_OVER_BYTE_BUDGET
 
 TITLES = {name: title for title, name in catalog.menu()}
 
@@ -516,7 +517,7 @@ def test_memory_after_the_attacks_is_flat(app, victim, baseline):
 
 
 def test_handshake_noise_becomes_one_counted_line_every_ten_seconds():
-    from gyrodemo.app.quiet_logs import EVERY_S, HandshakeNoise
+    from gyrodemo.app.wire.quiet_logs import EVERY_S, HandshakeNoise
 
     now, lines = [0.0], []
     noise = HandshakeNoise(lines.append, clock=lambda: now[0])

@@ -19,8 +19,8 @@ from tools.waits import free_port, wait_for
 from tools.wire import WireClient, encode
 from viser.infra import _messages as infra_messages
 
-from gyrodemo.app import inbound, viser_compat
 from gyrodemo.app.server import App, serve
+from gyrodemo.app.wire import inbound, viser_compat
 
 ATTACKER = "127.0.3.7"
 """A student's laptop (another loopback address is another device)."""

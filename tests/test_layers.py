@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import ast
 import pkgutil
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -56,3 +58,63 @@ def test_a_diverging_run_raises_a_gyrodemo_error_with_the_run_so_far():
     from gyrodemo.simulation import SimulationDiverged  # the old address still works
 
     assert SimulationDiverged is gd.SimulationDiverged
+
+
+APP = Path(__file__).resolve().parents[1] / "app"
+
+
+def _app_parts_imported(source: Path, package: str) -> set[str]:
+    """The parts of the app a module imports: a subpackage's name, or "flat" for a module at
+    app/'s top level. ``package``: the module's package, dotted under the app."""
+    tree = ast.parse(source.read_text(encoding="utf-8"))
+    names: list[str] = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.level > 0:
+            base = package.split(".")[: len(package.split(".")) - (node.level - 1)]
+            if node.module:
+                names.append(".".join([*base, node.module]))
+            else:
+                names += [".".join([*base, alias.name]) for alias in node.names]
+        elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith("gyrodemo.app"):
+            names.append("app" + node.module[len("gyrodemo.app") :])
+        elif isinstance(node, ast.Import):
+            names += ["app" + a.name[12:] for a in node.names if a.name.startswith("gyrodemo.app")]
+    parts = set()
+    for name in names:
+        first = name.split(".")[1] if "." in name else ""
+        if not first:
+            continue
+        parts.add(first if (APP / first / "__init__.py").exists() else "flat")
+    return parts
+
+
+def _declared(init: Path) -> set[str]:
+    doc = ast.get_docstring(ast.parse(init.read_text(encoding="utf-8"))) or ""
+    line = next((ln for ln in doc.splitlines() if ln.startswith("App imports:")), None)
+    assert line is not None, f"{init}: its docstring says no 'App imports:' line"
+    listed = {p.strip() for p in line.split(":", 1)[1].split(",")}
+    return set() if listed == {"none"} else listed
+
+
+@pytest.mark.parametrize("package", sorted(p.parent.name for p in APP.glob("*/__init__.py")))
+def test_each_app_package_imports_only_the_parts_its_docstring_declares(package):
+    allowed = _declared(APP / package / "__init__.py") | {package}
+    for module in sorted((APP / package).glob("*.py")):
+        imported = _app_parts_imported(module, f"app.{package}")
+        assert imported <= allowed, f"{module.name} imports {sorted(imported - allowed)}"
+
+
+def test_the_import_check_sees_relative_and_absolute_imports(tmp_path):
+    module = tmp_path / "m.py"
+    module.write_text(
+        "from .inbound import Gate\nfrom ..session import Session\n"
+        "from gyrodemo.app.wire import devices\nfrom .. import probe\n"
+    )
+    assert _app_parts_imported(module, "app.wire") == {"wire", "flat"}
+
+
+def test_the_camera_framing_is_pure_numpy_and_never_imports_viser():
+    tree = ast.parse((APP / "scene" / "framing.py").read_text(encoding="utf-8"))
+    imported = {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
+    imported |= {n.module or "" for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
+    assert not {m for m in imported if m.split(".")[0] == "viser"}

@@ -98,7 +98,7 @@ def test_the_app_has_no_import_cycle():
     import gyrodemo.app
 
     graph = import_graph(Path(gyrodemo.app.__file__).parent, "gyrodemo.app")
-    assert {"gyrodemo.app.inbound", "gyrodemo.app.viser_compat"} <= set(graph)
+    assert {"gyrodemo.app.wire.inbound", "gyrodemo.app.wire.viser_compat"} <= set(graph)
     assert find_cycle(graph) is None
 
 

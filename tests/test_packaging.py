@@ -13,7 +13,8 @@ import viser
 from tools.waits import free_port, wait_for
 
 import gyrodemo as gd
-from gyrodemo.app import lessons, viser_compat
+from gyrodemo.app import lessons
+from gyrodemo.app.wire import viser_compat
 from gyrodemo.resources import robots_dir, scenarios_dir
 
 REPO = Path(__file__).resolve().parents[1]
@@ -131,7 +132,7 @@ def test_a_connection_that_came_before_the_gate_is_closed_not_served_ungated():
 
     from tools.wire import CAMERA, WireClient
 
-    from gyrodemo.app.inbound import Gate
+    from gyrodemo.app.wire.inbound import Gate
 
     nan_camera = {**CAMERA, "position": [math.nan, 0.0, 0.0]}  # a gate refuses it
     server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)

@@ -13,8 +13,8 @@ import viser
 from tools.waits import free_port
 
 import gyrodemo as gd
-from gyrodemo.app import viser_compat
 from gyrodemo.app.publish import RECORDING, publish, publish_zip
+from gyrodemo.app.wire import viser_compat
 
 LISTEN = "0A"
 """The state column of a listening TCP socket in /proc/net/tcp."""

@@ -13,19 +13,16 @@ from tools.wire import WireClient
 import gyrodemo as gd
 from gyrodemo.app.catalog import ghost_of
 from gyrodemo.app.meshes import inflated, visual_parts
-from gyrodemo.app.scene import (
+from gyrodemo.app.scene.draw import GHOST_INFLATE_M, Display, Scene, ghost_duplicates_arm
+from gyrodemo.app.scene.framing import (
     FRAME_FILL,
     FRAME_MID_Y,
-    GHOST_INFLATE_M,
     PHONE_ASPECT,
     PHONE_SHOWN,
     VFOV_RAD,
-    Display,
-    Scene,
     arm_surface,
     camera_view,
     fit_view,
-    ghost_duplicates_arm,
     hidden_share,
     view_direction,
     wrist_radius,

@@ -87,7 +87,7 @@ def test_thinned_plots_keep_the_newest_sample_and_the_window() -> None:
 
 def test_a_writing_trail_is_the_ink_and_its_pen_up_moves_are_faint():
     import gyrodemo as gd
-    from gyrodemo.app.scene import PEN_UP_RGB, _deviation_colors
+    from gyrodemo.app.scene.draw import PEN_UP_RGB, _deviation_colors
     from gyrodemo.app.session import Session
 
     session = Session(gd.scenario("write"))

@@ -86,7 +86,7 @@ def _large_lessons(client: WireClient) -> dict[str, dict]:
 def test_presentation_mode_sends_its_large_lesson_once_and_a_new_one_after_a_switch():
     # the large lesson is ~70 kB: toggling hides and shows the client's copy; a scenario
     # switch while it is hidden drops it, so the next time shows the new scenario's lesson
-    from gyrodemo.app.viser_compat import handle_uuid
+    from gyrodemo.app.wire.viser_compat import handle_uuid
 
     app = serve(port=free_port(), block=False, print_status=False)
     a = WireClient(f"ws://127.0.0.1:{app.port}")

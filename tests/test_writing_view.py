@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 import gyrodemo as gd
-from gyrodemo.app import scene
 from gyrodemo.app.meshes import tool
 from gyrodemo.app.occlusion import arm_triangles, hidden
+from gyrodemo.app.scene import draw, framing
 from gyrodemo.app.session import Session
 
 CANVASES = {"1280x720": (940, 720), "1280x720 wide": (896, 720), "1024x768": (684, 768)}
@@ -48,11 +48,11 @@ def test_the_wam_writes_with_a_pen_the_scene_draws_beyond_the_hand():
 def test_from_the_class_camera_the_arms_hide_almost_none_of_the_ink(name):
     session = Session(gd.scenario(name))
     snap = session.run_headless(0.0)
-    poses = scene._poses_on_the_way(snap)
-    view = scene.view_direction(snap, poses)
+    poses = framing._poses_on_the_way(snap)
+    view = framing.view_direction(snap, poses)
     way = np.vstack([position for _, position in poses])
     eyes = {
-        k: scene.camera_view(snap, scene.VFOV_RAD, w / h, view=view, way=way)[1]
+        k: framing.camera_view(snap, framing.VFOV_RAD, w / h, view=view, way=way)[1]
         for k, (w, h) in CANVASES.items()
     }
     seen = []
@@ -62,7 +62,7 @@ def test_from_the_class_camera_the_arms_hide_almost_none_of_the_ink(name):
         occluders = np.concatenate(
             [
                 arm_triangles(snap.robot, snap.main),
-                arm_triangles(snap.robot, snap.ghost, scene.GHOST_INFLATE_M),
+                arm_triangles(snap.robot, snap.ghost, draw.GHOST_INFLATE_M),
             ]
         )
         for canvas, eye in eyes.items():
@@ -83,10 +83,10 @@ def test_the_goal_marker_is_never_the_inks_colour_nor_the_paths():
         x = np.asarray(rgb, dtype=float) / 255.0
         return x if cvd is None else np.clip(colorspacious.cspace_convert(x, cvd, "sRGB1"), 0, 1)
 
-    ink = scene._deviation_colors(np.linspace(0.0, scene.TRAIL_DEV_RED_M, 5))
-    for other in [*ink, scene.PATH_RGB]:
+    ink = draw._deviation_colors(np.linspace(0.0, draw.TRAIL_DEV_RED_M, 5))
+    for other in [*ink, draw.PATH_RGB]:
         for cvd in vision:
             difference = colorspacious.deltaE(
-                seen(scene.GOAL_RGB, cvd), seen(other, cvd), input_space="sRGB1"
+                seen(draw.GOAL_RGB, cvd), seen(other, cvd), input_space="sRGB1"
             )
             assert difference >= 20, (tuple(other), cvd and cvd["cvd_type"], difference)

@@ -47,18 +47,19 @@ import viser
 import gyrodemo as gd
 from gyrodemo.rotations import wxyz_from_matrix
 
-from ..devices import Device, device_of, local_tab
-from ..inbound import Gate, Refusal, number_check, press
 from ..kinematics import LinkPoser
 from ..obstacle_view import OBSTACLE_RGB, sphere_of
 from ..panel import scaled, shown_value, slider_range
 from ..plots import Charts
 from ..pose_deltas import SentPoses
-from ..scene import GHOST_RGB, Scene, _deviation_colors, goal_gizmo, goal_kind, goal_matters
+from ..scene import GHOST_RGB, Scene, goal_gizmo, goal_kind, goal_matters
+from ..scene.draw import _deviation_colors
 from ..session import Session
 from ..snapshot import Snapshot
 from ..trails import ChunkedTrail, segments
-from ..viser_compat import remove_once, set_props_for
+from ..wire.devices import Device, device_of, local_tab
+from ..wire.inbound import Gate, Refusal, number_check, press
+from ..wire.viser_compat import remove_once, set_props_for
 from .pool import DEFAULT_MAX_SANDBOXES, PoolFull, SandboxPool
 from .protocol import Notice
 

@@ -255,7 +255,7 @@ class Gate:
         on_refused: Tells the sender (only) why a value was not applied.
         clock: Monotonic seconds (tests pass a fake).
         log: Where the rate-limited log line goes.
-        device_of: The device a client connects from (see :mod:`gyrodemo.app.devices`):
+        device_of: The device a client connects from (see :mod:`gyrodemo.app.wire.devices`):
             its tabs then share one budget of messages and of bytes, which outlives them
             (a reconnect does not refill it). None: each client its own.
 

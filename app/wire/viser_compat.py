@@ -26,7 +26,7 @@ from websockets.asyncio import server as websockets_server
 
 
 class Gate(Protocol):
-    """What the gated receive loop needs of the app's :class:`gyrodemo.app.inbound.Gate`.
+    """What the gated receive loop needs of the app's :class:`gyrodemo.app.wire.inbound.Gate`.
 
     (A protocol, so this module, which the gate imports, never imports the gate.)
     """

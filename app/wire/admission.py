@@ -2,7 +2,7 @@
 
 viser accepts every websocket. :func:`install` puts a check first among the websocket
 server's connect callbacks, before viser builds a client for it: a connection over
-:data:`PER_DEVICE` from one device (see :mod:`gyrodemo.app.devices`), or over the server's
+:data:`PER_DEVICE` from one device (see :mod:`gyrodemo.app.wire.devices`), or over the server's
 total, is closed at once with a close reason that says why (the browser shows viser's
 "disconnected"), and counted, with at most one log line a second. A device that opens
 connections faster than :data:`JOINS_PER_S` (after a burst) is refused the same way: each
