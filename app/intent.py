@@ -61,7 +61,8 @@ class Intent:
     """
 
     def __init__(self, clock: Callable[[], float] = time.monotonic) -> None:
-        self._clock = clock
+        self.clock = clock
+        """Monotonic seconds of the switch pace (tests move it on)."""
         self._switched_at = -math.inf
         self._lock = threading.Lock()
         self._goal: tuple[np.ndarray, np.ndarray | None] | None = None
@@ -198,7 +199,7 @@ class Intent:
         pending (a later request replaces it).
         """
         with self._lock:
-            switch, now = self._switch, self._clock()
+            switch, now = self._switch, self.clock()
             if switch is not None and now - self._switched_at < SWITCH_EVERY_S:
                 switch = None  # held: the next take after the interval brings it
             elif switch is not None:

@@ -120,7 +120,12 @@ class App:
         return line
 
     def stop(self) -> None:
-        """Stop drawing, the session and the server; the port is free afterwards."""
+        """Stop drawing, the session and the server; the port is free afterwards.
+
+        Stopping an app that has stopped does nothing.
+        """
+        if self._stop.is_set():
+            return
         self._stop.set()
         if self._render is not None:
             self._render.join(5.0)
@@ -267,6 +272,7 @@ def serve(
 
     gate = Gate(on_refused=tell_sender, device_of=lambda cid: devices.device_of(server, cid))
     viser_compat.install_gate(server, gate)
+    viser_compat.count_handled(server, gate.handled)
     caps = Admission(max_clients=max_clients)
     admission.install(server, caps)
     viser_compat.refuse_share_requests(server, lambda client_id: None)  # and the gate drops them

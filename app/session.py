@@ -188,6 +188,9 @@ class Session:
         self._simulated_s = 0.0
         """Simulated seconds stepped in total (for the real-time factor)."""
         self.resets = 0
+        self.ticks = 0
+        """Ticks the session thread has finished: what was asked before one began is applied
+        once the count has gone up twice (tests wait for that, not for a time)."""
         """Runs restarted from the start (Reset, the loop, a first viewer)."""
         self.loops = 0
         """Of those, the loop's own restarts (the motion over, a tape at its end)."""
@@ -363,6 +366,7 @@ class Session:
                 if now - last_pub >= PUBLISH_S or pending.steps:
                     last_pub = now
                     self._guard(self._publish, pending)
+                self.ticks += 1
             next_tick += TICK_S
             delay = next_tick - time.perf_counter()
             if delay > 0:

@@ -6,11 +6,10 @@ import importlib
 import math
 import socket
 import threading
-import time
 
 import numpy as np
 import pytest
-from tools.waits import free_port, wait_for
+from tools.waits import dealt_with, free_port, session_caught_up, wait_for
 from tools.wire import WireClient
 
 import gyrodemo as gd
@@ -22,10 +21,8 @@ from gyrodemo.app.session import Session
 
 
 @pytest.fixture(scope="module")
-def app():
-    app = serve(port=free_port(), block=False, print_status=False)
-    yield app
-    app.stop()
+def app(live_app_module):
+    return live_app_module()
 
 
 @pytest.fixture(scope="module")
@@ -52,9 +49,9 @@ def test_defaults_show_the_effect(app: App):
 
 
 def test_share_url_request_is_refused(app: App, client: WireClient):
-    client.send("ShareUrlRequest")
-    assert wait_for(lambda: app.gate.stats.share_requests >= 1)
-    time.sleep(0.3)
+    with dealt_with(app, client):
+        client.send("ShareUrlRequest")
+    assert app.gate.stats.share_requests >= 1
     assert app.server._share_tunnel is None
 
 
@@ -84,10 +81,11 @@ def test_per_joint_damping_is_scaled_not_flattened(app: App, client: WireClient)
 
 def test_bad_values_are_refused_and_nothing_dies(app: App, client: WireClient):
     K_p = app.session.scenario.K_p
-    client.set_gui(panel(app).sliders["K_p"]._impl.uuid, 1e9)  # beyond PARAM_RANGES
-    client.set_gui(panel(app).dropdowns["orientation"]._impl.uuid, "planar")  # not for a WAM
-    client.set_gui(panel(app).dropdowns["ape"]._impl.uuid, "bogus")
-    time.sleep(0.5)
+    with dealt_with(app, client, 3):
+        client.set_gui(panel(app).sliders["K_p"]._impl.uuid, 1e9)  # beyond PARAM_RANGES
+        client.set_gui(panel(app).dropdowns["orientation"]._impl.uuid, "planar")  # not a WAM's
+        client.set_gui(panel(app).dropdowns["ape"]._impl.uuid, "bogus")
+    session_caught_up(app.session)
     assert app.session.scenario.K_p == K_p
     assert app.session.scenario.orientation == "axis"
     assert wait_for(lambda: panel(app).sliders["K_p"].value == K_p)  # the slider snapped back
@@ -101,7 +99,9 @@ def test_bad_values_are_refused_and_nothing_dies(app: App, client: WireClient):
 def test_an_unreachable_goal_is_flagged_and_survived(app: App, client: WireClient):
     client.move_gizmo("/goal", (3.0, 3.0, 3.0))
     assert wait_for(lambda: not app.session.latest().reachable)
-    time.sleep(0.5)
+    session_caught_up(app.session)
+    t = app.session.latest().t
+    assert wait_for(lambda: app.session.latest().t > t + 0.3)  # it goes on running
     assert app.session.alive and app.session.latest().status == "running"
     client.move_gizmo("/goal", (-0.5, -0.5, 0.2))
     assert wait_for(lambda: app.session.latest().reachable)
@@ -164,9 +164,10 @@ def test_choosing_a_title_switches_the_run_and_a_name_or_a_twin_is_refused(
     titles = {name: title for title, name in catalog.menu()}
     assert wait_for(lambda: _dropdown_options(client, "Scenario") == tuple(titles.values()))
     uuid = client.uuid_of("Scenario")
-    for refused in ("line-3dof", "wam7-gyro-axis-kg0", f"{titles['line-3dof']} "):
-        client.set_gui(uuid, refused)
-    time.sleep(0.5)
+    with dealt_with(app, client, 3):
+        for refused in ("line-3dof", "wam7-gyro-axis-kg0", f"{titles['line-3dof']} "):
+            client.set_gui(uuid, refused)
+    session_caught_up(app.session)
     assert app.session.scenario.name == "wam7-gyro-axis"
     client.set_gui(uuid, titles["line-3dof"])
     assert wait_for(lambda: app.session.scenario.name == "line-3dof", 20)
@@ -182,23 +183,21 @@ def test_choosing_a_title_switches_the_run_and_a_name_or_a_twin_is_refused(
     assert not app.draw_errors and not app.session.errors
 
 
-def test_a_twin_served_from_the_command_line_shows_at_the_end_of_the_menu():
-    app = serve(scenario="wam7-gyro-axis-kg0", port=free_port(), block=False, print_status=False)
+def test_a_twin_served_from_the_command_line_shows_at_the_end_of_the_menu(live_app):
+    app = live_app(scenario="wam7-gyro-axis-kg0")
+    c = WireClient(f"ws://127.0.0.1:{app.port}")
     try:
-        c = WireClient(f"ws://127.0.0.1:{app.port}")
-        try:
-            twin = "Fig 4.6 · WAM 7 · cup upright on a line · k^g = 0"
-            assert wait_for(lambda: _dropdown_options(c, "Scenario")[-1:] == (twin,), 20)
-            assert wait_for(lambda: len(app.classroom.panels) == 1)
-            assert app.session.scenario.name == "wam7-gyro-axis-kg0"
-            assert panel(app).dropdowns["scenario"].value == twin
+        twin = "Fig 4.6 · WAM 7 · cup upright on a line · k^g = 0"
+        assert wait_for(lambda: _dropdown_options(c, "Scenario")[-1:] == (twin,), 20)
+        assert wait_for(lambda: len(app.classroom.panels) == 1)
+        assert app.session.scenario.name == "wam7-gyro-axis-kg0"
+        assert panel(app).dropdowns["scenario"].value == twin
+        with dealt_with(app, c):
             c.set_gui(c.uuid_of("Scenario"), twin)  # on offer: taken, and it stays
-            time.sleep(0.5)
-            assert app.session.scenario.name == "wam7-gyro-axis-kg0"
-        finally:
-            c.close()
+        session_caught_up(app.session)
+        assert app.session.scenario.name == "wam7-gyro-axis-kg0"
     finally:
-        app.stop()
+        c.close()
 
 
 def _html_shown(c: WireClient, needle: str) -> bool:
@@ -236,69 +235,63 @@ def test_a_change_from_the_preset_is_shown_to_everyone_until_reload_preset(
         viewer.close()
 
 
-def test_a_diverging_run_pauses_notifies_and_resets():
-    app = serve(port=free_port(), block=False, print_status=False)
-    try:
-        notes: list[str] = []
-        app.session.notify = lambda title, body, color: notes.append(title)
-        real_advance = app.session.sim.advance
+def test_a_diverging_run_pauses_notifies_and_resets(live_app):
+    app = live_app()
+    notes: list[str] = []
+    app.session.notify = lambda title, body, color: notes.append(title)
+    real_advance = app.session.sim.advance
 
-        def blow_up(n: int, log: object = None) -> int:
-            raise gd.SimulationDiverged("joint speed 999 rad/s > 100 rad/s", time_s=0.0)
+    def blow_up(n: int, log: object = None) -> int:
+        raise gd.SimulationDiverged("joint speed 999 rad/s > 100 rad/s", time_s=0.0)
 
-        app.session.sim.advance = blow_up  # type: ignore[method-assign]
-        assert wait_for(lambda: app.session.latest().status == "diverged")
-        assert notes == ["Simulation diverged"]
-        t = app.session.latest().t
-        time.sleep(0.3)
-        assert app.session.alive and app.session.latest().paused
-        assert app.session.latest().t == t  # paused, last good state kept
-        app.session.sim.advance = real_advance  # type: ignore[method-assign]
-        app.session.intent.request_reset()
-        assert wait_for(
-            lambda: app.session.latest().status == "running" and app.session.latest().t > 0.1
-        )
-    finally:
-        app.stop()
+    app.session.sim.advance = blow_up  # type: ignore[method-assign]
+    assert wait_for(lambda: app.session.latest().status == "diverged")
+    assert notes == ["Simulation diverged"]
+    t = app.session.latest().t
+    session_caught_up(app.session)
+    assert app.session.alive and app.session.latest().paused
+    assert app.session.latest().t == t  # paused, last good state kept
+    app.session.sim.advance = real_advance  # type: ignore[method-assign]
+    app.session.intent.request_reset()
+    assert wait_for(
+        lambda: app.session.latest().status == "running" and app.session.latest().t > 0.1
+    )
 
 
 @pytest.mark.parametrize("change", ["switch", "gain", "goal"])
-def test_any_change_after_a_divergence_resumes_a_sane_run(change):
-    app = serve(port=free_port(), block=False, print_status=False)
-    try:
-        app.session.notify = lambda title, body, color: None
-        real_advance = app.session.sim.advance
+def test_any_change_after_a_divergence_resumes_a_sane_run(change, live_app):
+    app = live_app()
+    app.session.notify = lambda title, body, color: None
+    real_advance = app.session.sim.advance
 
-        def blow_up(n: int, log: object = None) -> int:
-            raise gd.SimulationDiverged("joint speed 999 rad/s > 100 rad/s", time_s=0.0)
+    def blow_up(n: int, log: object = None) -> int:
+        raise gd.SimulationDiverged("joint speed 999 rad/s > 100 rad/s", time_s=0.0)
 
-        app.session.sim.advance = blow_up  # type: ignore[method-assign]
-        assert wait_for(lambda: app.session.latest().status == "diverged")
-        app.session.sim.advance = real_advance  # type: ignore[method-assign]
-        if change == "switch":
-            app.session.intent.request_switch("scenario", "line-2dof")
-        elif change == "gain":
-            app.session.propose(k_pg=20.0)
-        else:
-            app.session.intent.set_goal(np.array([-0.45, -0.4, 0.3]))
-        assert wait_for(
-            lambda: (
-                app.session.latest().status == "running"
-                and not app.session.latest().paused
-                and app.session.latest().t > 0.3
-            )
+    app.session.sim.advance = blow_up  # type: ignore[method-assign]
+    assert wait_for(lambda: app.session.latest().status == "diverged")
+    app.session.sim.advance = real_advance  # type: ignore[method-assign]
+    if change == "switch":
+        app.session.intent.request_switch("scenario", "line-2dof")
+    elif change == "gain":
+        app.session.propose(k_pg=20.0)
+    else:
+        app.session.intent.set_goal(np.array([-0.45, -0.4, 0.3]))
+    assert wait_for(
+        lambda: (
+            app.session.latest().status == "running"
+            and not app.session.latest().paused
+            and app.session.latest().t > 0.3
         )
-        assert "running" in app.status_line() and "diverged" not in app.status_line()
-        assert np.isfinite(app.session.latest().main.ee).all()
-    finally:
-        app.stop()
+    )
+    assert "running" in app.status_line() and "diverged" not in app.status_line()
+    assert np.isfinite(app.session.latest().main.ee).all()
 
 
-def test_stop_releases_the_port():
+def test_stop_releases_the_port(live_app):
     port = free_port()
     app = serve(port=port, block=False, print_status=False)
     c = WireClient(f"ws://127.0.0.1:{port}")
-    time.sleep(0.5)
+    assert wait_for(lambda: len(app.classroom.panels) == 1)  # connected and served
     c.close()
     app.stop()
     assert not app.session.alive
@@ -308,11 +301,8 @@ def test_stop_releases_the_port():
         s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         s.bind(("127.0.0.1", port))
         s.listen()
-    again = serve(port=port, block=False, print_status=False)
-    try:
-        assert again.port == port
-    finally:
-        again.stop()
+    again = live_app(port=port)
+    assert again.port == port
 
 
 def test_unknown_names_fail_before_binding():
@@ -322,23 +312,21 @@ def test_unknown_names_fail_before_binding():
         serve(scenario="nope", block=False, print_status=False)
 
 
-def test_the_first_viewer_sees_the_run_from_the_start():
-    app = serve(port=free_port(), block=False, print_status=False)
-    try:
-        assert wait_for(lambda: app.session.latest().t > 1.0)
-        c = WireClient(f"ws://127.0.0.1:{app.port}")
-        assert wait_for(lambda: app.session.resets == 1)
-        assert app.session.last_run_s > 1.0  # it had run a while: the viewer sees it anew
-        second = WireClient(f"ws://127.0.0.1:{app.port}")  # not the first: no restart
-        assert wait_for(lambda: len(app.server.get_clients()) == 2)
-        time.sleep(0.3)
-        assert app.session.resets == 1
-        second.close()
-        c.close()
-    finally:
-        app.stop()
+def test_the_first_viewer_sees_the_run_from_the_start(live_app):
+    app = live_app()
+    assert wait_for(lambda: app.session.latest().t > 1.0)
+    c = WireClient(f"ws://127.0.0.1:{app.port}")
+    assert wait_for(lambda: app.session.resets == 1)
+    assert app.session.last_run_s > 1.0  # it had run a while: the viewer sees it anew
+    second = WireClient(f"ws://127.0.0.1:{app.port}")  # not the first: no restart
+    assert wait_for(lambda: len(app.classroom.panels) == 2)  # its arrival was handled
+    session_caught_up(app.session)
+    assert app.session.resets == 1
+    second.close()
+    c.close()
 
 
+@pytest.mark.slow
 def test_the_loop_replays_after_the_motion_and_keeps_the_dragged_goal():
     sc = gd.with_changes(gd.scenario("wam7-gyro-axis"), duration_s=1.0)
     session = Session(sc)
@@ -359,8 +347,9 @@ def test_the_loop_replays_after_the_motion_and_keeps_the_dragged_goal():
         assert np.allclose(session.latest().path[-1], goal)
         session.intent.set_loop(False)
         n = session.resets
-        time.sleep(3.5)
-        assert session.resets == n and session.latest().t > 2.5
+        # past the end of the motion and a settled second, where a loop would replay
+        assert wait_for(lambda: session.latest().t > 2.5, 20)
+        assert session.resets == n
         assert not session.errors
     finally:
         session.stop()
@@ -394,35 +383,32 @@ def test_the_camera_frames_the_workspace_closely():
             assert -fwd[2] > 0.5  # from above at an angle
 
 
-def test_turning_the_planar_gizmo_sets_the_goal_theta():
-    app = serve(scenario="se2-3dof", port=free_port(), block=False, print_status=False)
-    try:
-        c = WireClient(f"ws://127.0.0.1:{app.port}")
-        assert wait_for(lambda: len(app.server.get_clients()) == 1)
-        assert wait_for(lambda: app.session.resets == 1)  # the first viewer's replay is done
-        assert wait_for(lambda: c.gizmo_owner() is not None)  # its own gizmo arrived
-        theta = 0.6
-        wxyz = (np.cos(theta / 2), 0.0, 0.0, np.sin(theta / 2))
-        c.move_gizmo("/goal", (0.1, 0.35, 0.0), wxyz)
-        ctrl = app.session.sim.controller
-        ghost = app.session.ghost.controller
-        # one tick places the goal on the arm, then on the ghost: wait for both
-        assert wait_for(
-            lambda: max(abs(k.goal_theta - theta) for k in (ctrl, ghost)) < 1e-9, timeout=20
-        )
-        assert np.allclose(ctrl.goal_position, [0.1, 0.35])
-        assert np.allclose(ghost.goal_position, [0.1, 0.35])
+def test_turning_the_planar_gizmo_sets_the_goal_theta(live_app):
+    app = live_app(scenario="se2-3dof")
+    c = WireClient(f"ws://127.0.0.1:{app.port}")
+    assert wait_for(lambda: len(app.server.get_clients()) == 1)
+    assert wait_for(lambda: app.session.resets == 1)  # the first viewer's replay is done
+    assert wait_for(lambda: c.gizmo_owner() is not None)  # its own gizmo arrived
+    theta = 0.6
+    wxyz = (np.cos(theta / 2), 0.0, 0.0, np.sin(theta / 2))
+    c.move_gizmo("/goal", (0.1, 0.35, 0.0), wxyz)
+    ctrl = app.session.sim.controller
+    ghost = app.session.ghost.controller
+    # one tick places the goal on the arm, then on the ghost: wait for both
+    assert wait_for(
+        lambda: max(abs(k.goal_theta - theta) for k in (ctrl, ghost)) < 1e-9, timeout=20
+    )
+    assert np.allclose(ctrl.goal_position, [0.1, 0.35])
+    assert np.allclose(ghost.goal_position, [0.1, 0.35])
 
-        # the arm turns its end effector toward the new θ
-        def ee_theta() -> float:
-            R = app.session.latest().main.R
-            return float(np.arctan2(R[1, 0], R[0, 0]))
+    # the arm turns its end effector toward the new θ
+    def ee_theta() -> float:
+        R = app.session.latest().main.R
+        return float(np.arctan2(R[1, 0], R[0, 0]))
 
-        assert abs(ee_theta() - theta) > 0.3
-        assert wait_for(lambda: abs(ee_theta() - theta) < 0.05, timeout=25)
-        c.close()
-    finally:
-        app.stop()
+    assert abs(ee_theta() - theta) > 0.3
+    assert wait_for(lambda: abs(ee_theta() - theta) < 0.05, timeout=25)
+    c.close()
 
 
 def _far_goals(reach) -> list[np.ndarray]:
@@ -513,18 +499,20 @@ def test_slow_motion_reads_as_playback_speed_not_as_falling_behind():
     session.intent.set_slowmo(0.1)
     session.start()
     try:
-        assert wait_for(lambda: session.latest().playback == session.latest().playback, 5.0)
-        time.sleep(1.2)  # a whole measurement window at 0.1x
+        # the first window that measured the speed (the readout says "speed x0.10")
+        assert wait_for(lambda: 0.05 < session.latest().playback < 0.15, 10.0)
         snap = session.latest()
-        assert 0.05 < snap.playback < 0.15  # the readout says "speed x0.10"
         assert snap.rtf > 0.5  # keeping up: slow motion is not lag (it read "x1.00" before)
     finally:
         session.stop()
 
 
-def test_exact_values_are_typed_as_text_and_refused_by_their_label(app: App, client: WireClient):
+def test_exact_values_are_typed_as_text_and_refused_by_their_label(app: App):
     from gyrodemo.app.panel import EXACT_LABEL
 
+    # a device of its own: its budget of notices is its own, whatever other tests spent
+    client = WireClient(f"ws://127.0.0.1:{app.port}", source="127.0.7.3")
+    assert wait_for(lambda: client.uuid_of(EXACT_LABEL) is not None)
     box = client.uuid_of(EXACT_LABEL)
     assert box is not None
     slider = panel(app).sliders["k_pg"]
@@ -540,16 +528,16 @@ def test_exact_values_are_typed_as_text_and_refused_by_their_label(app: App, cli
         ]
         return bodies[0] if bodies else ""
 
-    time.sleep(1.0)  # earlier tests' refusals spent this client's notice budget
     for text, says in (("k_pg = 1e9", "out of range"), ("nonsense = 3", "not a slider")):
         seen = len(client.messages())
         client.set_gui(box, text)
         assert wait_for(lambda s=seen, w=says: w in notice_after(s)), text
         assert "k_pg=" not in notice_after(seen)  # in the student's words
-        time.sleep(0.6)
+    session_caught_up(app.session)
     assert app.session.sim.controller.k_pg == 1000.0
     client.set_gui(box, "k_pg = 30")
     assert wait_for(lambda: app.session.sim.controller.k_pg == 30.0)
+    client.close()
 
 
 def test_parse_exact_reads_names_labels_and_scientific_notation():
@@ -593,9 +581,9 @@ def test_a_slider_event_checks_its_one_field_once_per_hop(monkeypatch):
     assert session.sim.controller.path is path
 
 
-def test_the_live_plots_receive_the_run_in_a_local_app():
+def test_the_live_plots_receive_the_run_in_a_local_app(live_app):
     """The charts get each new window (a regression once left them blank outside a class)."""
-    app = serve(port=free_port(), block=False, print_status=False)
+    app = live_app()
     client = WireClient(f"ws://127.0.0.1:{app.port}")
     try:
         assert wait_for(lambda: any(m["type"] == "GuiUplotMessage" for m in client.messages()))

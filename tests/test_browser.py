@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from tools.pages import CHROMIUM, PASSCODE, button, launch, serve_classroom
+from tools.pages import CHROMIUM, PASSCODE, button, launch
 from tools.waits import free_port, wait_for
 
 README_PICTURE = Path(__file__).resolve().parents[1] / "docs" / "screenshot.png"
@@ -30,85 +30,77 @@ pytestmark = [
 ]
 
 
-def test_page_loads_sliders_reach_the_server_and_screenshot(tmp_path):
+def test_page_loads_sliders_reach_the_server_and_screenshot(tmp_path, live_app):
     sync_api = pytest.importorskip("playwright.sync_api")
-    from gyrodemo.app.server import serve
 
-    app = serve(port=free_port(), block=False, print_status=False)
-    try:
-        with sync_api.sync_playwright() as p:
-            browser = launch(p)
-            page = browser.new_page(viewport={"width": 1600, "height": 900})
-            page.goto(app.url)
-            page.wait_for_selector("canvas", timeout=60_000)
-            for label in (
-                "K_p stiffness",
-                "C_d damping",
-                "k_p^g gyro pos",
-                "k_o^g gyro rot",
-                "rho field",
-                "lambda logcosh",
-                "gamma rot APE",
-                "Slow motion ×",
-            ):
-                control(page, label).first.wait_for(timeout=60_000)
-            assert page.locator(".uplot").count() >= 4  # live plots rendered
+    app = live_app()
+    with sync_api.sync_playwright() as p:
+        browser = launch(p)
+        page = browser.new_page(viewport={"width": 1600, "height": 900})
+        page.goto(app.url)
+        page.wait_for_selector("canvas", timeout=60_000)
+        for label in (
+            "K_p stiffness",
+            "C_d damping",
+            "k_p^g gyro pos",
+            "k_o^g gyro rot",
+            "rho field",
+            "lambda logcosh",
+            "gamma rot APE",
+            "Slow motion ×",
+        ):
+            control(page, label).first.wait_for(timeout=60_000)
+        assert page.locator(".uplot").count() >= 4  # live plots rendered
 
-            # type into k_p^g's number box and press Enter, as a user does
-            label = control(page, "k_p^g gyro pos").first
-            row = label.locator("xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]")
-            box = row.locator("input.mantine-NumberInput-input")
-            box.fill("42")
-            box.press("Enter")
-            deadline = time.monotonic() + 10
-            while app.session.sim.controller.k_pg != 42.0 and time.monotonic() < deadline:
-                time.sleep(0.05)
-            assert app.session.sim.controller.k_pg == 42.0
+        # type into k_p^g's number box and press Enter, as a user does
+        label = control(page, "k_p^g gyro pos").first
+        row = label.locator("xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]")
+        box = row.locator("input.mantine-NumberInput-input")
+        box.fill("42")
+        box.press("Enter")
+        deadline = time.monotonic() + 10
+        while app.session.sim.controller.k_pg != 42.0 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert app.session.sim.controller.k_pg == 42.0
 
-            # put the gain back, restart the run and take the README screenshot mid-motion
-            box.fill("30")
-            box.press("Enter")
-            reset = page.locator("button:visible").filter(has_text=re.compile(r"^Reset$")).first
-            close = page.locator("button.mantine-Notification-closeButton")
-            # DOM clicks: software WebGL keeps the page busy, so Playwright's
-            # wait-until-stable pointer clicks can time out on this machine
-            for i in range(close.count()):
-                close.nth(i).evaluate("e => e.click()")
-            for _ in range(3):  # the first click may only blur the number box
-                reset.evaluate("e => e.click()")
-                deadline = time.monotonic() + 3
-                while app.session.latest().t > 1.0 and time.monotonic() < deadline:
-                    time.sleep(0.02)
-                if app.session.latest().t < 1.0:
-                    break
-            assert app.session.latest().t < 1.0
-            # mid-motion (arms apart, trails half drawn): near-freeze the run there, so the
-            # slow software-WebGL page catches up before the picture is taken
-            deadline = time.monotonic() + 10
-            while app.session.latest().t < 1.1 and time.monotonic() < deadline:
-                time.sleep(0.01)
-            app.session.intent.set_slowmo(0.02)
-            time.sleep(3.0)
-            update = os.environ.get("GYRODEMO_UPDATE_SCREENSHOT") == "1"
-            shot = README_PICTURE if update else tmp_path / "screenshot.png"
-            page.screenshot(path=str(shot), timeout=120_000)
-            app.session.intent.set_slowmo(1.0)
-            browser.close()
-        assert shot.stat().st_size > 20_000
-        assert not app.draw_errors and not app.session.errors
-    finally:
-        app.stop()
+        # put the gain back, restart the run and take the README screenshot mid-motion
+        box.fill("30")
+        box.press("Enter")
+        reset = page.locator("button:visible").filter(has_text=re.compile(r"^Reset$")).first
+        close = page.locator("button.mantine-Notification-closeButton")
+        # DOM clicks: software WebGL keeps the page busy, so Playwright's
+        # wait-until-stable pointer clicks can time out on this machine
+        for i in range(close.count()):
+            close.nth(i).evaluate("e => e.click()")
+        for _ in range(3):  # the first click may only blur the number box
+            reset.evaluate("e => e.click()")
+            deadline = time.monotonic() + 3
+            while app.session.latest().t > 1.0 and time.monotonic() < deadline:
+                time.sleep(0.02)
+            if app.session.latest().t < 1.0:
+                break
+        assert app.session.latest().t < 1.0
+        # mid-motion (arms apart, trails half drawn): near-freeze the run there, so the
+        # slow software-WebGL page catches up before the picture is taken
+        deadline = time.monotonic() + 10
+        while app.session.latest().t < 1.1 and time.monotonic() < deadline:
+            time.sleep(0.01)
+        app.session.intent.set_slowmo(0.02)
+        time.sleep(3.0)
+        update = os.environ.get("GYRODEMO_UPDATE_SCREENSHOT") == "1"
+        shot = README_PICTURE if update else tmp_path / "screenshot.png"
+        page.screenshot(path=str(shot), timeout=120_000)
+        app.session.intent.set_slowmo(1.0)
+        browser.close()
+    assert shot.stat().st_size > 20_000
+    assert not app.draw_errors and not app.session.errors
 
 
-def test_a_presenter_and_a_viewer_in_two_browsers(tmp_path):
+def test_a_presenter_and_a_viewer_in_two_browsers(tmp_path, live_app):
     sync_api = pytest.importorskip("playwright.sync_api")
-    from gyrodemo.app.server import serve
 
-    app = serve(
+    app = live_app(
         host="127.0.0.1",
-        port=free_port(),
-        block=False,
-        print_status=False,
         classroom=True,
         passcode=PASSCODE,
         urls=("http://192.0.2.7:8080",),
@@ -183,42 +175,38 @@ def _canvas_and_readout(page) -> tuple[float, bool, float]:
 
 
 @pytest.mark.parametrize("width, height", [(1280, 720), (1024, 768), (1600, 900)])
-def test_the_3d_view_keeps_most_of_a_projector_or_tablet_screen(width, height):
+def test_the_3d_view_keeps_most_of_a_projector_or_tablet_screen(width, height, live_app):
     sync_api = pytest.importorskip("playwright.sync_api")
-    from gyrodemo.app.server import serve
     from gyrodemo.app.views import COMPACT, WIDE
 
-    app = serve(port=free_port(), block=False, print_status=False)
-    try:
-        with sync_api.sync_playwright() as p:
-            browser = launch(p)
-            page = browser.new_page(viewport={"width": width, "height": height})
-            page.goto(app.url)
-            page.wait_for_selector(".gd-readout", timeout=60_000)
-            want = WIDE if width >= 1600 else COMPACT
-            deadline = time.monotonic() + 30
-            while time.monotonic() < deadline:
-                views = list(app.views.views.values())
-                if views and views[0].layout == want and _canvas_and_readout(page)[0] > 0.45:
-                    break
-                time.sleep(0.2)
-            time.sleep(2.0)  # the panels settle
-            fraction, readout_visible, font_px = _canvas_and_readout(page)
-            SHOTS.mkdir(exist_ok=True)
-            page.screenshot(path=str(SHOTS / f"layout-{width}x{height}.png"), timeout=120_000)
-            assert fraction >= (0.45 if want == WIDE else 0.60), fraction
-            assert readout_visible
+    app = live_app()
+    with sync_api.sync_playwright() as p:
+        browser = launch(p)
+        page = browser.new_page(viewport={"width": width, "height": height})
+        page.goto(app.url)
+        page.wait_for_selector(".gd-readout", timeout=60_000)
+        want = WIDE if width >= 1600 else COMPACT
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline:
+            views = list(app.views.views.values())
+            if views and views[0].layout == want and _canvas_and_readout(page)[0] > 0.45:
+                break
+            time.sleep(0.2)
+        time.sleep(2.0)  # the panels settle
+        fraction, readout_visible, font_px = _canvas_and_readout(page)
+        SHOTS.mkdir(exist_ok=True)
+        page.screenshot(path=str(SHOTS / f"layout-{width}x{height}.png"), timeout=120_000)
+        assert fraction >= (0.45 if want == WIDE else 0.60), fraction
+        assert readout_visible
 
-            # presentation mode (the P key): large text for the back row, this client only
-            page.mouse.click(width // 4, height // 2)
-            page.keyboard.press("p")
-            assert wait_for(lambda: _canvas_and_readout(page)[2] >= 22.0, timeout=20.0)
-            page.screenshot(path=str(SHOTS / f"present-{width}x{height}.png"), timeout=120_000)
-            assert _canvas_and_readout(page)[1]
-            browser.close()
-        assert not app.draw_errors and not app.session.errors
-    finally:
-        app.stop()
+        # presentation mode (the P key): large text for the back row, this client only
+        page.mouse.click(width // 4, height // 2)
+        page.keyboard.press("p")
+        assert wait_for(lambda: _canvas_and_readout(page)[2] >= 22.0, timeout=20.0)
+        page.screenshot(path=str(SHOTS / f"present-{width}x{height}.png"), timeout=120_000)
+        assert _canvas_and_readout(page)[1]
+        browser.close()
+    assert not app.draw_errors and not app.session.errors
 
 
 def type_on_keypad(page, passcode: str) -> None:
@@ -244,11 +232,11 @@ def presenter_and_viewer(browser, app):
     return presenter, viewer
 
 
-def test_a_question_asked_in_one_browser_is_answered_in_another(tmp_path):
+def test_a_question_asked_in_one_browser_is_answered_in_another(tmp_path, live_app):
     sync_api = pytest.importorskip("playwright.sync_api")
     from gyrodemo.app.lessons import lesson_for
 
-    app = serve_classroom()
+    app = live_app.classroom()
     question = lesson_for(app.session.scenario.name).questions[0]
     right = question.answers[question.correct]
     try:
@@ -287,11 +275,11 @@ def test_a_question_asked_in_one_browser_is_answered_in_another(tmp_path):
         app.stop()
 
 
-def test_a_students_own_run_changes_nothing_on_the_presenters_screen(tmp_path):
+def test_a_students_own_run_changes_nothing_on_the_presenters_screen(tmp_path, live_app):
     sync_api = pytest.importorskip("playwright.sync_api")
     from PIL import Image, ImageChops
 
-    app = serve_classroom()
+    app = live_app.classroom()
     try:
         with sync_api.sync_playwright() as p:
             browser = launch(p)
@@ -336,10 +324,10 @@ def test_a_students_own_run_changes_nothing_on_the_presenters_screen(tmp_path):
         app.stop()
 
 
-def test_which_trail_shows_dashed_candidates_in_the_viewers_browser(tmp_path):
+def test_which_trail_shows_dashed_candidates_in_the_viewers_browser(tmp_path, live_app):
     sync_api = pytest.importorskip("playwright.sync_api")
 
-    app = serve_classroom()
+    app = live_app.classroom()
     try:
         with sync_api.sync_playwright() as p:
             browser = launch(p)
@@ -381,13 +369,13 @@ SHEET_JS = """() => {
 """A phone's control sheet: its left and right edges, and the rightmost edge of its contents."""
 
 
-def test_a_phone_shows_the_arm_above_its_control_sheet_and_votes_from_it(tmp_path):
+def test_a_phone_shows_the_arm_above_its_control_sheet_and_votes_from_it(tmp_path, live_app):
     sync_api = pytest.importorskip("playwright.sync_api")
     from PIL import Image
 
     from gyrodemo.app.lessons import lesson_for
 
-    app = serve_classroom()
+    app = live_app.classroom()
     question = lesson_for(app.session.scenario.name).questions[0]
     try:
         with sync_api.sync_playwright() as p:
@@ -490,48 +478,43 @@ def _answers(url: str) -> bool:
         return False
 
 
-def test_a_demo_saved_and_opened_in_the_browser_plays(tmp_path):
+def test_a_demo_saved_and_opened_in_the_browser_plays(tmp_path, live_app):
     sync_api = pytest.importorskip("playwright.sync_api")
     from gyrodemo import demo_file
-    from gyrodemo.app.server import serve
 
-    app = serve(port=free_port(), block=False, print_status=False)
-    try:
-        with sync_api.sync_playwright() as p:
-            browser = launch(p)
-            page = browser.new_context(
-                viewport={"width": 1280, "height": 720}, accept_downloads=True
-            ).new_page()
-            page.goto(app.url)
-            page.wait_for_selector("canvas", timeout=60_000)
-            page.get_by_text("Demo & export", exact=True).first.evaluate("e => e.click()")
-            button(page, "Save demo").first.wait_for(timeout=30_000)
-            assert wait_for(lambda: app.session.latest().t > 1.5, 30)
-            with page.expect_download(timeout=30_000) as saving:
-                button(page, "Save demo").first.evaluate("e => e.click()")
-            saved = tmp_path / "saved.json"
-            saving.value.save_as(saved)
-            demo = demo_file.load(str(saved))
-            assert demo.tape.scenario == app.session.scenario and demo.view is not None
-            with page.expect_file_chooser(timeout=30_000) as choosing:
-                button(page, "Open demo").first.evaluate("e => e.click()")
-            choosing.value.set_files(str(saved))
-            assert wait_for(lambda: app.session.playing is not None, 30)
-            page.get_by_text("Demo playing", exact=True).first.wait_for(timeout=20_000)
-            SHOTS.mkdir(exist_ok=True)
-            page.screenshot(path=str(SHOTS / "demo-opened-1280x720.png"), timeout=120_000)
-            browser.close()
-        assert app.session.playing is not None and app.session.playing.steps == demo.tape.steps
-        assert not app.draw_errors and not app.session.errors
-    finally:
-        app.stop()
+    app = live_app()
+    with sync_api.sync_playwright() as p:
+        browser = launch(p)
+        page = browser.new_context(
+            viewport={"width": 1280, "height": 720}, accept_downloads=True
+        ).new_page()
+        page.goto(app.url)
+        page.wait_for_selector("canvas", timeout=60_000)
+        page.get_by_text("Demo & export", exact=True).first.evaluate("e => e.click()")
+        button(page, "Save demo").first.wait_for(timeout=30_000)
+        assert wait_for(lambda: app.session.latest().t > 1.5, 30)
+        with page.expect_download(timeout=30_000) as saving:
+            button(page, "Save demo").first.evaluate("e => e.click()")
+        saved = tmp_path / "saved.json"
+        saving.value.save_as(saved)
+        demo = demo_file.load(str(saved))
+        assert demo.tape.scenario == app.session.scenario and demo.view is not None
+        with page.expect_file_chooser(timeout=30_000) as choosing:
+            button(page, "Open demo").first.evaluate("e => e.click()")
+        choosing.value.set_files(str(saved))
+        assert wait_for(lambda: app.session.playing is not None, 30)
+        page.get_by_text("Demo playing", exact=True).first.wait_for(timeout=20_000)
+        SHOTS.mkdir(exist_ok=True)
+        page.screenshot(path=str(SHOTS / "demo-opened-1280x720.png"), timeout=120_000)
+        browser.close()
+    assert app.session.playing is not None and app.session.playing.steps == demo.tape.steps
+    assert not app.draw_errors and not app.session.errors
 
 
-def test_the_timeline_goes_back_and_forks_in_the_browser(tmp_path):
+def test_the_timeline_goes_back_and_forks_in_the_browser(tmp_path, live_app):
     sync_api = pytest.importorskip("playwright.sync_api")
-    from gyrodemo.app.server import serve
 
-    app = serve(port=free_port(), block=False, print_status=False)
+    app = live_app()
     app.session.intent.set_loop(False)  # no replay from the start under the test's feet
     try:
         with sync_api.sync_playwright() as p:
@@ -568,11 +551,10 @@ def test_the_timeline_goes_back_and_forks_in_the_browser(tmp_path):
         app.stop()
 
 
-def test_a_typed_word_is_written_and_a_word_the_font_lacks_is_refused():
+def test_a_typed_word_is_written_and_a_word_the_font_lacks_is_refused(live_app):
     sync_api = pytest.importorskip("playwright.sync_api")
-    from gyrodemo.app.server import serve
 
-    app = serve(scenario="write", port=free_port(), block=False, print_status=False)
+    app = live_app(scenario="write")
     SHOTS.mkdir(exist_ok=True)
     try:
         with sync_api.sync_playwright() as p:

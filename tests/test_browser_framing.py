@@ -12,7 +12,7 @@ import os
 
 import numpy as np
 import pytest
-from test_browser import CHROMIUM, launch, presenter_and_viewer, serve_classroom
+from test_browser import CHROMIUM, launch, presenter_and_viewer
 from tools.camera import project
 from tools.waits import wait_for
 
@@ -74,9 +74,9 @@ def new_client(app, before: set[int]) -> int:
     return cid
 
 
-def test_every_screen_of_a_class_frames_the_whole_workspace():
+def test_every_screen_of_a_class_frames_the_whole_workspace(live_app):
     sync_api = pytest.importorskip("playwright.sync_api")
-    app = serve_classroom()
+    app = live_app.classroom()
     try:
         with sync_api.sync_playwright() as p:
             browser = launch(p)

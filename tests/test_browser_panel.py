@@ -11,7 +11,7 @@ import os
 import time
 
 import pytest
-from test_browser import SHOTS, button, launch, serve_classroom
+from test_browser import SHOTS, button, launch
 from tools.waits import wait_for
 
 CHROMIUM = "/usr/bin/chromium"
@@ -138,12 +138,12 @@ def _pressed_present(page, app) -> bool:
     return wait_for(lambda: bool(app.classroom.panels), 10.0)
 
 
-def test_the_presenters_panel_at_1280x720_puts_the_task_first_and_the_readout_in_view():
+def test_the_presenters_panel_at_1280x720_puts_the_task_first_and_the_readout_in_view(live_app):
     sync_api = pytest.importorskip("playwright.sync_api")
     from gyrodemo.app.lessons import lesson_for
     from gyrodemo.app.views import COMPACT
 
-    app = serve_classroom()
+    app = live_app.classroom()
     question = lesson_for(app.session.scenario.name).questions[0]
     SHOTS.mkdir(exist_ok=True)
     try:

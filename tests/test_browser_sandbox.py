@@ -12,7 +12,7 @@ import time
 
 import numpy as np
 import pytest
-from test_browser import CHROMIUM, SHOTS, button, launch, serve_classroom
+from test_browser import CHROMIUM, SHOTS, button, launch
 from tools.pages import DISMISS_JS
 from tools.waits import wait_for
 
@@ -117,10 +117,10 @@ def assert_lock_disables_my_controls(app, page, shot) -> None:
     assert wait_for(lambda: own_plots.first.is_visible(), 30, 0.3)
 
 
-def test_a_forked_student_sees_their_own_run_on_a_laptop_and_a_phone(tmp_path):
+def test_a_forked_student_sees_their_own_run_on_a_laptop_and_a_phone(tmp_path, live_app):
     sync_api = pytest.importorskip("playwright.sync_api")
 
-    app = serve_classroom()
+    app = live_app.classroom()
     try:
         SHOTS.mkdir(exist_ok=True)
         with sync_api.sync_playwright() as p:

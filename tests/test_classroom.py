@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import itertools
 import re
-import time
 
 import numpy as np
 import pytest
-from tools.waits import free_port, wait_for
+from tools.waits import session_caught_up, wait_for
 from tools.wire import WireClient
 
 from gyrodemo.app import catalog
@@ -16,32 +15,17 @@ from gyrodemo.app import roles as roles_module
 from gyrodemo.app.classroom import announce, class_urls, is_loopback, qr_image
 from gyrodemo.app.login import DOT, LOCAL_TEXT
 from gyrodemo.app.roles import Roles
-from gyrodemo.app.server import App, serve
+from gyrodemo.app.server import App
 from gyrodemo.app.wire import viser_compat
 
 PASSCODE = "24681357"
 """Where the tests' other devices connect from (127.0.0.1 is the server's own machine)."""
 
 
-def serve_classroom(**overrides) -> App:
-    """A classroom app on loopback, its passcode :data:`PASSCODE` (``overrides``: of serve's)."""
-    options = {
-        "host": "127.0.0.1",
-        "port": free_port(),
-        "block": False,
-        "print_status": False,
-        "classroom": True,
-        "passcode": PASSCODE,
-        "urls": ("http://192.0.2.7:8080",),
-    }
-    return serve(**{**options, **overrides})
-
-
 @pytest.fixture(scope="module")
-def app():
-    app = serve_classroom()
-    yield app
-    app.stop()
+def app(live_app_module):
+    app = live_app_module.classroom()
+    return app
 
 
 _devices = itertools.count()
@@ -133,8 +117,8 @@ def test_loopback_hosts_are_told_apart(host, loopback):
         assert class_urls(host, 8080) == []  # no student can open it
 
 
-def test_a_loopback_classroom_warns_and_offers_no_students_url(capsys):
-    app = serve_classroom(print_status=True, urls=())
+def test_a_loopback_classroom_warns_and_offers_no_students_url(capsys, live_app):
+    app = live_app.classroom(print_status=True, urls=())
     try:
         out, err = capsys.readouterr()
         assert app.urls == ()
@@ -152,8 +136,8 @@ def test_a_loopback_classroom_warns_and_offers_no_students_url(capsys):
         app.stop()
 
 
-def test_a_network_classroom_prints_the_students_url_and_its_qr_code(capsys):
-    app = serve_classroom(print_status=True)
+def test_a_network_classroom_prints_the_students_url_and_its_qr_code(capsys, live_app):
+    app = live_app.classroom(print_status=True)
     try:
         out, err = capsys.readouterr()
         assert "students open http://192.0.2.7:8080" in out and QR_BLOCKS & set(out)
@@ -200,6 +184,7 @@ def test_a_viewer_replaying_a_presenters_messages_changes_nothing(app):
         sc, goal = app.session.scenario, app.session.latest().goal.copy()
         resets, paused = app.session.requested_resets, app.session.intent.paused
         owner = presenter.gizmo_owner()
+        processed = app.gate.processed(viewer.client_id)
         for label, value in (
             ("k_p^g gyro pos", 5.0),
             ("K_p stiffness", 50.0),
@@ -213,7 +198,8 @@ def test_a_viewer_replaying_a_presenters_messages_changes_nothing(app):
             viewer.set_gui(presenter.uuid_of(label), value)
         viewer.move_gizmo("/goal", (-0.3, -0.5, 0.1), owner=owner)
         viewer.move_gizmo("/goal", (-0.3, -0.5, 0.1), owner="")
-        time.sleep(1.0)
+        assert wait_for(lambda: app.gate.processed(viewer.client_id) >= processed + 10)
+        session_caught_up(app.session)
         assert app.session.scenario == sc
         assert np.allclose(app.session.latest().goal, goal)
         assert app.session.requested_resets == resets and app.session.intent.paused == paused
@@ -323,8 +309,8 @@ def test_this_machines_browser_presents_without_a_passcode(app):
         here.close()
 
 
-def test_behind_a_proxy_this_machine_types_the_passcode_too():
-    app = serve_classroom(local_presenter=False)
+def test_behind_a_proxy_this_machine_types_the_passcode_too(live_app):
+    app = live_app.classroom(local_presenter=False)
     try:
         here = connect(app, source=None)
         assert LOCAL_TEXT not in strings_in(here) and keypad_keys(here)
@@ -472,8 +458,8 @@ def test_a_device_that_reconnects_in_a_loop_is_refused_and_no_other(app):
         c.close()
 
 
-def test_a_full_class_refuses_the_next_device_but_never_this_machine():
-    app = serve_classroom(max_clients=2)
+def test_a_full_class_refuses_the_next_device_but_never_this_machine(live_app):
+    app = live_app.classroom(max_clients=2)
     try:
         students = [connect(app), connect(app)]
         extra = WireClient(f"ws://127.0.0.1:{app.port}", source=new_device())

@@ -123,6 +123,7 @@ def start_every_worker(process: subprocess.Popen, port: int) -> set[int]:
 
 @pytest.mark.slow
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM, signal.SIGHUP])
+@pytest.mark.live
 def test_an_ending_signal_stops_every_worker_and_exits_by_that_signal(server, signum):
     process, port = server
     workers = start_every_worker(process, port)
@@ -132,6 +133,7 @@ def test_an_ending_signal_stops_every_worker_and_exits_by_that_signal(server, si
 
 
 @pytest.mark.slow
+@pytest.mark.live
 def test_a_killed_server_s_workers_notice_and_exit_by_themselves(server):
     process, port = server
     workers = start_every_worker(process, port)
@@ -167,7 +169,13 @@ def start_sweep(tmp_path: Path, *where: str) -> tuple[subprocess.Popen, set[int]
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("where", [(), ("--dask", "local")], ids=["local-pool", "dask-local"])
+@pytest.mark.parametrize(
+    "where",
+    [
+        pytest.param((), id="local-pool"),
+        pytest.param(("--dask", "local"), id="dask-local", marks=pytest.mark.cluster),
+    ],
+)
 @pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGKILL])
 def test_a_sweep_s_workers_end_with_it(tmp_path, where, signum):
     process, workers = start_sweep(tmp_path, *where)

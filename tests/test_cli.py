@@ -63,6 +63,7 @@ def test_bench_json_shape(tmp_path, capsys) -> None:
 
 
 @pytest.mark.slow
+@pytest.mark.live
 def test_bench_cold_start_times_fresh_launches_to_a_moving_arm() -> None:
     from gyrodemo.bench_cold import cold_start
 

@@ -12,30 +12,27 @@ from gyrodemo import demo_file
 from gyrodemo.app.server import serve
 
 
-def test_a_served_demo_plays_until_someone_drags_the_goal(tmp_path):
+def test_a_served_demo_plays_until_someone_drags_the_goal(tmp_path, live_app):
     sc = gd.scenario("wam7-gyro-axis")
     tape, qs = drive(sc, gd.load_robot(sc.robot))
     path = tmp_path / "demo.json"
     demo_file.save(demo_file.Demo(tape), str(path))
-    app = serve(port=free_port(), block=False, print_status=False, demo=str(path))
+    app = live_app(demo=str(path))
+    assert wait_for(lambda: app.session.playing is not None)  # the session thread's tick
+    c = WireClient(f"ws://127.0.0.1:{app.port}")
     try:
-        assert wait_for(lambda: app.session.playing is not None)  # the session thread's tick
-        c = WireClient(f"ws://127.0.0.1:{app.port}")
-        try:
-            assert wait_for(lambda: app.session.latest().t > 1.0, 30)
-            assert app.session.playing is not None  # the first viewer restarted it, playing
-            arm, _ = app.session.checkpoint()
-            assert np.allclose(arm.q, qs[arm.step_count - 1], rtol=0, atol=1e-9)  # the demo's run
-            assert wait_for(lambda: c.gizmo_owner("/goal") is not None, 30)
-            goal = app.session.latest().goal + np.array([0.0, -0.1, 0.0])
-            c.move_gizmo("/goal", tuple(goal))
-            assert wait_for(lambda: app.session.playing is None, 10)  # taken over
-            assert wait_for(lambda: np.linalg.norm(app.session.latest().goal - goal) < 0.03)
-        finally:
-            c.close()
-        assert not app.session.errors and not app.draw_errors
+        assert wait_for(lambda: app.session.latest().t > 1.0, 30)
+        assert app.session.playing is not None  # the first viewer restarted it, playing
+        arm, _ = app.session.checkpoint()
+        assert np.allclose(arm.q, qs[arm.step_count - 1], rtol=0, atol=1e-9)  # the demo's run
+        assert wait_for(lambda: c.gizmo_owner("/goal") is not None, 30)
+        goal = app.session.latest().goal + np.array([0.0, -0.1, 0.0])
+        c.move_gizmo("/goal", tuple(goal))
+        assert wait_for(lambda: app.session.playing is None, 10)  # taken over
+        assert wait_for(lambda: np.linalg.norm(app.session.latest().goal - goal) < 0.03)
     finally:
-        app.stop()
+        c.close()
+    assert not app.session.errors and not app.draw_errors
 
 
 def test_serve_refuses_a_bad_demo_file_before_starting(tmp_path):
@@ -87,73 +84,70 @@ def upload(c: WireClient, button: str, content: bytes, size: int | None = None) 
         )
 
 
-def test_save_a_demo_open_it_again_and_export_the_plots(tmp_path):
+def test_save_a_demo_open_it_again_and_export_the_plots(tmp_path, live_app):
     import zipfile
 
     from test_classroom import notices
 
-    app = serve(port=free_port(), block=False, print_status=False)
+    app = live_app()
+    c = WireClient(f"ws://127.0.0.1:{app.port}")
     try:
-        c = WireClient(f"ws://127.0.0.1:{app.port}")
-        try:
-            assert wait_for(lambda: c.uuid_of("Save demo") is not None, 30)
-            assert wait_for(lambda: app.session.latest().t > 1.2, 30)
-            c.set_gui(c.uuid_of("Save demo"), True)
-            name = f"{app.session.scenario.name}-demo.json"
-            assert wait_for(lambda: name in downloads(c), 10)
-            saved = demo_file.from_json(downloads(c)[name])
-            assert saved.tape.scenario == app.session.scenario and saved.tape.steps > 1000
-            # open it again: it plays
-            moved = demo_file.Demo(saved.tape, demo_file.View((1.5, -1.2, 1.1), (0.0, 0.0, 0.2)))
-            upload(c, "Open demo", demo_file.to_json(moved).encode())
-            assert wait_for(lambda: app.session.playing is not None, 10)
-            assert wait_for(
-                lambda: any(
-                    np.allclose(m["position"], (1.5, -1.2, 1.1))
-                    for m in c.messages()
-                    if m["type"] == "SetCameraPositionMessage"
-                )
-            )  # and the camera goes where it was saved
-            assert app.session.playing.steps == saved.tape.steps
-            # a bad file: a message naming the problem, and the demo plays on
-            upload(c, "Open demo", b'{"format": "gyrodemo-demo", "version": 3}')
-            assert wait_for(lambda: any("version 3 is not supported" in n for n in notices(c)))
-            assert app.session.playing is not None
-            # a file announced over the cap is refused before any part is taken
-            upload(c, "Open demo", b"{}", size=demo_file.MAX_BYTES + 1)
-            assert wait_for(lambda: any("a file of 1 B to 1024 kB" in n for n in notices(c)))
-            # the plots as a table and a figure (once the replayed demo has some)
-            assert wait_for(lambda: len(app.session.latest().plots) > 10, 10)
-            # one file after the other, as a person clicks (a click while one is being made
-            # is told "One moment")
-            stem = app.session.scenario.name
-            c.set_gui(c.uuid_of("Plots as CSV"), True)
-            assert wait_for(lambda: f"{stem}-plots.csv" in downloads(c), 30)
-            c.set_gui(c.uuid_of("Plots as PNG"), True)
-            assert wait_for(lambda: f"{stem}-plots.png" in downloads(c), 30)
-            table = downloads(c)[f"{stem}-plots.csv"].decode().splitlines()
-            assert table[0].startswith("t,dev,dev_ghost") and len(table) > 10
-            assert downloads(c)[f"{stem}-plots.png"][:8] == b"\x89PNG\r\n\x1a\n"
-            # and the run as a web page
-            c.set_gui(c.uuid_of("Publish as web page"), True)
-            page = f"{stem}-page.zip"
-            assert wait_for(lambda: page in downloads(c), 60)
-            archive = tmp_path / page
-            archive.write_bytes(downloads(c)[page])
-            with zipfile.ZipFile(archive) as z:
-                files = {n.split("/", 1)[1] for n in z.namelist()}
-            assert {"index.html", "player.html", "recording.viser", "plots.png"} <= files
-        finally:
-            c.close()
-        assert not app.session.errors and not app.draw_errors
+        assert wait_for(lambda: c.uuid_of("Save demo") is not None, 30)
+        assert wait_for(lambda: app.session.latest().t > 1.2, 30)
+        c.set_gui(c.uuid_of("Save demo"), True)
+        name = f"{app.session.scenario.name}-demo.json"
+        assert wait_for(lambda: name in downloads(c), 10)
+        saved = demo_file.from_json(downloads(c)[name])
+        assert saved.tape.scenario == app.session.scenario and saved.tape.steps > 1000
+        # open it again: it plays
+        moved = demo_file.Demo(saved.tape, demo_file.View((1.5, -1.2, 1.1), (0.0, 0.0, 0.2)))
+        upload(c, "Open demo", demo_file.to_json(moved).encode())
+        assert wait_for(lambda: app.session.playing is not None, 10)
+        assert wait_for(
+            lambda: any(
+                np.allclose(m["position"], (1.5, -1.2, 1.1))
+                for m in c.messages()
+                if m["type"] == "SetCameraPositionMessage"
+            )
+        )  # and the camera goes where it was saved
+        assert app.session.playing.steps == saved.tape.steps
+        # a bad file: a message naming the problem, and the demo plays on
+        upload(c, "Open demo", b'{"format": "gyrodemo-demo", "version": 3}')
+        assert wait_for(lambda: any("version 3 is not supported" in n for n in notices(c)))
+        assert app.session.playing is not None
+        # a file announced over the cap is refused before any part is taken
+        upload(c, "Open demo", b"{}", size=demo_file.MAX_BYTES + 1)
+        assert wait_for(lambda: any("a file of 1 B to 1024 kB" in n for n in notices(c)))
+        # the plots as a table and a figure (once the replayed demo has some)
+        assert wait_for(lambda: len(app.session.latest().plots) > 10, 10)
+        # one file after the other, as a person clicks (a click while one is being made
+        # is told "One moment")
+        stem = app.session.scenario.name
+        c.set_gui(c.uuid_of("Plots as CSV"), True)
+        assert wait_for(lambda: f"{stem}-plots.csv" in downloads(c), 30)
+        c.set_gui(c.uuid_of("Plots as PNG"), True)
+        assert wait_for(lambda: f"{stem}-plots.png" in downloads(c), 30)
+        table = downloads(c)[f"{stem}-plots.csv"].decode().splitlines()
+        assert table[0].startswith("t,dev,dev_ghost") and len(table) > 10
+        assert downloads(c)[f"{stem}-plots.png"][:8] == b"\x89PNG\r\n\x1a\n"
+        # and the run as a web page
+        c.set_gui(c.uuid_of("Publish as web page"), True)
+        page = f"{stem}-page.zip"
+        assert wait_for(lambda: page in downloads(c), 60)
+        archive = tmp_path / page
+        archive.write_bytes(downloads(c)[page])
+        with zipfile.ZipFile(archive) as z:
+            files = {n.split("/", 1)[1] for n in z.namelist()}
+        assert {"index.html", "player.html", "recording.viser", "plots.png"} <= files
     finally:
-        app.stop()
+        c.close()
+    assert not app.session.errors and not app.draw_errors
 
 
-def test_replay_my_motion_with_these_gains_plays_it_beside_the_recorded_run():
+def test_replay_my_motion_with_these_gains_plays_it_beside_the_recorded_run(live_app):
     from test_classroom import notices
 
-    app = serve(port=free_port(), block=False, print_status=False)
+    app = live_app()
     app.session.intent.set_loop(False)
     c = WireClient(f"ws://127.0.0.1:{app.port}")
     try:

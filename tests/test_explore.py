@@ -4,17 +4,16 @@ from __future__ import annotations
 
 import numpy as np
 from test_classroom import notices
-from tools.waits import free_port, wait_for
+from tools.waits import wait_for
 from tools.wire import WireClient
 
 import gyrodemo as gd
 from gyrodemo.app.background import BackgroundPool
 from gyrodemo.app.explore import Exploration, axis
-from gyrodemo.app.server import serve
 
 
-def test_a_map_fills_in_loads_a_cell_and_cancels():
-    app = serve(port=free_port(), block=False, print_status=False)
+def test_a_map_fills_in_loads_a_cell_and_cancels(live_app):
+    app = live_app()
     c = WireClient(f"ws://127.0.0.1:{app.port}")
     try:
         assert wait_for(lambda: c.uuid_of("Map it") is not None, 30)

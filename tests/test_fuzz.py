@@ -27,11 +27,11 @@ import numpy as np
 import pytest
 import viser
 import websockets
-from tools.waits import free_port, wait_for
+from tools.waits import dealt_with, session_caught_up, wait_for
 from tools.wire import CAMERA, WireClient, encode, non_finite_in
 
 from gyrodemo.app import catalog
-from gyrodemo.app.server import App, serve
+from gyrodemo.app.server import App
 from gyrodemo.app.wire import inbound, viser_compat
 from gyrodemo.app.wire.inbound import MAX_OVER_BYTE_BUDGET
 
@@ -63,13 +63,10 @@ def rss_mb() -> float:
 
 
 @pytest.fixture(scope="module")
-def app() -> Iterator[App]:
-    app = serve(port=free_port(), block=False, print_status=False)
+def app(live_app_module) -> App:
+    app = live_app_module()
     app.gate.log = lambda line: None  # the log's rate limit has its own test
-    try:
-        yield app
-    finally:
-        app.stop()
+    return app
 
 
 @pytest.fixture(scope="module")
@@ -292,10 +289,11 @@ def test_bad_values_are_refused_naming_the_control(app, attacker, control, value
 )
 def test_a_non_finite_or_absurd_goal_is_refused_and_never_relayed(app, victim, attacker, position):
     goal = app.session.latest().goal.copy()
-    attacker.move_gizmo("/goal", position)
+    with dealt_with(app, attacker):
+        attacker.move_gizmo("/goal", position)
     assert wait_for(lambda: notices(attacker))
     assert notices(attacker)[0].startswith("Goal: ")
-    time.sleep(0.3)
+    session_caught_up(app.session)
     assert np.allclose(app.session.latest().goal, goal)
     late = WireClient(f"ws://127.0.0.1:{app.port}", keep=True)
     try:
@@ -313,7 +311,8 @@ def test_a_far_goal_is_clamped_onto_the_reach_and_nothing_diverges(app, victim, 
     assert np.linalg.norm(goal - reach.centre) == pytest.approx(reach.outer, rel=1e-6)
     gizmo = app.scene.gizmo_of(attacker.client_id)
     assert gizmo is not None and np.allclose(gizmo.position, goal, atol=1e-6)  # shown there
-    time.sleep(3.0)
+    t = app.session.latest().t
+    assert wait_for(lambda: app.session.latest().t > t + 3.0)  # three seconds at the clamp
     assert app.session.latest().status == "running"
     attacker.move_gizmo("/goal", (-0.5, -0.5, 0.2))
     assert wait_for(lambda: app.session.latest().reachable)
@@ -345,10 +344,10 @@ def test_absurd_canvas_sizes_are_dropped_and_change_no_layout(app, attacker, siz
     before = stats.refused + stats.dropped
     view = app.views.views[attacker.client_id]
     layout = view.layout
-    attacker.send("ViewerCameraMessage", **{**CAMERA, "image_width": size})
+    with dealt_with(app, attacker):
+        attacker.send("ViewerCameraMessage", **{**CAMERA, "image_width": size})
     # refused by the gate, or (a wrong type) already undecodable for viser
-    assert wait_for(lambda: stats.refused + stats.dropped > before)
-    time.sleep(0.2)
+    assert stats.refused + stats.dropped > before
     assert view.layout == layout and notices(attacker) == []
 
 
@@ -368,8 +367,9 @@ def test_shortcuts_fire_only_for_their_own_client(app, victim, attacker):
     victims = app.classroom.panels[_victim_id(app, attacker)].commands
     reset = next(c for c in victims if c.label == "Reset")
     resets = app.session.requested_resets
-    attacker.send("CommandTriggerMessage", uuid=uuid(reset))  # the victim's Reset key
-    time.sleep(0.5)
+    with dealt_with(app, attacker):
+        attacker.send("CommandTriggerMessage", uuid=uuid(reset))  # the victim's Reset key
+    session_caught_up(app.session)
     assert app.session.requested_resets == resets
     mine = next(c for c in app.classroom.panels[attacker.client_id].commands if c.label == "Reset")
     attacker.send("CommandTriggerMessage", uuid=uuid(mine))
@@ -378,11 +378,14 @@ def test_shortcuts_fire_only_for_their_own_client(app, victim, attacker):
 
 # ------------------------------------------------------------------------ floods
 def test_a_flood_of_bad_names_shows_a_few_notices_to_the_sender_only(app, victim, attacker):
-    for i in range(1900):
-        attacker.set_gui(uuid(own(app, attacker).dropdowns["scenario"]), f"no-such-{i}")
-    assert wait_for(lambda: app.gate.stats.refused > 1000 and len(notices(attacker)) >= 2)
-    time.sleep(0.5)
-    assert len(notices(attacker)) <= inbound.REFUSAL_BURST + 2 * inbound.REFUSALS_PER_S + 2
+    told, t0 = app.gate.stats.told, time.monotonic()
+    with dealt_with(app, attacker, 1900):
+        for i in range(1900):
+            attacker.set_gui(uuid(own(app, attacker).dropdowns["scenario"]), f"no-such-{i}")
+    assert app.gate.stats.refused > 1000 and wait_for(lambda: len(notices(attacker)) >= 2)
+    # every one of them dealt with: the notices told are all there will be
+    budget = inbound.REFUSAL_BURST + inbound.REFUSALS_PER_S * (time.monotonic() - t0) + 1
+    assert 2 <= app.gate.stats.told - told <= budget
     assert notices(victim) == []
 
 
@@ -421,7 +424,7 @@ def test_thirty_thousand_reset_clicks_cost_a_bounded_number_of_resets(app, attac
         assert wait_for(lambda: attacker.close_reason is not None)
         assert attacker.close_reason == viser_compat.FLOOD_REASON
     assert wait_for(lambda: app.session.resets > resets)
-    time.sleep(1.0)
+    session_caught_up(app.session)  # every reset asked for is applied
     budget = inbound.BURST + inbound.MESSAGES_PER_S * (time.monotonic() - t0) + 5
     assert app.session.resets - resets <= budget
 
@@ -451,7 +454,9 @@ def test_wrong_field_types_are_dropped_without_a_traceback(app, attacker, capfd)
             owner=bad,
         )
     assert wait_for(lambda: app.gate.stats.dropped >= dropped + 8)
-    time.sleep(0.3)
+    # a value sent after them is applied: the connection read on past every one
+    attacker.set_gui(uuid(own(app, attacker).sliders["k_pg"]), 34.0)
+    assert wait_for(lambda: app.session.scenario.k_pg == 34.0)
     assert attacker.open
     out, err = capfd.readouterr()
     assert "Traceback" not in out + err
@@ -466,10 +471,14 @@ def test_a_flood_of_valid_switches_costs_one_switch_a_second(app, attacker):
     for i in range(120):
         attacker.set_gui(uuid(scenario), names[i % 3])
         time.sleep(0.01)
-    attacker.set_gui(uuid(scenario), TITLES["wam7-gyro-axis"])
+    with dealt_with(app, attacker):
+        attacker.set_gui(uuid(scenario), TITLES["wam7-gyro-axis"])
     assert wait_for(lambda: app.session.scenario.name == "wam7-gyro-axis", timeout=15)
-    time.sleep(SWITCH_EVERY_S + 0.5)
-    assert app.session.scenario.name == "wam7-gyro-axis"  # the latest request won
+    # past the switch pace, whatever was still held comes out: the latest request has won
+    app.session.intent.clock = lambda: time.monotonic() + SWITCH_EVERY_S + 1.0
+    session_caught_up(app.session)
+    app.session.intent.clock = time.monotonic
+    assert app.session.scenario.name == "wam7-gyro-axis"
     switches = app.session.version - version
     assert switches <= (time.monotonic() - t0) / SWITCH_EVERY_S + 1
 

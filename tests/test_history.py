@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
+import pytest
 
 import gyrodemo as gd
 from gyrodemo.app.history import EVERY_S, KEEP_S, History
@@ -61,6 +60,7 @@ def test_scrub_shows_the_run_as_it_was_and_a_fork_goes_on_from_there_with_new_ga
     assert last <= tape.steps
 
 
+@pytest.mark.slow
 def test_the_history_keeps_only_the_last_minute():
     sc = gd.scenario("line-2dof")
     session = Session(sc)
@@ -77,14 +77,12 @@ def test_an_empty_history_says_so():
     assert "nothing yet" in History().describe()
 
 
-def test_scrubbing_after_a_gain_change_keeps_the_session_running():
+def test_scrubbing_after_a_gain_change_keeps_the_session_running(live_app):
     """Scrubbing back past a recorded change once killed the session thread."""
-    from tools.waits import free_port, wait_for
+    from tools.waits import session_caught_up, wait_for
     from tools.wire import WireClient
 
-    from gyrodemo.app.server import serve
-
-    app = serve(port=free_port(), block=False, print_status=False)
+    app = live_app()
     app.session.intent.set_loop(False)
     c = WireClient(f"ws://127.0.0.1:{app.port}")
     try:
@@ -92,10 +90,12 @@ def test_scrubbing_after_a_gain_change_keeps_the_session_running():
         assert wait_for(lambda: app.session.latest().t > 2.0, 30)
         c.set_gui(c.uuid_of("k_p^g gyro pos"), 55.0)
         assert wait_for(lambda: app.session.scenario.k_pg == 55.0)
-        time.sleep(0.3)
+        changed_t = app.session.latest().t
+        assert wait_for(lambda: app.session.latest().t > changed_t + 0.3)  # it ran with it
         c.set_gui(c.uuid_of("Go back (s)"), 1.0)
         assert wait_for(lambda: app.session.scrubbed_t is not None)
-        time.sleep(0.5)  # ticks while scrubbed: nothing may break
+        for _ in range(5):  # ticks while scrubbed: nothing may break
+            session_caught_up(app.session)
         assert app.session.alive and not app.session.errors
         c.set_gui(c.uuid_of("Fork here"), True)
         assert wait_for(lambda: app.session.scrubbed_t is None)

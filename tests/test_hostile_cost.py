@@ -12,14 +12,13 @@ go on.
 from __future__ import annotations
 
 import time
-from collections.abc import Iterator
 
 import pytest
-from tools.waits import free_port, wait_for
+from tools.waits import wait_for
 from tools.wire import WireClient, encode
 from viser.infra import _messages as infra_messages
 
-from gyrodemo.app.server import App, serve
+from gyrodemo.app.server import App
 from gyrodemo.app.wire import inbound, viser_compat
 
 ATTACKER = "127.0.3.7"
@@ -32,13 +31,10 @@ def bomb(containers: int) -> bytes:
 
 
 @pytest.fixture(scope="module")
-def app() -> Iterator[App]:
-    app = serve(port=free_port(), block=False, print_status=False, classroom=True)
+def app(live_app_module) -> App:
+    app = live_app_module(classroom=True)
     app.gate.log = lambda line: None
-    try:
-        yield app
-    finally:
-        app.stop()
+    return app
 
 
 @pytest.fixture

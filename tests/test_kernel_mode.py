@@ -61,6 +61,7 @@ def _run(sc: gd.Scenario) -> tuple[np.ndarray, ...]:
     return sim.q.copy(), sim.v.copy(), sim.tau_hold.copy(), tau
 
 
+@pytest.mark.slow
 def test_the_interpreted_law_is_the_compiled_one_bit_for_bit(compiles):
     names = gd.scenario_names()
     compiled = {name: _run(gd.scenario(name)) for name in names}  # compiles, if it must
@@ -134,6 +135,7 @@ def _statuses(c: WireClient) -> list[str]:
 
 
 @pytest.mark.slow
+@pytest.mark.live
 def test_serve_on_a_cold_cache_moves_the_arm_while_compiling_then_switches(tmp_path):
     env = _cold_env(tmp_path)
     port = free_port()

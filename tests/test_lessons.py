@@ -5,6 +5,7 @@ from __future__ import annotations
 import re
 
 import pytest
+from tools.marks import slow_but
 
 import gyrodemo as gd
 from gyrodemo.app import catalog, lesson_checks, lessons, questions
@@ -104,7 +105,7 @@ def test_a_step_names_the_control_it_asks_for():
                 )
 
 
-@pytest.mark.parametrize("name", SHOWN)
+@pytest.mark.parametrize("name", slow_but(SHOWN, "line-2dof"))
 def test_try_this_steps_hold_headless(name):
     """Each checkable step, carried out on the scenario: its stated effect is measured."""
     sc = adapted(name) if "@" in name else gd.scenario(name)
@@ -205,7 +206,7 @@ def test_paragraph_markdown_is_escaped_then_formatted():
     )
 
 
-@pytest.mark.parametrize("name", SHOWN)
+@pytest.mark.parametrize("name", slow_but(SHOWN, "line-2dof"))
 def test_every_question_has_its_answer_borne_out_headless(name):
     """Each lesson's predict-then-reveal question: the run with its changes proves the answer."""
     sc = adapted(name) if "@" in name else gd.scenario(name)

@@ -175,6 +175,7 @@ def test_tilt_at_zero_and_opposite_axes_is_clipped():
 
 
 @pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.slow
 def test_segment_deviation_matches_brute_force_sampling(dim):
     rng = np.random.default_rng(RNG_SEED + dim)
     s = np.linspace(0.0, 1.0, 100_001)

@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-from tools.waits import free_port, wait_for
+from tools.waits import wait_for
 from tools.wire import WireClient
 
 from gyrodemo.app import memory
-from gyrodemo.app.server import serve
 
 
 def test_a_class_leaving_at_once_is_trimmed_once_after_the_last_departure():
@@ -33,15 +32,12 @@ def test_nothing_is_trimmed_after_close_and_a_libc_without_it_is_no_error():
     assert memory.malloc_trim() is not None  # glibc here; elsewhere None and left() returns
 
 
-def test_the_server_trims_after_its_tabs_leave():
-    app = serve(port=free_port(), block=False, print_status=False)
-    try:
-        assert app.trimmer is not None
-        app.trimmer.after_s = 0.1
-        tabs = [WireClient(f"ws://127.0.0.1:{app.port}") for _ in range(3)]
-        assert wait_for(lambda: len(app.server.get_clients()) == 3)
-        for tab in tabs:
-            tab.close()
-        assert wait_for(lambda: app.trimmer.trims >= 1)
-    finally:
-        app.stop()
+def test_the_server_trims_after_its_tabs_leave(live_app):
+    app = live_app()
+    assert app.trimmer is not None
+    app.trimmer.after_s = 0.1
+    tabs = [WireClient(f"ws://127.0.0.1:{app.port}") for _ in range(3)]
+    assert wait_for(lambda: len(app.server.get_clients()) == 3)
+    for tab in tabs:
+        tab.close()
+    assert wait_for(lambda: app.trimmer.trims >= 1)

@@ -2,17 +2,13 @@
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import viser
-from tools.waits import free_port, wait_for
+from tools.waits import dealt_with, session_caught_up, wait_for
 from tools.wire import WireClient
 
-from gyrodemo.app.server import serve
 
-
-def test_a_presenter_s_gizmos_are_accepted_by_the_gate_before_they_are_sent(monkeypatch):
+def test_a_presenter_s_gizmos_are_accepted_by_the_gate_before_they_are_sent(monkeypatch, live_app):
     """A browser may drag a gizmo the moment it arrives: the gate must know it by then.
 
     (It was registered just after; a drag in between was dropped as an unknown gizmo.)
@@ -28,7 +24,7 @@ def test_a_presenter_s_gizmos_are_accepted_by_the_gate_before_they_are_sent(monk
         return add(self, name, *args, **kwargs)
 
     monkeypatch.setattr(viser.SceneApi, "add_transform_controls", add_and_check)
-    app = serve(scenario="obstacle-wam7", port=free_port(), block=False, print_status=False)
+    app = live_app(scenario="obstacle-wam7")
     apps.append(app)
     try:
         c = WireClient(f"ws://127.0.0.1:{app.port}")
@@ -40,8 +36,8 @@ def test_a_presenter_s_gizmos_are_accepted_by_the_gate_before_they_are_sent(monk
         app.server.stop()
 
 
-def test_a_presenter_drags_the_obstacle_and_a_bad_pose_changes_nothing():
-    app = serve(scenario="obstacle-wam7", port=free_port(), block=False, print_status=False)
+def test_a_presenter_drags_the_obstacle_and_a_bad_pose_changes_nothing(live_app):
+    app = live_app(scenario="obstacle-wam7")
     try:
         c = WireClient(f"ws://127.0.0.1:{app.port}")
         assert wait_for(lambda: c.gizmo_owner("/obstacle_gizmo") is not None, 20)
@@ -72,10 +68,10 @@ def test_a_presenter_drags_the_obstacle_and_a_bad_pose_changes_nothing():
         app.server.stop()
 
 
-def test_in_a_class_only_a_presenter_drags_the_obstacle_and_a_viewer_s_forgery_is_dropped():
-    from test_classroom import connect, present, serve_classroom
+def test_in_a_class_only_a_presenter_drags_the_obstacle_and_a_viewer_s_forgery_is_dropped(live_app):
+    from test_classroom import connect, present
 
-    app = serve_classroom(scenario="obstacle-wam7")
+    app = live_app.classroom(scenario="obstacle-wam7")
     try:
         presenter, viewer = present(app), connect(app)
         assert wait_for(lambda: presenter.gizmo_owner("/obstacle_gizmo") is not None, 20)
@@ -83,9 +79,10 @@ def test_in_a_class_only_a_presenter_drags_the_obstacle_and_a_viewer_s_forgery_i
         assert viewer.gizmo_owner("/obstacle_gizmo") is None  # a viewer sees, cannot drag
         before = app.session.scenario.obstacle
         owner = presenter.gizmo_owner("/obstacle_gizmo")
-        viewer.move_gizmo("/obstacle_gizmo", (0.5, 0.5, 0.5), owner=owner)  # forged
-        viewer.move_gizmo("/obstacle_gizmo", (0.5, 0.5, 0.5))
-        time.sleep(0.5)
+        with dealt_with(app, viewer, 2):
+            viewer.move_gizmo("/obstacle_gizmo", (0.5, 0.5, 0.5), owner=owner)  # forged
+            viewer.move_gizmo("/obstacle_gizmo", (0.5, 0.5, 0.5))
+        session_caught_up(app.session)
         assert app.session.scenario.obstacle == before  # nothing a viewer sent took
         presenter.move_gizmo("/obstacle_gizmo", (-0.3, 0.0, 0.1))
         assert wait_for(lambda: app.session.scenario.obstacle == (-0.3, 0.0, 0.1, 0.08), 10)

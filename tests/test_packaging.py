@@ -70,6 +70,7 @@ def test_the_version_is_the_installed_distributions():
     assert out.stdout.strip() == f"gyrodemo {gd.__version__}"
 
 
+@pytest.mark.slow
 def test_the_library_never_imports_viser():
     code = (
         "import sys, gyrodemo as gd, gyrodemo.report, gyrodemo.cli\n"
@@ -99,6 +100,7 @@ def test_a_different_viser_is_refused_with_a_message(monkeypatch):
     assert viser_compat.missing_internals() == ["viser.ViserServer._no_such"]
 
 
+@pytest.mark.live
 def test_a_running_server_has_the_internals_the_app_uses():
     import viser
 
@@ -127,6 +129,7 @@ def test_every_library_package_is_listed_for_the_wheel() -> None:
     assert found <= listed, found - listed
 
 
+@pytest.mark.live
 def test_a_connection_that_came_before_the_gate_is_closed_not_served_ungated():
     import math
 

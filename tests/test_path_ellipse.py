@@ -68,6 +68,7 @@ def test_on_the_curve_the_field_is_tangent_and_travels_the_way_beta_says(beta: f
         assert np.sign(offset[0] * v[1] - offset[1] * v[0]) == np.sign(beta)
 
 
+@pytest.mark.slow
 def test_the_deviation_is_the_distance_to_the_nearest_point_of_the_ellipse() -> None:
     ellipse = EllipsePath([0.0, 0.0, 0.5], 0.3, 0.08, angle_rad=1.1, alpha=50.0, beta=2.0)
     dense = ellipse.polyline(200_001)

@@ -11,6 +11,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+from tools.marks import slow_but
 from tools.settings import with_text
 
 import gyrodemo as gd
@@ -76,7 +77,7 @@ def test_every_path_lies_on_its_own_drawing(kind: str) -> None:
         assert np.max(ctrl.path.deviation(pts[:, :n])) < 1e-9
 
 
-@pytest.mark.parametrize("kind", STEERING)
+@pytest.mark.parametrize("kind", slow_but(STEERING, "line"))
 def test_the_field_of_every_path_brings_a_point_onto_it(kind: str) -> None:
     # follow ẋ = v̄(x) from points off the path: the distance to the curve must shrink to
     # almost nothing (the field's convergence, without any arm in the way)

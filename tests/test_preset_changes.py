@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
 import gyrodemo as gd
 from gyrodemo import demo_file, figures
 from gyrodemo.preset_changes import SLIDER_LABELS, changes_line, tape_changes_line
@@ -64,6 +66,7 @@ def test_the_figure_s_title_says_what_changed(tmp_path, monkeypatch):
     assert "k_p^g = 0 (preset 100)" in titles[0] and "changed" not in titles[1]
 
 
+@pytest.mark.slow
 def test_a_published_page_says_what_changed_in_its_title_and_beside_the_player(tmp_path):
     from gyrodemo.app.publish import publish
 

@@ -9,6 +9,7 @@ import threading
 import time
 from pathlib import Path
 
+import pytest
 import viser
 from tools.waits import free_port
 
@@ -52,6 +53,7 @@ def test_listeners_sees_a_listening_socket():
     assert listeners("self") <= before
 
 
+@pytest.mark.live
 def test_the_offline_server_has_every_attribute_a_real_one_has():
     """viser_compat builds a ViserServer as viser 1.1's __init__ does; a changed one fails."""
     real = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
@@ -71,6 +73,7 @@ def test_the_offline_server_has_every_attribute_a_real_one_has():
         real.stop()
 
 
+@pytest.mark.slow
 def test_export_opens_no_listening_socket_and_prints_no_banner(tmp_path):
     out = tmp_path / "page"
     proc = subprocess.Popen(
@@ -95,6 +98,7 @@ def test_export_opens_no_listening_socket_and_prints_no_banner(tmp_path):
     assert (out / RECORDING).stat().st_size > 1000
 
 
+@pytest.mark.slow
 def test_the_apps_publish_opens_no_listening_socket(tmp_path):
     """The app's Publish as web page (``publish_zip``) runs in-process here, watched."""
     from test_replay import drive
@@ -149,6 +153,7 @@ def test_export_refuses_a_folder_of_other_files_an_empty_name_and_a_run_over_bud
     assert not (tmp_path / "big").exists()
 
 
+@pytest.mark.slow
 def test_export_replaces_its_own_page_and_a_link_in_it_is_replaced_not_followed(tmp_path):
     from gyrodemo.app.publish import FILES
     from gyrodemo.cli import main

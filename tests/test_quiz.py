@@ -2,21 +2,17 @@
 
 from __future__ import annotations
 
-import time
-
 import pytest
-from test_classroom import connect, notices, present, serve_classroom
-from tools.waits import wait_for
+from test_classroom import connect, notices, present
+from tools.waits import dealt_with, wait_for
 
 from gyrodemo.app.lessons import lesson_for
 from gyrodemo.app.quiz import Quiz
 
 
 @pytest.fixture
-def app():
-    app = serve_classroom()
-    yield app
-    app.stop()
+def app(live_app):
+    return live_app.classroom()
 
 
 def test_a_vote_counts_once_per_viewer_and_the_reveal_plays_the_answer(app):
@@ -40,8 +36,8 @@ def test_a_vote_counts_once_per_viewer_and_the_reveal_plays_the_answer(app):
         assert wait_for(lambda: any("voted already" in n for n in notices(v1)))
         assert not any("voted already" in n for n in notices(v2))
         # v2 replays v1's button: not its control, so nothing counts for anyone
-        v2.set_gui(v1.uuid_of(right), True)
-        time.sleep(0.3)
+        with dealt_with(app, v2):
+            v2.set_gui(v1.uuid_of(right), True)
         assert sum(quiz.state().tally) == 1
         v2.set_gui(v2.uuid_of(wrong), True)
         assert wait_for(lambda: quiz.state().tally[wrong_index] == 1)

@@ -53,6 +53,7 @@ def test_plan_covers_every_thesis_scenario_and_twin() -> None:
     assert sum(j.startswith("tj-starts/start") for j in jobs) == 3
 
 
+@pytest.mark.slow
 def test_files_and_json_structure(report: tuple[Path, dict[str, Any]]) -> None:
     out, doc = report
     text = (out / "REPORT.md").read_text()

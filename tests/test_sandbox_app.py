@@ -6,18 +6,17 @@ import time
 
 import numpy as np
 import pytest
-from test_classroom import connect, notices, present, serve_classroom
-from tools.waits import wait_for
+from test_classroom import connect, notices, present
+from tools.waits import dealt_with, wait_for
 
 from gyrodemo.app.sandbox.views import FORK_EVERY_S
 
 
 @pytest.fixture(scope="module")
-def app():
-    app = serve_classroom()
+def app(live_app_module):
+    app = live_app_module.classroom()
     assert wait_for(lambda: app.scene.version >= 0, 60)  # forks wait for the class scene
-    yield app
-    app.stop()
+    return app
 
 
 def frames_named(c, prefix: str, since: int = 0) -> set[str]:
@@ -29,10 +28,22 @@ def frames_named(c, prefix: str, since: int = 0) -> set[str]:
     }
 
 
+class PaceClock:
+    """The sandboxes' clock, which each test fork moves on past the fork pace (a device may
+    fork once every ``FORK_EVERY_S``; that pace has its own test)."""
+
+    def __init__(self) -> None:
+        self.shift = 0.0
+
+    def __call__(self) -> float:
+        return time.monotonic() + self.shift
+
+
 def fork(app, c) -> int:
-    owned = app.classroom.sandboxes._owned.get(c.client_id)
-    if owned is not None:  # forks are rate-limited per viewer
-        time.sleep(max(0.0, owned.forked_at + FORK_EVERY_S - time.monotonic()))
+    sandboxes = app.classroom.sandboxes
+    if not isinstance(sandboxes.clock, PaceClock):
+        sandboxes.clock = PaceClock()
+    sandboxes.clock.shift += FORK_EVERY_S
     assert wait_for(lambda: c.uuid_of("Try it yourself") is not None)
     c.set_gui(c.uuid_of("Try it yourself"), True)
     assert wait_for(lambda: app.classroom.sandboxes.sandbox_of(c.client_id) is not None, 30)
@@ -61,15 +72,15 @@ def test_a_sandbox_shadows_the_class_arm_for_its_owner_and_takes_only_its_slider
         other_sid = fork(app, other)
         slider = mine.uuid_of("My k_p^g gyro pos")
         assert slider is not None and other.uuid_of("My k_p^g gyro pos") != slider
-        mine.set_gui(slider, 0.0)
+        with dealt_with(app, mine):
+            mine.set_gui(slider, 0.0)
         owned = sandboxes._owned
         assert wait_for(lambda: owned[mine.client_id].scenario.k_pg == 0.0)
-        time.sleep(0.3)
         assert owned[other.client_id].scenario.k_pg == class_k_pg
         assert app.session.scenario.k_pg == class_k_pg
         # the other viewer replays my slider's uuid: not its control, nothing changes
-        other.set_gui(slider, 77.0)
-        time.sleep(0.3)
+        with dealt_with(app, other):
+            other.set_gui(slider, 77.0)
         assert owned[mine.client_id].scenario.k_pg == 0.0
         # the sandbox runs on in its worker
         t = sandboxes.pool.latest(sid).t
@@ -91,8 +102,8 @@ def test_lock_pauses_sandboxes_and_bring_back_ends_them(app):
         sid_a, sid_b = fork(app, a), fork(app, b)
         presenter.set_gui(presenter.uuid_of("Lock class"), True)
         assert wait_for(lambda: sandboxes.pool.latest(sid_a).paused)
-        t = sandboxes.pool.latest(sid_a).t
-        time.sleep(0.5)
+        t, seen = sandboxes.pool.latest(sid_a).t, sandboxes.pool.frames_seen(sid_a)
+        assert wait_for(lambda: sandboxes.pool.frames_seen(sid_a) >= seen + 5)  # it runs on
         assert sandboxes.pool.latest(sid_a).t == t  # paused where it was
         presenter.set_gui(presenter.uuid_of("Lock class"), False)
         assert wait_for(lambda: sandboxes.pool.latest(sid_a).t > t + 0.2)  # resumes there

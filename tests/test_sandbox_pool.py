@@ -35,6 +35,7 @@ def _class_state(t_s: float = 0.3) -> SimState:
     return _class_run(t_s).state()
 
 
+@pytest.mark.slow
 def test_a_fork_continues_the_class_run(pool: SandboxPool) -> None:
     run = _class_run()
     state = run.state()
@@ -51,6 +52,7 @@ def test_a_fork_continues_the_class_run(pool: SandboxPool) -> None:
     assert wait_for(lambda: pool.latest(sid).rtf > 0, timeout=10)
 
 
+@pytest.mark.slow
 def test_a_change_reaches_only_its_own_sandbox(pool: SandboxPool) -> None:
     state = _class_state()
     mine, theirs = pool.fork(state), pool.fork(state)
@@ -63,6 +65,7 @@ def test_a_change_reaches_only_its_own_sandbox(pool: SandboxPool) -> None:
     assert np.abs(a.ee - b.ee).max() > 1e-3
 
 
+@pytest.mark.slow
 def test_pause_keeps_a_sandbox_where_it_was_and_resume_continues(pool: SandboxPool) -> None:
     sid = pool.fork(_class_state())
     assert wait_for(lambda: pool.latest(sid) is not None, timeout=60)
@@ -75,6 +78,7 @@ def test_pause_keeps_a_sandbox_where_it_was_and_resume_continues(pool: SandboxPo
     assert wait_for(lambda: pool.latest(sid).t > t + 0.2)
 
 
+@pytest.mark.slow
 def test_a_full_pool_refuses_a_fork_and_bring_back_empties_it(pool: SandboxPool) -> None:
     state = _class_state()
     for _ in range(3):
@@ -86,6 +90,7 @@ def test_a_full_pool_refuses_a_fork_and_bring_back_empties_it(pool: SandboxPool)
     pool.fork(state)
 
 
+@pytest.mark.slow
 def test_a_killed_worker_takes_only_its_own_sandboxes(pool: SandboxPool) -> None:
     state = _class_state()
     a, b = pool.fork(state), pool.fork(state)
@@ -102,6 +107,7 @@ def test_a_killed_worker_takes_only_its_own_sandboxes(pool: SandboxPool) -> None
     assert wait_for(lambda: pool.latest(again) is not None, timeout=60)
 
 
+@pytest.mark.slow
 def test_a_forked_ghost_continues_the_class_ghost_and_keeps_its_gains(pool: SandboxPool) -> None:
     from gyrodemo.app.catalog import ghost_of
 
@@ -116,6 +122,7 @@ def test_a_forked_ghost_continues_the_class_ghost_and_keeps_its_gains(pool: Sand
     assert np.allclose(first.ghost_q, ghost.q, rtol=0, atol=1e-9)
 
 
+@pytest.mark.slow
 def test_a_writing_sandbox_sends_its_ink_and_marks_the_pen_up_rows(pool: SandboxPool) -> None:
     """Its trail, as the class's: on the strokes, the pen-up rows marked (drawn faint)."""
     from gyrodemo.app.session import PEN_UP

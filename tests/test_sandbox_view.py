@@ -12,7 +12,7 @@ import time
 
 import numpy as np
 import pytest
-from test_classroom import connect, notices, present, serve_classroom
+from test_classroom import connect, notices, present
 from test_sandbox_app import fork
 from tools.scene_tree import Following, SceneTree
 from tools.waits import wait_for
@@ -29,11 +29,10 @@ LOCKED = "The presenter locked the class"
 
 
 @pytest.fixture(scope="module")
-def app():
-    app = serve_classroom()
+def app(live_app_module):
+    app = live_app_module.classroom()
     assert wait_for(lambda: app.scene.version >= 0, 60)  # the class scene is up
-    yield app
-    app.stop()
+    return app
 
 
 def tree(c) -> SceneTree:
@@ -353,7 +352,9 @@ def test_one_device_runs_one_experiment_whatever_its_tabs(app):
         second.close()
 
 
-def test_try_before_the_class_scene_is_built_is_told_to_wait_and_forks_nothing(monkeypatch):
+def test_try_before_the_class_scene_is_built_is_told_to_wait_and_forks_nothing(
+    monkeypatch, live_app
+):
     import threading
 
     from gyrodemo.app.scene import Scene
@@ -366,7 +367,7 @@ def test_try_before_the_class_scene_is_built_is_told_to_wait_and_forks_nothing(m
         return build(self, snap)
 
     monkeypatch.setattr(Scene, "build", held_build)
-    early = serve_classroom()
+    early = live_app.classroom()
     try:
         student = connect(early)
         assert wait_for(lambda: student.uuid_of("Try it yourself") is not None)

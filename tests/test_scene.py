@@ -27,7 +27,6 @@ from gyrodemo.app.scene.framing import (
     view_direction,
     wrist_radius,
 )
-from gyrodemo.app.server import serve
 from gyrodemo.app.session import Session
 
 
@@ -59,6 +58,7 @@ def _scene(server: viser.ViserServer, name: str) -> tuple[Scene, Session]:
 
 # ------------------------------------------------------------------ the ghost
 @pytest.mark.parametrize("name", ["wam7-gyro-axis-kg0", "line-2dof-kg0", "xarm7-gyro-axis-kg0"])
+@pytest.mark.live
 def test_a_kg0_twin_hides_its_ghost_and_shows_it_once_a_gain_differs(scene_server, name):
     session = Session(gd.scenario(name))
     session.start()
@@ -86,6 +86,7 @@ def test_a_kg0_twin_hides_its_ghost_and_shows_it_once_a_gain_differs(scene_serve
         session.stop()
 
 
+@pytest.mark.live
 def test_a_gain_set_back_to_zero_keeps_the_ghost_until_the_arms_agree(scene_server):
     sc = gd.with_changes(gd.scenario("line-2dof"), k_pg=0.0)  # as if a user zeroed k_p^g
     snap = Session(sc).latest()
@@ -96,6 +97,7 @@ def test_a_gain_set_back_to_zero_keeps_the_ghost_until_the_arms_agree(scene_serv
     assert not ghost_duplicates_arm(snap_apart)  # same gains, but the arm is elsewhere
 
 
+@pytest.mark.live
 def test_gyroscopic_scenarios_always_show_the_ghost(scene_server):
     scene, session = _scene(scene_server, "wam7-gyro-axis")
     snap = session.latest()  # at t = 0 both arms coincide, yet the ghost is a different run
@@ -119,22 +121,20 @@ def test_the_ghost_shell_lies_just_outside_the_arm():
 
 # ------------------------------------------------------------------ the goal
 @pytest.mark.parametrize("name", ["joint-gyro", "joint-gyro-kg0"])
-def test_the_joint_law_draws_no_goal_no_path_and_no_gizmo(name):
-    app = serve(scenario=name, port=free_port(), block=False, print_status=False)
-    try:
-        c = WireClient(f"ws://127.0.0.1:{app.port}")
-        assert wait_for(lambda: len(app.classroom.panels) == 1)
-        assert wait_for(lambda: app.scene.version == app.session.version and app.frames_drawn > 3)
-        client_id = next(iter(app.classroom.panels))
-        assert app.scene.gizmo_of(client_id) is None
-        assert c.gizmo_owner() is None  # nothing to drag arrived
-        assert not app.scene.goal_shown
-        assert not app.scene.marker.visible and not app.scene.path.visible
-        c.close()
-    finally:
-        app.stop()
+def test_the_joint_law_draws_no_goal_no_path_and_no_gizmo(name, live_app):
+    app = live_app(scenario=name)
+    c = WireClient(f"ws://127.0.0.1:{app.port}")
+    assert wait_for(lambda: len(app.classroom.panels) == 1)
+    assert wait_for(lambda: app.scene.version == app.session.version and app.frames_drawn > 3)
+    client_id = next(iter(app.classroom.panels))
+    assert app.scene.gizmo_of(client_id) is None
+    assert c.gizmo_owner() is None  # nothing to drag arrived
+    assert not app.scene.goal_shown
+    assert not app.scene.marker.visible and not app.scene.path.visible
+    c.close()
 
 
+@pytest.mark.live
 def test_a_task_law_scenario_keeps_marker_ring_tag_and_gizmo(scene_server):
     scene, session = _scene(scene_server, "wam7-gyro-axis")
     snap = session.latest()
@@ -193,46 +193,43 @@ def test_a_camera_fit_fills_one_extent_exactly_and_centres_the_other(seed, aspec
     assert 0.5 * (y.max() + y.min()) == pytest.approx(mid, abs=1e-9)
 
 
-def test_frame_for_fits_one_clients_canvas_and_remembers_it():
-    app = serve(scenario="ur5-gyro-axis", port=free_port(), block=False, print_status=False)
-    try:
-        c = WireClient(f"ws://127.0.0.1:{app.port}")
-        assert wait_for(lambda: len(app.server.get_clients()) == 1)
-        assert wait_for(lambda: app.scene.version == app.session.version)
-        client = next(iter(app.server.get_clients().values()))
-        # a camera report, as a browser sends it (the first one opens the camera handle)
-        c.send(
-            "ViewerCameraMessage",
-            wxyz=(1.0, 0.0, 0.0, 0.0),
-            position=(1.0, 1.0, 1.0),
-            image_height=768,
-            image_width=400,
-            look_at=(0.0, 0.0, 0.0),
-            up_direction=(0.0, 0.0, 1.0),
-            fov=VFOV_RAD,
-            near=0.01,
-            far=1000.0,
-        )
-        assert wait_for(lambda: client.camera._state.update_timestamp != 0.0)
-        # the framing the report asks for (a moment later) is done before we frame it ourselves
-        view = app.views.views[client.client_id]
-        assert wait_for(lambda: view.framed_aspect == 400 / 768 and not view.reframe_pending)
-        assert wait_for(lambda: app.scene._aspects.get(client.client_id) == 400 / 768)
-        for aspect in (0.5, 1.6):
-            app.scene.frame_for(client, aspect)
-            snap = app.session.latest()
-            eye, look_at = client.camera.position, client.camera.look_at
-            pts = np.vstack([snap.main.joint_position, snap.goal[None], snap.path])
-            pts = np.vstack([pts, snap.main.trail[:, :3], snap.ghost.trail[:, :3]])
-            x, y, _ = _ndc(look_at, eye, pts, aspect, VFOV_RAD)
-            assert np.abs(x).max() < 0.95 and np.abs(y).max() < 0.95
-        assert app.scene._aspects[client.client_id] == 1.6
-        with pytest.raises(ValueError, match="aspect"):
-            app.scene.frame_for(client, float("nan"))
-        c.close()
-        assert wait_for(lambda: client.client_id not in app.scene._aspects)
-    finally:
-        app.stop()
+def test_frame_for_fits_one_clients_canvas_and_remembers_it(live_app):
+    app = live_app(scenario="ur5-gyro-axis")
+    c = WireClient(f"ws://127.0.0.1:{app.port}")
+    assert wait_for(lambda: len(app.server.get_clients()) == 1)
+    assert wait_for(lambda: app.scene.version == app.session.version)
+    client = next(iter(app.server.get_clients().values()))
+    # a camera report, as a browser sends it (the first one opens the camera handle)
+    c.send(
+        "ViewerCameraMessage",
+        wxyz=(1.0, 0.0, 0.0, 0.0),
+        position=(1.0, 1.0, 1.0),
+        image_height=768,
+        image_width=400,
+        look_at=(0.0, 0.0, 0.0),
+        up_direction=(0.0, 0.0, 1.0),
+        fov=VFOV_RAD,
+        near=0.01,
+        far=1000.0,
+    )
+    assert wait_for(lambda: client.camera._state.update_timestamp != 0.0)
+    # the framing the report asks for (a moment later) is done before we frame it ourselves
+    view = app.views.views[client.client_id]
+    assert wait_for(lambda: view.framed_aspect == 400 / 768 and not view.reframe_pending)
+    assert wait_for(lambda: app.scene._aspects.get(client.client_id) == 400 / 768)
+    for aspect in (0.5, 1.6):
+        app.scene.frame_for(client, aspect)
+        snap = app.session.latest()
+        eye, look_at = client.camera.position, client.camera.look_at
+        pts = np.vstack([snap.main.joint_position, snap.goal[None], snap.path])
+        pts = np.vstack([pts, snap.main.trail[:, :3], snap.ghost.trail[:, :3]])
+        x, y, _ = _ndc(look_at, eye, pts, aspect, VFOV_RAD)
+        assert np.abs(x).max() < 0.95 and np.abs(y).max() < 0.95
+    assert app.scene._aspects[client.client_id] == 1.6
+    with pytest.raises(ValueError, match="aspect"):
+        app.scene.frame_for(client, float("nan"))
+    c.close()
+    assert wait_for(lambda: client.client_id not in app.scene._aspects)
 
 
 def test_the_ur5_camera_sees_the_path_past_the_arm():

@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import dataclasses
 import importlib
+from collections.abc import Iterator, Mapping
 
 import numpy as np
 import pinocchio as pin
 import pytest
+from tools.marks import slow_but
 
 import gyrodemo as gd
 from gyrodemo.run_log import RunLog
@@ -34,22 +36,40 @@ def ideal_sensing(sc: gd.Scenario) -> bool:
     )
 
 
+class Runs(Mapping[str, gd.Result]):
+    """Every shipped scenario's run, each simulated the first time a test reads it."""
+
+    def __init__(self) -> None:
+        self._done: Mapping[str, gd.Result] = {}
+
+    def __getitem__(self, name: str) -> gd.Result:
+        if name not in self._done:
+            self._done[name] = gd.simulate(gd.scenario(name))
+        return self._done[name]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(gd.scenario_names())
+
+    def __len__(self) -> int:
+        return len(gd.scenario_names())
+
+
 @pytest.fixture(scope="module")
-def results() -> dict[str, gd.Result]:
-    return {name: gd.simulate(gd.scenario(name)) for name in gd.scenario_names()}
+def results() -> Mapping[str, gd.Result]:
+    return Runs()
 
 
-@pytest.mark.parametrize("name", TASK_SCENARIOS)
-def test_every_scenario_reaches_its_goal(results: dict[str, gd.Result], name: str) -> None:
+@pytest.mark.parametrize("name", slow_but(TASK_SCENARIOS, "line-2dof"))
+def test_every_scenario_reaches_its_goal(results: Mapping[str, gd.Result], name: str) -> None:
     sc = gd.scenario(name)
     m = results[name].metrics
     assert m["final_position_error_m"] <= sc.goal_tolerance_m, m
     assert np.isfinite(m["time_to_goal_s"])
 
 
-@pytest.mark.parametrize("name", GYRO_LINE_SCENARIOS)
+@pytest.mark.parametrize("name", slow_but(GYRO_LINE_SCENARIOS, "line-2dof"))
 def test_gyroscopic_force_at_least_halves_the_worst_deviation(
-    results: dict[str, gd.Result], name: str
+    results: Mapping[str, gd.Result], name: str
 ) -> None:
     with_gyro = results[name].metrics["max_path_deviation_m"]
     without = results[f"{name}-kg0"].metrics["max_path_deviation_m"]
@@ -57,7 +77,7 @@ def test_gyroscopic_force_at_least_halves_the_worst_deviation(
 
 
 def test_planar_pose_line_is_straighter_and_holds_theta_better(
-    results: dict[str, gd.Result],
+    results: Mapping[str, gd.Result],
 ) -> None:
     # se2-3dof's line runs through the q2 = pi singularity of the arm (the wrist passes
     # 109.96 mm from the shoulder, |l1 - l2| = 110 mm: docs/reproduction.md), so the
@@ -74,9 +94,12 @@ def test_line_scenarios_with_twins_exist() -> None:
     )
 
 
-@pytest.mark.parametrize("name", [n for n in gd.scenario_names() if ideal_sensing(gd.scenario(n))])
+@pytest.mark.parametrize(
+    "name",
+    slow_but([n for n in gd.scenario_names() if ideal_sensing(gd.scenario(n))], "line-2dof"),
+)
 def test_energy_never_rises_with_damping_and_no_noise(
-    results: dict[str, gd.Result], name: str
+    results: Mapping[str, gd.Result], name: str
 ) -> None:
     res = results[name]
     sc = gd.scenario(name)
@@ -91,13 +114,14 @@ def test_energy_never_rises_with_damping_and_no_noise(
     assert res.energy_j[-1] - switched_in < res.energy_j[0]
 
 
-def test_gyroscopic_power_is_zero_without_noise(results: dict[str, gd.Result]) -> None:
+@pytest.mark.slow
+def test_gyroscopic_power_is_zero_without_noise(results: Mapping[str, gd.Result]) -> None:
     for name, res in results.items():
         if ideal_sensing(gd.scenario(name)):
             assert res.metrics["max_gyro_power_w"] < 1e-9, name
 
 
-def test_noise_breaks_the_zero_work_property(results: dict[str, gd.Result]) -> None:
+def test_noise_breaks_the_zero_work_property(results: Mapping[str, gd.Result]) -> None:
     # Remark 5: differentiated encoder velocity and latency make the gyroscopic force do work
     assert results["line-2dof-chatter"].metrics["max_gyro_power_w"] > 1e-3
     noisy = dataclasses.replace(gd.scenario("line-2dof"), velocity_noise=0.02, duration_s=2.0)

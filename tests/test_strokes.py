@@ -145,6 +145,7 @@ def test_between_waypoints_the_energy_only_falls_and_each_switch_is_booked() -> 
     assert res.metrics["energy_increase_j"] < 1e-9
 
 
+@pytest.mark.slow
 def test_hello_in_under_ten_seconds_within_a_centimetre_and_better_than_without_gyro() -> None:
     write, twin = gd.simulate(gd.scenario("write")), gd.simulate(gd.scenario("write-kg0"))
     m, m0 = write.metrics, twin.metrics

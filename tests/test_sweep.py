@@ -39,6 +39,7 @@ def test_the_smallest_spec_works_as_written_and_steering_straightens_the_path(tm
     assert "6 runs in" in capsys.readouterr().out
 
 
+@pytest.mark.cluster
 def test_the_local_pool_and_a_dask_local_cluster_give_the_same_table(tmp_path):
     pytest.importorskip("distributed")
     spec = tmp_path / "spec.toml"
@@ -106,6 +107,7 @@ def test_the_grid_takes_the_scenarios_numbers_and_the_paths_parameters():
     assert "path" not in fields and "robot" not in fields
 
 
+@pytest.mark.slow
 def test_the_workspace_map_compares_each_pair_with_and_without_steering(tmp_path, capsys):
     from gyrodemo import workspace_map
 
@@ -132,6 +134,7 @@ def test_the_workspace_map_compares_each_pair_with_and_without_steering(tmp_path
     assert "no line-following preset for 'nosuch'" in capsys.readouterr().err
 
 
+@pytest.mark.cluster
 def test_a_running_dask_scheduler_takes_the_same_sweep(tmp_path):
     distributed = pytest.importorskip("distributed")
     spec = make_spec("line-2dof", {"k_pg": [0, 100]}, ["max_path_deviation_m"])

@@ -8,6 +8,7 @@ import random
 
 import numpy as np
 import pytest
+from tools.marks import slow_but
 
 import gyrodemo as gd
 from gyrodemo.app import trail_question
@@ -71,7 +72,7 @@ def along(curve: np.ndarray, n: int = 200) -> np.ndarray:
     return np.stack([np.interp(at, s, curve[:, k]) for k in range(curve.shape[1])], axis=1)
 
 
-@pytest.mark.parametrize("name", OFFERED)
+@pytest.mark.parametrize("name", slow_but(OFFERED, "line-2dof", "wam7-gyro-axis"))
 def test_every_offered_question_has_candidates_apart_on_a_1280x720_screen(name):
     sc = gd.scenario(name)
     if name in NO_QUESTION:
@@ -129,7 +130,7 @@ def test_separation_is_the_screen_distance_to_the_other_curve():
     assert trail_question.apart_share(low, bent, camera) < trail_question.APART_SHARE
 
 
-@pytest.mark.parametrize("name", ["line-2dof", "wam7-gyro-axis"])
+@pytest.mark.parametrize("name", slow_but(["line-2dof", "wam7-gyro-axis"], "line-2dof"))
 def test_the_class_run_draws_the_right_trail_and_not_the_others(name):
     sc = gd.scenario(name)
     found = trail_question.candidates(sc, rng=random.Random(3))
@@ -168,6 +169,7 @@ def test_a_scenario_without_a_path_has_no_trail_question():
         trail_question.candidates(gd.scenario("joint-gyro"))
 
 
+@pytest.mark.slow
 def test_the_shuffle_moves_the_right_answer():
     sc = gd.scenario("line-2dof")
     camera = trail_question.class_camera(sc)

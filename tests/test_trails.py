@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from gyrodemo.app.plots import thinned
 from gyrodemo.app.ring import Ring
@@ -85,6 +86,7 @@ def test_thinned_plots_keep_the_newest_sample_and_the_window() -> None:
     assert len(thinned(rows[:50], 100)) == 50  # short windows are sent whole
 
 
+@pytest.mark.slow
 def test_a_writing_trail_is_the_ink_and_its_pen_up_moves_are_faint():
     import gyrodemo as gd
     from gyrodemo.app.scene.draw import PEN_UP_RGB, _deviation_colors

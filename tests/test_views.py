@@ -5,10 +5,9 @@ from __future__ import annotations
 import time
 
 import pytest
-from tools.waits import free_port, wait_for
+from tools.waits import wait_for
 from tools.wire import CAMERA, WireClient
 
-from gyrodemo.app.server import serve
 from gyrodemo.app.views import COMPACT, TOO_NARROW, WIDE, next_layout
 
 
@@ -23,10 +22,8 @@ def test_auto_layout_switches_with_hysteresis():
 
 
 @pytest.fixture(scope="module")
-def app():
-    app = serve(port=free_port(), block=False, print_status=False)
-    yield app
-    app.stop()
+def app(live_app_module):
+    return live_app_module()
 
 
 def _styles(client: WireClient) -> list[str]:
@@ -83,12 +80,12 @@ def _large_lessons(client: WireClient) -> dict[str, dict]:
     return out
 
 
-def test_presentation_mode_sends_its_large_lesson_once_and_a_new_one_after_a_switch():
+def test_presentation_mode_sends_its_large_lesson_once_and_a_new_one_after_a_switch(live_app):
     # the large lesson is ~70 kB: toggling hides and shows the client's copy; a scenario
     # switch while it is hidden drops it, so the next time shows the new scenario's lesson
     from gyrodemo.app.wire.viser_compat import handle_uuid
 
-    app = serve(port=free_port(), block=False, print_status=False)
+    app = live_app()
     a = WireClient(f"ws://127.0.0.1:{app.port}")
     try:
         # the first scene build is a rebuild too: toggling starts after it

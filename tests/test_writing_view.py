@@ -45,6 +45,7 @@ def test_the_wam_writes_with_a_pen_the_scene_draws_beyond_the_hand():
 
 
 @pytest.mark.parametrize("name", ["write", "write-kg0"])
+@pytest.mark.slow
 def test_from_the_class_camera_the_arms_hide_almost_none_of_the_ink(name):
     session = Session(gd.scenario(name))
     snap = session.run_headless(0.0)

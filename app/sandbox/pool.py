@@ -124,6 +124,7 @@ class SandboxPool:
         self._workers = [self._start() for _ in range(max(1, workers or os.cpu_count() or 1))]
         self._where: dict[int, _Worker] = {}
         self._frames: dict[int, protocol.Frame] = {}
+        self._frames_seen: dict[int, int] = {}
         self._rows: dict[int, Ring] = {}
         self._rows_seen: dict[int, int] = {}
         """Plot rows received per sandbox (so a reader knows when there are new ones)."""
@@ -213,6 +214,13 @@ class SandboxPool:
         """The last frame a sandbox's worker published (None before its first)."""
         with self._mutex:
             return self._frames.get(sandbox)
+
+    def frames_seen(self, sandbox: int) -> int:
+        """How many frames a sandbox's worker has published (its worker runs on while this
+        count goes up: tests wait on it, not on a time).
+        """
+        with self._mutex:
+            return self._frames_seen.get(sandbox, 0)
 
     def plot_rows(self, sandbox: int) -> tuple[np.ndarray, int]:
         """A sandbox's last plot rows, oldest first, and how many it has sent in all."""
@@ -311,6 +319,7 @@ class SandboxPool:
         """Keep a frame, its plot rows and its trail points (the mutex held)."""
         sid = frame.sandbox
         self._frames[sid] = frame
+        self._frames_seen[sid] = self._frames_seen.get(sid, 0) + 1
         drawn = self._drawn.setdefault(sid, _Drawn())
         if frame.epoch != drawn.epoch and sid in self._rows:
             self._rows[sid].clear()  # started over: its charts begin again, as its trails
@@ -327,6 +336,7 @@ class SandboxPool:
     def _forget(self, sandbox: int) -> None:
         """Forget a sandbox's frame, plot rows and trails (the mutex held)."""
         self._frames.pop(sandbox, None)
+        self._frames_seen.pop(sandbox, None)
         self._drawn.pop(sandbox, None)
         self._rows.pop(sandbox, None)
         self._rows_seen.pop(sandbox, None)

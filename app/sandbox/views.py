@@ -39,6 +39,7 @@ import dataclasses
 import math
 import threading
 import time
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -171,6 +172,8 @@ class Sandboxes:
         self.server, self.session, self.scene, self.gate = server, session, scene, gate
         self.plots_tab, self.class_status = plots_tab, class_status
         self.max_sandboxes = max_sandboxes
+        self.clock: Callable[[], float] = time.monotonic
+        """Monotonic seconds of the fork pace (:data:`FORK_EVERY_S`; tests move it on)."""
         self._workers = workers
         self._pool: SandboxPool | None = None
         self._warming = False
@@ -498,7 +501,7 @@ class Sandboxes:
                 )
                 return
             last = max(o.forked_at for o in same_device)  # its tabs share the pace
-            wait = last + FORK_EVERY_S - time.monotonic()
+            wait = last + FORK_EVERY_S - self.clock()
             if wait > 0.0:
                 client.add_notification(
                     "One moment",
@@ -508,7 +511,7 @@ class Sandboxes:
                 return
             if self._pool is None:
                 self._pool = SandboxPool(self._workers, self.max_sandboxes, self._notice)
-            owned.forked_at = time.monotonic()
+            owned.forked_at = self.clock()
             state, ghost = self.session.checkpoint()
             try:
                 owned.sandbox = self._pool.fork(state, ghost)

@@ -246,6 +246,8 @@ class GateStats:
     over_byte_budget: int = 0
     """Of those, frames dropped unread over their client's byte budget."""
     share_requests: int = 0
+    told: int = 0
+    """Refusals told to their sender (the rest went over its budget of notices)."""
 
 
 class Gate:
@@ -278,16 +280,18 @@ class Gate:
         self.stats = GateStats()
         self._controls: dict[str, Control] = {}
         self._gizmos: dict[tuple[str, str], float] = {}
+        """Bound of each gizmo by (viser owner scope, name)."""
         self._commands: dict[str, tuple[str, int | None]] = {}
+        """Command palette entries (keyboard shortcuts): uuid -> (label, owner)."""
         self._uploads: dict[str, UploadButton] = {}
         """Upload buttons by uuid."""
         self._input_at: dict[tuple[int, str], float] = {}
+        """When each client last sent an acceptable value for each control (monotonic s)."""
         self._sent_values: dict[tuple[int, str], Any] = {}
         """The checked value each client last sent each GUI control (see :meth:`sent_value`)."""
-        """When each client last sent an acceptable value for each control (monotonic s)."""
-        """Command palette entries (keyboard shortcuts): uuid -> (label, owner)."""
-        """Bound of each gizmo by (viser owner scope, name)."""
         self._clients: dict[int, _ClientState] = {}
+        self._processed: dict[int, int] = {}
+        """How many of each client's messages were dealt with (see :meth:`processed`)."""
         self._lock = threading.Lock()  # registration comes from other threads
         self._log_stamp = -math.inf
         self._log_suppressed = 0
@@ -395,15 +399,18 @@ class Gate:
             key = self._check(client_id, message)
         except Refusal as err:
             self._refuse(client_id, message, str(err))
+            self._dealt_with(client_id)
             return None
         except Exception as err:  # noqa: BLE001 - a malformed message, whatever it is
             self.stats.dropped += 1
             self._log_line(
                 f"client {client_id}: dropped a malformed message ({type(err).__name__})"
             )
+            self._dealt_with(client_id)
             return None
         if key is None:
             self._drop(client_id, message)
+            self._dealt_with(client_id)
             return None
         # stamped before viser applies the value: a sync from another thread must not
         # overwrite it in the moment before the app's callback reads it
@@ -413,10 +420,39 @@ class Gate:
         state = self._state(client_id)
         if not state.held and state.messages.take(self.clock()):
             self.stats.admitted += 1
+            self._count_if_unchanged(client_id, message)
             return message
         state.held[key] = message  # latest wins; delivered by release()
         self.stats.held += 1
         return None
+
+    def processed(self, client_id: int) -> int:
+        """How many of ``client_id``'s messages were dealt with, so far.
+
+        A message is dealt with once it is dropped or refused here, or once an app callback
+        it triggered has returned (:meth:`handled`). One the app has no callback for (a
+        camera report) is never counted. Tests read it before a message and wait for it to
+        pass that count before asserting that the message changed nothing.
+        """
+        return self._processed.get(client_id, 0)
+
+    def handled(self, client_id: int) -> None:
+        """An app callback of one of ``client_id``'s messages has returned."""
+        self._dealt_with(client_id)
+
+    def _count_if_unchanged(self, client_id: int, message: Any) -> None:
+        """Count a value its control holds already as dealt with: viser calls no callback."""
+        if not isinstance(message, _messages.GuiUpdateMessage):
+            return
+        control = self._controls.get(message.uuid)
+        if control is not None and not control.button:
+            if getattr(control.handle, "value", None) == message.updates["value"]:
+                self._dealt_with(client_id)
+
+    def _dealt_with(self, client_id: int) -> None:
+        with self._lock:
+            if client_id in self._clients:  # not one that left (nothing kept of it)
+                self._processed[client_id] = self._processed.get(client_id, 0) + 1
 
     def hold_wait_s(self, client_id: int) -> float | None:
         """Seconds until held messages can go, or None if a release is already due."""
@@ -437,6 +473,7 @@ class Gate:
         while state.held and state.messages.take(now):
             key = next(iter(state.held))
             out.append(state.held.pop(key))
+            self._count_if_unchanged(client_id, out[-1])
         self.stats.admitted += len(out)
         return out
 
@@ -461,7 +498,9 @@ class Gate:
 
     def forget(self, client_id: int) -> None:
         """Drop what the gate keeps about a client that left, and its own controls."""
-        self._clients.pop(client_id, None)
+        with self._lock:
+            self._clients.pop(client_id, None)
+            self._processed.pop(client_id, None)
         for entry in [e for e in list(self._input_at) if e[0] == client_id]:
             self._input_at.pop(entry, None)
             self._sent_values.pop(entry, None)
@@ -484,6 +523,7 @@ class Gate:
         self.stats.undecodable += 1
         self._log_line(f"client {client_id}: dropped an undecodable message of {size} bytes")
         state = self._state(client_id)
+        self._dealt_with(client_id)
         state.undecodable += 1
         return state.undecodable >= MAX_UNDECODABLE
 
@@ -501,6 +541,7 @@ class Gate:
         self.stats.over_byte_budget += 1
         state.over_byte_budget += 1
         self._log_line(f"client {client_id}: dropped {size} bytes unread (over its byte budget)")
+        self._dealt_with(client_id)
         return False
 
     def flooding(self, client_id: int) -> bool:
@@ -656,6 +697,7 @@ class Gate:
         self.stats.refused += 1
         self._log_line(f"client {client_id}: refused {label}: {reason}")
         if self._state(client_id).refusals.take(self.clock()):
+            self.stats.told += 1
             self.on_refused(client_id, label, reason, handle)
 
     def _refuse(self, client_id: int, message: Any, reason: str) -> None:

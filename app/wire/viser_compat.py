@@ -87,7 +87,7 @@ INTERNALS = (
 )
 """(owner, attribute) pairs the app uses that are not viser's public API."""
 
-SERVER_INTERNALS = ("_websock_server",)
+SERVER_INTERNALS = ("_websock_server", "_thread_executor")
 """Attributes of a ``ViserServer`` instance the app uses (set in its ``__init__``)."""
 
 
@@ -272,6 +272,35 @@ def install_gate(server: viser.ViserServer, gate: Gate) -> None:
     early = list(ws_server._live_connections.values())
     if early and loop is not None:
         asyncio.run_coroutine_threadsafe(_close_ungated(early), loop)
+
+
+def count_handled(server: viser.ViserServer, handled: Callable[[int], None]) -> None:
+    """Call ``handled(client_id)`` each time a callback of a client's event has returned.
+
+    viser 1.1 runs the callbacks of GUI and scene events on the server's thread pool
+    (``ViserServer._thread_executor``, shared by its GUI and scene APIs and every client
+    handle), each given an event that names its client. This wraps that pool's ``submit``
+    so that such a callback reports its return, whatever it raised; other work (a client's
+    connect callbacks) runs as before.
+    """
+    executor = server._thread_executor
+    submit = executor.submit
+
+    def counted(fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Any:
+        event = args[0] if args else None
+        client_id = getattr(event, "client_id", None)
+        if client_id is None or not type(event).__name__.endswith("Event"):
+            return submit(fn, *args, **kwargs)
+
+        def run() -> Any:
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                handled(int(client_id))
+
+        return submit(run)
+
+    executor.submit = counted  # type: ignore[method-assign]
 
 
 def gate_receive_loops() -> None:

@@ -8,28 +8,27 @@ from typing import Any
 CHROMIUM = "/usr/bin/chromium"
 """Debian's Chromium, which the tests drive (Playwright's own is not installed)."""
 PASSCODE = "24681357"
-"""The presenter passcode of :func:`serve_classroom`."""
+"""The presenter passcode of :data:`CLASSROOM`."""
+
+
+CLASSROOM: dict[str, Any] = {
+    "host": "127.0.0.1",
+    "classroom": True,
+    "passcode": PASSCODE,
+    "urls": ("http://192.0.2.7:8080",),
+}
+"""A classroom on loopback, as the tests and the screenshot tool serve it: a browser on its
+machine presents with one press, and the QR code's address is a documentation address
+(192.0.2.7) so that no page shows this machine's."""
 
 
 def serve_classroom() -> Any:
-    """A classroom app on loopback: a browser on its machine presents with one press.
-
-    In-process and not blocking; the QR code's address is a documentation address
-    (192.0.2.7) so that no page shows this machine's.
-    """
+    """A classroom app (:data:`CLASSROOM`), in process and not blocking, on a free port."""
     from gyrodemo.app.server import serve
 
     from .waits import free_port
 
-    return serve(
-        host="127.0.0.1",
-        port=free_port(),
-        block=False,
-        print_status=False,
-        classroom=True,
-        passcode=PASSCODE,
-        urls=("http://192.0.2.7:8080",),
-    )
+    return serve(port=free_port(), block=False, print_status=False, **CLASSROOM)
 
 
 def launch(playwright: Any) -> Any:
