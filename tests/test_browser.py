@@ -454,15 +454,20 @@ def test_a_published_demo_plays_from_a_plain_static_server(tmp_path):
             page.goto(f"http://127.0.0.1:{port}/")
             player = page.frame_locator("#player")
             player.locator("canvas").first.wait_for(timeout=60_000)
-            time.sleep(4.0)  # the recording loaded and plays
             SHOTS.mkdir(exist_ok=True)
             shot = tmp_path / "published.png"
-            page.screenshot(path=str(shot), timeout=120_000)
+
+            def arm_shown() -> float:
+                """The share of the 3-D view's pixels in the arm's blue, on a new screenshot."""
+                page.screenshot(path=str(shot), timeout=120_000)
+                pixels = np.asarray(Image.open(shot).convert("RGB")).astype(int)[:, :1000]
+                blue = (pixels[:, :, 2] - pixels[:, :, 0] > 40) & (pixels[:, :, 2] > 120)
+                return float(blue.mean())
+
+            # the recording loads and plays: the arm is drawn, from the recording alone
+            assert wait_for(lambda: arm_shown() > 0.01, 90, dt=1.0), arm_shown()
             page.screenshot(path=str(SHOTS / "published-1600x900.png"), timeout=120_000)
             browser.close()
-        pixels = np.asarray(Image.open(shot).convert("RGB")).astype(int)[:, :1000]
-        blue = (pixels[:, :, 2] - pixels[:, :, 0] > 40) & (pixels[:, :, 2] > 120)
-        assert blue.mean() > 0.01, blue.mean()  # the arm is drawn, from the recording alone
     finally:
         static.terminate()
         static.wait(timeout=10)
@@ -551,6 +556,24 @@ def test_the_timeline_goes_back_and_forks_in_the_browser(tmp_path, live_app):
         app.stop()
 
 
+def drafted(app, word: str) -> bool:
+    """Some panel's word box holds ``word`` on the server (a draft is not yet written)."""
+    for client_id in list(app.classroom.panels):
+        try:
+            panel = app.panel_of(client_id)
+        except KeyError:  # it left meanwhile
+            continue
+        if panel.word is not None and panel.word.value == word:
+            return True
+    return False
+
+
+def on_strokes(app, ctrl) -> bool:
+    """The pen is within 3 cm of the word's strokes (it had moved there from the last)."""
+    pen = app.session.latest().main.ee[None]
+    return float(ctrl.path.deviation(pen)[0]) < 0.03
+
+
 def test_a_typed_word_is_written_and_a_word_the_font_lacks_is_refused(live_app):
     sync_api = pytest.importorskip("playwright.sync_api")
 
@@ -570,18 +593,17 @@ def test_a_typed_word_is_written_and_a_word_the_font_lacks_is_refused(live_app):
                 (box,) = [b for b in boxes if b.input_value() == shown]
                 word = "gyro" if width == 1600 else "hi"
                 box.fill(word)
-                time.sleep(1.0)  # the draft reaches the server and stays in the box
-                assert box.input_value() == word
+                assert wait_for(lambda w=word: drafted(app, w))  # the draft reached the server
+                assert box.input_value() == word  # and stays in the box
                 write = page.locator("button:visible").filter(has_text=re.compile(r"^Write it$"))
                 write.first.evaluate("e => e.click()")
                 ctrl = app.session.sim.controller
                 assert wait_for(lambda c=ctrl, w=word: c.scenario.value("text") == w, 10)
-                time.sleep(4.0)  # the arm writes: the pen is on the new word's strokes
-                pen = app.session.latest().main.ee[None]
-                assert float(ctrl.path.deviation(pen)[0]) < 0.03
+                # the arm writes: the pen comes onto the new word's strokes
+                assert wait_for(lambda c=ctrl: on_strokes(app, c), 30)
                 page.screenshot(path=str(SHOTS / f"write-{word}-{width}.png"))
                 box.fill("Hi!")
-                time.sleep(1.0)
+                assert wait_for(lambda: drafted(app, "Hi!"))
                 write.first.evaluate("e => e.click()")
                 notice = page.locator(".mantine-Notification-root").filter(has_text="Word to write")
                 notice.first.wait_for(timeout=10_000)

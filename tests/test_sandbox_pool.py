@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import os
 import signal
-import time
 
 import numpy as np
 import pytest
@@ -71,8 +70,8 @@ def test_pause_keeps_a_sandbox_where_it_was_and_resume_continues(pool: SandboxPo
     assert wait_for(lambda: pool.latest(sid) is not None, timeout=60)
     pool.pause_all()
     assert wait_for(lambda: pool.latest(sid).paused)
-    t = pool.latest(sid).t
-    time.sleep(0.5)
+    t, seen = pool.latest(sid).t, pool.frames_seen(sid)
+    assert wait_for(lambda: pool.frames_seen(sid) >= seen + 5)  # its worker publishes on
     assert pool.latest(sid).t == t
     pool.resume_all()
     assert wait_for(lambda: pool.latest(sid).t > t + 0.2)

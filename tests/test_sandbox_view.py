@@ -8,7 +8,6 @@ browser draws, not what the server meant to send.
 from __future__ import annotations
 
 import dataclasses
-import time
 
 import numpy as np
 import pytest
@@ -99,7 +98,8 @@ def test_a_forked_student_sees_their_own_run_and_nothing_of_the_class(app):
         assert wait_for(lambda: np.linalg.norm(sandboxes.pool.latest(sid).ee - target) < 0.01, 20)
         sandboxes.pool.pause(sid)  # a still hand, to compare the cup with
         assert wait_for(lambda: sandboxes.pool.latest(sid).paused)
-        time.sleep(0.5)
+        draws = sandboxes.draws
+        assert wait_for(lambda: sandboxes.draws >= draws + 2)  # drawn paused, a whole pass
         scene = tree(mine)
         assert not_mine(scene, me) == []
         # the cup rides on the sandbox's hand, there at its goal
@@ -185,7 +185,8 @@ def test_my_k_pg_shows_in_my_trail_within_a_second(app):
         assert wait_for(on_the_new_run, 20)
         assert sandboxes.pool.latest(sid).t <= 1.0  # within the new run's first second
         assert wait_for(lambda: sandboxes.pool.latest(sid).t >= 1.0, 20)
-        time.sleep(0.3)  # the last trail update (10 Hz)
+        draws = sandboxes.draws
+        assert wait_for(lambda: sandboxes.draws >= draws + 4)  # the trails' next update (10 Hz)
         pts = theirs(mine)
         assert near(pts, new).max() < 0.002  # the new gain's run...
         assert near(pts, old).max() > 0.02  # ...visibly not the class gain's
@@ -265,7 +266,8 @@ def test_a_locked_student_is_told_their_controls_are_off_and_a_slider_is_refused
         refusal = "My k_p^g gyro pos: the presenter locked the class"
         assert wait_for(lambda: any(refusal in n for n in notices(student)[before[student] :]))
         assert "Not applied" in titles(student)
-        time.sleep(0.5)
+        seen = sandboxes.pool.frames_seen(sid)
+        assert wait_for(lambda: sandboxes.pool.frames_seen(sid) >= seen + 5)  # it publishes on
         assert owned.scenario.k_pg == k_pg
         frame = sandboxes.pool.latest(sid)
         assert (frame.epoch, frame.t) == (epoch, t)  # neither started over nor moved on

@@ -45,7 +45,9 @@ def test_presentation_mode_restyles_only_its_own_client(app):
         app.views.set_presentation(id_a, True)
         assert wait_for(lambda: _styles(a))
         assert "gd-readout" in _styles(a)[0]
-        time.sleep(0.5)
+        # b's own messages go on (the scene at 30 Hz): had it been sent a style, it came first
+        received = b.received
+        assert wait_for(lambda: b.received >= received + 10)
         assert _styles(b) == []  # the other client's text stays as it was
         assert app.views.presenting() == [id_a]
         # a presenter's panel shrinks to the essentials in presentation mode
@@ -129,7 +131,7 @@ def test_a_narrow_canvas_gets_one_column_and_a_chosen_layout_sticks(app):
         assert wait_for(lambda: view.layout == COMPACT)
         app.views.choose_layout(cid, WIDE)  # the View folder's choice beats "auto"
         c.send("ViewerCameraMessage", **{**CAMERA, "image_width": 400, "image_height": 720})
-        time.sleep(0.5)
+        assert wait_for(lambda: abs(view.aspect - 400 / 720) < 1e-9)  # the report was taken
         assert view.layout == WIDE
         app.views.choose_layout(cid, "auto")
         assert view.layout == COMPACT

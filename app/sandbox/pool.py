@@ -216,8 +216,9 @@ class SandboxPool:
             return self._frames.get(sandbox)
 
     def frames_seen(self, sandbox: int) -> int:
-        """How many frames a sandbox's worker has published (its worker runs on while this
-        count goes up: tests wait on it, not on a time).
+        """How many frames a sandbox's worker has published.
+
+        Its worker runs on while this count goes up: tests wait on it, not on a time.
         """
         with self._mutex:
             return self._frames_seen.get(sandbox, 0)

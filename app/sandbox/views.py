@@ -324,6 +324,14 @@ class Sandboxes:
         rtfs = [f.rtf for s in sids if (f := pool.latest(s)) is not None and f.rtf == f.rtf]
         return len(sids), min(rtfs) if rtfs else math.nan
 
+    @property
+    def draws(self) -> int:
+        """How many drawing passes over the sandboxes began (about 30 a second while any runs).
+
+        Tests wait on it, not on a time: once it has gone up twice, one whole pass ran.
+        """
+        return self._draws
+
     def sandbox_of(self, client_id: int) -> int | None:
         """The sandbox a viewer runs (None: it watches the class)."""
         with self._lock:

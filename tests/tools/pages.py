@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import re
 from typing import Any
 
@@ -31,12 +32,71 @@ def serve_classroom() -> Any:
     return serve(port=free_port(), block=False, print_status=False, **CLASSROOM)
 
 
-def launch(playwright: Any) -> Any:
-    """Headless system Chromium with software WebGL, as every browser test opens it."""
-    return playwright.chromium.launch(
+FRAME_MS = int(os.environ.get("GYRODEMO_TEST_FRAME_MS", "50"))
+"""The frame interval of a test page (20 frames a second). Headless Chromium draws WebGL in
+software here: at the display's 60 Hz two pages take both cores from the server they test,
+and every wait of a test stretches with it. A person's device draws on its GPU.
+``GYRODEMO_TEST_FRAME_MS=0`` draws at the display's rate."""
+
+PACED_FRAMES_JS = """(() => {
+  const raf = window.requestAnimationFrame.bind(window);
+  const caf = window.cancelAnimationFrame.bind(window);
+  const frameMs = %d;
+  const pending = new Map();
+  let next = 1;
+  window.requestAnimationFrame = (callback) => {
+    const id = next++;
+    const now = performance.now();
+    const wait = Math.ceil((now + 1) / frameMs) * frameMs - now;
+    const timer = setTimeout(() => {
+      pending.set(id, { frame: raf((t) => { pending.delete(id); callback(t); }) });
+    }, wait);
+    pending.set(id, { timer });
+    return id;
+  };
+  window.cancelAnimationFrame = (id) => {
+    const entry = pending.get(id);
+    if (!entry) return;
+    if (entry.timer !== undefined) clearTimeout(entry.timer);
+    if (entry.frame !== undefined) caf(entry.frame);
+    pending.delete(id);
+  };
+})()"""
+"""Paces ``requestAnimationFrame`` to :data:`FRAME_MS`: every callback asked for within one
+slot runs in the same frame at its end, and cancelling works as before."""
+
+
+class _PacedBrowser:
+    """A Playwright browser whose every new page draws at most one frame per FRAME_MS."""
+
+    def __init__(self, browser: Any, frame_ms: int) -> None:
+        self._browser = browser
+        self._script = PACED_FRAMES_JS % frame_ms
+
+    def new_context(self, *args: Any, **kwargs: Any) -> Any:
+        context = self._browser.new_context(*args, **kwargs)
+        context.add_init_script(self._script)
+        return context
+
+    def new_page(self, *args: Any, **kwargs: Any) -> Any:
+        # a page of its own context, as Browser.new_page makes one (closed with the browser)
+        return self.new_context(*args, **kwargs).new_page()
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._browser, name)
+
+
+def launch(playwright: Any, frame_ms: int | None = FRAME_MS) -> Any:
+    """Headless system Chromium with software WebGL, as every browser test opens it.
+
+    ``frame_ms``: its pages' frame interval (:data:`FRAME_MS`); None draws at the display's
+    rate, as a tool that measures what a viewer sees does.
+    """
+    browser = playwright.chromium.launch(
         executable_path=CHROMIUM,
         args=["--no-sandbox", "--disable-gpu", "--disable-background-networking"],
     )
+    return browser if not frame_ms else _PacedBrowser(browser, frame_ms)
 
 
 def button(page: Any, text: str) -> Any:
