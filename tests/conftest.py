@@ -138,21 +138,21 @@ class LiveApps:
             self.started.pop().stop()
 
 
-@pytest.fixture
-def live_app() -> Iterator[LiveApps]:
-    """Apps served for one test, all stopped after it (see :class:`LiveApps`)."""
+def _served() -> Iterator[LiveApps]:
     apps = LiveApps()
     try:
         yield apps
     finally:
         apps.stop_all()
+
+
+@pytest.fixture
+def live_app() -> Iterator[LiveApps]:
+    """Apps served for one test, all stopped after it (see :class:`LiveApps`)."""
+    yield from _served()
 
 
 @pytest.fixture(scope="module")
 def live_app_module() -> Iterator[LiveApps]:
     """Apps served for a module's tests, stopped after its last (see :class:`LiveApps`)."""
-    apps = LiveApps()
-    try:
-        yield apps
-    finally:
-        apps.stop_all()
+    yield from _served()
