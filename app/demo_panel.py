@@ -25,6 +25,7 @@ import gyrodemo as gd
 from gyrodemo import demo_file
 
 from .background import Background
+from .live.commands import Play
 from .plot_export import plots_csv, plots_png
 from .publish import publish_zip
 from .session import Session
@@ -112,7 +113,7 @@ def add_demo_folder(
                 "Demo not opened", f"unreadable file ({type(err).__name__})", color="red"
             )
             return
-        session.intent.request_play(demo.tape)
+        session.intent.put(Play(demo.tape))
         if demo.view is not None:  # the camera it was saved with, for this presenter
             client.camera.position = demo.view.position
             client.camera.look_at = demo.view.look_at

@@ -22,6 +22,7 @@ from gyrodemo.demo_file import settings_of
 
 from .demo_panel import MIN_TAPE_S, demo_tape
 from .history import KEEP_S
+from .live.commands import Fork, Play, Scrub
 from .publish import MAX_SECONDS
 from .replay_view import ReplayView
 from .session import Session
@@ -119,20 +120,20 @@ def add_history_folder(
         except gd.InvalidScenario as err:
             client.add_notification("Not replayed", str(err), color="red")
             return
-        session.intent.request_play(tape, held)
+        session.intent.put(Play(tape, held))
         client.add_notification("Replaying", summary.replace("**", ""), color="green")
 
     @timeline.on_update
     def _(event: viser.GuiEvent) -> None:
         if event.client is not None:
             end = session.latest().history_end
-            session.intent.request_scrub(max(0.0, end - float(timeline.value)))
+            session.intent.put(Scrub(max(0.0, end - float(timeline.value))))
 
     @fork.on_click
     def _(event: viser.GuiEvent) -> None:
         # disabled while live, but a client may press a disabled button by its uuid
         if event.client is not None and session.scrubbed_t is not None:
-            session.intent.request_fork()
+            session.intent.put(Fork())
             session.intent.set_paused(False)
 
     return folder, HistoryControls(timeline, fork, status)

@@ -42,6 +42,7 @@ from .candidate_trails import CandidateTrails
 from .demo_panel import add_demo_folder
 from .explore_panel import ExploreControls, Explorer, add_explore_folder
 from .history_panel import HistoryControls, add_history_folder
+from .live.commands import Reload, Reset, RestoreGoal, Step, Switch
 from .quiz import Quiz
 from .quiz_panel import QuizControls, add_open_question_folder, add_quiz_controls
 from .replay_view import ReplayView
@@ -387,12 +388,17 @@ class Panel:
         self.sliders[field] = h
         self._bind(
             h,
-            lambda v: {field: scaled(self._pending_scenario().value(field), v)},
+            lambda v: {field: scaled(self._pending_value(field), v)},
             lambda: shown_value(self.session.scenario.value(field)),
         )
 
     def _pending_scenario(self) -> gd.Scenario:
         return gd.with_changes(self.session.scenario, **self.session.intent.pending_changes())
+
+    def _pending_value(self, field: str) -> Any:
+        """A setting's value with the changes queued (one lookup, no new scenario)."""
+        pending = self.session.intent.pending_changes()
+        return pending[field] if field in pending else self.session.scenario.value(field)
 
     # ------------------------------------------------------------------ sync
     def _put(self, handle: Any, value: object) -> None:
@@ -593,13 +599,13 @@ def make_panel(
                 # the gate let through only a title on offer; the scenario it names
                 running = session.scenario
                 name = dict(catalog.menu_for(running)).get(dd_sc.value, running.name)
-                session.intent.request_switch("scenario", name)
+                session.intent.put(Switch("scenario", name))
 
         @dd_robot.on_update
         def _(event: viser.GuiEvent) -> None:
             if event.client is not None:
                 panel._touch(dd_robot)
-                session.intent.request_switch("robot", dd_robot.value)
+                session.intent.put(Switch("robot", dd_robot.value))
 
     _simulation_folder(panel)
     with gui.add_folder("Gains", expand_by_default=True) as folder:
@@ -661,7 +667,7 @@ def _exact_value_box(panel: Panel) -> None:
         with panel._propose_lock:
             try:
                 field, value = parse_exact(text)
-                current = getattr(panel._pending_scenario(), field)
+                current = panel._pending_value(field)
                 panel.session.propose(**{field: scaled(current, value)})
             except Exception as err:  # noqa: BLE001 - refuse anything, never raise
                 panel.gate.tell(event.client.client_id, EXACT_LABEL, in_labels(str(err)))
@@ -773,14 +779,14 @@ def _simulation_folder(panel: Panel) -> None:
 
     def step_once() -> None:
         session.intent.set_paused(True)
-        session.intent.request_step(max(1, round(0.01 / session.sim.dt)))
+        session.intent.put(Step(max(1, round(0.01 / session.sim.dt))))
 
     actions: tuple[tuple[Any, str, HotkeyKey | None, Callable[[], None]], ...] = (
         (panel.play, "Play / pause", "space", play_pause),
         (step, "Step 10 ms", "S", step_once),
-        (reset, "Reset", "R", session.intent.request_reset),
-        (reset_goal, "Reset goal", "G", session.intent.request_goal_restore),
-        (reload, "Reload preset", None, session.intent.request_reload),
+        (reset, "Reset", "R", lambda: session.intent.put(Reset())),
+        (reset_goal, "Reset goal", "G", lambda: session.intent.put(RestoreGoal())),
+        (reload, "Reload preset", None, lambda: session.intent.put(Reload())),
     )
     for button, label, key, action in actions:
         button.on_click(_run(action))

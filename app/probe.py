@@ -1,7 +1,9 @@
 """What the display needs from one simulator: plot samples, arrows, the desired path.
 
-Every function here runs Pinocchio through the simulator's own objects, so it is called
-only from the session thread, between physics steps.
+The plot samples read what the law computed at its last control step (``ControlStep``);
+nothing here evaluates the law again. The energies and the path's field still run
+Pinocchio or the path through the simulator's own objects, so every function is called
+only from the thread that steps it, between physics steps.
 """
 
 from __future__ import annotations
@@ -11,7 +13,7 @@ import math
 import numpy as np
 
 import gyrodemo as gd
-from gyrodemo import measures
+from gyrodemo import diagnostics, measures
 
 #: Columns of a task-law plot sample row; one joint torque and then one joint velocity per
 #: joint follow.
@@ -113,24 +115,25 @@ def joint_plot_row(sim: gd.Simulator, ghost: gd.Simulator | None) -> list[float]
 
 
 def plot_row(sim: gd.Simulator, ghost: gd.Simulator | None) -> list[float]:
-    """One plot sample of the simulator's law (see :func:`columns`).
+    """One plot sample of the simulator's law (see :func:`columns`), read, not re-evaluated.
 
-    Task law: errors, energies, term powers, then joint torques and velocities.
+    Task law: errors of the last control step's pose, energies now, term powers (the torques
+    that step computed, at the velocity now), then joint torques and velocities. Call it
+    only once the law has run (``sim.controller.last`` is set).
     """
     if sim.controller.joint_law:
         return joint_plot_row(sim, ghost)
     ctrl = sim.controller
-    q, v = sim.q, sim.v
-    tau, terms = ctrl.torque(q, v)
+    v = sim.v
     last = ctrl.last
-    assert last is not None  # torque() just evaluated the task-space law
+    assert last is not None, "plot_row reads the last control step: step the run first"
     T, U = energy(sim)
     row = [math.nan] * len(PLOT_COLUMNS)
     row[COL["t"]] = sim.t
     row[COL["dev"]] = path_deviation(ctrl, last.x)
     row[COL["orient"]] = orientation_error_deg(ctrl, last.R)
     row[COL["T"]], row[COL["U"]], row[COL["V"]] = T, U, T + U
-    row[COL["p_ape"]] = float(v @ (terms["ape_position"] + terms["ape_orientation"]))
+    row[COL["p_ape"]] = diagnostics.step_ape_power(ctrl, v)
     row[COL["p_damping"]] = float(-v @ (sim.damping * v))
     row[COL["p_gyro"]] = float(sim.gyro_power)
     if ghost is not None and ghost.controller.last is not None:

@@ -32,6 +32,7 @@ from gyrodemo.figures import plot_result
 from gyrodemo.preset_changes import changes_line, tape_changes_line
 from gyrodemo.simulation import check_fits
 
+from .live.commands import Play
 from .scene import Display, Scene
 from .session import PUBLISH_S, Session
 from .wire.viser_compat import offline_server
@@ -123,7 +124,7 @@ def _record(sc: gd.Scenario, tape: gd.Tape | None, seconds: float) -> tuple[int,
     try:
         session = Session(sc)
         if tape is not None:
-            session.intent.request_play(tape)
+            session.intent.put(Play(tape))
         scene = Scene(server, on_goal=lambda goal, rotation: None)
         snap = session.run_headless(PUBLISH_S)
         scene.build(snap)

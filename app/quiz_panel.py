@@ -28,6 +28,7 @@ from . import trail_question
 from .background import Background
 from .candidate_trails import CandidateTrails
 from .lessons import lesson_for
+from .live.commands import Reset
 from .questions import Question
 from .quiz import Quiz, QuizState
 from .session import Session
@@ -189,7 +190,7 @@ def add_quiz_controls(
         if event.client is None or question is None:
             return
         quiz.ask(question)
-        session.intent.request_reset(paused=True)
+        session.intent.put(Reset(then_pause=True))
 
     @trail.on_click
     def _(event: viser.GuiEvent) -> None:
@@ -213,7 +214,7 @@ def add_quiz_controls(
             return
         serial = quiz.ask(trail_question.question(sc, found))
         trails.show(found, serial)
-        session.intent.request_reset(paused=True)
+        session.intent.put(Reset(then_pause=True))
 
     @reveal.on_click
     def _(event: viser.GuiEvent) -> None:
@@ -229,7 +230,7 @@ def add_quiz_controls(
                 event.client.add_notification(
                     "Not applied", f"The question's changes: {err}", color="red"
                 )
-        session.intent.request_reset()
+        session.intent.put(Reset())
         session.intent.set_paused(False)
 
     @end.on_click

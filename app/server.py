@@ -25,6 +25,7 @@ from gyrodemo import demo_file, kernel_prep, lifeline
 
 from . import catalog, lessons, memory, presence
 from .classroom import Classroom, announce, class_urls, is_loopback, loopback_warning
+from .live.commands import MoveGoal, Play, Reset
 from .panel import Panel, Readout
 from .plots import Plots
 from .roles import Roles, passcode_problem
@@ -303,10 +304,10 @@ def serve(
         kernels = kernel_prep.Preparation() if compile_in_background else None
         session = Session(sc, notify=notify, kernels=kernels)
         if tape is not None:
-            session.intent.request_play(tape)
+            session.intent.put(Play(tape))
         scene = Scene(
             server,
-            on_goal=session.intent.set_goal,
+            on_goal=lambda position, rotation: session.intent.put(MoveGoal(position, rotation)),
             gate=gate,
             on_obstacle=_obstacle_mover(session),
         )
@@ -409,9 +410,9 @@ def _replay_for_first_viewer(server: viser.ViserServer, session: Session) -> Non
         if first:
             tape = session.playing
             if tape is not None:
-                session.intent.request_play(tape)  # a demo starts over, still playing
+                session.intent.put(Play(tape))  # a demo starts over, still playing
             else:
-                session.intent.request_reset()
+                session.intent.put(Reset())
 
     def left(client: viser.ClientHandle) -> None:
         with lock:

@@ -1,8 +1,9 @@
 """The live simulation session: one thread owns the physics and publishes snapshots.
 
-The thread applies pending intent between steps, steps the gyroscopic arm and its k^g = 0
-ghost in real time (a batch of physics steps per wall-clock tick, at a chosen slow-motion
-factor), keeps trails and plot histories in ring buffers, and publishes a
+The thread applies the viewers' commands (:mod:`app.live.commands`) in the order they came,
+between steps; steps the gyroscopic arm and its k^g = 0 ghost in real time (a batch of
+physics steps per wall-clock tick, at a chosen slow-motion factor); keeps trails and plot
+histories in ring buffers; and publishes a
 :class:`~app.snapshot.Snapshot` at display rate. Nothing a user does stops it: a bad
 request is refused with a message, a diverging run pauses and waits for a reset.
 """
@@ -31,8 +32,24 @@ from gyrodemo.tape import ChangeEvent, GoalEvent, Tape, TapeRecorder
 
 from . import catalog, probe
 from .history import History, Moment
-from .intent import Intent, Pending
 from .kinematics import LinkPoser, reach_estimate
+from .live.commands import (
+    GOES_ON,
+    LOADS,
+    TAKES_OVER,
+    Change,
+    Command,
+    Fork,
+    MoveGoal,
+    Play,
+    Reload,
+    Reset,
+    RestoreGoal,
+    Scrub,
+    Step,
+    Switch,
+)
+from .live.intent import ASKED_OF_THE_RUN, Batch, Intent, Levels
 from .pacing import Pacer
 from .ring import Ring
 from .snapshot import ArmView, Snapshot
@@ -135,9 +152,9 @@ def trail_row(sim: gd.Simulator, last: np.ndarray | None) -> list[float] | None:
     if state is not None and sim.scenario.control_rate_hz == 0:
         x = state.x  # controlled every step: the EEF one step ago, for both arms alike
     else:
-        # sampled control: the last state is as old as the last control step, and the
-        # display's own evaluations refresh only the arm's, which would offset its trail
-        # from the ghost's; the EEF from the joint angles now is the same for both
+        # sampled control: the last state is as old as the last control step, which
+        # would draw the trail in steps of the control period; the EEF from the joint
+        # angles now is where the hand is, for arm and ghost alike
         x = sim.robot.ee_placement(sim.q).translation.copy()
     if last is not None and np.linalg.norm(x - last) < TRAIL_STEP_M:
         return None
@@ -218,7 +235,7 @@ class Session:
         self._dt: float
         self._trail_every: int
         self._load(scenario)
-        self._publish(Pending(None, {}, False, 0, None, False, 1.0, False))
+        self._publish(Levels())
 
     # ------------------------------------------------------------------ public
     @property
@@ -249,13 +266,12 @@ class Session:
                 take; nothing is queued.
 
         """
-        pending = self.intent.pending_changes()
-        base = gd.with_changes(self._scenario, **pending) if pending else self._scenario
-        candidate = gd.with_changes(base, **changes)  # checks only the changed fields
+        # the changes on top of those queued, in one pass (it checks only the changed fields)
+        candidate = gd.with_changes(self._scenario, **{**self.intent.pending_changes(), **changes})
         if not only_law(changes) or not _scalar(candidate, changes):
             # what depends on the arm (entry counts, modes it takes) needs a controller
             gd.Controller(self._robot, candidate)  # own Data: safe off the session thread
-        self.intent.change(**changes)
+        self.intent.put(Change(changes))
         return candidate
 
     def checkpoint(self) -> tuple[SimState, SimState]:
@@ -297,17 +313,17 @@ class Session:
         """
         if self.alive:
             raise RuntimeError("run_headless needs the session thread stopped")
-        pending = self.intent.take()
-        self._guard(self._apply, pending)
+        batch = self.intent.take()
+        self._apply(batch)
         every = max(1, round(PUBLISH_S / self._dt))
         if seconds <= 0.0:  # apply what is pending, publish, step nothing
-            self._guard(self._publish, pending)
+            self._guard(self._publish, batch.levels)
             return self.latest()
         for _ in range(max(1, round(seconds / self._dt / every))):
             if self.status != "running":
                 break
             self._guard(self._advance, every)
-            self._guard(self._publish, pending)
+            self._guard(self._publish, batch.levels)
         return self.latest()
 
     @property
@@ -326,14 +342,14 @@ class Session:
         pacer = Pacer()
         # wall start, simulated so far, wall time asked for (x slow motion), wall time running
         window = [last, self._simulated_s, 0.0, 0.0]
-        pending: Pending
+        batch: Batch
         while not self._stop.is_set():
             now = time.perf_counter()
             wall, last = now - last, now
             with self._step_lock:  # a fork reads the state between two ticks
-                pending = self.intent.take()
-                resets = self.resets
-                self._guard(self._apply, pending)
+                batch = self.intent.take()
+                levels, resets = batch.levels, self.resets
+                self._apply(batch)
                 if self.resets != resets:  # a run starts from its beginning: owe nothing
                     pacer.forgive()
                     last = time.perf_counter()
@@ -342,30 +358,28 @@ class Session:
                     self._guard(self.kernels.poll)
                 # (a pause the inputs themselves asked for, a question frozen at its start,
                 # holds from this tick on)
-                paused = pending.paused or self.intent.paused
+                paused = levels.paused or self.intent.paused
                 running = not paused and self.status == "running"
                 self._guard(self._record_pause, not running)
                 if running:
-                    self._guard(self._advance, pacer.due(wall, pending.slowmo, self._dt))
-                    window[2] += wall * pending.slowmo
+                    self._guard(self._advance, pacer.due(wall, levels.slowmo, self._dt))
+                    window[2] += wall * levels.slowmo
                     window[3] += wall
-                    if pending.loop:
+                    if levels.loop:
                         self._guard(self._maybe_replay, wall)
-                if not (running and pending.loop):
+                if not (running and levels.loop):
                     self._settled_s = 0.0
                 if not running:
                     pacer.forgive()
-                    if pending.steps and self.status == "running":
-                        self._guard(self._advance, pending.steps)
                 if now - window[0] >= 1.0:
                     sim_dt = self._simulated_s - window[1]  # resets and replays don't count
                     # over half a second of running: slow motion at 0.02 still gets a factor
                     self.rtf = sim_dt / window[2] if window[3] > 0.5 and window[2] > 0 else math.nan
                     self.playback = sim_dt / window[3] if window[3] > 0.05 else math.nan
                     window[:] = [now, self._simulated_s, 0.0, 0.0]
-                if now - last_pub >= PUBLISH_S or pending.steps:
+                if now - last_pub >= PUBLISH_S or batch.steps:
                     last_pub = now
-                    self._guard(self._publish, pending)
+                    self._guard(self._publish, levels)
                 self.ticks += 1
             next_tick += TICK_S
             delay = next_tick - time.perf_counter()
@@ -459,62 +473,83 @@ class Session:
             return True
         return all(settled(arm.sim) for arm in (self._main, self._ghost))
 
-    # ------------------------------------------------------------------ intent
-    def _apply(self, p: Pending) -> None:
-        """Apply what the callbacks asked for, between two ticks.
+    # ------------------------------------------------------------------ commands
+    def _apply(self, batch: Batch) -> None:
+        """Apply the commands the callbacks queued, in the order they came, between ticks.
 
         After a divergence any change recovers: a switch loads the new run; a gain change,
         a goal drag or Reset start the arms over from the start (the diverged state is not
-        worth keeping). The status and the pause then agree again: running.
+        worth keeping). The status and the pause then agree again: running. A load (switch,
+        reload) drops what was asked of the run it replaced and came with it. A command
+        that fails is reported and the ones after it still apply.
         """
-        diverged = self.status == "diverged"
-        try:
-            self._apply_inputs(p, diverged)
-        finally:
-            if p.scrub is not None:  # last: the tick's other inputs are not lost to it
-                self._scrub_to(p.scrub)
+        if self._scrubbed is not None and not batch.levels.paused:
+            self._guard(self._fork_here)  # resumed: going on from the moment shown
+        loaded = False
+        for command in batch.commands:
+            if loaded and isinstance(command, ASKED_OF_THE_RUN):
+                continue  # asked of the run the load replaced
+            self._guard(self._apply_one, command, batch.levels)
+            loaded = loaded or isinstance(command, LOADS)
 
-    def _apply_inputs(self, p: Pending, diverged: bool) -> None:
-        if self._scrubbed is not None and (
-            p.fork or p.changes or p.goal is not None or p.steps or not p.paused or p.restore_goal
-        ):
+    def _apply_one(self, command: Command, levels: Levels) -> None:
+        diverged = self.status == "diverged"
+        if self._scrubbed is not None and isinstance(command, GOES_ON):
             self._fork_here()  # going on from the moment shown, with the settings as they are
-        if p.play is not None:
-            tape, held = p.play if isinstance(p.play, tuple) else (p.play, None)
-            self._start_playing(tape, held)
-            return
-        if self._player is not None and (
-            p.changes or p.goal is not None or p.reset or p.restore_goal or p.switch
-        ):
+        if self._player is not None and isinstance(command, TAKES_OVER):
             self._player = None  # someone took over: the run goes on from here, recorded
-        kind, name = p.switch or ("", "")
-        here = self._scenario.name if kind == "scenario" else self._robot.name
-        if kind == "reload" or (p.switch is not None and name != here):
-            # (a request for here cancels a held switch)
-            if kind == "reload":
-                sc = self.preset
-            elif kind == "scenario":
+        match command:
+            case Play(tape, held):
+                self._start_playing(tape, dict(held))
+            case Switch() | Reload():
+                self._load_asked(command, diverged)
+            case Change(changes):
+                self._apply_changes(dict(changes))
+                if diverged:
+                    self._reset()
+            case Reset(then_pause):
+                self._reset()
+                if then_pause:
+                    self.intent.set_paused(True)
+            case MoveGoal(position, rotation):
+                if diverged:
+                    self._reset()
+                self._set_goal(position, rotation)
+            case RestoreGoal():
+                if diverged:
+                    self._reset()
+                self._restore_goal()
+            case Scrub(t):
+                self._scrub_to(t)
+            case Step(n):
+                if (levels.paused or self.intent.paused) and self.status == "running":
+                    self._record_pause(True)  # the tape has the pause before the steps
+                    self._advance(n)
+            case Fork():
+                pass  # (going on from the moment shown, above)
+            case _:
+                raise TypeError(f"not a command of the run: {command!r}")
+
+    def _load_asked(self, command: Switch | Reload, diverged: bool) -> None:
+        """Load the run a switch or reload asks for (a switch to the run here: nothing)."""
+        if isinstance(command, Reload):
+            sc, name = self.preset, self.preset.name
+        else:
+            here = self._scenario.name if command.kind == "scenario" else self._robot.name
+            if command.name == here:
+                return
+            name = command.name
+            if command.kind == "scenario":
                 sc = gd.scenario(name)
             else:
                 sc = catalog.scenario_for_robot(name)
-            try:
-                self._load(sc)
-            except Exception as err:
-                raise ValueError(f"cannot switch to {name}: {err}") from err
-            if diverged:
-                self.status = "running"
-                self.intent.set_paused(False)
-            return
-        if p.changes:
-            self._apply_changes(p.changes)
-        if p.reset or (diverged and (p.changes or p.goal is not None or p.restore_goal)):
-            self._reset()
-            if p.pause_after_reset:
-                self.intent.set_paused(True)
-        if p.goal is not None:
-            self._set_goal(*p.goal)
-        elif p.restore_goal:
-            self._restore_goal()
+        try:
+            self._load(sc)
+        except Exception as err:
+            raise ValueError(f"cannot switch to {name}: {err}") from err
+        if diverged:
+            self.status = "running"
+            self.intent.set_paused(False)
 
     def _new_tape(self) -> None:
         """Start recording the run from its start (step 0), with the goal it has."""
@@ -744,7 +779,7 @@ class Session:
         self.version += 1
 
     # ------------------------------------------------------------------ publishing
-    def _publish(self, p: Pending) -> None:
+    def _publish(self, levels: Levels) -> None:
         main, ghost = self._main, self._ghost
         ctrl = main.sim.controller
         controlled = ctrl.last is not None or ctrl.joint_law  # the law has run (or needs none)
@@ -754,7 +789,7 @@ class Session:
             self.history.plot_row(np.asarray(row))
             self._plots_due = False
         view = main.view()
-        forces = diagnostics.task_forces(ctrl, main.sim.q, main.sim.v) if controlled else {}
+        forces = diagnostics.step_forces(ctrl, main.sim.v, main.sim.q) if controlled else {}
         theta = ctrl.task_point(view.ee, view.R)[-1] if ctrl.planar_pose else 0.0
         goal = probe.to_world(ctrl.goal_position, self._robot.planar)[0]
         self._serial += 1
@@ -766,7 +801,7 @@ class Session:
             t=main.sim.t,
             rtf=self.rtf,
             playback=self.playback,
-            paused=p.paused or self.status != "running",
+            paused=levels.paused or self.status != "running",
             status=self.status,
             main=view,
             ghost=ghost.view(),
@@ -777,7 +812,7 @@ class Session:
             or bool(np.linalg.norm(goal - self.reach.centre) <= 0.98 * self.reach.outer),
             reach=self.reach,
             forces=forces,
-            field=probe.field_arrows(ctrl, view.ee, theta) if p.want_field else None,
+            field=probe.field_arrows(ctrl, view.ee, theta) if levels.want_field else None,
             plots=self._plots.rows(),
             replay_in_s=(
                 max(0.0, REPLAY_AFTER_S - self._settled_s) if self._settled_s > 0 else None

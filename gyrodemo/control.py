@@ -305,6 +305,8 @@ class Controller:
 
     def evaluation(self) -> tuple[np.ndarray, bool, np.ndarray, np.ndarray]:
         """A copy of the last evaluation: (law arena, evaluated since reset, x, R)."""
+        if self._J is not self._J_batched:  # the general step's Jacobian is Pinocchio's
+            self._J_batched[:] = self._J  # own array: the arena keeps a copy of it
         return self._arena.copy(), self._fresh, self._x.copy(), self._R.copy()
 
     def restore_evaluation(

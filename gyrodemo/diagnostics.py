@@ -19,18 +19,38 @@ _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
 def task_forces(ctrl: Controller, q: np.ndarray, v: np.ndarray) -> dict[str, np.ndarray]:
-    """World-frame 3-vectors at the end effector, for drawing arrows.
+    """World-frame 3-vectors at the end effector, for drawing arrows, with the law at (q, q̇).
 
-    Keys: velocity (ẋ), v_bar (desired velocity), ape (APE force), gyro (gyroscopic
-    force) and damping (the EEF force whose Jᵀ-image best matches −C_d q̇, least squares).
-    Planar arms get z = 0; the θ part of the planar pose task is left out. Evaluates the
-    law at (q, v) like :meth:`Controller.torque` (and so updates ``ctrl.last``).
+    Evaluates the task law at (q, v) like :meth:`Controller.torque` (and so updates
+    ``ctrl.last``), then reads the arrows as :func:`step_forces` does. The app draws
+    :func:`step_forces` of the simulator's own last control step instead.
 
     Raises:
         ValueError: ``q`` or ``v`` has the wrong shape or is not finite.
 
     """
     q, v = ctrl.checked_state(q, v)
+    if not ctrl.joint_law:
+        ctrl.compute(q, v)
+    return step_forces(ctrl, v, q)
+
+
+def step_forces(ctrl: Controller, v: np.ndarray, q: np.ndarray) -> dict[str, np.ndarray]:
+    """The arrows of the law's last evaluation (``ctrl.step``), without evaluating it again.
+
+    Keys: velocity (ẋ = J q̇), v_bar (desired velocity), ape (APE force), gyro (gyroscopic
+    force) and damping (the EEF force whose Jᵀ-image best matches −C_d q̇, least squares),
+    world-frame 3-vectors. The forces are those the last control step computed (and the
+    plant holds); ẋ and damping are drawn for the joint velocity ``v`` with that step's
+    Jacobian. Planar arms get z = 0; the θ part of the planar pose task is left out.
+
+    Args:
+        ctrl: The controller whose last control step is drawn.
+        v: The joint velocity (nv,) to draw ẋ and the damping force for.
+        q: The configuration (nq,): the joint law, which has no task step, takes its
+            Jacobian there (a kinematics pass); the task law reads its step's.
+
+    """
     out: dict[str, np.ndarray] = {}
     if ctrl.joint_law:
         model, data = ctrl.model, ctrl.aux_data
@@ -40,7 +60,7 @@ def task_forces(ctrl: Controller, q: np.ndarray, v: np.ndarray) -> dict[str, np.
         zero = np.zeros(3)
         out.update(velocity=J[:3] @ v, v_bar=zero, ape=zero, gyro=zero.copy())
     else:
-        step = ctrl.compute(q, v)
+        step = ctrl.step
         J = ctrl.jacobian
         vb = step.v_bar.copy()
         if ctrl.planar_pose:
@@ -54,6 +74,20 @@ def task_forces(ctrl: Controller, q: np.ndarray, v: np.ndarray) -> dict[str, np.
         )
     out["damping"] = np.linalg.lstsq(J[:3].T, -ctrl.C_d * v, rcond=None)[0]
     return out
+
+
+def step_ape_power(ctrl: Controller, v: np.ndarray) -> float:
+    """q̇ᵀ τ_APE: the power of the last control step's APE torques at joint velocity ``v`` (W).
+
+    τ_APE = Jᵀ (W_APE,p + W_APE,o), the wrenches and Jacobian that step computed (the
+    torque the plant holds until the next control step), without evaluating the law again.
+    Zero for the joint law (no potential). At the state the step measured it is −dÛ/dt.
+    """
+    if ctrl.joint_law:
+        return 0.0
+    W = ctrl.step.wrench
+    wrench = W[kernels.W_APE_POSITION] + W[kernels.W_APE_ORIENTATION]
+    return float((ctrl.jacobian @ np.asarray(v, dtype=float)) @ wrench)
 
 
 def ape_potentials(ctrl: Controller, x: np.ndarray, R: np.ndarray) -> tuple[float, float]:

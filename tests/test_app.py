@@ -14,6 +14,7 @@ from tools.wire import WireClient
 
 import gyrodemo as gd
 from gyrodemo.app import catalog
+from gyrodemo.app.live.commands import MoveGoal, Reload, Reset, RestoreGoal, Switch
 from gyrodemo.app.plots import UNITS, pick_unit
 from gyrodemo.app.scene import ASPECT, VFOV_RAD, camera_view
 from gyrodemo.app.server import App, serve
@@ -227,7 +228,7 @@ def test_a_change_from_the_preset_is_shown_to_everyone_until_reload_preset(
         changed = panel(app).changed
         assert changed is not None
         assert wait_for(lambda: changed.visible and "Reload preset" in changed.content)
-        app.session.intent.request_reload()
+        app.session.intent.put(Reload())
         assert wait_for(lambda: app.session.scenario.k_og == preset)
         assert wait_for(lambda: not app.readout.changes.visible and not changed.visible)
         assert wait_for(lambda: not _html_shown(viewer, line))
@@ -252,7 +253,7 @@ def test_a_diverging_run_pauses_notifies_and_resets(live_app):
     assert app.session.alive and app.session.latest().paused
     assert app.session.latest().t == t  # paused, last good state kept
     app.session.sim.advance = real_advance  # type: ignore[method-assign]
-    app.session.intent.request_reset()
+    app.session.intent.put(Reset())
     assert wait_for(
         lambda: app.session.latest().status == "running" and app.session.latest().t > 0.1
     )
@@ -271,11 +272,11 @@ def test_any_change_after_a_divergence_resumes_a_sane_run(change, live_app):
     assert wait_for(lambda: app.session.latest().status == "diverged")
     app.session.sim.advance = real_advance  # type: ignore[method-assign]
     if change == "switch":
-        app.session.intent.request_switch("scenario", "line-2dof")
+        app.session.intent.put(Switch("scenario", "line-2dof"))
     elif change == "gain":
         app.session.propose(k_pg=20.0)
     else:
-        app.session.intent.set_goal(np.array([-0.45, -0.4, 0.3]))
+        app.session.intent.put(MoveGoal(np.array([-0.45, -0.4, 0.3])))
     assert wait_for(
         lambda: (
             app.session.latest().status == "running"
@@ -334,7 +335,7 @@ def test_the_loop_replays_after_the_motion_and_keeps_the_dragged_goal():
     try:
         assert wait_for(lambda: session.latest().t > 0.5)
         goal = np.array([-0.45, -0.4, 0.3])
-        session.intent.set_goal(goal)
+        session.intent.put(MoveGoal(goal))
         assert wait_for(lambda: np.allclose(session.sim.controller.goal_position, goal))
         t_goal = session.sim.t
         assert wait_for(lambda: session.resets >= 1, timeout=10.0)
@@ -455,18 +456,18 @@ def test_reach_clamp_projects_onto_the_ball_or_the_annulus():
 
 
 def test_switches_are_held_to_one_a_second_the_latest_winning():
-    from gyrodemo.app.intent import SWITCH_EVERY_S, Intent
+    from gyrodemo.app.live.intent import SWITCH_EVERY_S, Intent
 
     now = [100.0]
     intent = Intent(clock=lambda: now[0])
-    intent.request_switch("scenario", "line-2dof")
-    assert intent.take().switch == ("scenario", "line-2dof")
-    intent.request_switch("scenario", "line-3dof")
-    intent.request_switch("robot", "planar2")
-    assert intent.take().switch is None  # too soon: held
+    intent.put(Switch("scenario", "line-2dof"))
+    assert intent.take().commands == (Switch("scenario", "line-2dof"),)
+    intent.put(Switch("scenario", "line-3dof"))
+    intent.put(Switch("robot", "planar2"))
+    assert intent.take().commands == ()  # too soon: held
     now[0] += SWITCH_EVERY_S
-    assert intent.take().switch == ("robot", "planar2")  # the latest request
-    assert intent.take().switch is None
+    assert intent.take().commands == (Switch("robot", "planar2"),)  # the latest request
+    assert intent.take().commands == ()
 
 
 def test_reset_goal_and_reload_preset_restore_what_the_scenario_sets():
@@ -474,20 +475,20 @@ def test_reset_goal_and_reload_preset_restore_what_the_scenario_sets():
     session = Session(sc)
     session.run_headless(0.2)
     preset = np.array(session.sim.controller.goal_position, dtype=float)
-    session.intent.set_goal(preset + np.array([0.1, -0.1, 0.05]))
+    session.intent.put(MoveGoal(preset + np.array([0.1, -0.1, 0.05])))
     session.propose(k_pg=5.0)
     session.run_headless(0.3)
     assert not np.allclose(session.sim.controller.goal_position, preset)
     # Reset goal: the goal comes back, the gains and the motion stay
-    session.intent.request_goal_restore()
+    session.intent.put(RestoreGoal())
     t = session.run_headless(0.1).t
     for sim in (session.sim, session.ghost):
         assert np.allclose(sim.controller.goal_position, preset)
     assert session.scenario.k_pg == 5.0 and t > 0.5
     # Reload preset: gains, goal and start as shipped (re-selecting the dropdown fires nothing)
-    session.intent.set_goal(preset + np.array([0.0, 0.1, 0.0]))
+    session.intent.put(MoveGoal(preset + np.array([0.0, 0.1, 0.0])))
     session.run_headless(0.1)
-    session.intent.request_reload()
+    session.intent.put(Reload())
     snap = session.run_headless(0.05)
     assert session.scenario == sc and snap.t < 0.1
     assert np.allclose(session.sim.controller.goal_position, preset)

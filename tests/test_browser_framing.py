@@ -17,6 +17,7 @@ from tools.camera import project
 from tools.waits import wait_for
 
 import gyrodemo as gd
+from gyrodemo.app.live.commands import Switch
 
 pytestmark = [
     pytest.mark.browser,
@@ -101,7 +102,7 @@ def test_every_screen_of_a_class_frames_the_whole_workspace(live_app):
             failures = []
             for name in shipped():
                 version = app.session.latest().version
-                app.session.intent.request_switch("scenario", name)
+                app.session.intent.put(Switch("scenario", name))
                 assert wait_for(lambda v=version: app.scene.version > v, 60), name
                 points = must_show(app)
 

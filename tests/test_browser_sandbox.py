@@ -16,6 +16,8 @@ from test_browser import CHROMIUM, SHOTS, button, launch
 from tools.pages import DISMISS_JS
 from tools.waits import wait_for
 
+from gyrodemo.app.live.commands import Reset
+
 pytestmark = [
     pytest.mark.browser,
     pytest.mark.skipif(not os.path.exists(CHROMIUM), reason="needs /usr/bin/chromium"),
@@ -130,7 +132,7 @@ def test_a_forked_student_sees_their_own_run_on_a_laptop_and_a_phone(tmp_path, l
             viewer.wait_for_selector("canvas", state="attached", timeout=120_000)
             # the class waits mid-motion (as a presenter's Pause does): its own trail is a
             # short arc near the start, its arm there
-            app.session.intent.request_reset()
+            app.session.intent.put(Reset())
             assert wait_for(lambda: app.session.latest().t < 0.3, 30)
             assert wait_for(lambda: app.session.latest().t > 0.4, 30)
             app.session.intent.set_paused(True)

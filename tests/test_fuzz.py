@@ -463,7 +463,7 @@ def test_wrong_field_types_are_dropped_without_a_traceback(app, attacker, capfd)
 
 
 def test_a_flood_of_valid_switches_costs_one_switch_a_second(app, attacker):
-    from gyrodemo.app.intent import SWITCH_EVERY_S
+    from gyrodemo.app.live.intent import SWITCH_EVERY_S
 
     scenario = own(app, attacker).dropdowns["scenario"]
     version, t0 = app.session.version, time.monotonic()

@@ -7,6 +7,7 @@ import pytest
 
 import gyrodemo as gd
 from gyrodemo.app.history import EVERY_S, KEEP_S, History
+from gyrodemo.app.live.commands import Change, Fork, Play, Scrub
 from gyrodemo.app.session import Session
 
 
@@ -15,7 +16,7 @@ def test_scrub_shows_the_run_as_it_was_and_a_fork_goes_on_from_there_with_new_ga
     session = Session(sc)
     session.run_headless(2.0)
     end_t = session.latest().t
-    session.intent.request_scrub(0.83)
+    session.intent.put(Scrub(0.83))
     snap = session.run_headless(0.0)  # applies the scrub (no step: it pauses there)
     moment = session.history.at(0.83)
     assert moment is not None and 0.83 - EVERY_S - 0.011 < moment.t <= 0.83  # the one before
@@ -30,14 +31,14 @@ def test_scrub_shows_the_run_as_it_was_and_a_fork_goes_on_from_there_with_new_ga
     assert snap.plots[-1, 0] <= moment.t + 1e-9 and snap.plots[-1, 0] > moment.t - 0.1
     assert len(snap.main.trail) < len(session.history.trails[0])
     # scrubbing again, later: the history beyond is still there
-    session.intent.request_scrub(1.5)
+    session.intent.put(Scrub(1.5))
     session.run_headless(0.0)
     assert 1.5 - EVERY_S - 0.011 < session.scrubbed_t <= 1.5
-    session.intent.request_scrub(0.83)
+    session.intent.put(Scrub(0.83))
     session.run_headless(0.0)
     # a new gain, then Fork here: the fork's first state is the checkpoint's
-    session.intent.change(k_pg=0.0)
-    session.intent.request_fork()
+    session.intent.put(Change(dict(k_pg=0.0)))
+    session.intent.put(Fork())
     session.intent.set_paused(False)
     session.run_headless(0.0)
     assert session.scrubbed_t is None
@@ -110,8 +111,8 @@ def test_scrubbing_after_a_gain_change_keeps_the_session_running(live_app):
 def test_a_scrub_does_not_drop_the_other_inputs_of_its_tick():
     session = Session(gd.scenario("wam7-gyro-axis"))
     session.run_headless(1.0)
-    session.intent.change(k_pg=44.0)  # another presenter's slider, the same tick
-    session.intent.request_scrub(0.5)
+    session.intent.put(Change(dict(k_pg=44.0)))  # another presenter's slider, the same tick
+    session.intent.put(Scrub(0.5))
     session.run_headless(0.0)
     assert session.scrubbed_t is not None
     assert session.scenario.k_pg == 44.0  # kept; a fork goes on with it
@@ -131,7 +132,7 @@ def test_a_tape_that_does_not_fit_stops_playing_and_the_run_goes_on():
     bad = dataclasses.replace(tape.events[0], path_params=np.zeros(99))  # not this path's
     tape = dataclasses.replace(tape, events=(tape.events[0], dataclasses.replace(bad, step=500)))
     assert isinstance(tape.events[1], GoalEvent)
-    session.intent.request_play(tape)
+    session.intent.put(Play(tape))
     session.run_headless(1.0)
     assert session.playing is None  # stopped at the event it could not apply
     assert len(session.errors) == 1  # once, not every tick

@@ -7,6 +7,7 @@ from test_classroom import connect, notices, present
 from tools.waits import dealt_with, wait_for
 
 from gyrodemo.app.lessons import lesson_for
+from gyrodemo.app.live.commands import Switch
 from gyrodemo.app.quiz import Quiz
 
 
@@ -145,7 +146,7 @@ def test_which_trail_draws_the_candidates_for_everyone_and_ends_with_the_questio
 def test_which_trail_is_refused_with_a_reason_where_no_path_is_followed(app):
     presenter = present(app)
     try:
-        app.session.intent.request_switch("scenario", "joint-gyro")
+        app.session.intent.put(Switch("scenario", "joint-gyro"))
         assert wait_for(lambda: app.session.scenario.name == "joint-gyro", 30)
         assert wait_for(lambda: presenter.uuid_of("Which trail?") is not None)
         presenter.set_gui(presenter.uuid_of("Which trail?"), True)

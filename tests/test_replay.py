@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import gyrodemo as gd
+from gyrodemo.app.live.commands import Change, MoveGoal, Play
 from gyrodemo.replay import place_goal, replay
 from gyrodemo.tape import ChangeEvent, GoalEvent, TapeRecorder
 
@@ -95,9 +96,9 @@ def test_the_apps_session_records_a_tape_its_run_replays_exactly():
     session = Session(sc)
     session.run_headless(0.6)
     goal = session.latest().goal + np.array([0.0, 0.12, -0.05])
-    session.intent.set_goal(goal)  # a drag, as the gizmo sends it
+    session.intent.put(MoveGoal(goal))  # a drag, as the gizmo sends it
     session.run_headless(0.7)
-    session.intent.change(k_pg=55.0, K_p=14.0)  # two sliders
+    session.intent.put(Change(dict(k_pg=55.0, K_p=14.0)))  # two sliders
     session.run_headless(0.9)
     tape = session.tape()
     kinds = [type(e).__name__ for e in tape.events]
@@ -124,7 +125,7 @@ def test_the_session_plays_a_tape_exactly_loops_it_and_hands_over_on_a_drag():
     robot = gd.load_robot(sc.robot)
     tape, qs = drive(sc, robot)  # 3000 steps: a drag at 800, sliders at 1700
     session = Session(gd.scenario("wam7-gyro-axis"))  # another scenario: play switches
-    session.intent.request_play(tape)
+    session.intent.put(Play(tape))
     session.run_headless(1.0)  # 2000 steps of 0.5 ms: past the drag and the sliders
     arm, _ = session.checkpoint()
     assert session.playing is tape and session.scenario.k_pg == 2 * sc.k_pg
@@ -134,7 +135,7 @@ def test_the_session_plays_a_tape_exactly_loops_it_and_hands_over_on_a_drag():
     assert arm.step_count < 3000 and session.resets >= 2
     np.testing.assert_allclose(arm.q, qs[arm.step_count - 1], rtol=0, atol=1e-9)
     # a drag takes over: no more playing, and the run goes on from where it was
-    session.intent.set_goal(np.array([0.3, 0.3, 0.0]))
+    session.intent.put(MoveGoal(np.array([0.3, 0.3, 0.0])))
     session.run_headless(0.1)
     assert session.playing is None
     later = session.tape()

@@ -8,6 +8,7 @@ import pytest
 from tools.waits import wait_for
 from tools.wire import CAMERA, WireClient
 
+from gyrodemo.app.live.commands import Switch
 from gyrodemo.app.views import COMPACT, TOO_NARROW, WIDE, next_layout
 
 
@@ -107,7 +108,7 @@ def test_presentation_mode_sends_its_large_lesson_once_and_a_new_one_after_a_swi
         copies = _large_lessons(a)
         assert list(copies) == [mine]  # sent once for two presentations, hidden since
         first = copies[mine]["content"]
-        app.session.intent.request_switch("scenario", "line-2dof")
+        app.session.intent.put(Switch("scenario", "line-2dof"))
         assert wait_for(lambda: view.lesson is None)  # the hidden old one dropped
         assert wait_for(lambda: _large_lessons(a)[mine].get("removed"))
         apply(True)

@@ -34,6 +34,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+from gyrodemo.app.live.commands import Reload, Switch
+
 from .pages import DISMISS_JS, button, launch, serve_classroom
 from .waits import wait_for
 
@@ -317,7 +319,7 @@ def _items(app, browser, out, size, width, height, facts, shots, lesson_for, onl
         }
         shoot(presenter, out, "6-changed-presenter", size, shots)
         shoot(student, out, "6-changed-student", size, shots)
-        app.session.intent.request_reload()  # Reload preset: the next items from the preset
+        app.session.intent.put(Reload())  # Reload preset: the next items from the preset
         assert wait_for(lambda: app.session.sim.controller.k_og != 0.0, 30)
 
     def dropdown() -> None:
@@ -427,7 +429,7 @@ def _items(app, browser, out, size, width, height, facts, shots, lesson_for, onl
             press(button(student, "Back to class"))
             button(student, "Try it yourself").first.wait_for(timeout=WAIT_MS)
         version = app.session.latest().version
-        app.session.intent.request_switch("scenario", "write")
+        app.session.intent.put(Switch("scenario", "write"))
         assert wait_for(lambda: app.scene.version > version, 60)
         assert wait_for(lambda: app.session.scenario.name == "write", 60)
         app.session.intent.set_paused(False)  # a question before paused the class
