@@ -23,17 +23,18 @@ import viser
 
 from gyrodemo import demo_file, kernel_prep, lifeline
 
-from . import catalog, lessons, memory, presence
-from .classroom import Classroom, announce, class_urls, is_loopback, loopback_warning
+from .classroom.roles import Roles, passcode_problem
+from .clients import Classroom, announce, class_urls, is_loopback, loopback_warning
+from .gui.panel import Panel, Readout
+from .gui.plots import Plots
+from .gui.views import Views
+from .lessons import lesson as lessons
+from .live import catalog
 from .live.commands import MoveGoal, Play, Reset
-from .panel import Panel, Readout
-from .plots import Plots
-from .roles import Roles, passcode_problem
+from .live.session import NoticeColor, Session
 from .sandbox.pool import DEFAULT_MAX_SANDBOXES
 from .scene import Scene
-from .session import NoticeColor, Session
-from .views import Views
-from .wire import admission, devices, quiet_logs, viser_compat
+from .wire import admission, devices, memory, presence, quiet_logs, viser_compat
 from .wire.admission import DEFAULT_MAX_CLIENTS, Admission
 from .wire.inbound import Gate
 
@@ -217,7 +218,7 @@ def serve(
     Args:
         robot: A robot name (``gd.robot_names()``); default: the scenario's robot.
         scenario: A scenario name (``gd.scenario_names()``); default: ``wam7-gyro-axis``
-            (see :data:`gyrodemo.app.catalog.DEFAULT_SCENARIO`), else a preset for ``robot``.
+            (see :data:`gyrodemo.app.live.catalog.DEFAULT_SCENARIO`), else a preset for ``robot``.
         host: Interface to bind; default 127.0.0.1, or every interface (0.0.0.0) for a
             classroom.
         port: TCP port.

@@ -19,6 +19,7 @@ from gyrodemo.replay import replay
 from gyrodemo.robots import Robot, load_robot, robot_names
 from gyrodemo.scenario import (
     PARAM_RANGES,
+    SLIDERS,
     Scenario,
     load_scenario_file,
     scenario,
@@ -34,6 +35,7 @@ __all__ = [
     "__version__",
     "LAW_ONLY_SETTINGS",
     "PARAM_RANGES",
+    "SLIDERS",
     "TERM_NAMES",
     "ControlStep",
     "Controller",

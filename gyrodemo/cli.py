@@ -284,7 +284,7 @@ def check_export_folder(path: str, files: Sequence[str], force: bool) -> Path:
 
 
 def _cmd_export(args: argparse.Namespace) -> int:
-    from gyrodemo.app.publish import FILES, publish  # type: ignore[import-not-found]  # app/ mapped
+    from gyrodemo.app.jobs.publish import FILES, publish  # type: ignore[import-not-found]  # app/ mapped
 
     source = args.source
     changes = parse_assignments(args.set)

@@ -16,24 +16,18 @@ import dataclasses
 import math
 from typing import Any
 
-from gyrodemo import gains, paths
 from gyrodemo.params import declared
-from gyrodemo.scenario import SECTIONS, SETTABLE_FIELDS, UNITS, Scenario, scenario, scenario_names
+from gyrodemo.scenario import (
+    SECTIONS,
+    SETTABLE_FIELDS,
+    SLIDERS,
+    SYMBOLS,
+    UNITS,
+    Scenario,
+    scenario,
+    scenario_names,
+)
 from gyrodemo.tape import ChangeEvent, Tape
-
-# field: (the symbol a line of changes uses, the rest of the slider's label)
-_NAMED: dict[str, tuple[str, str]] = {
-    "K_p": ("K_p", "stiffness"),
-    "C_d": ("C_d", "damping"),
-    "k_pg": ("k_p^g", "gyro pos"),
-    "k_og": ("k_o^g", "gyro rot"),
-    "lam": ("lambda", "logcosh"),
-    "gamma": ("gamma", "rot APE"),
-    "lam_o": ("lambda_o", "rot logcosh"),
-    "k_jg": ("k_g", "joint gyro"),
-    "control_rate_hz": ("control", "[Hz] 0=all"),
-    "velocity_noise": ("vel. noise", "[rad/s]"),
-}
 
 CHOICE_LABELS: dict[str, str] = {
     "ape": "APE shape",
@@ -44,21 +38,12 @@ CHOICE_LABELS: dict[str, str] = {
 }
 """The dropdowns of the law's plug-ins, by scenario field."""
 
-_PLUGIN_SLIDERS = {
-    name: p.slider.label
-    for name, p in (*paths.path_params().items(), *gains.gain_params().items())
-    if p.slider is not None
-}
-
-SLIDER_LABELS: dict[str, str] = {
-    **{field: f"{symbol} {rest}" for field, (symbol, rest) in _NAMED.items()},
-    **_PLUGIN_SLIDERS,
-}
-"""What the app's slider of each setting says ("k_o^g gyro rot")."""
+SLIDER_LABELS: dict[str, str] = {name: slider.label for name, slider in SLIDERS.items()}
+"""What the app's slider of each setting says ("k_o^g gyro rot"), from the declarations."""
 
 SHORT_NAMES: dict[str, str] = {
-    **{name: label.split(" [")[0] for name, label in _PLUGIN_SLIDERS.items()},
-    **{field: symbol for field, (symbol, _) in _NAMED.items()},
+    **{name: label.split(" [")[0] for name, label in SLIDER_LABELS.items()},
+    **SYMBOLS,
     **CHOICE_LABELS,
     "coulomb": "friction",
     "control_rate_hz": "control rate",

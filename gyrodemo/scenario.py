@@ -21,7 +21,7 @@ import numpy as np
 from gyrodemo import ape, gains, orientations, params, paths
 from gyrodemo.errors import InvalidScenario
 from gyrodemo.messages import quote
-from gyrodemo.params import Param
+from gyrodemo.params import Param, Slider
 from gyrodemo.params import Value as ParamValue
 from gyrodemo.resources import scenarios_dir
 from gyrodemo.sections import (
@@ -65,15 +65,23 @@ def setting(
     section: str,
     range: tuple[float, float] | None = None,  # noqa: A002 - the word the declarations read
     unit: str = "",
+    slider: Slider | None = None,
+    symbol: str = "",
 ) -> _T:
     """A Scenario field declared with its section, valid range and unit.
 
     The range and unit live with the field; :data:`PARAM_RANGES`, :data:`UNITS` and
-    :data:`SECTIONS` are read from these declarations.
+    :data:`SECTIONS` are read from these declarations. ``slider``: how a panel shows it (its
+    label, the slider's ends within the range, the step; :data:`SLIDERS`); ``symbol``: what a
+    line of changes calls it (``k_p^g``).
     """
     metadata: dict[str, Any] = {"section": section, "unit": unit}
     if range is not None:
         metadata["range"] = range
+    if slider is not None:
+        metadata["slider"] = slider
+    if symbol:
+        metadata["symbol"] = symbol
     if default is _REQUIRED:
         return dataclasses.field(metadata=metadata)
     return dataclasses.field(default=default, metadata=metadata)
@@ -114,22 +122,71 @@ class Scenario:
     """Goal planar orientation θ (rad), orientation='planar' only."""
     orientation: Orientation = setting("none", section="orientation")
     ape: ApeShape = setting("quadratic", section="law")
-    K_p: float | Vec = setting(5.0, section="law", range=(0.0, 2000.0), unit="N/m")
+    K_p: float | Vec = setting(
+        5.0,
+        section="law",
+        range=(0.0, 2000.0),
+        unit="N/m",
+        slider=Slider("K_p stiffness", 0.0, 100.0, 0.5),
+        symbol="K_p",
+    )
     """Position APE stiffness (N/m); for orientation='planar' the third entry acts on θ."""
-    lam: float = setting(5.0, section="law", range=(0.1, 500.0), unit="1/m")
+    lam: float = setting(
+        5.0,
+        section="law",
+        range=(0.1, 500.0),
+        unit="1/m",
+        slider=Slider("lambda logcosh", 0.5, 100.0, 0.5),
+        symbol="lambda",
+    )
     """Log-cosh APE sharpness λ (1/m)."""
-    gamma: float = setting(1.0, section="law", range=(0.0, 100.0), unit="N m")
+    gamma: float = setting(
+        1.0,
+        section="law",
+        range=(0.0, 100.0),
+        unit="N m",
+        slider=Slider("gamma rot APE", 0.0, 20.0, 0.1),
+        symbol="gamma",
+    )
     """Orientation APE gain γ (N m)."""
     orientation_ape: ApeShape = setting("quadratic", section="law")
     """Shape of the orientation APE over s = √(2Û_o/γ) (``quadratic`` is the thesis's
     (4.9)/(4.12); ``logcosh``: γ/λ_o log cosh(λ_o s)); any kind in :mod:`gyrodemo.ape`."""
-    lam_o: float = setting(10.0, section="law", range=(0.1, 500.0), unit="")
+    lam_o: float = setting(
+        10.0,
+        section="law",
+        range=(0.1, 500.0),
+        unit="",
+        slider=Slider("lambda_o rot logcosh", 0.5, 100.0, 0.5),
+        symbol="lambda_o",
+    )
     """Sharpness λ_o of a log-cosh orientation APE (s is dimensionless: 2 sin(φ/2))."""
-    C_d: float | Vec = setting(0.5, section="law", range=(0.0, 50.0), unit="N m s/rad")
+    C_d: float | Vec = setting(
+        0.5,
+        section="law",
+        range=(0.0, 50.0),
+        unit="N m s/rad",
+        slider=Slider("C_d damping", 0.0, 10.0, 0.05),
+        symbol="C_d",
+    )
     """Joint damping (N m s/rad)."""
-    k_pg: float = setting(0.0, section="law", range=(0.0, 1000.0), unit="N s²/m²")
+    k_pg: float = setting(
+        0.0,
+        section="law",
+        range=(0.0, 1000.0),
+        unit="N s²/m²",
+        slider=Slider("k_p^g gyro pos", 0.0, 300.0, 1.0),
+        symbol="k_p^g",
+    )
     """Position gyroscopic gain k_p^g (N s²/m² per unit field)."""
-    k_og: float = setting(0.0, section="law", range=(0.0, 1000.0), unit="N m s²")
+    k_og: float = setting(
+        0.0,
+        section="law",
+        range=(0.0, 1000.0),
+        unit="N m s²",
+        slider=Slider("k_o^g gyro rot", 0.0, 100.0, 0.5),
+        symbol="k_o^g",
+    )
     """Orientation gyroscopic gain k_o^g."""
     k_pg_mode: GainSchedule = setting("constant", section="law")
     """How k_p^g is scheduled: a kind registered in :mod:`gyrodemo.gains` (constant, ...)."""
@@ -153,12 +210,26 @@ class Scenario:
     ``--set`` or :func:`with_changes`."""
     q_bar: Vec = setting((), section="law")
     """Joint-space desired velocity direction q̄ (law='joint')."""
-    k_jg: float = setting(0.0, section="law", range=(0.0, 1000.0), unit="N m s²")
+    k_jg: float = setting(
+        0.0,
+        section="law",
+        range=(0.0, 1000.0),
+        unit="N m s²",
+        slider=Slider("k_g joint gyro", 0.0, 50.0, 0.5),
+        symbol="k_g",
+    )
     """Joint-space gyroscopic gain k_g (law='joint')."""
     gravity_compensation: bool = setting(True, section="law")
     dt_s: float = setting(1e-3, section="run", range=(1e-5, 0.01), unit="s")
     """Physics step (s)."""
-    control_rate_hz: float = setting(0.0, section="plant", range=(0.0, 100_000.0), unit="Hz")
+    control_rate_hz: float = setting(
+        0.0,
+        section="plant",
+        range=(0.0, 100_000.0),
+        unit="Hz",
+        slider=Slider("control [Hz] 0=all", 0.0, 2000.0, 10.0),
+        symbol="control",
+    )
     """Controller update rate, zero-order hold between updates (0 = every physics step)."""
     coulomb: float | Vec = setting(0.0, section="plant", range=(0.0, 50.0), unit="N m")
     """Coulomb friction per joint (N m), smoothed by tanh(v / coulomb_smoothing)."""
@@ -166,7 +237,14 @@ class Scenario:
     """Velocity scale of the Coulomb smoothing (rad/s)."""
     viscous: float | Vec = setting(0.0, section="plant", range=(0.0, 50.0), unit="N m s/rad")
     """Viscous joint friction (N m s/rad)."""
-    velocity_noise: float = setting(0.0, section="plant", range=(0.0, 10.0), unit="rad/s")
+    velocity_noise: float = setting(
+        0.0,
+        section="plant",
+        range=(0.0, 10.0),
+        unit="rad/s",
+        slider=Slider("vel. noise [rad/s]", 0.0, 0.5, 0.005),
+        symbol="vel. noise",
+    )
     """Standard deviation of the joint-velocity measurement noise (rad/s)."""
     velocity_filter_hz: float = setting(0.0, section="plant", range=(0.0, 10_000.0), unit="Hz")
     """Cut-off of a first-order low-pass filter on measured velocity (0 = unfiltered)."""
@@ -259,6 +337,19 @@ UNITS.update({name: p.unit for name, p in params.declared().items()})
 #: schedule's in "law").
 SECTIONS: dict[str, str] = {f.name: f.metadata["section"] for f in dataclasses.fields(Scenario)}
 SECTIONS.update({name: params.declared_section(name) for name in params.declared()})
+
+#: How a panel shows each numeric setting it offers as a slider (label, ends, step), from
+#: the declarations (the fields' and the plug-ins'): the presenter's panel and a student's
+#: sandbox build their sliders from it.
+SLIDERS: dict[str, Slider] = {
+    f.name: f.metadata["slider"] for f in dataclasses.fields(Scenario) if "slider" in f.metadata
+}
+SLIDERS.update({name: p.slider for name, p in params.declared().items() if p.slider is not None})
+
+#: What a line of changes calls a setting (``k_p^g``), where its declaration says.
+SYMBOLS: dict[str, str] = {
+    f.name: f.metadata["symbol"] for f in dataclasses.fields(Scenario) if "symbol" in f.metadata
+}
 
 _CHOICES: dict[str, tuple[str, ...]] = {
     "law": LAWS,

@@ -88,7 +88,7 @@ def settings_markdown() -> str:
         "# Settings",
         "",
         "<!-- Written by `python -m gyrodemo.settings_doc docs/settings.md` from the settings'",
-        "     declarations; tests/test_settings_doc.py fails when it is stale. -->",
+        "     declarations; tests/test_docs.py fails when it is stale. -->",
         "",
         "Every setting has one flat name, the same in a scenario file, in `--set NAME=VALUE`, in",
         "`gd.with_changes` and in `sc.value(name)`. Each is declared once, with its valid range",

@@ -13,12 +13,12 @@ from tools.waits import dealt_with, free_port, session_caught_up, wait_for
 from tools.wire import WireClient
 
 import gyrodemo as gd
-from gyrodemo.app import catalog
+from gyrodemo.app.gui.plots import UNITS, pick_unit
+from gyrodemo.app.live import catalog
 from gyrodemo.app.live.commands import MoveGoal, Reload, Reset, RestoreGoal, Switch
-from gyrodemo.app.plots import UNITS, pick_unit
+from gyrodemo.app.live.session import Session
 from gyrodemo.app.scene import ASPECT, VFOV_RAD, camera_view
 from gyrodemo.app.server import App, serve
-from gyrodemo.app.session import Session
 
 
 @pytest.fixture(scope="module")
@@ -423,7 +423,7 @@ def _far_goals(reach) -> list[np.ndarray]:
 @pytest.mark.parametrize("name", gd.scenario_names())
 def test_no_drag_makes_a_preset_diverge(name):
     """A goal dragged anywhere, clamped onto the reach, runs 1.5 s without diverging."""
-    from gyrodemo.app.kinematics import reach_estimate
+    from gyrodemo.app.live.kinematics import reach_estimate
 
     sc = gd.scenario(name)
     robot = gd.load_robot(sc.robot, ee_frame=sc.ee_frame or None)
@@ -440,7 +440,7 @@ def test_no_drag_makes_a_preset_diverge(name):
 
 
 def test_reach_clamp_projects_onto_the_ball_or_the_annulus():
-    from gyrodemo.app.kinematics import Reach
+    from gyrodemo.app.live.kinematics import Reach
 
     ball = Reach(np.array([0.0, 0.0, 0.5]), 1.0, 0.0, planar=False)
     inside = np.array([0.3, -0.2, 0.7])
@@ -509,7 +509,7 @@ def test_slow_motion_reads_as_playback_speed_not_as_falling_behind():
 
 
 def test_exact_values_are_typed_as_text_and_refused_by_their_label(app: App):
-    from gyrodemo.app.panel import EXACT_LABEL
+    from gyrodemo.app.gui.panel import EXACT_LABEL
 
     # a device of its own: its budget of notices is its own, whatever other tests spent
     client = WireClient(f"ws://127.0.0.1:{app.port}", source="127.0.7.3")
@@ -542,7 +542,7 @@ def test_exact_values_are_typed_as_text_and_refused_by_their_label(app: App):
 
 
 def test_parse_exact_reads_names_labels_and_scientific_notation():
-    from gyrodemo.app.panel import in_labels, parse_exact
+    from gyrodemo.app.gui.panel import in_labels, parse_exact
 
     assert parse_exact("k_pg = 1000") == ("k_pg", 1000.0)
     assert parse_exact("  RHO   FIELD=2.5e1") == ("rho", 25.0)

@@ -177,7 +177,7 @@ def _canvas_and_readout(page) -> tuple[float, bool, float]:
 @pytest.mark.parametrize("width, height", [(1280, 720), (1024, 768), (1600, 900)])
 def test_the_3d_view_keeps_most_of_a_projector_or_tablet_screen(width, height, live_app):
     sync_api = pytest.importorskip("playwright.sync_api")
-    from gyrodemo.app.views import COMPACT, WIDE
+    from gyrodemo.app.gui.views import COMPACT, WIDE
 
     app = live_app()
     with sync_api.sync_playwright() as p:
@@ -211,7 +211,7 @@ def test_the_3d_view_keeps_most_of_a_projector_or_tablet_screen(width, height, l
 
 def type_on_keypad(page, passcode: str) -> None:
     """Press the login keypad's keys for ``passcode``; wait for a dot per digit."""
-    from gyrodemo.app.login import DOT
+    from gyrodemo.app.classroom.login import DOT
 
     for n, digit in enumerate(passcode, start=1):
         button(page, digit).first.evaluate("e => e.click()")
@@ -234,7 +234,7 @@ def presenter_and_viewer(browser, app):
 
 def test_a_question_asked_in_one_browser_is_answered_in_another(tmp_path, live_app):
     sync_api = pytest.importorskip("playwright.sync_api")
-    from gyrodemo.app.lessons import lesson_for
+    from gyrodemo.app.lessons.lesson import lesson_for
 
     app = live_app.classroom()
     question = lesson_for(app.session.scenario.name).questions[0]
@@ -373,7 +373,7 @@ def test_a_phone_shows_the_arm_above_its_control_sheet_and_votes_from_it(tmp_pat
     sync_api = pytest.importorskip("playwright.sync_api")
     from PIL import Image
 
-    from gyrodemo.app.lessons import lesson_for
+    from gyrodemo.app.lessons.lesson import lesson_for
 
     app = live_app.classroom()
     question = lesson_for(app.session.scenario.name).questions[0]

@@ -10,11 +10,11 @@ import pytest
 from tools.waits import session_caught_up, wait_for
 from tools.wire import WireClient
 
-from gyrodemo.app import catalog
-from gyrodemo.app import roles as roles_module
-from gyrodemo.app.classroom import announce, class_urls, is_loopback, qr_image
-from gyrodemo.app.login import DOT, LOCAL_TEXT
-from gyrodemo.app.roles import Roles
+from gyrodemo.app.classroom import roles as roles_module
+from gyrodemo.app.classroom.login import DOT, LOCAL_TEXT
+from gyrodemo.app.classroom.roles import Roles
+from gyrodemo.app.clients import announce, class_urls, is_loopback, qr_image
+from gyrodemo.app.live import catalog
 from gyrodemo.app.server import App
 from gyrodemo.app.wire import viser_compat
 

@@ -1,7 +1,7 @@
 """The run takes commands: one queue, applied in the order they came, merged and paced.
 
 The queue's own rules (:mod:`app.live.intent`) and what the session does with a batch of
-them (:meth:`app.session.Session._apply`, through ``run_headless``).
+them (:meth:`app.live.session.Session._apply`, through ``run_headless``).
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ from gyrodemo.app.live.commands import (
     Switch,
 )
 from gyrodemo.app.live.intent import MAX_QUEUED, SWITCH_EVERY_S, Intent
-from gyrodemo.app.session import Session
+from gyrodemo.app.live.session import Session
 
 
 def test_commands_come_out_in_the_order_they_went_in() -> None:

@@ -4,6 +4,7 @@ and the README stays a short front door."""
 from __future__ import annotations
 
 import re
+import subprocess
 from pathlib import Path
 
 from gyrodemo.scenario import SECTIONS
@@ -51,3 +52,35 @@ def test_the_readme_is_a_short_front_door_with_the_two_commands():
         'python3 -m venv .venv && . .venv/bin/activate && pip install -e ".[test]"'
         " && python -m pytest -q",
     ]
+
+
+#: A path in the repository as text cites it: app/…, gyrodemo/…, tests/…, docs/…, …
+CITED_PATH = re.compile(
+    r"(?<![\w./-])((?:app|gyrodemo|tests|docs|assets|examples|\.ci)/[\w./-]*\w)"
+)
+CITING_SUFFIXES = {".py", ".md", ".toml", ".txt", ""}
+
+
+def _repository_files() -> list[Path]:
+    listed = subprocess.run(
+        ["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=False
+    ).stdout.split()
+    if listed:
+        return [ROOT / name for name in listed]
+    return [p for p in ROOT.rglob("*") if p.is_file() and ".git" not in p.parts]  # no git
+
+
+def test_nothing_in_the_repository_cites_a_file_that_is_not_in_it():
+    missing = []
+    for path in _repository_files():
+        if path.suffix not in CITING_SUFFIXES or not path.is_file():
+            continue
+        try:
+            text = path.read_text(encoding="utf-8")
+        except UnicodeDecodeError:
+            continue
+        for cited in CITED_PATH.findall(text):
+            cited = cited.rstrip(".")
+            if "*" not in cited and not (ROOT / cited).exists():
+                missing.append(f"{path.relative_to(ROOT)} cites {cited}")
+    assert not missing, "\n".join(missing)

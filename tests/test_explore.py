@@ -8,8 +8,8 @@ from tools.waits import wait_for
 from tools.wire import WireClient
 
 import gyrodemo as gd
-from gyrodemo.app.background import BackgroundPool
-from gyrodemo.app.explore import Exploration, axis
+from gyrodemo.app.jobs.background import BackgroundPool
+from gyrodemo.app.jobs.explore import Exploration, axis
 
 
 def test_a_map_fills_in_loads_a_cell_and_cancels(live_app):

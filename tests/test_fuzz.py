@@ -30,7 +30,7 @@ import websockets
 from tools.waits import dealt_with, session_caught_up, wait_for
 from tools.wire import CAMERA, WireClient, encode, non_finite_in
 
-from gyrodemo.app import catalog
+from gyrodemo.app.live import catalog
 from gyrodemo.app.server import App
 from gyrodemo.app.wire import inbound, viser_compat
 from gyrodemo.app.wire.inbound import MAX_OVER_BYTE_BUDGET

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 import gyrodemo as gd
-from gyrodemo.app.history import EVERY_S, KEEP_S, History
 from gyrodemo.app.live.commands import Change, Fork, Play, Scrub
-from gyrodemo.app.session import Session
+from gyrodemo.app.live.history import EVERY_S, KEEP_S, History
+from gyrodemo.app.live.session import Session
 
 
 def test_scrub_shows_the_run_as_it_was_and_a_fork_goes_on_from_there_with_new_gains():

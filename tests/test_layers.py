@@ -113,8 +113,40 @@ def test_the_import_check_sees_relative_and_absolute_imports(tmp_path):
     assert _app_parts_imported(module, "app.wire") == {"wire", "flat"}
 
 
-def test_the_camera_framing_is_pure_numpy_and_never_imports_viser():
-    tree = ast.parse((APP / "scene" / "framing.py").read_text(encoding="utf-8"))
+def _declared_graph() -> dict[str, set[str]]:
+    return {init.parent.name: _declared(init) for init in sorted(APP.glob("*/__init__.py"))}
+
+
+def test_the_declared_directions_have_no_cycle_and_nothing_imports_the_top():
+    graph = _declared_graph()
+    assert {"wire", "live", "lessons", "scene", "jobs", "classroom", "gui", "sandbox"} <= set(graph)
+    for package, allowed in graph.items():
+        # "flat" would be the top (server, clients), which puts the packages together
+        assert allowed <= set(graph), f"{package} declares {sorted(allowed - set(graph))}"
+    order: list[str] = []
+    while len(order) < len(graph):  # peel off a package whose imports are all placed
+        ready = [p for p in graph if p not in order and graph[p] <= set(order)]
+        assert ready, f"a cycle among {sorted(set(graph) - set(order))}"
+        order += sorted(ready)
+    assert order.index("wire") < order.index("scene") < order.index("gui")
+
+
+def test_the_only_modules_at_the_apps_top_are_the_two_that_put_it_together():
+    assert sorted(p.name for p in APP.glob("*.py")) == ["__init__.py", "clients.py", "server.py"]
+
+
+def _imports_viser(module: Path) -> bool:
+    tree = ast.parse(module.read_text(encoding="utf-8"))
     imported = {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
     imported |= {n.module or "" for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
-    assert not {m for m in imported if m.split(".")[0] == "viser"}
+    return any(m.split(".")[0] == "viser" for m in imported)
+
+
+@pytest.mark.parametrize("package", ["live", "lessons"])
+def test_the_live_run_and_the_lessons_never_import_viser(package):
+    for module in sorted((APP / package).glob("*.py")):
+        assert not _imports_viser(module), module.name
+
+
+def test_the_camera_framing_is_pure_numpy_and_never_imports_viser():
+    assert not _imports_viser(APP / "scene" / "framing.py")

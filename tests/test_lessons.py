@@ -8,7 +8,10 @@ import pytest
 from tools.marks import slow_but
 
 import gyrodemo as gd
-from gyrodemo.app import catalog, lesson_checks, lessons, questions
+from gyrodemo.app.lessons import checks as lesson_checks
+from gyrodemo.app.lessons import lesson as lessons
+from gyrodemo.app.lessons import questions
+from gyrodemo.app.live import catalog
 
 ADAPTED = ("line-2dof@wam7", "wam7-gyro-axis@planar3")
 """Scenarios moved to another robot (the app's Robot dropdown): they show the default lesson."""

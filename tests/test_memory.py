@@ -5,7 +5,7 @@ from __future__ import annotations
 from tools.waits import wait_for
 from tools.wire import WireClient
 
-from gyrodemo.app import memory
+from gyrodemo.app.wire import memory
 
 
 def test_a_class_leaving_at_once_is_trimmed_once_after_the_last_departure():

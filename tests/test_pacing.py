@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from gyrodemo.app.pacing import CATCH_UP_S, MAX_BATCH_S, Pacer
+from gyrodemo.app.live.pacing import CATCH_UP_S, MAX_BATCH_S, Pacer
 
 DT = 0.001
 TICK = 1.0 / 60.0

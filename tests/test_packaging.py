@@ -13,7 +13,7 @@ import viser
 from tools.waits import free_port, wait_for
 
 import gyrodemo as gd
-from gyrodemo.app import lessons
+from gyrodemo.app.lessons import lesson as lessons
 from gyrodemo.app.wire import viser_compat
 from gyrodemo.resources import robots_dir, scenarios_dir
 
@@ -37,15 +37,30 @@ def test_data_is_found_through_the_package_not_a_repo_path():
 def test_every_shipped_file_of_the_repo_is_declared_as_package_data():
     """A file added to assets/ or app/lessons must ship, or the wheel breaks as in issue 7."""
     config = tomllib.loads((REPO / "pyproject.toml").read_text())["tool"]["setuptools"]
-    declared = config["package-data"]
     mapped = config["package-dir"]
-    for package, folder in mapped.items():
-        patterns = declared.get(package, [])
+
+    def folder_of(package: str) -> Path:
+        for name, folder in mapped.items():
+            if package == name or package.startswith(name + "."):
+                return REPO / folder / Path(*package[len(name) :].split(".")[1:])
+        return REPO / Path(*package.split("."))
+
+    declared = [
+        (folder_of(package), patterns) for package, patterns in config["package-data"].items()
+    ]
+
+    def shipped(path: Path) -> bool:
+        return any(
+            path.is_relative_to(folder) and path.relative_to(folder).match(pattern)
+            for folder, patterns in declared
+            for pattern in patterns
+        )
+
+    for folder in mapped.values():
         for path in (REPO / folder).rglob("*"):
             if path.is_dir() or path.suffix in (".py", ".pyc") or "__pycache__" in path.parts:
                 continue
-            rel = path.relative_to(REPO / folder)
-            assert any(rel.match(p) for p in patterns), f"{folder}/{rel} is not package data"
+            assert shipped(path), f"{path.relative_to(REPO)} is not package data"
 
 
 def test_every_scenario_has_a_lesson_read_from_the_package():

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 import gyrodemo as gd
-from gyrodemo.app import probe
-from gyrodemo.app.plots import charts_for, energy_title, legend_html, number_text
-from gyrodemo.app.session import Session
+from gyrodemo.app.gui.plots import charts_for, energy_title, legend_html, number_text
+from gyrodemo.app.live import probe
+from gyrodemo.app.live.session import Session
 
 
 def _chart_columns(snap, series) -> np.ndarray:

@@ -7,8 +7,8 @@ import math
 import numpy as np
 
 import gyrodemo as gd
-from gyrodemo.app.kinematics import LinkPoser
-from gyrodemo.app.pose_deltas import POSE_STEP_M, POSE_STEP_RAD, SentPoses
+from gyrodemo.app.live.kinematics import LinkPoser
+from gyrodemo.app.scene.pose_deltas import POSE_STEP_M, POSE_STEP_RAD, SentPoses
 
 
 def _angle(a: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -68,7 +68,7 @@ def test_the_figure_s_title_says_what_changed(tmp_path, monkeypatch):
 
 @pytest.mark.slow
 def test_a_published_page_says_what_changed_in_its_title_and_beside_the_player(tmp_path):
-    from gyrodemo.app.publish import publish
+    from gyrodemo.app.jobs.publish import publish
 
     base = gd.with_changes(gd.scenario("line-2dof"), duration_s=0.5)
     publish(tmp_path / "changed", scenario=gd.with_changes(base, k_pg=0.0))

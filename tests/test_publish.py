@@ -14,7 +14,7 @@ import viser
 from tools.waits import free_port
 
 import gyrodemo as gd
-from gyrodemo.app.publish import RECORDING, publish, publish_zip
+from gyrodemo.app.jobs.publish import RECORDING, publish, publish_zip
 from gyrodemo.app.wire import viser_compat
 
 LISTEN = "0A"
@@ -155,7 +155,7 @@ def test_export_refuses_a_folder_of_other_files_an_empty_name_and_a_run_over_bud
 
 @pytest.mark.slow
 def test_export_replaces_its_own_page_and_a_link_in_it_is_replaced_not_followed(tmp_path):
-    from gyrodemo.app.publish import FILES
+    from gyrodemo.app.jobs.publish import FILES
     from gyrodemo.cli import main
 
     out, outside = tmp_path / "page", tmp_path / "outside.txt"

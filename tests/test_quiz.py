@@ -6,9 +6,9 @@ import pytest
 from test_classroom import connect, notices, present
 from tools.waits import dealt_with, wait_for
 
-from gyrodemo.app.lessons import lesson_for
+from gyrodemo.app.classroom.quiz import Quiz
+from gyrodemo.app.lessons.lesson import lesson_for
 from gyrodemo.app.live.commands import Switch
-from gyrodemo.app.quiz import Quiz
 
 
 @pytest.fixture

@@ -15,8 +15,8 @@ import pytest
 
 import gyrodemo as gd
 from gyrodemo import diagnostics
-from gyrodemo.app import probe
-from gyrodemo.app.session import Session
+from gyrodemo.app.live import probe
+from gyrodemo.app.live.session import Session
 from gyrodemo.control import Controller
 from gyrodemo.simulation import Simulator
 

@@ -90,7 +90,7 @@ def test_a_tape_is_for_its_own_arm():
 
 
 def test_the_apps_session_records_a_tape_its_run_replays_exactly():
-    from gyrodemo.app.session import Session
+    from gyrodemo.app.live.session import Session
 
     sc = gd.scenario("wam7-gyro-axis")
     session = Session(sc)
@@ -119,7 +119,7 @@ def test_the_apps_session_records_a_tape_its_run_replays_exactly():
 
 
 def test_the_session_plays_a_tape_exactly_loops_it_and_hands_over_on_a_drag():
-    from gyrodemo.app.session import Session
+    from gyrodemo.app.live.session import Session
 
     sc = gd.scenario("line-2dof")
     robot = gd.load_robot(sc.robot)

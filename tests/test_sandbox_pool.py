@@ -108,7 +108,7 @@ def test_a_killed_worker_takes_only_its_own_sandboxes(pool: SandboxPool) -> None
 
 @pytest.mark.slow
 def test_a_forked_ghost_continues_the_class_ghost_and_keeps_its_gains(pool: SandboxPool) -> None:
-    from gyrodemo.app.catalog import ghost_of
+    from gyrodemo.app.live.catalog import ghost_of
 
     run = _class_run()
     ghost = gd.Simulator(run.robot, ghost_of(run.scenario))
@@ -124,7 +124,7 @@ def test_a_forked_ghost_continues_the_class_ghost_and_keeps_its_gains(pool: Sand
 @pytest.mark.slow
 def test_a_writing_sandbox_sends_its_ink_and_marks_the_pen_up_rows(pool: SandboxPool) -> None:
     """Its trail, as the class's: on the strokes, the pen-up rows marked (drawn faint)."""
-    from gyrodemo.app.session import PEN_UP
+    from gyrodemo.app.live.arms import PEN_UP
 
     sc = gd.scenario("write")
     sim = gd.Simulator(gd.load_robot(sc.robot, ee_frame=sc.ee_frame or None), sc)

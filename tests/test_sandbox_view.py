@@ -17,7 +17,7 @@ from tools.scene_tree import Following, SceneTree
 from tools.waits import wait_for
 
 import gyrodemo as gd
-from gyrodemo.app.probe import COL
+from gyrodemo.app.live.probe import COL
 from gyrodemo.app.sandbox.views import SANDBOX_SLIDERS
 
 NEUTRAL = {"/ground"}

@@ -11,8 +11,8 @@ from tools.waits import free_port, wait_for
 from tools.wire import WireClient
 
 import gyrodemo as gd
-from gyrodemo.app.catalog import ghost_of
-from gyrodemo.app.meshes import inflated, visual_parts
+from gyrodemo.app.live.catalog import ghost_of
+from gyrodemo.app.live.session import Session
 from gyrodemo.app.scene.draw import GHOST_INFLATE_M, Display, Scene, ghost_duplicates_arm
 from gyrodemo.app.scene.framing import (
     FRAME_FILL,
@@ -27,7 +27,7 @@ from gyrodemo.app.scene.framing import (
     view_direction,
     wrist_radius,
 )
-from gyrodemo.app.session import Session
+from gyrodemo.app.scene.meshes import inflated, visual_parts
 
 
 def _ndc(look_at: np.ndarray, eye: np.ndarray, points: np.ndarray, aspect: float, fov: float):

@@ -11,10 +11,10 @@ import pytest
 from tools.marks import slow_but
 
 import gyrodemo as gd
-from gyrodemo.app import trail_question
-from gyrodemo.app.candidate_trails import dashed
+from gyrodemo.app.classroom import trail_question
+from gyrodemo.app.classroom.candidate_trails import dashed
+from gyrodemo.app.live.session import Session
 from gyrodemo.app.scene import VFOV_RAD, camera_view
-from gyrodemo.app.session import Session
 
 SCREEN_CANVAS = (896, 720)
 """The 3-D canvas Chromium reports on a 1280×720 screen (the control panel docked right)."""

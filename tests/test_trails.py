@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gyrodemo.app.plots import thinned
-from gyrodemo.app.ring import Ring
-from gyrodemo.app.trails import CHUNK, ChunkedTrail
+from gyrodemo.app.gui.plots import thinned
+from gyrodemo.app.live.ring import Ring
+from gyrodemo.app.scene.trails import CHUNK, ChunkedTrail
 
 
 class FakeHandle:
@@ -89,8 +89,8 @@ def test_thinned_plots_keep_the_newest_sample_and_the_window() -> None:
 @pytest.mark.slow
 def test_a_writing_trail_is_the_ink_and_its_pen_up_moves_are_faint():
     import gyrodemo as gd
+    from gyrodemo.app.live.session import Session
     from gyrodemo.app.scene.draw import PEN_UP_RGB, _deviation_colors
-    from gyrodemo.app.session import Session
 
     session = Session(gd.scenario("write"))
     snap = session.run_headless(7.0)  # "hello" is written by 6.6 s

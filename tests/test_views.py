@@ -8,8 +8,8 @@ import pytest
 from tools.waits import wait_for
 from tools.wire import CAMERA, WireClient
 
+from gyrodemo.app.gui.views import COMPACT, TOO_NARROW, WIDE, next_layout
 from gyrodemo.app.live.commands import Switch
-from gyrodemo.app.views import COMPACT, TOO_NARROW, WIDE, next_layout
 
 
 def test_auto_layout_switches_with_hysteresis():
@@ -141,7 +141,7 @@ def test_a_narrow_canvas_gets_one_column_and_a_chosen_layout_sticks(app):
 
 
 def test_tabs_toggling_presentation_mode_fast_cost_a_few_restyles_and_end_as_last_asked(app, capfd):
-    from gyrodemo.app.views import PRESENTATION_EVERY_S
+    from gyrodemo.app.gui.views import PRESENTATION_EVERY_S
 
     before = set(app.views.views)
     tabs = [WireClient(f"ws://127.0.0.1:{app.port}") for _ in range(6)]
@@ -176,7 +176,7 @@ def test_tabs_toggling_presentation_mode_fast_cost_a_few_restyles_and_end_as_las
 def test_a_box_and_a_key_that_cancel_out_leave_the_box_showing_the_mode(app, monkeypatch):
     # the box is unticked and P pressed within one interval: no restyle is due, but the
     # box must not keep showing "off" while the mode stays on
-    from gyrodemo.app import views
+    from gyrodemo.app.gui import views
 
     monkeypatch.setattr(views, "PRESENTATION_EVERY_S", 2.0)  # both surely within one
     before = set(app.views.views)

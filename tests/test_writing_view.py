@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 
 import gyrodemo as gd
-from gyrodemo.app.meshes import tool
-from gyrodemo.app.occlusion import arm_triangles, hidden
+from gyrodemo.app.live.session import Session
 from gyrodemo.app.scene import draw, framing
-from gyrodemo.app.session import Session
+from gyrodemo.app.scene.meshes import tool
+from gyrodemo.app.scene.occlusion import arm_triangles, hidden
 
 CANVASES = {"1280x720": (940, 720), "1280x720 wide": (896, 720), "1024x768": (684, 768)}
 """The 3-D canvas of a window (one column of controls at 340 px; before that, 384 px)."""

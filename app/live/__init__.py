@@ -1,13 +1,18 @@
-"""The live run: what viewers ask of it and how the session thread takes it.
+"""The live run: commands in, one thread that owns the physics, snapshots out.
 
-- :mod:`.commands`: the typed commands a viewer's action becomes (move the goal, change
-  settings, reset, switch, reload, play a tape, scrub, fork, step);
-- :mod:`.intent`: the one queue the callbacks put them in, merged and paced, and the run's
-  levels (pause, slow motion, loop, the v̄ field), taken by the session between two ticks.
+- :mod:`.commands`, :mod:`.intent`: the typed commands a viewer's action becomes, and the
+  one queue the callbacks put them in (merged and paced), with the run's levels;
+- :mod:`.session`: the session thread (it applies the commands in order, steps the arm and
+  its ghost in real time, records the tape, plays tapes, scrubs the history, publishes);
+- :mod:`.snapshot`, :mod:`.probe`: the immutable picture it publishes, and what it reads of
+  the law's last step for it (never evaluating the law again);
+- :mod:`.history`, :mod:`.ring`, :mod:`.pacing`: checkpoints to scrub back to, bounded
+  buffers, how many steps a tick owes real time;
+- :mod:`.catalog`, :mod:`.kinematics`: which scenario runs (and its ghost), link poses and
+  the reach.
 
-It holds values and queues only: it imports the library (``gyrodemo``) and NumPy, nothing of
-the app, and every other part of the app may import it. ``tests/test_layers.py`` holds the
-line below.
+It never imports viser: only the library (``gyrodemo``), NumPy and Pinocchio.
+``tests/test_layers.py`` holds the line below.
 
 App imports: none
 """

@@ -1,9 +1,9 @@
 """Private sandboxes: forks of the class run, each stepped in a worker process of its own.
 
 :class:`~app.sandbox.pool.SandboxPool` runs them; :mod:`app.sandbox.worker` is the worker
-side; :mod:`app.sandbox.protocol` is what the two send each other. It draws with the
-class's ``scene`` and the panel modules (still flat in ``app/``) and gates through ``wire``.
-``tests/test_layers.py`` holds the line below ("flat": the modules at ``app/``'s top).
+side; :mod:`app.sandbox.protocol` is what the two send each other. A sandbox is forked
+from the live run (``live``), drawn with the class's ``scene`` and the panel's sliders and
+plots (``gui``), and gated through ``wire``. ``tests/test_layers.py`` holds the line below.
 
-App imports: wire, scene, flat
+App imports: wire, live, scene, gui
 """

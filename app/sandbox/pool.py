@@ -29,8 +29,8 @@ import numpy as np
 from gyrodemo.lifeline import lifeline
 from gyrodemo.sim_state import SimState
 
-from ..ring import Ring
-from ..session import TRAIL_LEN
+from ..live.arms import TRAIL_LEN
+from ..live.ring import Ring
 from . import protocol, worker
 
 DEFAULT_MAX_SANDBOXES = 40
@@ -53,7 +53,7 @@ class Trails:
     """What a sandbox's owner sees drawn of its run besides the arms (copies)."""
 
     main: np.ndarray
-    """The arm's last :data:`~app.session.TRAIL_LEN` trail rows (n, 4), oldest first."""
+    """The arm's last :data:`~app.live.arms.TRAIL_LEN` trail rows (n, 4), oldest first."""
     main_count: int
     """Rows the arm's trail received since the run (re)started (``ChunkedTrail.draw``)."""
     ghost: np.ndarray

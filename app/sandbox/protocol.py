@@ -44,9 +44,9 @@ class Frame:
     """Real-time factor over the last second (NaN before a second has passed or paused)."""
     paused: bool
     rows: np.ndarray
-    """Plot rows (:mod:`app.probe`) sampled since the previous frame, (k, width), k ≥ 0."""
+    """Plot rows (:mod:`app.live.probe`) sampled since the previous frame, (k, width), k ≥ 0."""
     trail: np.ndarray
-    """Trail rows (x, y, z, deviation; :func:`app.session.trail_row`) of the arm added
+    """Trail rows (x, y, z, deviation; :func:`app.live.arms.trail_row`) of the arm added
     since the previous frame, (k, 4), k ≥ 0."""
     ghost_trail: np.ndarray
     """The same of the ghost, (k, 4)."""

@@ -30,7 +30,7 @@ were. Every student is told of the lock and its end; while locked their panel sa
 controls are disabled, and the gate refuses a value sent anyway, naming the control, to
 that student alone. A switch of the class to another arm ends every sandbox (the link frames
 it shadows are another arm's), with a notice. Poses go as the class arm's do: at the drawing rate,
-only the links that moved (:mod:`app.pose_deltas`).
+only the links that moved (:mod:`app.scene.pose_deltas`).
 """
 
 from __future__ import annotations
@@ -48,29 +48,24 @@ import viser
 import gyrodemo as gd
 from gyrodemo.rotations import wxyz_from_matrix
 
-from ..kinematics import LinkPoser
-from ..obstacle_view import OBSTACLE_RGB, sphere_of
-from ..panel import scaled, shown_value, slider_range
-from ..plots import Charts
-from ..pose_deltas import SentPoses
+from ..gui.panel import declared_sliders, scaled, shown_value, slider_range
+from ..gui.plots import Charts
+from ..live.kinematics import LinkPoser
+from ..live.session import Session
+from ..live.snapshot import Snapshot
 from ..scene import GHOST_RGB, Scene, goal_gizmo, goal_kind, goal_matters
 from ..scene.draw import _deviation_colors
-from ..session import Session
-from ..snapshot import Snapshot
-from ..trails import ChunkedTrail, segments
+from ..scene.obstacle import OBSTACLE_RGB, sphere_of
+from ..scene.pose_deltas import SentPoses
+from ..scene.trails import ChunkedTrail, segments
 from ..wire.devices import Device, device_of, local_tab
 from ..wire.inbound import Gate, Refusal, number_check, press
 from ..wire.viser_compat import remove_once, set_props_for
 from .pool import DEFAULT_MAX_SANDBOXES, PoolFull, SandboxPool
 from .protocol import Notice
 
-SANDBOX_SLIDERS: tuple[tuple[str, str, float, float, float], ...] = (
-    ("K_p", "My K_p stiffness", 0.0, 100.0, 0.5),
-    ("C_d", "My C_d damping", 0.0, 10.0, 0.05),
-    ("k_pg", "My k_p^g gyro pos", 0.0, 300.0, 1.0),
-    ("k_og", "My k_o^g gyro rot", 0.0, 100.0, 0.5),
-)
-"""The sandbox panel's sliders: (field, label, low, high, step)."""
+SANDBOX_SLIDERS = declared_sliders(("K_p", "C_d", "k_pg", "k_og"), prefix="My ")
+"""The sandbox panel's sliders, declared with the settings as the presenter's are."""
 STATUS_S = 0.25
 FORK_EVERY_S = 2.0
 """Least time between one viewer's forks: each takes a checkpoint of the class run and a

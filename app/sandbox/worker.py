@@ -6,15 +6,15 @@ loop ticks every :data:`TICK_S`: it applies the commands waiting on the pipe, ad
 running sandbox by the wall time since its last tick (at most :data:`MAX_CATCH_UP_S` at
 once, so a stalled worker slows its sandboxes rather than freezing them), and sends each
 sandbox's :class:`~app.sandbox.protocol.Frame` every :data:`PUBLISH_S`, with a plot row
-(:func:`app.probe.plot_row`: errors, energies, powers, torques of arm and ghost) every
+(:func:`app.live.probe.plot_row`: errors, energies, powers, torques of arm and ghost) every
 :data:`PLOT_ROW_S` of simulated time for the sandbox's own charts, and the trail points of
 arm and ghost added since the last frame (as the class run's: one every
-:data:`~app.session.TRAIL_DT_S` once the hand moved, :func:`app.session.trail_row`).
+:data:`~app.live.arms.TRAIL_DT_S` once the hand moved, :func:`app.live.arms.trail_row`).
 
 A sandbox runs as the class run does: a change of its gains starts it over from the
 scenario's start (so its trail shows those gains from the first step, next to its ghost's),
 a moved goal retargets it on the way, and once both arms have settled (or the scenario's
-duration passed) for :data:`~app.session.REPLAY_AFTER_S` it starts over again.
+duration passed) for :data:`~app.live.arms.REPLAY_AFTER_S` it starts over again.
 """
 
 from __future__ import annotations
@@ -31,9 +31,9 @@ import gyrodemo as gd
 from gyrodemo.lifeline import hold_on
 from gyrodemo.sim_state import SimState
 
-from .. import probe
-from ..catalog import ghost_changes
-from ..session import REPLAY_AFTER_S, TRAIL_DT_S, settled, trail_row
+from ..live import probe
+from ..live.arms import REPLAY_AFTER_S, TRAIL_DT_S, settled, trail_row
+from ..live.catalog import ghost_changes
 from . import protocol
 
 TICK_S = 1.0 / 100.0
@@ -42,7 +42,7 @@ MAX_CATCH_UP_S = 0.05
 RTF_WINDOW_S = 1.0
 PLOT_ROW_S = 0.1
 """Simulated seconds between a sandbox's plot rows: 100 rows fill a chart's 10-s window,
-the points a chart draws (:data:`app.plots.PLOT_POINTS`)."""
+the points a chart draws (:data:`app.gui.plots.PLOT_POINTS`)."""
 
 
 @dataclasses.dataclass

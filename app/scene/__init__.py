@@ -2,12 +2,15 @@
 
 - :mod:`.framing`: camera framing as pure NumPy (what the view must hold, how much of the
   path the arm hides, where the camera goes); it never imports viser;
-- :mod:`.draw`: the scene drawn with viser (:class:`Scene`, the goal gizmo, the colours).
+- :mod:`.draw`: the scene drawn with viser (:class:`Scene`, the goal gizmo, the colours);
+- :mod:`.meshes`, :mod:`.trails`, :mod:`.pose_deltas`, :mod:`.occlusion`,
+  :mod:`.obstacle`: the arm's meshes, trails sent in chunks, which link frames to resend,
+  what the arm hides from a camera, the obstacle and its gizmo.
 
-It draws from the session's snapshots and the flat modules beside it (kinematics, meshes,
-trails) and gates its gizmos through ``wire``. ``tests/test_layers.py`` holds the line below.
+It draws the live run's snapshots (``live``) and gates its gizmos through ``wire``.
+``tests/test_layers.py`` holds the line below.
 
-App imports: wire, flat
+App imports: live, wire
 """
 
 from .draw import GHOST_RGB, Display, Scene, goal_gizmo

@@ -1,6 +1,6 @@
 """The 3-D scene: the arm and its ghost, trails, desired path, goal gizmo and arrows.
 
-The arms are drawn from Pinocchio's joint placements (see :mod:`app.kinematics`): one
+The arms are drawn from Pinocchio's joint placements (see :mod:`app.live.kinematics`): one
 scene frame per geometry-carrying joint, meshes hung under it once; each frame only the
 joint frames move, all inside one ``server.atomic()`` batch. Where the camera goes is
 :mod:`.framing`'s.
@@ -21,13 +21,9 @@ import viser
 import gyrodemo as gd
 from gyrodemo.rotations import wxyz_from_matrix
 
-from ..catalog import ghost_of
-from ..kinematics import LinkPoser
-from ..meshes import Tool, VisualPart, inflated, tool, visual_parts
-from ..obstacle_view import ObstacleView
-from ..pose_deltas import SentPoses
-from ..snapshot import ArmView, Snapshot
-from ..trails import ChunkedTrail
+from ..live.catalog import ghost_of
+from ..live.kinematics import LinkPoser
+from ..live.snapshot import ArmView, Snapshot
 from ..wire.inbound import Gate
 from .framing import (
     ASPECT,
@@ -41,6 +37,10 @@ from .framing import (
     view_direction,
     wrist_radius,
 )
+from .meshes import Tool, VisualPart, inflated, tool, visual_parts
+from .obstacle import ObstacleView
+from .pose_deltas import SentPoses
+from .trails import ChunkedTrail
 
 GHOST_RGB = (60, 120, 255)
 GHOST_OPACITY = 0.4

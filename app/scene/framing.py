@@ -19,14 +19,17 @@ import gyrodemo as gd
 from gyrodemo.orientations.base import GoalKind
 from gyrodemo.paths.strokes import plane_axes
 
-from ..kinematics import LinkPoser, follow
-from ..meshes import surface_samples, visual_parts
-from ..snapshot import ArmView, Snapshot
+from ..live.kinematics import LinkPoser, follow
+from ..live.snapshot import ArmView, Snapshot
+from .meshes import surface_samples, visual_parts
 
 WRIST_MAX_M = 0.08
 """The goal ring clears the last link up to this radius (longer last links: their tip)."""
 VFOV_RAD = 1.309
 """viser's default vertical field of view (75 deg)."""
+MAIN_WIDTH_PX = 384
+"""The control panel: viser's "large" control width, 24 em (the 3-D view has the rest)."""
+
 ASPECT = 0.83
 """Width / height of the 3-D view between the two docked panels at 1600 x 900."""
 PHONE_ASPECT = 0.7

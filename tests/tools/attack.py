@@ -57,7 +57,7 @@ import msgspec
 import numpy as np
 import websockets
 
-from gyrodemo.app import catalog
+from gyrodemo.app.live import catalog
 
 from .waits import free_port, wait_for
 from .wire import CAMERA, SUBPROTOCOL, WireClient, decode_frame, encode, non_finite_in, watch

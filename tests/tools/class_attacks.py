@@ -34,7 +34,7 @@ import time
 from collections.abc import Callable
 from typing import Any
 
-from gyrodemo.app.login import DOT
+from gyrodemo.app.classroom.login import DOT
 
 from .attack import (
     FULL,
@@ -77,7 +77,7 @@ CHANGED_KPG = re.compile(r"k_p\^g = ([-+0-9.e]+)")
 KERNELS = "preparing fast kernels"
 """In the readout's state while the compiled step is built (sandboxes wait for it)."""
 PRESENTATION_STYLE = ".gd-readout { font-size: 24px"
-"""In the style sheet presentation mode adds to a tab's page (app/views.py)."""
+"""In the style sheet presentation mode adds to a tab's page (app/gui/views.py)."""
 CPU_RISE = 0.3
 """Server CPU cores an attack may add over its level just before it ("bounded")."""
 IDLE_TABS_S = 2.0

@@ -280,7 +280,8 @@ def one_round(
             _button(student, "Try it yourself"),
         )
         _open_folder(presenter, "Presenter", "Present")
-        # this browser is on the server's machine: Present needs no passcode (app/login.py)
+        # this browser is on the server's machine: Present needs no passcode
+        # (app/classroom/login.py)
         out["present"] = _timed(
             server,
             "present",

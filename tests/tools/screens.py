@@ -229,7 +229,7 @@ def step(facts: dict, name: str, fn) -> None:
 
 def one_size(sync_api, out: Path, size: str, only: str = "") -> dict:
     """Every screenshot at one size, with its own server; the facts measured."""
-    from gyrodemo.app.lessons import lesson_for
+    from gyrodemo.app.lessons.lesson import lesson_for
 
     width, height = size_of(size)
     facts: dict[str, Any] = {"size": size, "shots": []}

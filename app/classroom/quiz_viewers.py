@@ -3,7 +3,7 @@
 When a presenter asks a question, every viewer gets a client-scoped "Question" folder at
 the top of its panel: the question and one button per answer, registered with the inbound
 gate for that viewer alone (another client's press of those uuids is dropped). A press
-votes (:meth:`app.quiz.Quiz.vote`); the reply, counted or refused, goes to that viewer
+votes (:meth:`app.classroom.quiz.Quiz.vote`); the reply, counted or refused, goes to that viewer
 only, and the buttons grey out. After the reveal the folder shows the right answer, whether
 the viewer had it, and the tally. Presenters (the projector among them) see the tally live
 in their "Class" folder, the right answer marked once revealed.
@@ -18,9 +18,9 @@ from typing import Any
 
 import viser
 
+from ..wire.devices import device_of, local_tab
+from ..wire.inbound import Gate
 from .quiz import Quiz, QuizState, tally_text
-from .wire.devices import device_of, local_tab
-from .wire.inbound import Gate
 
 AWAY = "It is about the **class run**: *Back to class* shows it, and any curves it draws."
 """Told to a viewer in their own sandbox while a question is open."""
@@ -36,7 +36,7 @@ class _Shown:
 
 
 class QuizViewers:
-    """The viewers' question folders for one :class:`~app.quiz.Quiz`.
+    """The viewers' question folders for one :class:`~app.classroom.quiz.Quiz`.
 
     Args:
         server: The viser server.

@@ -19,10 +19,10 @@ import viser
 import gyrodemo as gd
 from gyrodemo.sweeps import InvalidSpec
 
-from .background import Background
-from .explore import DEFAULT_X, DEFAULT_Y, MAX_SIDE, METRIC, Exploration, axis, draw_map
-from .session import Session
-from .wire.inbound import Gate
+from ..jobs.background import Background
+from ..jobs.explore import DEFAULT_X, DEFAULT_Y, MAX_SIDE, METRIC, Exploration, axis, draw_map
+from ..live.session import Session
+from ..wire.inbound import Gate
 
 FIELDS = ("k_pg", "rho", "k_og", "K_p", "C_d")
 """The settings a map may go across (each a number every task-law scenario has)."""
@@ -33,7 +33,7 @@ REFRESH_S = 2.0
 """The map's picture is redrawn at most this often while it fills in."""
 MAP_LABEL = "Gain map"
 MAP_ORDER = -998.0
-"""Just under an open question (:data:`app.quiz_panel.OPEN_ORDER`), above everything else."""
+"""Just under an open question (:data:`app.classroom.quiz_panel.OPEN_ORDER`), above the rest."""
 
 
 class Explorer:

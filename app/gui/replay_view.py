@@ -1,7 +1,7 @@
 """Replay my motion with these gains: the same hand motion, the sliders' gains, side by side.
 
 The run's tape (:mod:`gyrodemo.tape`) plays again in the class run with the settings that
-the sliders now say held from the start (:meth:`app.session.Session._start_playing`), so the
+the sliders now say held from the start (:meth:`app.live.session.Session._start_playing`), so the
 arm, its trail and the live plots show the new gains. Beside it, for everyone:
 
 - the recorded run's trail as a dark dashed curve labelled "as recorded";
@@ -23,10 +23,10 @@ import viser.uplot as up
 
 import gyrodemo as gd
 
-from .background import Background
-from .candidate_trails import dashed
+from ..classroom.candidate_trails import dashed
+from ..jobs.background import Background
+from ..wire.viser_compat import set_uplot_data
 from .plots import AXIS_FONT_PX, GHOST, MAIN, axes_for, legend_html
-from .wire.viser_compat import set_uplot_data
 
 RECORDED_RGB = (40, 40, 40)
 ROOT = "/replay"

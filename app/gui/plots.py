@@ -13,9 +13,9 @@ import viser.uplot as up
 
 import gyrodemo as gd
 
-from . import probe
-from .snapshot import Snapshot
-from .wire.viser_compat import set_uplot_data
+from ..live import probe
+from ..live.snapshot import Snapshot
+from ..wire.viser_compat import set_uplot_data
 
 MAIN, GHOST = "#d62728", "#5b8def"
 BAND = "#999999"
@@ -269,7 +269,7 @@ class Charts:
             )
 
     def update(self, rows: np.ndarray) -> None:
-        """Send the rolling window ``rows`` (plot rows, :mod:`app.probe`) to every chart.
+        """Send the rolling window ``rows`` (plot rows, :mod:`app.live.probe`) to every chart.
 
         Fewer than two rows (a run just reset) blank the charts: the last run's curves
         must not stand beside a run that starts again (e.g. a question frozen at its start).
@@ -330,7 +330,7 @@ class Plots:
         self.lesson_panel.dock_below(self.side)
         with self.tab_lesson:
             self.lesson = server.gui.add_html("")
-            """The lesson (:func:`gyrodemo.app.lessons.html`): text, typeset equations, steps."""
+            """The lesson (:func:`gyrodemo.app.lessons.lesson.html`): text, equations, steps."""
 
     @property
     def handles(self) -> dict[str, viser.GuiUplotHandle]:

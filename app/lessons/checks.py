@@ -27,7 +27,7 @@ import numpy as np
 import gyrodemo as gd
 from gyrodemo.measures import segment_deviation
 
-from . import catalog
+from ..live import catalog
 
 RELATIONS: dict[str, str] = {
     "below": "< {value:g}",

@@ -25,7 +25,7 @@ GUESS_EVERY_S = 3.0
 """Passcode attempts: 5 at once, then one every 3 s, per device (~1 200 an hour each)."""
 
 PASSCODE_MIN, PASSCODE_MAX = 4, 12
-"""Digits a passcode has: it is typed on the login keypad (see :mod:`gyrodemo.app.login`)."""
+"""Digits a passcode has: it is typed on the login keypad (see :mod:`.login`)."""
 PASSCODE_DIGITS = 8
 """Digits of a random passcode (27 bits: at one guess every 3 s, ~9 years to try half)."""
 

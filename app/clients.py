@@ -25,20 +25,20 @@ import numpy as np
 import segno
 import viser
 
-from . import presence
-from .background import Background
-from .candidate_trails import CandidateTrails
-from .explore_panel import Explorer
-from .login import Login
-from .panel import Panel, Shared, make_panel
-from .quiz_viewers import QuizViewers
-from .replay_view import ReplayView
-from .roles import Roles
+from .classroom.candidate_trails import CandidateTrails
+from .classroom.login import Login
+from .classroom.quiz_viewers import QuizViewers
+from .classroom.roles import Roles
+from .gui.explore_panel import Explorer
+from .gui.panel import Panel, Shared, make_panel
+from .gui.replay_view import ReplayView
+from .jobs.background import Background
+from .live.session import Session
+from .live.snapshot import Snapshot
 from .sandbox.pool import DEFAULT_MAX_SANDBOXES
 from .sandbox.views import Sandboxes
 from .scene import Scene
-from .session import Session
-from .snapshot import Snapshot
+from .wire import presence
 from .wire.devices import device_of, local_tab
 from .wire.inbound import Gate
 from .wire.viser_compat import on_this_machine
@@ -179,7 +179,7 @@ class Classroom:
         plots_tab: The class's plot tab, where a student's own charts go.
         class_status: The class's status line (hidden for a student watching their own run).
         local_presenter: A browser on the server's own machine presents without the
-            passcode (see :mod:`gyrodemo.app.login`).
+            passcode (see :mod:`gyrodemo.app.classroom.login`).
         local_only: The server listens on loopback: the join panel says students cannot
             join, and how to restart it.
 

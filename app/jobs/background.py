@@ -1,7 +1,7 @@
 """The app's one scheduler for background work: worker processes at the lowest priority.
 
 Headless work goes here, never on the server's own interpreter (its GIL draws every
-client and steps the class run): gain maps' cells (:mod:`app.explore`) in the *bulk*
+client and steps the class run): gain maps' cells (:mod:`app.jobs.explore`) in the *bulk*
 lane, one worker per core; and the short jobs a presenter waits for (a published page, a
 trail question's candidates, a replay's comparison, a map's picture) in the *quick* lane,
 one worker of its own, so they need not queue behind a map's hundreds of cells. The

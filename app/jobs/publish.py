@@ -2,7 +2,7 @@
 
 The run is simulated again headless into a viser server that is never bound
 (:func:`app.wire.viser_compat.offline_server`: no listening socket, no banner): a
-:class:`~app.session.Session` plays the demo's tape (or runs the scenario from its start), a
+:class:`~app.live.session.Session` plays the demo's tape (or runs the scenario from its start), a
 :class:`~app.scene.Scene` draws each published frame (arm, ghost, trails, path, forces), and
 viser's scene serializer records it, 30 frames a second, into a ``.viser`` file. Nothing
 per-client or interactive is drawn: there are no clients.
@@ -32,10 +32,10 @@ from gyrodemo.figures import plot_result
 from gyrodemo.preset_changes import changes_line, tape_changes_line
 from gyrodemo.simulation import check_fits
 
-from .live.commands import Play
-from .scene import Display, Scene
-from .session import PUBLISH_S, Session
-from .wire.viser_compat import offline_server
+from ..live.commands import Play
+from ..live.session import PUBLISH_S, Session
+from ..scene import Display, Scene
+from ..wire.viser_compat import offline_server
 
 PLAYER = "player.html"
 RECORDING = "recording.viser"

@@ -8,7 +8,7 @@
   gets a message naming what is wrong, to that presenter, and changes nothing. A good one
   plays, looping, until someone drags or changes a setting, and that presenter's camera
   moves to the view it was saved with.
-- **Publish as web page** downloads a zip of :func:`app.publish.publish`'s folder: the run
+- **Publish as web page** downloads a zip of :func:`app.jobs.publish.publish`'s folder: the run
   re-simulated headless and recorded, with viser's player, in a background worker (one
   publish at a time).
 - **Plots as CSV** and **Plots as PNG** download the live plots' window.
@@ -24,12 +24,12 @@ import viser
 import gyrodemo as gd
 from gyrodemo import demo_file
 
-from .background import Background
-from .live.commands import Play
+from ..jobs.background import Background
+from ..jobs.publish import publish_zip
+from ..live.commands import Play
+from ..live.session import Session
+from ..wire.inbound import Gate
 from .plot_export import plots_csv, plots_png
-from .publish import publish_zip
-from .session import Session
-from .wire.inbound import Gate
 
 MIN_TAPE_S = 1.0
 """A run younger than this saves the run before it instead (a reset just happened)."""

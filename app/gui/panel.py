@@ -7,7 +7,7 @@ agree because :meth:`Panel.sync` shows the truth (the running scenario with its 
 changes, the intent, the class's :class:`Shared` state) a few times a second, sending only
 values that differ, and leaving alone a control its own presenter touched just now.
 
-Callbacks only validate and write intent (:class:`app.session.Session.propose` and
+Callbacks only validate and write intent (:class:`app.live.session.Session.propose` and
 ``session.intent``). A value the library refuses is answered with a notification to the
 client that sent it and the control snaps back; nothing reaches the session thread.
 Programmatic updates (``event.client is None``: the panel syncing itself) are ignored, so
@@ -26,7 +26,7 @@ import math
 import re
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from typing import TYPE_CHECKING, Any
 
 import viser
@@ -34,61 +34,52 @@ import viser
 import gyrodemo as gd
 from gyrodemo import ape, gains, orientations, paths
 from gyrodemo.messages import quote
-from gyrodemo.preset_changes import CHOICE_LABELS, SLIDER_LABELS
+from gyrodemo.preset_changes import CHOICE_LABELS
 
-from . import catalog
-from .background import Background
-from .candidate_trails import CandidateTrails
+from ..classroom.candidate_trails import CandidateTrails
+from ..classroom.quiz import Quiz
+from ..classroom.quiz_panel import QuizControls, add_open_question_folder, add_quiz_controls
+from ..jobs.background import Background
+from ..live import catalog
+from ..live.commands import Reload, Reset, RestoreGoal, Step, Switch
+from ..live.session import Session
+from ..live.snapshot import Snapshot
+from ..scene import Display
+from ..wire.inbound import Gate
+from ..wire.viser_compat import handle_uuid
 from .demo_panel import add_demo_folder
 from .explore_panel import ExploreControls, Explorer, add_explore_folder
 from .history_panel import HistoryControls, add_history_folder
-from .live.commands import Reload, Reset, RestoreGoal, Step, Switch
-from .quiz import Quiz
-from .quiz_panel import QuizControls, add_open_question_folder, add_quiz_controls
 from .replay_view import ReplayView
-from .scene import Display
-from .session import Session
-from .snapshot import Snapshot
 from .views import PRESENTER_COLUMN_CSS
-from .wire.inbound import Gate
-from .wire.viser_compat import handle_uuid
 
 if TYPE_CHECKING:
     from viser._messages import HotkeyKey
 
-# field, label, UI low, UI high, step: clipped to gd.PARAM_RANGES below; the labels are
-# the library's (gyrodemo.preset_changes), which names changes from the preset the same way
-GAIN_SLIDERS: tuple[tuple[str, str, float, float, float], ...] = tuple(
-    (field, SLIDER_LABELS[field], lo, hi, step)
-    for field, lo, hi, step in (
-        ("K_p", 0.0, 100.0, 0.5),
-        ("C_d", 0.0, 10.0, 0.05),
-        ("k_pg", 0.0, 300.0, 1.0),
-        ("k_og", 0.0, 100.0, 0.5),
-        ("lam", 0.5, 100.0, 0.5),
-        ("gamma", 0.0, 20.0, 0.1),
-        ("lam_o", 0.5, 100.0, 0.5),
-        ("k_jg", 0.0, 50.0, 0.5),
+SliderSpec = tuple[str, str, float, float, float]
+"""(field, label, UI low, UI high, step): a setting's declared slider (``gd.SLIDERS``)."""
+
+
+def declared_sliders(fields: Iterable[str], prefix: str = "") -> tuple[SliderSpec, ...]:
+    """The sliders of ``fields`` as the settings declare them (labels after ``prefix``).
+
+    The ends are the UI's; the valid range (``gd.PARAM_RANGES``) is the gate's and the
+    library's. The presenter's panel and a student's sandbox both build theirs from here.
+    """
+    return tuple(
+        (field, prefix + s.label, s.low, s.high, s.step)
+        for field, s in ((field, gd.SLIDERS[field]) for field in fields)
     )
-)
-PATH_SLIDERS: tuple[tuple[str, str, float, float, float], ...] = tuple(
-    (name, p.slider.label, p.slider.low, p.slider.high, p.slider.step)
-    for name, p in paths.path_params().items()
-    if p.slider is not None
-)
+
+
+GAIN_SLIDERS = declared_sliders(("K_p", "C_d", "k_pg", "k_og", "lam", "gamma", "lam_o", "k_jg"))
+PATH_SLIDERS = declared_sliders(name for name, p in paths.path_params().items() if p.slider)
 """Every registered path's sliders, from the parameters each path declares."""
 PATH_FIELDS = frozenset(field for field, *_ in PATH_SLIDERS)
-SCHEDULE_SLIDERS: tuple[tuple[str, str, float, float, float], ...] = tuple(
-    (name, p.slider.label, p.slider.low, p.slider.high, p.slider.step)
-    for name, p in gains.gain_params().items()
-    if p.slider is not None
-)
+SCHEDULE_SLIDERS = declared_sliders(name for name, p in gains.gain_params().items() if p.slider)
 """Every registered k_p^g schedule's sliders, shown while that schedule is chosen."""
 SCHEDULE_FIELDS = frozenset(field for field, *_ in SCHEDULE_SLIDERS)
-SIM_SLIDERS: tuple[tuple[str, str, float, float, float], ...] = (
-    ("control_rate_hz", SLIDER_LABELS["control_rate_hz"], 0.0, 2000.0, 10.0),
-    ("velocity_noise", SLIDER_LABELS["velocity_noise"], 0.0, 0.5, 0.005),
-)
+SIM_SLIDERS = declared_sliders(("control_rate_hz", "velocity_noise"))
 LABELS: dict[str, str] = {
     **{
         field: label

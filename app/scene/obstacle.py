@@ -16,8 +16,8 @@ from collections.abc import Callable
 import numpy as np
 import viser
 
-from .snapshot import Snapshot
-from .wire.inbound import Gate
+from ..live.snapshot import Snapshot
+from ..wire.inbound import Gate
 
 OBSTACLE_RGB = (120, 120, 130)
 GIZMO_NAME = "/obstacle_gizmo"

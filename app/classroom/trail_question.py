@@ -29,10 +29,10 @@ import numpy as np
 import gyrodemo as gd
 from gyrodemo.paths.base import moves_goal
 
-from .questions import Question
-from .scene import VFOV_RAD, camera_view
-from .session import Session
-from .views import MAIN_WIDTH_PX
+from ..lessons.questions import Question
+from ..live.session import Session
+from ..scene import VFOV_RAD, camera_view
+from ..scene.framing import MAIN_WIDTH_PX
 
 LABELS = ("A", "B", "C")
 RUN_S = 6.0

@@ -35,18 +35,18 @@ from typing import Any
 
 import viser
 
-from . import lessons, presence
+from ..lessons import lesson as lessons
+from ..scene.framing import MAIN_WIDTH_PX
+from ..wire import presence
+from ..wire.inbound import Gate
+from ..wire.viser_compat import MAIN_PANEL, handle_uuid, place_panel_for, remove_once, set_props_for
 from .plots import AXIS_FONT_PX, Plots, axes_for
-from .wire.inbound import Gate
-from .wire.viser_compat import MAIN_PANEL, handle_uuid, place_panel_for, remove_once, set_props_for
 
 AUTO, WIDE, COMPACT = "auto", "side by side", "one column"
 LAYOUTS = (AUTO, WIDE, COMPACT)
 
 PLOTS_WIDTH_PX = 460
 """The plot panel docked left (side by side)."""
-MAIN_WIDTH_PX = 384
-"""The control panel: viser's "large" control width, 24 em."""
 COLUMN_WIDTH_PX = 340
 """The one column of controls above plots (1024 px wide: 62 % left for the 3-D view)."""
 PRESENTATION_COLUMN_PX = 360

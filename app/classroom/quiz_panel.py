@@ -2,7 +2,7 @@
 
 "Ask the class" opens the chosen question of the current scenario's lesson and freezes the
 class run at its start (reset and paused), so nobody sees the answer before voting.
-"Which trail?" asks instead which of 2-3 candidate runs (:mod:`app.trail_question`),
+"Which trail?" asks instead which of 2-3 candidate runs (:mod:`app.classroom.trail_question`),
 simulated headless and drawn as labelled dashed curves, the class's gains will draw.
 "Reveal" closes the voting, applies the question's changes to the class run (checked like
 any slider change) and plays it from the start: the run that proves the answer. "End
@@ -24,15 +24,15 @@ from typing import Any
 
 import viser
 
+from ..jobs.background import Background
+from ..lessons.lesson import lesson_for
+from ..lessons.questions import Question
+from ..live.commands import Reset
+from ..live.session import Session
+from ..wire.inbound import Gate
 from . import trail_question
-from .background import Background
 from .candidate_trails import CandidateTrails
-from .lessons import lesson_for
-from .live.commands import Reset
-from .questions import Question
 from .quiz import Quiz, QuizState
-from .session import Session
-from .wire.inbound import Gate
 
 NO_QUESTION = "(this scenario's lesson has no question)"
 TRAILS_EVERY_S = 3.0

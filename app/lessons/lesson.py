@@ -27,7 +27,7 @@ else a ``-kg0`` twin shows ``kg0.toml`` (its base's lesson speaks of a gyroscopi
 that the twin does not have); else ``-goal2``, ``-chatter``, ``-filtered`` fall back to
 their base; else ``default.toml``. A scenario moved to another robot (``name@robot``)
 shows the default lesson: the others speak of their own arm and the thesis's numbers.
-The files ship as package data of ``gyrodemo.app`` (read with :mod:`importlib.resources`).
+The files ship as package data of ``gyrodemo.app.lessons`` (read with :mod:`importlib.resources`).
 """
 
 from __future__ import annotations
@@ -49,7 +49,7 @@ from matplotlib.font_manager import FontProperties
 
 from gyrodemo.scenario import SETTABLE_FIELDS
 
-from .lesson_checks import Check, parse_check
+from .checks import Check, parse_check
 from .questions import Question, parse_question
 
 if sys.version_info >= (3, 11):
@@ -107,7 +107,7 @@ class Lesson:
     """Paragraphs (inline markdown) and equations, in reading order."""
     steps: tuple[Step, ...]
     questions: tuple[Question, ...] = ()
-    """Predict-then-reveal questions (see :mod:`app.questions`)."""
+    """Predict-then-reveal questions (see :mod:`app.lessons.questions`)."""
 
 
 def _typed(table: Mapping[str, Any], key: str, kind: type, where: str) -> Any:
@@ -215,7 +215,7 @@ def lessons() -> dict[str, Lesson]:
             two files claim the same scenario.
 
     """
-    folder = importlib.resources.files(__package__ or "gyrodemo.app") / "lessons"
+    folder = importlib.resources.files(__package__ or "gyrodemo.app.lessons")
     found = {
         entry.name.removesuffix(".toml"): parse(
             entry.read_text(encoding="utf-8"), entry.name.removesuffix(".toml")

@@ -1,10 +1,10 @@
 """A presenter's "History" folder: a timeline to scrub back through the run, and Fork here.
 
 The slider says how far back to go, in seconds before the latest checkpoint (0: the
-present), over the :data:`~app.history.KEEP_S` the history keeps: a fixed range the server
+present), over the :data:`~app.live.history.KEEP_S` the history keeps: a fixed range the server
 never moves while the run goes on, so a time being typed into its box is not overwritten.
 Moving it pauses the run at the checkpoint at or before that time (arm, trails and plots
-as they were then, :mod:`app.history`). *Fork here* (or Play, a drag, a
+as they were then, :mod:`app.live.history`). *Fork here* (or Play, a drag, a
 slider) goes on from that moment with the settings as they are now; the later history
 and the later inputs on the tape are dropped. The line below says what the history holds
 and its cap.
@@ -20,14 +20,14 @@ import viser
 import gyrodemo as gd
 from gyrodemo.demo_file import settings_of
 
+from ..jobs.publish import MAX_SECONDS
+from ..live.commands import Fork, Play, Scrub
+from ..live.history import KEEP_S
+from ..live.session import Session
+from ..live.snapshot import Snapshot
+from ..wire.inbound import Gate
 from .demo_panel import MIN_TAPE_S, demo_tape
-from .history import KEEP_S
-from .live.commands import Fork, Play, Scrub
-from .publish import MAX_SECONDS
 from .replay_view import ReplayView
-from .session import Session
-from .snapshot import Snapshot
-from .wire.inbound import Gate
 
 
 @dataclasses.dataclass

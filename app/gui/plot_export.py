@@ -1,7 +1,7 @@
 """The live plots' window as files: a CSV table and a PNG figure of the same charts.
 
-The rows are the session's plot window (:mod:`app.probe`: up to 10 s at 30 a second);
-the figure draws each chart the panel shows (:func:`app.plots.charts_for`) in the data's
+The rows are the session's plot window (:mod:`app.live.probe`: up to 10 s at 30 a second);
+the figure draws each chart the panel shows (:func:`app.gui.plots.charts_for`) in the data's
 own units (m, deg, J, W, N·m).
 """
 
@@ -15,7 +15,7 @@ from matplotlib.figure import Figure
 
 import gyrodemo as gd
 
-from . import probe
+from ..live import probe
 from .plots import UNITS, charts_for
 
 DATA_UNITS = {"deviation": "m", "orientation": "deg", "energy": "J", "power": "W"}

@@ -4,7 +4,7 @@ The thread applies the viewers' commands (:mod:`app.live.commands`) in the order
 between steps; steps the gyroscopic arm and its k^g = 0 ghost in real time (a batch of
 physics steps per wall-clock tick, at a chosen slow-motion factor); keeps trails and plot
 histories in ring buffers; and publishes a
-:class:`~app.snapshot.Snapshot` at display rate. Nothing a user does stops it: a bad
+:class:`~app.live.snapshot.Snapshot` at display rate. Nothing a user does stops it: a bad
 request is refused with a message, a diverging run pauses and waits for a reset.
 """
 
@@ -25,15 +25,13 @@ from gyrodemo import diagnostics, kernel_prep
 from gyrodemo.control import only_law
 from gyrodemo.demo_file import settings_of
 from gyrodemo.orientations.base import FrameGoal
-from gyrodemo.paths.base import moves_goal
 from gyrodemo.replay import place_goal
 from gyrodemo.sim_state import SimState
-from gyrodemo.tape import ChangeEvent, GoalEvent, Tape, TapeRecorder
+from gyrodemo.tape import ChangeEvent, Event, GoalEvent, Tape, TapeRecorder
 
 from . import catalog, probe
-from .history import History, Moment
-from .kinematics import LinkPoser, reach_estimate
-from .live.commands import (
+from .arms import REPLAY_AFTER_S, TRAIL_DT_S, TRAIL_LEN, LiveArm, settled
+from .commands import (
     GOES_ON,
     LOADS,
     TAKES_OVER,
@@ -49,10 +47,13 @@ from .live.commands import (
     Step,
     Switch,
 )
-from .live.intent import ASKED_OF_THE_RUN, Batch, Intent, Levels
+from .history import History, Moment
+from .intent import ASKED_OF_THE_RUN, Batch, Intent, Levels
+from .kinematics import reach_estimate
 from .pacing import Pacer
+from .playback import TapePlayer
 from .ring import Ring
-from .snapshot import ArmView, Snapshot
+from .snapshot import Snapshot
 
 NoticeColor = Literal["red", "yellow", "green", "blue", "gray"]
 """The notification colours the app uses (a subset of viser's)."""
@@ -62,113 +63,14 @@ Notify = Callable[[str, str, NoticeColor], None]
 
 TICK_S = 1.0 / 60.0
 PUBLISH_S = 1.0 / 30.0
-REPLAY_AFTER_S = 1.5
-"""Wall-clock seconds both arms must stay settled before the loop replays the run."""
-SETTLED_SPEED_MPS = 0.01
-SETTLED_GOAL_M = 0.02
-"""An arm has settled when its EEF is this slow and this close to the goal."""
-TRAIL_DT_S = 0.01
-TRAIL_STEP_M = 0.003
-PEN_UP = -1.0
-"""A trail row's deviation while a writing path's pen is up (drawn faint, not as ink)."""
-"""A trail point every 10 ms, and only once the EEF moved 3 mm: an arm at rest keeps its
-whole trail (and the scene sends nothing new)."""
-TRAIL_LEN = 600
 PLOT_LEN = 300
-
-
-class _Arm:
-    """A simulator with what the display needs of it."""
-
-    def __init__(self, robot: gd.Robot, sc: gd.Scenario):
-        self.sim = gd.Simulator(robot, sc)
-        self.poser = LinkPoser(robot)
-        self.trail = Ring(TRAIL_LEN, 4)
-        self.trail_version = 0
-        self.trail_count = 0
-        self.trail_epoch = 0
-        self._trail_last: np.ndarray | None = None
-
-    def view(self) -> ArmView:
-        wxyz, pos = self.poser.poses(self.sim.q)
-        last = self.sim.controller.last
-        if last is None:
-            T = self.sim.robot.ee_placement(self.sim.q)
-            x, R = T.translation.copy(), T.rotation.copy()
-        else:
-            x, R = last.x, last.R
-        return ArmView(
-            wxyz,
-            pos,
-            x,
-            R,
-            self.trail.rows(),
-            self.trail_version,
-            self.trail_count,
-            self.trail_epoch,
-        )
-
-    def push_trail(self) -> list[float] | None:
-        """Add the end effector to the trail if it moved; the row added (None: none)."""
-        row = trail_row(self.sim, self._trail_last)
-        if row is None:
-            return None
-        self.trail.push(row)
-        self._trail_last = np.array(row[:3])
-        self.trail_version += 1
-        self.trail_count += 1
-        return row
-
-    def show_trail(self, rows: np.ndarray) -> None:
-        """Replace the trail by ``rows`` (n, 4) (the trail as it was at a past moment)."""
-        self.trail.clear()
-        for row in rows:
-            self.trail.push(row)
-        self._trail_last = rows[-1, :3].copy() if len(rows) else None
-        self.trail_version += 1
-        self.trail_count = len(rows)
-        self.trail_epoch += 1
-
-    def clear_trail(self) -> None:
-        self.trail.clear()
-        self._trail_last = None
-        self.trail_version += 1
-        self.trail_count = 0
-        self.trail_epoch += 1
-
-
-def trail_row(sim: gd.Simulator, last: np.ndarray | None) -> list[float] | None:
-    """The trail row of ``sim``'s end effector now, (x, y, z, deviation); None if not due.
-
-    Not due before the law has run, or while the EEF lies within :data:`TRAIL_STEP_M` of
-    ``last`` (the previous row's position). The deviation is the distance from the desired
-    path [m] (0 without one), :data:`PEN_UP` while a writing path's pen is up. The class
-    run's arms and the sandboxes' (:mod:`app.sandbox.worker`) draw their trails from it.
-    """
-    ctrl = sim.controller
-    state = ctrl.last
-    if state is None and not ctrl.joint_law:
-        return None  # not controlled yet
-    if state is not None and sim.scenario.control_rate_hz == 0:
-        x = state.x  # controlled every step: the EEF one step ago, for both arms alike
-    else:
-        # sampled control: the last state is as old as the last control step, which
-        # would draw the trail in steps of the control period; the EEF from the joint
-        # angles now is where the hand is, for arm and ghost alike
-        x = sim.robot.ee_placement(sim.q).translation.copy()
-    if last is not None and np.linalg.norm(x - last) < TRAIL_STEP_M:
-        return None
-    dev = math.nan if ctrl.joint_law else probe.path_deviation(ctrl, x)
-    if moves_goal(ctrl.path) and not ctrl.path.inking():
-        dev = PEN_UP  # writing: the pen is off the page, the trail is the ink
-    return [*(float(c) for c in x), 0.0 if math.isnan(dev) else dev]
 
 
 class Session:
     """One simulation shared by every viewer.
 
     Args:
-        scenario: What to run first (see :func:`gyrodemo.app.catalog.choose`).
+        scenario: What to run first (see :func:`gyrodemo.app.live.catalog.choose`).
         notify: Called from the session thread to tell every client something.
 
     """
@@ -205,10 +107,10 @@ class Session:
         self._simulated_s = 0.0
         """Simulated seconds stepped in total (for the real-time factor)."""
         self.resets = 0
+        """Runs restarted from the start (Reset, the loop, a first viewer)."""
         self.ticks = 0
         """Ticks the session thread has finished: what was asked before one began is applied
         once the count has gone up twice (tests wait for that, not for a time)."""
-        """Runs restarted from the start (Reset, the loop, a first viewer)."""
         self.loops = 0
         """Of those, the loop's own restarts (the motion over, a tape at its end)."""
         self.last_run_s = math.nan
@@ -219,10 +121,8 @@ class Session:
         self._history_described = ""
         self._scrubbed: Moment | None = None
         """The past moment shown while scrubbing (None: the run's present)."""
-        self._player: tuple[Tape, int] | None = None
-        self._held: dict[str, Any] = {}
-        """Settings held over a tape being played (replaying a motion with other gains)."""
-        """The tape played and the index of its next event (None: the run is live)."""
+        self._player: TapePlayer | None = None
+        """The tape being played, with the settings held over it (None: the run is live)."""
         self.last_tape: Tape | None = None
         """The input tape of the run the last reset ended (None: none since the switch)."""
         self._recorder: TapeRecorder
@@ -230,8 +130,8 @@ class Session:
         self._scenario: gd.Scenario
         self.preset: gd.Scenario
         """The scenario as loaded (Reload preset returns to it)."""
-        self._main: _Arm
-        self._ghost: _Arm
+        self._main: LiveArm
+        self._ghost: LiveArm
         self._dt: float
         self._trail_every: int
         self._load(scenario)
@@ -638,18 +538,17 @@ class Session:
     @property
     def playing(self) -> Tape | None:
         """The tape being played (None: the run is live)."""
-        return None if self._player is None else self._player[0]
+        return None if self._player is None else self._player.tape
 
     @property
     def held(self) -> dict[str, Any]:
         """Settings held over the tape being played (empty: it plays as recorded)."""
-        return dict(self._held) if self._player is not None else {}
+        return dict(self._player.held) if self._player is not None else {}
 
     def _start_playing(self, tape: Tape, held: dict[str, Any] | None = None) -> None:
         """Load the tape's scenario, start at step 0 and play its events as they come.
 
-        ``held``: settings set from the start and kept (the tape's own changes of them are
-        left out): the same hand motion with other gains, as :func:`gyrodemo.replay`.
+        ``held``: settings set from the start and kept (see :class:`.playback.TapePlayer`).
         """
         if tape.robot != self._robot.name or tape.scenario.name != self._scenario.name:
             self._load(tape.scenario)  # another arm or preset: meshes and panel anew
@@ -657,11 +556,11 @@ class Session:
             back = settings_of(tape.scenario, self._scenario)  # the same one, other settings
             if back:
                 self._apply_changes(back)
-        self._held = dict(held or {})
-        if self._held:
-            self._apply_changes(self._held)
+        player = TapePlayer(tape, held)
+        if player.held:
+            self._apply_changes(player.held)
         self._reset()
-        self._player = (tape, 0)
+        self._player = player
         self._play_due()
 
     def _play_due(self) -> None:
@@ -671,49 +570,39 @@ class Session:
         whose event cannot be applied stops playing (the run goes on live) rather than
         failing every tick.
         """
-        if self._player is None:
+        player = self._player
+        if player is None:
             return
         try:
-            self._apply_due()
-            tape = self._player[0]
-            if self._main.sim.step_count >= tape.steps:  # again from the start
-                back = settings_of(gd.with_changes(tape.scenario, **self._held), self._scenario)
+            self._apply_events(player.due(self._main.sim.step_count))
+            if player.at_end(self._main.sim.step_count):  # again from the start
+                back = settings_of(player.start_settings, self._scenario)
                 if back:
                     self._apply_changes(back)
                 self._reset()
                 self.loops += 1
-                self._player = (tape, 0)
-                self._apply_due()  # the step-0 events (a tape has at least one step)
+                self._player = player
+                player.rewind()
+                self._apply_events(player.due(0))  # the step-0 events (a tape has a step)
         except Exception:
             self._player = None
             raise
 
-    def _apply_due(self) -> None:
-        assert self._player is not None
-        tape, i = self._player
-        step = self._main.sim.step_count
-        while i < len(tape.events) and tape.events[i].step <= step:
-            event = tape.events[i]
-            i += 1  # (a pause is the operator's, not the demo's: playing goes on)
+    def _apply_events(self, events: list[Event]) -> None:
+        for event in events:
             if isinstance(event, GoalEvent):
                 for arm in (self._main, self._ghost):
                     place_goal(arm.sim.controller, event)
                 self._record_goal()
                 self._motion_t0 = self._main.sim.t
             elif isinstance(event, ChangeEvent):
-                kept = {k: v for k, v in event.changes.items() if k not in self._held}
-                if kept:
-                    self._apply_changes(kept)
-        self._player = (tape, i)
+                self._apply_changes(dict(event.changes))
 
     def _steps_to_next_event(self) -> int | None:
         """Physics steps until the tape's next event or its end (None: not playing)."""
         if self._player is None:
             return None
-        tape, i = self._player
-        step = self._main.sim.step_count
-        nxt = tape.events[i].step if i < len(tape.events) else tape.steps
-        return max(1, min(nxt, tape.steps) - step)
+        return self._player.steps_to_next(self._main.sim.step_count)
 
     def _restore_goal(self) -> None:
         """Both arms retarget the scenario's own goal from where they are."""
@@ -760,7 +649,7 @@ class Session:
 
     def _load(self, sc: gd.Scenario) -> None:
         robot = gd.load_robot(sc.robot, ee_frame=sc.ee_frame or None)
-        main, ghost = _Arm(robot, sc), _Arm(robot, catalog.ghost_of(sc))
+        main, ghost = LiveArm(robot, sc), LiveArm(robot, catalog.ghost_of(sc))
         self._robot, self._scenario, self._main, self._ghost = robot, sc, main, ghost
         self._need_kernels()
         self.last_tape = None
@@ -825,17 +714,6 @@ class Session:
         )
         with self._snap_lock:
             self._snapshot = snap
-
-
-def settled(sim: gd.Simulator) -> bool:
-    """The arm's EEF is at rest at the goal (not yet controlled: not settled)."""
-    last = sim.controller.last
-    if last is None:
-        return False
-    n = 2 if sim.robot.planar else 3
-    speed = float(np.linalg.norm(np.asarray(last.p_dot[:n])))
-    gap = float(np.linalg.norm(last.x[:n] - np.asarray(sim.controller.goal_position[:n])))
-    return speed < SETTLED_SPEED_MPS and gap < SETTLED_GOAL_M
 
 
 def _scalar(sc: gd.Scenario, changes: dict[str, object]) -> bool:

@@ -83,4 +83,4 @@ class Snapshot:
     """How far the background compile of the kernels has come, 0..1 (None: compiled; the
     run meanwhile goes on interpreted, as fast as real time allows)."""
     history_text: str = ""
-    """What the history holds and its cap (:meth:`app.history.History.describe`)."""
+    """What the history holds and its cap (:meth:`app.live.history.History.describe`)."""

@@ -12,8 +12,8 @@ import numpy as np
 
 import gyrodemo as gd
 
+from ..live.snapshot import ArmView
 from .meshes import inflated, visual_parts
-from .snapshot import ArmView
 
 CHUNK = 2_000_000
 """Ray-triangle pairs tested at once (bounds the working memory to ~200 MB)."""
@@ -24,11 +24,11 @@ def arm_triangles(robot: gd.Robot, arm: ArmView, inflate_m: float = 0.0) -> np.n
 
     Args:
         robot: The arm's robot.
-        arm: Its joints' world poses (the order of :class:`gyrodemo.app.kinematics.LinkPoser`).
+        arm: Its joints' world poses (the order of :class:`gyrodemo.app.live.kinematics.LinkPoser`).
         inflate_m: Push each vertex out along its normal (the ghost's shells are drawn so).
 
     """
-    from .kinematics import LinkPoser
+    from ..live.kinematics import LinkPoser
 
     index = {j: k for k, j in enumerate(LinkPoser(robot).joint_ids)}
     out = []

@@ -10,7 +10,7 @@ A question asks what a change will do before the class sees it::
     check = { metric = "max_path_deviation_m", below_before = 0.8 }
 
 ``changes`` is what the revealed run uses (relative to the scenario as loaded) and ``check``
-is a claim in the steps' format (:mod:`app.lesson_checks`) that proves the correct answer:
+is a claim in the steps' format (:mod:`app.lessons.checks`) that proves the correct answer:
 the tests run it, so a question whose answer the physics does not bear out fails them.
 """
 
@@ -22,7 +22,7 @@ from typing import Any
 
 from gyrodemo.scenario import SETTABLE_FIELDS
 
-from .lesson_checks import Check, parse_check
+from .checks import Check, parse_check
 
 MIN_ANSWERS, MAX_ANSWERS = 2, 4
 ANSWER_MAX_CHARS = 60
@@ -41,7 +41,7 @@ class Question:
     """Scenario fields the revealed run sets (field name to value)."""
     check: Check | None
     """The claim that makes ``answers[correct]`` right (None: right by construction, as in
-    a generated "which of these trails?" question, :mod:`app.trail_question`)."""
+    a generated "which of these trails?" question, :mod:`app.classroom.trail_question`)."""
 
 
 def parse_question(raw: object, where: str) -> Question:

@@ -2,7 +2,7 @@
 
 The presenter picks two numeric settings with their ranges (by default k_p^g × ρ) and a
 metric; each cell is :func:`gyrodemo.sweeps.run_cell` of the class's scenario as it is, in
-the app's low-priority :class:`~app.background.BackgroundPool`, so the live run keeps real
+the app's low-priority :class:`~app.jobs.background.BackgroundPool`, so the live run keeps real
 time. The map fills in as cells finish; *Cancel* drops the cells not yet started. The
 finished map is a figure (PNG) and a table (CSV), and any cell's settings can be loaded
 into the live run.

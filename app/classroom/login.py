@@ -21,9 +21,9 @@ from collections.abc import Callable
 
 import viser
 
+from ..wire.devices import Device
+from ..wire.inbound import Gate
 from .roles import PASSCODE_MAX, Roles
-from .wire.devices import Device
-from .wire.inbound import Gate
 
 KEYPAD_ROWS = (("1", "2", "3"), ("4", "5", "6"), ("7", "8", "9"), ("Clear", "0", "⌫"))
 """The keypad's rows, as button groups."""

@@ -1,7 +1,7 @@
 """The candidate trails of a "which of these trails?" question, drawn for everyone.
 
 Each candidate is a dashed curve in its own colour with its letter beside it, where it
-stands farthest from the others (:func:`app.trail_question.label_points`). They stay while
+stands farthest from the others (:func:`app.classroom.trail_question.label_points`). They stay while
 the question is open and through the reveal, so the class sees the run's trail land on one
 of them; they go when the question ends or another is asked.
 """

@@ -1,6 +1,6 @@
 """Predict, then reveal: the class's open question and its votes, one per device.
 
-A presenter asks one of the lesson's questions (:mod:`app.questions`); every viewer gets
+A presenter asks one of the lesson's questions (:mod:`app.lessons.questions`); every viewer gets
 its answers as buttons; each viewer's first vote counts and any later one is refused with
 the vote it already cast; the presenter watches the tally; "Reveal" shows the right answer
 and the tally to everyone and plays the run that proves it. :class:`Quiz` is that state,
@@ -14,7 +14,7 @@ import dataclasses
 import threading
 from collections.abc import Hashable
 
-from .questions import Question
+from ..lessons.questions import Question
 
 
 @dataclasses.dataclass(frozen=True)
