@@ -53,6 +53,7 @@ _NO_LOG = np.zeros((0, 0))
 
 _CRBA, _NLE, _GRAVITY = pin.crba, pin.nonLinearEffects, pin.computeGeneralizedGravity
 _PLACE, _WORLD = pin.updateFramePlacement, pin.Convention.WORLD
+_VMAX = MAX_JOINT_SPEED
 """The Pinocchio calls of the batched step, looked up once."""
 
 _EUCLIDEAN_JOINTS = frozenset(
@@ -272,7 +273,7 @@ class Simulator:
 
         """
         if self._batched:
-            self._step_batched()
+            self._advance_batched(1, None)
             return
         if self._until_control <= 0:
             self._control()
@@ -351,35 +352,39 @@ class Simulator:
     def _advance_batched(self, n: int, log: RunLog | None) -> int:
         """Take n steps on the batched path (see advance); returns the rows logged."""
         ctrl = self.controller
-        model, data, fid = ctrl.model, ctrl.data, ctrl.frame_id
         kernel, arena, params, g, gravity = ctrl.batched_operands()
+        model, data = ctrl.model, ctrl.data
+        M, b, Jw, x, R = self._pin_views
         # with exact gravity compensation the law's +g(q) and the plant's −g(q) cancel: an
         # unlogged run leaves both out (the plant's b without gravity), saving Pinocchio's
         # gravity pass; tau and tau_hold add g back when read
         leave_out = gravity and log is None
-        nle_model, nle_data = (self._model_free, self._data_free) if leave_out else (model, data)
+        nle_model, nle_data = model, data
         if leave_out:
+            nle_model, nle_data, b = self._model_free, self._data_free, self._b_free
             g, gravity = ctrl.zeros, False
         q, v = self._q_state, self._v_state
-        if self.q is not q or self.v is not v:
-            q[:] = self.q  # a reset, or steps of the general path, since the last batched
-            v[:] = self.v
-        M, b, Jw, x, R = self._pin_views
-        if leave_out:
-            b = self._b_free
-        rows, k = (log.array, log.count) if log is not None else (_NO_LOG, -1)
-        crba, nle, gravity_of, place, world = _CRBA, _NLE, _GRAVITY, _PLACE, _WORLD
-        t, dt, vmax, euclidean = self.t, self.dt, MAX_JOINT_SPEED, self._euclidean
-        work, done = self._work, 0
+        if (
+            self.q is not q
+            or self.v is not v
+            or self._tau_hold is not self._w_tau_hold
+            or self._tau is not self._tau_buf
+        ):
+            self._adopt_batched_state()
+        rows, k = _NO_LOG, -1
+        if log is not None:
+            rows, k = log.array, log.count
+        fid, work, euclidean = ctrl.frame_id, self._work, self._euclidean
+        t, dt, done = self.t, self.dt, 0
         try:
             for _ in range(n):
-                crba(model, data, q, world)
-                nle(nle_model, nle_data, q, v)
+                _CRBA(model, data, q, _WORLD)
+                _NLE(nle_model, nle_data, q, v)
                 if gravity:
-                    gravity_of(model, data, q)
-                place(model, data, fid)
-                speed = kernel(M, b, g, Jw, x, R, arena, params, work, rows, k, t, dt, vmax)
-                if not speed <= vmax:
+                    _GRAVITY(model, data, q)
+                _PLACE(model, data, fid)
+                speed = kernel(M, b, g, Jw, x, R, arena, params, work, rows, k, t, dt, _VMAX)
+                if not speed <= _VMAX:
                     self._check_speed(speed, t)
                 if not euclidean:
                     q[:] = pin.integrate(model, self._w_q_before, self._dq_buf)
@@ -392,54 +397,26 @@ class Simulator:
                 ctrl.took_batched_steps()
                 self.t = t
                 self.step_count += done
-                self.q, self.v = q, v
-                self.q_before, self.v_before = self._w_q_before, self._w_v_before
-                self._tau_hold = self._w_tau_hold
-                self._tau = self._tau_buf
                 self._gravity_left_out = leave_out
-                self.v_measured = self.v_before
                 self.gyro_power = float(self._power[0])
                 self.controlled = True
                 if log is not None:
                     log.count = k
         return done if log is not None else 0
 
-    def _step_batched(self) -> None:
-        """One unlogged step of the batched path: advance(1) without the loop around it."""
-        ctrl = self.controller
-        kernel, arena, params, g, gravity = ctrl.batched_operands()
-        q, v = self._q_state, self._v_state
-        if self.q is not q or self.v is not v:
-            q[:] = self.q
-            v[:] = self.v
-            self.q, self.v = q, v
-            self.q_before, self.v_before = self._w_q_before, self._w_v_before
-            self._tau_hold, self._tau = self._w_tau_hold, self._tau_buf
-            self.v_measured = self.v_before
-        model, data = ctrl.model, ctrl.data
-        M, b, Jw, x, R = self._pin_views
-        _CRBA(model, data, q, _WORLD)
-        if gravity:  # cancels: b of the arm without gravity, and no g (see advance)
-            _NLE(self._model_free, self._data_free, q, v)
-            b, g = self._b_free, ctrl.zeros
-        else:
-            _NLE(model, data, q, v)
-        _PLACE(model, data, ctrl.frame_id)
-        t = self.t
-        speed = kernel(
-            M, b, g, Jw, x, R, arena, params, self._work, _NO_LOG, -1, t, self.dt, MAX_JOINT_SPEED
-        )
-        if not speed <= MAX_JOINT_SPEED:
-            self._check_speed(speed, t)
-        if not self._euclidean:
-            q[:] = pin.integrate(model, self._w_q_before, self._dq_buf)
-        ctrl.took_batched_steps()
-        self.t = t + self.dt
-        self.step_count += 1
+    def _adopt_batched_state(self) -> None:
+        """Copy q, v into the batched path's state buffers and point the simulator at them.
+
+        After a reset, a restore, a torque set from outside or steps of the general path,
+        the batched path's own buffers (which the compiled step reads and writes in place)
+        take the state over.
+        """
+        self._q_state[:] = self.q
+        self._v_state[:] = self.v
+        self.q, self.v = self._q_state, self._v_state
+        self.q_before, self.v_before = self._w_q_before, self._w_v_before
         self._tau_hold, self._tau = self._w_tau_hold, self._tau_buf
-        self._gravity_left_out = gravity
-        self.gyro_power = float(self._power[0])
-        self.controlled = True
+        self.v_measured = self.v_before
 
     def _check_speed(self, speed: float, t: float) -> None:
         """Raise SimulationDiverged unless max |q̇⁺| is finite and below MAX_JOINT_SPEED."""
