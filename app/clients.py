@@ -30,7 +30,8 @@ from .classroom.login import Login
 from .classroom.quiz_viewers import QuizViewers
 from .classroom.roles import Roles
 from .gui.explore_panel import Explorer
-from .gui.panel import Panel, Shared, make_panel
+from .gui.panel import Panel, Shared
+from .gui.panel_folders import make_panel
 from .gui.replay_view import ReplayView
 from .jobs.background import Background
 from .live.session import Session

@@ -25,8 +25,9 @@ from gyrodemo import demo_file, kernel_prep, lifeline
 
 from .classroom.roles import Roles, passcode_problem
 from .clients import Classroom, announce, class_urls, is_loopback, loopback_warning
-from .gui.panel import Panel, Readout
+from .gui.panel import Panel
 from .gui.plots import Plots
+from .gui.readout import Readout
 from .gui.views import Views
 from .lessons import lesson as lessons
 from .live import catalog
@@ -34,7 +35,7 @@ from .live.commands import MoveGoal, Play, Reset
 from .live.session import NoticeColor, Session
 from .sandbox.pool import DEFAULT_MAX_SANDBOXES
 from .scene import Scene
-from .wire import admission, devices, memory, presence, quiet_logs, viser_compat
+from .wire import admission, devices, memory, presence, quiet_logs, receive_loop, viser_compat
 from .wire.admission import DEFAULT_MAX_CLIENTS, Admission
 from .wire.inbound import Gate
 
@@ -259,7 +260,7 @@ def serve(
     if problem is not None:
         raise ValueError(problem)
     _check_port_free(host, port)
-    viser_compat.gate_receive_loops()  # before it listens: no connection goes ungated
+    receive_loop.gate_receive_loops()  # before it listens: no connection goes ungated
     server = viser.ViserServer(host=host, port=port, label="gyrodemo", verbose=False)
 
     def tell_sender(client_id: int, label: str, reason: str, handle: Any) -> None:
@@ -273,8 +274,8 @@ def serve(
             viser_compat.restore_value(server, client_id, handle)
 
     gate = Gate(on_refused=tell_sender, device_of=lambda cid: devices.device_of(server, cid))
-    viser_compat.install_gate(server, gate)
-    viser_compat.count_handled(server, gate.handled)
+    receive_loop.install_gate(server, gate)
+    receive_loop.count_handled(server, gate.handled)
     caps = Admission(max_clients=max_clients)
     admission.install(server, caps)
     viser_compat.refuse_share_requests(server, lambda client_id: None)  # and the gate drops them

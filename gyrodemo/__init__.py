@@ -17,17 +17,11 @@ from gyrodemo.orientations import orientation_kinds, orientation_mode
 from gyrodemo.paths import path_kinds, path_type
 from gyrodemo.replay import replay
 from gyrodemo.robots import Robot, load_robot, robot_names
-from gyrodemo.scenario import (
-    PARAM_RANGES,
-    SLIDERS,
-    Scenario,
-    load_scenario_file,
-    scenario,
-    scenario_names,
-    validate,
-    with_changes,
-)
-from gyrodemo.simulation import Result, Simulator, simulate
+from gyrodemo.scenario import load_scenario_file, scenario, scenario_names, validate, with_changes
+from gyrodemo.scenario_fields import Scenario
+from gyrodemo.settings_tables import PARAM_RANGES, SLIDERS
+from gyrodemo.simulation import Result, simulate
+from gyrodemo.simulator import Simulator
 from gyrodemo.sweeps import sweep
 from gyrodemo.tape import Tape
 

@@ -36,8 +36,9 @@ import pinocchio as pin
 from gyrodemo import bench_mujoco
 from gyrodemo.robots import load_robot
 from gyrodemo.run_log import RunLog
-from gyrodemo.scenario import Scenario, scenario
-from gyrodemo.simulation import Simulator
+from gyrodemo.scenario import scenario
+from gyrodemo.scenario_fields import Scenario
+from gyrodemo.simulator import Simulator
 
 BENCH_ROBOTS = ("planar2", "planar3", "wam7", "panda")
 

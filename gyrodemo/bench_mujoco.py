@@ -25,9 +25,10 @@ from typing import Any
 import numpy as np
 
 from gyrodemo import kernels
-from gyrodemo.control import Controller, per_axis
+from gyrodemo.control import Controller
+from gyrodemo.control_gains import per_axis
 from gyrodemo.robots import Robot
-from gyrodemo.scenario import Scenario
+from gyrodemo.scenario_fields import Scenario
 
 TIMED_S = 0.6
 """Simulated seconds each timing covers, from the start (before the explicit force diverges)."""
@@ -47,7 +48,7 @@ class MujocoSameLaw:
 
     Args:
         robot: The arm (its ``urdf_path`` is loaded).
-        scenario: Gains, goal and start, as for :class:`gyrodemo.simulation.Simulator`.
+        scenario: Gains, goal and start, as for :class:`gyrodemo.simulator.Simulator`.
 
     """
 

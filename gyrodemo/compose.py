@@ -4,9 +4,9 @@ A control step must be one compiled call (no Python between its terms), and Numb
 compiled code only for functions defined in a real source file that call other compiled
 functions as globals. So for each combination in use this writes a short module that imports
 the APE shape's ``force``, the path's ``velocity`` and the mode's ``orientation`` and
-calls them between :func:`gyrodemo.kernels.task_begin` and
-:func:`gyrodemo.kernels.task_finish`, imports it, and lets Numba cache it beside the file.
-The file's name carries a digest of its source and of the four modules it compiles in,
+calls them between :func:`gyrodemo.task_law.task_begin` and
+:func:`gyrodemo.task_law.task_finish`, imports it, and lets Numba cache it beside the file.
+The file's name carries a digest of its source and of the modules it compiles in,
 so an edited kernel never runs stale cached code (Numba alone would not notice a change
 in a called function). The plug-in functions take plain arrays and numbers, not the law's
 buffers, so their own caches never depend on the kernels' layout.
@@ -26,7 +26,7 @@ import types
 from collections.abc import Callable
 from pathlib import Path
 
-from gyrodemo import fused, kernel_mode, kernels
+from gyrodemo import fused, kernel_mode, kernels, task_law
 from gyrodemo.kernel_mode import kernel_dir
 
 StepKernel = Callable[..., None]
@@ -34,7 +34,7 @@ StepKernel = Callable[..., None]
 
 AdvanceKernel = Callable[..., float]
 """``advance_step(M, b, g, Jw, x, R, controller, params, work, log, k, t, dt, vmax)``: a
-whole physics step of :meth:`gyrodemo.simulation.Simulator.advance` from what Pinocchio
+whole physics step of :meth:`gyrodemo.simulator.Simulator.advance` from what Pinocchio
 left in its Data (M, b, g, the joint Jacobians, the end effector's x and R), with the
 controller's and the simulator's arenas (``fused.controller_views``, ``fused.work_views``),
 logged into row k (k ≥ 0) and committed to the arena's state when max |q̇⁺| ≤ vmax;
@@ -108,16 +108,26 @@ def _load(
     gain_module: str,
     orientation_ape_module: str,
 ) -> types.ModuleType:
-    modules = (
-        kernels.__name__,
-        fused.__name__,
-        path_module,
-        orientation_module,
-        ape_module,
-        gain_module,
-        orientation_ape_module,
+    path = importlib.import_module(path_module)
+    # the path's compiled field may live in a module of its own that the path's imports
+    # (the strokes path's does): its source goes into the digest too
+    field_module = path.velocity.__module__
+    modules = tuple(
+        dict.fromkeys(
+            (
+                kernels.__name__,
+                task_law.__name__,
+                fused.__name__,
+                path_module,
+                field_module,
+                orientation_module,
+                ape_module,
+                gain_module,
+                orientation_ape_module,
+            )
+        )
     )
-    moves_goal = hasattr(importlib.import_module(path_module), "attractor")
+    moves_goal = hasattr(path, "attractor")
     parts = [
         f"from {ape_module} import force",
         f"from {gain_module} import gain",

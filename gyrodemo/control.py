@@ -9,27 +9,25 @@ velocity toward the desired field v̄ while doing no work (q̇ᵀ Jᵀ F^g = ẋ
 The task-space parts are summed into one world-frame wrench W and mapped once by Jᵀ, in
 one compiled call (the step kernel of its path and orientation mode, ``gyrodemo.compose``), so a
 control step costs one Jacobian, one gravity call and that kernel. Its outputs are read
-through :class:`ControlStep`.
+through :class:`ControlStep`. How the settings become the law's numbers is
+``gyrodemo.control_gains``; the goal and the path, ``gyrodemo.control_goal``.
 """
 
 from __future__ import annotations
 
-import math
-from collections.abc import Collection, Sequence
+from collections.abc import Collection
 
 import numpy as np
 import pinocchio as pin
 
-from gyrodemo import ape, compose, fused, gains, kernels, orientations, params, paths
+from gyrodemo import compose, fused, kernels, orientations, params
+from gyrodemo.control_gains import LawGains
+from gyrodemo.control_goal import GoalPlacement
 from gyrodemo.control_step import ControlStep, TaskState
-from gyrodemo.goal import Goal
-from gyrodemo.measures import wrap_angle
 from gyrodemo.messages import quote
-from gyrodemo.orientations.base import OrientationGoal, OrientationMode
-from gyrodemo.paths.base import Floats, Path
+from gyrodemo.paths.base import Floats
 from gyrodemo.robots import Robot
 from gyrodemo.scenario import Scenario, validate
-from gyrodemo.sections import LawSettings
 
 TERM_NAMES = (
     "gravity",
@@ -63,18 +61,11 @@ def only_law(names: Collection[str]) -> bool:
     )
 
 
-def per_axis(value: float | Sequence[float], n: int, name: str) -> np.ndarray:
-    """Broadcast a scalar gain, or check a per-axis tuple has ``n`` entries."""
-    arr = np.atleast_1d(np.asarray(value, dtype=float))
-    if arr.size == 1:
-        return np.full(n, float(arr[0]))
-    if arr.size != n:
-        raise ValueError(f"{name} needs 1 or {n} entries, got {arr.size}")
-    return arr.copy()
-
-
-class Controller:
+class Controller(LawGains, GoalPlacement):
     """Torque law for one robot and one scenario; the goal can move online.
+
+    The law's settings are unpacked by :class:`~gyrodemo.control_gains.LawGains`, the goal
+    and the desired path kept by :class:`~gyrodemo.control_goal.GoalPlacement`.
 
     Args:
         robot: The arm.
@@ -135,94 +126,6 @@ class Controller:
         self._place(goal, R_goal, axis, float(scenario.goal_theta), anchor_q=q0)
 
     # ------------------------------------------------------------------ set-up
-    def _apply_gains(self, sc: Scenario) -> None:
-        robot, nv = self.robot, self.nv
-        mode = orientations.orientation_mode(sc.orientation)
-        if robot.planar and not mode.planar_arms:
-            takes = " or ".join(repr(k) for k in orientations.modes_for(planar=True))
-            raise ValueError(f"planar arms take orientation {takes}")
-        if not robot.planar and not mode.spatial_arms:
-            raise ValueError(f"orientation={mode.kind!r} needs a planar arm (planar2, planar3)")
-        self.mode: OrientationMode = mode
-        """The orientation mode."""
-        self.planar_pose = robot.planar and mode.angle_in_task
-        self.dim = 3 if (self.planar_pose or not robot.planar) else 2
-        law = sc.law_settings
-        self.K = per_axis(law.K_p, self.dim, "K_p").tolist()
-        self.C_d = per_axis(law.C_d, nv, "C_d")
-        self.ape = ape.ape_shape(law.ape)
-        """The position APE shape."""
-        self.lam = float(law.lam)
-        self.gamma = float(law.gamma)
-        self.k_pg = float(law.k_pg)
-        self.k_og = float(law.k_og) if mode.steers else 0.0
-        steers = paths.path_type(sc.path).steers
-        self.joint_law = law.law == "joint"
-        self.k_jg = float(law.k_jg)
-        self.q_bar = per_axis(law.q_bar or (1.0,) * nv, nv, "q_bar").tolist()
-        self.gravity_compensation = law.gravity_compensation and self._gravity_on
-        self._q_bar = np.array(self.q_bar, dtype=float)
-        task_mode = (
-            kernels.MODE_PLANAR_POSE
-            if self.planar_pose
-            else kernels.MODE_PLANAR
-            if robot.planar
-            else kernels.MODE_SPATIAL
-        )
-        law_array = self._law
-        law_array[kernels.LAW_MODE] = task_mode
-        law_array[kernels.LAW_LAM] = self.lam
-        law_array[kernels.LAW_GAMMA] = self.gamma
-        law_array[kernels.LAW_K_OG] = self.k_og
-        law_array[kernels.LAW_K_PG] = self.k_pg if steers else 0.0
-        law_array[kernels.LAW_K : kernels.LAW_K + 3] = 0.0
-        law_array[kernels.LAW_K : kernels.LAW_K + self.dim] = self.K
-        schedule = gains.gain_schedule(law.k_pg_mode)
-        law_array[kernels.LAW_GAIN : kernels.LAW_GAIN + gains.MAX_PARAMS] = 0.0
-        for i, param in enumerate(schedule.params_declared):
-            law_array[kernels.LAW_GAIN + i] = sc.value(param.name)
-        self._pack_obstacle(law, robot.planar)
-        self.orientation_ape = ape.ape_shape(law.orientation_ape)
-        """The orientation APE's shape (gyrodemo.orientations.shape)."""
-        self.lam_o = float(law.lam_o)
-        law_array[kernels.LAW_LAM_O] = self.lam_o
-        parts = (
-            paths.path_type(sc.path).__module__,
-            type(self.mode).__module__,
-            type(self.ape).__module__,
-            schedule.__module__,
-            type(self.orientation_ape).__module__,
-        )
-        self.kernel_module = compose.step_module(*parts)
-        """The generated module of this law's combination: ``task_step``, ``advance_step``."""
-
-    def _pack_obstacle(self, law: LawSettings, planar: bool) -> None:
-        """The obstacle's sphere (circle, planar) and gains into the law's array."""
-        at = kernels.LAW_OBSTACLE
-        block = self._law[at : at + 9]
-        block[:] = 0.0
-        self.obstacle = None if law.obstacle is None else tuple(float(v) for v in law.obstacle)
-        """(centre..., radius) of the obstacle, or None."""
-        self.repel = (float(law.k_repel), float(law.repel_margin))
-        """(k_repel, repel_margin) of the obstacle's repelling potential."""
-        if self.obstacle is None:
-            return
-        want = 3 if planar else 4
-        if len(self.obstacle) != want:
-            kind = "(x, y, radius)" if planar else "(x, y, z, radius)"
-            got = len(self.obstacle)
-            raise ValueError(f"obstacle must be {kind} for this arm, got {got} numbers")
-        *center, radius = self.obstacle
-        if not radius > 0.0:
-            raise ValueError(f"obstacle radius must be > 0 m, got {radius:g}")
-        block[kernels.OBS_ON] = 1.0
-        block[kernels.OBS_CENTER : kernels.OBS_CENTER + len(center)] = center
-        block[kernels.OBS_RADIUS] = radius
-        block[kernels.OBS_K] = law.k_obs
-        block[kernels.OBS_MARGIN] = law.obstacle_margin
-        block[kernels.OBS_K_REPEL] = law.k_repel
-        block[kernels.OBS_REPEL_MARGIN] = law.repel_margin
-
     def set_gains(self, scenario: Scenario, changed: Collection[str] | None = None) -> None:
         """Take every gain and field shape from ``scenario``; keep the goal and anchor.
 
@@ -243,160 +146,6 @@ class Controller:
             self._place(goal.position, goal.rotation, goal.axis, goal.theta)
         elif changed is None or not only_law(changed):
             self._build_field()
-
-    def task_point(
-        self,
-        x: Floats,
-        R: np.ndarray | Sequence[Sequence[float]],
-        theta_goal: float | None = None,
-    ) -> list[float]:
-        """Task coordinates of a pose: (x, y), (x, y, z) or (x, y, θ).
-
-        θ is unwrapped to within π of ``theta_goal`` (default: the goal's θ̄), so that
-        θ̄ − θ is the short way round.
-        """
-        if self.planar_pose:
-            ref = self.goal.theta if theta_goal is None else theta_goal
-            theta = float(wrap_angle(math.atan2(R[1][0], R[0][0]), ref))
-            return [float(x[0]), float(x[1]), theta]
-        return [float(c) for c in x[: self.dim]]
-
-    def set_goal(
-        self,
-        position: Floats,
-        rotation: np.ndarray | None = None,
-        axis: Floats | None = None,
-        *,
-        anchor_q: np.ndarray | None = None,
-        anchor_p: Floats | None = None,
-        theta: float | None = None,
-    ) -> None:
-        """Move the goal and re-anchor the desired path at the current end effector.
-
-        Args:
-            position: Goal position (2 entries for planar arms, else 3).
-            rotation: Goal rotation matrix (full orientation mode); None keeps the old one.
-            axis: Goal direction of the EEF z axis (one-axis mode); None keeps the old one.
-            anchor_q: Configuration whose EEF position starts the new line.
-            anchor_p: Task point that starts the new line (overrides ``anchor_q``);
-                with neither, the line starts at the last controlled EEF position.
-            theta: Goal θ for the planar pose task; None keeps the old one.
-
-        Raises:
-            ValueError: Wrong sizes or non-finite numbers (the old goal is kept).
-
-        """
-        goal = self.goal
-        self._place(
-            position,
-            goal.rotation if rotation is None else rotation,
-            goal.axis if axis is None else axis,
-            goal.theta if theta is None else float(theta),
-            anchor_q=anchor_q,
-            anchor_p=anchor_p,
-        )
-
-    def restore_goal(self, goal: Goal, path_params: np.ndarray) -> None:
-        """Put back a goal and its path as they were, the path's own state included."""
-        self.set_goal(
-            goal.position, goal.rotation, goal.axis, anchor_p=goal.anchor, theta=goal.theta
-        )
-        self.path.params[:] = path_params
-
-    def evaluation(self) -> tuple[np.ndarray, bool, np.ndarray, np.ndarray]:
-        """A copy of the last evaluation: (law arena, evaluated since reset, x, R)."""
-        if self._J is not self._J_batched:  # the general step's Jacobian is Pinocchio's
-            self._J_batched[:] = self._J  # own array: the arena keeps a copy of it
-        return self._arena.copy(), self._fresh, self._x.copy(), self._R.copy()
-
-    def restore_evaluation(
-        self, arena: np.ndarray, fresh: bool, x: np.ndarray, R: np.ndarray
-    ) -> None:
-        """Put back what :meth:`evaluation` returned (the sampled-data steps reuse it)."""
-        self._arena[:] = arena
-        self._J = self._J_batched
-        self._fresh = bool(fresh)
-        self._x[:], self._R[:] = x, R
-
-    def _place(
-        self,
-        position: Floats,
-        rotation: Floats | np.ndarray,
-        axis: Floats,
-        theta: float,
-        *,
-        anchor_q: np.ndarray | None = None,
-        anchor_p: Floats | None = None,
-    ) -> None:
-        if anchor_p is None:
-            if anchor_q is not None:
-                pose = self.robot.ee_placement(anchor_q)
-                anchor_p = self.task_point(pose.translation, pose.rotation, theta)
-            elif self._fresh:
-                anchor_p = self.task_point(self._x, self._R, theta)
-            else:
-                pose = self.robot.ee_placement(self.q0)
-                anchor_p = self.task_point(pose.translation, pose.rotation, theta)
-        goal = Goal.checked(
-            position,
-            rotation,
-            axis,
-            theta,
-            planar=self.robot.planar,
-            angle_in_task=self.planar_pose,
-            anchor=anchor_p,
-        )
-        self.goal = goal
-        """The goal: position, rotation, axis, angle and the path's anchor (immutable)."""
-        law = self._law
-        law[kernels.LAW_GOAL : kernels.LAW_GOAL + 3] = 0.0
-        law[kernels.LAW_GOAL : kernels.LAW_GOAL + len(goal.task)] = goal.task
-        law[kernels.LAW_R_GOAL : kernels.LAW_R_GOAL + 9] = goal.rotation.ravel()
-        law[kernels.LAW_AXIS : kernels.LAW_AXIS + 3] = goal.axis
-        self._build_field()
-
-    def _build_field(self) -> None:
-        sc = self.scenario
-        kind = paths.path_type(sc.path)
-        values = {param.name: sc.value(param.name) for param in kind.params_declared}
-        goal = self.goal
-        self.path: Path = kind.build(values, goal.anchor, goal.task, planar=self.robot.planar)
-        """The desired path, placed from the anchor to the goal."""
-
-    @property
-    def orientation_goal(self) -> OrientationGoal:
-        """The goal rotation R̄, axis ā and angle θ̄ (the mode reads the one it uses)."""
-        return self.goal.orientation
-
-    @property
-    def anchor(self) -> list[float]:
-        """Start point of the current desired path (task coordinates)."""
-        return list(self.goal.anchor)
-
-    @property
-    def goal_position(self) -> np.ndarray:
-        """x̄ (see :attr:`goal`)."""
-        return self.goal.position
-
-    @property
-    def R_goal(self) -> np.ndarray:
-        """R̄ (see :attr:`goal`)."""
-        return self.goal.rotation
-
-    @property
-    def goal_axis(self) -> np.ndarray:
-        """ā (see :attr:`goal`)."""
-        return self.goal.axis
-
-    @property
-    def goal_theta(self) -> float:
-        """θ̄ (see :attr:`goal`)."""
-        return self.goal.theta
-
-    @property
-    def goal_task(self) -> list[float]:
-        """The goal task point (see :attr:`goal`)."""
-        return list(self.goal.task)
 
     # ------------------------------------------------------------------ the law
     def compute(
@@ -487,7 +236,7 @@ class Controller:
         (the compiled step, the controller's arena, the path's parameters, g, whether g
         must be computed into :attr:`data` first): the step evaluates the law itself from
         what Pinocchio left in :attr:`data` (see
-        :meth:`gyrodemo.simulation.Simulator.advance`). The arrays are the controller's
+        :meth:`gyrodemo.simulator.Simulator.advance`). The arrays are the controller's
         own; after the steps call :meth:`took_batched_steps`.
         """
         g = self._data_g if self.gravity_compensation else self._zeros
@@ -498,6 +247,21 @@ class Controller:
         """The batched step evaluated the law: :attr:`step`, :attr:`jacobian` are its."""
         self._J = self._J_batched
         self._fresh = True
+
+    def evaluation(self) -> tuple[np.ndarray, bool, np.ndarray, np.ndarray]:
+        """A copy of the last evaluation: (law arena, evaluated since reset, x, R)."""
+        if self._J is not self._J_batched:  # the general step's Jacobian is Pinocchio's
+            self._J_batched[:] = self._J  # own array: the arena keeps a copy of it
+        return self._arena.copy(), self._fresh, self._x.copy(), self._R.copy()
+
+    def restore_evaluation(
+        self, arena: np.ndarray, fresh: bool, x: np.ndarray, R: np.ndarray
+    ) -> None:
+        """Put back what :meth:`evaluation` returned (the sampled-data steps reuse it)."""
+        self._arena[:] = arena
+        self._J = self._J_batched
+        self._fresh = bool(fresh)
+        self._x[:], self._R[:] = x, R
 
     def _gravity_or_zeros(self, q: np.ndarray) -> np.ndarray:
         g = self._gravity(q)

@@ -36,7 +36,9 @@ from gyrodemo.errors import InvalidScenario
 from gyrodemo.params import declared
 from gyrodemo.preset_changes import tape_changes_line
 from gyrodemo.replay import check_tape
-from gyrodemo.scenario import SETTABLE_FIELDS, Scenario, scenario, scenario_names, with_changes
+from gyrodemo.scenario import scenario, scenario_names, with_changes
+from gyrodemo.scenario_fields import Scenario
+from gyrodemo.settings_tables import SETTABLE_FIELDS
 from gyrodemo.tape import ChangeEvent, Event, GoalEvent, PauseEvent, Tape
 
 FORMAT = "gyrodemo-demo"

@@ -1,4 +1,4 @@
-"""Compiled parts of the batched physics step (:meth:`gyrodemo.simulation.Simulator.advance`).
+"""Compiled parts of the batched physics step (:meth:`gyrodemo.simulator.Simulator.advance`).
 
 On the continuous-control path a physics step needs from Pinocchio only what one
 composite-rigid-body pass, one recursive Newton-Euler pass (and, with gravity

@@ -139,7 +139,7 @@ def frame_jacobian(Jw: Arr, x: Arr, support: Arr, J: Arr) -> None:
 def task_kinematics(
     kin: tuple[Arr, Arr, Arr], vel: tuple[Arr, Arr, Arr], law: Arr, st: Arr, twists: Arr
 ) -> int:
-    """:func:`gyrodemo.kernels.task_kinematics` with its twist products on lists."""
+    """:func:`gyrodemo.task_law.task_kinematics` with its twist products on lists."""
     J, x, R = kin
     v, v_true, _ = vel
     mode = int(law[kernels.LAW_MODE])
@@ -174,7 +174,7 @@ def task_kinematics(
 
 
 def joint_torques(J: Arr, g: Arr, W: Arr, tau: Arr, tau_g: Arr) -> None:
-    """:func:`gyrodemo.kernels.joint_torques` on lists."""
+    """:func:`gyrodemo.task_law.joint_torques` on lists."""
     jl, w = J.tolist(), W.tolist()
     ape = [a + b for a, b in zip(w[kernels.W_APE_POSITION], w[kernels.W_APE_ORIENTATION])]
     gyro = [a + b for a, b in zip(w[kernels.W_GYRO_POSITION], w[kernels.W_GYRO_ORIENTATION])]
@@ -259,10 +259,9 @@ TWINS: dict[str, dict[str, Callable[..., object]]] = {
     "gyrodemo.fused": {"implicit_inverse": implicit_inverse, "frame_jacobian": frame_jacobian},
     "gyrodemo.kernels": {
         "woodbury_step": woodbury_step,
-        "task_kinematics": task_kinematics,
-        "joint_torques": joint_torques,
         "task_gyro_factors": task_gyro_factors,
         "implicit_step": implicit_step,
     },
+    "gyrodemo.task_law": {"task_kinematics": task_kinematics, "joint_torques": joint_torques},
 }
 """Module -> function name -> its twin."""

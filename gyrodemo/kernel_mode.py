@@ -49,8 +49,8 @@ def interpret() -> None:
     they load (:func:`adopt`). Undone by :func:`use_compiled`.
     """
     global _interpreting
-    from gyrodemo import fused, kernels  # noqa: F401 - loaded, to be swapped (the plug-ins
-    # and step modules load with the controllers, which :func:`adopt` sweeps)
+    from gyrodemo import fused, kernels, task_law  # noqa: F401 - loaded, to be swapped
+    # (the plug-ins and step modules load with the controllers, which :func:`adopt` sweeps)
 
     with _lock:
         _interpreting = True

@@ -29,8 +29,10 @@ from gyrodemo.kernel_mode import (
 )
 from gyrodemo.lifeline import hold_on, lifeline
 from gyrodemo.robots import load_robot
-from gyrodemo.scenario import Scenario, with_changes
-from gyrodemo.simulation import Simulator, simulate
+from gyrodemo.scenario import with_changes
+from gyrodemo.scenario_fields import Scenario
+from gyrodemo.simulation import simulate
+from gyrodemo.simulator import Simulator
 
 EXIT_GRACE_S = 5.0
 """How long a child that said its last may take to exit before it is killed."""

@@ -14,7 +14,7 @@ from gyrodemo.measures import (
     signed_angle_deg,
 )
 from gyrodemo.paths.base import moves_goal
-from gyrodemo.scenario import Scenario
+from gyrodemo.scenario_fields import Scenario
 from gyrodemo.waypoint_metrics import waypoint_metrics
 
 

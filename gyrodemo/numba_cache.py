@@ -1,9 +1,10 @@
 """Numba's on-disk cache, kept from serving code compiled against another kernel layout.
 
 Numba keys a cached function by its own source file's stamp only. The functions of
-:mod:`gyrodemo.fused` read the law's layout constants from :mod:`gyrodemo.kernels` as
-compile-time constants, so an edit of ``kernels.py`` alone (a new slot in the law's buffer)
-would leave ``fused.py``'s cached code reading the old offsets: wrong numbers, no error.
+:mod:`gyrodemo.fused` and :mod:`gyrodemo.task_law` read the law's layout constants from
+:mod:`gyrodemo.kernels` as compile-time constants, so an edit of ``kernels.py`` alone (a new
+slot in the law's buffer) would leave their cached code reading the old offsets: wrong
+numbers, no error. Each of them calls :func:`drop_if_stale` as it is imported.
 :func:`drop_if_stale` records a digest of the files a cache depends on beside the cache
 and deletes the cached code of the listed modules when the digest changes. Installed
 packages are not affected (an upgrade rewrites every file); an edited checkout is.

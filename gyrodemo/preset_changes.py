@@ -17,16 +17,9 @@ import math
 from typing import Any
 
 from gyrodemo.params import declared
-from gyrodemo.scenario import (
-    SECTIONS,
-    SETTABLE_FIELDS,
-    SLIDERS,
-    SYMBOLS,
-    UNITS,
-    Scenario,
-    scenario,
-    scenario_names,
-)
+from gyrodemo.scenario import scenario, scenario_names
+from gyrodemo.scenario_fields import Scenario
+from gyrodemo.settings_tables import SECTIONS, SETTABLE_FIELDS, SLIDERS, SYMBOLS, UNITS
 from gyrodemo.tape import ChangeEvent, Tape
 
 CHOICE_LABELS: dict[str, str] = {

@@ -20,7 +20,8 @@ from gyrodemo.metrics import compute_metrics
 from gyrodemo.robots import Robot, load_robot
 from gyrodemo.run_log import RunLog
 from gyrodemo.scenario import with_changes
-from gyrodemo.simulation import Result, Simulator, _check_fits, _finish, run_bytes
+from gyrodemo.simulation import Result, _check_fits, _finish, run_bytes
+from gyrodemo.simulator import Simulator
 from gyrodemo.tape import ChangeEvent, GoalEvent, Tape
 
 

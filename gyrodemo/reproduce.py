@@ -42,7 +42,9 @@ from gyrodemo.report.sweeps import (
     obstacle_pairs,
     planar3_links_m,
 )
-from gyrodemo.scenario import FIELD_NAMES, Scenario, scenario, with_changes
+from gyrodemo.scenario import scenario, with_changes
+from gyrodemo.scenario_fields import Scenario
+from gyrodemo.settings_tables import FIELD_NAMES
 from gyrodemo.simulation import Result, SimulationDiverged, simulate
 
 

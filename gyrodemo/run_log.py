@@ -1,7 +1,7 @@
 """The per-control-step samples of a run, preallocated and packed in one array.
 
 One row per sample, in the column layout of :func:`gyrodemo.fused.log_columns`, so the
-batched step (:meth:`gyrodemo.simulation.Simulator.advance`) writes a sample in the same
+batched step (:meth:`gyrodemo.simulator.Simulator.advance`) writes a sample in the same
 compiled call as the step, from one array argument.
 """
 

@@ -1,6 +1,6 @@
 """The parts of a scenario as typed, frozen values: what each consumer reads.
 
-A :class:`~gyrodemo.scenario.Scenario` stores its settings by flat name (the one public
+A :class:`~gyrodemo.scenario_fields.Scenario` stores its settings by flat name (the one public
 address: TOML keys, ``--set``, :func:`gyrodemo.with_changes`); each setting declares the
 section it belongs to. These classes are the nested view of those sections, built by
 ``sc.law_settings``, ``sc.plant_settings``, ...: the controller reads the law, the
@@ -95,4 +95,4 @@ SECTION_CLASSES: dict[str, type] = {
     "law": LawSettings,
     "plant": PlantSettings,
 }
-"""The section each class views (the keys of ``gyrodemo.scenario.SECTIONS``' values)."""
+"""The section each class views (the keys of ``gyrodemo.settings_tables.SECTIONS``' values)."""

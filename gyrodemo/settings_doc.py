@@ -1,10 +1,10 @@
 """The settings reference (``docs/settings.md``), written from the settings' own declarations.
 
-Every setting is declared once: a :class:`gyrodemo.scenario.Scenario` field (its section,
-range and unit in :func:`gyrodemo.scenario.setting`, its meaning in the docstring under it)
-or a plug-in's :class:`gyrodemo.params.Param`. This module turns those declarations into the
-reference page, so the page cannot drift from the code; a test fails when the committed page
-differs from what this writes. Rewrite it with::
+Every setting is declared once: a :class:`gyrodemo.scenario_fields.Scenario` field (its
+section, range and unit in :func:`gyrodemo.scenario_fields.setting`, its meaning in the
+docstring under it) or a plug-in's :class:`gyrodemo.params.Param`. This module turns those
+declarations into the reference page, so the page cannot drift from the code; a test fails
+when the committed page differs from what this writes. Rewrite it with::
 
     python -m gyrodemo.settings_doc docs/settings.md
 """
@@ -18,7 +18,8 @@ import sys
 from pathlib import Path
 
 from gyrodemo import params
-from gyrodemo.scenario import PARAM_RANGES, SECTIONS, UNITS, Scenario, choices, kind_of
+from gyrodemo.scenario_fields import Scenario
+from gyrodemo.settings_tables import PARAM_RANGES, SECTIONS, UNITS, choices, kind_of
 
 SECTION_ORDER = ("about", "run", "start", "goal", "law", "orientation", "path", "plant", "thesis")
 """The parts of a run, in the order the page lists them."""
@@ -92,8 +93,8 @@ def settings_markdown() -> str:
         "",
         "Every setting has one flat name, the same in a scenario file, in `--set NAME=VALUE`, in",
         "`gd.with_changes` and in `sc.value(name)`. Each is declared once, with its valid range",
-        "and unit (`gd.PARAM_RANGES`, `gyrodemo.scenario.UNITS`), and belongs to one part of the",
-        "run (`gyrodemo.scenario.SECTIONS`); `sc.law_settings`, `sc.plant_settings`,",
+        "and unit (`gd.PARAM_RANGES`, `gyrodemo.settings_tables.UNITS`), and belongs to one part",
+        "of the run (`gyrodemo.settings_tables.SECTIONS`); `sc.law_settings`, `sc.plant_settings`,",
         "`sc.run_settings`, `sc.start_settings` and `sc.goal_settings` give a part as a typed",
         "frozen value (`gyrodemo.sections`), which is what the controller and the simulator read.",
         "A path's own parameters are declared by its plug-in (`gyrodemo/paths/`).",

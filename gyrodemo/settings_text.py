@@ -1,6 +1,6 @@
 """Settings written as text, as ``gyrodemo run --set NAME=VALUE`` takes them.
 
-Each value is parsed by the kind of its setting (:func:`gyrodemo.scenario.kind_of`):
+Each value is parsed by the kind of its setting (:func:`gyrodemo.settings_tables.kind_of`):
 ``k_pg=50``, ``C_d=1,2,3`` (one per joint), ``q0=none`` (back to the default),
 ``goal_rotation=1,0,0,0,1,0,0,0,1`` (rows), ``digital_damping=true``. The library itself
 takes typed values only; this module is where text becomes them.
@@ -13,14 +13,8 @@ from typing import Any
 
 from gyrodemo.errors import InvalidScenario
 from gyrodemo.messages import quote
-from gyrodemo.scenario import (
-    PARAM_RANGES,
-    SETTABLE_FIELDS,
-    Kind,
-    entry_counts,
-    kind_of,
-    range_text,
-)
+from gyrodemo.settings_checks import entry_counts, range_text
+from gyrodemo.settings_tables import PARAM_RANGES, SETTABLE_FIELDS, Kind, kind_of
 
 _NONE_WORDS = ("none", "")
 

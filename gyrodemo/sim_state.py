@@ -1,7 +1,7 @@
 """A simulator's whole state as a value: checkpoints to fork, restore and replay from.
 
-:meth:`gyrodemo.simulation.Simulator.state` takes one and
-:meth:`gyrodemo.simulation.Simulator.restore` puts it back, into the same simulator or a
+:meth:`gyrodemo.simulator.Simulator.state` takes one and
+:meth:`gyrodemo.simulator.Simulator.restore` puts it back, into the same simulator or a
 new one of the same arm. The restored simulator continues exactly as the original would
 have: the same steps, bit for bit. So it carries everything a step reads besides the
 settings: the state and the clock, the held torque and the torques still in the delay
@@ -18,12 +18,12 @@ from typing import Any
 import numpy as np
 
 from gyrodemo.goal import Goal
-from gyrodemo.scenario import Scenario
+from gyrodemo.scenario_fields import Scenario
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class SimState:
-    """A checkpoint of a :class:`gyrodemo.simulation.Simulator` (arrays are copies)."""
+    """A checkpoint of a :class:`gyrodemo.simulator.Simulator` (arrays are copies)."""
 
     scenario: Scenario
     """The settings it ran with (restore applies them)."""

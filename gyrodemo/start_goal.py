@@ -13,7 +13,7 @@ import dataclasses
 import numpy as np
 
 from gyrodemo.robots import load_robot
-from gyrodemo.scenario import Scenario
+from gyrodemo.scenario_fields import Scenario
 
 LIMIT_SHARE = 0.8
 MIN_MOVE_M = 0.1

@@ -13,7 +13,7 @@ import math
 
 from numba import njit
 
-from gyrodemo import fused, kernels
+from gyrodemo import fused, kernels, task_law
 
 # isort: off
 # parts: begin (gyrodemo.compose writes the combination's own imports here)
@@ -30,7 +30,7 @@ from gyrodemo.paths.line import velocity
 def task_step(J, x, R, v, v_true, g, law, params, out):
     """One control step: the law's torque for this state, into ``out`` (compose.StepKernel)."""
     kin, vel = (J, x, R), (v, v_true, g)
-    dim = kernels.task_begin(kin, vel, law, out)
+    dim = task_law.task_begin(kin, vel, law, out)
     W = out[kernels.OUT_W : kernels.OUT_TWIST].reshape((4, 6))
     velocity(params, out[kernels.ST_P : kernels.ST_P + 3], dim, out[kernels.ST_V_BAR :])
     target = out[kernels.ST_TARGET : kernels.ST_TARGET + 3]
@@ -40,7 +40,7 @@ def task_step(J, x, R, v, v_true, g, law, params, out):
     # goal: end
     for i in range(dim):
         e = target[i] - out[kernels.ST_P + i]
-        kernels.place_task_force(law, i, force(e, law[kernels.LAW_K + i], law[kernels.LAW_LAM]), W)
+        task_law.place_task_force(law, i, force(e, law[kernels.LAW_K + i], law[kernels.LAW_LAM]), W)
     gamma = law[kernels.LAW_GAMMA]
     s2 = orientation(
         gamma,
@@ -57,7 +57,7 @@ def task_step(J, x, R, v, v_true, g, law, params, out):
             W[kernels.W_APE_ORIENTATION, i] *= scale
     p_dot = out[kernels.ST_P_DOT : kernels.ST_P_DOT + 3]
     k_pg = gain(law[kernels.LAW_K_PG], p_dot, dim, law[kernels.LAW_GAIN : kernels.LAW_GAIN + 4])
-    kernels.task_finish(kin, vel, law, out, dim, k_pg)
+    task_law.task_finish(kin, vel, law, out, dim, k_pg)
 
 
 @njit(cache=True)

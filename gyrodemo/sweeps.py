@@ -45,15 +45,9 @@ else:  # pragma: no cover - Python 3.10
 from gyrodemo.errors import InvalidScenario, SimulationDiverged
 from gyrodemo.params import declared
 from gyrodemo.robots import Robot, load_robot
-from gyrodemo.scenario import (
-    PARAM_RANGES,
-    SETTABLE_FIELDS,
-    Scenario,
-    kind_of,
-    scenario,
-    scenario_names,
-    with_changes,
-)
+from gyrodemo.scenario import scenario, scenario_names, with_changes
+from gyrodemo.scenario_fields import Scenario
+from gyrodemo.settings_tables import PARAM_RANGES, SETTABLE_FIELDS, kind_of
 from gyrodemo.simulation import simulate
 from gyrodemo.start_goal import sample_pairs
 

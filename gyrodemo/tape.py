@@ -2,7 +2,7 @@
 
 A run is its scenario plus what was done to it while it ran: goal drags, gain and mode
 changes, pauses. A :class:`Tape` holds the scenario the run started from (at step 0, at
-rest, as :meth:`gyrodemo.simulation.Simulator.reset` leaves it) and the events, each with
+rest, as :meth:`gyrodemo.simulator.Simulator.reset` leaves it) and the events, each with
 the physics step it was applied before. :func:`gyrodemo.replay.replay` runs it again,
 exactly, or with other gains; the app records one per run (a reset or a switch of
 scenario starts another).
@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from gyrodemo.goal import Goal
-from gyrodemo.scenario import Scenario
+from gyrodemo.scenario_fields import Scenario
 
 
 @dataclasses.dataclass(frozen=True, eq=False)

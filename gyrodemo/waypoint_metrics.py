@@ -17,7 +17,7 @@ import numpy as np
 
 from gyrodemo.control import Controller
 from gyrodemo.measures import energy_increase
-from gyrodemo.scenario import Scenario
+from gyrodemo.scenario_fields import Scenario
 
 
 class Samples(Protocol):

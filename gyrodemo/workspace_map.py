@@ -26,7 +26,8 @@ from typing import Any
 import numpy as np
 
 from gyrodemo import start_goal
-from gyrodemo.scenario import Scenario, scenario, scenario_names
+from gyrodemo.scenario import scenario, scenario_names
+from gyrodemo.scenario_fields import Scenario
 from gyrodemo.start_goal import Pair
 from gyrodemo.sweeps import InvalidSpec, Row, run_jobs
 

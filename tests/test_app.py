@@ -509,7 +509,7 @@ def test_slow_motion_reads_as_playback_speed_not_as_falling_behind():
 
 
 def test_exact_values_are_typed_as_text_and_refused_by_their_label(app: App):
-    from gyrodemo.app.gui.panel import EXACT_LABEL
+    from gyrodemo.app.gui.setting_controls import EXACT_LABEL
 
     # a device of its own: its budget of notices is its own, whatever other tests spent
     client = WireClient(f"ws://127.0.0.1:{app.port}", source="127.0.7.3")
@@ -542,7 +542,7 @@ def test_exact_values_are_typed_as_text_and_refused_by_their_label(app: App):
 
 
 def test_parse_exact_reads_names_labels_and_scientific_notation():
-    from gyrodemo.app.gui.panel import in_labels, parse_exact
+    from gyrodemo.app.gui.setting_controls import in_labels, parse_exact
 
     assert parse_exact("k_pg = 1000") == ("k_pg", 1000.0)
     assert parse_exact("  RHO   FIELD=2.5e1") == ("rho", 25.0)
@@ -561,7 +561,7 @@ def test_parse_exact_reads_names_labels_and_scientific_notation():
 
 
 def test_a_slider_event_checks_its_one_field_once_per_hop(monkeypatch):
-    scenario_module = importlib.import_module("gyrodemo.scenario")  # gd.scenario is the loader
+    scenario_module = importlib.import_module("gyrodemo.settings_checks")
     checked: list[str] = []
     check = scenario_module._check_field
     here = threading.get_ident()

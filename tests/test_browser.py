@@ -177,7 +177,7 @@ def _canvas_and_readout(page) -> tuple[float, bool, float]:
 @pytest.mark.parametrize("width, height", [(1280, 720), (1024, 768), (1600, 900)])
 def test_the_3d_view_keeps_most_of_a_projector_or_tablet_screen(width, height, live_app):
     sync_api = pytest.importorskip("playwright.sync_api")
-    from gyrodemo.app.gui.views import COMPACT, WIDE
+    from gyrodemo.app.gui.layouts import COMPACT, WIDE
 
     app = live_app()
     with sync_api.sync_playwright() as p:

@@ -140,7 +140,7 @@ def _pressed_present(page, app) -> bool:
 
 def test_the_presenters_panel_at_1280x720_puts_the_task_first_and_the_readout_in_view(live_app):
     sync_api = pytest.importorskip("playwright.sync_api")
-    from gyrodemo.app.gui.views import COMPACT
+    from gyrodemo.app.gui.layouts import COMPACT
     from gyrodemo.app.lessons.lesson import lesson_for
 
     app = live_app.classroom()

@@ -75,25 +75,27 @@ def test_bench_cold_start_times_fresh_launches_to_a_moving_arm() -> None:
 
 
 def test_serve_max_clients_defaults_to_the_admissions_default_and_is_checked():
-    from gyrodemo import cli
     from gyrodemo.app.wire.admission import DEFAULT_MAX_CLIENTS
+    from gyrodemo.cli.parser import build_parser
+    from gyrodemo.cli.serve import max_clients
 
-    assert cli.build_parser().parse_args(["serve"]).max_clients == DEFAULT_MAX_CLIENTS
-    assert cli.max_clients("30") == 30
+    assert build_parser().parse_args(["serve"]).max_clients == DEFAULT_MAX_CLIENTS
+    assert max_clients("30") == 30
     for bad in ("0", "2001", "lots"):
         with pytest.raises(argparse.ArgumentTypeError):
-            cli.max_clients(bad)
+            max_clients(bad)
 
 
 def test_serve_max_sandboxes_defaults_to_the_pools_default_and_is_checked():
-    from gyrodemo import cli
     from gyrodemo.app.sandbox.pool import DEFAULT_MAX_SANDBOXES
+    from gyrodemo.cli.parser import build_parser
+    from gyrodemo.cli.serve import max_sandboxes
 
-    assert cli.build_parser().parse_args(["serve"]).max_sandboxes == DEFAULT_MAX_SANDBOXES
-    assert cli.max_sandboxes("12") == 12
+    assert build_parser().parse_args(["serve"]).max_sandboxes == DEFAULT_MAX_SANDBOXES
+    assert max_sandboxes("12") == 12
     for bad in ("-1", "201", "many"):
         with pytest.raises(argparse.ArgumentTypeError):
-            cli.max_sandboxes(bad)
+            max_sandboxes(bad)
 
 
 def test_run_replays_a_demo_file_with_held_settings(tmp_path, capsys) -> None:

@@ -7,8 +7,8 @@ import re
 import subprocess
 from pathlib import Path
 
-from gyrodemo.scenario import SECTIONS
 from gyrodemo.settings_doc import settings_markdown
+from gyrodemo.settings_tables import SECTIONS
 
 ROOT = Path(__file__).resolve().parents[1]
 PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]

@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from gyrodemo import font
-from gyrodemo.font import Glyph, Segment
+from gyrodemo import font, font_segments
+from gyrodemo.font_segments import Glyph, Segment
 
 LETTERS = [c for c in font.SUPPORTED if c != " "]
 ASCENDERS = "bdfhklt"
@@ -28,10 +28,10 @@ def assert_chain(segments: tuple[Segment, ...], tol: float = 1e-9) -> None:
 def all_segments() -> list[Segment]:
     out = [s for c in LETTERS for s in font.GLYPHS[c].segments]
     out += [
-        font.arc((0.3, -0.2), 0.7, 10.0, 300.0, ccw=True),  # more than half a turn
-        font.arc((0.3, -0.2), 0.7, 10.0, 300.0, ccw=False),  # the rest of it, clockwise
-        font.arc((0.0, 0.0), 2.0, 0.0, 359.0),  # nearly a full circle
-        font.line((1.0, 2.0), (-3.0, 0.5), ink=False),
+        font_segments.arc((0.3, -0.2), 0.7, 10.0, 300.0, ccw=True),  # more than half a turn
+        font_segments.arc((0.3, -0.2), 0.7, 10.0, 300.0, ccw=False),  # the rest of it, clockwise
+        font_segments.arc((0.0, 0.0), 2.0, 0.0, 359.0),  # nearly a full circle
+        font_segments.line((1.0, 2.0), (-3.0, 0.5), ink=False),
     ]
     return out
 
@@ -120,8 +120,8 @@ def test_point_tangent_and_length_agree(seg: Segment) -> None:
 
 
 def test_arcs_go_the_way_their_direction_says() -> None:
-    ccw = font.arc((0.0, 0.0), 1.0, 0.0, 90.0, ccw=True)
-    cw = font.arc((0.0, 0.0), 1.0, 0.0, 90.0, ccw=False)
+    ccw = font_segments.arc((0.0, 0.0), 1.0, 0.0, 90.0, ccw=True)
+    cw = font_segments.arc((0.0, 0.0), 1.0, 0.0, 90.0, ccw=False)
     assert ccw.start == cw.start == (1.0, 0.0) and ccw.end == cw.end == (0.0, 1.0)
     assert ccw.sweep == pytest.approx(math.pi / 2)
     assert cw.sweep == pytest.approx(-3 * math.pi / 2)
@@ -132,7 +132,7 @@ def test_arcs_go_the_way_their_direction_says() -> None:
     assert np.allclose(ccw.tangent(0.0), [0.0, 1.0])
     assert np.allclose(cw.tangent(0.0), [0.0, -1.0])
     assert ccw.radius == pytest.approx(1.0)
-    straight = font.line((0, 0), (3, 4))
+    straight = font_segments.line((0, 0), (3, 4))
     assert straight.length() == 5.0 and straight.sweep == 0.0 and straight.radius == math.inf
 
 
@@ -140,18 +140,18 @@ def test_invalid_segments_are_refused() -> None:
     with pytest.raises(ValueError, match="full circle"):
         Segment((1.0, 0.0), (1.0, 0.0), (0.0, 0.0))
     with pytest.raises(ValueError, match="full circle"):
-        font.arc((0, 0), 1.0, 0.0, 360.0)
+        font_segments.arc((0, 0), 1.0, 0.0, 360.0)
     with pytest.raises(ValueError, match="different distances"):
         Segment((1.0, 0.0), (0.0, 2.0), (0.0, 0.0))
     with pytest.raises(ValueError, match="no length"):
-        font.line((1, 1), (1, 1))
+        font_segments.line((1, 1), (1, 1))
     with pytest.raises(ValueError, match="finite"):
         Segment((0.0, math.nan), (1.0, 0.0))
     with pytest.raises(ValueError, match="two numbers"):
         Segment((0.0, 0.0, 0.0), (1.0, 0.0))  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="two numbers"):
         Segment((0.0, 10**5000), (1.0, 0.0))
-    seg = font.line((0, 0), (1, 0))
+    seg = font_segments.line((0, 0), (1, 0))
     for s in (-0.1, 1.5, math.nan, "half"):
         with pytest.raises(ValueError, match=r"\[0, 1\]"):
             seg.point(s)  # type: ignore[arg-type]
@@ -161,7 +161,7 @@ def test_invalid_segments_are_refused() -> None:
 
 
 def test_placed_translates_and_scales() -> None:
-    seg = font.arc((0.5, 0.5), 0.5, 180.0, 0.0, ccw=False, ink=False)
+    seg = font_segments.arc((0.5, 0.5), 0.5, 180.0, 0.0, ccw=False, ink=False)
     moved = seg.placed((2.0, -1.0), 0.1)
     assert moved.start == pytest.approx((2.0, -0.95))
     assert moved.end == pytest.approx((2.1, -0.95))
@@ -176,11 +176,11 @@ def test_placed_translates_and_scales() -> None:
 
 
 def test_glyphs_refuse_broken_chains() -> None:
-    a, b = font.line((0, 0), (1, 0)), font.line((1, 1e-6), (1, 1))
+    a, b = font_segments.line((0, 0), (1, 0)), font_segments.line((1, 1e-6), (1, 1))
     with pytest.raises(ValueError, match="not where segment 0 ends"):
         Glyph("?", (a, b), 1.0)
     with pytest.raises(ValueError, match="pen-up"):
-        Glyph("?", (font.line((0, 0), (1, 0), ink=False),), 1.0)
+        Glyph("?", (font_segments.line((0, 0), (1, 0), ink=False),), 1.0)
 
 
 def test_layout_of_hello_is_one_chain_five_centimetres_high() -> None:
@@ -254,7 +254,7 @@ def test_layout_refuses_bad_numbers(kwargs: dict[str, object]) -> None:
 
 
 def test_bounds_are_exact_for_arcs_and_contain_the_samples() -> None:
-    seg = font.arc((1.0, 2.0), 0.5, 45.0, 315.0)  # through the top, left and bottom
+    seg = font_segments.arc((1.0, 2.0), 0.5, 45.0, 315.0)  # through the top, left and bottom
     assert font.bounds((seg,)) == pytest.approx((0.5, 1.5, 1.0 + 0.5 * math.sqrt(0.5), 2.5))
     for c in LETTERS:
         segs = font.GLYPHS[c].segments

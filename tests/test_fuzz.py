@@ -32,8 +32,8 @@ from tools.wire import CAMERA, WireClient, encode, non_finite_in
 
 from gyrodemo.app.live import catalog
 from gyrodemo.app.server import App
-from gyrodemo.app.wire import inbound, viser_compat
-from gyrodemo.app.wire.inbound import MAX_OVER_BYTE_BUDGET
+from gyrodemo.app.wire import budgets, receive_loop
+from gyrodemo.app.wire.budgets import MAX_OVER_BYTE_BUDGET
 
 TITLES = {name: title for title, name in catalog.menu()}
 
@@ -191,7 +191,7 @@ def test_form_dirty_relays_and_uploads_are_dropped_not_stored(app, victim, attac
     except websockets.exceptions.ConnectionClosed:
         pass
     assert wait_for(lambda: attacker.close_reason is not None)
-    assert attacker.close_reason == viser_compat.FLOOD_REASON
+    assert attacker.close_reason == receive_loop.FLOOD_REASON
     assert wait_for(lambda: app.gate.stats.dropped - dropped >= 5000 + MAX_OVER_BYTE_BUDGET)
     assert not [m for m in victim.messages() if m["type"] == "GuiFormDirtyMessage"]
     late = WireClient(f"ws://127.0.0.1:{app.port}", keep=True)
@@ -384,7 +384,7 @@ def test_a_flood_of_bad_names_shows_a_few_notices_to_the_sender_only(app, victim
             attacker.set_gui(uuid(own(app, attacker).dropdowns["scenario"]), f"no-such-{i}")
     assert app.gate.stats.refused > 1000 and wait_for(lambda: len(notices(attacker)) >= 2)
     # every one of them dealt with: the notices told are all there will be
-    budget = inbound.REFUSAL_BURST + inbound.REFUSALS_PER_S * (time.monotonic() - t0) + 1
+    budget = budgets.REFUSAL_BURST + budgets.REFUSALS_PER_S * (time.monotonic() - t0) + 1
     assert 2 <= app.gate.stats.told - told <= budget
     assert notices(victim) == []
 
@@ -405,7 +405,7 @@ def test_a_flood_of_valid_values_is_coalesced_latest_wins(app, attacker):
         list(app.session.errors)[-1:],
     )
     # the work done is bounded by the budget, whatever was sent; the last value won
-    budget = inbound.BURST + inbound.MESSAGES_PER_S * (time.monotonic() - t0) + 5
+    budget = budgets.BURST + budgets.MESSAGES_PER_S * (time.monotonic() - t0) + 5
     assert app.gate.stats.admitted - admitted <= budget
 
 
@@ -422,10 +422,10 @@ def test_thirty_thousand_reset_clicks_cost_a_bounded_number_of_resets(app, attac
             attacker.set_gui(uuid(reset), True)
     except websockets.exceptions.ConnectionClosed:  # (the reader thread records why)
         assert wait_for(lambda: attacker.close_reason is not None)
-        assert attacker.close_reason == viser_compat.FLOOD_REASON
+        assert attacker.close_reason == receive_loop.FLOOD_REASON
     assert wait_for(lambda: app.session.resets > resets)
     session_caught_up(app.session)  # every reset asked for is applied
-    budget = inbound.BURST + inbound.MESSAGES_PER_S * (time.monotonic() - t0) + 5
+    budget = budgets.BURST + budgets.MESSAGES_PER_S * (time.monotonic() - t0) + 5
     assert app.session.resets - resets <= budget
 
 

@@ -8,7 +8,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 from viser import _messages
 
-from gyrodemo.app.wire import viser_compat
+from gyrodemo.app.wire import receive_loop
 from gyrodemo.app.wire.inbound import Gate
 
 
@@ -64,7 +64,7 @@ def test_the_pool_reports_an_event_callback_once_it_returned_even_if_it_raised()
     executor = ThreadPoolExecutor(max_workers=2)
     server = types.SimpleNamespace(_thread_executor=executor)
     handled: list[int] = []
-    viser_compat.count_handled(server, handled.append)  # type: ignore[arg-type]
+    receive_loop.count_handled(server, handled.append)  # type: ignore[arg-type]
 
     class GuiEvent:  # what viser hands a GUI callback: it names the client
         client_id = 7

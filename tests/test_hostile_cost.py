@@ -19,7 +19,7 @@ from tools.wire import WireClient, encode
 from viser.infra import _messages as infra_messages
 
 from gyrodemo.app.server import App
-from gyrodemo.app.wire import inbound, viser_compat
+from gyrodemo.app.wire import budgets, receive_loop
 
 ATTACKER = "127.0.3.7"
 """A student's laptop (another loopback address is another device)."""
@@ -63,16 +63,16 @@ def test_a_decode_bomb_is_refused_unread_and_its_sender_cut_off(app, decoded):
     try:
         assert wait_for(lambda: viewer.received > 10)
         before = app.gate.stats.undecodable
-        for _ in range(inbound.MAX_UNDECODABLE + 3):
+        for _ in range(budgets.MAX_UNDECODABLE + 3):
             try:
                 attacker.ws.send(bomb(520_000))  # 520 kB: under the 516 KiB frame cap
             except Exception:  # noqa: BLE001 - cut off before the last ones went
                 break
         assert wait_for(lambda: attacker.close_reason is not None)
         assert attacker.close_reason == "too many malformed messages"
-        assert app.gate.stats.undecodable - before == inbound.MAX_UNDECODABLE
+        assert app.gate.stats.undecodable - before == budgets.MAX_UNDECODABLE
         assert not [
-            n for n in decoded if n > viser_compat.MAX_MESSAGE_BYTES
+            n for n in decoded if n > receive_loop.MAX_MESSAGE_BYTES
         ]  # never given to viser's decoder
         _honest_viewer_goes_on(app, viewer)
     finally:
@@ -88,20 +88,20 @@ def test_small_bombs_are_cut_off_too_and_a_flood_of_valid_frames_is_dropped_unre
         # frames of 60 kB that are viser messages (a camera report with a long field): each
         # decodes fine, so only the byte budget stands between them and the decoder
         padded = encode("ViewerCameraMessage", padding="x" * 60_000)
-        assert len(padded) <= viser_compat.MAX_MESSAGE_BYTES
+        assert len(padded) <= receive_loop.MAX_MESSAGE_BYTES
         over_before = app.gate.stats.over_byte_budget
         sent = 60
         for _ in range(sent):
             attacker.ws.send(padded)
         assert wait_for(lambda: app.gate.stats.over_byte_budget - over_before > sent // 2)
         handed = [n for n in decoded if n == len(padded)]
-        assert len(handed) <= inbound.FRAME_BYTES_BURST // len(padded) + 2  # the burst, no more
+        assert len(handed) <= budgets.FRAME_BYTES_BURST // len(padded) + 2  # the burst, no more
         assert attacker.close_reason is None  # valid frames: held to the budget, not cut off
         _honest_viewer_goes_on(app, viewer)
         # small bombs are no viser messages either: within the budget, cut off after a few
         small = WireClient(f"ws://127.0.0.1:{app.port}", source="127.0.3.11")
-        size = inbound.FRAME_BYTES_BURST // (inbound.MAX_UNDECODABLE + 3) - 8
-        for _ in range(inbound.MAX_UNDECODABLE + 3):
+        size = budgets.FRAME_BYTES_BURST // (budgets.MAX_UNDECODABLE + 3) - 8
+        for _ in range(budgets.MAX_UNDECODABLE + 3):
             try:
                 small.ws.send(bomb(size))
             except Exception:  # noqa: BLE001 - cut off before the last ones went
@@ -138,11 +138,11 @@ def test_a_flood_of_small_valid_frames_cuts_its_sender_off_and_no_other_tab(app,
                 break
         assert wait_for(lambda: flooder.close_reason is not None)
         spent = time.monotonic() - started
-        assert flooder.close_reason == viser_compat.FLOOD_REASON
+        assert flooder.close_reason == receive_loop.FLOOD_REASON
         dropped = app.gate.stats.over_byte_budget - over_before
-        assert dropped == inbound.MAX_OVER_BYTE_BUDGET  # read no further once it flooded
+        assert dropped == budgets.MAX_OVER_BYTE_BUDGET  # read no further once it flooded
         handed = [n for n in decoded if n == len(drag)]  # the burst and the rate, no more
-        budget = inbound.FRAME_BYTES_BURST + inbound.FRAME_BYTES_PER_S * spent
+        budget = budgets.FRAME_BYTES_BURST + budgets.FRAME_BYTES_PER_S * spent
         assert len(handed) <= budget // len(drag) + 2
         assert sibling.open and sibling.close_reason is None
         _honest_viewer_goes_on(app, viewer)
@@ -171,7 +171,7 @@ def test_a_devices_tabs_share_one_byte_budget_and_a_reconnect_does_not_refill_it
                 tab.close()
         handed = [n for n in decoded if n == len(padded)]
         # 48 frames sent, about 3 MB in a second or two: the device's one burst, not 8 of them
-        assert len(handed) <= inbound.FRAME_BYTES_BURST // len(padded) + 4
+        assert len(handed) <= budgets.FRAME_BYTES_BURST // len(padded) + 4
         _honest_viewer_goes_on(app, viewer)
     finally:
         viewer.close()

@@ -16,8 +16,9 @@ import pytest
 from tools.settings import with_text
 
 import gyrodemo as gd
-from gyrodemo import cli, diagnostics
+from gyrodemo import diagnostics
 from gyrodemo.cli import main
+from gyrodemo.cli.serve import check_bind
 
 simulation = importlib.import_module("gyrodemo.simulation")
 
@@ -304,10 +305,10 @@ def test_check_bind_says_in_use_only_when_it_is() -> None:
         busy.listen()
         port = busy.getsockname()[1]
         with pytest.raises(OSError, match=f"port {port} on '127.0.0.1' is in use"):
-            cli.check_bind("127.0.0.1", port)
-    cli.check_bind("127.0.0.1", port)  # free again
+            check_bind("127.0.0.1", port)
+    check_bind("127.0.0.1", port)  # free again
     with pytest.raises(ValueError, match="--port must be from 1 to 65535, got 99999"):
-        cli.check_bind("127.0.0.1", 99999)  # as a library call, not only through argparse
+        check_bind("127.0.0.1", 99999)  # as a library call, not only through argparse
 
 
 @pytest.mark.parametrize("option", ["--out", "--plot"])

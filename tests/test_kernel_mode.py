@@ -25,7 +25,7 @@ from tools.wire import CAMERA, WireClient
 
 import gyrodemo as gd
 from gyrodemo import fused, interpreted, kernel_mode, kernels
-from gyrodemo.app.wire.viser_compat import EARLY_CHECK_S
+from gyrodemo.app.wire.receive_loop import EARLY_CHECK_S
 
 STEPS = 120
 """Batched steps per scenario in the comparison (then a few unbatched ones)."""

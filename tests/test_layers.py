@@ -148,5 +148,6 @@ def test_the_live_run_and_the_lessons_never_import_viser(package):
         assert not _imports_viser(module), module.name
 
 
-def test_the_camera_framing_is_pure_numpy_and_never_imports_viser():
-    assert not _imports_viser(APP / "scene" / "framing.py")
+@pytest.mark.parametrize("module", ["framing.py", "arm_surface.py"])
+def test_the_camera_framing_is_pure_numpy_and_never_imports_viser(module):
+    assert not _imports_viser(APP / "scene" / module)

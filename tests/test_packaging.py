@@ -14,7 +14,7 @@ from tools.waits import free_port, wait_for
 
 import gyrodemo as gd
 from gyrodemo.app.lessons import lesson as lessons
-from gyrodemo.app.wire import viser_compat
+from gyrodemo.app.wire import receive_loop, viser_compat
 from gyrodemo.resources import robots_dir, scenarios_dir
 
 REPO = Path(__file__).resolve().parents[1]
@@ -158,7 +158,7 @@ def test_a_connection_that_came_before_the_gate_is_closed_not_served_ungated():
         early = WireClient(f"ws://127.0.0.1:{server.get_port()}")
         assert wait_for(lambda: len(server._websock_server._live_connections) == 1)
         gate = Gate(on_refused=lambda *args: None)
-        viser_compat.install_gate(server, gate)
+        receive_loop.install_gate(server, gate)
         # served through the gate (its receive loop waited for it), or closed: never ungated
         refused = gate.stats.refused
         if early.close_reason is None:

@@ -15,7 +15,7 @@ from tools.waits import free_port
 
 import gyrodemo as gd
 from gyrodemo.app.jobs.publish import RECORDING, publish, publish_zip
-from gyrodemo.app.wire import viser_compat
+from gyrodemo.app.wire.offline import offline_server
 
 LISTEN = "0A"
 """The state column of a listening TCP socket in /proc/net/tcp."""
@@ -55,10 +55,10 @@ def test_listeners_sees_a_listening_socket():
 
 @pytest.mark.live
 def test_the_offline_server_has_every_attribute_a_real_one_has():
-    """viser_compat builds a ViserServer as viser 1.1's __init__ does; a changed one fails."""
+    """offline_server builds a ViserServer as viser 1.1's __init__ does; a changed one fails."""
     real = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
     try:
-        offline = viser_compat.offline_server()
+        offline = offline_server()
         try:
             assert set(vars(offline)) == set(vars(real))
             assert set(vars(offline._websock_server)) == set(vars(real._websock_server))

@@ -18,7 +18,7 @@ from gyrodemo import diagnostics
 from gyrodemo.app.live import probe
 from gyrodemo.app.live.session import Session
 from gyrodemo.control import Controller
-from gyrodemo.simulation import Simulator
+from gyrodemo.simulator import Simulator
 
 #: (scenario, changes): the batched path, the general path (friction: control every step),
 #: sampled control (a held torque), a planar pose task, and the joint law (Appendix A).

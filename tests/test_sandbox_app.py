@@ -9,7 +9,7 @@ import pytest
 from test_classroom import connect, notices, present
 from tools.waits import dealt_with, wait_for
 
-from gyrodemo.app.sandbox.views import FORK_EVERY_S
+from gyrodemo.app.sandbox.owned import FORK_EVERY_S
 
 
 @pytest.fixture(scope="module")

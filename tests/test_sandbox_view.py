@@ -18,7 +18,7 @@ from tools.waits import wait_for
 
 import gyrodemo as gd
 from gyrodemo.app.live.probe import COL
-from gyrodemo.app.sandbox.views import SANDBOX_SLIDERS
+from gyrodemo.app.sandbox.owned import SANDBOX_SLIDERS
 
 NEUTRAL = {"/ground"}
 """Nodes no run owns: the floor."""

@@ -116,7 +116,7 @@ def test_bad_scenario_file_names_the_file(tmp_path) -> None:
 
 def test_every_setting_is_declared_with_its_section_and_every_number_with_its_range() -> None:
 
-    from gyrodemo.scenario import FIELD_KINDS, PARAM_RANGES, UNITS
+    from gyrodemo.settings_tables import FIELD_KINDS, PARAM_RANGES, UNITS
 
     for f in dataclasses.fields(gd.Scenario):
         assert f.metadata.get("section") in {
@@ -137,8 +137,8 @@ def test_every_setting_is_declared_with_its_section_and_every_number_with_its_ra
 
 
 def test_each_section_view_holds_exactly_its_section_s_settings() -> None:
-    from gyrodemo.scenario import SECTIONS
     from gyrodemo.sections import SECTION_CLASSES
+    from gyrodemo.settings_tables import SECTIONS
 
     fields = {f.name for f in dataclasses.fields(gd.Scenario)}
     sc = gd.with_changes(gd.scenario("line-2dof-chatter"), k_pg=12.0)

@@ -13,6 +13,7 @@ from tools.wire import WireClient
 import gyrodemo as gd
 from gyrodemo.app.live.catalog import ghost_of
 from gyrodemo.app.live.session import Session
+from gyrodemo.app.scene.arm_surface import arm_surface, hidden_share, wrist_radius
 from gyrodemo.app.scene.draw import GHOST_INFLATE_M, Display, Scene, ghost_duplicates_arm
 from gyrodemo.app.scene.framing import (
     FRAME_FILL,
@@ -20,12 +21,9 @@ from gyrodemo.app.scene.framing import (
     PHONE_ASPECT,
     PHONE_SHOWN,
     VFOV_RAD,
-    arm_surface,
     camera_view,
     fit_view,
-    hidden_share,
     view_direction,
-    wrist_radius,
 )
 from gyrodemo.app.scene.meshes import inflated, visual_parts
 

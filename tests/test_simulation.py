@@ -337,7 +337,7 @@ def test_digital_damping_is_held_by_the_controller() -> None:
 
 
 def test_one_gain_change_checks_one_field_and_keeps_the_path(monkeypatch) -> None:
-    scenario_module = importlib.import_module("gyrodemo.scenario")  # gd.scenario is the loader
+    scenario_module = importlib.import_module("gyrodemo.settings_checks")
     checked: list[str] = []
     check = scenario_module._check_field
     monkeypatch.setattr(

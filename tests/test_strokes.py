@@ -10,14 +10,8 @@ import pytest
 
 import gyrodemo as gd
 from gyrodemo import diagnostics, font
-from gyrodemo.paths.strokes import (
-    MAX_ARC_DEG,
-    StrokesPath,
-    _split,
-    advance,
-    attractor,
-    plane_axes,
-)
+from gyrodemo.paths._strokes_field import advance, attractor
+from gyrodemo.paths.strokes import MAX_ARC_DEG, StrokesPath, _split, plane_axes
 
 
 def word(text: str = "hello", planar: bool = True, goal=(0.35, 0.35), anchor=None) -> StrokesPath:
@@ -68,7 +62,7 @@ def test_the_field_runs_along_each_segment_and_turns_back_toward_it(planar: bool
 
 
 def _field(params: np.ndarray, point: np.ndarray) -> np.ndarray:
-    from gyrodemo.paths.strokes import velocity
+    from gyrodemo.paths._strokes_field import velocity
 
     p, out = np.zeros(3), np.zeros(3)
     p[: len(point)] = point

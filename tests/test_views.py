@@ -8,7 +8,7 @@ import pytest
 from tools.waits import wait_for
 from tools.wire import CAMERA, WireClient
 
-from gyrodemo.app.gui.views import COMPACT, TOO_NARROW, WIDE, next_layout
+from gyrodemo.app.gui.layouts import COMPACT, TOO_NARROW, WIDE, next_layout
 from gyrodemo.app.live.commands import Switch
 
 

@@ -8,7 +8,7 @@ import pytest
 
 import gyrodemo as gd
 from gyrodemo.app.live.session import Session
-from gyrodemo.app.scene import draw, framing
+from gyrodemo.app.scene import draw, framing, goal
 from gyrodemo.app.scene.meshes import tool
 from gyrodemo.app.scene.occlusion import arm_triangles, hidden
 
@@ -88,6 +88,6 @@ def test_the_goal_marker_is_never_the_inks_colour_nor_the_paths():
     for other in [*ink, draw.PATH_RGB]:
         for cvd in vision:
             difference = colorspacious.deltaE(
-                seen(draw.GOAL_RGB, cvd), seen(other, cvd), input_space="sRGB1"
+                seen(goal.GOAL_RGB, cvd), seen(other, cvd), input_space="sRGB1"
             )
             assert difference >= 20, (tuple(other), cvd and cvd["cvd_type"], difference)

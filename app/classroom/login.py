@@ -21,6 +21,7 @@ from collections.abc import Callable
 
 import viser
 
+from ..wire.controls import Controls
 from ..wire.devices import Device
 from ..wire.inbound import Gate
 from .roles import PASSCODE_MAX, Roles
@@ -76,12 +77,14 @@ class Login:
                 gui.add_markdown(KEYPAD_TEXT)
                 self.display = gui.add_markdown(dots(0))
                 for i, row in enumerate(KEYPAD_ROWS):
+                    # not through Controls: its presses are taken in order on viser's
+                    # event loop (see _pressed), not on the thread pool
                     keys = gui.add_button_group(" " * (i + 1), row)
                     gate.choice(keys, "Passcode keypad", owner=owner)
                     keys.on_click(self._pressed)
-            enter = gui.add_button("Present")
-        gate.button(enter, "Present", owner=owner)
-        enter.on_click(self._present_local if local else self._try)
+            Controls(gui, gate, owner).button(
+                "Present", self._present_local if local else self._try
+            )
 
     @property
     def typed(self) -> int:
@@ -106,15 +109,11 @@ class Login:
         if self.display is not None:
             self.display.content = dots(typed)
 
-    def _present_local(self, event: viser.GuiEvent) -> None:
-        if event.client is None:
-            return
+    def _present_local(self, _sender: viser.ClientHandle) -> None:
         self.roles.grant(self.client.client_id)
         self._became_presenter()
 
-    def _try(self, event: viser.GuiEvent) -> None:
-        if event.client is None:
-            return
+    def _try(self, _sender: viser.ClientHandle) -> None:
         with self._lock:
             guess, self._typed = self._typed, ""
         if self.display is not None:

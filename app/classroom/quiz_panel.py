@@ -29,6 +29,7 @@ from ..lessons.lesson import lesson_for
 from ..lessons.questions import Question
 from ..live.commands import Reset
 from ..live.session import Session
+from ..wire.controls import Controls
 from ..wire.inbound import Gate
 from . import trail_question
 from .candidate_trails import CandidateTrails
@@ -166,41 +167,21 @@ def add_quiz_controls(
     question* in ``live`` (:func:`add_open_question_folder`). ``trails`` draws a trail
     question's candidates (None: no "Which trail?" button works).
     """
-    choose = gui.add_dropdown("Question", [NO_QUESTION], initial_value=NO_QUESTION)
-    ask = gui.add_button("Ask the class", hint="Freeze the run at its start and ask")
-    trail = gui.add_button(
-        "Which trail?", hint="Draw 2-3 candidate runs as dashed trails and ask which one it is"
-    )
-    with live:  # the question's text last: the room has it on their own screens
-        reveal = gui.add_button("Reveal", hint="Show the answer and the votes, and play the run")
-        tally = gui.add_html("")
-        end = gui.add_button("End question")
-        asked = gui.add_html("")
-    controls = QuizControls(session, quiz, choose, ask, trail, reveal, end, tally, live, asked)
-    controls.refresh()
-    gate.choice(choose, "Question", owner=owner)
-    gate.button(ask, "Ask the class", owner=owner)
-    gate.button(trail, "Which trail?", owner=owner)
-    gate.button(reveal, "Reveal", owner=owner)
-    gate.button(end, "End question", owner=owner)
+    add = Controls(gui, gate, owner)
 
-    @ask.on_click
-    def _(event: viser.GuiEvent) -> None:
+    def ask_it(_client: viser.ClientHandle) -> None:
         question = controls.chosen()
-        if event.client is None or question is None:
+        if question is None:
             return
         quiz.ask(question)
         session.intent.put(Reset(then_pause=True))
 
-    @trail.on_click
-    def _(event: viser.GuiEvent) -> None:
-        if event.client is None or trails is None:
+    def which_trail(client: viser.ClientHandle) -> None:
+        if trails is None:
             return
         wait = trails.claim(TRAILS_EVERY_S)
         if wait > 0.0:
-            event.client.add_notification(
-                "One moment", f"Ask again in {wait:.1f} s.", color="yellow"
-            )
+            client.add_notification("One moment", f"Ask again in {wait:.1f} s.", color="yellow")
             return
         sc = session.scenario
         try:  # the candidate runs simulate in a background worker, if there is one
@@ -210,16 +191,13 @@ def add_quiz_controls(
                 else trail_question.candidates(sc)
             )
         except trail_question.NoTrailQuestion as err:
-            event.client.add_notification("No trail question", str(err), color="yellow")
+            client.add_notification("No trail question", str(err), color="yellow")
             return
         serial = quiz.ask(trail_question.question(sc, found))
         trails.show(found, serial)
         session.intent.put(Reset(then_pause=True))
 
-    @reveal.on_click
-    def _(event: viser.GuiEvent) -> None:
-        if event.client is None:
-            return
+    def reveal_it(client: viser.ClientHandle) -> None:
         question = quiz.reveal()
         if question is None:
             return
@@ -227,19 +205,33 @@ def add_quiz_controls(
             try:
                 session.propose(**question.changes)
             except ValueError as err:
-                event.client.add_notification(
+                client.add_notification(
                     "Not applied", f"The question's changes: {err}", color="red"
                 )
         session.intent.put(Reset())
         session.intent.set_paused(False)
 
-    @end.on_click
-    def _(event: viser.GuiEvent) -> None:
-        if event.client is None:
-            return
+    def end_it(_client: viser.ClientHandle) -> None:
         revealed = quiz.state().revealed
         quiz.end()
         if not revealed:  # the run was frozen for the vote alone: let it go on as it is
             session.intent.set_paused(False)
 
+    # choosing only picks what Ask the class asks
+    choose = add.dropdown("Question", [NO_QUESTION], NO_QUESTION, lambda _client, _title: None)
+    ask = add.button("Ask the class", ask_it, hint="Freeze the run at its start and ask")
+    trail = add.button(
+        "Which trail?",
+        which_trail,
+        hint="Draw 2-3 candidate runs as dashed trails and ask which one it is",
+    )
+    with live:  # the question's text last: the room has it on their own screens
+        reveal = add.button(
+            "Reveal", reveal_it, hint="Show the answer and the votes, and play the run"
+        )
+        tally = gui.add_html("")
+        end = add.button("End question", end_it)
+        asked = gui.add_html("")
+    controls = QuizControls(session, quiz, choose, ask, trail, reveal, end, tally, live, asked)
+    controls.refresh()
     return controls

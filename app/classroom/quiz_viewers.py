@@ -13,11 +13,12 @@ from __future__ import annotations
 
 import dataclasses
 import threading
-from collections.abc import Collection, Iterable
+from collections.abc import Callable, Collection, Iterable
 from typing import Any
 
 import viser
 
+from ..wire.controls import Controls
 from ..wire.devices import device_of, local_tab
 from ..wire.inbound import Gate
 from .quiz import Quiz, QuizState, tally_text
@@ -93,16 +94,17 @@ class QuizViewers:
         with folder:
             text = gui.add_markdown(f"**{state.question.text}**")
             buttons = []
+            add = Controls(gui, self.gate, owner)
             for i, answer in enumerate(state.question.answers):
-                button = gui.add_button(f"{i + 1}. {answer}")
-                self.gate.button(button, f"Answer {i + 1}", owner=owner)
-                button.on_click(self._voter(client, i))
-                buttons.append(button)
+                label = f"{i + 1}. {answer}"
+                buttons.append(add.button(label, self._voter(client, i), name=f"Answer {i + 1}"))
         return _Shown(state.serial, folder, text, buttons)
 
-    def _voter(self, client: viser.ClientHandle, answer: int) -> Any:
-        def vote(event: viser.GuiEvent) -> None:
-            if event.client is None or event.client.client_id != client.client_id:
+    def _voter(
+        self, client: viser.ClientHandle, answer: int
+    ) -> Callable[[viser.ClientHandle], None]:
+        def vote(sender: viser.ClientHandle) -> None:
+            if sender.client_id != client.client_id:
                 return
             device = device_of(self.server, client.client_id)
             if device is None:  # it left meanwhile

@@ -16,6 +16,7 @@
 
 from __future__ import annotations
 
+import functools
 import threading
 from typing import Any
 
@@ -28,6 +29,7 @@ from ..jobs.background import Background
 from ..jobs.publish import publish_zip
 from ..live.commands import Play
 from ..live.session import Session
+from ..wire.controls import Controls
 from ..wire.inbound import Gate
 from .plot_export import plots_csv, plots_png
 
@@ -66,30 +68,9 @@ def add_demo_folder(
     ``background`` runs the publishing (its quick lane).
     """
     busy = HEAVY
-    with gui.add_folder("Demo & export", expand_by_default=False) as folder:
-        save = gui.add_button("Save demo", hint="Download this run's inputs and view (JSON)")
-        opener = gui.add_upload_button(
-            "Open demo", mime_type="application/json", hint="Play a saved demo, looping"
-        )
-        page = gui.add_button(
-            "Publish as web page", hint="Download a folder that plays this run in any browser"
-        )
-        csv = gui.add_button("Plots as CSV")
-        png = gui.add_button("Plots as PNG")
-    for handle, label in (
-        (save, "Save demo"),
-        (page, "Publish as web page"),
-        (csv, "Plots as CSV"),
-        (png, "Plots as PNG"),
-    ):
-        gate.button(handle, label, owner=owner)
-    gate.upload(opener, "Open demo", demo_file.MAX_BYTES, owner=owner)
+    controls = Controls(gui, gate, owner)
 
-    @save.on_click
-    def _(event: viser.GuiEvent) -> None:
-        client = event.client
-        if client is None:
-            return
+    def save(client: viser.ClientHandle) -> None:
         tape = demo_tape(session)
         if tape.steps < 1:
             client.add_notification("Nothing to save", "Let the run go first.", color="yellow")
@@ -98,13 +79,9 @@ def add_demo_folder(
         name = f"{demo.tape.scenario.name}-demo.json"
         client.send_file_download(name, demo_file.to_json(demo).encode(), save_immediately=True)
 
-    @opener.on_upload
-    def _(event: viser.GuiEvent) -> None:
-        client = event.client
-        if client is None:
-            return
+    def open_demo(client: viser.ClientHandle, upload: Any) -> None:
         try:
-            demo = demo_file.from_json(opener.value.content)
+            demo = demo_file.from_json(upload.content)
         except demo_file.InvalidDemo as err:
             client.add_notification("Demo not opened", str(err), color="red")
             return
@@ -124,11 +101,7 @@ def add_demo_folder(
             color="green",
         )
 
-    @page.on_click
-    def _(event: viser.GuiEvent) -> None:
-        client = event.client
-        if client is None:
-            return
+    def publish(client: viser.ClientHandle) -> None:
         if not busy.acquire(blocking=False):
             client.add_notification("One moment", "A page is being published.", color="yellow")
             return
@@ -148,10 +121,7 @@ def add_demo_folder(
         finally:
             busy.release()
 
-    def plots_file(kind: str, event: viser.GuiEvent) -> None:
-        client = event.client
-        if client is None:
-            return
+    def plots_file(kind: str, client: viser.ClientHandle) -> None:
         snap = session.latest()
         rows, sc, nv = snap.plots, snap.scenario, snap.robot.nv
         if not busy.acquire(blocking=False):
@@ -166,6 +136,20 @@ def add_demo_folder(
             busy.release()
         client.send_file_download(f"{sc.name}-plots.{kind}", content, save_immediately=True)
 
-    csv.on_click(lambda event: plots_file("csv", event))
-    png.on_click(lambda event: plots_file("png", event))
+    with gui.add_folder("Demo & export", expand_by_default=False) as folder:
+        controls.button("Save demo", save, hint="Download this run's inputs and view (JSON)")
+        controls.upload(
+            "Open demo",
+            demo_file.MAX_BYTES,
+            open_demo,
+            mime_type="application/json",
+            hint="Play a saved demo, looping",
+        )
+        controls.button(
+            "Publish as web page",
+            publish,
+            hint="Download a folder that plays this run in any browser",
+        )
+        controls.button("Plots as CSV", functools.partial(plots_file, "csv"))
+        controls.button("Plots as PNG", functools.partial(plots_file, "png"))
     return folder

@@ -10,8 +10,10 @@ picked with two dropdowns and *Load these gains*.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import threading
 import time
+from collections.abc import Callable
 from typing import Any
 
 import viser
@@ -22,6 +24,7 @@ from gyrodemo.sweeps import InvalidSpec
 from ..jobs.background import Background
 from ..jobs.explore import DEFAULT_X, DEFAULT_Y, MAX_SIDE, METRIC, Exploration, axis, draw_map
 from ..live.session import Session
+from ..wire.controls import Controls
 from ..wire.inbound import Gate
 
 FIELDS = ("k_pg", "rho", "k_og", "K_p", "C_d")
@@ -137,57 +140,10 @@ def add_explore_folder(
     gui: Any, session: Session, gate: Gate, owner: int | None, explorer: Explorer
 ) -> tuple[Any, ExploreControls]:
     """Add the folder to the panel being built; its controls are registered for ``owner``."""
+    add = Controls(gui, gate, owner)
+    boxes: dict[str, tuple[Any, Any, Any, Any]] = {}
 
-    # each control is registered with the gate as soon as it exists: a client may use it
-    # the moment it arrives
-    def button(label: str, hint: str | None = None) -> Any:
-        handle = gui.add_button(label, hint=hint)
-        gate.button(handle, label, owner=owner)
-        return handle
-
-    def choice(label: str, options: Any, value: str) -> Any:
-        handle = gui.add_dropdown(label, options, initial_value=value)
-        gate.choice(handle, label, owner=owner)
-        return handle
-
-    def number(label: str, value: float, lo: float, hi: float, step: float) -> Any:
-        handle = gui.add_number(label, initial_value=value, min=lo, max=hi, step=step)
-        gate.number(handle, label, lo, hi, owner=owner)
-        return handle
-
-    with gui.add_folder("Explore gains", expand_by_default=False) as folder:
-        boxes = {}
-        for key, (field, low, high, count) in (("x", DEFAULT_X), ("y", DEFAULT_Y)):
-            boxes[key] = (
-                choice(f"{key} setting", FIELDS, field),
-                number(f"{key} from", low, -1e6, 1e6, 0.1),
-                number(f"{key} to", high, -1e6, 1e6, 0.1),
-                number(f"{key} steps", count, 1, MAX_SIDE, 1),
-            )
-        metric = gui.add_text("Metric", initial_value=METRIC)
-        gate.text(metric, "Metric", 64, owner=owner)
-        plan = gui.add_markdown("")  # what Map it will run, as the axes are set
-        run = button("Map it", "Run the grid in the background (the class keeps going)")
-        gui.add_markdown(f"The map shows in **{MAP_LABEL}**, at the top, once it starts.")
-    # the map itself near the top, under an open question: once it runs, it is what the
-    # presenter is doing (at 1280x720 this folder's end is well below the fold)
-    shown_at_once = explorer.current is not None
-    with gui.add_folder(
-        MAP_LABEL, order=MAP_ORDER, expand_by_default=True, visible=shown_at_once
-    ) as map_folder:
-        progress = gui.add_markdown("No map yet.")
-        bar = gui.add_progress_bar(0.0)
-        cancel = button("Cancel map")
-        picture = gui.add_image(_blank(), label="Map", visible=False)
-        x_pick = choice("Cell x", ["–"], "–")
-        y_pick = choice("Cell y", ["–"], "–")
-        cell = gui.add_markdown("")  # the picked cell's value
-        load = button("Load these gains", "Set the live run to the picked cell")
-        png = button("Map as PNG")
-        csv = button("Map as CSV")
-    controls = ExploreControls(explorer, progress, bar, picture, x_pick, y_pick, map_folder, cancel)
-
-    def show_plan(_: Any = None) -> None:
+    def show_plan(*_: Any) -> None:
         (fx, lx, hx, nx), (fy, ly, hy, ny) = boxes.values()
         runs = int(nx.value) * int(ny.value)
         plan.content = (
@@ -195,20 +151,15 @@ def add_explore_folder(
             f" {lx.value:g}–{hx.value:g} × {fy.value} {ly.value:g}–{hy.value:g}"
         )
 
-    def range_for(field_box: Any, low_box: Any, high_box: Any) -> Any:
-        def update(_: Any) -> None:  # a new setting starts from its usual range
+    def range_for(key: str) -> Callable[[Any, Any], None]:
+        def update(*_: Any) -> None:  # a new setting starts from its usual range
+            field_box, low_box, high_box, _count = boxes[key]
             low_box.value, high_box.value = RANGES[str(field_box.value)]
             show_plan()
 
         return update
 
-    for field_box, low_box, high_box, count_box in boxes.values():
-        field_box.on_update(range_for(field_box, low_box, high_box))
-        for box in (low_box, high_box, count_box):
-            box.on_update(show_plan)
-    metric.on_update(show_plan)
-
-    def show_cell(_: Any = None) -> None:
+    def show_cell(*_: Any) -> None:
         job = explorer.current
         if job is None or "–" in (x_pick.value, y_pick.value):
             return
@@ -225,16 +176,7 @@ def add_explore_folder(
             shown = f"{job.metric} = {value:.4g}"
         cell.content = f"{job.x_field} = {x_pick.value}, {job.y_field} = {y_pick.value}: {shown}"
 
-    x_pick.on_update(show_cell)
-    y_pick.on_update(show_cell)
-    controls.show_cell = show_cell
-    show_plan()
-
-    @run.on_click
-    def _(event: viser.GuiEvent) -> None:
-        client = event.client
-        if client is None:
-            return
+    def map_it(client: viser.ClientHandle) -> None:
         try:
             axes = []
             for field_box, low_box, high_box, count_box in boxes.values():
@@ -250,16 +192,14 @@ def add_explore_folder(
             return
         progress.content = "starting…"
 
-    @cancel.on_click
-    def _(event: viser.GuiEvent) -> None:
-        if event.client is not None and explorer.current is not None:
+    def cancel_map(client: viser.ClientHandle) -> None:
+        if explorer.current is not None:
             dropped = explorer.current.cancel()
-            event.client.add_notification("Map cancelled", f"{dropped} runs dropped.", color="blue")
+            client.add_notification("Map cancelled", f"{dropped} runs dropped.", color="blue")
 
-    @load.on_click
-    def _(event: viser.GuiEvent) -> None:
-        client, job = event.client, explorer.current
-        if client is None or job is None or x_pick.value == "–":
+    def load_cell(client: viser.ClientHandle) -> None:
+        job = explorer.current
+        if job is None or x_pick.value == "–":
             return
         changes = {job.x_field: float(x_pick.value), job.y_field: float(y_pick.value)}
         try:
@@ -267,15 +207,44 @@ def add_explore_folder(
         except ValueError as err:
             client.add_notification("Not loaded", str(err), color="red")
 
-    def download(kind: str, event: viser.GuiEvent) -> None:
-        client, job = event.client, explorer.current
-        if client is None or job is None:
+    def download(kind: str, client: viser.ClientHandle) -> None:
+        job = explorer.current
+        if job is None:
             return
         content = job.png() if kind == "png" else job.csv()
         client.send_file_download(f"{job.base.name}-map.{kind}", content, save_immediately=True)
 
-    png.on_click(lambda event: download("png", event))
-    csv.on_click(lambda event: download("csv", event))
+    with gui.add_folder("Explore gains", expand_by_default=False) as folder:
+        for key, (field, low, high, count) in (("x", DEFAULT_X), ("y", DEFAULT_Y)):
+            boxes[key] = (
+                add.dropdown(f"{key} setting", FIELDS, field, range_for(key)),
+                add.number(f"{key} from", low, -1e6, 1e6, show_plan, step=0.1),
+                add.number(f"{key} to", high, -1e6, 1e6, show_plan, step=0.1),
+                add.number(f"{key} steps", count, 1, MAX_SIDE, show_plan, step=1),
+            )
+        metric = add.text("Metric", METRIC, 64, show_plan)
+        plan = gui.add_markdown("")  # what Map it will run, as the axes are set
+        add.button("Map it", map_it, hint="Run the grid in the background (the class keeps going)")
+        gui.add_markdown(f"The map shows in **{MAP_LABEL}**, at the top, once it starts.")
+    # the map itself near the top, under an open question: once it runs, it is what the
+    # presenter is doing (at 1280x720 this folder's end is well below the fold)
+    shown_at_once = explorer.current is not None
+    with gui.add_folder(
+        MAP_LABEL, order=MAP_ORDER, expand_by_default=True, visible=shown_at_once
+    ) as map_folder:
+        progress = gui.add_markdown("No map yet.")
+        bar = gui.add_progress_bar(0.0)
+        cancel = add.button("Cancel map", cancel_map)
+        picture = gui.add_image(_blank(), label="Map", visible=False)
+        x_pick = add.dropdown("Cell x", ["–"], "–", show_cell)
+        y_pick = add.dropdown("Cell y", ["–"], "–", show_cell)
+        cell = gui.add_markdown("")  # the picked cell's value
+        add.button("Load these gains", load_cell, hint="Set the live run to the picked cell")
+        add.button("Map as PNG", functools.partial(download, "png"))
+        add.button("Map as CSV", functools.partial(download, "csv"))
+    controls = ExploreControls(explorer, progress, bar, picture, x_pick, y_pick, map_folder, cancel)
+    controls.show_cell = show_cell
+    show_plan()
     return folder, controls
 
 

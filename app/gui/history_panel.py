@@ -25,6 +25,7 @@ from ..live.commands import Fork, Play, Scrub
 from ..live.history import KEEP_S
 from ..live.session import Session
 from ..live.snapshot import Snapshot
+from ..wire.controls import Controls
 from ..wire.inbound import Gate
 from .demo_panel import MIN_TAPE_S, demo_tape
 from .replay_view import ReplayView
@@ -60,33 +61,20 @@ def add_history_folder(
 
     ``replay_view`` draws "Replay my motion with these gains" (None: no such button works).
     """
-    with gui.add_folder("History", expand_by_default=False) as folder:
-        timeline = gui.add_slider(
-            "Go back (s)",
-            min=0.0,
-            max=KEEP_S,
-            step=0.1,
-            initial_value=0.0,
-            hint="Seconds back from the latest moment: see the run as it was then",
-        )
-        fork = gui.add_button(
-            "Fork here",
-            disabled=True,
-            hint="Go on from the moment shown, with the gains as they are",
-        )
-        status = gui.add_markdown("")
-        again = gui.add_button(
-            "Replay my motion with these gains",
-            hint="The last run's drags and changes again, with the gains the sliders say now",
-        )
-    gate.number(timeline, "Go back (s)", 0.0, KEEP_S, owner=owner)
-    gate.button(fork, "Fork here", owner=owner)
-    gate.button(again, "Replay my motion with these gains", owner=owner)
+    controls = Controls(gui, gate, owner)
 
-    @again.on_click
-    def _(event: viser.GuiEvent) -> None:
-        client = event.client
-        if client is None or replay_view is None:
+    def go_back(_client: viser.ClientHandle, seconds: float) -> None:
+        end = session.latest().history_end
+        session.intent.put(Scrub(max(0.0, end - float(seconds))))
+
+    def fork_here(_client: viser.ClientHandle) -> None:
+        # disabled while live, but a client may press a disabled button by its uuid
+        if session.scrubbed_t is not None:
+            session.intent.put(Fork())
+            session.intent.set_paused(False)
+
+    def again(client: viser.ClientHandle) -> None:
+        if replay_view is None:
             return
         if not replay_view.busy.acquire(blocking=False):
             client.add_notification("One moment", "A replay is being prepared.", color="yellow")
@@ -123,17 +111,26 @@ def add_history_folder(
         session.intent.put(Play(tape, held))
         client.add_notification("Replaying", summary.replace("**", ""), color="green")
 
-    @timeline.on_update
-    def _(event: viser.GuiEvent) -> None:
-        if event.client is not None:
-            end = session.latest().history_end
-            session.intent.put(Scrub(max(0.0, end - float(timeline.value))))
-
-    @fork.on_click
-    def _(event: viser.GuiEvent) -> None:
-        # disabled while live, but a client may press a disabled button by its uuid
-        if event.client is not None and session.scrubbed_t is not None:
-            session.intent.put(Fork())
-            session.intent.set_paused(False)
-
+    with gui.add_folder("History", expand_by_default=False) as folder:
+        timeline = controls.slider(
+            "Go back (s)",
+            0.0,
+            KEEP_S,
+            0.1,
+            0.0,
+            go_back,
+            hint="Seconds back from the latest moment: see the run as it was then",
+        )
+        fork = controls.button(
+            "Fork here",
+            fork_here,
+            disabled=True,
+            hint="Go on from the moment shown, with the gains as they are",
+        )
+        status = gui.add_markdown("")
+        controls.button(
+            "Replay my motion with these gains",
+            again,
+            hint="The last run's drags and changes again, with the gains the sliders say now",
+        )
     return folder, HistoryControls(timeline, fork, status)

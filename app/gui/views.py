@@ -38,83 +38,40 @@ import viser
 from ..lessons import lesson as lessons
 from ..scene.framing import MAIN_WIDTH_PX
 from ..wire import presence
+from ..wire.controls import Controls
 from ..wire.inbound import Gate
 from ..wire.viser_compat import MAIN_PANEL, handle_uuid, place_panel_for, remove_once, set_props_for
+from .layouts import (
+    AUTO,
+    COLUMN_WIDTH_PX,
+    COMPACT,
+    LAYOUTS,
+    LESSON_RAIL_PX,
+    PLOTS_WIDTH_PX,
+    PRESENTATION_COLUMN_PX,
+    PRESENTATION_LESSON_RAIL_PX,
+    WIDE,
+    next_layout,
+)
 from .plots import AXIS_FONT_PX, Plots, axes_for
+from .styles import (
+    FIRST_IN_PRESENTATION,
+    PRESENTATION_AXIS_PX,
+    PRESENTATION_CSS,
+    SHOWN_IN_PRESENTATION,
+)
 
-AUTO, WIDE, COMPACT = "auto", "side by side", "one column"
-LAYOUTS = (AUTO, WIDE, COMPACT)
-
-PLOTS_WIDTH_PX = 460
-"""The plot panel docked left (side by side)."""
-COLUMN_WIDTH_PX = 340
-"""The one column of controls above plots (1024 px wide: 62 % left for the 3-D view)."""
-PRESENTATION_COLUMN_PX = 360
-"""The column in presentation mode (1280 px wide: 68 % left for the 3-D view)."""
 PRESENTATION_EVERY_S = 0.5
 """Shortest time between two applications of one client's presentation mode."""
-PANEL_EDGE_PX = 4
-"""What viser adds to a docked panel's width (its resize handle)."""
-LESSON_RAIL_PX = 640 - COLUMN_WIDTH_PX - 2 * PANEL_EDGE_PX - 8
-"""The lesson opened beside a column: with the column, at most half of a 1280-px screen."""
-PRESENTATION_LESSON_RAIL_PX = 640 - PRESENTATION_COLUMN_PX - 2 * PANEL_EDGE_PX - 8
 
-TOO_NARROW = 0.75
-"""Canvas width / height, side by side, below which "auto" goes to one column.
-
-1600×900 gives 0.84 (stays), 1280×720 0.6 and 1024×768 0.23 (one column)."""
-ROOM_FOR_SIDE_BY_SIDE = 1.9
-"""Canvas width / height, in one column, above which "auto" goes back to side by side
-(at 900 px of height: a window wider than ~2100 px)."""
 
 REFRAME_AFTER_S = 1.0
 """The camera is framed this long after the canvas report that asks for it."""
 
-PANEL_SELECTOR = ".mantine-ScrollArea-viewport:has(.gd-status)"
-"""The control panel's scrolled column in viser 1.1's DOM (the one holding the status line)."""
-PRESENTATION_LABEL_PX = 16.5
-"""Presentation mode's smallest label in the control panel. viser sizes labels, folder
-titles in em (0.875 of the panel's type), its buttons and boxes in rem, slider ticks in rem
-(0.6)."""
-PRESENTATION_TICK_PX = 14
-PRESENTATION_CSS = f"""<style>
-.gd-readout {{ font-size: 24px !important; line-height: 1.35 !important; }}
-.gd-legend {{ font-size: 20px !important; }}
-.u-title {{ font-size: 22px !important; }}
-{PANEL_SELECTOR} {{ font-size: {PRESENTATION_LABEL_PX / 0.875:.2f}px; }}
-{PANEL_SELECTOR} .mantine-Slider-markLabel {{ font-size: {PRESENTATION_TICK_PX}px !important; }}
-{PANEL_SELECTOR} :is(.mantine-Button-root, .mantine-Input-input) {{
-  font-size: {PRESENTATION_LABEL_PX}px !important; }}
-{PANEL_SELECTOR} .mantine-Slider-root {{ margin-bottom: 0.4em; }}
-</style>"""
-"""What presentation mode restyles, for one client (the classes the app's HTML carries)."""
-PRESENTATION_AXIS_PX = 20
-SHOWN_IN_PRESENTATION = ("Simulation", "Gains")
-"""A presenter's folders kept in presentation mode; the others are hidden."""
-FIRST_IN_PRESENTATION = "Gains"
-"""The folder presentation mode puts first (Simulation's buttons have keys: Space, S, R, G)."""
-PRESENTER_COLUMN_CSS = """<style>
-div[style*="flex: 0.5 1 0px"]:has(.gd-status) { flex: 0.6 1 0px !important; }
-div[style*="flex: 0.5 1 0px"]:has(.gd-status) ~ div[style*="flex: 0.5 1 0px"] {
-  flex: 0.4 1 0px !important; }
-</style>"""
-"""A presenter's one column: 60 % of its height for the controls, 40 % for the plots below.
-
-viser 1.1 splits a column in equal flex shares and sends no way to set them; this matches
-only the untouched equal split, so dragging the divider still resizes."""
 KEYS_TEXT = (
     "Keys: **Space** play/pause · **S** step · **R** reset · **G** reset goal · "
     "**P** presentation mode (or Ctrl+K for all commands)"
 )
-
-
-def next_layout(current: str, aspect: float) -> str:
-    """The layout "auto" picks for a canvas of ``aspect`` (width / height) under ``current``."""
-    if current == WIDE and aspect < TOO_NARROW:
-        return COMPACT
-    if current == COMPACT and aspect > ROOM_FOR_SIDE_BY_SIDE:
-        return WIDE
-    return current
 
 
 @dataclasses.dataclass
@@ -196,39 +153,35 @@ class Views:
     def _connected(self, client: viser.ClientHandle) -> None:
         view = ClientView(client)
         gui, owner = client.gui, client.client_id
+        controls = Controls(gui, self.gate, owner)
+
+        def presentation(_client: viser.ClientHandle, _on: bool) -> None:
+            box = view.presentation_box  # (its last wish, not the box's value now)
+            assert box is not None
+            self.set_presentation(owner, bool(self.gate.sent_value(owner, box, box.value)))
+
         with gui.add_folder("View", expand_by_default=False, order=1e6):
-            view.layout_box = gui.add_dropdown("Layout", LAYOUTS, initial_value=AUTO)
-            view.presentation_box = gui.add_checkbox(
+            view.layout_box = controls.dropdown(
+                "Layout",
+                LAYOUTS,
+                AUTO,
+                lambda _client, layout: self.choose_layout(owner, str(layout)),
+            )
+            view.presentation_box = controls.checkbox(
                 "Presentation mode",
-                initial_value=False,
+                False,
+                presentation,
                 hint="Large text for the back row, fewer controls (key P)",
             )
             gui.add_markdown(KEYS_TEXT)
-        self.gate.choice(view.layout_box, "Layout", owner=owner)
-        self.gate.toggle(view.presentation_box, "Presentation mode", owner=owner)
-        toggle = gui.add_command(
-            "Presentation mode", description="Large text for the back row", hotkey="P"
+        controls.command(
+            "Presentation mode",
+            "P",
+            lambda _client: self.set_presentation(owner, not view.wanted),
+            "Large text for the back row",
         )
-        self.gate.command(toggle, "Presentation mode", owner=owner)
         with self._lock:
             self.views[owner] = view
-
-        @view.layout_box.on_update
-        def _(event: viser.GuiEvent) -> None:
-            assert view.layout_box is not None
-            if event.client is not None:
-                self.choose_layout(owner, str(view.layout_box.value))
-
-        @view.presentation_box.on_update
-        def _(event: viser.GuiEvent) -> None:
-            assert view.presentation_box is not None
-            if event.client is not None:  # (its last wish, not the box's value now)
-                box = view.presentation_box
-                self.set_presentation(owner, bool(self.gate.sent_value(owner, box, box.value)))
-
-        @toggle.on_trigger
-        def _(_: Any) -> None:
-            self.set_presentation(owner, not view.wanted)
 
         @client.camera.on_update
         def _(camera: viser.CameraHandle) -> None:

@@ -1,7 +1,7 @@
 """Publish a run as a folder of static files that plays in any browser, with no Python.
 
 The run is simulated again headless into a viser server that is never bound
-(:func:`app.wire.viser_compat.offline_server`: no listening socket, no banner): a
+(:func:`app.wire.offline.offline_server`: no listening socket, no banner): a
 :class:`~app.live.session.Session` plays the demo's tape (or runs the scenario from its start), a
 :class:`~app.scene.Scene` draws each published frame (arm, ghost, trails, path, forces), and
 viser's scene serializer records it, 30 frames a second, into a ``.viser`` file. Nothing
@@ -35,15 +35,15 @@ from gyrodemo.simulation import check_fits
 from ..live.commands import Play
 from ..live.session import PUBLISH_S, Session
 from ..scene import Display, Scene
-from ..wire.viser_compat import offline_server
+from ..wire.offline import offline_server
 
 PLAYER = "player.html"
 RECORDING = "recording.viser"
 FIGURE = "plots.png"
 MAX_SECONDS = 120.0
+"""Longest run published (a 10-s wam7 run records about 1 MB)."""
 FILES = (RECORDING, FIGURE, PLAYER, "LICENSE-viser", "index.html", "README.txt")
 """Every file a published folder holds."""
-"""Longest run published (a 10-s wam7 run records about 1 MB)."""
 
 
 @dataclasses.dataclass(frozen=True)

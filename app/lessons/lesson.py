@@ -47,7 +47,7 @@ from typing import Any
 from matplotlib import mathtext
 from matplotlib.font_manager import FontProperties
 
-from gyrodemo.scenario import SETTABLE_FIELDS
+from gyrodemo.settings_tables import SETTABLE_FIELDS
 
 from .checks import Check, parse_check
 from .questions import Question, parse_question

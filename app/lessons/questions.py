@@ -20,7 +20,7 @@ import dataclasses
 from collections.abc import Mapping
 from typing import Any
 
-from gyrodemo.scenario import SETTABLE_FIELDS
+from gyrodemo.settings_tables import SETTABLE_FIELDS
 
 from .checks import Check, parse_check
 

@@ -3,7 +3,10 @@
 - :mod:`.commands`, :mod:`.intent`: the typed commands a viewer's action becomes, and the
   one queue the callbacks put them in (merged and paced), with the run's levels;
 - :mod:`.session`: the session thread (it applies the commands in order, steps the arm and
-  its ghost in real time, records the tape, plays tapes, scrubs the history, publishes);
+  its ghost in real time), with its parts :mod:`.run_changes` (a load, settings, the goal, a
+  reset), :mod:`.tapes` (records the tape, plays tapes, with :mod:`.playback`'s player),
+  :mod:`.scrubbing` (scrubs the history) and :mod:`.publishing` (publishes);
+- :mod:`.arms`: an arm of the run (its simulator, link poses and trail; when it settled);
 - :mod:`.snapshot`, :mod:`.probe`: the immutable picture it publishes, and what it reads of
   the law's last step for it (never evaluating the law again);
 - :mod:`.history`, :mod:`.ring`, :mod:`.pacing`: checkpoints to scrub back to, bounded

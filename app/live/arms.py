@@ -25,10 +25,10 @@ SETTLED_GOAL_M = 0.02
 """An arm has settled when its EEF is this slow and this close to the goal."""
 TRAIL_DT_S = 0.01
 TRAIL_STEP_M = 0.003
-PEN_UP = -1.0
-"""A trail row's deviation while a writing path's pen is up (drawn faint, not as ink)."""
 """A trail point every 10 ms, and only once the EEF moved 3 mm: an arm at rest keeps its
 whole trail (and the scene sends nothing new)."""
+PEN_UP = -1.0
+"""A trail row's deviation while a writing path's pen is up (drawn faint, not as ink)."""
 TRAIL_LEN = 600
 
 

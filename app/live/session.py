@@ -6,6 +6,11 @@ physics steps per wall-clock tick, at a chosen slow-motion factor); keeps trails
 histories in ring buffers; and publishes a
 :class:`~app.live.snapshot.Snapshot` at display rate. Nothing a user does stops it: a bad
 request is refused with a message, a diverging run pauses and waits for a reset.
+
+:class:`Session` is the thread, its public face and the commands' dispatch; its parts,
+each run on the same thread: :mod:`.run_changes` (load, settings, goal, reset),
+:mod:`.tapes` (recording the run, playing a tape), :mod:`.scrubbing` (the history) and
+:mod:`.publishing` (the snapshot).
 """
 
 from __future__ import annotations
@@ -16,21 +21,17 @@ import threading
 import time
 import traceback
 from collections.abc import Callable
-from typing import Any, Literal
+from typing import Literal
 
 import numpy as np
 
 import gyrodemo as gd
-from gyrodemo import diagnostics, kernel_prep
+from gyrodemo import kernel_prep
 from gyrodemo.control import only_law
-from gyrodemo.demo_file import settings_of
-from gyrodemo.orientations.base import FrameGoal
-from gyrodemo.replay import place_goal
 from gyrodemo.sim_state import SimState
-from gyrodemo.tape import ChangeEvent, Event, GoalEvent, Tape, TapeRecorder
+from gyrodemo.tape import Tape, TapeRecorder
 
-from . import catalog, probe
-from .arms import REPLAY_AFTER_S, TRAIL_DT_S, TRAIL_LEN, LiveArm, settled
+from .arms import REPLAY_AFTER_S, LiveArm, settled
 from .commands import (
     GOES_ON,
     LOADS,
@@ -49,11 +50,13 @@ from .commands import (
 )
 from .history import History, Moment
 from .intent import ASKED_OF_THE_RUN, Batch, Intent, Levels
-from .kinematics import reach_estimate
 from .pacing import Pacer
 from .playback import TapePlayer
-from .ring import Ring
+from .publishing import Publishing
+from .run_changes import RunChanges
+from .scrubbing import Scrubbing
 from .snapshot import Snapshot
+from .tapes import TapeDeck
 
 NoticeColor = Literal["red", "yellow", "green", "blue", "gray"]
 """The notification colours the app uses (a subset of viser's)."""
@@ -63,10 +66,9 @@ Notify = Callable[[str, str, NoticeColor], None]
 
 TICK_S = 1.0 / 60.0
 PUBLISH_S = 1.0 / 30.0
-PLOT_LEN = 300
 
 
-class Session:
+class Session(RunChanges, TapeDeck, Scrubbing, Publishing):
     """One simulation shared by every viewer.
 
     Args:
@@ -430,297 +432,7 @@ class Session:
             case _:
                 raise TypeError(f"not a command of the run: {command!r}")
 
-    def _load_asked(self, command: Switch | Reload, diverged: bool) -> None:
-        """Load the run a switch or reload asks for (a switch to the run here: nothing)."""
-        if isinstance(command, Reload):
-            sc, name = self.preset, self.preset.name
-        else:
-            here = self._scenario.name if command.kind == "scenario" else self._robot.name
-            if command.name == here:
-                return
-            name = command.name
-            if command.kind == "scenario":
-                sc = gd.scenario(name)
-            else:
-                sc = catalog.scenario_for_robot(name)
-        try:
-            self._load(sc)
-        except Exception as err:
-            raise ValueError(f"cannot switch to {name}: {err}") from err
-        if diverged:
-            self.status = "running"
-            self.intent.set_paused(False)
-
-    def _new_tape(self) -> None:
-        """Start recording the run from its start (step 0), with the goal it has."""
-        sim = self._main.sim
-        self._recorder = TapeRecorder(sim.scenario, self._robot.name, sim.dt)
-        self._record_goal()
-
-    def _record_goal(self) -> None:
-        ctrl = self._main.sim.controller
-        self._recorder.goal(self._main.sim.step_count, ctrl.goal, ctrl.path.params)
-
-    def tape(self) -> Tape:
-        """The current run's input tape so far (from its last reset or switch)."""
-        with self._step_lock:
-            return self._recorder.tape(self._main.sim.step_count)
-
-    def _apply_changes(self, changes: dict[str, Any]) -> None:
-        law_before = self._scenario.law
-        sc = self._main.sim.apply_changes(**changes)  # checks only what changed
-        self._recorder.change(self._main.sim.step_count, changes)
-        ghost_changes = catalog.ghost_changes(changes)
-        if ghost_changes:  # the ghost keeps its gyroscopic gains at zero
-            self._ghost.sim.apply_changes(**ghost_changes)
-        if sc.law != law_before:  # other plots: a new history, a rebuilt scene
-            self._plots = Ring(PLOT_LEN, probe.row_width(sc.law, self._robot.nv))
-            self.version += 1
-        self._scenario = sc
-        self._dt = self._main.sim.dt
-        self._trail_every = max(1, round(TRAIL_DT_S / self._dt))
-        self._settled_s = 0.0
-
-    # ------------------------------------------------------------------ history
-    @property
-    def scrubbed_t(self) -> float | None:
-        """The past time shown while scrubbing (None: the present)."""
-        return None if self._scrubbed is None else self._scrubbed.t
-
-    def _record_pause(self, paused: bool) -> None:
-        """Note a pause on the tape (not while a past moment is shown: it is not the run's)."""
-        if self._scrubbed is None:
-            self._recorder.pause(self._main.sim.step_count, paused)
-
-    def _history_text(self) -> str:
-        """The history's description, refreshed once a second (it sums every array)."""
-        now = time.monotonic()
-        if now - self._history_text_at >= 1.0 or self._scrubbed is not None:
-            self._history_text_at = now
-            self._history_described = self.history.describe()
-        return self._history_described
-
-    def _scrub_to(self, t: float) -> None:
-        """Show the run as it was at the latest checkpoint at or before ``t``, paused."""
-        moment = self.history.at(t)
-        if moment is None:
-            return
-        self._player = None  # scrubbing a demo stops it playing
-        self._main.sim.restore(moment.main)
-        self._ghost.sim.restore(moment.ghost)
-        for i, arm in enumerate((self._main, self._ghost)):
-            arm.show_trail(self.history.trail_until(i, moment.t, TRAIL_LEN))
-        width = probe.row_width(self._scenario.law, self._robot.nv)
-        rows = self.history.plots_until(moment.t, PLOT_LEN, width)
-        self._plots.clear()
-        for row in rows:
-            self._plots.push(row)
-        self._scrubbed = moment
-        self.status = "running"
-        self.intent.set_paused(True)
-
-    def _fork_here(self) -> None:
-        """Go on from the moment shown: later history and inputs dropped, today's settings."""
-        moment = self._scrubbed
-        assert moment is not None
-        self._scrubbed = None
-        self.history.forget_after(moment.t)
-        self._recorder.truncate(moment.main.step_count)
-        now = self._scenario  # what the sliders say; the checkpoint ran with its own
-        self._scenario = self._main.sim.scenario
-        changes = settings_of(now, self._main.sim.scenario)
-        if changes:
-            self._apply_changes(changes)
-        self._motion_t0 = self._main.sim.t
-        self._settled_s = 0.0
-
-    # ------------------------------------------------------------------ playing a tape
-    @property
-    def playing(self) -> Tape | None:
-        """The tape being played (None: the run is live)."""
-        return None if self._player is None else self._player.tape
-
-    @property
-    def held(self) -> dict[str, Any]:
-        """Settings held over the tape being played (empty: it plays as recorded)."""
-        return dict(self._player.held) if self._player is not None else {}
-
-    def _start_playing(self, tape: Tape, held: dict[str, Any] | None = None) -> None:
-        """Load the tape's scenario, start at step 0 and play its events as they come.
-
-        ``held``: settings set from the start and kept (see :class:`.playback.TapePlayer`).
-        """
-        if tape.robot != self._robot.name or tape.scenario.name != self._scenario.name:
-            self._load(tape.scenario)  # another arm or preset: meshes and panel anew
-        else:
-            back = settings_of(tape.scenario, self._scenario)  # the same one, other settings
-            if back:
-                self._apply_changes(back)
-        player = TapePlayer(tape, held)
-        if player.held:
-            self._apply_changes(player.held)
-        self._reset()
-        self._player = player
-        self._play_due()
-
-    def _play_due(self) -> None:
-        """Apply the tape's events due at this step (the step the live run applied them).
-
-        At the tape's end the run starts again with the tape's first settings. A tape
-        whose event cannot be applied stops playing (the run goes on live) rather than
-        failing every tick.
-        """
-        player = self._player
-        if player is None:
-            return
-        try:
-            self._apply_events(player.due(self._main.sim.step_count))
-            if player.at_end(self._main.sim.step_count):  # again from the start
-                back = settings_of(player.start_settings, self._scenario)
-                if back:
-                    self._apply_changes(back)
-                self._reset()
-                self.loops += 1
-                self._player = player
-                player.rewind()
-                self._apply_events(player.due(0))  # the step-0 events (a tape has a step)
-        except Exception:
-            self._player = None
-            raise
-
-    def _apply_events(self, events: list[Event]) -> None:
-        for event in events:
-            if isinstance(event, GoalEvent):
-                for arm in (self._main, self._ghost):
-                    place_goal(arm.sim.controller, event)
-                self._record_goal()
-                self._motion_t0 = self._main.sim.t
-            elif isinstance(event, ChangeEvent):
-                self._apply_changes(dict(event.changes))
-
-    def _steps_to_next_event(self) -> int | None:
-        """Physics steps until the tape's next event or its end (None: not playing)."""
-        if self._player is None:
-            return None
-        return self._player.steps_to_next(self._main.sim.step_count)
-
-    def _restore_goal(self) -> None:
-        """Both arms retarget the scenario's own goal from where they are."""
-        preset = gd.Controller(self._robot, self._scenario)  # the goal the scenario sets
-        for arm in (self._main, self._ghost):
-            arm.sim.controller.set_goal(
-                preset.goal_position, preset.R_goal, preset.goal_axis, theta=preset.goal_theta
-            )
-        self._record_goal()
-        self._motion_t0 = self._main.sim.t
-        self._settled_s = 0.0
-
-    def _set_goal(self, position: np.ndarray, rotation: np.ndarray | None) -> None:
-        position = self.reach.clamp(position)  # a far drag aims at the edge of the reach
-        pos = position[:2] if self._robot.planar else position
-        # the mode says what a turned gizmo sets: R̄ (full), ā (axis), θ̄ (planar pose)
-        mode = gd.orientation_mode(self._scenario.orientation)
-        goal = mode.from_frame(rotation) if rotation is not None else FrameGoal()
-        for arm in (self._main, self._ghost):
-            arm.sim.controller.set_goal(pos, goal.rotation, goal.axis, theta=goal.theta)
-        self._record_goal()
-        # retargeted online: a new motion starts here, the loop waits for it to settle
-        self._motion_t0 = self._main.sim.t
-        self._settled_s = 0.0
-
-    def _reset(self) -> None:
-        """Both arms back to the start at rest; the goal stays, the path re-anchors."""
-        self.last_run_s = self._main.sim.t
-        if self._main.sim.step_count:
-            self.last_tape = self._recorder.tape(self._main.sim.step_count)
-        for arm in (self._main, self._ghost):
-            arm.sim.reset()
-            arm.clear_trail()
-        self._new_tape()
-        self.history.clear()
-        self._scrubbed = None
-        self._plots.clear()
-        self._plots_due = True
-        self.resets += 1
-        self._motion_t0 = 0.0
-        self._settled_s = 0.0
-        self.status = "running"
-        self.intent.set_paused(False)
-
-    def _load(self, sc: gd.Scenario) -> None:
-        robot = gd.load_robot(sc.robot, ee_frame=sc.ee_frame or None)
-        main, ghost = LiveArm(robot, sc), LiveArm(robot, catalog.ghost_of(sc))
-        self._robot, self._scenario, self._main, self._ghost = robot, sc, main, ghost
-        self._need_kernels()
-        self.last_tape = None
-        self._new_tape()
-        self.history.clear()
-        self._scrubbed = None
-        self.reach = reach_estimate(robot)
-        self._dt = main.sim.dt
-        self._trail_every = max(1, round(TRAIL_DT_S / self._dt))
-        self._plots = Ring(PLOT_LEN, probe.row_width(sc.law, robot.nv))
-        self._plots_due = True
-        self.preset = sc
-        self._motion_t0 = 0.0
-        self._settled_s = 0.0
-        self.status = "running"
-        self.version += 1
-
-    # ------------------------------------------------------------------ publishing
-    def _publish(self, levels: Levels) -> None:
-        main, ghost = self._main, self._ghost
-        ctrl = main.sim.controller
-        controlled = ctrl.last is not None or ctrl.joint_law  # the law has run (or needs none)
-        if self._plots_due and controlled:
-            row = probe.plot_row(main.sim, ghost.sim)
-            self._plots.push(row)
-            self.history.plot_row(np.asarray(row))
-            self._plots_due = False
-        view = main.view()
-        forces = diagnostics.step_forces(ctrl, main.sim.v, main.sim.q) if controlled else {}
-        theta = ctrl.task_point(view.ee, view.R)[-1] if ctrl.planar_pose else 0.0
-        goal = probe.to_world(ctrl.goal_position, self._robot.planar)[0]
-        self._serial += 1
-        snap = Snapshot(
-            serial=self._serial,
-            version=self.version,
-            robot=self._robot,
-            scenario=self._scenario,
-            t=main.sim.t,
-            rtf=self.rtf,
-            playback=self.playback,
-            paused=levels.paused or self.status != "running",
-            status=self.status,
-            main=view,
-            ghost=ghost.view(),
-            path=probe.path_points(ctrl),
-            goal=goal,
-            goal_rotation=goal_frame(ctrl),
-            reachable=ctrl.joint_law
-            or bool(np.linalg.norm(goal - self.reach.centre) <= 0.98 * self.reach.outer),
-            reach=self.reach,
-            forces=forces,
-            field=probe.field_arrows(ctrl, view.ee, theta) if levels.want_field else None,
-            plots=self._plots.rows(),
-            replay_in_s=(
-                max(0.0, REPLAY_AFTER_S - self._settled_s) if self._settled_s > 0 else None
-            ),
-            playing_demo=self._player is not None,
-            scrubbed_t=self.scrubbed_t,
-            history_end=self.history.span[1] if self.history.moments else 0.0,
-            history_text=self._history_text(),
-            compiling=self.compiling,
-        )
-        with self._snap_lock:
-            self._snapshot = snap
-
 
 def _scalar(sc: gd.Scenario, changes: dict[str, object]) -> bool:
     """Every changed setting of ``sc`` is one number: its range check says all there is."""
     return all(isinstance(sc.value(name), float) for name in changes)
-
-
-def goal_frame(ctrl: gd.Controller) -> np.ndarray:
-    """The goal gizmo's frame: the goal rotation, or a frame on the axis or the angle."""
-    return ctrl.mode.frame(ctrl.orientation_goal)

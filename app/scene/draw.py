@@ -1,17 +1,16 @@
-"""The 3-D scene: the arm and its ghost, trails, desired path, goal gizmo and arrows.
+"""The 3-D scene: the arm and its ghost, trails, desired path, goal and arrows.
 
 The arms are drawn from Pinocchio's joint placements (see :mod:`app.live.kinematics`): one
 scene frame per geometry-carrying joint, meshes hung under it once; each frame only the
-joint frames move, all inside one ``server.atomic()`` batch. Where the camera goes is
-:mod:`.framing`'s.
+joint frames move, all inside one ``server.atomic()`` batch. The goal's marker and the
+presenters' gizmos are :mod:`.goal`'s part of the scene, the viewers' cameras
+:mod:`.cameras`'s; where the camera goes is :mod:`.framing`'s.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import math
 import threading
-import time
 from collections.abc import Callable
 from typing import Protocol
 
@@ -25,18 +24,9 @@ from ..live.catalog import ghost_of
 from ..live.kinematics import LinkPoser
 from ..live.snapshot import ArmView, Snapshot
 from ..wire.inbound import Gate
-from .framing import (
-    ASPECT,
-    VFOV_RAD,
-    _poses_on_the_way,
-    camera_view,
-    gizmo_size,
-    goal_kind,
-    goal_matters,
-    ground_height,
-    view_direction,
-    wrist_radius,
-)
+from .cameras import SceneCameras
+from .framing import _poses_on_the_way, goal_kind, goal_matters, ground_height, view_direction
+from .goal import SceneGoal
 from .meshes import Tool, VisualPart, inflated, tool, visual_parts
 from .obstacle import ObstacleView
 from .pose_deltas import SentPoses
@@ -49,9 +39,6 @@ GHOST_INFLATE_M = 0.002
 ghost tints the arm instead of z-fighting it (viser has no depth offset or render order)."""
 GHOST_SAME_M = 1e-3
 """The ghost duplicates the arm when no joint or trail point of the two is farther apart."""
-GOAL_RGB = (15, 15, 15)
-"""The goal marker: near black, told apart from the ink (green to red), the path's orange
-and the links under every colour-vision deficiency (CIEDE2000 >= 35; tests/test_writing_view.py)."""
 PATH_RGB = (240, 160, 0)
 """The desired path (and its field arrows)."""
 TOOL_RGB = (40, 90, 200)
@@ -129,60 +116,7 @@ def _segments(points: np.ndarray) -> np.ndarray:
     return np.stack([points[:-1], points[1:]], axis=1).astype(np.float32)
 
 
-DRAG_HOLD_S = 0.5
-"""A gizmo its presenter moved this recently is not moved to the class goal."""
-
-
-@dataclasses.dataclass
-class _Gizmo:
-    handle: viser.TransformControlsHandle
-    dragged_at: float = -1e9
-
-
-def goal_gizmo(
-    client: viser.ClientHandle,
-    snap: Snapshot,
-    on_goal: Callable[[np.ndarray, np.ndarray], None],
-) -> viser.TransformControlsHandle:
-    """A client-scoped goal gizmo at the snapshot's goal, shadowing the "/goal" marker.
-
-    A drag beyond the arm's reach is clamped onto it (and the gizmo moved there, to show
-    where the goal really is); ``on_goal`` gets the clamped position and the rotation.
-    """
-    planar = snap.robot.planar
-    kind = goal_kind(snap)
-    planar_pose = kind == "angle"
-    rot = kind != "none"
-    reach = snap.reach
-    free = (-1000.0, 1000.0)  # rotations
-    lim = [(float(c - 1.25 * reach.outer), float(c + 1.25 * reach.outer)) for c in reach.centre]
-    # planar pose: the z ring turns θ; the z arrow is pinned to the arm's plane
-    z_pin = (float(snap.goal[2]), float(snap.goal[2]))
-    handle = client.scene.add_transform_controls(
-        "/goal",
-        scale=gizmo_size(snap),
-        disable_rotations=not rot,
-        active_axes=(True, True, planar_pose or not planar),
-        depth_test=False,
-        translation_limits=(lim[0], lim[1], z_pin if planar else lim[2]),
-        rotation_limits=((0.0, 0.0), (0.0, 0.0), free) if planar_pose else (free, free, free),
-        position=snap.goal,
-        wxyz=wxyz_from_matrix(snap.goal_rotation),
-    )
-
-    @handle.on_update
-    def _(event: viser.TransformControlsEvent) -> None:
-        g = event.target
-        dragged = np.array(g.position, dtype=float)
-        goal = reach.clamp(dragged)
-        if np.linalg.norm(goal - dragged) > 1e-4:
-            g.position = goal
-        on_goal(goal, gd.rotations.matrix_from_wxyz(g.wxyz))
-
-    return handle
-
-
-class Scene:
+class Scene(SceneGoal, SceneCameras):
     """Owns every scene node; :meth:`build` per robot, :meth:`draw` per frame.
 
     Args:
@@ -208,7 +142,7 @@ class Scene:
         self.obstacle = ObstacleView(server, on_obstacle, gate)
         """The obstacle sphere and the presenters' gizmos that drag it."""
         self._snap: Snapshot | None = None
-        self._gizmos: dict[int, _Gizmo] = {}
+        self._gizmos = {}
         self._presenting: dict[int, viser.ClientHandle] = {}
         self._gizmo_lock = threading.Lock()
         self.version = -1
@@ -356,200 +290,6 @@ class Scene:
                 position=held.position,
             )
         return frames
-
-    def _add_goal(self, snap: Snapshot) -> None:
-        """The goal as everyone sees it: a passive marker at ``/goal``.
-
-        A ball (and the goal axis), a ring wider than the wrist, so that part of it shows
-        when the arm has arrived, and a "goal" tag drawn on top of everything. A presenter's
-        own gizmo, also named ``/goal`` but in that client's scope, shadows the marker for
-        that presenter only, and the marker's children ride on it. None under the joint law.
-        """
-        size = gizmo_size(snap)
-        scene = self.server.scene
-        self.marker = scene.add_frame(
-            "/goal",
-            show_axes=False,
-            position=snap.goal,
-            wxyz=wxyz_from_matrix(snap.goal_rotation),
-            visible=self.goal_shown,
-        )
-        self._marker_goal = (snap.goal.copy(), snap.goal_rotation.copy())
-        scene.add_icosphere("/goal/ball", radius=0.11 * size, color=GOAL_RGB)
-        if goal_kind(snap) == "axis":
-            scene.add_arrows(
-                "/goal/axis",
-                np.array([[[0, 0, 0], [0, 0, 0.67 * size]]]),
-                GOAL_RGB,
-                shaft_radius=0.022 * size,
-                head_radius=0.067 * size,
-                head_length=0.14 * size,
-            )
-        radius = self.ring_radius = max(0.6 * size, wrist_radius(snap.robot, snap.main) + 0.015)
-        a = np.linspace(0.0, 2.0 * np.pi, 49)
-        circle = radius * np.stack([np.cos(a), np.sin(a), np.zeros_like(a)], axis=1)
-        scene.add_line_segments(
-            "/goal/ring", _segments(circle), GOAL_RGB, thickness=3.0, thickness_units="screen"
-        )
-        self.badge = scene.add_label(
-            "/goal/badge",
-            self._badge_text(snap),
-            position=(0.0, 0.0, radius),
-            anchor="bottom-center",
-            font_screen_scale=0.9,
-            depth_test=False,
-        )
-
-    @staticmethod
-    def _badge_text(snap: Snapshot) -> str:
-        return "goal" if snap.reachable else "goal: out of reach"
-
-    # ----------------------------------------------------------- presenters' gizmos
-    def add_gizmo(self, client: viser.ClientHandle) -> None:
-        """Give a presenter a goal gizmo of its own; drags move the class's goal.
-
-        Before the first :meth:`build` the gizmo is made by that build.
-        """
-        with self._gizmo_lock:
-            self._presenting[client.client_id] = client
-        if self._snap is not None:
-            self._make_gizmo(client, self._snap)
-            self.obstacle.add(client, self._snap)
-
-    def _make_gizmo(self, client: viser.ClientHandle, snap: Snapshot) -> None:
-        with self._gizmo_lock:
-            old = self._gizmos.pop(client.client_id, None)
-        if old is not None:
-            old.handle.remove()
-        if not goal_matters(snap.scenario):  # the joint law has no goal to drag
-            if self.gate is not None:
-                self.gate.unregister_gizmo("/goal", owner=client.client_id)
-            return
-        gizmo: _Gizmo | None = None
-
-        def dragged(goal: np.ndarray, rotation: np.ndarray) -> None:
-            if gizmo is not None:
-                gizmo.dragged_at = time.monotonic()
-            self.on_goal(goal, rotation)
-
-        if self.gate is not None:  # (before the client is sent it: its first drag passes)
-            self.gate.gizmo("/goal", snap.reach.bound(), owner=client.client_id)
-        handle = goal_gizmo(client, snap, dragged)
-        gizmo = _Gizmo(handle)
-
-        with self._gizmo_lock:
-            if client.client_id in self._presenting:
-                self._gizmos[client.client_id] = gizmo
-                return
-        handle.remove()  # it left while this was made
-
-    def remove_gizmo(self, client_id: int) -> None:
-        """A presenter left (or stopped presenting): drop its gizmo."""
-        with self._gizmo_lock:
-            self._presenting.pop(client_id, None)
-            gizmo = self._gizmos.pop(client_id, None)
-        if self.gate is not None:
-            self.gate.unregister_gizmo("/goal", owner=client_id)
-        self.obstacle.remove(client_id)
-        if gizmo is not None:
-            try:
-                gizmo.handle.remove()
-            except Exception:  # noqa: BLE001 - the client is gone with its scene
-                pass
-
-    def gizmo_of(self, client_id: int) -> viser.TransformControlsHandle | None:
-        """A presenter's goal gizmo (tests and the app read its pose)."""
-        with self._gizmo_lock:
-            gizmo = self._gizmos.get(client_id)
-        return None if gizmo is None else gizmo.handle
-
-    def _follow_goal(self, snap: Snapshot) -> None:
-        """Marker and presenters' gizmos to the class goal (one presenter may have moved it)."""
-        goal, rotation = snap.goal, snap.goal_rotation
-        last_goal, last_rotation = self._marker_goal
-        if np.allclose(goal, last_goal, atol=1e-6) and np.allclose(rotation, last_rotation):
-            return
-        self._marker_goal = (goal.copy(), rotation.copy())
-        wxyz = wxyz_from_matrix(rotation)
-        self.marker.position, self.marker.wxyz = goal, wxyz
-        now = time.monotonic()
-        with self._gizmo_lock:
-            gizmos = list(self._gizmos.items())
-        for client_id, gizmo in gizmos:
-            # the gate's stamp comes first: viser applies a drag before the callback runs,
-            # and moving the gizmo in between would make the callback read the old pose
-            dragged = gizmo.dragged_at
-            if self.gate is not None:
-                dragged = max(dragged, self.gate.input_at(client_id, "gizmo:/goal"))
-            if now - dragged < DRAG_HOLD_S:
-                continue  # its presenter is dragging it: do not fight the hand
-            if not np.allclose(gizmo.handle.position, goal, atol=1e-4):
-                gizmo.handle.position = goal
-            gizmo.handle.wxyz = wxyz
-
-    def _frame_camera(self, snap: Snapshot) -> None:
-        """Every viewer's camera onto the arm's workspace: start, goal, path and the arm.
-
-        New clients get the framing for :data:`ASPECT`; connected ones for their canvas (as
-        told to :meth:`frame_for`, else as their camera reports it).
-        """
-        centre, eye = camera_view(snap, view=self._view, way=self._way)
-        cam = self.server.initial_camera
-        cam.position, cam.look_at = eye, centre
-        for client in self.server.get_clients().values():
-            self._frame(client, snap, None)
-
-    def frame_for(self, client: viser.ClientHandle, aspect: float | None = None) -> None:
-        """Frame one client's camera so the workspace fills its canvas.
-
-        The workspace: the arm, path, goal and both trails as they are now (see
-        :func:`workspace`); the view direction stays the one chosen at the last build.
-
-        Args:
-            client: Whose camera.
-            aspect: That client's canvas width / height; default: as its camera reports
-                (``image_width / image_height``), else :data:`ASPECT`. Remembered for the
-                next rebuild (another scenario or robot).
-
-        """
-        if aspect is not None:
-            if not (math.isfinite(aspect) and aspect > 0.0):
-                raise ValueError(f"aspect must be a positive number, not {aspect!r}")
-            with self._gizmo_lock:
-                if client.client_id in self.server.get_clients():  # not one that has left
-                    self._aspects[client.client_id] = float(aspect)
-        snap = self._snap
-        if snap is None:
-            return
-        self._frame(client, snap, aspect, trails=True)
-
-    def _frame(
-        self,
-        client: viser.ClientHandle,
-        snap: Snapshot,
-        aspect: float | None,
-        trails: bool = False,
-    ) -> None:
-        with self._gizmo_lock:
-            told = self._aspects.get(client.client_id)
-        cam = client.camera
-        fov = VFOV_RAD
-        try:
-            fov = cam.fov or VFOV_RAD
-            if aspect is None and told is None and cam.image_height > 0:
-                aspect = cam.image_width / cam.image_height
-        except AssertionError:  # a client that has not reported its camera yet
-            pass
-        aspect = aspect or told or ASPECT
-        if self._view is None:
-            self._view = view_direction(snap)
-        look_at, eye = camera_view(snap, fov, aspect, view=self._view, trails=trails, way=self._way)
-        try:
-            # position first: viser's position setter drags look_at along with it
-            cam.position = eye
-            cam.look_at = look_at
-        except AssertionError:
-            pass
 
     # ------------------------------------------------------------------ drawing
     def draw(self, snap: Snapshot, show: Display) -> None:

@@ -1,17 +1,15 @@
 """Camera framing, pure NumPy: what the view must hold, and where the camera goes.
 
 From a snapshot of the run (the arm at its start and goal, the desired path, the trails, the
-goal) this finds the points the view must hold, how much of the path the arm hides from a
-direction (surface samples of the links, ray against sphere), the direction to look from,
-and the camera (eye, look-at) that fits them into a canvas of a given aspect: a phone's
-band above viser's control sheet, a projector's view between the docked panels. Nothing
-here talks to viser.
+goal) this finds the points the view must hold, the direction to look from (the one from
+which the arm hides least of the path, by :mod:`.arm_surface`), and the camera (eye,
+look-at) that fits them into a canvas of a given aspect: a phone's band above viser's
+control sheet, a projector's view between the docked panels. Nothing here talks to viser.
 """
 
 from __future__ import annotations
 
 import math
-import threading
 
 import numpy as np
 
@@ -20,11 +18,9 @@ from gyrodemo.orientations.base import GoalKind
 from gyrodemo.paths.strokes import plane_axes
 
 from ..live.kinematics import LinkPoser, follow
-from ..live.snapshot import ArmView, Snapshot
-from .meshes import surface_samples, visual_parts
+from ..live.snapshot import Snapshot
+from .arm_surface import arm_surface, hidden_share
 
-WRIST_MAX_M = 0.08
-"""The goal ring clears the last link up to this radius (longer last links: their tip)."""
 VFOV_RAD = 1.309
 """viser's default vertical field of view (75 deg)."""
 MAIN_WIDTH_PX = 384
@@ -52,10 +48,6 @@ FRAME_MID_Y = -0.12
 Not on a phone, where the band's bottom is viser's control sheet: there it is centred."""
 ELEVATION_RAD = math.atan(0.6)
 """The 3-D arms' preferred camera elevation (31 deg)."""
-SAMPLE_SPACING_M = 0.02
-"""One arm surface point per this length squared, to find what hides the path."""
-OCCLUDER_SEP_M = 0.06
-"""Arm surface this near a path point does not count as hiding it (the wrist sits on it)."""
 TRAIL_FRAME_POINTS = 200
 """At most this many points of each trail enter the framing."""
 
@@ -140,39 +132,6 @@ def gizmo_size(snap: Snapshot) -> float:
     return float(np.clip(0.25 * workspace(snap)[1], 0.1, 0.22))
 
 
-_ARM_SAMPLES: dict[str, tuple[object, np.ndarray, np.ndarray]] = {}
-_ARM_SAMPLES_LOCK = threading.Lock()
-
-
-def _local_samples(robot: gd.Robot) -> tuple[np.ndarray, np.ndarray]:
-    """Arm surface points: index of their geometry joint (n,), position in its frame (n, 3)."""
-    with _ARM_SAMPLES_LOCK:
-        cached = _ARM_SAMPLES.get(robot.name)
-    if cached is not None and cached[0] is robot.visual_model:
-        return cached[1], cached[2]
-    index = {j: k for k, j in enumerate(LinkPoser(robot).joint_ids)}
-    samples = surface_samples(visual_parts(robot.visual_model), SAMPLE_SPACING_M)
-    k = np.concatenate([np.full(len(p), index[j]) for j, p in samples] + [np.zeros(0, int)])
-    local = np.vstack([p for _, p in samples] + [np.zeros((0, 3))])
-    with _ARM_SAMPLES_LOCK:
-        _ARM_SAMPLES[robot.name] = (robot.visual_model, k, local)
-    return k, local
-
-
-def arm_surface(robot: gd.Robot, joint_wxyz: np.ndarray, joint_position: np.ndarray) -> np.ndarray:
-    """Points spread over the arm's visual surface in the world, (n, 3) [m].
-
-    Args:
-        robot: The arm.
-        joint_wxyz: World orientation of each geometry-carrying joint (see :class:`ArmView`).
-        joint_position: World position of each geometry-carrying joint [m].
-
-    """
-    k, local = _local_samples(robot)
-    R = np.stack([gd.rotations.matrix_from_wxyz(q) for q in joint_wxyz] + [np.eye(3)])
-    return np.einsum("nij,nj->ni", R[k], local) + np.asarray(joint_position)[k]
-
-
 def _along(path: np.ndarray, n: int = 40) -> np.ndarray:
     """``n`` points evenly spaced along a polyline (n, 3)."""
     if len(path) < 2:
@@ -182,48 +141,6 @@ def _along(path: np.ndarray, n: int = 40) -> np.ndarray:
         return path[:1]
     at = np.linspace(0.0, s[-1], n)
     return np.stack([np.interp(at, s, path[:, i]) for i in range(3)], axis=1)
-
-
-def hidden_share(targets: np.ndarray, occluders: np.ndarray, views: np.ndarray) -> np.ndarray:
-    """Share of ``targets`` behind ``occluders`` seen from far along each of ``views``.
-
-    Each view projects the occluders onto a grid of :data:`SAMPLE_SPACING_M` cells and keeps
-    the nearest one per cell; a target is hidden when its cell or a neighbour holds an
-    occluder more than :data:`OCCLUDER_SEP_M` nearer the eye than the target.
-
-    Args:
-        targets: Points that should show (m, 3) [m].
-        occluders: Points on the surfaces in the way (n, 3) [m].
-        views: Unit vectors toward the eye (k, 3).
-
-    Returns:
-        The hidden share per view (k,), each in [0, 1].
-
-    """
-    views = np.atleast_2d(views)
-    out = np.zeros(len(views))
-    if len(targets) == 0 or len(occluders) == 0:
-        return out
-    span = 1 << 20
-    near_cells = np.array([(i, j) for i in (-1, 0, 1) for j in (-1, 0, 1)])
-    for k, view in enumerate(views):
-        right = np.cross(view, [0.0, 0.0, 1.0])
-        if np.linalg.norm(right) < 1e-6:
-            right = np.array([1.0, 0.0, 0.0])
-        right /= np.linalg.norm(right)
-        basis = np.stack([right, np.cross(view, right), view])
-        o, t = occluders @ basis.T, targets @ basis.T
-        cell = np.floor(o[:, :2] / SAMPLE_SPACING_M).astype(np.int64)
-        key = cell[:, 0] * span + cell[:, 1]
-        order = np.argsort(key, kind="stable")
-        keys, first = np.unique(key[order], return_index=True)
-        nearest = np.maximum.reduceat(o[order, 2], first)  # largest depth: nearest the eye
-        tc = np.floor(t[:, :2] / SAMPLE_SPACING_M).astype(np.int64)[:, None, :] + near_cells
-        want = tc[..., 0] * span + tc[..., 1]  # (m, 9)
-        at = np.clip(np.searchsorted(keys, want), 0, len(keys) - 1)
-        hides = (keys[at] == want) & (nearest[at] > t[:, 2:3] + OCCLUDER_SEP_M)
-        out[k] = hides.any(axis=1).mean()
-    return out
 
 
 def _preferred_azimuth(snap: Snapshot) -> float:
@@ -447,12 +364,3 @@ def camera_view(
         view = view_direction(snap)
     shown = PHONE_SHOWN if aspect < PHONE_ASPECT else 1.0
     return fit_view(_workspace_points(snap, trails, way), view, vfov_rad, aspect, shown)
-
-
-def wrist_radius(robot: gd.Robot, arm: ArmView) -> float:
-    """How far the last link's surface reaches from the end effector [m], at most 0.08."""
-    k, _ = _local_samples(robot)
-    pts = arm_surface(robot, arm.joint_wxyz, arm.joint_position)[k == len(arm.joint_position) - 1]
-    if len(pts) == 0:
-        return 0.0
-    return float(min(np.percentile(np.linalg.norm(pts - arm.ee, axis=1), 90), WRIST_MAX_M))

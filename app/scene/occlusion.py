@@ -1,7 +1,8 @@
 """What the arm's meshes hide from a camera, by casting a ray to each point.
 
-The camera framing (:mod:`gyrodemo.app.scene.framing`) estimates occlusion cheaply from surface
-samples; this module answers it exactly, for the tests and for checks of a framing: a point
+The camera framing (:mod:`gyrodemo.app.scene.framing`, with :mod:`.arm_surface`) estimates
+occlusion cheaply from surface samples; this module answers it exactly, for the tests and
+for checks of a framing: a point
 is hidden when the segment from the eye to it crosses a triangle of the arm's visual
 meshes, posed as drawn, more than ``clearance`` before the point.
 """

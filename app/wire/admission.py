@@ -24,7 +24,7 @@ from typing import Any
 
 import viser
 
-from . import viser_compat
+from . import receive_loop
 from .viser_compat import LOOPBACK_HOSTS
 
 PER_DEVICE = 4
@@ -132,7 +132,7 @@ def install(server: viser.ViserServer, admission: Admission) -> None:
             admission.count(-1, host, reason)
         return reason
 
-    viser_compat.refuse_before_upgrade(server, before_upgrade)
+    receive_loop.refuse_before_upgrade(server, before_upgrade)
 
     async def check(connection: Any) -> None:
         client_id = connection.client_id

@@ -25,7 +25,7 @@ def orientation(
     omega_bar: np.ndarray,
     torque: np.ndarray,
 ) -> float:
-    """Nothing: θ's torque is the position APE's third axis (kernels.place_task_force).
+    """Nothing: θ's torque is the position APE's third axis (task_law.place_task_force).
 
     Returns −1: no orientation potential of its own (θ's is shaped by the position APE).
     """

@@ -36,11 +36,30 @@ from collections.abc import Mapping, Sequence
 from typing import ClassVar
 
 import numpy as np
-from numba import njit
 
-from gyrodemo import font
+from gyrodemo import font, font_segments
 from gyrodemo.measures import segment_deviation
 from gyrodemo.params import Param, Slider, Value
+from gyrodemo.paths._strokes_field import (
+    _ACTIVE,
+    _CENTER,
+    _COUNT,
+    _END,
+    _HEAD,
+    _INK,
+    _KIND,
+    _LEN,
+    _NORMAL,
+    _RADIUS,
+    _REACH,
+    _RHO,
+    _SEG,
+    _START,
+    _SWEEP,
+    advance,
+    attractor,  # noqa: F401 - the plug-in's contract (gyrodemo.paths.base): compose reads it
+    velocity,
+)
 from gyrodemo.paths.base import Floats, evaluate
 
 TEXT = Param(
@@ -86,116 +105,6 @@ stays within 22.5° of the arc's tangent."""
 MAX_SEGMENTS = 240
 """Segments a path may hold (a 12-letter word needs about 130)."""
 
-# params: [rho, count, active, radius, then per segment the _SEG entries below]
-_RHO, _COUNT, _ACTIVE, _RADIUS, _HEAD = 0, 1, 2, 3, 4
-# per segment: kind (0 line, 1 arc), ink, start (3), end (3), centre (3), normal (3),
-# sweep (signed, rad), length, the radius within which its end counts as reached
-_KIND, _INK, _START, _END, _CENTER, _NORMAL, _SWEEP, _LEN, _REACH = 0, 1, 2, 5, 8, 11, 14, 15, 16
-_SEG = 17
-
-
-@njit(cache=True)
-def _at(fp: np.ndarray, i: int) -> tuple[float, float, float]:
-    """Three entries of ``fp`` from ``i`` as a value (no allocation in the step)."""
-    return fp[i], fp[i + 1], fp[i + 2]
-
-
-@njit(cache=True)
-def _passed(fp: np.ndarray, s: int, p: np.ndarray, dim: int) -> bool:
-    """The hand at p has reached or passed the end of segment s.
-
-    Points and parameters are zero beyond ``dim``, so every sum runs over three entries.
-    """
-    px, py, pz = p[0], p[1], p[2] if dim == 3 else 0.0
-    ex, ey, ez = _at(fp, s + _END)
-    if math.sqrt((px - ex) ** 2 + (py - ey) ** 2 + (pz - ez) ** 2) <= fp[s + _REACH]:
-        return True
-    ax, ay, az = _at(fp, s + _START)
-    if fp[s + _KIND] == 0.0:
-        along = (px - ax) * (ex - ax) + (py - ay) * (ey - ay) + (pz - az) * (ez - az)
-        return along >= fp[s + _LEN] ** 2
-    # an arc: the angle turned from its start, in its direction of travel, in [0, 2π)
-    cx, cy, cz = _at(fp, s + _CENTER)
-    nx, ny, nz = _at(fp, s + _NORMAL)
-    r0x, r0y, r0z = ax - cx, ay - cy, az - cz
-    r1x, r1y, r1z = px - cx, py - cy, pz - cz
-    h = r1x * nx + r1y * ny + r1z * nz
-    r1x, r1y, r1z = r1x - h * nx, r1y - h * ny, r1z - h * nz
-    cross = (r0y * r1z - r0z * r1y) * nx + (r0z * r1x - r0x * r1z) * ny
-    cross += (r0x * r1y - r0y * r1x) * nz
-    dot = r0x * r1x + r0y * r1y + r0z * r1z
-    sweep = fp[s + _SWEEP]
-    turned = math.atan2(cross, dot) * (1.0 if sweep > 0.0 else -1.0)
-    if turned < 0.0:
-        turned += 2.0 * math.pi
-    span = abs(sweep)
-    return span <= turned <= span + 0.5 * (2.0 * math.pi - span)
-
-
-@njit(cache=True)
-def advance(fp: np.ndarray, p: np.ndarray, dim: int) -> int:
-    """Move the active segment on while the hand has reached or passed its end."""
-    last = int(fp[_COUNT]) - 1
-    i = int(fp[_ACTIVE])
-    while i < last and _passed(fp, _HEAD + _SEG * i, p, dim):
-        i += 1
-    fp[_ACTIVE] = i
-    return i
-
-
-@njit(cache=True)
-def velocity(fp: np.ndarray, p: np.ndarray, dim: int, out: np.ndarray) -> None:
-    """v̄(p) of the active segment into out[:dim]; advances the segment first."""
-    if fp[_COUNT] < 1.0:
-        return
-    s = _HEAD + _SEG * advance(fp, p, dim)
-    rho = fp[_RHO]
-    px, py, pz = p[0], p[1], p[2] if dim == 3 else 0.0
-    ax, ay, az = _at(fp, s + _START)
-    if fp[s + _KIND] == 0.0:
-        ex, ey, ez = _at(fp, s + _END)
-        length = fp[s + _LEN]
-        tx, ty, tz = (ex - ax) / length, (ey - ay) / length, (ez - az) / length
-        along = (px - ax) * tx + (py - ay) * ty + (pz - az) * tz
-        zx, zy, zz = px - ax - along * tx, py - ay - along * ty, pz - az - along * tz
-    else:
-        cx, cy, cz = _at(fp, s + _CENTER)
-        nx, ny, nz = _at(fp, s + _NORMAL)
-        dx, dy, dz = px - cx, py - cy, pz - cz
-        h = dx * nx + dy * ny + dz * nz
-        dx, dy, dz = dx - h * nx, dy - h * ny, dz - h * nz
-        dist = math.sqrt(dx * dx + dy * dy + dz * dz)
-        if dist < 1e-12:  # at the centre: the radial direction of the start
-            dx, dy, dz = ax - cx, ay - cy, az - cz
-            dist = math.sqrt(dx * dx + dy * dy + dz * dz)
-        radius = math.sqrt((ax - cx) ** 2 + (ay - cy) ** 2 + (az - cz) ** 2)
-        sign = 1.0 if fp[s + _SWEEP] > 0.0 else -1.0
-        ux, uy, uz = dx / dist, dy / dist, dz / dist
-        tx, ty, tz = (
-            sign * (ny * uz - nz * uy),
-            sign * (nz * ux - nx * uz),
-            sign * (nx * uy - ny * ux),
-        )
-        gap = dist - radius
-        zx, zy, zz = gap * ux + h * nx, gap * uy + h * ny, gap * uz + h * nz
-    scale = 1.0 / math.sqrt(1.0 + rho * rho * (zx * zx + zy * zy + zz * zz))
-    out[0] = (tx - rho * zx) * scale
-    out[1] = (ty - rho * zy) * scale
-    if dim == 3:
-        out[2] = (tz - rho * zz) * scale
-
-
-@njit(cache=True)
-def attractor(fp: np.ndarray, goal: np.ndarray, dim: int, out: np.ndarray) -> None:
-    """The APE's goal now: the end of the active segment (``goal`` when there is none)."""
-    if fp[_COUNT] < 1.0:
-        for k in range(dim):
-            out[k] = goal[k]
-        return
-    s = _HEAD + _SEG * int(fp[_ACTIVE])
-    for k in range(dim):
-        out[k] = fp[s + _END + k]
-
 
 def plane_axes(goal: np.ndarray, planar: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(right, up, normal): the writing plane's axes in task coordinates.
@@ -216,7 +125,7 @@ def plane_axes(goal: np.ndarray, planar: bool) -> tuple[np.ndarray, np.ndarray, 
     return right, up, ahead
 
 
-def _split(segment: font.Segment) -> list[font.Segment]:
+def _split(segment: font_segments.Segment) -> list[font_segments.Segment]:
     """An arc cut into pieces of at most :data:`MAX_ARC_DEG`; a line as it is."""
     if segment.center is None:
         return [segment]
@@ -232,7 +141,7 @@ def _split(segment: font.Segment) -> list[font.Segment]:
         points.append((cu + r * math.cos(a), cv + r * math.sin(a)))
     points.append(segment.end)
     return [
-        font.Segment(a, b, center=segment.center, ccw=segment.ccw, ink=segment.ink)
+        font_segments.Segment(a, b, center=segment.center, ccw=segment.ccw, ink=segment.ink)
         for a, b in zip(points, points[1:])
     ]
 
@@ -249,7 +158,7 @@ class StrokesPath:
 
     def __init__(
         self,
-        segments: Sequence[font.Segment],
+        segments: Sequence[font_segments.Segment],
         origin: np.ndarray,
         axes: tuple[np.ndarray, np.ndarray, np.ndarray],
         anchor: np.ndarray,
@@ -308,7 +217,7 @@ class StrokesPath:
 
     @staticmethod
     def _place(
-        seg: font.Segment, origin: np.ndarray, right: np.ndarray, up: np.ndarray, dim: int
+        seg: font_segments.Segment, origin: np.ndarray, right: np.ndarray, up: np.ndarray, dim: int
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         def at(uv: Sequence[float]) -> np.ndarray:
             return (origin + uv[0] * right + uv[1] * up)[:dim]

@@ -19,13 +19,12 @@ from gyrodemo.report.chatter import chatter_measures, gyro_torque, section_chatt
 from gyrodemo.report.joint import band_fit, section_joint_gyro
 from gyrodemo.report.markdown import render, write_report
 from gyrodemo.report.planar import (
-    section_circle,
     section_friction,
     section_line_2dof,
     section_line_3dof,
-    section_se2,
     section_tj_starts,
 )
+from gyrodemo.report.planar_circle_se2 import section_circle, section_se2
 from gyrodemo.report.rows import TOLERANCE, Extra, Row, Runs, Section
 from gyrodemo.report.wam import section_wam4, section_wam7_axis, section_wam7_full
 

@@ -6,7 +6,8 @@ import dataclasses
 import math
 from collections.abc import Mapping
 
-from gyrodemo.scenario import Scenario, scenario
+from gyrodemo.scenario import scenario
+from gyrodemo.scenario_fields import Scenario
 from gyrodemo.simulation import Result
 
 Runs = Mapping[str, Result]

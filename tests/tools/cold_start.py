@@ -24,7 +24,7 @@ import sys
 import tempfile
 import time
 
-from gyrodemo.app.wire.viser_compat import EARLY_CHECK_S
+from gyrodemo.app.wire.receive_loop import EARLY_CHECK_S
 from gyrodemo.lifeline import dies_with_parent
 from tests.tools.waits import wait_for
 from tests.tools.wire import CAMERA, WireClient, decode_frame

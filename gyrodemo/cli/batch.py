@@ -1,0 +1,121 @@
+"""``gyrodemo sweep``, ``bench`` and ``reproduce``: the commands that run many simulations.
+
+A sweep runs a grid of settings (or a workspace map), ``bench`` times the physics step and
+``reproduce`` reruns every thesis result.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+from pathlib import Path
+from typing import Any
+
+from gyrodemo.messages import quote
+
+BENCH_MAX_SECONDS = 60.0
+"""Longest ``bench --seconds``: each sample stores every state it replays."""
+
+
+def bench_seconds(text: str) -> float:
+    """``bench --seconds``: a finite time above 0 and at most :data:`BENCH_MAX_SECONDS`.
+
+    Raises:
+        argparse.ArgumentTypeError: Not a number, not finite or out of range.
+
+    """
+    try:
+        seconds = float(text)
+    except ValueError:
+        seconds = math.nan
+    if not 0.0 < seconds <= BENCH_MAX_SECONDS:
+        raise argparse.ArgumentTypeError(
+            f"must be a number of seconds above 0 and at most {BENCH_MAX_SECONDS:g},"
+            f" got {quote(text)}"
+        )
+    return seconds
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    """``gyrodemo sweep``: run a SPEC.toml grid (or a ``--workspace`` map); write the results.
+
+    Returns:
+        The exit status, 0.
+
+    Raises:
+        ValueError: Conflicting or missing options (a SPEC or ``--workspace``, ``--dask`` or
+            ``--scheduler``).
+
+    """
+    import time
+
+    from gyrodemo.sweep_report import write_all
+    from gyrodemo.sweeps import load_spec, run_spec
+
+    out = Path(args.out)
+    if args.scheduler is not None and args.dask is not None:
+        raise ValueError("give --dask local or --scheduler tcp://HOST:PORT, not both")
+    dask = args.scheduler if args.scheduler is not None else args.dask
+    if args.scheduler is not None and not args.scheduler.startswith("tcp://"):
+        raise ValueError(f"--scheduler must be tcp://HOST:PORT, not {args.scheduler!r}")
+    if args.workspace is not None:
+        from gyrodemo import workspace_map
+
+        if args.spec is not None:
+            raise ValueError("give a SPEC or --workspace ROBOT, not both")
+        start = time.perf_counter()
+        base, pairs = workspace_map.workspace_map(
+            args.workspace, args.pairs, seed=args.seed, workers=args.workers, dask=dask
+        )
+        seconds = time.perf_counter() - start
+        command = (
+            f"gyrodemo sweep --workspace {args.workspace} --pairs {args.pairs} --seed {args.seed}"
+        )
+        written = workspace_map.write(pairs, base, out, seconds, command)
+        numbers = workspace_map.summary_numbers(pairs)
+        print(
+            f"{len(pairs)} pairs in {seconds:.1f} s: median ratio {numbers['median_ratio']:.3f},"
+            f" {100 * numbers['fraction_improved']:.0f} % improved: {', '.join(map(str, written))}"
+        )
+        return 0
+    if args.spec is None:
+        raise ValueError("give a SPEC.toml, or --workspace ROBOT --pairs N")
+    spec = load_spec(args.spec)
+    start = time.perf_counter()
+    rows = run_spec(spec, workers=args.workers, dask=dask)
+    seconds = time.perf_counter() - start
+    where = f"Dask ({dask})" if dask else f"a local pool of {args.workers or os.cpu_count()}"
+    written = write_all(rows, spec, out, seconds, where)
+    diverged = sum(1 for row in rows if row["diverged"])
+    print(
+        f"{len(rows)} runs in {seconds:.1f} s ({diverged} diverged): {', '.join(map(str, written))}"
+    )
+    return 0
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    """``gyrodemo bench``: time the physics step and print (and ``--json`` write) the results."""
+    from gyrodemo.bench import run_bench
+
+    results: dict[str, Any] = dict(run_bench(robots=args.robots or None, seconds=args.seconds))
+    if not args.no_cold:
+        from gyrodemo.bench_cold import cold_start
+
+        results["cold_start_s"] = cold_start()
+    text = json.dumps(results, indent=2)
+    if args.json:
+        Path(args.json).write_text(text + "\n")
+    print(text)
+    return 0
+
+
+def cmd_reproduce(args: argparse.Namespace) -> int:
+    """``gyrodemo reproduce``: rerun every thesis result and write the report."""
+    from gyrodemo.reproduce import run_reproduce
+
+    run_reproduce(
+        out_dir=Path(args.out), json_path=Path(args.json) if args.json else None, quick=args.quick
+    )
+    return 0
