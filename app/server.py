@@ -21,7 +21,8 @@ from typing import Any
 
 import viser
 
-from gyrodemo import demo_file, kernel_prep, lifeline
+from gyrodemo import demo_file, lifeline
+from gyrodemo.law import kernel_prep
 
 from .classroom.roles import Roles, passcode_problem
 from .clients import Classroom, announce, class_urls, is_loopback, loopback_warning

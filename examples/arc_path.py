@@ -20,6 +20,7 @@ from typing import ClassVar
 import numpy as np
 from numba import njit
 
+from gyrodemo.law.layout import SIZE, offsets
 from gyrodemo.measures import segment_deviation
 from gyrodemo.params import Param, Slider, Value
 from gyrodemo.paths.base import Floats, evaluate
@@ -35,8 +36,9 @@ ARC_HEIGHT = Param(
     slider=Slider("arc height [m]", -0.3, 0.3, 0.01),
 )
 SAMPLES = 64
-# params: [rho, then the samples, 3 numbers each]
-_RHO, _POINTS = 0, 1
+_PARAMS = offsets((("rho", 1), ("points", 3 * SAMPLES)))
+"""The layout of the buffer the compiled field reads: ρ, then the samples, 3 numbers each."""
+_RHO, _POINTS = _PARAMS["rho"], _PARAMS["points"]
 
 
 @njit
@@ -85,7 +87,7 @@ class ArcPath:
         normal = normal / max(float(np.linalg.norm(normal)), 1e-12)
         s = np.linspace(0.0, 1.0, SAMPLES)[:, None]
         self.points = a + s * chord + 4.0 * height * s * (1.0 - s) * normal
-        self.params = np.zeros(_POINTS + 3 * SAMPLES)
+        self.params = np.zeros(_PARAMS[SIZE])
         self.params[_RHO] = rho
         for k, point in enumerate(self.points):
             self.params[_POINTS + 3 * k : _POINTS + 3 * k + self.dim] = point

@@ -11,8 +11,8 @@ The public API::
 
 __version__ = "0.1.0"
 
-from gyrodemo.control import LAW_ONLY_SETTINGS, TERM_NAMES, Controller, ControlStep
 from gyrodemo.errors import GyrodemoError, InvalidScenario, SimulationDiverged
+from gyrodemo.law.control import LAW_ONLY_SETTINGS, TERM_NAMES, Controller, ControlStep
 from gyrodemo.orientations import orientation_kinds, orientation_mode
 from gyrodemo.paths import path_kinds, path_type
 from gyrodemo.replay import replay
@@ -22,7 +22,7 @@ from gyrodemo.scenario_fields import Scenario
 from gyrodemo.settings_tables import PARAM_RANGES, SLIDERS
 from gyrodemo.simulation import Result, simulate
 from gyrodemo.simulator import Simulator
-from gyrodemo.sweeps import sweep
+from gyrodemo.studies.sweeps import sweep
 from gyrodemo.tape import Tape
 
 __all__ = [

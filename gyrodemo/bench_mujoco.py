@@ -24,9 +24,9 @@ from typing import Any
 
 import numpy as np
 
-from gyrodemo import kernels
-from gyrodemo.control import Controller
-from gyrodemo.control_gains import per_axis
+from gyrodemo.law import kernels
+from gyrodemo.law.control import Controller
+from gyrodemo.law.control_gains import per_axis
 from gyrodemo.robots import Robot
 from gyrodemo.scenario_fields import Scenario
 

@@ -103,7 +103,7 @@ def wrap_angle(theta: ArrayLike, ref: ArrayLike = 0.0) -> np.ndarray:
     """θ moved by whole turns to within π of ``ref``: ref + ((θ − ref + π) mod 2π) − π.
 
     The result lies in [ref − π, ref + π) [rad]; with ref = 0, in [−π, π). The same formula
-    as the law's own :func:`gyrodemo.kernels.wrap_angle` (compiled, scalar).
+    as the law's own :func:`gyrodemo.law.kernels.wrap_angle` (compiled, scalar).
 
     Args:
         theta: Angle(s) [rad].

@@ -14,14 +14,14 @@ from typing import Any
 
 import numpy as np
 
-from gyrodemo.control import Controller
 from gyrodemo.errors import SimulationDiverged
-from gyrodemo.metrics import compute_metrics
+from gyrodemo.law.control import Controller
 from gyrodemo.robots import Robot, load_robot
 from gyrodemo.run_log import RunLog
 from gyrodemo.scenario import with_changes
 from gyrodemo.simulation import Result, _check_fits, _finish, run_bytes
 from gyrodemo.simulator import Simulator
+from gyrodemo.studies.metrics import compute_metrics
 from gyrodemo.tape import ChangeEvent, GoalEvent, Tape
 
 

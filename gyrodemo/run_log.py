@@ -1,6 +1,6 @@
 """The per-control-step samples of a run, preallocated and packed in one array.
 
-One row per sample, in the column layout of :func:`gyrodemo.fused.log_columns`, so the
+One row per sample, in the column layout of :func:`gyrodemo.law.fused.log_columns`, so the
 batched step (:meth:`gyrodemo.simulator.Simulator.advance`) writes a sample in the same
 compiled call as the step, from one array argument.
 """
@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from gyrodemo import fused
+from gyrodemo.law import fused
 
 
 class RunLog:

@@ -52,7 +52,7 @@ def validate(sc: Scenario) -> Scenario:
     a bool, None, a string, a tuple or a dict), be finite, lie in
     :data:`~gyrodemo.settings_tables.PARAM_RANGES` and be one of its choices. Entry counts
     that depend on the robot (q0, v0, per-joint gains) are checked when the
-    :class:`~gyrodemo.control.Controller` is built.
+    :class:`~gyrodemo.law.control.Controller` is built.
 
     Raises:
         InvalidScenario: A field has the wrong type, is out of its range, not finite, or not one

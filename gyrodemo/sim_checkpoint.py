@@ -14,7 +14,7 @@ from collections.abc import Callable
 import numpy as np
 import pinocchio as pin
 
-from gyrodemo.control import Controller
+from gyrodemo.law.control import Controller
 from gyrodemo.robots import Robot
 from gyrodemo.scenario import Scenario
 from gyrodemo.sim_state import SimState

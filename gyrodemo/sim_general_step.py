@@ -15,8 +15,8 @@ import collections
 import numpy as np
 import pinocchio as pin
 
-from gyrodemo import kernels
-from gyrodemo.control import Controller
+from gyrodemo.law import kernels
+from gyrodemo.law.control import Controller
 
 
 class GeneralStep:

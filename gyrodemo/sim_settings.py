@@ -15,8 +15,8 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from gyrodemo.control import Controller, only_law
-from gyrodemo.control_gains import per_axis
+from gyrodemo.law.control import Controller, only_law
+from gyrodemo.law.control_gains import per_axis
 from gyrodemo.scenario import Scenario, validate, with_changes
 
 _MAX_STEPS_PER_CONTROL = 2**53

@@ -15,14 +15,14 @@ import os
 import numpy as np
 import pinocchio as pin
 
-from gyrodemo import diagnostics, fused
-from gyrodemo.control import Controller
 from gyrodemo.errors import SimulationDiverged
-from gyrodemo.metrics import compute_metrics
+from gyrodemo.law import diagnostics, fused
+from gyrodemo.law.control import Controller
 from gyrodemo.robots import Robot, load_robot
 from gyrodemo.run_log import RunLog
 from gyrodemo.scenario import Scenario, validate
 from gyrodemo.simulator import Simulator
+from gyrodemo.studies.metrics import compute_metrics
 
 LOG_BUDGET_BYTES = 2 * 1024**3
 """Most memory one :func:`simulate` run may hold (2 GiB); see :func:`memory_budget_bytes`."""

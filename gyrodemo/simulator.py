@@ -21,9 +21,9 @@ import collections
 import numpy as np
 import pinocchio as pin
 
-from gyrodemo import diagnostics, fused
-from gyrodemo.control import Controller
 from gyrodemo.errors import SimulationDiverged
+from gyrodemo.law import diagnostics, fused
+from gyrodemo.law.control import Controller
 from gyrodemo.robots import Robot
 from gyrodemo.run_log import RunLog
 from gyrodemo.scenario import Scenario

@@ -79,7 +79,7 @@ def pytest_configure(config: pytest.Config) -> None:
         pass
     else:
         _guard(BrowserType, "launch", "browser", "launches Chromium")
-    from gyrodemo import sweeps
+    from gyrodemo.studies import sweeps
 
     _guard(sweeps, "_run_dask", "cluster", "runs a sweep on Dask")
 

@@ -9,7 +9,7 @@ import pinocchio as pin
 import pytest
 
 import gyrodemo as gd
-from gyrodemo import diagnostics
+from gyrodemo.law import diagnostics
 
 ROBOTS = gd.robot_names()
 

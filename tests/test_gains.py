@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 import gyrodemo as gd
-from gyrodemo import gains, kernels
+from gyrodemo import gains
+from gyrodemo.law import kernels
 
 KINDS = gains.gain_kinds()
 

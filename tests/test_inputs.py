@@ -16,9 +16,9 @@ import pytest
 from tools.settings import with_text
 
 import gyrodemo as gd
-from gyrodemo import diagnostics
 from gyrodemo.cli import main
 from gyrodemo.cli.serve import check_bind
+from gyrodemo.law import diagnostics
 
 simulation = importlib.import_module("gyrodemo.simulation")
 

@@ -1,7 +1,7 @@
 """The interim while Numba compiles: the same law interpreted, bit for bit, and the switch.
 
 ``gyrodemo serve`` and ``gyrodemo run`` on a fresh install run the kernels uncompiled
-(:mod:`gyrodemo.kernel_mode`) while a child process compiles them; these tests hold that
+(:mod:`gyrodemo.law.kernel_mode`) while a child process compiles them; these tests hold that
 the interpreted law is the compiled one to the last bit on every shipped scenario, that
 nothing compiles in the program meanwhile, and that a cold start moves the arm before the
 compile is over and then switches.
@@ -24,8 +24,8 @@ from tools.waits import free_port, wait_for
 from tools.wire import CAMERA, WireClient
 
 import gyrodemo as gd
-from gyrodemo import fused, interpreted, kernel_mode, kernels
 from gyrodemo.app.wire.receive_loop import EARLY_CHECK_S
+from gyrodemo.law import fused, interpreted, kernel_mode, kernels
 
 STEPS = 120
 """Batched steps per scenario in the comparison (then a few unbatched ones)."""
@@ -208,7 +208,7 @@ def test_a_run_in_this_process_leaves_the_kernels_compiled(capsys):
 PRELOAD_CHECK = """
 import gyrodemo as gd
 from gyrodemo import kernel_mode
-from gyrodemo.kernel_prep import _simulator, exercise
+from gyrodemo.law.kernel_prep import _simulator, exercise
 
 sc = gd.scenario("line-2dof")
 kernel_mode.interpret()
@@ -230,7 +230,7 @@ def test_preloading_leaves_nothing_to_load_at_the_switch(tmp_path):
     env = _cold_env(tmp_path)
     warm = (
         "import gyrodemo as gd\n"
-        "from gyrodemo.kernel_prep import _simulator, exercise\n"
+        "from gyrodemo.law.kernel_prep import _simulator, exercise\n"
         "sc = gd.scenario('line-2dof'); exercise(sc, _simulator(sc))"
     )
     subprocess.run(
@@ -254,7 +254,7 @@ import threading
 from numba.core import event
 import gyrodemo as gd
 from gyrodemo import kernel_mode
-from gyrodemo.kernel_prep import _simulator
+from gyrodemo.law.kernel_prep import _simulator
 
 compiles = []
 class Count(event.Listener):
@@ -286,7 +286,7 @@ def test_a_compiling_child_that_said_its_last_is_joined_later_never_waited_for()
     # its exit took 0.3 s after its last word, in the thread that steps the run: a dip
     import multiprocessing
 
-    from gyrodemo.kernel_prep import Preparation
+    from gyrodemo.law.kernel_prep import Preparation
 
     context = multiprocessing.get_context("spawn")
     may_exit = context.Event()

@@ -25,7 +25,7 @@ def _library_modules() -> list[str]:
 
 def test_no_library_module_imports_viser():
     modules = _library_modules()
-    assert "gyrodemo.reproduce" in modules and "gyrodemo.cli" in modules
+    assert "gyrodemo.studies.reproduce" in modules and "gyrodemo.cli" in modules
     code = (
         "import importlib, sys\n"
         f"for name in {modules!r}:\n"

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from gyrodemo import kernels
-from gyrodemo.layout import SIZE, offsets
+from gyrodemo.law import kernels
+from gyrodemo.law.layout import SIZE, offsets
 
 
 def test_offsets_follow_the_table_in_order_and_the_size_is_the_sum():

@@ -9,7 +9,7 @@ import pytest
 import viser
 from tools.waits import free_port
 
-from gyrodemo import sweeps
+from gyrodemo.studies import sweeps
 
 
 def test_an_unmarked_test_may_not_start_a_viser_server():

@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 import gyrodemo
-from gyrodemo import kernels, measures
+from gyrodemo import measures
+from gyrodemo.law import kernels
 from gyrodemo.rotations import rotation_angle_deg
 
 # ------------------------------------------------------------------------- import graph
@@ -90,7 +91,11 @@ def test_the_library_has_no_import_cycle():
     """Function-level (lazy) imports count: a cycle is a layering fault wherever it sits."""
     package_dir = Path(gyrodemo.__file__).parent
     graph = import_graph(package_dir, "gyrodemo")
-    assert {"gyrodemo.metrics", "gyrodemo.report.wam", "gyrodemo.simulation"} <= set(graph)
+    assert {
+        "gyrodemo.studies.metrics",
+        "gyrodemo.studies.report.wam",
+        "gyrodemo.simulation",
+    } <= set(graph)
     assert find_cycle(graph) is None
 
 

@@ -7,7 +7,7 @@ import pinocchio as pin
 import pytest
 
 import gyrodemo as gd
-from gyrodemo import diagnostics, kernels
+from gyrodemo.law import diagnostics, kernels
 
 
 def near_obstacle(robot: gd.Robot, rng: np.random.Generator, **changes: float):

@@ -15,7 +15,7 @@ import pytest
 
 import gyrodemo as gd
 from gyrodemo import orientations
-from gyrodemo.compose import step_kernel
+from gyrodemo.law.compose import step_kernel
 from gyrodemo.orientations.base import OrientationGoal
 
 KINDS = orientations.orientation_kinds()

@@ -88,7 +88,7 @@ def test_the_version_is_the_installed_distributions():
 @pytest.mark.slow
 def test_the_library_never_imports_viser():
     code = (
-        "import sys, gyrodemo as gd, gyrodemo.report, gyrodemo.cli\n"
+        "import sys, gyrodemo as gd, gyrodemo.studies.report, gyrodemo.cli\n"
         "gd.simulate(gd.with_changes(gd.scenario('line-2dof'), duration_s=0.05))\n"
         "print(sorted(m for m in sys.modules if m.split('.')[0] == 'viser' or "
         "m.startswith('gyrodemo.app')))\n"

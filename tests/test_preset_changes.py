@@ -7,8 +7,9 @@ import json
 import pytest
 
 import gyrodemo as gd
-from gyrodemo import demo_file, figures
+from gyrodemo import demo_file
 from gyrodemo.preset_changes import SLIDER_LABELS, changes_line, tape_changes_line
+from gyrodemo.studies import figures
 from gyrodemo.tape import ChangeEvent, Tape
 
 

@@ -14,10 +14,10 @@ import numpy as np
 import pytest
 
 import gyrodemo as gd
-from gyrodemo import diagnostics
 from gyrodemo.app.live import probe
 from gyrodemo.app.live.session import Session
-from gyrodemo.control import Controller
+from gyrodemo.law import diagnostics
+from gyrodemo.law.control import Controller
 from gyrodemo.simulator import Simulator
 
 #: (scenario, changes): the batched path, the general path (friction: control every step),

@@ -13,7 +13,13 @@ from typing import Any
 
 import pytest
 
-from gyrodemo.reproduce import K_JG_SWEEP, K_PG_SWEEP_2DOF, K_PG_SWEEP_WAM4, plan, run_reproduce
+from gyrodemo.studies.reproduce import (
+    K_JG_SWEEP,
+    K_PG_SWEEP_2DOF,
+    K_PG_SWEEP_WAM4,
+    plan,
+    run_reproduce,
+)
 
 
 @pytest.fixture(scope="module")
@@ -223,10 +229,10 @@ def test_the_report_takes_every_thesis_number_from_the_scenario_files() -> None:
     import ast
     from pathlib import Path
 
-    import gyrodemo.report
+    import gyrodemo.studies.report
 
     typed = []
-    for module in Path(gyrodemo.report.__file__).parent.glob("*.py"):
+    for module in Path(gyrodemo.studies.report.__file__).parent.glob("*.py"):
         tree = ast.parse(module.read_text())
         for node in ast.walk(tree):
             if isinstance(node, ast.Call) and getattr(node.func, "id", None) == "Row":
@@ -243,17 +249,17 @@ def test_the_report_takes_every_thesis_number_from_the_scenario_files() -> None:
                         typed.append(f"{module.name}:{node.lineno}")
     assert typed == []
     with pytest.raises(TypeError):
-        gyrodemo.report.rows.Row("s", "ref", "q", 1.0, 1.0)  # type: ignore[misc]
+        gyrodemo.studies.report.rows.Row("s", "ref", "q", 1.0, 1.0)  # type: ignore[misc]
 
 
 def test_every_paragraph_of_the_report_prose_is_used_and_none_is_missing() -> None:
     import re
     from pathlib import Path
 
-    import gyrodemo.report
-    from gyrodemo.report import prose
+    import gyrodemo.studies.report
+    from gyrodemo.studies.report import prose
 
-    folder = Path(gyrodemo.report.__file__).parent
+    folder = Path(gyrodemo.studies.report.__file__).parent
     code = "\n".join(p.read_text() for p in folder.glob("*.py"))
     used = set(re.findall(r'prose\.text\(\s*"([\w-]+)"', code))
     blocks = set(re.findall(r"^<!-- ([\w-]+) -->$", (folder / "prose.md").read_text(), re.M))

@@ -9,7 +9,8 @@ import pinocchio as pin
 import pytest
 
 import gyrodemo as gd
-from gyrodemo import diagnostics, font
+from gyrodemo import font
+from gyrodemo.law import diagnostics
 from gyrodemo.paths._strokes_field import advance, attractor
 from gyrodemo.paths.strokes import MAX_ARC_DEG, StrokesPath, _split, plane_axes
 

@@ -7,7 +7,7 @@ import csv
 import pytest
 
 from gyrodemo.cli import main
-from gyrodemo.sweeps import InvalidSpec, load_spec, make_spec, numeric_fields, run_spec
+from gyrodemo.studies.sweeps import InvalidSpec, load_spec, make_spec, numeric_fields, run_spec
 
 README_SPEC = """\
 base = "line-2dof"
@@ -109,7 +109,7 @@ def test_the_grid_takes_the_scenarios_numbers_and_the_paths_parameters():
 
 @pytest.mark.slow
 def test_the_workspace_map_compares_each_pair_with_and_without_steering(tmp_path, capsys):
-    from gyrodemo import workspace_map
+    from gyrodemo.studies import workspace_map
 
     base, rows = workspace_map.workspace_map("planar2", 6, seed=3, workers=2, progress=False)
     assert base.name == "line-2dof" and len(rows) == 6

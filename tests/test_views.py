@@ -57,7 +57,10 @@ def test_presentation_mode_restyles_only_its_own_client(app):
         assert all(f.visible for f in app.classroom.panels[id_b].folders)
         order = {f.label: f.order for f in app.classroom.panels[id_a].folders}
         assert order["Gains"] < order["Simulation"]  # Gains first: Simulation has keys
+        # off again within PRESENTATION_EVERY_S of on: applied when that time comes
         app.views.set_presentation(id_a, False)
+        view = app.views.views[id_a]
+        assert wait_for(lambda: not view.presentation_pending and not view.presentation)
         assert all(f.visible for f in app.classroom.panels[id_a].folders)
         order = {f.label: f.order for f in app.classroom.panels[id_a].folders}
         assert order["Scenario & robot"] < order["Simulation"] < order["Gains"]

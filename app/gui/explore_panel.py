@@ -1,7 +1,7 @@
 """A presenter's "Explore gains" folder: map a metric over two settings, load a cell.
 
 The axes (setting, from, to, steps) and the metric are checked like any sweep spec
-(:func:`gyrodemo.sweeps.make_spec`) before anything runs; a bad choice is a message to that
+(:func:`gyrodemo.studies.sweeps.make_spec`) before anything runs; a bad choice is a message to that
 presenter. One map runs at a time for the class (a second *Map it* replaces it); every
 presenter's folder shows it as it fills in. viser's plots send no clicks back, so a cell is
 picked with two dropdowns and *Load these gains*.
@@ -19,7 +19,7 @@ from typing import Any
 import viser
 
 import gyrodemo as gd
-from gyrodemo.sweeps import InvalidSpec
+from gyrodemo.studies.sweeps import InvalidSpec
 
 from ..jobs.background import Background
 from ..jobs.explore import DEFAULT_X, DEFAULT_Y, MAX_SIDE, METRIC, Exploration, axis, draw_map

@@ -1,7 +1,7 @@
 """Explore gains: a map of one metric over two settings, run in the background.
 
 The presenter picks two numeric settings with their ranges (by default k_p^g × ρ) and a
-metric; each cell is :func:`gyrodemo.sweeps.run_cell` of the class's scenario as it is, in
+metric; each cell is :func:`gyrodemo.studies.sweeps.run_cell` of the class's scenario as it is, in
 the app's low-priority :class:`~app.jobs.background.BackgroundPool`, so the live run keeps real
 time. The map fills in as cells finish; *Cancel* drops the cells not yet started. The
 finished map is a figure (PNG) and a table (CSV), and any cell's settings can be loaded
@@ -23,7 +23,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 import gyrodemo as gd
-from gyrodemo.sweeps import make_spec, run_cell
+from gyrodemo.studies.sweeps import make_spec, run_cell
 
 from .background import BackgroundPool
 

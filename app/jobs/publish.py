@@ -28,9 +28,9 @@ from pathlib import Path
 import viser
 
 import gyrodemo as gd
-from gyrodemo.figures import plot_result
 from gyrodemo.preset_changes import changes_line, tape_changes_line
 from gyrodemo.simulation import check_fits
+from gyrodemo.studies.figures import plot_result
 
 from ..live.commands import Play
 from ..live.session import PUBLISH_S, Session

@@ -10,7 +10,7 @@ gain zero, as the app draws it: :func:`catalog.ghost_of`)::
              { metric = "max_gyro_power_w", below = 1e-9 }]
     check = "none"                                              # not machine-checkable
 
-Metrics are the keys of :func:`gyrodemo.metrics.compute_metrics`, those of :data:`DERIVED`
+Metrics are the keys of :func:`gyrodemo.studies.metrics.compute_metrics`, those of :data:`DERIVED`
 and :data:`GHOST_DISTANCE`. ``duration_s`` in any condition shortens every run of the check
 (one value per check), for claims about the start of a motion.
 """

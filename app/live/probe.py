@@ -13,7 +13,8 @@ import math
 import numpy as np
 
 import gyrodemo as gd
-from gyrodemo import diagnostics, measures
+from gyrodemo import measures
+from gyrodemo.law import diagnostics
 
 #: Columns of a task-law plot sample row; one joint torque and then one joint velocity per
 #: joint follow.

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 import gyrodemo as gd
-from gyrodemo import diagnostics
+from gyrodemo.law import diagnostics
 
 from . import probe
 from .arms import REPLAY_AFTER_S, LiveArm

@@ -26,8 +26,8 @@ from typing import Literal
 import numpy as np
 
 import gyrodemo as gd
-from gyrodemo import kernel_prep
-from gyrodemo.control import only_law
+from gyrodemo.law import kernel_prep
+from gyrodemo.law.control import only_law
 from gyrodemo.sim_state import SimState
 from gyrodemo.tape import Tape, TapeRecorder
 

@@ -3,7 +3,7 @@
 The artificial potential energy Û_p = Σᵢ U(eᵢ) over the task error e = x̄ − x is separable;
 a shape is the pair of one axis's potential U(e; K, λ) and its force f = −∂U/∂x = U'(e).
 One module per shape holds a compiled ``force(e, k, lam)`` (by that name) and a class
-meeting :class:`ApeShape`; :mod:`gyrodemo.compose` compiles the force into the step
+meeting :class:`ApeShape`; :mod:`gyrodemo.law.compose` compiles the force into the step
 kernel, and ``tests/test_ape_shapes.py`` checks every registered shape's force against its
 potential by finite differences.
 """

@@ -51,8 +51,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     """
     import time
 
-    from gyrodemo.sweep_report import write_all
-    from gyrodemo.sweeps import load_spec, run_spec
+    from gyrodemo.studies.sweep_report import write_all
+    from gyrodemo.studies.sweeps import load_spec, run_spec
 
     out = Path(args.out)
     if args.scheduler is not None and args.dask is not None:
@@ -61,7 +61,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     if args.scheduler is not None and not args.scheduler.startswith("tcp://"):
         raise ValueError(f"--scheduler must be tcp://HOST:PORT, not {args.scheduler!r}")
     if args.workspace is not None:
-        from gyrodemo import workspace_map
+        from gyrodemo.studies import workspace_map
 
         if args.spec is not None:
             raise ValueError("give a SPEC or --workspace ROBOT, not both")
@@ -113,7 +113,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
     """``gyrodemo reproduce``: rerun every thesis result and write the report."""
-    from gyrodemo.reproduce import run_reproduce
+    from gyrodemo.studies.reproduce import run_reproduce
 
     run_reproduce(
         out_dir=Path(args.out), json_path=Path(args.json) if args.json else None, quick=args.quick

@@ -98,11 +98,11 @@ def cmd_run(args: argparse.Namespace) -> int:
     out = check_output_path("--out", args.out, TRAJECTORY_FORMATS) if args.out else None
     plot = None
     if args.plot:
-        from gyrodemo.figures import figure_formats
+        from gyrodemo.studies.figures import figure_formats
 
         plot = check_output_path("--plot", args.plot, figure_formats())
     res: Result | None
-    from gyrodemo import kernel_prep
+    from gyrodemo.law import kernel_prep
 
     kernels = kernel_prep.prepared_for(sc)  # not compiled yet: interpreted, compiling aside
     try:
@@ -126,7 +126,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     if out:
         save_trajectory(res, out)
     if plot:
-        from gyrodemo.figures import plot_result
+        from gyrodemo.studies.figures import plot_result
 
         plot_result(res, plot)
     if args.json:

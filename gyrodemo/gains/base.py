@@ -4,7 +4,7 @@ The force F^g = k ẋ × (v̄ × ẋ) does no work for any scalar k, so k may de
 k = k(k_p^g, ẋ). One module per schedule holds a compiled ``gain(k, p_dot, dim, params)``
 (by that name) that returns the gain to use this step from the set k_p^g, the task
 velocity ṗ and the schedule's own parameters (packed in declared order), and a class
-meeting :class:`GainSchedule`; :mod:`gyrodemo.compose` compiles it into the step kernel.
+meeting :class:`GainSchedule`; :mod:`gyrodemo.law.compose` compiles it into the step kernel.
 ``tests/test_gains.py`` checks, for every registered schedule, that the gyroscopic power
 stays zero on random states.
 """

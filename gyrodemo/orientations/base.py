@@ -9,7 +9,7 @@ each; both arrive zeroed), and returns s² = 2Û_o/γ, the squared error that to
 times the gradient of ½s² of (−1 when the mode has no orientation potential of its own).
 It depends on no layout of the law's buffers. And a class meeting
 :class:`OrientationMode`. Its module is registered with one line in
-:mod:`gyrodemo.orientations`; :mod:`gyrodemo.compose` builds the step kernel of each
+:mod:`gyrodemo.orientations`; :mod:`gyrodemo.law.compose` builds the step kernel of each
 (path, orientation) pair from the two modules' compiled functions, and reshapes the
 torque by the orientation APE shape (:mod:`gyrodemo.orientations.shape`).
 """

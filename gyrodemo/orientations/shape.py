@@ -10,7 +10,7 @@ U(s) and the torque U'(s)/s × (gradient of ½ s²), that is the mode's torque s
 
 which is 1 for the quadratic shape and tanh(λ_o s) / s for log-cosh: λ_o times stiffer near
 the goal, and saturating far from it (the peak torque stays near γ). The step kernel
-applies the factor (:mod:`gyrodemo.compose`); :func:`shaped_potential` is the potential
+applies the factor (:mod:`gyrodemo.law.compose`); :func:`shaped_potential` is the potential
 that the energy accounting and the tests' finite differences use.
 """
 

@@ -3,7 +3,7 @@
 The desired velocity of the active segment (:func:`velocity`), the waypoint switching
 (:func:`advance`) and the moving APE goal (:func:`attractor`) of
 :mod:`gyrodemo.paths.strokes`, which places the word and fills the array these read; the
-step kernel (:mod:`gyrodemo.compose`) compiles them in through that module. Underscore-
+step kernel (:mod:`gyrodemo.law.compose`) compiles them in through that module. Underscore-
 prefixed: not a path plug-in of its own.
 """
 
@@ -14,12 +14,32 @@ import math
 import numpy as np
 from numba import njit
 
-# params: [rho, count, active, radius, then per segment the _SEG entries below]
-_RHO, _COUNT, _ACTIVE, _RADIUS, _HEAD = 0, 1, 2, 3, 4
-# per segment: kind (0 line, 1 arc), ink, start (3), end (3), centre (3), normal (3),
-# sweep (signed, rad), length, the radius within which its end counts as reached
-_KIND, _INK, _START, _END, _CENTER, _NORMAL, _SWEEP, _LEN, _REACH = 0, 1, 2, 5, 8, 11, 14, 15, 16
-_SEG = 17
+from gyrodemo.law.layout import SIZE, offsets
+
+_HEAD_FIELDS = offsets((("rho", 1), ("count", 1), ("active", 1), ("radius", 1)))
+"""The params' head: ρ, the segment count, the active segment, the reach radius; then
+each segment's :data:`_SEGMENT_FIELDS`."""
+_RHO, _COUNT, _ACTIVE, _RADIUS = (_HEAD_FIELDS[k] for k in ("rho", "count", "active", "radius"))
+_HEAD = _HEAD_FIELDS[SIZE]
+_SEGMENT_FIELDS = offsets(
+    (
+        ("kind", 1),  # 0 line, 1 arc
+        ("ink", 1),
+        ("start", 3),
+        ("end", 3),
+        ("center", 3),
+        ("normal", 3),
+        ("sweep", 1),  # signed, rad
+        ("length", 1),
+        ("reach", 1),  # the radius within which its end counts as reached
+    )
+)
+"""One segment's entries, after the head."""
+_KIND, _INK, _START, _END, _CENTER, _NORMAL, _SWEEP, _LEN, _REACH = (
+    _SEGMENT_FIELDS[k]
+    for k in ("kind", "ink", "start", "end", "center", "normal", "sweep", "length", "reach")
+)
+_SEG = _SEGMENT_FIELDS[SIZE]
 
 
 @njit(cache=True)

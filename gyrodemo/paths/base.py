@@ -16,7 +16,7 @@ and its class sets ``moves_goal = True`` and gives ``target()`` (the goal now) a
 ``targets(points)`` (the goal at each point of a trajectory, from the path's start), which
 the energy accounting reads; for the others the APE pulls to the scenario's goal.
 
-Its module is registered with one line in :mod:`gyrodemo.paths`. :mod:`gyrodemo.compose`
+Its module is registered with one line in :mod:`gyrodemo.paths`. :mod:`gyrodemo.law.compose`
 puts the velocity into one compiled step kernel with the law and the orientation mode.
 """
 

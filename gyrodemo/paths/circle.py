@@ -18,6 +18,7 @@ from typing import ClassVar
 import numpy as np
 from numba import njit
 
+from gyrodemo.law.layout import SIZE, offsets
 from gyrodemo.params import Param, Slider, Value
 from gyrodemo.paths.base import Floats, evaluate
 
@@ -76,8 +77,24 @@ ANGLE = Param(
     "Rotation of the stretch axes about the plane normal.",
 )
 
-# params: [radius, alpha, beta, stretch x, stretch y, cos a, sin a, centre (3)]
-_R, _ALPHA, _BETA, _SX, _SY, _COS, _SIN, _CENTER, _SIZE = 0, 1, 2, 3, 4, 5, 6, 7, 10
+_PARAMS = offsets(
+    (
+        ("radius", 1),
+        ("alpha", 1),
+        ("beta", 1),
+        ("stretch_x", 1),
+        ("stretch_y", 1),
+        ("cos", 1),  # of the stretch axes' angle
+        ("sin", 1),
+        ("center", 3),
+    )
+)
+"""The layout of the circle's parameters, the buffer the compiled field reads."""
+_R, _ALPHA, _BETA, _SX, _SY, _COS, _SIN, _CENTER = (
+    _PARAMS[k]
+    for k in ("radius", "alpha", "beta", "stretch_x", "stretch_y", "cos", "sin", "center")
+)
+_SIZE = _PARAMS[SIZE]
 
 
 @njit(cache=True)

@@ -24,6 +24,7 @@ from typing import ClassVar
 import numpy as np
 from numba import njit
 
+from gyrodemo.law.layout import SIZE, offsets
 from gyrodemo.params import Param, Slider, Value
 from gyrodemo.paths.base import Floats, evaluate
 from gyrodemo.paths.circle import ALPHA, BETA, circle_through
@@ -56,8 +57,14 @@ ANGLE = Param(
     slider=Slider("ellipse angle [rad]", -3.14, 3.14, 0.05),
 )
 
-# params: [alpha, beta, a, b, cos angle, sin angle, centre (3)]
-_ALPHA, _BETA, _A, _B, _COS, _SIN, _CENTER, _SIZE = 0, 1, 2, 3, 4, 5, 6, 9
+_PARAMS = offsets(
+    (("alpha", 1), ("beta", 1), ("a", 1), ("b", 1), ("cos", 1), ("sin", 1), ("center", 3))
+)
+"""The layout of the ellipse's parameters (cos, sin: of its angle), read by the field."""
+_ALPHA, _BETA, _A, _B, _COS, _SIN, _CENTER = (
+    _PARAMS[k] for k in ("alpha", "beta", "a", "b", "cos", "sin", "center")
+)
+_SIZE = _PARAMS[SIZE]
 _SEEDS = 64
 """Samples of the parameter that start the nearest-point search of :meth:`deviation`."""
 

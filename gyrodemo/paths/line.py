@@ -20,6 +20,7 @@ from typing import ClassVar
 import numpy as np
 from numba import njit
 
+from gyrodemo.law.layout import SIZE, offsets
 from gyrodemo.measures import segment_deviation
 from gyrodemo.params import Param, Slider, Value
 from gyrodemo.paths.base import Floats, evaluate
@@ -34,8 +35,10 @@ RHO = Param(
     slider=Slider("rho field", 0.0, 200.0, 1.0),
 )
 
-# params: [length, rho, goal (3), unit (3)]
-_LENGTH, _RHO, _GOAL, _UNIT, _SIZE = 0, 1, 2, 5, 8
+_PARAMS = offsets((("length", 1), ("rho", 1), ("goal", 3), ("unit", 3)))
+"""The layout of :attr:`LinePath.params`, the buffer the compiled field reads."""
+_LENGTH, _RHO, _GOAL, _UNIT = (_PARAMS[k] for k in ("length", "rho", "goal", "unit"))
+_SIZE = _PARAMS[SIZE]
 
 
 @njit(cache=True)

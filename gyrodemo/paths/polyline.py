@@ -26,6 +26,7 @@ from typing import ClassVar
 import numpy as np
 from numba import njit
 
+from gyrodemo.law.layout import SIZE, offsets
 from gyrodemo.measures import segment_deviation
 from gyrodemo.params import Param, Value
 from gyrodemo.paths.base import Floats, evaluate
@@ -43,8 +44,11 @@ OFFSETS = Param(
 )
 
 # params: [rho, vertex count, active segment, vertices (3 each)]
-_RHO, _COUNT, _ACTIVE, _VERTICES = 0, 1, 2, 3
-_SIZE = _VERTICES + 3 * (MAX_WAYPOINTS + 2)
+_PARAMS = offsets((("rho", 1), ("count", 1), ("active", 1), ("vertices", 3 * (MAX_WAYPOINTS + 2))))
+"""The layout of the polyline's parameters: ρ, the vertex count, the active segment, and
+the vertices (start, the waypoints, goal), three entries each."""
+_RHO, _COUNT, _ACTIVE, _VERTICES = (_PARAMS[k] for k in ("rho", "count", "active", "vertices"))
+_SIZE = _PARAMS[SIZE]
 
 
 @njit(cache=True)

@@ -21,7 +21,7 @@ smooth continuation switches early and keeps its speed, a sharp corner or a reve
 stem and back down it) only when the hand gets there. "Passed" is beyond the end along a
 line, or round an arc past its sweep. It never goes back. Each switch moves the APE's
 goal, so it changes the potential energy by a jump that the energy accounting books as the
-switch's work (:mod:`gyrodemo.waypoint_metrics`); between switches the energy only falls.
+switch's work (:mod:`gyrodemo.studies.waypoint_metrics`); between switches the energy only falls.
 
 Placement: the word lies in the arm's plane for a planar arm, else in the vertical plane
 at the goal across the line from the base, to be read from beyond it, facing the robot.
@@ -299,7 +299,7 @@ class StrokesPath:
         """Distance (m) of each point from the nearest segment, pen-up moves included.
 
         The writing's own contour error (ink only, against the active stroke) is in
-        :mod:`gyrodemo.waypoint_metrics`.
+        :mod:`gyrodemo.studies.waypoint_metrics`.
         """
         pts = np.atleast_2d(np.asarray(points, dtype=float))
         return np.min([self.segment_deviation(pts, i) for i in range(len(self.segments))], axis=0)

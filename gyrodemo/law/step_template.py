@@ -1,0 +1,106 @@
+"""The template of a combination's control step: gyrodemo.law.compose writes one module from it.
+
+As written it is one combination (the line path, no orientation, quadratic APEs, the
+constant gain), a module that ruff formats and lints like any other. For each combination
+in use, :mod:`gyrodemo.law.compose` copies it with the block between ``# parts:`` markers
+replaced by that combination's imports, and for a path that moves its goal
+(:mod:`gyrodemo.paths.strokes`) the block between ``# goal:`` markers replaced by the
+path's ``attractor`` call; Numba caches the copy beside it. This file itself is never
+imported by the product.
+"""
+
+import math
+
+from numba import njit
+
+from gyrodemo.law import fused, kernels, task_law
+
+# isort: off
+# parts: begin (gyrodemo.law.compose writes the combination's own imports here)
+from gyrodemo.ape.quadratic import force
+from gyrodemo.gains.constant import gain
+from gyrodemo.orientations.none import orientation
+from gyrodemo.ape.quadratic import force as orientation_force
+from gyrodemo.paths.line import velocity
+# parts: end
+# isort: on
+
+
+@njit(cache=True)
+def task_step(J, x, R, v, v_true, g, law, params, out):
+    """One control step: the law's torque for this state, into ``out`` (compose.StepKernel)."""
+    kin, vel = (J, x, R), (v, v_true, g)
+    dim = task_law.task_begin(kin, vel, law, out)
+    W = out[kernels.OUT_W : kernels.OUT_TWIST].reshape((4, 6))
+    velocity(params, out[kernels.ST_P : kernels.ST_P + 3], dim, out[kernels.ST_V_BAR :])
+    target = out[kernels.ST_TARGET : kernels.ST_TARGET + 3]
+    # goal: begin (gyrodemo.law.compose writes a moving goal's attractor call here)
+    for i in range(3):
+        target[i] = law[kernels.LAW_GOAL + i]
+    # goal: end
+    for i in range(dim):
+        e = target[i] - out[kernels.ST_P + i]
+        task_law.place_task_force(law, i, force(e, law[kernels.LAW_K + i], law[kernels.LAW_LAM]), W)
+    gamma = law[kernels.LAW_GAMMA]
+    s2 = orientation(
+        gamma,
+        law[kernels.LAW_R_GOAL : kernels.LAW_R_GOAL + 9],
+        law[kernels.LAW_AXIS : kernels.LAW_AXIS + 3],
+        R,
+        out[kernels.ST_OMEGA_BAR : kernels.ST_OMEGA_BAR + 3],
+        W[kernels.W_APE_ORIENTATION, 3:6],
+    )
+    if s2 > 0.0 and gamma > 0.0:  # the orientation APE's shape: U'(s) / (γ s) on its torque
+        s = math.sqrt(s2)
+        scale = orientation_force(s, gamma, law[kernels.LAW_LAM_O]) / (gamma * s)
+        for i in range(3, 6):
+            W[kernels.W_APE_ORIENTATION, i] *= scale
+    p_dot = out[kernels.ST_P_DOT : kernels.ST_P_DOT + 3]
+    k_pg = gain(law[kernels.LAW_K_PG], p_dot, dim, law[kernels.LAW_GAIN : kernels.LAW_GAIN + 4])
+    task_law.task_finish(kin, vel, law, out, dim, k_pg)
+
+
+@njit(cache=True)
+def advance_step(M, b, g, Jw, x, R, controller, params, work, log, k, t, dt, vmax):
+    """One physics step of ``Simulator.advance``; returns max |q̇⁺| (compose.AdvanceKernel)."""
+    n = M.shape[0]
+    law, out, J, U, V = fused.controller_views(controller, n)
+    w = fused.work_views(work, fused.nq_of(work, n), n)
+    plant, tau_hold, tau, a, v_new, dq = w.plant, w.tau_hold, w.tau, w.a, w.v_new, w.dq
+    support, v_before, Minv, q_before, state = w.support, w.v_before, w.Minv, w.q_before, w.state
+    L, y, woodbury = w.L, w.y, w.woodbury
+    nq = q_before.shape[0]
+    q, v = state[:nq], state[nq:]
+    fused.frame_jacobian(Jw, x, support, J)
+    task_step(J, x, R, v, v, g, law, params, out)
+    for i in range(n):
+        tau_hold[i] = out[kernels.OUT_TAU + i]
+    arm = plant[kernels.PLANT_ARMATURE_IMPLICIT], plant[kernels.PLANT_ARMATURE]
+    fused.implicit_inverse(M, arm[0], arm[1], L, y, Minv)
+    gyro = (J, law, out, U, V)
+    outs = (tau, a, v_new, dq)
+    speed = kernels.implicit_step((Minv, b), (tau_hold, v, plant), gyro, outs, dt, woodbury)
+    if not speed <= vmax:
+        return speed  # nothing committed: the state stays the last good one
+    if k >= 0:
+        o = kernels.OUT_TAU + n
+        scalars = woodbury[:2]  # free again after the solve
+        scalars[0] = out[kernels.ST_POWER]
+        scalars[1] = fused.kinetic_energy(M, v)  # M has the true armature; M' is in Minv
+        sample = (
+            out[o : o + n],
+            x,
+            R,
+            out[kernels.ST_P : kernels.ST_P + 3],
+            out[kernels.ST_V_BAR : kernels.ST_V_BAR + 3],
+            scalars,
+        )
+        fused.log_row(log, k, t, (q, v, tau), sample)
+    for i in range(nq):
+        q_before[i] = q[i]
+        if nq == n:
+            q[i] += dq[i]  # pinocchio.integrate for one-coordinate joints; others: the caller
+    for i in range(n):
+        v_before[i] = v[i]
+        v[i] = v_new[i]
+    return speed
