@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from tools.pages import CHROMIUM, PASSCODE, button, launch
+from tools.pages import CHROMIUM, PASSCODE, arm_share, button, launch
 from tools.waits import free_port, wait_for
 
 README_PICTURE = Path(__file__).resolve().parents[1] / "docs" / "screenshot.png"
@@ -371,7 +371,6 @@ SHEET_JS = """() => {
 
 def test_a_phone_shows_the_arm_above_its_control_sheet_and_votes_from_it(tmp_path, live_app):
     sync_api = pytest.importorskip("playwright.sync_api")
-    from PIL import Image
 
     from gyrodemo.app.lessons.lesson import lesson_for
 
@@ -386,16 +385,15 @@ def test_a_phone_shows_the_arm_above_its_control_sheet_and_votes_from_it(tmp_pat
             phone.goto(app.url)
             phone.wait_for_selector("canvas", timeout=60_000)
             button(phone, "Try it yourself").first.wait_for(timeout=60_000)
-            time.sleep(3.0)  # the camera framed for the phone's canvas
+            # the camera framed for the phone's canvas: the arm is drawn in the top half,
+            # which the control sheet leaves free (a software-WebGL page takes a while)
             shot = tmp_path / "phone.png"
-            phone.screenshot(path=str(shot), timeout=120_000)
+            top = slice(0, 844 // 2)
+            assert wait_for(lambda: arm_share(phone, shot, rows=top) > 0.02, 90, dt=1.0), arm_share(
+                phone, shot, rows=top
+            )
             SHOTS.mkdir(exist_ok=True)
             phone.screenshot(path=str(SHOTS / "phone-viewer-390x844.png"), timeout=120_000)
-            # the arm is drawn in the top half, which the control sheet leaves free
-            pixels = np.asarray(Image.open(shot).convert("RGB")).astype(int)
-            top = pixels[: pixels.shape[0] // 2, :, :]
-            blue = (top[:, :, 2] - top[:, :, 0] > 40) & (top[:, :, 2] > 120)  # the arm's links
-            assert blue.mean() > 0.02, blue.mean()
             # the control sheet spans the phone's width (viser's own is 20 em, right-aligned),
             # and nothing in it runs past the right edge
             sheet = phone.evaluate(SHEET_JS)
@@ -419,7 +417,6 @@ def test_a_published_demo_plays_from_a_plain_static_server(tmp_path):
     import subprocess
     import sys
 
-    from PIL import Image
     from test_replay import drive
 
     import gyrodemo as gd
@@ -456,16 +453,12 @@ def test_a_published_demo_plays_from_a_plain_static_server(tmp_path):
             player.locator("canvas").first.wait_for(timeout=60_000)
             SHOTS.mkdir(exist_ok=True)
             shot = tmp_path / "published.png"
-
-            def arm_shown() -> float:
-                """The share of the 3-D view's pixels in the arm's blue, on a new screenshot."""
-                page.screenshot(path=str(shot), timeout=120_000)
-                pixels = np.asarray(Image.open(shot).convert("RGB")).astype(int)[:, :1000]
-                blue = (pixels[:, :, 2] - pixels[:, :, 0] > 40) & (pixels[:, :, 2] > 120)
-                return float(blue.mean())
+            view = slice(0, 1000)  # the 3-D view, left of the player's plots
 
             # the recording loads and plays: the arm is drawn, from the recording alone
-            assert wait_for(lambda: arm_shown() > 0.01, 90, dt=1.0), arm_shown()
+            assert wait_for(lambda: arm_share(page, shot, cols=view) > 0.01, 90, dt=1.0), arm_share(
+                page, shot, cols=view
+            )
             page.screenshot(path=str(SHOTS / "published-1600x900.png"), timeout=120_000)
             browser.close()
     finally:

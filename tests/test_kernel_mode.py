@@ -184,7 +184,7 @@ def test_serve_on_a_cold_cache_moves_the_arm_while_compiling_then_switches(tmp_p
         [
             sys.executable,
             "-c",
-            "import gyrodemo as gd; from gyrodemo import kernel_mode as k, kernel_prep; "
+            "import gyrodemo as gd; from gyrodemo.law import kernel_mode as k, kernel_prep; "
             "p = kernel_prep.prepared_for(gd.scenario('wam7-gyro-axis')); "
             "print(k.interpreting(), p.fraction); p.close()",
         ],
@@ -207,7 +207,7 @@ def test_a_run_in_this_process_leaves_the_kernels_compiled(capsys):
 
 PRELOAD_CHECK = """
 import gyrodemo as gd
-from gyrodemo import kernel_mode
+from gyrodemo.law import kernel_mode
 from gyrodemo.law.kernel_prep import _simulator, exercise
 
 sc = gd.scenario("line-2dof")
@@ -253,7 +253,7 @@ NOTHING_CACHED_CHECK = """
 import threading
 from numba.core import event
 import gyrodemo as gd
-from gyrodemo import kernel_mode
+from gyrodemo.law import kernel_mode
 from gyrodemo.law.kernel_prep import _simulator
 
 compiles = []

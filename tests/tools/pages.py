@@ -108,3 +108,19 @@ DISMISS_JS = """() => { for (const n of document.querySelectorAll('.mantine-Noti
   if (n.innerText.includes('Software WebGL')) {
     const b = n.querySelector('button.mantine-Notification-closeButton'); if (b) b.click(); } }"""
 """Closes viser's "Software WebGL rendering detected" notice (headless Chromium's alone)."""
+
+
+def arm_share(page: Any, shot: Any, rows: slice = slice(None), cols: slice = slice(None)) -> float:
+    """The share of a new screenshot's pixels (within ``rows`` × ``cols``) in the arm's blue.
+
+    What a browser test waits on instead of a settle sleep: the page has drawn the arm
+    where it should be (a software-WebGL page may take seconds to). The screenshot is
+    written to ``shot``.
+    """
+    import numpy as np
+    from PIL import Image
+
+    page.screenshot(path=str(shot), timeout=120_000)
+    pixels = np.asarray(Image.open(shot).convert("RGB")).astype(int)[rows, cols]
+    blue = (pixels[:, :, 2] - pixels[:, :, 0] > 40) & (pixels[:, :, 2] > 120)
+    return float(blue.mean())
