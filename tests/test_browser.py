@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from tools.pages import CHROMIUM, PASSCODE, arm_share, button, launch
+from tools.pages import CHROMIUM, PASSCODE, arm_share, button, launch, still_picture
 from tools.waits import free_port, wait_for
 
 README_PICTURE = Path(__file__).resolve().parents[1] / "docs" / "screenshot.png"
@@ -128,8 +128,9 @@ def test_a_presenter_and_a_viewer_in_two_browsers(tmp_path, live_app):
             control(presenter, "k_p^g gyro pos").first.wait_for(timeout=120_000)
             assert len(app.classroom.panels) == 1
 
-            # the viewer has no control that changes the class run, and no gizmo
-            time.sleep(1.0)
+            # the viewer has no control that changes the class run, and no gizmo (its own
+            # panel is whole: its last folder has come)
+            viewer.get_by_text("View", exact=True).first.wait_for(timeout=60_000)
             for label in ("k_p^g gyro pos", "Reset", "Scenario", "Lock class"):
                 assert control(viewer, label).count() == 0, label
             assert app.scene.gizmo_of(next(iter(app.classroom.panels))) is not None
@@ -192,11 +193,13 @@ def test_the_3d_view_keeps_most_of_a_projector_or_tablet_screen(width, height, l
             if views and views[0].layout == want and _canvas_and_readout(page)[0] > 0.45:
                 break
             time.sleep(0.2)
-        time.sleep(2.0)  # the panels settle
+        # the panels settle: the canvas and the readout as they are asserted
+        least = 0.45 if want == WIDE else 0.60
+        wait_for(lambda: _canvas_and_readout(page)[0] >= least and _canvas_and_readout(page)[1])
         fraction, readout_visible, font_px = _canvas_and_readout(page)
         SHOTS.mkdir(exist_ok=True)
         page.screenshot(path=str(SHOTS / f"layout-{width}x{height}.png"), timeout=120_000)
-        assert fraction >= (0.45 if want == WIDE else 0.60), fraction
+        assert fraction >= least, fraction
         assert readout_visible
 
         # presentation mode (the P key): large text for the back row, this client only
@@ -290,22 +293,25 @@ def test_a_students_own_run_changes_nothing_on_the_presenters_screen(tmp_path, l
 
             button(viewer, "Try it yourself").first.evaluate("e => e.click()")
             viewer.get_by_text("My k_p^g gyro pos", exact=True).first.wait_for(timeout=60_000)
-            sid = app.classroom.sandboxes.sandbox_of(next(iter(app.classroom.sandboxes._owned)))
+            sandboxes = app.classroom.sandboxes
+            sid = sandboxes.sandbox_of(next(iter(sandboxes._owned)))
             assert sid is not None
-            time.sleep(2.0)
             before = tmp_path / "presenter-before.png"
-            presenter.screenshot(path=str(before), timeout=120_000)
+            assert still_picture(presenter, before)  # the paused class, drawn
             row = viewer.get_by_text("My k_p^g gyro pos", exact=True).first.locator(
                 "xpath=ancestor::div[contains(@class,'mantine-Flex-root')][1]"
             )
             box = row.locator("input").last
             box.fill("0")
             box.press("Enter")
-            owned = next(iter(app.classroom.sandboxes._owned.values()))
+            owned = next(iter(sandboxes._owned.values()))
             assert wait_for(lambda: owned.scenario is not None and owned.scenario.k_pg == 0.0)
-            time.sleep(2.0)
+            # the student's new run goes on and a second of drawing passes sends it: what
+            # would leak to the presenter's screen has been sent by then
+            draws = sandboxes.draws
+            assert wait_for(lambda: sandboxes.draws >= draws + 30, 30)
             after = tmp_path / "presenter-after.png"
-            presenter.screenshot(path=str(after), timeout=120_000)
+            still_picture(presenter, after)
             SHOTS.mkdir(exist_ok=True)
             viewer.screenshot(path=str(SHOTS / "sandbox-viewer-1280x720.png"), timeout=120_000)
             presenter.screenshot(

@@ -8,7 +8,6 @@ it, computed font sizes, the 3-D canvas's width against the window's. Screenshot
 from __future__ import annotations
 
 import os
-import time
 
 import pytest
 from test_browser import SHOTS, button, launch
@@ -91,6 +90,23 @@ def facts(page) -> dict:
     return page.evaluate(FACTS_JS, list(PLACES))
 
 
+def facts_once(page, ok, timeout: float = 30.0) -> dict:
+    """The page's :func:`facts` once ``ok`` holds of them (the last ones if it never does).
+
+    What the test waits on instead of letting the panels settle for a fixed time: the
+    very facts it then asserts, so a slow software-WebGL page gets the time it needs.
+    """
+    seen: dict = {}
+
+    def check() -> bool:
+        nonlocal seen
+        seen = facts(page)
+        return bool(ok(seen))
+
+    wait_for(check, timeout, dt=0.25)
+    return seen
+
+
 def scroll_panel(page, top: float) -> None:
     """Scroll the control panel's column to ``top`` px (clipped to its end)."""
     page.evaluate(
@@ -154,15 +170,15 @@ def test_the_presenters_panel_at_1280x720_puts_the_task_first_and_the_readout_in
             (cid,) = app.classroom.panels
             assert wait_for(lambda: app.views.views[cid].layout == COMPACT, 60)
             assert wait_for(lambda: facts(presenter)["canvasShare"] > 0.6, 60)
-            time.sleep(2.0)  # the panels settle
 
             # the readout stays in view wherever the panel is scrolled
-            seen = facts(presenter)
+            seen = facts_once(presenter, lambda f: f["scrollHeight"] > 2 * f["view"]["height"])
             assert seen["scrollHeight"] > 2 * seen["view"]["height"]  # a panel that scrolls
             for share in (0.0, 0.33, 0.66, 1.0):
-                scroll_panel(presenter, share * seen["scrollHeight"])
-                time.sleep(0.3)
-                now = facts(presenter)
+                top = share * seen["scrollHeight"]
+                scroll_panel(presenter, top)
+                scrolled = min(top, seen["scrollHeight"] - seen["view"]["height"]) - 2
+                now = facts_once(presenter, lambda f, at=scrolled: f["scrollTop"] >= at, 10)
                 assert now["status"]["shown"], (share, now["scrollTop"], now["status"])
             scroll_panel(presenter, 0)
 
@@ -173,8 +189,15 @@ def test_the_presenters_panel_at_1280x720_puts_the_task_first_and_the_readout_in
             presenter.get_by_text("1 of 0 viewers voted", exact=False).first.wait_for(
                 timeout=LOADED_MS
             )
-            time.sleep(1.0)
-            asked = facts(presenter)
+
+            def question_first(f: dict) -> bool:
+                tally, reveal, folder = f["tally"], f["places"]["Reveal"], f["places"]["Class"]
+                return (
+                    bool(tally and tally["shown"] and reveal and reveal["shown"] and folder)
+                    and max(tally["top"], reveal["top"]) < folder["top"]
+                )
+
+            asked = facts_once(presenter, question_first)
             presenter.screenshot(path=str(SHOTS / "panel-question-1280x720.png"))
             assert asked["tally"] is not None and asked["tally"]["shown"], asked
             assert asked["tally"]["px"] >= TALLY_MIN_PX, asked["tally"]
@@ -189,8 +212,14 @@ def test_the_presenters_panel_at_1280x720_puts_the_task_first_and_the_readout_in
             # presentation mode: Gains in view, every label large, the 3-D view ≥ 65 %
             app.views.set_presentation(cid, True)  # what the P key does
             assert wait_for(lambda: facts(presenter)["status"]["px"] >= 22.0, 30)
-            time.sleep(2.0)
-            shown = facts(presenter)
+
+            def presenting(f: dict) -> bool:
+                places = [f["places"][label] for label in ("Gains", *GAINS_SHOWN)]
+                return all(place is not None and place["shown"] for place in places) and (
+                    f["smallestLabel"] >= LABEL_MIN_PX and f["canvasShare"] >= 0.65
+                )
+
+            shown = facts_once(presenter, presenting)
             presenter.screenshot(path=str(SHOTS / "panel-presentation-1280x720.png"))
             for label in ("Gains", *GAINS_SHOWN):
                 place = shown["places"][label]
@@ -205,8 +234,15 @@ def test_the_presenters_panel_at_1280x720_puts_the_task_first_and_the_readout_in
             # does: presentation mode hides the folder that holds it)
             app.classroom.shared.quiz.ask(question)
             presenter.locator(".gd-tally").first.wait_for(timeout=LOADED_MS)
-            time.sleep(1.0)
-            asked = facts(presenter)
+            asked = facts_once(
+                presenter,
+                lambda f: (
+                    f["tally"] is not None
+                    and f["tally"]["shown"]
+                    and f["places"]["Reveal"] is not None
+                    and f["places"]["Reveal"]["shown"]
+                ),
+            )
             presenter.screenshot(path=str(SHOTS / "panel-presentation-question-1280x720.png"))
             assert asked["tally"]["shown"] and asked["tally"]["px"] >= TALLY_MIN_PX
             assert asked["places"]["Reveal"]["shown"] and asked["status"]["shown"]
@@ -214,8 +250,7 @@ def test_the_presenters_panel_at_1280x720_puts_the_task_first_and_the_readout_in
             # the lesson opened beside the column: the 3-D view keeps half the width
             presenter.locator("[aria-label='Expand column']").first.evaluate("e => e.click()")
             assert wait_for(lambda: facts(presenter)["lessonWidth"] > 150, 30)
-            time.sleep(2.0)
-            opened = facts(presenter)
+            opened = facts_once(presenter, lambda f: f["canvasShare"] >= 0.5)
             presenter.screenshot(path=str(SHOTS / "panel-presentation-lesson-1280x720.png"))
             assert opened["canvasShare"] >= 0.5, opened["canvasShare"]
             browser.close()

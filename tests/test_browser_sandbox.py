@@ -7,8 +7,8 @@ run; then the class again after *Back to class*.
 
 from __future__ import annotations
 
+import math
 import os
-import time
 
 import numpy as np
 import pytest
@@ -36,6 +36,25 @@ def red_share(path, box) -> float:
     x0, y0 = int(box["x"]), int(box["y"])
     canvas = pixels[y0 : y0 + int(box["height"]), x0 : x0 + int(box["width"])]
     return float((np.abs(canvas - TRAIL_RED).max(axis=2) < 20).mean())
+
+
+def red_shown(page, shot, box, ok, timeout: float = 60.0) -> float:
+    """:func:`red_share` of a new screenshot of ``page`` (saved to ``shot``), once ``ok``
+    holds of it (the last share if it never does).
+
+    What the test waits on instead of a fixed time for the slow software-WebGL page to
+    catch up: the very picture it then asserts on.
+    """
+    share = math.nan
+
+    def check() -> bool:
+        nonlocal share
+        page.screenshot(path=str(shot), timeout=120_000)
+        share = red_share(shot, box)
+        return bool(ok(share))
+
+    wait_for(check, timeout, dt=0.5)
+    return share
 
 
 def scene_canvas(page) -> dict:
@@ -82,8 +101,7 @@ def fork_and_zero_k_pg(app, page, tap: bool = False):
 
     # the new run's bow drawn (its first 1.5 s), then a still sandbox for the picture
     assert wait_for(lambda: new_run_at(1.5), 30)
-    sandboxes.pool.pause(sid)
-    time.sleep(3.0)  # the slow software-WebGL page catches up
+    sandboxes.pool.pause(sid)  # a still sandbox: the page draws it, then the picture
     return owned
 
 
@@ -140,18 +158,17 @@ def test_a_forked_student_sees_their_own_run_on_a_laptop_and_a_phone(tmp_path, l
 
             owned = fork_and_zero_k_pg(app, viewer)
             laptop = SHOTS / "sandbox-own-run-1280x720.png"
-            viewer.screenshot(path=str(laptop), timeout=120_000)
             box = scene_canvas(viewer)
-            assert red_share(laptop, box) > 5e-4  # the student's own bow, in the trail's red
+            own_bow = red_shown(viewer, laptop, box, lambda share: share > 5e-4)
+            assert own_bow > 5e-4  # the student's own bow, in the trail's red
             assert_lock_disables_my_controls(app, viewer, SHOTS / "sandbox-locked-1280x720.png")
 
             button(viewer, "Back to class").first.evaluate("e => e.click()")
             assert wait_for(lambda: owned.sandbox is None, 20)
             button(viewer, "Try it yourself").first.wait_for(timeout=60_000)
-            time.sleep(3.0)
             back = SHOTS / "sandbox-back-to-class-1280x720.png"
-            viewer.screenshot(path=str(back), timeout=120_000)
-            assert red_share(back, box) < red_share(laptop, box) / 4  # the bow is gone
+            gone = red_shown(viewer, back, box, lambda share: share < own_bow / 4)
+            assert gone < own_bow / 4  # the bow is gone
             viewer.context.close()
 
             phone = browser.new_context(
@@ -159,15 +176,13 @@ def test_a_forked_student_sees_their_own_run_on_a_laptop_and_a_phone(tmp_path, l
             ).new_page()
             phone.goto(app.url)
             phone.wait_for_selector("canvas", state="attached", timeout=120_000)
-            time.sleep(2.0)
             fork_and_zero_k_pg(app, phone, tap=True)
             phone.evaluate(DISMISS_JS)  # headless Chromium's own notice, over the arm
-            time.sleep(1.0)
             shot = SHOTS / "sandbox-own-run-phone-390x844.png"
-            phone.screenshot(path=str(shot), timeout=120_000)
             # a phone frames the workspace into the top 40 % of its screen (app/scene/framing.py
             # PHONE_SHOWN): fewer of its pixels are the bow's
-            assert red_share(shot, scene_canvas(phone)) > 2e-4
+            on_phone = red_shown(phone, shot, scene_canvas(phone), lambda share: share > 2e-4)
+            assert on_phone > 2e-4
             browser.close()
         assert not app.draw_errors and not app.session.errors
     finally:

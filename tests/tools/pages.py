@@ -124,3 +124,28 @@ def arm_share(page: Any, shot: Any, rows: slice = slice(None), cols: slice = sli
     pixels = np.asarray(Image.open(shot).convert("RGB")).astype(int)[rows, cols]
     blue = (pixels[:, :, 2] - pixels[:, :, 0] > 40) & (pixels[:, :, 2] > 120)
     return float(blue.mean())
+
+
+def still_picture(page: Any, shot: Any, timeout: float = 60.0, tolerance: float = 0.002) -> bool:
+    """Wait until two screenshots of ``page`` in a row agree (the last saved to ``shot``).
+
+    At most ``tolerance`` of the pixels may differ by more than 24 in a channel. What a
+    test waits on before it takes a picture to compare: a software-WebGL page still
+    drawing what arrived shows a changing picture. True once two agree.
+    """
+    import time
+
+    import numpy as np
+    from PIL import Image
+
+    end = time.monotonic() + timeout
+    page.screenshot(path=str(shot), timeout=120_000)
+    last = np.asarray(Image.open(shot).convert("RGB")).astype(int)
+    while time.monotonic() < end:
+        time.sleep(0.5)
+        page.screenshot(path=str(shot), timeout=120_000)
+        now = np.asarray(Image.open(shot).convert("RGB")).astype(int)
+        if now.shape == last.shape and (np.abs(now - last).max(axis=2) > 24).mean() < tolerance:
+            return True
+        last = now
+    return False
