@@ -94,7 +94,12 @@ def test_singular_goal_rotation_is_refused() -> None:
 NOT_NUMBERS = [None, True, "5", [1.0, 2.0], {"a": 1}, (), object()]
 
 
-@pytest.mark.parametrize("value", NOT_NUMBERS, ids=repr)
+def value_id(value: object) -> str:
+    """A test id that is the same in every process (a bare object's repr holds its address)."""
+    return "object()" if type(value) is object else repr(value)
+
+
+@pytest.mark.parametrize("value", NOT_NUMBERS, ids=value_id)
 @pytest.mark.parametrize("field", ["k_pg", "duration_s", "dt_s", "goal_theta"])
 def test_non_number_for_a_scalar_is_a_value_error(field: str, value: object) -> None:
     sc = gd.scenario("line-2dof")

@@ -20,6 +20,7 @@ import itertools
 import multiprocessing
 import os
 import threading
+import time
 from collections.abc import Callable
 from multiprocessing.connection import Connection, wait
 from typing import Any
@@ -42,6 +43,8 @@ sandboxes 0.999 at the lowest) and not 48 (sandboxes 0.92):
 
 PLOT_ROWS = 100
 """Plot rows kept per sandbox: 10 s at the worker's :data:`~app.sandbox.worker.PLOT_ROW_S`."""
+STOP_GRACE_S = 2.0
+"""How long the workers, all together, get to end after STOP before they are killed."""
 
 
 class PoolFull(RuntimeError):
@@ -252,12 +255,17 @@ class SandboxPool:
         self._closed = True
         for w in self._workers:
             self._send(w, (protocol.STOP,))
+        # one grace period for all of them: a worker busy in a long step (a compile on a
+        # cold cache) reads its STOP late, and the server's exit must not wait for each
+        deadline = time.monotonic() + STOP_GRACE_S
         for w in self._workers:
-            w.process.join(timeout=5.0)
+            w.process.join(timeout=max(0.0, deadline - time.monotonic()))
+        for w in self._workers:
             if w.process.is_alive():
                 w.process.kill()
+                w.process.join(timeout=1.0)
             w.conn.close()
-        self._reader.join(timeout=5.0)
+        self._reader.join(timeout=max(0.5, deadline - time.monotonic()))
 
     # ------------------------------------------------------------------ inside
     def _start(self) -> _Worker:
