@@ -17,6 +17,7 @@ import pinocchio as pin
 
 from gyrodemo.messages import quote
 from gyrodemo.resources import example_robot_data_dir, robots_dir
+from gyrodemo.urdf_arm import build_models, check_arm
 
 
 @dataclasses.dataclass(frozen=True)
@@ -26,7 +27,8 @@ class RobotSpec:
     urdf: str
     """URDF path, relative to assets/robots or to example-robot-data's robots/ folder."""
     source: str
-    """``"assets"`` or ``"erd"`` (example-robot-data)."""
+    """``"assets"``, ``"erd"`` (example-robot-data) or ``"file"`` (an operator's own URDF,
+    ``urdf`` an absolute path; see :mod:`gyrodemo.own_arm`)."""
     ee_frames: tuple[str, ...]
     """Selectable end-effector frames; the first is the default."""
     q_home: tuple[float, ...]
@@ -38,6 +40,8 @@ class RobotSpec:
     description: str = ""
     label: str = ""
     """A short name for menus ("WAM 7"); '' = the preset's name."""
+    package_dirs: tuple[str, ...] = ()
+    """``"file"`` only: where ``package://`` mesh paths resolve."""
 
 
 _PI = float(np.pi)
@@ -110,6 +114,63 @@ ROBOT_SPECS: dict[str, RobotSpec] = {
         default_goal=(0.4, 0.35, 0.35),
         description="UFACTORY xArm7 (example-robot-data meshes)",
         label="xArm7",
+    ),
+    "ur3": RobotSpec(
+        urdf="ur_description/urdf/ur3_robot.urdf",
+        source="erd",
+        ee_frames=("tool0", "ee_link"),
+        q_home=(0.0, -1.571, 1.571, -1.571, -1.571, 0.0),
+        default_goal=(0.149, 0.21, 0.253),
+        description="Universal Robots UR3 (example-robot-data meshes)",
+        label="UR3",
+    ),
+    "ur10": RobotSpec(
+        urdf="ur_description/urdf/ur10_robot.urdf",
+        source="erd",
+        ee_frames=("tool0", "ee_link"),
+        q_home=(0.0, -1.571, 1.571, -1.571, -1.571, 0.0),
+        default_goal=(0.377, 0.393, 0.486),
+        description="Universal Robots UR10 (example-robot-data meshes)",
+        label="UR10",
+    ),
+    "jaco2": RobotSpec(
+        urdf="kinova_description/robots/kinova.urdf",
+        source="erd",
+        ee_frames=("j2s6s200_end_effector", "j2s6s200_link_6"),
+        q_home=(0.0, 2.9, 1.3, -2.07, 1.4, 0.0),
+        default_goal=(-0.363, -0.226, 0.622),
+        description="Kinova Jaco 2, 6-DoF (j2s6s200; example-robot-data meshes)",
+        label="Jaco 2",
+    ),
+    "z1": RobotSpec(
+        urdf="z1_description/urdf/z1.urdf",
+        source="erd",
+        ee_frames=("gripperStator", "link06"),
+        q_home=(0.0, 1.5, -1.0, -0.5, 0.0, 0.0),
+        default_goal=(0.227, 0.124, 0.329),
+        lock_joints=("jointGripper",),
+        description="Unitree Z1, gripper locked (example-robot-data meshes)",
+        label="Z1",
+    ),
+    "so100": RobotSpec(
+        urdf="so_arm_description/urdf/so100.urdf",
+        source="erd",
+        ee_frames=("gripper", "jaw"),
+        q_home=(0.0, 1.6, -1.6, -0.342, 1.571),
+        default_goal=(0.097, -0.222, 0.235),
+        lock_joints=("gripper",),
+        description="SO-ARM100 (SO-100), a low-cost teaching arm, jaw locked (example-robot-data)",
+        label="SO-100",
+    ),
+    "so101": RobotSpec(
+        urdf="so_arm_description/urdf/so101.urdf",
+        source="erd",
+        ee_frames=("gripper_frame_link", "gripper_link"),
+        q_home=(0.0, 0.0, 0.0, 1.57, 0.0),
+        default_goal=(0.189, -0.079, 0.045),
+        lock_joints=("gripper",),
+        description="SO-ARM101 (SO-101), the SO-100's successor, jaw locked (example-robot-data)",
+        label="SO-101",
     ),
 }
 
@@ -238,14 +299,8 @@ def load_robot(
 
 @functools.lru_cache(maxsize=32)
 def _build_models(urdf_path: str, package_dirs: tuple[str, ...], lock: tuple[str, ...]):
-    model = pin.buildModelFromUrdf(urdf_path)
-    visual = pin.buildGeomFromUrdf(
-        model, urdf_path, pin.GeometryType.VISUAL, package_dirs=list(package_dirs)
-    )
-    if lock:
-        ids = [model.getJointId(j) for j in lock]
-        q_ref = pin.neutral(model)
-        model, visual = pin.buildReducedModel(model, visual, ids, q_ref)
+    model, visual = build_models(Path(urdf_path), package_dirs, lock)
+    check_arm(model, Path(urdf_path).name)
     return model, visual
 
 
@@ -254,6 +309,9 @@ def _load_preset(name: str, ee_frame: str | None) -> Robot:
     if spec.source == "assets":
         urdf_path = robots_dir() / spec.urdf
         package_dirs: tuple[str, ...] = (str(robots_dir()),)
+    elif spec.source == "file":
+        urdf_path = Path(spec.urdf)
+        package_dirs = spec.package_dirs
     else:
         erd = example_robot_data_dir()
         urdf_path = erd / "robots" / spec.urdf

@@ -7,6 +7,7 @@ import pinocchio as pin
 import pytest
 
 import gyrodemo as gd
+from gyrodemo import arm_goal
 
 # Table 3.1 (link 3 = link 2)
 L1, L2 = 0.32, 0.21
@@ -137,8 +138,16 @@ def test_every_robot_loads_with_home_goal_and_geometry(name: str) -> None:
     assert robot.q_home.shape == (robot.nq,)
     assert robot.default_goal.shape == (robot.task_dim,)
     assert len(robot.visual_model.geometryObjects) > 0
-    # the default goal is not where the arm already is
-    assert np.linalg.norm(robot.ee_position(robot.q_home) - robot.default_goal) > 0.1
+    # the default goal is not where the arm already is: 10 cm away, or on a desk arm
+    # (the SO-ARM's chain is half a metre) an eighth of its reach
+    reach = arm_goal.chain_length(robot.model, robot.q_home, robot.ee_frame_id)
+    moved = np.linalg.norm(robot.ee_position(robot.q_home) - robot.default_goal)
+    assert moved > min(0.1, reach / 8), (moved, reach)
+    if gd.robots.ROBOT_SPECS[name].source == "assets":
+        return  # the thesis's own start poses (the WAM's q0 lies past its URDF's limits)
+    # an arm from example-robot-data starts inside its joint limits
+    assert np.all(robot.q_home >= robot.model.lowerPositionLimit)
+    assert np.all(robot.q_home <= robot.model.upperPositionLimit)
 
 
 def test_example_robot_data_arms_have_meshes() -> None:

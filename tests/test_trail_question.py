@@ -22,6 +22,10 @@ APART_PX = 8.0
 APART_SHARE = 0.6
 """Two candidates are apart when each lies 8 px from the other along 60 % of its length."""
 NO_QUESTION = {
+    "jaco2-gyro-axis",
+    "jaco2-gyro-axis-kg0",
+    "so101-gyro-axis",
+    "so101-gyro-axis-kg0",
     "panda-gyro-axis",
     "panda-gyro-axis-kg0",
     "ur5-gyro-axis",
