@@ -115,9 +115,47 @@ def _freeze(value: Any) -> Any:
     return value
 
 
-def scenario_names() -> list[str]:
-    """Names of every preset scenario (the thesis ids and their k^g = 0 twins)."""
+ARM_BOUND_KEYS = ("ee_frame", "q0", "v0", "goal_position", "goal_rotation", "q_bar")
+"""What a scenario file does not take from the one it ``extends`` when it names another arm."""
+
+_OWN: dict[str, Scenario] = {}
+"""Scenarios loaded from the operator's own files (:func:`register_scenario`), by name."""
+
+
+def shipped_scenario_names() -> list[str]:
+    """Names of the shipped presets (the thesis ids and their k^g = 0 twins)."""
     return sorted(p.stem for p in scenarios_dir().glob("*.toml"))
+
+
+def scenario_names() -> list[str]:
+    """Names of every preset scenario: the shipped ones, then the operator's own."""
+    return shipped_scenario_names() + sorted(_OWN)
+
+
+def own_scenario_names() -> list[str]:
+    """Names of the scenarios registered from the operator's files, in this process."""
+    return sorted(_OWN)
+
+
+def register_scenario(sc: Scenario) -> Scenario:
+    """Offer ``sc`` (from the operator's own file) as a preset, beside the shipped ones.
+
+    Raises:
+        InvalidScenario: A shipped preset has that name (name yours differently).
+
+    """
+    if sc.name in shipped_scenario_names():
+        raise InvalidScenario(
+            f"your scenario is named {quote(sc.name)}, as a shipped one: give it a name of "
+            'its own (name = "..." in the file, or rename the file)'
+        )
+    _OWN[sc.name] = sc
+    return sc
+
+
+def forget_scenario(name: str) -> None:
+    """Withdraw an operator's scenario (tests)."""
+    _OWN.pop(name, None)
 
 
 def scenario(name: str) -> Scenario:
@@ -130,10 +168,12 @@ def scenario(name: str) -> Scenario:
         InvalidScenario: No such scenario; the message lists the valid names.
 
     """
-    names = scenario_names()
+    if name in _OWN:
+        return _OWN[name]
+    names = shipped_scenario_names()
     if name not in names:
         raise InvalidScenario(
-            f"unknown scenario {quote(name)}; valid scenarios: {', '.join(names)}"
+            f"unknown scenario {quote(name)}; valid scenarios: {', '.join(scenario_names())}"
         )
     return load_scenario_file(scenarios_dir() / f"{name}.toml")
 
@@ -148,13 +188,24 @@ def _read_toml(path: Path, depth: int = 0) -> dict[str, Any]:
     if depth > 4:
         raise InvalidScenario(f"{path.name}: 'extends' chain too deep")
     if not isinstance(base, str) or not base.replace("-", "").replace("_", "").isalnum():
-        raise InvalidScenario(f"{path.name}: 'extends' must name a scenario in the same folder")
-    base_path = path.with_name(f"{base}.toml")
+        raise InvalidScenario(
+            f"{path.name}: 'extends' must name a scenario: one in the same folder or a "
+            "shipped one (gyrodemo list)"
+        )
+    base_path = path.with_name(f"{base}.toml")  # a file beside it, else a shipped preset
     if not base_path.is_file():
-        raise InvalidScenario(f"{path.name}: extends unknown scenario {base!r}")
+        base_path = scenarios_dir() / f"{base}.toml"
+    if not base_path.is_file():
+        raise InvalidScenario(
+            f"{path.name}: extends unknown scenario {base!r}; shipped scenarios: "
+            + ", ".join(shipped_scenario_names())
+        )
     merged = _read_toml(base_path, depth + 1)
     for key in ("name", "thesis", "thesis_runs", "notes", "description"):
         merged.pop(key, None)
+    if "robot" in raw and raw["robot"] != merged.get("robot"):
+        for key in ARM_BOUND_KEYS:  # the base's poses and per-joint values fit its own arm
+            merged.pop(key, None)
     merged.update(raw)
     return merged
 
@@ -167,8 +218,18 @@ def load_scenario_file(path: str | Path) -> Scenario:
 
     """
     path = Path(path)
-    raw = _read_toml(path)
+    try:
+        raw = _read_toml(path)
+    except tomllib.TOMLDecodeError as err:
+        raise InvalidScenario(f"{path.name}: not TOML ({err})") from None
     raw["name"] = raw.get("name", path.stem)
+    if "robot" not in raw:
+        raise InvalidScenario(
+            f'{path.name}: no robot: give robot = "wam7" (gyrodemo list), robot = {{ urdf = '
+            '"arm.urdf", ee_frame = "tool" }, or extends = "a shipped scenario"'
+        )
+    if isinstance(raw.get("robot"), dict):  # the operator's own arm, paths from the file
+        raw["robot"] = _own_robot(path, raw["robot"])
     declared = params.declared()
     unknown = sorted(set(raw) - set(FIELD_NAMES) - set(declared))
     if unknown:
@@ -185,3 +246,57 @@ def load_scenario_file(path: str | Path) -> Scenario:
         return validate(_with_plugin_params(Scenario(**fields), path_values))
     except ValueError as err:
         raise InvalidScenario(f"{path.name}: {err}") from None
+
+
+ROBOT_TABLE_KEYS = ("urdf", "ee_frame", "package_dirs", "home", "lock_joints", "gravity", "name")
+"""What ``robot = { ... }`` in a scenario file may say (:func:`gyrodemo.own_arm.register_arm`)."""
+
+
+def _own_robot(path: Path, table: dict[str, Any]) -> str:
+    """Register the arm a scenario file describes; its paths are relative to the file."""
+    from gyrodemo import own_arm  # (own_arm builds scenarios: imported when needed)
+    from gyrodemo.urdf_arm import InvalidArm
+
+    unknown = sorted(set(table) - set(ROBOT_TABLE_KEYS))
+    if unknown or "urdf" not in table:
+        raise InvalidScenario(
+            f"{path.name}: robot = {{ ... }} takes {', '.join(ROBOT_TABLE_KEYS)} (urdf "
+            f"required); got {', '.join(map(repr, unknown)) or 'no urdf'}"
+        )
+    here = path.parent
+
+    def rel(p: Any, key: str) -> Path:
+        if not isinstance(p, str) or not p:
+            raise InvalidScenario(f"{path.name}: robot.{key} must be a path (text)")
+        return (here / p).expanduser()
+
+    dirs = table.get("package_dirs", [])
+    if not isinstance(dirs, list):
+        raise InvalidScenario(f"{path.name}: robot.package_dirs must be a list of folders")
+    home = table.get("home")
+    if home is not None and not (
+        isinstance(home, list)
+        and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in home)
+    ):
+        raise InvalidScenario(f"{path.name}: robot.home must be a list of angles (radians)")
+    locks = table.get("lock_joints", [])
+    if not isinstance(locks, list) or not all(isinstance(j, str) for j in locks):
+        raise InvalidScenario(f"{path.name}: robot.lock_joints must be a list of joint names")
+    gravity = table.get("gravity", True)
+    if not isinstance(gravity, bool):
+        raise InvalidScenario(f"{path.name}: robot.gravity must be true or false")
+    for key in ("ee_frame", "name"):
+        if key in table and not isinstance(table[key], str):
+            raise InvalidScenario(f"{path.name}: robot.{key} must be text")
+    try:
+        return own_arm.register_arm(
+            rel(table["urdf"], "urdf"),
+            ee_frame=table.get("ee_frame"),
+            package_dirs=[rel(d, "package_dirs") for d in dirs],
+            home=home,
+            lock_joints=locks,
+            gravity=gravity,
+            name=table.get("name"),
+        )
+    except InvalidArm as err:
+        raise InvalidScenario(f"{path.name}: robot: {err}") from None

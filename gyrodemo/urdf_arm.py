@@ -13,6 +13,7 @@ a link without mass). Two things a URDF may say are taken as the arm means them:
 
 from __future__ import annotations
 
+import re
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from pathlib import Path
@@ -91,6 +92,13 @@ def build_models(
             model, text, pin.GeometryType.VISUAL, package_dirs=list(package_dirs)
         )
     except (RuntimeError, ValueError) as err:
+        mesh = re.search(r"Mesh (\S+) could not be found", str(err))
+        if mesh:
+            raise InvalidArm(
+                f"{urdf_path.name}: its mesh {mesh.group(1)} is not found: give the folder "
+                "that holds the mesh's package (--package-dir DIR, or package_dirs = [...] "
+                "in a scenario file)"
+            ) from None
         raise InvalidArm(f"{urdf_path.name}: Pinocchio cannot read it ({err})") from None
     if lock_joints:
         names = [renamed.get(j, j) for j in lock_joints]

@@ -120,4 +120,4 @@ def test_run_replays_a_demo_file_with_held_settings(tmp_path, capsys) -> None:
     assert main(["run", "--demo", str(path)]) == 2
     assert "version 9 is not supported" in capsys.readouterr().err
     assert main(["run"]) == 2
-    assert "give a scenario or --demo" in capsys.readouterr().err
+    assert "give a scenario, --urdf FILE or --demo" in capsys.readouterr().err

@@ -20,14 +20,20 @@ from concurrent.futures.process import BrokenProcessPool
 from multiprocessing.connection import Connection
 from typing import Any
 
+from gyrodemo import own_arm
 from gyrodemo.lifeline import end_pool, hold_on, lifeline
+from gyrodemo.robots import RobotSpec
 
 NICE = 19
 
 
-def _start_worker(line: Connection) -> None:
-    """In each worker: die with the server (see :mod:`gyrodemo.lifeline`), then yield the cores."""
+def _start_worker(line: Connection, arms: dict[str, RobotSpec]) -> None:
+    """In each worker: die with the server, know the operator's arms, yield the cores.
+
+    See :mod:`gyrodemo.lifeline` and :mod:`gyrodemo.own_arm`.
+    """
     hold_on(line)
+    own_arm.adopt(arms)
     try:
         os.nice(NICE)
     except OSError:  # pragma: no cover - a platform without nice
@@ -56,7 +62,7 @@ class BackgroundPool:
                         max_workers=self.workers,
                         mp_context=multiprocessing.get_context("spawn"),  # the server has threads
                         initializer=_start_worker,
-                        initargs=(lifeline(),),
+                        initargs=(lifeline(), own_arm.registered()),
                     )
                 try:
                     return self._pool.submit(fn, *args)

@@ -206,8 +206,41 @@ def parse(source: str, name: str) -> Lesson:
     )
 
 
-@functools.lru_cache(maxsize=1)
+_OWN: dict[str, Lesson] = {}
+"""Lessons of the operator's own scenarios, by scenario name (:mod:`.own`)."""
+
+
 def lessons() -> dict[str, Lesson]:
+    """Every lesson by name: the shipped files, then the operator's own.
+
+    Raises:
+        ValueError: A shipped file is malformed (see :func:`shipped_lessons`).
+
+    """
+    return {**shipped_lessons(), **_OWN}
+
+
+def register_own(lesson: Lesson) -> None:
+    """Show ``lesson`` for the operator's scenario of the same name.
+
+    Raises:
+        ValueError: A shipped lesson has that name.
+
+    """
+    if lesson.name in shipped_lessons():
+        raise ValueError(f"a shipped lesson is named {lesson.name!r}: name your scenario otherwise")
+    _OWN[lesson.name] = lesson
+    _render.cache_clear()  # (a lesson read again is drawn again)
+
+
+def forget_own(name: str) -> None:
+    """Withdraw an operator's lesson (tests)."""
+    _OWN.pop(name, None)
+    _render.cache_clear()
+
+
+@functools.lru_cache(maxsize=1)
+def shipped_lessons() -> dict[str, Lesson]:
     """Every lesson file shipped, by name.
 
     Raises:

@@ -15,9 +15,10 @@ import functools
 import re
 
 import gyrodemo as gd
-from gyrodemo import orientations
+from gyrodemo import arm_demo, orientations, own_arm
 from gyrodemo.preset_changes import changes_line, preset_of
 from gyrodemo.robots import ROBOT_SPECS
+from gyrodemo.scenario import own_scenario_names
 
 DEFAULT_SCENARIO = "wam7-gyro-axis"
 """The 7-DoF WAM carrying a 'cup' along a straight line: the ghost (k^g = 0) visibly
@@ -66,28 +67,46 @@ def _robot_label(robot: str) -> str:
     return spec.label if spec is not None and spec.label else robot
 
 
+OWN_LABEL = "Yours"
+"""What an operator's own scenario (``serve --scenario FILE.toml``) shows in place of a
+thesis reference."""
+
+
+def _own(name: str) -> bool:
+    return name in own_scenario_names()
+
+
 def scenario_title(sc: gd.Scenario) -> str:
     """A scenario's title in the menu: "Fig 4.6 · WAM 7 · cup upright on a line".
 
-    A ``-kg0`` twin ends in "· k^g = 0"; a scenario with no ``title`` gives its name.
+    A ``-kg0`` twin ends in "· k^g = 0"; a scenario with no ``title`` gives its name; an
+    operator's own starts with "Yours" and ends with its name.
     """
+    if _own(sc.name):
+        label = sc.title if sc.title and sc.title != sc.name else ""
+        parts = [OWN_LABEL, _robot_label(sc.robot), f"{label} ({sc.name})" if label else sc.name]
+        return MENU_SEPARATOR.join(parts)
     parts = [_ref(sc.thesis_ref)[0], _robot_label(sc.robot), sc.title or sc.name]
     if sc.twin_of:
         parts.append("k^g = 0")
     return MENU_SEPARATOR.join(p for p in parts if p)
 
 
-@functools.lru_cache(maxsize=1)
 def menu() -> tuple[tuple[str, str], ...]:
     """The scenario dropdown's entries: (title, scenario name).
 
-    The default first, then in the thesis's order; every shipped scenario but the ``-kg0``
-    twins.
+    The operator's own scenarios first (``serve --scenario FILE.toml``), then the default,
+    then in the thesis's order; every shipped scenario but the ``-kg0`` twins.
 
     Raises:
         ValueError: Two scenarios would get the same title (give one a ``title`` of its own).
 
     """
+    return _menu(tuple(own_scenario_names()))
+
+
+@functools.lru_cache(maxsize=4)
+def _menu(own: tuple[str, ...]) -> tuple[tuple[str, str], ...]:
     robots = gd.robot_names()
     first = default_scenario()
     entries = []
@@ -96,7 +115,7 @@ def menu() -> tuple[tuple[str, str], ...]:
         if sc.twin_of:
             continue
         robot = robots.index(sc.robot) if sc.robot in robots else len(robots)
-        order = (0,) if name == first else _ref(sc.thesis_ref)[1]
+        order = (-1,) if name in own else (0,) if name == first else _ref(sc.thesis_ref)[1]
         entries.append((order, robot, name, scenario_title(sc)))
     entries.sort()
     titles = [title for *_, title in entries]
@@ -170,6 +189,8 @@ def scenario_for_robot(robot: str) -> gd.Scenario:
         sc = gd.scenario(name)
         if sc.robot == robot and not name.endswith("-kg0"):
             return sc
+    if robot in own_arm.registered():  # the operator's arm: a demo derived from it
+        return arm_demo.demo_scenario(robot)
     line = gd.Scenario(
         name=f"{robot}-line",
         robot=robot,

@@ -27,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from gyrodemo import own_arm
 from gyrodemo.lifeline import lifeline
 from gyrodemo.sim_state import SimState
 
@@ -271,7 +272,10 @@ class SandboxPool:
     def _start(self) -> _Worker:
         ours, theirs = self._context.Pipe()
         process = self._context.Process(
-            target=worker.run, args=(theirs, lifeline()), name="gyrodemo-sandbox", daemon=True
+            target=worker.run,
+            args=(theirs, lifeline(), own_arm.registered()),
+            name="gyrodemo-sandbox",
+            daemon=True,
         )
         process.start()
         theirs.close()

@@ -28,7 +28,9 @@ from typing import Any
 import numpy as np
 
 import gyrodemo as gd
+from gyrodemo import own_arm
 from gyrodemo.lifeline import hold_on
+from gyrodemo.robots import RobotSpec
 from gyrodemo.sim_state import SimState
 
 from ..live import probe
@@ -94,16 +96,20 @@ class _Sandbox:
         self.new_path()
 
 
-def run(conn: Connection, line: Connection | None = None) -> None:
+def run(
+    conn: Connection, line: Connection | None = None, arms: dict[str, RobotSpec] | None = None
+) -> None:
     """The worker's main loop, until a stop command or the pipe closes.
 
     Args:
         conn: Commands in, frames and notices out.
         line: A :func:`gyrodemo.lifeline.lifeline`: the worker exits when the server dies.
+        arms: The operator's own arms, registered in the server (:mod:`gyrodemo.own_arm`).
 
     """
     if line is not None:
         hold_on(line)
+    own_arm.adopt(arms or {})
     robots: dict[tuple[str, str], gd.Robot] = {}
     boxes: dict[int, _Sandbox] = {}
     last = time.perf_counter()

@@ -54,7 +54,7 @@ TRAIL_FRAME_POINTS = 200
 
 def ground_height(robot: gd.Robot) -> float:
     """Z of the floor grid: the WAM's base plate lies 0.346 m below its shoulder frame."""
-    if robot.name.startswith("wam"):
+    if robot.name in ("wam4", "wam7"):  # (not an operator's arm that happens to be named so)
         return -0.346
     return -0.05 if robot.planar else 0.0
 

@@ -7,12 +7,14 @@ A sweep runs a grid of settings (or a workspace map), ``bench`` times the physic
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import os
 from pathlib import Path
 from typing import Any
 
+from gyrodemo.cli.own_files import arm_from, on_arm
 from gyrodemo.messages import quote
 
 BENCH_MAX_SECONDS = 60.0
@@ -63,6 +65,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     if args.workspace is not None:
         from gyrodemo.studies import workspace_map
 
+        if args.urdf is not None:
+            raise ValueError("--workspace maps a shipped arm; --urdf goes with a SPEC")
         if args.spec is not None:
             raise ValueError("give a SPEC or --workspace ROBOT, not both")
         start = time.perf_counter()
@@ -83,6 +87,13 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     if args.spec is None:
         raise ValueError("give a SPEC.toml, or --workspace ROBOT --pairs N")
     spec = load_spec(args.spec)
+    arm = arm_from(args)
+    if arm is not None:
+        if dask:
+            raise ValueError(
+                "--urdf sweeps run on the local pool: Dask's workers would not have your arm"
+            )
+        spec = dataclasses.replace(spec, base=on_arm(spec.base, arm))
     start = time.perf_counter()
     rows = run_spec(spec, workers=args.workers, dask=dask)
     seconds = time.perf_counter() - start

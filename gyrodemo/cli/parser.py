@@ -6,6 +6,8 @@ import argparse
 
 from gyrodemo import __version__
 from gyrodemo.cli.batch import BENCH_MAX_SECONDS, bench_seconds, cmd_bench, cmd_reproduce, cmd_sweep
+from gyrodemo.cli.lesson_check import cmd_check_lesson
+from gyrodemo.cli.own_files import add_arm_options
 from gyrodemo.cli.runs import cmd_export, cmd_list, cmd_run
 from gyrodemo.cli.serve import cmd_serve, max_clients, max_sandboxes, port_number
 from gyrodemo.robots import robot_names
@@ -23,7 +25,12 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("serve", help="start the browser app")
     p.add_argument("--robot", choices=robot_names(), default=None)
-    p.add_argument("--scenario", default=None, help="preset scenario (see `gyrodemo list`)")
+    p.add_argument(
+        "--scenario",
+        default=None,
+        help="a preset's name (see `gyrodemo list`) or your own scenario file, FILE.toml",
+    )
+    add_arm_options(p)
     p.add_argument(
         "--status-every",
         type=bench_seconds,
@@ -76,7 +83,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_serve)
 
     p = sub.add_parser("run", help="simulate one scenario (or replay a demo) headless")
-    p.add_argument("scenario", nargs="?", help="a preset's name (see gyrodemo list)")
+    p.add_argument("scenario", nargs="?", help="a preset's name (see gyrodemo list) or a FILE.toml")
+    add_arm_options(p)
     p.add_argument(
         "--demo",
         metavar="FILE",
@@ -97,7 +105,10 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "export", help="publish a demo file or a scenario as a static web page that plays the run"
     )
-    p.add_argument("source", help="a demo file, or a preset scenario's name")
+    p.add_argument(
+        "source", nargs="?", help="a demo file, a preset scenario's name, or a FILE.toml"
+    )
+    add_arm_options(p)
     p.add_argument("--out", required=True, help="the folder to write (new, or a page's)")
     p.add_argument(
         "--force",
@@ -128,6 +139,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--dask", choices=["local"], help="run on Dask: a LocalCluster on this machine")
     p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on a running Dask cluster")
+    add_arm_options(p)
     p.set_defaults(func=cmd_sweep)
 
     p = sub.add_parser("reproduce", help="rerun every thesis result and write a report")
@@ -151,6 +163,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="leave out cold_start_s (fresh launches on empty kernel caches, about a minute)",
     )
     p.set_defaults(func=cmd_bench)
+
+    p = sub.add_parser(
+        "check-lesson", help="run a lesson file's claims and questions headless; say which hold"
+    )
+    p.add_argument("lesson", help="the lesson, NAME.lesson.toml, beside its scenario NAME.toml")
+    p.add_argument("--scenario", help="the scenario file (default: the one beside the lesson)")
+    p.set_defaults(func=cmd_check_lesson)
 
     p = sub.add_parser("list", help="list robots and scenarios")
     p.set_defaults(func=cmd_list)

@@ -14,6 +14,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from gyrodemo.cli.own_files import chosen_scenario
 from gyrodemo.messages import quote
 from gyrodemo.robots import ROBOT_SPECS, robot_names
 from gyrodemo.scenario import scenario, scenario_names, with_changes
@@ -85,16 +86,20 @@ def cmd_run(args: argparse.Namespace) -> int:
     from gyrodemo.simulation import Result, SimulationDiverged, simulate
 
     changes = parse_assignments(args.set)
-    if (args.scenario is None) == (args.demo is None):
-        raise ValueError("give a scenario or --demo FILE (one of them)")
+    if (args.scenario is None and args.urdf is None) == (args.demo is None):
+        raise ValueError("give a scenario, --urdf FILE or --demo FILE (one of them)")
     tape = None
     if args.demo is not None:
         from gyrodemo.demo_file import load
 
+        if args.urdf is not None:
+            raise ValueError("--urdf applies to a scenario; a demo replays on its own arm")
         tape = load(args.demo).tape
         sc = with_changes(tape.scenario, **changes)
     else:
-        sc = with_changes(scenario(args.scenario), **changes)
+        chosen = chosen_scenario(args.scenario, args)
+        assert chosen is not None  # a scenario or --urdf was given
+        sc = with_changes(chosen, **changes)
     out = check_output_path("--out", args.out, TRAJECTORY_FORMATS) if args.out else None
     plot = None
     if args.plot:
@@ -184,8 +189,12 @@ def cmd_export(args: argparse.Namespace) -> int:
     source = args.source
     changes = parse_assignments(args.set)
     out = check_export_folder(args.out, FILES, args.force)
-    if source in scenario_names():
-        result = publish(out, scenario=with_changes(scenario(source), **changes))
+    if source is None and args.urdf is None:
+        raise ValueError("give a demo file, a scenario (a name or a FILE.toml) or --urdf FILE")
+    if source is None or source in scenario_names() or source.endswith(".toml"):
+        chosen = chosen_scenario(source, args)
+        assert chosen is not None
+        result = publish(out, scenario=with_changes(chosen, **changes))
     elif Path(source).is_file():
         from gyrodemo.demo_file import load
 

@@ -10,7 +10,9 @@ import argparse
 import errno
 import ipaddress
 import socket
+from pathlib import Path
 
+from gyrodemo.cli.own_files import arm_from, is_scenario_file, scenario_from
 from gyrodemo.messages import quote
 
 
@@ -127,10 +129,22 @@ def cmd_serve(args: argparse.Namespace) -> int:
     from gyrodemo.app.server import serve  # type: ignore[import-not-found]  # app/ is mapped in
     from gyrodemo.app.wire.viser_compat import ViserMismatch  # type: ignore[import-not-found]
 
+    robot, scenario = args.robot, args.scenario
+    if scenario is not None and is_scenario_file(scenario):
+        from gyrodemo.app.lessons import own  # type: ignore[import-not-found]  # app/ mapped in
+
+        path = Path(scenario).expanduser()
+        scenario = scenario_from(scenario).name  # listed first, under its own title
+        own.show_beside(path, scenario)  # its lesson, FILE.lesson.toml, if beside it
+    arm = arm_from(args)
+    if arm is not None:
+        if robot is not None:
+            raise ValueError("give --robot NAME or --urdf FILE, not both")
+        robot = arm
     try:
         serve(
-            robot=args.robot,
-            scenario=args.scenario,
+            robot=robot,
+            scenario=scenario,
             host=host,
             port=args.port,
             classroom=args.classroom,

@@ -30,6 +30,7 @@ import os
 import sys
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
+from multiprocessing.connection import Connection
 from pathlib import Path
 from typing import Any
 
@@ -42,9 +43,10 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
+from gyrodemo import own_arm
 from gyrodemo.errors import InvalidScenario, SimulationDiverged
 from gyrodemo.params import declared
-from gyrodemo.robots import Robot, load_robot
+from gyrodemo.robots import Robot, RobotSpec, load_robot
 from gyrodemo.scenario import scenario, scenario_names, with_changes
 from gyrodemo.scenario_fields import Scenario
 from gyrodemo.settings_tables import PARAM_RANGES, SETTABLE_FIELDS, kind_of
@@ -77,6 +79,12 @@ class SweepSpec:
         """Every combination of the grid's values, the last field varying fastest."""
         names = list(self.grid)
         return [dict(zip(names, values)) for values in itertools.product(*self.grid.values())]
+
+
+def _start_worker(line: Connection, arms: dict[str, RobotSpec]) -> None:
+    """In each worker: die with the parent, and know the operator's own arms."""
+    hold_on(line)
+    own_arm.adopt(arms)
 
 
 def numeric_fields() -> tuple[str, ...]:
@@ -319,7 +327,9 @@ def _run(
         for i, job in enumerate(jobs):
             yield i, run_cell(*job)
         return
-    pool = ProcessPoolExecutor(max_workers=workers, initializer=hold_on, initargs=(lifeline(),))
+    pool = ProcessPoolExecutor(
+        max_workers=workers, initializer=_start_worker, initargs=(lifeline(), own_arm.registered())
+    )
     try:
         chunks = max(1, len(jobs) // (4 * workers))
         yield from enumerate(pool.map(run_cell, *zip(*jobs), chunksize=chunks))
