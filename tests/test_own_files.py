@@ -200,3 +200,31 @@ def test_serve_shows_the_lesson_beside_the_scenario_file(tmp_path, clean) -> Non
         assert lessons.lesson_for("line-2dof").title != "Our own lesson"
     finally:
         lessons.forget_own("our-arm")
+
+
+def test_a_sweep_spec_takes_a_scenario_file_on_its_own_arm(tmp_path, clean, capsys) -> None:
+    path = lab_file(tmp_path, "duration_s = 2.0\n")
+    spec = path.with_name("sweep.toml")
+    spec.write_text(
+        'base = "our-arm.toml"\nmetrics = ["max_path_deviation_m"]\n[grid]\nk_pg = [0.0, 20.4]\n'
+    )
+    out = tmp_path / "out"
+    assert main(["sweep", str(spec), "--out", str(out), "--workers", "2"]) == 0  # spawned
+    rows = (out / "results.csv").read_text().splitlines()
+    assert len(rows) == 3 and "k_pg" in rows[0]
+    deviations = [
+        float(r.split(",")[rows[0].split(",").index("max_path_deviation_m")]) for r in rows[1:]
+    ]
+    assert deviations[1] < 0.6 * deviations[0]  # steering straightens the lab's arm
+
+
+def test_a_sweep_of_one_s_own_arm_on_dask_is_refused_before_a_cluster_starts(
+    tmp_path, clean, capsys
+) -> None:
+    path = lab_file(tmp_path)
+    spec = path.with_name("sweep.toml")
+    spec.write_text(
+        'base = "our-arm.toml"\nmetrics = ["max_path_deviation_m"]\n[grid]\nk_pg = [0.0, 20.4]\n'
+    )
+    assert main(["sweep", str(spec), "--out", str(tmp_path / "o"), "--dask", "local"]) == 2
+    assert "runs on the local pool" in capsys.readouterr().err

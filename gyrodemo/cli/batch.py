@@ -14,6 +14,7 @@ import os
 from pathlib import Path
 from typing import Any
 
+from gyrodemo import own_arm
 from gyrodemo.cli.own_files import arm_from, on_arm
 from gyrodemo.messages import quote
 
@@ -89,11 +90,12 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     spec = load_spec(args.spec)
     arm = arm_from(args)
     if arm is not None:
-        if dask:
-            raise ValueError(
-                "--urdf sweeps run on the local pool: Dask's workers would not have your arm"
-            )
         spec = dataclasses.replace(spec, base=on_arm(spec.base, arm))
+    if dask and spec.base.robot in own_arm.registered():
+        raise ValueError(
+            "a sweep of your own arm runs on the local pool: Dask's workers would not have "
+            "its URDF (leave out --dask / --scheduler)"
+        )
     start = time.perf_counter()
     rows = run_spec(spec, workers=args.workers, dask=dask)
     seconds = time.perf_counter() - start

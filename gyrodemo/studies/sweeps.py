@@ -47,7 +47,7 @@ from gyrodemo import own_arm
 from gyrodemo.errors import InvalidScenario, SimulationDiverged
 from gyrodemo.params import declared
 from gyrodemo.robots import Robot, RobotSpec, load_robot
-from gyrodemo.scenario import scenario, scenario_names, with_changes
+from gyrodemo.scenario import load_scenario_file, scenario, scenario_names, with_changes
 from gyrodemo.scenario_fields import Scenario
 from gyrodemo.settings_tables import PARAM_RANGES, SETTABLE_FIELDS, kind_of
 from gyrodemo.simulation import simulate
@@ -180,14 +180,22 @@ def load_spec(path: str | Path) -> SweepSpec:
     if unknown:
         raise InvalidSpec(f"unknown key {unknown[0]!r}; valid keys: base, grid, metrics")
     if "base" not in data:
-        raise InvalidSpec("missing key 'base' (a preset scenario's name)")
+        raise InvalidSpec("missing key 'base' (a preset scenario's name or a FILE.toml)")
+    base = data["base"]
+    if isinstance(base, str) and base.endswith(".toml"):  # the operator's scenario file
+        try:
+            own = load_scenario_file(Path(path).parent / base)  # (relative to the spec)
+        except (OSError, InvalidScenario) as err:
+            raise InvalidSpec(f"base {base!r}: {err}") from None
+        data["base"] = own
     metrics = data.get("metrics", [])
     if not isinstance(metrics, list) or not all(isinstance(m, str) for m in metrics):
         raise InvalidSpec("metrics must be a list of metric names")
     grid = data.get("grid", {})
     if not isinstance(grid, dict):
         raise InvalidSpec("grid must be a table of field = [values]")
-    return make_spec(str(data["base"]), grid, metrics)
+    base = data["base"]
+    return make_spec(base if isinstance(base, Scenario) else str(base), grid, metrics)
 
 
 def run_cell(base: Scenario, changes: Mapping[str, Any], metrics: Sequence[str]) -> Row:
