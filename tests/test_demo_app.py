@@ -170,7 +170,10 @@ def test_replay_my_motion_with_these_gains_plays_it_beside_the_recorded_run(live
             return {m["props"].get("title") for m in c.messages() if m["type"] == "GuiUplotMessage"}
 
         assert wait_for(lambda: "Path deviation over the whole motion" in titles())
-        assert any("The same hand motion with k_pg = 0" in n for n in notices(c))
+        # the notice follows the drawn comparison: wait for it rather than race it
+        assert wait_for(
+            lambda: any("The same hand motion with k_pg = 0" in n for n in notices(c)), 20
+        )
         # the arm replays the motion with k_pg held at 0 from the start
         assert wait_for(lambda: app.session.latest().t > 0.5, 20)
         assert app.session.scenario.k_pg == 0.0
