@@ -6,6 +6,10 @@ Two halves:
   terminal) into the same orderly exit as Ctrl-C: the ``finally`` blocks run, so the
   program stops its pools; then the process ends by the signal it got, so whoever started
   it sees the conventional status (``-15`` from :mod:`subprocess`, ``143`` in a shell).
+  SIGINT counts even when the program was started with it ignored (as a shell does for a
+  background job: ``gyrodemo serve &`` then ``kill -INT``), and the unwinding has a
+  deadline: whatever still waits after :data:`UNWIND_DEADLINE_S`, the process ends by the
+  signal all the same (its workers follow by their lifeline).
 - :func:`lifeline` and :func:`hold_on`: an out-of-memory kill or SIGKILL runs no
   ``finally``. Each worker is handed the read end of a pipe whose only write end stays in
   the parent; when the parent dies, however it dies, the kernel closes that end, the
@@ -24,6 +28,7 @@ import multiprocessing
 import os
 import signal
 import threading
+import time
 from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor
 from multiprocessing.connection import Connection
@@ -31,8 +36,14 @@ from multiprocessing.connection import Connection
 PR_SET_PDEATHSIG = 1
 """prctl(2)'s option: the signal a child gets when its parent dies."""
 
-ENDING_SIGNALS = (signal.SIGTERM, signal.SIGHUP)
-"""Signals that end a program in order (SIGINT already does: KeyboardInterrupt)."""
+ENDING_SIGNALS = (signal.SIGTERM, signal.SIGHUP, signal.SIGINT)
+"""Signals that end a program in order (SIGINT as KeyboardInterrupt, as Python does)."""
+
+UNWIND_DEADLINE_S = 10.0
+"""Seconds an ending signal leaves the ``finally`` blocks before the process ends anyway."""
+
+SIG_DFL = 0
+"""The C library's ``SIG_DFL``: a signal's default action."""
 
 _lock = threading.Lock()
 _ends: tuple[Connection, Connection] | None = None
@@ -47,14 +58,19 @@ class Ended(BaseException):
 
 
 @contextlib.contextmanager
-def ended_by_signals() -> Iterator[None]:
+def ended_by_signals(deadline_s: float = UNWIND_DEADLINE_S) -> Iterator[None]:
     """Run the body; SIGTERM, SIGHUP and SIGINT end it through its ``finally`` blocks.
 
     After the body has unwound, the process ends by the signal it got (its default action
-    restored), so its exit status is the conventional one. Call from the main thread.
+    restored), so its exit status is the conventional one. If the unwinding is not done
+    ``deadline_s`` after the signal (a worker that will not stop, a wait without a
+    timeout), the process ends by that signal then. Call from the main thread.
     """
 
     def end(signum: int, _frame: object) -> None:
+        _end_by_deadline(signum, deadline_s)
+        if signum == signal.SIGINT:
+            raise KeyboardInterrupt
         raise Ended(signum)
 
     previous = {s: signal.signal(s, end) for s in ENDING_SIGNALS}
@@ -70,6 +86,28 @@ def ended_by_signals() -> Iterator[None]:
             signal.signal(s, handler)
     if got is not None:
         die_by(got)
+
+
+_deadline_started = threading.Event()
+
+
+def _end_by_deadline(signum: int, deadline_s: float) -> None:
+    """Start (once per process) the clock after which ``signum`` ends the process."""
+    if _deadline_started.is_set():
+        return
+    _deadline_started.set()
+
+    def expire() -> None:
+        time.sleep(deadline_s)
+        # not the main thread, so not signal.signal: the C library's own call
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.signal(signum, SIG_DFL)
+            os.kill(os.getpid(), signum)
+        finally:
+            os._exit(128 + signum)
+
+    threading.Thread(target=expire, name="unwind-deadline", daemon=True).start()
 
 
 def die_by(signum: int) -> None:

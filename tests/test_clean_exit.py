@@ -72,6 +72,12 @@ def name_of(pid: int) -> str:
         return "?"
 
 
+def as_a_background_job() -> None:
+    """In the child: SIGINT and SIGHUP ignored, as ``nohup gyrodemo serve &`` starts it."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGHUP, signal.SIG_IGN)
+
+
 @pytest.fixture
 def server():
     port = free_port()
@@ -82,6 +88,7 @@ def server():
         env=env,
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
+        preexec_fn=as_a_background_job,  # a signal sent on purpose must still end it
     )
     try:
         yield process, port
