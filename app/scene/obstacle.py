@@ -63,6 +63,7 @@ class ObstacleView:
         self._planar = False
         self._gizmos: dict[int, tuple[viser.TransformControlsHandle, list[float]]] = {}
         self._lock = threading.Lock()
+        self._adding = threading.RLock()  # one add at a time (remove inside it re-enters)
 
     def build(self, snap: Snapshot, presenters: list[viser.ClientHandle]) -> None:
         """(Re)create the sphere and the presenters' gizmos for a new scenario or robot."""
@@ -85,12 +86,31 @@ class ObstacleView:
             self.add(client, snap)
 
     def add(self, client: viser.ClientHandle, snap: Snapshot) -> None:
-        """Give a presenter a gizmo at the obstacle (none when the run has no obstacle)."""
-        self.remove(client.client_id)
-        found = sphere_of(snap)
-        if found is None or self.on_move is None:
-            return
-        center = found[0]
+        """Give a presenter a gizmo at the obstacle (none when the run has no obstacle).
+
+        A presenter's arrival and a rebuild may both add one at once: they take turns, and
+        a gizmo made again stays registered with the gate throughout, so a drag that
+        arrives while it is remade still passes.
+        """
+        with self._adding:
+            found = sphere_of(snap)
+            on_move = self.on_move
+            if found is None or on_move is None:
+                self.remove(client.client_id)
+                return
+            with self._lock:
+                old = self._gizmos.pop(client.client_id, None)
+            if old is not None:
+                _remove_handle(old[0])
+            self._add(client, snap, found[0], on_move)
+
+    def _add(
+        self,
+        client: viser.ClientHandle,
+        snap: Snapshot,
+        center: np.ndarray,
+        on_move: Callable[[tuple[float, ...]], None],
+    ) -> None:
         if self.gate is not None:  # (before the client is sent it: its first drag passes)
             self.gate.gizmo(GIZMO_NAME, BOUND_M, owner=client.client_id)
         handle = client.scene.add_transform_controls(
@@ -103,7 +123,6 @@ class ObstacleView:
             position=center,
         )
         dragged_at = [-1e9]
-        on_move = self.on_move
         dims = len(snap.scenario.obstacle or ()) - 1
 
         @handle.on_update
@@ -116,15 +135,12 @@ class ObstacleView:
 
     def remove(self, client_id: int) -> None:
         """A presenter left or stopped presenting: drop its gizmo."""
-        with self._lock:
+        with self._adding, self._lock:
             found = self._gizmos.pop(client_id, None)
         if self.gate is not None:
             self.gate.unregister_gizmo(GIZMO_NAME, owner=client_id)
         if found is not None:
-            try:
-                found[0].remove()
-            except Exception:  # noqa: BLE001 - the client is gone with its scene
-                pass
+            _remove_handle(found[0])
 
     def draw(self, snap: Snapshot) -> None:
         """The sphere and the presenters' gizmos to the class's obstacle."""
@@ -147,3 +163,10 @@ class ObstacleView:
                 dragged = max(dragged, self.gate.input_at(client_id, f"gizmo:{GIZMO_NAME}"))
             if now - dragged >= DRAG_HOLD_S and not np.allclose(handle.position, center, atol=1e-4):
                 handle.position = center
+
+
+def _remove_handle(handle: viser.TransformControlsHandle) -> None:
+    try:
+        handle.remove()
+    except Exception:  # noqa: BLE001 - the client is gone with its scene
+        pass
