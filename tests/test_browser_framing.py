@@ -1,9 +1,12 @@
 """Real-browser test: every screen of a class frames the whole workspace, phones included.
 
 A presenter and a laptop student are connected when two phones join, as in a class. For
-every shipped scenario the arm at its start and on its way to the goal, the goal and the
-desired path are projected with each client's camera as its browser reports it, and must
-lie inside its canvas: on a phone, above viser's control sheet.
+one scenario of each kind (the joint law, planar arms, writing, the WAM, a large and a
+desk-sized industrial arm) the arm at its start and on its way to the goal, the goal and
+the desired path are projected with each client's camera as its browser reports it, and
+must lie inside its canvas: on a phone, above viser's control sheet, whose height is
+measured here. ``test_framing.py`` checks every shipped scenario on the same geometry
+headless.
 """
 
 from __future__ import annotations
@@ -42,9 +45,21 @@ SHEET_TOP = """() => {
 """(top of viser's mobile control sheet, the 3-D canvas's top, its height), CSS pixels."""
 
 
-def shipped() -> list[str]:
-    """The shipped scenarios, without the k^g = 0 twins (the ghost draws those)."""
-    return [name for name in gd.scenario_names() if not gd.scenario(name).twin_of]
+ONE_OF_EACH_KIND = (
+    "joint-gyro",
+    "line-2dof",
+    "circle-3dof",
+    "write-planar",
+    "write",
+    "wam7-gyro-axis",
+    "ur10-gyro-axis",
+    "so100-gyro-axis",
+)
+"""Scenarios whose framings differ in kind: no goal, planar, a word, 3-D arms large and small."""
+
+
+def test_the_kinds_are_shipped_scenarios():
+    assert set(ONE_OF_EACH_KIND) <= set(gd.scenario_names())
 
 
 def must_show(app) -> np.ndarray:
@@ -100,7 +115,7 @@ def test_every_screen_of_a_class_frames_the_whole_workspace(live_app):
                 assert screens[cid] > 0.3, (sheet, top, height)
 
             failures = []
-            for name in shipped():
+            for name in ONE_OF_EACH_KIND:
                 version = app.session.latest().version
                 app.session.intent.put(Switch("scenario", name))
                 assert wait_for(lambda v=version: app.scene.version > v, 60), name

@@ -23,7 +23,7 @@ from ..live.kinematics import LinkPoser
 from ..live.session import Session
 from ..live.snapshot import Snapshot
 from ..scene import GHOST_RGB, Scene, goal_gizmo, goal_kind, goal_matters
-from ..scene.draw import _deviation_colors
+from ..scene.draw import deviation_colors, trail_red_m
 from ..scene.obstacle import OBSTACLE_RGB, sphere_of
 from ..scene.pose_deltas import SentPoses
 from ..scene.trails import ChunkedTrail, segments
@@ -129,7 +129,9 @@ class SandboxScene:
         ]
         owned.shadows.append(scene.add_frame(OWN_ROOT, show_axes=False))
         owned.trails = (
-            ChunkedTrail(scene, f"{OWN_ROOT}/trail/main", TRAIL_RGB, 4.0, _deviation_colors),
+            ChunkedTrail(
+                scene, f"{OWN_ROOT}/trail/main", TRAIL_RGB, 4.0, deviation_colors(trail_red_m(snap))
+            ),
             ChunkedTrail(scene, f"{OWN_ROOT}/trail/ghost", GHOST_RGB, 3.0),
         )
         drawn = self._pool.trails(owned.sandbox)

@@ -46,6 +46,43 @@ def _local_samples(robot: gd.Robot) -> tuple[np.ndarray, np.ndarray]:
     return k, local
 
 
+LINK_RADIUS_MAX_M = 0.1
+"""The framing's pad around each joint for a bulky arm (a base, a heavy wrist) at most."""
+LINK_RADIUS_SHARE = 90.0
+"""The percentile of the surface's distances from the skeleton taken as the arm's radius."""
+
+_RADII: dict[str, tuple[object, float]] = {}
+
+
+def link_radius(robot: gd.Robot) -> float:
+    """How thick the arm is around its skeleton [m], from its visual surface at home.
+
+    The skeleton: the polyline from joint to joint to the end effector. The radius: the
+    :data:`LINK_RADIUS_SHARE` percentile of the surface points' distances from it, at most
+    :data:`LINK_RADIUS_MAX_M` (a desk arm's 4 cm links get a 4 cm pad, not an industrial
+    arm's 10 cm). An arm with no visual surface gets the most.
+    """
+    with _ARM_SAMPLES_LOCK:
+        cached = _RADII.get(robot.name)
+    if cached is not None and cached[0] is robot.visual_model:
+        return cached[1]
+    q = robot.q_home
+    wxyz, position = LinkPoser(robot).poses(q)
+    surface = arm_surface(robot, wxyz, position)
+    skeleton = np.vstack([position, robot.ee_placement(q).translation[None]])
+    radius = LINK_RADIUS_MAX_M
+    if len(surface):
+        far = np.full(len(surface), np.inf)
+        for a, b in zip(skeleton[:-1], skeleton[1:]):
+            ab = b - a
+            t = np.clip((surface - a) @ ab / max(float(ab @ ab), 1e-12), 0.0, 1.0)
+            far = np.minimum(far, np.linalg.norm(surface - (a + t[:, None] * ab), axis=1))
+        radius = min(LINK_RADIUS_MAX_M, float(np.percentile(far, LINK_RADIUS_SHARE)))
+    with _ARM_SAMPLES_LOCK:
+        _RADII[robot.name] = (robot.visual_model, radius)
+    return radius
+
+
 def arm_surface(robot: gd.Robot, joint_wxyz: np.ndarray, joint_position: np.ndarray) -> np.ndarray:
     """Points spread over the arm's visual surface in the world, (n, 3) [m].
 

@@ -10,6 +10,7 @@ presenters' gizmos are :mod:`.goal`'s part of the scene, the viewers' cameras
 from __future__ import annotations
 
 import dataclasses
+import functools
 import threading
 from collections.abc import Callable
 from typing import Protocol
@@ -25,7 +26,14 @@ from ..live.kinematics import LinkPoser
 from ..live.snapshot import ArmView, Snapshot
 from ..wire.inbound import Gate
 from .cameras import SceneCameras
-from .framing import _poses_on_the_way, goal_kind, goal_matters, ground_height, view_direction
+from .framing import (
+    _poses_on_the_way,
+    goal_kind,
+    goal_matters,
+    ground_height,
+    view_direction,
+    workspace,
+)
 from .goal import SceneGoal
 from .meshes import Tool, VisualPart, inflated, tool, visual_parts
 from .obstacle import ObstacleView
@@ -54,7 +62,9 @@ ARROW_SCALE = {"velocity": 0.6, "ape": 0.04, "damping": 0.04, "gyro": 0.04}
 """World length per unit: m per (m/s) for velocity, m per N for forces."""
 ARROW_MAX_M = 0.35
 TRAIL_DEV_RED_M = 0.05
-"""Path deviation drawn fully red."""
+"""Path deviation drawn fully red, at most (an arm a metre across)."""
+TRAIL_RED_SHARE = 0.15
+"""A smaller arm's trail is fully red this share of its workspace radius off the path."""
 
 
 @dataclasses.dataclass
@@ -102,8 +112,22 @@ PEN_UP_RGB = np.array([215, 215, 210])
 """The trail where a writing path's pen was up: faint on the ground, so the ink stands out."""
 
 
-def _deviation_colors(dev: np.ndarray) -> np.ndarray:
-    s = np.clip(dev / TRAIL_DEV_RED_M, 0.0, 1.0)[:, None]
+def trail_red_m(snap: Snapshot) -> float:
+    """How far off the path the arm's trail is fully red [m]: scaled to the arm's workspace.
+
+    5 cm for the WAM and the industrial arms, 4 cm for a desk arm whose whole workspace
+    is 27 cm across in radius: the same share of the screen, whatever the arm.
+    """
+    return min(TRAIL_DEV_RED_M, TRAIL_RED_SHARE * workspace(snap)[1])
+
+
+def deviation_colors(red_m: float) -> Callable[[np.ndarray], np.ndarray]:
+    """The trail's colouring by deviation, fully red ``red_m`` off the path."""
+    return functools.partial(_deviation_colors, red_m=red_m)
+
+
+def _deviation_colors(dev: np.ndarray, red_m: float = TRAIL_DEV_RED_M) -> np.ndarray:
+    s = np.clip(dev / red_m, 0.0, 1.0)[:, None]
     green, red = np.array([20, 170, 70]), np.array([220, 40, 30])
     colors = (1 - s) * green + s * red
     colors[dev < 0.0] = PEN_UP_RGB  # the session marks pen-up rows with a negative deviation
@@ -192,7 +216,9 @@ class Scene(SceneGoal, SceneCameras):
             "ghost": self._add_arm("/ghost", joint_ids, parts, held, ghost=True),
         }
         self._sent = {key: SentPoses(len(frames)) for key, frames in self._frames.items()}
-        self.trail = ChunkedTrail(scene, "/trail/main", (20, 170, 70), 4.0, _deviation_colors)
+        self.trail = ChunkedTrail(
+            scene, "/trail/main", (20, 170, 70), 4.0, deviation_colors(trail_red_m(snap))
+        )
         self.trail_ghost = ChunkedTrail(scene, "/trail/ghost", GHOST_RGB, 3.0)
         self.path = scene.add_line_segments(
             "/path", _segments(snap.path), PATH_RGB, thickness=3.0, thickness_units="screen"

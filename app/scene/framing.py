@@ -19,7 +19,7 @@ from gyrodemo.paths.strokes import plane_axes
 
 from ..live.kinematics import LinkPoser, follow
 from ..live.snapshot import Snapshot
-from .arm_surface import arm_surface, hidden_share
+from .arm_surface import arm_surface, hidden_share, link_radius
 
 VFOV_RAD = 1.309
 """viser's default vertical field of view (75 deg)."""
@@ -39,7 +39,6 @@ height (its ``maxHeight``), so only the top 40 % is always free: a question's an
 open folder must not push the sheet over the arm."""
 CENTRING_STEPS = 40
 """Bisection steps that centre a camera fit's other extent (to 1e-12 of its range)."""
-LINK_RADIUS_M = 0.1
 FRAME_FILL = 0.62
 """Half the view the workspace fills (margin for the ghost's bow and the gizmo)."""
 FRAME_MID_Y = -0.12
@@ -95,8 +94,8 @@ def _thin(points: np.ndarray, n: int) -> np.ndarray:
 def _workspace_points(
     snap: Snapshot, trails: bool = False, way: np.ndarray | None = None
 ) -> np.ndarray:
-    # links are bulky around their joint origins: pad each joint by a link radius
-    pad = LINK_RADIUS_M * np.vstack([np.eye(3), -np.eye(3)])
+    # links are bulky around their joint origins: pad each joint by the arm's link radius
+    pad = link_radius(snap.robot) * np.vstack([np.eye(3), -np.eye(3)])
     joints = snap.main.joint_position if way is None else np.vstack([snap.main.joint_position, way])
     joints = (joints[:, None, :] + pad[None]).reshape(-1, 3)
     if goal_matters(snap.scenario):
@@ -128,8 +127,11 @@ def workspace(
 
 
 def gizmo_size(snap: Snapshot) -> float:
-    """Goal gizmo handle length [m]: a quarter of the workspace radius, within 0.1-0.22."""
-    return float(np.clip(0.25 * workspace(snap)[1], 0.1, 0.22))
+    """Goal gizmo handle length [m]: a quarter of the workspace radius, within 0.05-0.22.
+
+    The same share of the screen on every arm: a desk arm's is 7 cm, not a metre arm's.
+    """
+    return float(np.clip(0.25 * workspace(snap)[1], 0.05, 0.22))
 
 
 def _along(path: np.ndarray, n: int = 40) -> np.ndarray:
