@@ -1,7 +1,8 @@
 """Every shipped scenario is framed whole on every screen of a class, computed headless.
 
 The same check as the browser's (``test_browser_framing.py``), on the camera the scene
-computes for each canvas: the arm at its start and on its way to the goal, the goal and
+computes for each canvas: the arm's surface at its start and on its way to the goal (a
+desk arm's long jaws included), the goal and
 the desired path lie inside a projector's, a laptop's and a phone's canvas (on a phone,
 above viser's control sheet). The browser test confirms, for one scenario of each kind,
 that the camera a real page reports is this one.
@@ -22,6 +23,7 @@ from gyrodemo.app.scene.framing import (
     VFOV_RAD,
     _poses_on_the_way,
     _reach_points,
+    arm_on_the_way,
     camera_view,
     goal_matters,
     view_direction,
@@ -66,7 +68,8 @@ def test_every_canvas_of_a_class_holds_the_whole_workspace(name):
     snap = Session(gd.scenario(name)).latest()
     if goal_matters(snap.scenario):
         poses = _poses_on_the_way(snap)  # as the scene builds its view
-        view, way = view_direction(snap, poses), np.vstack([p for _, p in poses])
+        view, way = view_direction(snap, poses), arm_on_the_way(snap, poses)
+        # the whole arm as drawn (its moving links' surface), now and on its way
         must_show = np.vstack([way, snap.goal[None], snap.path.reshape(-1, 3)])
     else:
         view, way = view_direction(snap), None
@@ -90,14 +93,10 @@ def test_every_canvas_of_a_class_holds_the_whole_workspace(name):
 
 @pytest.mark.parametrize("desk", ["so100-gyro-axis", "so101-gyro-axis"])
 def test_a_desk_arm_is_drawn_to_its_own_scale_not_a_metre_arms(desk):
-    from gyrodemo.app.scene.arm_surface import LINK_RADIUS_MAX_M, link_radius
     from gyrodemo.app.scene.draw import TRAIL_DEV_RED_M, _deviation_colors, trail_red_m
     from gyrodemo.app.scene.framing import gizmo_size, workspace
 
     small, large = (Session(gd.scenario(name)).latest() for name in (desk, "wam7-gyro-axis"))
-    # the framing pads each joint by the arm's own thickness (4-5 cm links), not 10 cm
-    assert link_radius(small.robot) < 0.6 * LINK_RADIUS_MAX_M
-    assert link_radius(large.robot) == LINK_RADIUS_MAX_M
     # the trail turns red, and the gizmo is as long, at the same share of the view
     assert trail_red_m(large) == TRAIL_DEV_RED_M
     assert trail_red_m(small) < TRAIL_DEV_RED_M

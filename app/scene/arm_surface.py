@@ -46,41 +46,25 @@ def _local_samples(robot: gd.Robot) -> tuple[np.ndarray, np.ndarray]:
     return k, local
 
 
-LINK_RADIUS_MAX_M = 0.1
-"""The framing's pad around each joint for a bulky arm (a base, a heavy wrist) at most."""
-LINK_RADIUS_SHARE = 90.0
-"""The percentile of the surface's distances from the skeleton taken as the arm's radius."""
-
-_RADII: dict[str, tuple[object, float]] = {}
+FRAMING_POINTS_PER_POSE = 600
+"""At most this many surface points of each pose enter the camera framing."""
 
 
-def link_radius(robot: gd.Robot) -> float:
-    """How thick the arm is around its skeleton [m], from its visual surface at home.
+def moving_surface(
+    robot: gd.Robot, joint_wxyz: np.ndarray, joint_position: np.ndarray
+) -> np.ndarray:
+    """Points on the surface of the arm's moving links (not its base), (n, 3) [m].
 
-    The skeleton: the polyline from joint to joint to the end effector. The radius: the
-    :data:`LINK_RADIUS_SHARE` percentile of the surface points' distances from it, at most
-    :data:`LINK_RADIUS_MAX_M` (a desk arm's 4 cm links get a 4 cm pad, not an industrial
-    arm's 10 cm). An arm with no visual surface gets the most.
+    What the camera must hold of the arm: a desk arm's long jaws as much as an industrial
+    arm's wrist, each by its own meshes; the base stands still under the first joint.
+    At most :data:`FRAMING_POINTS_PER_POSE`, spread over the surface.
     """
-    with _ARM_SAMPLES_LOCK:
-        cached = _RADII.get(robot.name)
-    if cached is not None and cached[0] is robot.visual_model:
-        return cached[1]
-    q = robot.q_home
-    wxyz, position = LinkPoser(robot).poses(q)
-    surface = arm_surface(robot, wxyz, position)
-    skeleton = np.vstack([position, robot.ee_placement(q).translation[None]])
-    radius = LINK_RADIUS_MAX_M
-    if len(surface):
-        far = np.full(len(surface), np.inf)
-        for a, b in zip(skeleton[:-1], skeleton[1:]):
-            ab = b - a
-            t = np.clip((surface - a) @ ab / max(float(ab @ ab), 1e-12), 0.0, 1.0)
-            far = np.minimum(far, np.linalg.norm(surface - (a + t[:, None] * ab), axis=1))
-        radius = min(LINK_RADIUS_MAX_M, float(np.percentile(far, LINK_RADIUS_SHARE)))
-    with _ARM_SAMPLES_LOCK:
-        _RADII[robot.name] = (robot.visual_model, radius)
-    return radius
+    k, _ = _local_samples(robot)
+    joint_ids = np.asarray(LinkPoser(robot).joint_ids + [0])
+    points = arm_surface(robot, joint_wxyz, joint_position)[joint_ids[k] != 0]
+    if len(points) > FRAMING_POINTS_PER_POSE:
+        points = points[np.linspace(0, len(points) - 1, FRAMING_POINTS_PER_POSE).astype(int)]
+    return points
 
 
 def arm_surface(robot: gd.Robot, joint_wxyz: np.ndarray, joint_position: np.ndarray) -> np.ndarray:

@@ -28,6 +28,7 @@ from ..wire.inbound import Gate
 from .cameras import SceneCameras
 from .framing import (
     _poses_on_the_way,
+    arm_on_the_way,
     goal_kind,
     goal_matters,
     ground_height,
@@ -184,7 +185,7 @@ class Scene(SceneGoal, SceneCameras):
         self.goal_shown = True
         """Whether goal, path and gizmos are drawn (not under the joint-space law)."""
         server.scene.set_up_direction("+z")
-        server.scene.configure_default_lights()
+        server.scene.configure_default_lights(cast_shadow=False)
 
         @server.on_client_disconnect
         def _(client: viser.ClientHandle) -> None:
@@ -252,7 +253,7 @@ class Scene(SceneGoal, SceneCameras):
         )
         poses = _poses_on_the_way(snap) if goal_matters(snap.scenario) else []
         self._view = view_direction(snap, poses)
-        self._way = np.vstack([pos for _, pos in poses]) if poses else None
+        self._way = arm_on_the_way(snap, poses) if poses else None
         self._snap = snap
         self._frame_camera(snap)
         with self._gizmo_lock:

@@ -19,7 +19,7 @@ from gyrodemo.paths.strokes import plane_axes
 
 from ..live.kinematics import LinkPoser, follow
 from ..live.snapshot import Snapshot
-from .arm_surface import arm_surface, hidden_share, link_radius
+from .arm_surface import arm_surface, hidden_share, moving_surface
 
 VFOV_RAD = 1.309
 """viser's default vertical field of view (75 deg)."""
@@ -94,15 +94,16 @@ def _thin(points: np.ndarray, n: int) -> np.ndarray:
 def _workspace_points(
     snap: Snapshot, trails: bool = False, way: np.ndarray | None = None
 ) -> np.ndarray:
-    # links are bulky around their joint origins: pad each joint by the arm's link radius
-    pad = link_radius(snap.robot) * np.vstack([np.eye(3), -np.eye(3)])
-    joints = snap.main.joint_position if way is None else np.vstack([snap.main.joint_position, way])
-    joints = (joints[:, None, :] + pad[None]).reshape(-1, 3)
+    # the arm as drawn: its moving links' own surface (a desk arm's jaws, a wrist's bulk)
+    arm = snap.main
+    joints = [arm.joint_position, moving_surface(snap.robot, arm.joint_wxyz, arm.joint_position)]
+    if way is not None:
+        joints.append(way)
     if goal_matters(snap.scenario):
         task = np.vstack([snap.goal[None], snap.path.reshape(-1, 3)])
     else:
         task = _reach_points(snap)
-    pts = [joints, snap.main.ee[None], task]
+    pts = [*joints, snap.main.ee[None], task]
     if trails:
         pts += [_thin(arm.trail[:, :3], TRAIL_FRAME_POINTS) for arm in (snap.main, snap.ghost)]
     return np.vstack(pts)
@@ -117,8 +118,9 @@ def workspace(
         snap: The run: the arm, its start and, unless the law is joint-space, goal and path
             (joint law: the end effector's reach instead).
         trails: Also the two arms' trails as they are now.
-        way: Joint positions of the arm on its way to the goal and at it (n, 3) [m]
-            (:func:`joints_on_the_way`), which may reach beyond its start pose.
+        way: Points of the arm on its way to the goal and at it (n, 3) [m]: its joints
+            (:func:`joints_on_the_way`) or its surface there (:func:`arm_on_the_way`),
+            which may reach beyond its start pose.
 
     """
     pts = _workspace_points(snap, trails, way)
@@ -186,6 +188,13 @@ def joints_on_the_way(snap: Snapshot) -> np.ndarray:
     if not goal_matters(snap.scenario):
         return snap.main.joint_position
     return np.vstack([position for _, position in _poses_on_the_way(snap)])
+
+
+def arm_on_the_way(snap: Snapshot, poses: list[tuple[np.ndarray, np.ndarray]]) -> np.ndarray:
+    """The arm's joints and moving surface at each of ``poses`` (n, 3) [m], for framing."""
+    points = [position for _, position in poses]
+    points += [moving_surface(snap.robot, wxyz, position) for wxyz, position in poses]
+    return np.vstack(points)
 
 
 def view_direction(
