@@ -217,7 +217,7 @@ def test_frame_for_fits_one_clients_canvas_and_remembers_it(live_app):
     assert wait_for(lambda: app.scene._aspects.get(client.client_id) == 400 / 768)
     for aspect in (0.5, 1.6):
         app.scene.frame_for(client, aspect)
-        snap = app.session.latest()
+        snap = app.scene._snap  # the run as framed (the latest drawn: the session runs on)
         eye, look_at = client.camera.position, client.camera.look_at
         pts = np.vstack([snap.main.joint_position, snap.goal[None], snap.path])
         pts = np.vstack([pts, snap.main.trail[:, :3], snap.ghost.trail[:, :3]])

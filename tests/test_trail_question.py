@@ -23,7 +23,7 @@ APART_SHARE = 0.6
 """Two candidates are apart when each lies 8 px from the other along 60 % of its length."""
 NO_QUESTION = {
     "jaco2-gyro-axis",
-    "jaco2-gyro-axis-kg0",
+    "so100-gyro-axis",
     "so101-gyro-axis",
     "so101-gyro-axis-kg0",
     "panda-gyro-axis",
@@ -162,7 +162,7 @@ def test_more_gyroscopic_steering_keeps_the_trail_nearer_the_path():
         return float(np.max(distance_to_curve(c.trail, path)))
 
     by_gain = sorted(found, key=lambda c: c.k_pg)
-    assert [c.k_pg for c in by_gain] == [0.0, sc.k_pg / 8, sc.k_pg]  # k/4 looks like k
+    assert [c.k_pg for c in by_gain] == [0.0, sc.k_pg / 4, sc.k_pg]  # the nearest apart
     # the more gyroscopic steering, the closer to the path: the lesson's answer
     deviations = [worst(c) for c in by_gain]
     assert deviations[0] > deviations[1] > 1.5 * deviations[2]

@@ -32,10 +32,12 @@ def serve_classroom() -> Any:
     return serve(port=free_port(), block=False, print_status=False, **CLASSROOM)
 
 
-FRAME_MS = int(os.environ.get("GYRODEMO_TEST_FRAME_MS", "50"))
-"""The frame interval of a test page (20 frames a second). Headless Chromium draws WebGL in
-software here: at the display's 60 Hz two pages take both cores from the server they test,
-and every wait of a test stretches with it. A person's device draws on its GPU.
+FRAME_MS = int(os.environ.get("GYRODEMO_TEST_FRAME_MS", "250"))
+"""The frame interval of a test page (4 frames a second). Headless Chromium draws WebGL in
+software here, about 0.25 s of CPU a frame whatever the canvas size: at 20 frames a second
+one page kept Chromium's GPU process at 140-150 % of the two cores, at 4 it is 70-100 %,
+and every wait of a test on the server it shares them with stretches less (the browser
+tests: 713 s at 20, 421 s at 4). A person's device draws on its GPU.
 ``GYRODEMO_TEST_FRAME_MS=0`` draws at the display's rate."""
 
 PACED_FRAMES_JS = """(() => {
