@@ -1,12 +1,11 @@
 """Real-browser test: every screen of a class frames the whole workspace, phones included.
 
 A presenter and a laptop student are connected when two phones join, as in a class. For
-one scenario of each kind (the joint law, planar arms, writing, the WAM, a large and a
-desk-sized industrial arm) the arm at its start and on its way to the goal, the goal and
-the desired path are projected with each client's camera as its browser reports it, and
-must lie inside its canvas: on a phone, above viser's control sheet, whose height is
-measured here. ``test_framing.py`` checks every shipped scenario on the same geometry
-headless.
+one scenario of each kind (the joint law, a planar arm, writing, the WAM, a desk arm) the
+arm at its start and on its way to the goal, the goal and the desired path are projected
+with each client's camera as its browser reports it, and must lie inside its canvas: on a
+phone, above viser's control sheet, whose height is measured here. ``test_framing.py``
+checks every shipped scenario on the same geometry headless.
 """
 
 from __future__ import annotations
@@ -45,16 +44,7 @@ SHEET_TOP = """() => {
 """(top of viser's mobile control sheet, the 3-D canvas's top, its height), CSS pixels."""
 
 
-ONE_OF_EACH_KIND = (
-    "joint-gyro",
-    "line-2dof",
-    "circle-3dof",
-    "write-planar",
-    "write",
-    "wam7-gyro-axis",
-    "ur10-gyro-axis",
-    "so100-gyro-axis",
-)
+ONE_OF_EACH_KIND = ("joint-gyro", "line-2dof", "write", "wam7-gyro-axis", "so100-gyro-axis")
 """Scenarios whose framings differ in kind: no goal, planar, a word, 3-D arms large and small."""
 
 

@@ -94,7 +94,7 @@ def test_every_canvas_of_a_class_holds_the_whole_workspace(name):
 @pytest.mark.parametrize("desk", ["so100-gyro-axis", "so101-gyro-axis"])
 def test_a_desk_arm_is_drawn_to_its_own_scale_not_a_metre_arms(desk):
     from gyrodemo.app.scene.draw import TRAIL_DEV_RED_M, _deviation_colors, trail_red_m
-    from gyrodemo.app.scene.framing import gizmo_size, workspace
+    from gyrodemo.app.scene.framing import CUP_RADIUS_M, cup_size, gizmo_size, workspace
 
     small, large = (Session(gd.scenario(name)).latest() for name in (desk, "wam7-gyro-axis"))
     # the trail turns red, and the gizmo is as long, at the same share of the view
@@ -104,6 +104,8 @@ def test_a_desk_arm_is_drawn_to_its_own_scale_not_a_metre_arms(desk):
     assert share == pytest.approx(0.15) and share >= trail_red_m(large) / workspace(large)[1]
     assert gizmo_size(small) < 0.1 <= gizmo_size(large)
     assert gizmo_size(small) / workspace(small)[1] == pytest.approx(0.25)
+    # the held cup is the desk arm's size, a metre arm's keeps 7 cm across
+    assert cup_size(large)[0] == CUP_RADIUS_M and cup_size(small)[0] < 0.6 * CUP_RADIUS_M
     # a trail at the desk arm's red threshold is fully red
     red = _deviation_colors(np.array([trail_red_m(small)]), red_m=trail_red_m(small))
     assert tuple(red[0]) == (220, 40, 30)

@@ -73,6 +73,8 @@ class Owned:
     path: Any = None
     path_drawn: np.ndarray | None = None
     cup: Any = None
+    cup_offset: float = 0.0
+    """How far along the tool axis the cup's centre sits from the end effector [m]."""
     badge: Any = None
     links: list[Any] = dataclasses.field(default_factory=list)
     ghost_links: list[Any] = dataclasses.field(default_factory=list)

@@ -24,6 +24,7 @@ from ..live.session import Session
 from ..live.snapshot import Snapshot
 from ..scene import GHOST_RGB, Scene, goal_gizmo, goal_kind, goal_matters
 from ..scene.draw import deviation_colors, trail_red_m
+from ..scene.framing import cup_size
 from ..scene.obstacle import OBSTACLE_RGB, sphere_of
 from ..scene.pose_deltas import SentPoses
 from ..scene.trails import ChunkedTrail, segments
@@ -100,7 +101,7 @@ class SandboxScene:
                     for i in sent.due(wxyz, position):
                         links[i].wxyz, links[i].position = wxyz[i], position[i]
                 if owned.cup is not None and owned.cup.visible:
-                    owned.cup.position = frame.ee + frame.R[:, 2] * 0.06
+                    owned.cup.position = frame.ee + frame.R[:, 2] * owned.cup_offset
                     owned.cup.wxyz = wxyz_from_matrix(frame.R)
 
     def _draw_trails(self, owned: Owned, sandbox: int) -> None:
@@ -146,8 +147,9 @@ class SandboxScene:
         )
         owned.path_drawn = path
         at = dataclasses.replace(snap, scenario=sc)
+        radius, height, owned.cup_offset = cup_size(at)
         owned.cup = scene.add_cylinder(
-            "/cup", radius=0.035, height=0.08, color=CUP_RGB, visible=goal_kind(at) == "axis"
+            "/cup", radius=radius, height=height, color=CUP_RGB, visible=goal_kind(at) == "axis"
         )
         owned.shadows += [owned.path, owned.cup, self._obstacle(owned, at)]
         if drawn is not None:

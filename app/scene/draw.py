@@ -29,6 +29,7 @@ from .cameras import SceneCameras
 from .framing import (
     _poses_on_the_way,
     arm_on_the_way,
+    cup_size,
     goal_kind,
     goal_matters,
     ground_height,
@@ -167,6 +168,7 @@ class Scene(SceneGoal, SceneCameras):
         self.obstacle = ObstacleView(server, on_obstacle, gate)
         """The obstacle sphere and the presenters' gizmos that drag it."""
         self._snap: Snapshot | None = None
+        self._cup_offset = 0.0
         self._gizmos = {}
         self._presenting: dict[int, viser.ClientHandle] = {}
         self._gizmo_lock = threading.Lock()
@@ -244,10 +246,11 @@ class Scene(SceneGoal, SceneCameras):
             head_length=0.014,
             visible=False,
         )
+        radius, height, self._cup_offset = cup_size(snap)
         self.cup = scene.add_cylinder(
             "/cup",
-            radius=0.035,
-            height=0.08,
+            radius=radius,
+            height=height,
             color=(250, 250, 250),
             visible=goal_kind(snap) == "axis",
         )
@@ -341,7 +344,7 @@ class Scene(SceneGoal, SceneCameras):
             self._draw_arrows(snap, show)
             _set_visible(self.cup, goal_kind(snap) == "axis")
             if self.cup.visible:
-                self.cup.position = snap.main.ee + snap.main.R[:, 2] * 0.06
+                self.cup.position = snap.main.ee + snap.main.R[:, 2] * self._cup_offset
                 self.cup.wxyz = wxyz_from_matrix(snap.main.R)
             text = self._badge_text(snap)
             if self.badge.text != text:

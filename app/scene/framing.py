@@ -136,6 +136,23 @@ def gizmo_size(snap: Snapshot) -> float:
     return float(np.clip(0.25 * workspace(snap)[1], 0.05, 0.22))
 
 
+CUP_RADIUS_M, CUP_HEIGHT_M, CUP_OFFSET_M = 0.035, 0.08, 0.06
+"""The held cup on an arm of :data:`CUP_FULL_SIZE_M` or more: radius, height, and how far
+along the tool axis its centre sits from the end effector."""
+CUP_FULL_SIZE_M = 0.6
+"""Workspace radius [m] from which the cup is drawn full size (the WAM's is 0.65)."""
+
+
+def cup_size(snap: Snapshot) -> tuple[float, float, float]:
+    """(radius, height, offset) [m] of the held cup: in proportion to a smaller arm.
+
+    A 7 cm cup fits a metre-scale arm's wrist; a desk arm (27 cm workspace radius) holds
+    one of its own size, not one as wide as its forearm is long.
+    """
+    scale = min(1.0, workspace(snap)[1] / CUP_FULL_SIZE_M)
+    return CUP_RADIUS_M * scale, CUP_HEIGHT_M * scale, CUP_OFFSET_M * scale
+
+
 def _along(path: np.ndarray, n: int = 40) -> np.ndarray:
     """``n`` points evenly spaced along a polyline (n, 3)."""
     if len(path) < 2:
