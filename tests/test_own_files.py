@@ -228,3 +228,28 @@ def test_a_sweep_of_one_s_own_arm_on_dask_is_refused_before_a_cluster_starts(
     )
     assert main(["sweep", str(spec), "--out", str(tmp_path / "o"), "--dask", "local"]) == 2
     assert "runs on the local pool" in capsys.readouterr().err
+
+
+def test_a_workspace_map_of_one_s_own_arm_says_where_steering_helps(tmp_path, clean, capsys):
+    import csv
+
+    flags = ["--urdf", str(SO100), "--ee-frame", "gripper", "--package-dir", str(ERD.parent)]
+    flags += ["--lock-joint", "gripper", "--home", ",".join(map(str, HOME))]
+    out = tmp_path / "map"
+    command = ["sweep", *flags, "--workspace", "--pairs", "6", "--workers", "2", "--out", str(out)]
+    assert main(command) == 0
+    assert "6 pairs in" in capsys.readouterr().out
+    rows = list(csv.DictReader((out / "results.csv").open()))
+    assert len(rows) == 6 and not any(row["diverged"] == "True" for row in rows)
+    # steering keeps the hand nearer the line on most of the arm's own start/goal pairs
+    ratios = sorted(float(row["ratio"]) for row in rows)
+    assert ratios[len(ratios) // 2] < 1.0
+    summary = (out / "summary.md").read_text()
+    assert "so100-own" in summary and "--package-dir" in summary  # the command to run it again
+    # a robot named beside --urdf, a bare --workspace without it, Dask: each refused
+    assert main(["sweep", *flags, "--workspace", "planar2", "--out", str(out)]) == 2
+    assert "give --workspace alone" in capsys.readouterr().err
+    assert main(["sweep", "--workspace", "--out", str(out)]) == 2
+    assert "--urdf FILE --workspace" in capsys.readouterr().err
+    assert main(["sweep", *flags, "--workspace", "--dask", "local", "--out", str(out)]) == 2
+    assert "runs on the local pool" in capsys.readouterr().err

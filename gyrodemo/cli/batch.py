@@ -14,9 +14,12 @@ import os
 from pathlib import Path
 from typing import Any
 
-from gyrodemo import own_arm
+from gyrodemo import arm_demo, own_arm
 from gyrodemo.cli.own_files import arm_from, on_arm
 from gyrodemo.messages import quote
+
+OWN_ARM = "(the --urdf arm)"
+"""``--workspace`` given without a robot: with ``--urdf``, map that arm."""
 
 BENCH_MAX_SECONDS = 60.0
 """Longest ``bench --seconds``: each sample stores every state it replays."""
@@ -66,18 +69,33 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     if args.workspace is not None:
         from gyrodemo.studies import workspace_map
 
-        if args.urdf is not None:
-            raise ValueError("--workspace maps a shipped arm; --urdf goes with a SPEC")
         if args.spec is not None:
             raise ValueError("give a SPEC or --workspace ROBOT, not both")
+        own = None
+        if args.urdf is not None:
+            if args.workspace != OWN_ARM:
+                raise ValueError("with --urdf, give --workspace alone: it maps that arm")
+            if dask:
+                raise ValueError(
+                    "a map of your own arm runs on the local pool: Dask's workers would not "
+                    "have its URDF (leave out --dask / --scheduler)"
+                )
+            own = arm_demo.demo_scenario(arm_from(args) or "")
+        elif args.workspace == OWN_ARM:
+            raise ValueError("give --workspace ROBOT, or --urdf FILE --workspace")
         start = time.perf_counter()
         base, pairs = workspace_map.workspace_map(
-            args.workspace, args.pairs, seed=args.seed, workers=args.workers, dask=dask
+            args.workspace, args.pairs, seed=args.seed, workers=args.workers, dask=dask, base=own
         )
         seconds = time.perf_counter() - start
-        command = (
-            f"gyrodemo sweep --workspace {args.workspace} --pairs {args.pairs} --seed {args.seed}"
-        )
+        mapped = f"--workspace {args.workspace}"
+        if own is not None:
+            flags = [f"--urdf {args.urdf}"] + [f"--ee-frame {args.ee_frame}"] * bool(args.ee_frame)
+            flags += [f"--package-dir {d}" for d in args.package_dir or ()]
+            flags += [f"--lock-joint {j}" for j in args.lock_joint or ()]
+            flags += [f"--home {args.home}"] * bool(args.home)
+            mapped = " ".join([*flags, "--workspace"])
+        command = f"gyrodemo sweep {mapped} --pairs {args.pairs} --seed {args.seed}"
         written = workspace_map.write(pairs, base, out, seconds, command)
         numbers = workspace_map.summary_numbers(pairs)
         print(

@@ -5,7 +5,14 @@ from __future__ import annotations
 import argparse
 
 from gyrodemo import __version__
-from gyrodemo.cli.batch import BENCH_MAX_SECONDS, bench_seconds, cmd_bench, cmd_reproduce, cmd_sweep
+from gyrodemo.cli.batch import (
+    BENCH_MAX_SECONDS,
+    OWN_ARM,
+    bench_seconds,
+    cmd_bench,
+    cmd_reproduce,
+    cmd_sweep,
+)
 from gyrodemo.cli.lesson_check import cmd_check_lesson
 from gyrodemo.cli.own_files import add_arm_options
 from gyrodemo.cli.runs import cmd_export, cmd_list, cmd_run
@@ -129,7 +136,11 @@ def build_parser() -> argparse.ArgumentParser:
         "spec", nargs="?", help="the sweep spec: base, metrics and [grid] (see docs/sweeps.md)"
     )
     p.add_argument(
-        "--workspace", metavar="ROBOT", help="map start/goal pairs with and without k^g instead"
+        "--workspace",
+        metavar="ROBOT",
+        nargs="?",
+        const=OWN_ARM,
+        help="map start/goal pairs with and without k^g instead (with --urdf: of that arm)",
     )
     p.add_argument("--pairs", type=int, default=100, help="start/goal pairs (--workspace)")
     p.add_argument("--seed", type=int, default=0, help="the pairs' random seed (--workspace)")

@@ -75,9 +75,14 @@ def workspace_map(
     workers: int | None = None,
     dask: str | None = None,
     progress: bool = True,
+    base: Scenario | None = None,
 ) -> tuple[Scenario, list[Row]]:
-    """Run every pair with and without k^g; (the base scenario, a row per pair)."""
-    base = base_for(robot)
+    """Run every pair with and without k^g; (the base scenario, a row per pair).
+
+    ``base``: the line-following scenario to map (default: ``robot``'s preset,
+    :func:`base_for`), e.g. the derived demo of an operator's own arm.
+    """
+    base = base if base is not None else base_for(robot)
     sampled = sample_pairs(base, pairs, seed)
     free = {"k_pg": 0.0, "k_og": 0.0}
     jobs: list[tuple[Any, ...]] = []
