@@ -10,10 +10,9 @@ that the camera a real page reports is this one.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
+from test_scene import _ndc
 
 import gyrodemo as gd
 from gyrodemo.app.live.session import Session
@@ -51,15 +50,7 @@ def canvas_coordinates(
     look_at: np.ndarray, eye: np.ndarray, points: np.ndarray, aspect: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(u, v, depth): fractions of the canvas from its top-left corner, and metres ahead."""
-    forward = (look_at - eye) / np.linalg.norm(look_at - eye)
-    right = np.cross(forward, [0.0, 0.0, 1.0])
-    right /= np.linalg.norm(right)
-    up = np.cross(right, forward)
-    rel = points - eye
-    depth = rel @ forward
-    tan_half = math.tan(VFOV_RAD / 2)
-    z = np.maximum(depth, 1e-9)
-    x, y = (rel @ right) / z / (tan_half * aspect), (rel @ up) / z / tan_half
+    x, y, depth = _ndc(look_at, eye, points, aspect, VFOV_RAD)
     return 0.5 + 0.5 * x, 0.5 - 0.5 * y, depth
 
 

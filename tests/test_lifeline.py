@@ -43,23 +43,16 @@ def started(*argv: str, ignore: tuple[int, ...] = ()) -> subprocess.Popen:
 
 
 @pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT, signal.SIGHUP])
-def test_a_hanging_cleanup_still_ends_by_the_signal_after_the_deadline(signum):
-    process = started("0.5")
+@pytest.mark.parametrize(
+    "ignored",
+    [(), (signal.SIGINT, signal.SIGHUP)],
+    ids=["as-started", "ignored-at-start"],  # a shell's background job, nohup
+)
+def test_an_ending_signal_ends_the_program_by_the_deadline_whatever_waits(signum, ignored):
+    process = started("0.5", ignore=ignored)
     try:
         process.send_signal(signum)
         # the cleanup sleeps 600 s; the deadline ends the process by the signal
-        assert process.wait(timeout=60) == -signum
-    finally:
-        process.kill()
-        process.wait()
-
-
-@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGHUP])
-def test_a_signal_ignored_at_start_still_ends_the_program(signum):
-    # a shell starts a background job with SIGINT ignored, nohup with SIGHUP ignored
-    process = started("0.5", ignore=(signal.SIGINT, signal.SIGHUP))
-    try:
-        process.send_signal(signum)
         assert process.wait(timeout=60) == -signum
     finally:
         process.kill()
