@@ -74,7 +74,12 @@ def test_the_deviation_is_the_distance_to_the_nearest_point_of_the_ellipse() -> 
     dense = ellipse.polyline(200_001)
     rng = np.random.default_rng(9)
     pts = rng.uniform(-0.5, 0.5, (300, 3)) + [0.0, 0.0, 0.5]
-    brute = np.min(np.linalg.norm(pts[:, None, :2] - dense[None, :, :2], axis=2), axis=1)
+    brute = np.concatenate(  # ten points at a time: 300 x 200001 distances at once is 1 GB
+        [
+            np.min(np.linalg.norm(chunk[:, None, :2] - dense[None, :, :2], axis=2), axis=1)
+            for chunk in np.split(pts, 30)
+        ]
+    )
     brute = np.hypot(brute, pts[:, 2] - 0.5)
     found = ellipse.deviation(pts)
     assert np.all(found <= brute + 1e-12)

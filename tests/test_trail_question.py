@@ -177,12 +177,12 @@ def test_a_scenario_without_a_path_has_no_trail_question():
 def test_the_shuffle_moves_the_right_answer():
     sc = gd.scenario("line-2dof")
     camera = trail_question.class_camera(sc)
-    places = {
-        trail_question.question(
-            sc, trail_question.candidates(sc, rng=random.Random(seed), camera=camera)
-        ).correct
-        for seed in range(8)
-    }
+    places: set[int] = set()
+    for seed in range(8):  # (each seed runs the candidates: stop once it has moved)
+        found = trail_question.candidates(sc, rng=random.Random(seed), camera=camera)
+        places.add(trail_question.question(sc, found).correct)
+        if len(places) > 1:
+            break
     assert len(places) > 1
 
 
