@@ -50,6 +50,25 @@ FRAMING_POINTS_PER_POSE = 600
 """At most this many surface points of each pose enter the camera framing."""
 
 
+_FRAMING: dict[str, tuple[object, np.ndarray]] = {}
+
+
+def _framing_samples(robot: gd.Robot) -> np.ndarray:
+    """Indices of the samples the framing uses: on moving links, at most a pose's worth."""
+    with _ARM_SAMPLES_LOCK:
+        cached = _FRAMING.get(robot.name)
+    if cached is not None and cached[0] is robot.visual_model:
+        return cached[1]
+    k, _ = _local_samples(robot)
+    joint_ids = np.asarray(LinkPoser(robot).joint_ids + [0], dtype=int)
+    chosen = np.flatnonzero(joint_ids[k] != 0)
+    if len(chosen) > FRAMING_POINTS_PER_POSE:
+        chosen = chosen[np.linspace(0, len(chosen) - 1, FRAMING_POINTS_PER_POSE).astype(int)]
+    with _ARM_SAMPLES_LOCK:
+        _FRAMING[robot.name] = (robot.visual_model, chosen)
+    return chosen
+
+
 def moving_surface(
     robot: gd.Robot, joint_wxyz: np.ndarray, joint_position: np.ndarray
 ) -> np.ndarray:
@@ -57,14 +76,11 @@ def moving_surface(
 
     What the camera must hold of the arm: a desk arm's long jaws as much as an industrial
     arm's wrist, each by its own meshes; the base stands still under the first joint.
-    At most :data:`FRAMING_POINTS_PER_POSE`, spread over the surface.
+    At most :data:`FRAMING_POINTS_PER_POSE`, spread over the surface (chosen once per arm).
     """
-    k, _ = _local_samples(robot)
-    joint_ids = np.asarray(LinkPoser(robot).joint_ids + [0])
-    points = arm_surface(robot, joint_wxyz, joint_position)[joint_ids[k] != 0]
-    if len(points) > FRAMING_POINTS_PER_POSE:
-        points = points[np.linspace(0, len(points) - 1, FRAMING_POINTS_PER_POSE).astype(int)]
-    return points
+    k, local = _local_samples(robot)
+    chosen = _framing_samples(robot)
+    return _posed(k[chosen], local[chosen], joint_wxyz, joint_position)
 
 
 def arm_surface(robot: gd.Robot, joint_wxyz: np.ndarray, joint_position: np.ndarray) -> np.ndarray:
@@ -77,6 +93,13 @@ def arm_surface(robot: gd.Robot, joint_wxyz: np.ndarray, joint_position: np.ndar
 
     """
     k, local = _local_samples(robot)
+    return _posed(k, local, joint_wxyz, joint_position)
+
+
+def _posed(
+    k: np.ndarray, local: np.ndarray, joint_wxyz: np.ndarray, joint_position: np.ndarray
+) -> np.ndarray:
+    """Samples ``local`` on geometry joints ``k``, placed by the joints' world poses."""
     R = np.stack([gd.rotations.matrix_from_wxyz(q) for q in joint_wxyz] + [np.eye(3)])
     return np.einsum("nij,nj->ni", R[k], local) + np.asarray(joint_position)[k]
 
