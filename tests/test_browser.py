@@ -537,7 +537,7 @@ def test_the_timeline_goes_back_and_forks_in_the_browser(tmp_path, live_app):
             assert wait_for(lambda: app.session.scrubbed_t is not None, 20)
             end = app.session.history.span[1]
             assert end - 2.0 - 0.11 < app.session.scrubbed_t <= end - 2.0 + 1e-9
-            assert app.session.latest().paused
+            assert wait_for(lambda: app.session.latest().paused, 20)
             back_at = app.session.scrubbed_t
             page.get_by_text("Fork here", exact=True).first.wait_for(timeout=10_000)
             time.sleep(1.5)
