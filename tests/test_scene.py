@@ -54,6 +54,27 @@ def _scene(server: viser.ViserServer, name: str) -> tuple[Scene, Session]:
     return scene, session
 
 
+# ------------------------------------------------------------------ the lights
+def test_the_scene_is_lit_without_an_environment_map(live_app):
+    """A browser gets plain lights and no HDRI to pre-filter (seconds on a software GPU)."""
+    app = live_app()
+    c = WireClient(f"ws://127.0.0.1:{app.port}")
+    try:
+
+        def last(kind: str) -> dict | None:
+            found = [m for m in c.messages() if m["type"] == kind]
+            return found[-1] if found else None
+
+        assert wait_for(lambda: last("HemisphereLightMessage") is not None, 30)
+        assert wait_for(lambda: last("AmbientLightMessage") is not None, 30)
+        environment = last("EnvironmentMapMessage")
+        assert environment is not None and environment["hdri_data"] is None
+        lights = last("EnableLightsMessage")
+        assert lights is not None and lights["enabled"] and not lights["cast_shadow"]
+    finally:
+        c.close()
+
+
 # ------------------------------------------------------------------ the ghost
 @pytest.mark.parametrize("name", ["wam7-gyro-axis-kg0", "line-2dof-kg0", "xarm7-gyro-axis-kg0"])
 @pytest.mark.live

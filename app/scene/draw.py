@@ -69,6 +69,35 @@ TRAIL_RED_SHARE = 0.15
 """A smaller arm's trail is fully red this share of its workspace radius off the path."""
 
 
+SKY_LIGHT = 1.5
+"""Intensity of the hemisphere light (white from above, grey from the ground)."""
+GROUND_GREY = 0.4
+"""The hemisphere light's ground colour, a fraction of white."""
+AMBIENT_LIGHT = 0.5
+
+
+def light(scene: viser.SceneApi) -> None:
+    """Light the arm with plain lights, no image-based lighting.
+
+    viser's default environment map (an HDRI, pre-filtered on each client at load) costs a
+    device without a GPU, such as a school laptop whose browser draws WebGL in software, about
+    6 s before the first picture and half of every frame's time (this machine's Chromium: a
+    page on the WAM drew its first picture in 5.5-6.5 s instead of 11-12 s, and a frame cost
+    0.1 s of CPU instead of 0.2). A hemisphere light with an ambient fill and viser's
+    directional lights (no shadows) look the same on the arms' materials.
+    """
+    scene.configure_environment_map(None)
+    scene.configure_default_lights(cast_shadow=False)
+    grey = int(round(255 * GROUND_GREY))
+    scene.add_light_hemisphere(
+        "/lights/sky",
+        sky_color=(255, 255, 255),
+        ground_color=(grey, grey, grey),
+        intensity=SKY_LIGHT,
+    )
+    scene.add_light_ambient("/lights/fill", intensity=AMBIENT_LIGHT)
+
+
 @dataclasses.dataclass
 class Display:
     """What to show (read from the panel's toggles each frame)."""
@@ -187,7 +216,6 @@ class Scene(SceneGoal, SceneCameras):
         self.goal_shown = True
         """Whether goal, path and gizmos are drawn (not under the joint-space law)."""
         server.scene.set_up_direction("+z")
-        server.scene.configure_default_lights(cast_shadow=False)
 
         @server.on_client_disconnect
         def _(client: viser.ClientHandle) -> None:
@@ -199,6 +227,7 @@ class Scene(SceneGoal, SceneCameras):
         """(Re)create every node for the snapshot's robot and scenario."""
         scene, robot = self.server.scene, snap.robot
         scene.reset()
+        light(scene)  # the reset took the lights
         scene.world_axes.visible = False
         z0 = ground_height(robot)
         self.grid = scene.add_grid(
