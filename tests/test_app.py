@@ -430,12 +430,10 @@ def test_no_drag_makes_a_preset_diverge(name):
     reach = reach_estimate(robot)
     for goal in _far_goals(reach):
         sim = gd.Simulator(robot, sc)
-        for _ in range(int(0.3 / sim.dt)):
-            sim.step()
+        sim.advance(int(0.3 / sim.dt))
         if sc.law == "task":
             sim.controller.set_goal(goal[:2] if robot.planar else goal)
-        for _ in range(int(1.5 / sim.dt)):
-            sim.step()  # raises SimulationDiverged
+        sim.advance(int(1.5 / sim.dt))  # raises SimulationDiverged
         assert np.isfinite(sim.q).all() and np.isfinite(sim.v).all()
 
 

@@ -509,7 +509,7 @@ def test_tabs_opened_and_closed_leave_no_memory_behind(app):
         for _ in range(50):
             WireClient(f"ws://127.0.0.1:{app.port}").close()
         assert wait_for(lambda: len(app.server.get_clients()) <= 1, timeout=15)
-        assert wait_for(lambda: _client_handles_kept(app) <= set(app.server.get_clients()))
+        assert wait_for(lambda: not _kept_of_gone(app)), _holders(_kept_of_gone(app))
         rounds.append(rss_mb())
     assert rounds[2] - rounds[1] < 5.0  # once warm, 50 more tabs keep nothing of theirs
 
@@ -518,6 +518,25 @@ def _client_handles_kept(app: App) -> set[int]:
     """Ids of every viser ClientHandle still alive in the process (panels, views, tables)."""
     gc.collect()
     return {o.client_id for o in gc.get_objects() if isinstance(o, viser.ClientHandle)}
+
+
+def _kept_of_gone(app: App) -> set[int]:
+    """Ids of the ClientHandles still alive whose tabs have gone."""
+    return _client_handles_kept(app) - set(app.server.get_clients())
+
+
+def _holders(client_ids: set[int]) -> str:
+    """What still refers to the ClientHandles of ``client_ids``, two levels up."""
+    lines = []
+    for handle in [o for o in gc.get_objects() if isinstance(o, viser.ClientHandle)]:
+        if handle.client_id not in client_ids:
+            continue
+        for ref in gc.get_referrers(handle):
+            if ref is lines or type(ref).__name__ == "frame":
+                continue
+            owners = [type(r).__name__ for r in gc.get_referrers(ref)][:6]
+            lines.append(f"client {handle.client_id}: {type(ref).__name__} <- {owners}")
+    return "kept: " + "; ".join(lines[:12])
 
 
 def test_memory_after_the_attacks_is_flat(app, victim, baseline):

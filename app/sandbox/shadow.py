@@ -7,10 +7,12 @@ the drawing rate from the frames the workers send (see that module's doc).
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import math
 import threading
 import time
+from collections.abc import Iterator
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -78,31 +80,53 @@ class SandboxScene:
             for owned in self._owned.values():
                 if owned.sandbox is None or owned.sent is None:
                     continue
-                if self._draws % 3 == 0:  # 10 Hz, as the class's trails
-                    self._draw_trails(owned, owned.sandbox)
-                frame = self._pool.latest(owned.sandbox)
-                if frame is None:
-                    continue
-                now = time.monotonic()
-                if owned.status is not None and now - owned.status_at >= STATUS_S:
-                    owned.status_at = now  # checked on: the last frame before a pause shows
-                    rtf = "–" if math.isnan(frame.rtf) else f"{frame.rtf:.2f}"
-                    text = f"t = **{frame.t:.2f} s** · real-time factor {rtf}"
-                    if owned.status.content != text:
-                        owned.status.content = text
-                if frame.t == owned.shown_t:
-                    continue
-                owned.shown_t = frame.t
-                arms = [(frame.q, owned.sent, owned.links)]
-                if frame.ghost_q is not None and owned.ghost_sent is not None:
-                    arms.append((frame.ghost_q, owned.ghost_sent, owned.ghost_links))
-                for q, sent, links in arms:
-                    wxyz, position = self._poser.poses(q)
-                    for i in sent.due(wxyz, position):
-                        links[i].wxyz, links[i].position = wxyz[i], position[i]
-                if owned.cup is not None and owned.cup.visible:
-                    owned.cup.position = frame.ee + frame.R[:, 2] * owned.cup_offset
-                    owned.cup.wxyz = wxyz_from_matrix(frame.R)
+                with self.owner_may_leave(owned):
+                    self._draw_sandbox(owned, owned.sandbox)
+
+    @contextlib.contextmanager
+    def owner_may_leave(self, owned: Owned) -> Iterator[None]:
+        """Drawing for ``owned``, whose tab may close meanwhile: then stop quietly.
+
+        viser removes a closed tab's handles (writing to one raises RuntimeError) before
+        the disconnect reaches :meth:`Sandboxes.withdraw`; until then a pass may still meet
+        them. The other sandboxes are drawn as ever; an error while the tab is open is
+        raised.
+        """
+        try:
+            yield
+        except RuntimeError:
+            if owned.client.client_id in self.server.get_clients():
+                raise
+
+    def _draw_sandbox(self, owned: Owned, sandbox: int) -> None:
+        """One sandbox's new frame (and at 10 Hz its trails) for its owner."""
+        assert self._pool is not None and owned.sent is not None
+        if self._draws % 3 == 0:  # 10 Hz, as the class's trails
+            self._draw_trails(owned, sandbox)
+        frame = self._pool.latest(sandbox)
+        if frame is None:
+            return
+        now = time.monotonic()
+        if owned.status is not None and now - owned.status_at >= STATUS_S:
+            owned.status_at = now  # checked on: the last frame before a pause shows
+            rtf = "–" if math.isnan(frame.rtf) else f"{frame.rtf:.2f}"
+            text = f"t = **{frame.t:.2f} s** · real-time factor {rtf}"
+            if owned.status.content != text:
+                owned.status.content = text
+        if frame.t == owned.shown_t:
+            return
+        owned.shown_t = frame.t
+        arms: list[tuple[np.ndarray, SentPoses, Any]] = [(frame.q, owned.sent, owned.links)]
+        if frame.ghost_q is not None and owned.ghost_sent is not None:
+            arms.append((frame.ghost_q, owned.ghost_sent, owned.ghost_links))
+        assert self._poser is not None
+        for q, sent, links in arms:
+            wxyz, position = self._poser.poses(q)
+            for i in sent.due(wxyz, position):
+                links[i].wxyz, links[i].position = wxyz[i], position[i]
+        if owned.cup is not None and owned.cup.visible:
+            owned.cup.position = frame.ee + frame.R[:, 2] * owned.cup_offset
+            owned.cup.wxyz = wxyz_from_matrix(frame.R)
 
     def _draw_trails(self, owned: Owned, sandbox: int) -> None:
         """Send what is new of the sandbox's trails, and its path if it moved."""

@@ -288,7 +288,8 @@ class Sandboxes(SandboxScene):
                 rows, seen = self._pool.plot_rows(owned.sandbox)
                 if seen != owned.rows_drawn:
                     owned.rows_drawn = seen
-                    owned.charts.update(rows)
+                    with self.owner_may_leave(owned):
+                        owned.charts.update(rows)
 
     # ------------------------------------------------------------------ inside
     def _offer_button(self, owned: Owned) -> None:
