@@ -237,7 +237,12 @@ def test_two_presenters_panels_agree_after_either_changes_a_gain(app):
         )
         assert app.classroom.shared.display.trails is False
         b.move_gizmo("/goal", (-0.45, -0.4, 0.3))
-        assert wait_for(lambda: np.allclose(app.session.latest().goal, [-0.45, -0.4, 0.3]))
+        assert wait_for(lambda: np.allclose(app.session.latest().goal, [-0.45, -0.4, 0.3])), (
+            app.session.latest().goal,
+            b.gizmo_owner(),
+            app.gate.stats,
+            list(app.draw_errors)[-1:],
+        )
         gizmo_a = app.scene.gizmo_of(a.client_id)  # type: ignore[attr-defined]
         assert gizmo_a is not None
         assert wait_for(lambda: np.allclose(gizmo_a.position, [-0.45, -0.4, 0.3], atol=1e-4))
