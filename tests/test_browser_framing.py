@@ -89,10 +89,13 @@ def test_every_screen_of_a_class_frames_the_whole_workspace(live_app):
             presenter, laptop = presenter_and_viewer(browser, app)
             assert wait_for(lambda: len(app.roles.presenters()) == 1, 60)
             phones: dict[int, object] = {}
-            for size, scale in zip(PHONES, (2, 3)):
+            for size in PHONES:
                 before = set(app.server.get_clients())
+                # at a phone's own pixel ratio (2-3) software WebGL draws 4-9 times the
+                # pixels, and the four pages starved each other (a phone's screenshot took
+                # 13-16 s); the framing is in CSS pixels, the same at any ratio
                 page = browser.new_context(
-                    viewport=size, is_mobile=True, has_touch=True, device_scale_factor=scale
+                    viewport=size, is_mobile=True, has_touch=True, device_scale_factor=1
                 ).new_page()
                 page.goto(app.url)
                 phones[new_client(app, before)] = page
