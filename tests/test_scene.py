@@ -125,6 +125,30 @@ def test_gyroscopic_scenarios_always_show_the_ghost(scene_server):
     assert scene.ghost_shown and scene.trail_ghost.visible
 
 
+GHOST_APART = 15.0
+"""Least colour difference (CAM02-UCS) between an arm's part and its ghost as seen over the
+ground: the WAM's light links are 16.9 from it and read apart in every screenshot."""
+
+
+@pytest.mark.parametrize("robot", gd.robot_names())
+def test_every_arm_is_drawn_in_colours_apart_from_its_ghost(robot):
+    colorspacious = pytest.importorskip("colorspacious")
+    from gyrodemo.app.scene import draw
+
+    ground = np.array([245.0, 245.0, 240.0])
+    opacity = draw.GHOST_OPACITY
+    ghost = (np.array(draw.GHOST_RGB) * opacity + ground * (1 - opacity)) / 255.0
+    for part in visual_parts(gd.load_robot(robot).visual_model):
+        if part.textured:
+            continue  # drawn with its own materials (the UR and Panda meshes: grey)
+        own = tuple(int(255 * c) for c in part.rgba[:3])
+        drawn = np.array(draw.apart_from_ghost(own)) / 255.0
+        difference = colorspacious.deltaE(drawn, ghost, input_space="sRGB1")
+        assert difference >= GHOST_APART, (part.name, own, difference)
+    # a colour already apart from the ghost is the URDF's own
+    assert draw.apart_from_ghost((255, 209, 30)) == (255, 209, 30)
+
+
 def test_the_ghost_shell_lies_just_outside_the_arm():
     robot = gd.load_robot("xarm7")
     for part in visual_parts(robot.visual_model)[-3:]:

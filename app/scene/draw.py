@@ -9,6 +9,7 @@ presenters' gizmos are :mod:`.goal`'s part of the scene, the viewers' cameras
 
 from __future__ import annotations
 
+import colorsys
 import dataclasses
 import functools
 import threading
@@ -67,6 +68,27 @@ TRAIL_DEV_RED_M = 0.05
 """Path deviation drawn fully red, at most (an arm a metre across)."""
 TRAIL_RED_SHARE = 0.15
 """A smaller arm's trail is fully red this share of its workspace radius off the path."""
+
+
+GHOST_HUE_APART_DEG = 45.0
+"""An arm colour within this hue of the ghost's, and not near grey, is drawn grey."""
+NEAR_GREY = 0.12
+"""Saturation (HSV) under which a colour reads as grey, whatever its hue."""
+
+
+def apart_from_ghost(rgb: tuple[int, int, int]) -> tuple[int, int, int]:
+    """``rgb``, or a grey as light, when the ghost's translucent blue would look like it.
+
+    An arm whose own colour is a bluish grey (the Unitree Z1's URDF) could not be told from
+    its ghost; a grey of the same lightness can, and keeps the arm's light and dark parts.
+    """
+    h, s, v = colorsys.rgb_to_hsv(*(c / 255 for c in rgb))
+    ghost_h = colorsys.rgb_to_hsv(*(c / 255 for c in GHOST_RGB))[0]
+    turn = abs((h - ghost_h + 0.5) % 1.0 - 0.5) * 360.0
+    if s < NEAR_GREY or turn > GHOST_HUE_APART_DEG:
+        return rgb
+    grey = int(round(0.299 * rgb[0] + 0.587 * rgb[1] + 0.114 * rgb[2]))
+    return (grey, grey, grey)
 
 
 SKY_LIGHT = 1.5
@@ -333,7 +355,7 @@ class Scene(SceneGoal, SceneCameras):
                     name,
                     part.mesh.vertices,
                     part.mesh.faces,
-                    color=rgb,
+                    color=apart_from_ghost(rgb),
                     wxyz=wxyz,
                     position=position,
                 )
