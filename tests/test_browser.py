@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import os
 import re
 import time
@@ -212,6 +213,11 @@ def test_the_3d_view_keeps_most_of_a_projector_or_tablet_screen(width, height, l
     assert not app.draw_errors and not app.session.errors
 
 
+CLOSE_NOTICES_JS = """() => { for (const b of document.querySelectorAll(
+  '.mantine-Notification-root button.mantine-Notification-closeButton')) b.click(); }"""
+"""Closes every notice a page shows (the presenter's own come and go by themselves)."""
+
+
 def type_on_keypad(page, passcode: str) -> None:
     """Press the login keypad's keys for ``passcode``; wait for a dot per digit."""
     from gyrodemo.app.classroom.login import DOT
@@ -296,6 +302,17 @@ def test_a_students_own_run_changes_nothing_on_the_presenters_screen(tmp_path, l
             sandboxes = app.classroom.sandboxes
             sid = sandboxes.sandbox_of(next(iter(sandboxes._owned)))
             assert sid is not None
+            # the presenter's own screen settles first: its "Presenting" notice closes and
+            # its readout of the paused run stops quoting speeds (measured over a window)
+            presenter.evaluate(CLOSE_NOTICES_JS)
+            presenter.wait_for_function(
+                "() => !document.querySelector('.mantine-Notification-root')", timeout=30_000
+            )
+            assert wait_for(lambda: math.isnan(app.session.latest().rtf), 30)
+            readout = presenter.locator(".gd-status").first
+            assert wait_for(
+                lambda: "×–" in readout.inner_text() and "speed" not in readout.inner_text(), 30
+            )
             before = tmp_path / "presenter-before.png"
             assert still_picture(presenter, before)  # the paused class, drawn
             row = viewer.get_by_text("My k_p^g gyro pos", exact=True).first.locator(

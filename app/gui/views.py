@@ -201,6 +201,10 @@ class Views:
     def _disconnected(self, client: viser.ClientHandle) -> None:
         with self._lock:
             self.views.pop(client.client_id, None)
+        # and its View controls, whose callbacks hold the ClientView (and so the tab's
+        # ClientHandle): a CI run kept one of a closed tab through a closure; forgetting
+        # them here does not depend on another tracker's departure running after this one
+        self.gate.forget(client.client_id)
 
     def _view(self, client_id: int) -> ClientView | None:
         with self._lock:
