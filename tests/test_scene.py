@@ -135,7 +135,7 @@ def test_every_arm_is_drawn_in_colours_apart_from_its_ghost(robot):
     colorspacious = pytest.importorskip("colorspacious")
     from gyrodemo.app.scene import draw
 
-    ground = np.array([245.0, 245.0, 240.0])
+    ground = np.array(draw.GROUND_RGB, dtype=float)
     opacity = draw.GHOST_OPACITY
     ghost = (np.array(draw.GHOST_RGB) * opacity + ground * (1 - opacity)) / 255.0
     for part in visual_parts(gd.load_robot(robot).visual_model):

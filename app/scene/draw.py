@@ -70,6 +70,8 @@ TRAIL_RED_SHARE = 0.15
 """A smaller arm's trail is fully red this share of its workspace radius off the path."""
 
 
+GROUND_RGB = (245, 245, 240)
+"""The ground plane's colour (drawn at 0.6 opacity over viser's white background)."""
 GHOST_HUE_APART_DEG = 45.0
 """An arm colour within this hue of the ghost's, and not near grey, is drawn grey."""
 NEAR_GREY = 0.12
@@ -82,7 +84,7 @@ def apart_from_ghost(rgb: tuple[int, int, int]) -> tuple[int, int, int]:
     An arm whose own colour is a bluish grey (the Unitree Z1's URDF) could not be told from
     its ghost; a grey of the same lightness can, and keeps the arm's light and dark parts.
     """
-    h, s, v = colorsys.rgb_to_hsv(*(c / 255 for c in rgb))
+    h, s, _ = colorsys.rgb_to_hsv(*(c / 255 for c in rgb))
     ghost_h = colorsys.rgb_to_hsv(*(c / 255 for c in GHOST_RGB))[0]
     turn = abs((h - ghost_h + 0.5) % 1.0 - 0.5) * 360.0
     if s < NEAR_GREY or turn > GHOST_HUE_APART_DEG:
@@ -259,7 +261,7 @@ class Scene(SceneGoal, SceneCameras):
             cell_size=0.1,
             section_size=0.5,
             position=(0.0, 0.0, z0),
-            plane_color=(245, 245, 240),
+            plane_color=GROUND_RGB,
             plane_opacity=0.6,
         )
         joint_ids = LinkPoser(robot).joint_ids
