@@ -24,8 +24,9 @@ pytestmark = [
 ]
 
 
-TRAIL_RED = np.array([234, 130, 108])
-"""How the browser renders the trail's full red (220, 40, 30: over 5 cm off the line)."""
+TRAIL_RED = np.array([178, 0, 9])
+"""How the browser renders the trail's full red (palette.STANDARD.trail_off, 165, 30, 15:
+over 5 cm off the line), measured in a screenshot of this machine's Chromium."""
 
 
 def red_share(path, box) -> float:

@@ -27,6 +27,7 @@ from gyrodemo.app.scene.framing import (
     goal_matters,
     view_direction,
 )
+from gyrodemo.palette import STANDARD
 
 CANVASES = {
     "phone 390x844": 390 / 844,
@@ -99,4 +100,4 @@ def test_a_desk_arm_is_drawn_to_its_own_scale_not_a_metre_arms(desk):
     assert cup_size(large)[0] == CUP_RADIUS_M and cup_size(small)[0] < 0.6 * CUP_RADIUS_M
     # a trail at the desk arm's red threshold is fully red
     red = _deviation_colors(np.array([trail_red_m(small)]), red_m=trail_red_m(small))
-    assert tuple(red[0]) == (220, 40, 30)
+    assert tuple(red[0]) == STANDARD.trail_off

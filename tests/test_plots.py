@@ -13,7 +13,7 @@ from gyrodemo.app.live.session import Session
 
 def _chart_columns(snap, series) -> np.ndarray:
     col = {name: i for i, name in enumerate(probe.columns(snap.scenario.law))}
-    idx = [col[c] if isinstance(c, str) else c for _, c, _ in series]
+    idx = [col[s.column] if isinstance(s.column, str) else s.column for s in series]
     return snap.plots[:, idx]
 
 
@@ -73,3 +73,14 @@ def test_the_legend_shows_latest_values_with_a_true_minus_and_the_unit():
     )
     assert "gyro <b>0.5</b>" in text and "<b>−1</b>" in text and "[cm]" in text
     assert "ghost &lt;b&gt;" in text  # labels are escaped
+
+
+def test_a_torque_colour_comes_back_only_dashed_and_the_legend_draws_the_dash():
+    from gyrodemo.app.gui.plots import uplot_series
+
+    series = charts_for(gd.scenario("wam7-gyro-axis"), 7)["torque"][1]
+    styles = [(s.color, s.dashed) for s in series]
+    assert len(set(styles)) == 7 and [d for _, d in styles] == [False] * 4 + [True] * 3
+    assert uplot_series(series[4]).get("dash") and not uplot_series(series[0]).get("dash")
+    legend = legend_html(series, [0.0] * 7, "N·m", 13)
+    assert legend.count("stroke-dasharray") == 3

@@ -125,6 +125,26 @@ def test_gyroscopic_scenarios_always_show_the_ghost(scene_server):
     assert scene.ghost_shown and scene.trail_ghost.visible
 
 
+@pytest.mark.live
+def test_the_trail_off_the_path_is_drawn_wide_and_the_key_says_so(scene_server):
+    from gyrodemo.app.gui.readout import key_html
+    from gyrodemo.app.scene.draw import off_path
+
+    scene, session = _scene(scene_server, "line-3dof-kg0")  # the transpose Jacobian alone
+    try:
+        snap = session.run_headless(4.0)
+        for _ in range(3):  # trails are sent every third frame
+            scene.draw(snap, Display())
+        off = snap.main.trail[:, 3] >= off_path(snap).from_m
+        assert off.sum() > 10 and scene.trail.wide >= int((off[:-1] & off[1:]).sum()) - 1
+        assert "wide" in key_html(snap) and "2.5 cm off" in key_html(snap)
+        assert "pen up" not in key_html(snap) and "pen up" in key_html(
+            Session(gd.scenario("write")).latest()
+        )
+    finally:
+        session.stop()
+
+
 GHOST_APART = 15.0
 """Least colour difference (CAM02-UCS) between an arm's part and its ghost as seen over the
 ground: the WAM's light links are 16.9 from it and read apart in every screenshot."""

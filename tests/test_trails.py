@@ -7,7 +7,7 @@ import pytest
 
 from gyrodemo.app.gui.plots import thinned
 from gyrodemo.app.live.ring import Ring
-from gyrodemo.app.scene.trails import CHUNK, ChunkedTrail
+from gyrodemo.app.scene.trails import CHUNK, ChunkedTrail, OffPath
 
 
 class FakeHandle:
@@ -76,6 +76,38 @@ def test_clearing_the_trail_removes_every_chunk() -> None:
     assert trail.chunks == 0 and list(scene.live) == ["/trail/main/live"]
     trail.visible = False
     assert not scene.live["/trail/main/live"].visible
+
+
+def _wide_segments(scene: FakeScene) -> set[tuple[float, ...]]:
+    wide = [h for n, h in scene.live.items() if "/wide-" in n and h.visible]
+    if not wide:
+        return set()
+    return {tuple(s) for h in wide for s in np.round(h.points.reshape(-1, 6), 5)}
+
+
+def test_a_trail_off_its_path_is_drawn_wide_and_only_there() -> None:
+    scene = FakeScene()
+    off = OffPath(from_m=0.02, thickness=10.0)
+    trail = ChunkedTrail(scene, "/trail/main", (0, 0, 0), 4.0, off_path=off)  # type: ignore[arg-type]
+    ring = Ring(150, 4)
+    rng = np.random.default_rng(3)
+    deviations = np.where(np.arange(400) % 70 < 30, 0.05, 0.001)  # off, then back on
+    deviations[200:210] = -1.0  # pen up: never off
+    for count, dev in enumerate(deviations, start=1):
+        ring.push([*rng.normal(size=3), dev])
+        rows = ring.rows()
+        trail.draw(rows, count, epoch=0)
+        seg = np.concatenate([rows[:-1, :3], rows[1:, :3]], axis=1)
+        expected = {tuple(s) for s in np.round(seg[off.mask(rows[:, 3])].astype(np.float32), 5)}
+        # every off-path segment the ring holds is wide; nothing on the path is
+        assert expected <= _wide_segments(scene)
+        on_path = seg[~off.mask(rows[:, 3])]
+        assert not (
+            {tuple(s) for s in np.round(on_path.astype(np.float32), 5)} & _wide_segments(scene)
+        )
+    assert trail.wide >= 1
+    trail.draw(ring.rows()[:1], 1, epoch=1)  # cleared: no wide segment is left shown
+    assert _wide_segments(scene) == set() and trail.wide == 0
 
 
 def test_thinned_plots_keep_the_newest_sample_and_the_window() -> None:

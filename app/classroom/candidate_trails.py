@@ -16,11 +16,13 @@ from typing import Any
 import numpy as np
 import viser
 
+from gyrodemo.palette import STANDARD
+
 from .trail_question import Candidate, label_points
 
-COLORS = ((150, 60, 200), (220, 0, 120), (60, 60, 60))
-"""A, B, C: purple, magenta, dark grey (apart from the path's orange, the trail's green
-and the ghost's blue)."""
+COLORS = STANDARD.candidates
+"""A, B, C: violet, rose, near black (:mod:`gyrodemo.palette`; dashed, told from the solid
+trail, path and ghost by their dashes)."""
 ROOT = "/quiz/trails"
 
 

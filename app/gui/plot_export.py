@@ -54,9 +54,10 @@ def plots_png(rows: np.ndarray, sc: gd.Scenario, nv: int) -> bytes:
     axes = fig.subplots(len(charts), 1, sharex=True)
     for ax, (key, (title, series)) in zip(np.atleast_1d(axes), charts.items()):
         unit = DATA_UNITS.get(key, UNITS[key][0][0])
-        for label, column, color in series:
+        for label, column, color, dashed in series:
             index = col[column] if isinstance(column, str) else column
-            ax.plot(t, rows[:, index], color=color, label=label or None, lw=1.5)
+            style = "--" if dashed else "-"
+            ax.plot(t, rows[:, index], style, color=color, label=label or None, lw=1.5)
         ax.set_title(title, fontsize=10)
         ax.set_ylabel(unit)
         ax.grid(alpha=0.3)

@@ -5,25 +5,38 @@ from __future__ import annotations
 import html
 import math
 import time
-from typing import Any, cast
+from collections.abc import Sequence
+from typing import Any, NamedTuple, cast
 
 import numpy as np
 import viser
 import viser.uplot as up
 
 import gyrodemo as gd
+from gyrodemo.palette import STANDARD, hex_of
 
 from ..live import probe
 from ..live.snapshot import Snapshot
 from ..wire.viser_compat import set_uplot_data
 
-MAIN, GHOST = "#d62728", "#5b8def"
-BAND = "#999999"
-"""Reference lines: a band the thesis reports."""
-TORQUE_COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2")
+_LOOK = STANDARD  # the plots sit on the light panel, whatever the scene's look
+MAIN, GHOST = hex_of(_LOOK.plot_main), hex_of(_LOOK.ghost)
+BAND = hex_of(_LOOK.band)
+"""Reference lines: a band the thesis reports (dashed)."""
+TOTAL, KINETIC = hex_of(_LOOK.velocity), hex_of(_LOOK.plot_kinetic)
+APE, DAMPING, GYRO = hex_of(_LOOK.ape), hex_of(_LOOK.damping), hex_of(_LOOK.gyro)
+DASH = (6.0, 4.0)
+"""A dashed series' pattern [CSS px]: a reference band, a torque chart's later joints."""
 
-Series = tuple[str, str | int, str]
-"""(label, column name or index, colour) of one plotted line."""
+
+class Series(NamedTuple):
+    """One plotted line: its label, its column (name or index), colour, and whether dashed."""
+
+    label: str
+    column: str | int
+    color: str
+    dashed: bool = False
+
 
 ENERGY_TITLE = "Energy V = T + Û: falls unless the goal moves"
 ENERGY_TITLE_SAMPLED = "Energy V = T + Û: a sampled or noisy law may raise it"
@@ -32,27 +45,27 @@ ENERGY_TITLE_SAMPLED = "Energy V = T + Û: a sampled or noisy law may raise it"
 CHARTS: dict[str, tuple[str, list[Series]]] = {
     "deviation": (
         "Path deviation",
-        [("gyro", "dev", MAIN), ("ghost", "dev_ghost", GHOST)],
+        [Series("gyro", "dev", MAIN), Series("ghost", "dev_ghost", GHOST)],
     ),
     "orientation": (
         "Orientation error / tilt",
-        [("gyro", "orient", MAIN), ("ghost", "orient_ghost", GHOST)],
+        [Series("gyro", "orient", MAIN), Series("ghost", "orient_ghost", GHOST)],
     ),
     "energy": (
         ENERGY_TITLE,
         [
-            ("V", "V", "#000000"),
-            ("T", "T", "#ff7f0e"),
-            ("Û", "U", "#2ca02c"),
-            ("V ghost", "V_ghost", GHOST),
+            Series("V", "V", TOTAL),
+            Series("T", "T", KINETIC),
+            Series("Û", "U", APE),
+            Series("V ghost", "V_ghost", GHOST),
         ],
     ),
     "power": (
         "Power of each term",
         [
-            ("APE", "p_ape", "#2ca02c"),
-            ("damping", "p_damping", "#9467bd"),
-            ("gyro (≈0)", "p_gyro", MAIN),
+            Series("APE", "p_ape", APE),
+            Series("damping", "p_damping", DAMPING),
+            Series("gyro (≈0)", "p_gyro", GYRO),
         ],
     ),
 }
@@ -61,17 +74,17 @@ JOINT_CHARTS: dict[str, tuple[str, list[Series]]] = {
     "theta": (
         "θ = angle(q̇, q̄): settles in a band ∝ 1/k_g",
         [
-            ("gyro", "theta", MAIN),
-            ("ghost", "theta_ghost", GHOST),
-            ("thesis band", "band_lo", BAND),
-            ("", "band_hi", BAND),
+            Series("gyro", "theta", MAIN),
+            Series("ghost", "theta_ghost", GHOST),
+            Series("thesis band", "band_lo", BAND, dashed=True),
+            Series("", "band_hi", BAND, dashed=True),
         ],
     ),
     "kinetic": (
         "Kinetic energy T: the law does no work",
-        [("T", "T", "#ff7f0e"), ("T ghost", "T_ghost", GHOST)],
+        [Series("T", "T", KINETIC), Series("T ghost", "T_ghost", GHOST)],
     ),
-    "power": ("Power of the gyro term (≈0)", [("gyro", "p_gyro", MAIN)]),
+    "power": ("Power of the gyro term (≈0)", [Series("gyro", "p_gyro", GYRO)]),
 }
 UNITS: dict[str, tuple[tuple[str, float], ...]] = {
     "deviation": (("cm", 1e2), ("mm", 1e3), ("µm", 1e6)),  # data in m
@@ -118,6 +131,13 @@ Y_SCALES: dict[str, dict[str, Any]] = {
 """y scales that are not autoscaled to the data (uPlot scale options)."""
 
 
+def uplot_series(s: Series) -> up.Series:
+    """A series as uPlot draws it: its colour, 2 px, dashed when it is."""
+    if s.dashed:
+        return up.Series(label=s.label, stroke=s.color, width=2, dash=DASH)
+    return up.Series(label=s.label, stroke=s.color, width=2)
+
+
 def charts_for(sc: gd.Scenario, nv: int) -> dict[str, tuple[str, list[Series]]]:
     """The charts of a scenario's law, with one torque (and, joint law, velocity) per joint.
 
@@ -131,12 +151,18 @@ def charts_for(sc: gd.Scenario, nv: int) -> dict[str, tuple[str, list[Series]]]:
     first = len(probe.columns(sc.law))  # the per-joint columns follow the named
     charts["torque"] = (
         "Joint torques",
-        [(f"τ{i + 1}", first + i, TORQUE_COLORS[i % 7]) for i in range(nv)],
+        [
+            Series(f"τ{i + 1}", first + i, hex_of(rgb), dashed)
+            for i, (rgb, dashed) in enumerate(_LOOK.torque_styles(nv))
+        ],
     )
     if joint:
         charts["velocity"] = (
             "Joint velocities q̇",
-            [(f"q̇{i + 1}", first + nv + i, TORQUE_COLORS[i % 7]) for i in range(nv)],
+            [
+                Series(f"q̇{i + 1}", first + nv + i, hex_of(rgb), dashed)
+                for i, (rgb, dashed) in enumerate(_LOOK.torque_styles(nv))
+            ],
         )
     if joint and "theta_min_deg" not in sc.thesis:  # no band to show
         title, series = charts["theta"]
@@ -177,8 +203,21 @@ def number_text(value: float, peak: float = math.nan) -> str:
     return text.replace("-", "−")
 
 
+def swatch(color: str, dashed: bool = False) -> str:
+    """A short line in a series' colour and style, for a legend (dashed as the chart's)."""
+    dash = ' stroke-dasharray="5 3"' if dashed else ""
+    return (
+        '<svg width="20" height="8" aria-hidden="true" style="vertical-align:middle">'
+        f'<line x1="0" y1="4" x2="20" y2="4" stroke="{color}" stroke-width="3"{dash}/></svg>'
+    )
+
+
 def legend_html(
-    series: list[Series], latest: list[float], unit: str, font_px: int, peak: float = math.nan
+    series: Sequence[tuple[Any, ...]],
+    latest: list[float],
+    unit: str,
+    font_px: int,
+    peak: float = math.nan,
 ) -> str:
     """The legend under a chart: each series' colour, label and latest value, and the unit.
 
@@ -187,9 +226,9 @@ def legend_html(
     so the legend is a separate HTML element and the titles never change.
     """
     items = " &nbsp; ".join(
-        f'<span style="color:{color}">■</span> {html.escape(label)} <b>{number_text(v, peak)}</b>'
-        for (label, _, color), v in zip(series, latest)
-        if label  # a second line of a band shares the first one's entry
+        f"{swatch(s.color, s.dashed)} {html.escape(s.label)} <b>{number_text(v, peak)}</b>"
+        for s, v in zip((Series(*s) for s in series), latest)
+        if s.label  # a second line of a band shares the first one's entry
     )
     style = f"font-size:{font_px}px;line-height:1.3;margin:-4px 0 8px 8px"
     return (
@@ -252,7 +291,7 @@ class Charts:
                 data=empty,
                 series=(
                     up.Series(label="t [s]"),
-                    *(up.Series(label=s[0], stroke=s[2], width=2) for s in series),
+                    *(uplot_series(s) for s in series),
                 ),
                 title=title,
                 scales={
@@ -294,7 +333,7 @@ class Charts:
         if refresh:
             self._legends_at = now
         for key, (_, series) in self.charts.items():
-            idx = [col[c] if isinstance(c, str) else c for _, c, _ in series]
+            idx = [col[s.column] if isinstance(s.column, str) else s.column for s in series]
             ys = np.nan_to_num(drawn[:, idx].T)
             units = UNITS[key]
             peak = float(np.max(np.abs(ys)))

@@ -22,13 +22,14 @@ import viser
 import viser.uplot as up
 
 import gyrodemo as gd
+from gyrodemo.palette import STANDARD
 
 from ..classroom.candidate_trails import dashed
 from ..jobs.background import Background
 from ..wire.viser_compat import set_uplot_data
-from .plots import AXIS_FONT_PX, GHOST, MAIN, axes_for, legend_html
+from .plots import AXIS_FONT_PX, GHOST, MAIN, Series, axes_for, legend_html, uplot_series
 
-RECORDED_RGB = (40, 40, 40)
+RECORDED_RGB = STANDARD.recorded
 ROOT = "/replay"
 POINTS = 400
 
@@ -110,9 +111,7 @@ class ReplayView:
     def _overlay(self, recorded: gd.Result, replayed: gd.Result | None, summary: str) -> None:
         gui = self.server.gui
         runs = [("as recorded", recorded, GHOST), ("these gains", replayed, MAIN)]
-        series: list[tuple[str, str | int, str]] = [
-            (label, i, color) for i, (label, _, color) in enumerate(runs)
-        ]
+        series = [Series(label, i, color) for i, (label, _, color) in enumerate(runs)]
         with self.plots_tab, gui.add_folder("Replay: as recorded vs these gains", order=-2.0) as f:
             self._folder = f
             gui.add_markdown(summary)
@@ -122,7 +121,7 @@ class ReplayView:
                 data=(np.zeros(2), np.zeros(2), np.zeros(2)),
                 series=(
                     up.Series(label="t [s]"),
-                    *(up.Series(label=label, stroke=color, width=2) for label, _, color in series),
+                    *(uplot_series(s) for s in series),
                 ),
                 title="Path deviation over the whole motion",
                 scales={"x": up.Scale(time=False, auto=True)},

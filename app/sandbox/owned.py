@@ -13,6 +13,7 @@ import numpy as np
 import viser
 
 import gyrodemo as gd
+from gyrodemo.palette import STANDARD
 
 from ..gui.plots import Charts
 from ..gui.setting_controls import declared_sliders
@@ -33,9 +34,9 @@ and everything below (each chunk of the class trails; a question's candidate cur
 are trails of the class run, not of the sandbox's)."""
 OWN_ROOT = "/sandbox"
 """Where the sandbox's own nodes without a class namesake (its trails) hang."""
-TRAIL_RGB = (20, 170, 70)
-PATH_RGB = (240, 160, 0)
-CUP_RGB = (250, 250, 250)
+TRAIL_RGB = STANDARD.trail_on
+PATH_RGB = STANDARD.path
+CUP_RGB = STANDARD.cup
 """As the class scene draws them (:mod:`app.scene`)."""
 LOCKED = "The presenter locked the class"
 LOCKED_REFUSAL = "the presenter locked the class; it works again once they unlock it"

@@ -19,13 +19,14 @@ import numpy as np
 import viser
 
 import gyrodemo as gd
+from gyrodemo.palette import STANDARD
 from gyrodemo.rotations import wxyz_from_matrix
 
 from ..live.kinematics import LinkPoser
 from ..live.session import Session
 from ..live.snapshot import Snapshot
 from ..scene import GHOST_RGB, Scene, goal_gizmo, goal_kind, goal_matters
-from ..scene.draw import deviation_colors, trail_red_m
+from ..scene.draw import deviation_colors, off_path, trail_red_m
 from ..scene.framing import cup_size
 from ..scene.obstacle import OBSTACLE_RGB, sphere_of
 from ..scene.pose_deltas import SentPoses
@@ -155,7 +156,12 @@ class SandboxScene:
         owned.shadows.append(scene.add_frame(OWN_ROOT, show_axes=False))
         owned.trails = (
             ChunkedTrail(
-                scene, f"{OWN_ROOT}/trail/main", TRAIL_RGB, 4.0, deviation_colors(trail_red_m(snap))
+                scene,
+                f"{OWN_ROOT}/trail/main",
+                TRAIL_RGB,
+                STANDARD.line_px,
+                deviation_colors(trail_red_m(snap)),
+                off_path(snap),
             ),
             ChunkedTrail(scene, f"{OWN_ROOT}/trail/ghost", GHOST_RGB, 3.0),
         )

@@ -20,6 +20,7 @@ import numpy as np
 import viser
 
 import gyrodemo as gd
+from gyrodemo.palette import STANDARD, Palette
 from gyrodemo.rotations import wxyz_from_matrix
 
 from ..live.catalog import ghost_of
@@ -41,25 +42,25 @@ from .goal import SceneGoal
 from .meshes import Tool, VisualPart, inflated, tool, visual_parts
 from .obstacle import ObstacleView
 from .pose_deltas import SentPoses
-from .trails import ChunkedTrail
+from .trails import ChunkedTrail, OffPath
 
-GHOST_RGB = (60, 120, 255)
+GHOST_RGB = STANDARD.ghost
 GHOST_OPACITY = 0.4
 GHOST_INFLATE_M = 0.002
 """The ghost's shell lies this far outside the arm's surface: where the two coincide the
 ghost tints the arm instead of z-fighting it (viser has no depth offset or render order)."""
 GHOST_SAME_M = 1e-3
 """The ghost duplicates the arm when no joint or trail point of the two is farther apart."""
-PATH_RGB = (240, 160, 0)
+PATH_RGB = STANDARD.path
 """The desired path (and its field arrows)."""
-TOOL_RGB = (40, 90, 200)
+TOOL_RGB = STANDARD.tool
 """A held tool the robot description does not draw (the WAM's pen)."""
 TOOL_RADIUS_M = 0.006
 ARROW_RGB = {  # velocity, APE, damping, gyroscopic
-    "velocity": (30, 30, 30),
-    "ape": (40, 160, 60),
-    "damping": (150, 90, 200),
-    "gyro": (230, 60, 40),
+    "velocity": STANDARD.velocity,
+    "ape": STANDARD.ape,
+    "damping": STANDARD.damping,
+    "gyro": STANDARD.gyro,
 }
 ARROW_SCALE = {"velocity": 0.6, "ape": 0.04, "damping": 0.04, "gyro": 0.04}
 """World length per unit: m per (m/s) for velocity, m per N for forces."""
@@ -70,7 +71,7 @@ TRAIL_RED_SHARE = 0.15
 """A smaller arm's trail is fully red this share of its workspace radius off the path."""
 
 
-GROUND_RGB = (245, 245, 240)
+GROUND_RGB = STANDARD.ground
 """The ground plane's colour (drawn at 0.6 opacity over viser's white background)."""
 GHOST_HUE_APART_DEG = 45.0
 """An arm colour within this hue of the ghost's, and not near grey, is drawn grey."""
@@ -163,7 +164,7 @@ def ghost_duplicates_arm(snap: Snapshot) -> bool:
     )
 
 
-PEN_UP_RGB = np.array([215, 215, 210])
+PEN_UP_RGB = np.array(STANDARD.pen_up)
 """The trail where a writing path's pen was up: faint on the ground, so the ink stands out."""
 
 
@@ -176,6 +177,16 @@ def trail_red_m(snap: Snapshot) -> float:
     return min(TRAIL_DEV_RED_M, TRAIL_RED_SHARE * workspace(snap)[1])
 
 
+OFF_PATH_SHARE = 0.5
+"""The trail is drawn wide where its deviation passes this share of :func:`trail_red_m`
+(where its colour is halfway to the off-path end): off the path is shown without colour."""
+
+
+def off_path(snap: Snapshot, look: Palette = STANDARD) -> OffPath:
+    """Where the arm's trail counts as off the path, and how wide it is drawn there."""
+    return OffPath(OFF_PATH_SHARE * trail_red_m(snap), look.line_px * look.off_path_width)
+
+
 def deviation_colors(red_m: float) -> Callable[[np.ndarray], np.ndarray]:
     """The trail's colouring by deviation, fully red ``red_m`` off the path."""
     return functools.partial(_deviation_colors, red_m=red_m)
@@ -183,8 +194,8 @@ def deviation_colors(red_m: float) -> Callable[[np.ndarray], np.ndarray]:
 
 def _deviation_colors(dev: np.ndarray, red_m: float = TRAIL_DEV_RED_M) -> np.ndarray:
     s = np.clip(dev / red_m, 0.0, 1.0)[:, None]
-    green, red = np.array([20, 170, 70]), np.array([220, 40, 30])
-    colors = (1 - s) * green + s * red
+    on, off = np.array(STANDARD.trail_on), np.array(STANDARD.trail_off)
+    colors = (1 - s) * on + s * off
     colors[dev < 0.0] = PEN_UP_RGB  # the session marks pen-up rows with a negative deviation
     return colors.astype(np.uint8)
 
@@ -273,7 +284,12 @@ class Scene(SceneGoal, SceneCameras):
         }
         self._sent = {key: SentPoses(len(frames)) for key, frames in self._frames.items()}
         self.trail = ChunkedTrail(
-            scene, "/trail/main", (20, 170, 70), 4.0, deviation_colors(trail_red_m(snap))
+            scene,
+            "/trail/main",
+            STANDARD.trail_on,
+            STANDARD.line_px,
+            deviation_colors(trail_red_m(snap)),
+            off_path(snap),
         )
         self.trail_ghost = ChunkedTrail(scene, "/trail/ghost", GHOST_RGB, 3.0)
         self.path = scene.add_line_segments(
@@ -304,7 +320,7 @@ class Scene(SceneGoal, SceneCameras):
             "/cup",
             radius=radius,
             height=height,
-            color=(250, 250, 250),
+            color=STANDARD.cup,
             visible=goal_kind(snap) == "axis",
         )
         poses = _poses_on_the_way(snap) if goal_matters(snap.scenario) else []
@@ -349,7 +365,7 @@ class Scene(SceneGoal, SceneCameras):
             elif part.textured:
                 scene.add_mesh_trimesh(name, part.mesh, wxyz=wxyz, position=position)
             else:
-                rgb = (200, 205, 215) if k % 2 == 0 else (70, 80, 100)
+                rgb = STANDARD.arm_light if k % 2 == 0 else STANDARD.arm_dark
                 if part.rgba[:3] != (0.3499999940395355, 0.3499999940395355, 0.3799999952316284):
                     r, g, b = (int(255 * c) for c in part.rgba[:3])
                     rgb = (r, g, b)

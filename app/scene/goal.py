@@ -18,6 +18,7 @@ import numpy as np
 import viser
 
 import gyrodemo as gd
+from gyrodemo.palette import STANDARD
 from gyrodemo.rotations import wxyz_from_matrix
 
 from ..live.snapshot import Snapshot
@@ -27,9 +28,9 @@ from .framing import gizmo_size, goal_kind, goal_matters
 from .obstacle import ObstacleView
 from .trails import segments
 
-GOAL_RGB = (15, 15, 15)
-"""The goal marker: near black, told apart from the ink (green to red), the path's orange
-and the links under every colour-vision deficiency (CIEDE2000 >= 35; tests/test_writing_view.py)."""
+GOAL_RGB = STANDARD.goal
+"""The goal marker: near black, told apart from the ink, the path's orange and the links
+under every colour-vision deficiency (:mod:`gyrodemo.palette`; tests/test_writing_view.py)."""
 
 DRAG_HOLD_S = 0.5
 """A gizmo its presenter moved this recently is not moved to the class goal."""

@@ -16,10 +16,12 @@ from collections.abc import Callable
 import numpy as np
 import viser
 
+from gyrodemo.palette import STANDARD
+
 from ..live.snapshot import Snapshot
 from ..wire.inbound import Gate
 
-OBSTACLE_RGB = (120, 120, 130)
+OBSTACLE_RGB = STANDARD.obstacle
 GIZMO_NAME = "/obstacle_gizmo"
 DRAG_HOLD_S = 0.5
 """A gizmo its presenter moved this recently is not moved to the class's obstacle."""
