@@ -109,8 +109,8 @@ STANDARD = Palette(
     ape=(0, 60, 105),
     damping=(120, 135, 255),
     gyro=(225, 90, 60),
-    candidates=((105, 105, 255), (210, 90, 105), (15, 30, 45)),
-    recorded=(95, 95, 95),
+    candidates=((120, 30, 180), (225, 90, 60), (135, 135, 150)),
+    recorded=(150, 120, 90),
     obstacle=(105, 90, 75),
     tool=(45, 30, 0),
     cup=(250, 250, 250),
@@ -128,22 +128,20 @@ HIGH_CONTRAST = dataclasses.replace(
     STANDARD,
     ground=(30, 30, 30),
     background=(0, 0, 0),
-    trail_on=(75, 210, 240),
-    trail_off=(180, 60, 0),
-    ghost=(75, 105, 255),
-    path=(255, 180, 0),
-    goal=(255, 255, 240),
-    pen_up=(90, 90, 105),
+    trail_on=(150, 135, 135),
+    trail_off=(180, 75, 0),
+    path=(240, 240, 15),
+    goal=(225, 255, 255),
+    pen_up=(60, 75, 75),
     velocity=(240, 255, 240),
     ape=(0, 105, 180),
     damping=(240, 165, 255),
     gyro=(195, 75, 15),
-    candidates=((75, 105, 195), (240, 105, 105), (210, 240, 255)),
-    recorded=(200, 200, 200),
-    obstacle=(210, 180, 150),
-    tool=(255, 210, 180),
     line_px=8.0,
 )
+"""The scene on a dark ground: the lines a browser redraws for itself (trails, path, goal,
+arrows) change; the ghost, the obstacle, the pen and the dashed marks (candidates, the
+recorded trail), which every browser shares, keep colours that read on either ground."""
 
 PALETTES = {"standard": STANDARD, "high contrast": HIGH_CONTRAST}
 
@@ -161,8 +159,8 @@ MUST_DIFFER: tuple[tuple[str, str], ...] = tuple(
     + [(n, "ground") for n in SCENE_LINES + ARROWS]
     + [("pen_up", "trail_on"), ("pen_up", "trail_off")]  # the ink and where the pen was up
     + _pairs(ARROWS)
-    # dashed marks, told from the solid ones by their dashes: apart from the ground, and the
-    # three candidates of one question from one another
+    # dashed marks, told from the solid ones by their dashes: apart from either look's
+    # ground (every browser shares them), and a question's three candidates from one another
     + [(n, "ground") for n in ("candidates[0]", "candidates[1]", "candidates[2]", "recorded")]
     + _pairs(("candidates[0]", "candidates[1]", "candidates[2]"))
     # meshes over one another: the translucent ghost over the arm, the pen, the obstacle

@@ -2,36 +2,11 @@
 
 from __future__ import annotations
 
-import warnings
-
-import colour  # colour-science, a test extra: the CVD simulation and CIEDE2000
 import numpy as np
 import pytest
+from tools.colour_vision import VISIONS, ciede2000, difference
 
 from gyrodemo import palette
-
-VISIONS = ("normal", "protanopia", "deuteranopia", "tritanopia")
-_MACHADO = {
-    "protanopia": "Protanomaly",
-    "deuteranopia": "Deuteranomaly",
-    "tritanopia": "Tritanomaly",
-}
-
-
-def seen_lab(rgb: palette.RGB, vision: str) -> np.ndarray:
-    """CIELAB of ``rgb`` as a viewer with ``vision`` sees it (Machado 2009, severity 1)."""
-    linear = colour.models.eotf_sRGB(np.asarray(rgb, dtype=float) / 255.0)
-    if vision != "normal":
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # colour-science notes that SciPy is absent
-            matrix = colour.blindness.matrix_cvd_Machado2009(_MACHADO[vision], 1.0)
-        linear = np.clip(matrix @ linear, 0.0, 1.0)
-    return colour.XYZ_to_Lab(colour.RGB_to_XYZ(linear, colour.RGB_COLOURSPACES["sRGB"]))
-
-
-def difference(a: palette.RGB, b: palette.RGB, vision: str) -> float:
-    """CIEDE2000 between two colours as seen with ``vision``."""
-    return float(colour.delta_E(seen_lab(a, vision), seen_lab(b, vision), method="CIE 2000"))
 
 
 def worst_pairs(p: palette.Palette, pairs) -> dict[str, tuple[float, str, str]]:
@@ -44,17 +19,25 @@ def worst_pairs(p: palette.Palette, pairs) -> dict[str, tuple[float, str, str]]:
     }
 
 
-def test_the_difference_is_ciede2000():
-    # Sharma, Wu and Dalal (2005), the formula's published test data: pairs 1, 7 and 17
-    data = [
-        ((50.0, 2.6772, -79.7751), (50.0, 0.0, -82.7485), 2.0425),
-        ((50.0, 0.0, 0.0), (50.0, -1.0, 2.0), 2.3669),
-        ((50.0, 2.5, 0.0), (73.0, 25.0, -18.0), 27.1492),
-    ]
-    for a, b, expected in data:
-        assert colour.delta_E(np.array(a), np.array(b), method="CIE 2000") == pytest.approx(
-            expected, abs=1e-4
-        )
+SHARMA = [  # Sharma, Wu and Dalal (2005), the formula's published test data (some pairs)
+    ((50.0, 2.6772, -79.7751), (50.0, 0.0, -82.7485), 2.0425),
+    ((50.0, 3.1571, -77.2803), (50.0, 0.0, -82.7485), 2.8615),
+    ((50.0, 0.0, 0.0), (50.0, -1.0, 2.0), 2.3669),
+    ((50.0, -1.0, 2.0), (50.0, 0.0, 0.0), 2.3669),
+    ((50.0, 2.49, -0.001), (50.0, -2.49, 0.0009), 7.1792),
+    ((50.0, 2.49, -0.001), (50.0, -2.49, 0.0011), 7.2195),
+    ((50.0, 2.5, 0.0), (73.0, 25.0, -18.0), 27.1492),
+    ((50.0, 2.5, 0.0), (61.0, -5.0, 29.0), 22.8977),
+    ((60.2574, -34.0099, 36.2677), (60.4626, -34.1751, 39.4387), 1.2644),
+    ((22.7233, 20.0904, -46.694), (23.0331, 14.973, -42.5619), 2.0373),
+    ((90.9257, -0.5406, -0.9208), (88.6381, -0.8985, -0.7239), 1.5381),
+    ((2.0776, 0.0795, -1.135), (0.9033, -0.0636, -0.5514), 0.9082),
+]
+
+
+@pytest.mark.parametrize(("lab1", "lab2", "expected"), SHARMA)
+def test_the_difference_is_ciede2000(lab1, lab2, expected):
+    assert ciede2000(np.array(lab1), np.array(lab2)) == pytest.approx(expected, abs=1e-4)
 
 
 def test_simulated_deuteranopia_takes_red_from_green():
@@ -95,3 +78,11 @@ def test_the_pairs_name_colours_the_palette_has():
             assert len(palette.color_of(palette.STANDARD, n)) == 3
     assert ("trail_on", "trail_off") in palette.MUST_DIFFER
     assert ("ape", "gyro") in palette.MUST_DIFFER
+
+
+def test_what_every_browser_shares_has_one_colour_in_both_looks():
+    # drawn once for the whole class (meshes, a question's candidates, a replay), so each
+    # must read on the dark ground as on the light one: the pair tests above see both
+    for field in ("ghost", "candidates", "recorded", "obstacle", "tool", "arm_light", "arm_dark"):
+        assert getattr(palette.HIGH_CONTRAST, field) == getattr(palette.STANDARD, field), field
+    assert palette.HIGH_CONTRAST.line_px > palette.STANDARD.line_px
