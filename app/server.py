@@ -315,6 +315,7 @@ def serve(
             on_obstacle=_obstacle_mover(session),
         )
         readout = Readout.build(server)
+        scene.contrast.key = readout.key
         plots = Plots(server)
         room = Classroom(
             server,
@@ -340,6 +341,7 @@ def serve(
             list(room.panels[client_id].folders) if client_id in room.panels else []
         ),
         reframe=getattr(scene, "frame_for", None),
+        contrast=scene.contrast,
         column_hides=(readout.description,),
         scenario_name=lambda: session.scenario.name,
     )

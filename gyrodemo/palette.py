@@ -43,10 +43,10 @@ class Palette:
         path: The desired path (and its field arrows).
         goal: The goal marker (ball, axis, ring).
         pen_up: A writing trail where the pen was up (faint by design).
-        velocity: The hand's velocity arrow; the total energy V in the plots.
-        ape: The potential (APE) force arrow; its power and Û in the plots.
-        damping: The damping force arrow and its power.
-        gyro: The gyroscopic force arrow and its power.
+        velocity: The hand's velocity arrow (black); the total energy V in the plots.
+        ape: The potential (APE) force arrow (navy); its power and Û in the plots.
+        damping: The damping force arrow (lavender) and its power.
+        gyro: The gyroscopic force arrow (vermilion) and its power.
         candidates: A quiz's candidate trails A, B and C (dashed).
         recorded: A replay's recorded trail.
         obstacle: The obstacle sphere.

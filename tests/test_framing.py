@@ -85,8 +85,8 @@ def test_every_canvas_of_a_class_holds_the_whole_workspace(name):
 
 @pytest.mark.parametrize("desk", ["so100-gyro-axis", "so101-gyro-axis"])
 def test_a_desk_arm_is_drawn_to_its_own_scale_not_a_metre_arms(desk):
-    from gyrodemo.app.scene.draw import TRAIL_DEV_RED_M, _deviation_colors, trail_red_m
     from gyrodemo.app.scene.framing import CUP_RADIUS_M, cup_size, gizmo_size, workspace
+    from gyrodemo.app.scene.trail_look import TRAIL_DEV_RED_M, _deviation_colors, trail_red_m
 
     small, large = (Session(gd.scenario(name)).latest() for name in (desk, "wam7-gyro-axis"))
     # the trail turns red, and the gizmo is as long, at the same share of the view

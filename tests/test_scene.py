@@ -127,8 +127,7 @@ def test_gyroscopic_scenarios_always_show_the_ghost(scene_server):
 
 @pytest.mark.live
 def test_the_trail_off_the_path_is_drawn_wide_and_the_key_says_so(scene_server):
-    from gyrodemo.app.gui.readout import key_html
-    from gyrodemo.app.scene.draw import off_path
+    from gyrodemo.app.scene.trail_look import key_html, off_path
 
     scene, session = _scene(scene_server, "line-3dof-kg0")  # the transpose Jacobian alone
     try:

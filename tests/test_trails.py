@@ -122,7 +122,7 @@ def test_thinned_plots_keep_the_newest_sample_and_the_window() -> None:
 def test_a_writing_trail_is_the_ink_and_its_pen_up_moves_are_faint():
     import gyrodemo as gd
     from gyrodemo.app.live.session import Session
-    from gyrodemo.app.scene.draw import PEN_UP_RGB, _deviation_colors
+    from gyrodemo.app.scene.trail_look import PEN_UP_RGB, _deviation_colors
 
     session = Session(gd.scenario("write"))
     snap = session.run_headless(7.0)  # "hello" is written by 6.6 s

@@ -8,7 +8,7 @@ import pytest
 
 import gyrodemo as gd
 from gyrodemo.app.live.session import Session
-from gyrodemo.app.scene import draw, framing, goal
+from gyrodemo.app.scene import draw, framing, goal, trail_look
 from gyrodemo.app.scene.meshes import tool
 from gyrodemo.app.scene.occlusion import arm_triangles, hidden
 
@@ -84,7 +84,7 @@ def test_the_goal_marker_is_never_the_inks_colour_nor_the_paths():
         x = np.asarray(rgb, dtype=float) / 255.0
         return x if cvd is None else np.clip(colorspacious.cspace_convert(x, cvd, "sRGB1"), 0, 1)
 
-    ink = draw._deviation_colors(np.linspace(0.0, draw.TRAIL_DEV_RED_M, 5))
+    ink = trail_look._deviation_colors(np.linspace(0.0, trail_look.TRAIL_DEV_RED_M, 5))
     for other in [*ink, draw.PATH_RGB]:
         for cvd in vision:
             difference = colorspacious.deltaE(

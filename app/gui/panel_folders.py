@@ -181,8 +181,8 @@ def make_panel(
                 label, getattr(shared.display, key), _display_setter(panel, key)
             )
         gui.add_markdown(
-            "Arrows: **black** velocity · **green** APE · **purple** damping · "
-            "**red** gyroscopic. Trail: green on the path → red off it."
+            "Arrows: **black** velocity · **navy** APE · **lavender** damping · "
+            "**vermilion** gyroscopic. Trail: thin teal on the path → wide red off it."
         )
     folder, panel.history = add_history_folder(gui, session, gate, owner, shared.replay_view)
     panel.folders.append(folder)

@@ -13,11 +13,9 @@ import math
 
 import viser
 
-from gyrodemo.palette import STANDARD, Palette, hex_of
-
 from ..live import catalog
 from ..live.snapshot import Snapshot
-from ..scene.draw import off_path
+from ..scene.trail_look import key_html
 
 PINNED_CSS = """<style>
 .mantine-ScrollArea-viewport div[style*="overflow: hidden"]:has(.gd-status) {
@@ -111,36 +109,6 @@ class Readout:
             self.shown_changes = changed
             self.changes.content = _readout_html(changed_html(changed))
             self.changes.visible = bool(changed)
-
-
-def _line(rgb: tuple[int, int, int], px: float, dashed: bool = False) -> str:
-    dash = ' stroke-dasharray="5 3"' if dashed else ""
-    return (
-        '<svg width="22" height="10" aria-hidden="true" style="vertical-align:middle">'
-        f'<line x1="1" y1="5" x2="21" y2="5" stroke="{hex_of(rgb)}" stroke-width="{px:g}"'
-        f' stroke-linecap="round"{dash}/></svg>'
-    )
-
-
-def key_html(snap: Snapshot, look: Palette = STANDARD) -> str:
-    """The scene's key: the trail thin on the path and wide off it, the ghost, the path.
-
-    Off the path is said by width as well as colour, for a student who cannot tell the
-    trail's two ends apart (:mod:`gyrodemo.palette`); the width starts where the scene's
-    does (:func:`app.scene.draw.off_path`).
-    """
-    off_cm = 100.0 * off_path(snap, look).from_m
-    items = [
-        f"{_line(look.trail_on, 2)} trail on the path",
-        f"{_line(look.trail_off, 5)} <b>wide</b>: over {off_cm:.1f} cm off it",
-        f"{_line(look.ghost, 2)} ghost (k<sup>g</sup> = 0)",
-    ]
-    if len(snap.path) >= 2:
-        items.append(f"{_line(look.path, 2)} desired path")
-    if snap.scenario.path == "strokes":
-        items.append(f"{_line(look.pen_up, 2)} pen up")
-    style = "font-size:13px;margin:0 0 6px 0;padding:0 0.6em;line-height:1.5"
-    return f'<div class="gd-readout gd-key" style="{style}">{" &nbsp;·&nbsp; ".join(items)}</div>'
 
 
 def changed_html(changed: str) -> str:

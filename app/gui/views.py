@@ -36,6 +36,7 @@ from typing import Any
 import viser
 
 from ..lessons import lesson as lessons
+from ..scene.contrast import ContrastLayers
 from ..scene.framing import MAIN_WIDTH_PX
 from ..wire import presence
 from ..wire.controls import Controls
@@ -95,6 +96,7 @@ class ClientView:
     """A framing is scheduled (see :meth:`Views._reframe_soon`)."""
     layout_box: viser.GuiDropdownHandle | None = None
     presentation_box: viser.GuiCheckboxHandle | None = None
+    contrast_box: viser.GuiCheckboxHandle | None = None
     style: viser.GuiHtmlHandle | None = None
     lesson: viser.GuiHtmlHandle | None = None
     """This client's large lesson (presentation mode), in place of the server's."""
@@ -121,6 +123,7 @@ class Views:
         column_hides: Server-scoped elements a one-column layout hides for its client (the
             scenario's description: the lesson has it), to keep the controls in view.
         scenario_name: The scenario running (whose lesson presentation mode enlarges).
+        contrast: The scene's high-contrast layers, which each client's View turns on.
 
     """
 
@@ -133,12 +136,14 @@ class Views:
         reframe: Callable[[viser.ClientHandle, float], None] | None = None,
         column_hides: tuple[Any, ...] = (),
         scenario_name: Callable[[], str] = lambda: "",
+        contrast: ContrastLayers | None = None,
     ) -> None:
         self.server, self.gate, self.plots = server, gate, plots
         self.column_hides = column_hides
         self.scenario_name = scenario_name
         self.presenter_folders = presenter_folders
         self.reframe = reframe
+        self.contrast = contrast
         self.views: dict[int, ClientView] = {}
         self.errors: collections.deque[str] = collections.deque(maxlen=20)
         """The latest errors of camera framing (bounded; the app keeps running)."""
@@ -173,6 +178,20 @@ class Views:
                 presentation,
                 hint="Large text for the back row, fewer controls (key P)",
             )
+            if self.contrast is not None:
+                layers = self.contrast
+
+                def contrast(client: viser.ClientHandle, _on: bool) -> None:
+                    box = view.contrast_box
+                    assert box is not None
+                    layers.wants(client, bool(self.gate.sent_value(owner, box, box.value)))
+
+                view.contrast_box = controls.checkbox(
+                    "High contrast",
+                    False,
+                    contrast,
+                    hint="Dark ground, thicker lines: for a washed-out projector (this browser)",
+                )
             gui.add_markdown(KEYS_TEXT)
         controls.command(
             "Presentation mode",
@@ -199,6 +218,8 @@ class Views:
         self._camera_reported(owner, width, height)
 
     def _disconnected(self, client: viser.ClientHandle) -> None:
+        if self.contrast is not None:
+            self.contrast.forget(client.client_id)
         with self._lock:
             self.views.pop(client.client_id, None)
         # and its View controls, whose callbacks hold the ClientView (and so the tab's

@@ -26,10 +26,10 @@ from ..live.kinematics import LinkPoser
 from ..live.session import Session
 from ..live.snapshot import Snapshot
 from ..scene import GHOST_RGB, Scene, goal_gizmo, goal_kind, goal_matters
-from ..scene.draw import deviation_colors, off_path, trail_red_m
 from ..scene.framing import cup_size
 from ..scene.obstacle import OBSTACLE_RGB, sphere_of
 from ..scene.pose_deltas import SentPoses
+from ..scene.trail_look import deviation_colors, off_path, trail_red_m
 from ..scene.trails import ChunkedTrail, segments
 from ..wire.inbound import Gate
 from ..wire.viser_compat import set_props_for
@@ -150,6 +150,7 @@ class SandboxScene:
         snap = self.session.latest()
         sc = owned.scenario
         assert sc is not None and owned.sandbox is not None and self._pool is not None
+        self.scene.contrast.step_aside(owned.client.client_id)  # this scene is the sandbox's
         owned.shadows = [
             scene.add_frame(name, show_axes=False, visible=False) for name in HIDDEN_IN_SANDBOX
         ]
@@ -264,3 +265,4 @@ class SandboxScene:
         owned.shadows, owned.links, owned.ghost_links = [], [], []
         owned.sent = owned.ghost_sent = None
         owned.trails = owned.path = owned.path_drawn = owned.cup = owned.badge = None
+        self.scene.contrast.come_back(owned.client.client_id)  # the class's scene again

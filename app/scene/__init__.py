@@ -6,9 +6,11 @@
 - :mod:`.draw`: the scene drawn with viser (:class:`Scene`, the colours), with its parts
   :mod:`.goal` (the goal marker, the presenters' goal gizmos) and :mod:`.cameras` (each
   viewer's camera framed for its canvas);
-- :mod:`.meshes`, :mod:`.trails`, :mod:`.pose_deltas`, :mod:`.occlusion`,
-  :mod:`.obstacle`: the arm's meshes, trails sent in chunks, which link frames to resend,
-  what the arm hides from a camera, the obstacle and its gizmo.
+- :mod:`.meshes`, :mod:`.trails`, :mod:`.trail_look`, :mod:`.pose_deltas`, :mod:`.occlusion`,
+  :mod:`.obstacle`: the arm's meshes, trails sent in chunks, how the arm's trail is
+  coloured and widened off the path, which link frames to resend, what the arm hides from a
+  camera, the obstacle and its gizmo;
+- :mod:`.contrast`: a browser's own high-contrast look of the class scene.
 
 It draws the live run's snapshots (``live``) and gates its gizmos through ``wire``.
 ``tests/test_layers.py`` holds the line below.

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import colorsys
 import dataclasses
-import functools
 import threading
 from collections.abc import Callable
 from typing import Protocol
@@ -20,7 +19,7 @@ import numpy as np
 import viser
 
 import gyrodemo as gd
-from gyrodemo.palette import STANDARD, Palette
+from gyrodemo.palette import STANDARD
 from gyrodemo.rotations import wxyz_from_matrix
 
 from ..live.catalog import ghost_of
@@ -28,6 +27,7 @@ from ..live.kinematics import LinkPoser
 from ..live.snapshot import ArmView, Snapshot
 from ..wire.inbound import Gate
 from .cameras import SceneCameras
+from .contrast import ContrastLayers
 from .framing import (
     _poses_on_the_way,
     arm_on_the_way,
@@ -36,13 +36,13 @@ from .framing import (
     goal_matters,
     ground_height,
     view_direction,
-    workspace,
 )
 from .goal import SceneGoal
 from .meshes import Tool, VisualPart, inflated, tool, visual_parts
 from .obstacle import ObstacleView
 from .pose_deltas import SentPoses
-from .trails import ChunkedTrail, OffPath
+from .trail_look import deviation_colors, off_path, trail_red_m
+from .trails import ChunkedTrail
 
 GHOST_RGB = STANDARD.ghost
 GHOST_OPACITY = 0.4
@@ -65,10 +65,6 @@ ARROW_RGB = {  # velocity, APE, damping, gyroscopic
 ARROW_SCALE = {"velocity": 0.6, "ape": 0.04, "damping": 0.04, "gyro": 0.04}
 """World length per unit: m per (m/s) for velocity, m per N for forces."""
 ARROW_MAX_M = 0.35
-TRAIL_DEV_RED_M = 0.05
-"""Path deviation drawn fully red, at most (an arm a metre across)."""
-TRAIL_RED_SHARE = 0.15
-"""A smaller arm's trail is fully red this share of its workspace radius off the path."""
 
 
 GROUND_RGB = STANDARD.ground
@@ -164,40 +160,16 @@ def ghost_duplicates_arm(snap: Snapshot) -> bool:
     )
 
 
-PEN_UP_RGB = np.array(STANDARD.pen_up)
-"""The trail where a writing path's pen was up: faint on the ground, so the ink stands out."""
-
-
-def trail_red_m(snap: Snapshot) -> float:
-    """How far off the path the arm's trail is fully red [m]: scaled to the arm's workspace.
-
-    5 cm for the WAM and the industrial arms, 4 cm for a desk arm whose whole workspace
-    is 27 cm across in radius: the same share of the screen, whatever the arm.
-    """
-    return min(TRAIL_DEV_RED_M, TRAIL_RED_SHARE * workspace(snap)[1])
-
-
-OFF_PATH_SHARE = 0.5
-"""The trail is drawn wide where its deviation passes this share of :func:`trail_red_m`
-(where its colour is halfway to the off-path end): off the path is shown without colour."""
-
-
-def off_path(snap: Snapshot, look: Palette = STANDARD) -> OffPath:
-    """Where the arm's trail counts as off the path, and how wide it is drawn there."""
-    return OffPath(OFF_PATH_SHARE * trail_red_m(snap), look.line_px * look.off_path_width)
-
-
-def deviation_colors(red_m: float) -> Callable[[np.ndarray], np.ndarray]:
-    """The trail's colouring by deviation, fully red ``red_m`` off the path."""
-    return functools.partial(_deviation_colors, red_m=red_m)
-
-
-def _deviation_colors(dev: np.ndarray, red_m: float = TRAIL_DEV_RED_M) -> np.ndarray:
-    s = np.clip(dev / red_m, 0.0, 1.0)[:, None]
-    on, off = np.array(STANDARD.trail_on), np.array(STANDARD.trail_off)
-    colors = (1 - s) * on + s * off
-    colors[dev < 0.0] = PEN_UP_RGB  # the session marks pen-up rows with a negative deviation
-    return colors.astype(np.uint8)
+def arrow_ends(snap: Snapshot) -> np.ndarray:
+    """The force arrows (velocity, APE, damping, gyroscopic) at the hand: (4, 2, 3) float32."""
+    ends = []
+    for kind in ARROW_RGB:
+        vec = snap.forces[kind] * ARROW_SCALE[kind]
+        n = float(np.linalg.norm(vec))
+        if n > ARROW_MAX_M:
+            vec = vec * (ARROW_MAX_M / n)
+        ends.append([snap.main.ee, snap.main.ee + vec])
+    return np.asarray(ends, dtype=np.float32)
 
 
 def _segments(points: np.ndarray) -> np.ndarray:
@@ -231,6 +203,8 @@ class Scene(SceneGoal, SceneCameras):
         self.gate = gate
         self.obstacle = ObstacleView(server, on_obstacle, gate)
         """The obstacle sphere and the presenters' gizmos that drag it."""
+        self.contrast = ContrastLayers(server)
+        """The browsers that asked for high contrast, each drawn in its own scope."""
         self._snap: Snapshot | None = None
         self._cup_offset = 0.0
         self._gizmos = {}
@@ -333,6 +307,7 @@ class Scene(SceneGoal, SceneCameras):
         for client in presenting:  # the robot changed: new limits, size, rotations
             self._make_gizmo(client, snap)
         self.obstacle.build(snap, presenting)
+        self.contrast.rebuild()  # each browser's layer anew, for this arm
         self.version = snap.version
 
     def _add_arm(
@@ -420,6 +395,13 @@ class Scene(SceneGoal, SceneCameras):
                 self.badge.text = text
             self._follow_goal(snap)
             self.obstacle.draw(snap)
+            shown = {
+                "trails": show.trails,
+                "ghost": self.ghost_shown,
+                "path": show.path and self.goal_shown,
+            }
+            arrows = self.arrows.points if self.arrows.visible else None
+            self.contrast.draw(snap, shown, arrows, self._frame_count % 3 == 0)
         self._snap = snap
 
     def _ghost_duplicates(self, snap: Snapshot) -> bool:
@@ -457,14 +439,7 @@ class Scene(SceneGoal, SceneCameras):
     def _draw_arrows(self, snap: Snapshot, show: Display) -> None:
         _set_visible(self.arrows, show.forces and bool(snap.forces))
         if self.arrows.visible:
-            ends = []
-            for kind in ARROW_RGB:
-                vec = snap.forces[kind] * ARROW_SCALE[kind]
-                n = float(np.linalg.norm(vec))
-                if n > ARROW_MAX_M:
-                    vec = vec * (ARROW_MAX_M / n)
-                ends.append([snap.main.ee, snap.main.ee + vec])
-            self.arrows.points = np.asarray(ends, dtype=np.float32)
+            self.arrows.points = arrow_ends(snap)
         field = snap.field
         _set_visible(self.field, show.field and field is not None and len(field) > 0)
         if field is not None and self.field.visible and self._frame_count % 3 == 0:
