@@ -376,6 +376,39 @@ def test_shortcuts_fire_only_for_their_own_client(app, victim, attacker):
     assert wait_for(lambda: app.session.resets > resets)
 
 
+def _goal_key(app: App, client_id: int, label: str):
+    return next(h for h in app.scene._goal_keys[client_id] if h.label.startswith(label))
+
+
+def test_goal_keys_move_only_their_presenters_goal_and_stay_within_reach(app, victim, attacker):
+    """A goal key is its presenter's own command; its move is clamped onto the reach."""
+    moves = app.scene.key_moves
+    with dealt_with(app, attacker):  # the victim's key, pressed by the attacker: refused
+        attacker.send(
+            "CommandTriggerMessage",
+            uuid=uuid(_goal_key(app, _victim_id(app, attacker), "Goal right")),
+        )
+    assert app.scene.key_moves == moves
+    before = app.session.latest().goal.copy()
+    right = np.array([1.0, 1.0, 0.0]) / math.sqrt(2.0)  # CAMERA looks from (2, -2, 1.5) at 0
+    with dealt_with(app, attacker):
+        attacker.send(
+            "CommandTriggerMessage",
+            uuid=uuid(_goal_key(app, attacker.client_id, "Goal right (1 cm")),
+        )
+    assert wait_for(lambda: not np.allclose(app.session.latest().goal, before, atol=1e-6))
+    np.testing.assert_allclose(app.session.latest().goal - before, 0.01 * right, atol=1e-6)
+    big = _goal_key(app, attacker.client_id, "Goal up (5 cm")
+    with dealt_with(app, attacker, 60):
+        for _ in range(60):  # 3 m up: far out of any arm's reach
+            attacker.send("CommandTriggerMessage", uuid=uuid(big))
+    session_caught_up(app.session)
+    snap = app.session.latest()
+    assert snap.goal[2] > before[2] + 0.05  # it went up, as far as the reach lets it
+    assert np.linalg.norm(snap.goal - snap.reach.centre) <= snap.reach.outer + 1e-6
+    assert notices(victim) == []
+
+
 # ------------------------------------------------------------------------ floods
 def test_a_flood_of_bad_names_shows_a_few_notices_to_the_sender_only(app, victim, attacker):
     told, t0 = app.gate.stats.told, time.monotonic()

@@ -24,6 +24,8 @@ div:has(> .gd-status) { position: sticky; top: 0; bottom: 0; z-index: 20;
   background: var(--mantine-color-body); box-shadow: 0 1px 0 rgba(0, 0, 0, 0.08); }
 div:has(> .mantine-Slider-root [data-disabled]) > .mantine-NumberInput-root {
   visibility: hidden; }
+:focus-visible, input:focus { outline: 3px solid #1864ab !important;
+  outline-offset: 1px !important; }
 @media (max-width: 36em) {
   .mantine-Paper-root[style*="position: fixed"][style*="width: 20em"],
   .mantine-Paper-root[style*="position: fixed"][style*="width: 20em"] div[style="width: 20em;"] {
@@ -33,7 +35,9 @@ div:has(> .mantine-Slider-root [data-disabled]) > .mantine-NumberInput-root {
 panel's scrolled column; a folder's ``overflow: hidden`` body made a scroll container
 that held a sticky element still, ``clip`` clips the same without). Also hides the number
 box beside a disabled slider: viser 1.1 disables the slider but leaves its box typeable
-(a locked student's sandbox sliders; hidden, it is out of the Tab order too). And on a phone
+(a locked student's sandbox sliders; hidden, it is out of the Tab order too). Draws a focus
+ring a keyboard user can see on whatever Tab reaches (Mantine's inputs only tint their
+border, and the 3-D canvas none: WCAG 2.4.7). And on a phone
 (viser's mobile breakpoint, 36 em) the control sheet spans the screen's width: viser fixes it
 at 20 em of its own type, right-aligned, which left a third of a 390-px screen beside it
 empty and clipped presentation mode's larger type at the right edge."""

@@ -71,7 +71,9 @@ REFRAME_AFTER_S = 1.0
 
 KEYS_TEXT = (
     "Keys: **Space** play/pause · **S** step · **R** reset · **G** reset goal · "
-    "**P** presentation mode (or Ctrl+K for all commands)"
+    "**P** presentation mode · **arrows**, **PageUp**/**PageDown** move the goal 1 cm "
+    "(**Shift**: 5 cm), **T** turns it instead · **Tab** through every control "
+    "(or Ctrl+K for all commands)"
 )
 
 

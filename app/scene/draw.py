@@ -210,6 +210,11 @@ class Scene(SceneGoal, SceneCameras):
         self._gizmos = {}
         self._presenting: dict[int, viser.ClientHandle] = {}
         self._gizmo_lock = threading.Lock()
+        self._goal_keys: dict[int, list[viser.CommandHandle]] = {}
+        self._turning: dict[int, bool] = {}
+        self._kept_views: dict[int, tuple[tuple[np.ndarray, ...], float]] = {}
+        self.key_moves = 0
+        """Goal moves made by keys (for tests)."""
         self.version = -1
         self._frames: dict[str, list[viser.FrameHandle]] = {"arm": [], "ghost": []}
         self._sent = {"arm": SentPoses(0), "ghost": SentPoses(0)}

@@ -10,6 +10,7 @@ sandbox makes its own with it).
 from __future__ import annotations
 
 import dataclasses
+import functools
 import threading
 import time
 from collections.abc import Callable
@@ -22,7 +23,9 @@ from gyrodemo.palette import STANDARD
 from gyrodemo.rotations import wxyz_from_matrix
 
 from ..live.snapshot import Snapshot
+from ..wire.controls import Controls
 from ..wire.inbound import Gate
+from . import goal_keys
 from .arm_surface import wrist_radius
 from .framing import gizmo_size, goal_kind, goal_matters
 from .obstacle import ObstacleView
@@ -101,6 +104,10 @@ class SceneGoal:
     _gizmos: dict[int, _Gizmo]
     _presenting: dict[int, viser.ClientHandle]
     _gizmo_lock: threading.Lock
+    _goal_keys: dict[int, list[viser.CommandHandle]]
+    _turning: dict[int, bool]
+    _kept_views: dict[int, tuple[tuple[np.ndarray, ...], float]]
+    key_moves: int
 
     def _add_goal(self, snap: Snapshot) -> None:
         """The goal as everyone sees it: a passive marker at ``/goal``.
@@ -160,6 +167,127 @@ class SceneGoal:
         if self._snap is not None:
             self._make_gizmo(client, self._snap)
             self.obstacle.add(client, self._snap)
+        self._add_goal_keys(client)
+
+    # ------------------------------------------------------------------ goal keys
+    def _add_goal_keys(self, client: viser.ClientHandle) -> None:
+        """The presenter's goal keys (see :mod:`.goal_keys`), gated as its own commands."""
+        if self.gate is None or client.client_id in self._goal_keys:
+            return
+        controls = Controls(client.gui, self.gate, client.client_id)
+        handles = []
+        for key in goal_keys.KEYS:
+            for shift in (False, True):
+                step = "5 cm / 15°" if shift else "1 cm / 5°"
+                handles.append(
+                    controls.command(
+                        f"Goal {goal_keys.KEYS[key]} ({step})",
+                        key,  # type: ignore[arg-type]
+                        functools.partial(self.key_moved, key=key, shift=shift),
+                        "Moves (or, after T, turns) the goal",
+                        modifier="shift" if shift else None,
+                    )
+                )
+        handles.append(
+            controls.command(
+                "Goal keys: move / turn", "T", self._toggle_turning, "Arrows move or turn the goal"
+            )
+        )
+        with self._gizmo_lock:
+            self._goal_keys[client.client_id] = handles
+
+    def _remove_goal_keys(self, client_id: int) -> None:
+        with self._gizmo_lock:
+            handles = self._goal_keys.pop(client_id, [])
+            self._turning.pop(client_id, None)
+            self._kept_views.pop(client_id, None)
+        for handle in handles:
+            if self.gate is not None:
+                self.gate.unregister(handle)
+            try:
+                handle.remove()
+            except Exception:  # noqa: BLE001 - the client is gone with its GUI
+                pass
+
+    def _toggle_turning(self, client: viser.ClientHandle) -> None:
+        with self._gizmo_lock:
+            turning = self._turning[client.client_id] = not self._turning.get(
+                client.client_id, False
+            )
+        body = (
+            "Arrows and PageUp/PageDown turn the goal 5° (Shift: 15°); T moves it again."
+            if turning
+            else "Arrows and PageUp/PageDown move the goal 1 cm (Shift: 5 cm); T turns it."
+        )
+        client.add_notification(
+            "Keys turn the goal" if turning else "Keys move the goal", body, auto_close_seconds=5
+        )
+
+    def key_moved(self, client: viser.ClientHandle, key: str, shift: bool) -> None:
+        """One press of a goal key: the goal moved (or turned), clamped as a drag is."""
+        snap = self._snap
+        with self._gizmo_lock:
+            gizmo = self._gizmos.get(client.client_id)
+            turning = self._turning.get(client.client_id, False)
+        if gizmo is None or snap is None or not goal_matters(snap.scenario):
+            return
+        camera = client.camera
+        view = goal_keys.View(np.array(camera.position), np.array(camera.look_at))
+        self._keep_view(client)
+        goal, rotation = goal_keys.moved(
+            np.array(gizmo.handle.position),
+            gd.rotations.matrix_from_wxyz(np.asarray(gizmo.handle.wxyz)),
+            key,
+            shift,
+            turning,
+            view,
+            goal_kind(snap),
+            snap.robot.planar,
+        )
+        goal = snap.reach.clamp(goal)
+        gizmo.dragged_at = time.monotonic()
+        gizmo.handle.position, gizmo.handle.wxyz = goal, wxyz_from_matrix(rotation)
+        self.key_moves += 1
+        self.on_goal(goal, rotation)
+
+    def _keep_view(self, client: viser.ClientHandle) -> None:
+        """Remember the presenter's view at a burst's first key; put it back after the last.
+
+        viser turns the camera with the arrow keys too; the goal keys should not.
+        """
+        cid, camera = client.client_id, client.camera
+        due = time.monotonic() + goal_keys.RESTORE_AFTER_S
+        with self._gizmo_lock:
+            kept = self._kept_views.get(cid)
+            pose = (
+                kept[0]
+                if kept is not None
+                else (
+                    np.array(camera.position),
+                    np.array(camera.look_at),
+                    np.array(camera.up_direction),
+                )
+            )
+            self._kept_views[cid] = (pose, due)
+        timer = threading.Timer(goal_keys.RESTORE_AFTER_S + 0.02, self._restore_view, (client,))
+        timer.daemon = True
+        timer.start()
+
+    def _restore_view(self, client: viser.ClientHandle) -> None:
+        cid = client.client_id
+        with self._gizmo_lock:
+            kept = self._kept_views.get(cid)
+            if kept is None or time.monotonic() < kept[1]:
+                return  # another press came since: its timer restores
+            del self._kept_views[cid]
+        position, look_at, up = kept[0]
+        try:
+            with client.atomic():
+                client.camera.up_direction = up
+                client.camera.position = position
+                client.camera.look_at = look_at
+        except Exception:  # noqa: BLE001 - the client left meanwhile
+            pass
 
     def _make_gizmo(self, client: viser.ClientHandle, snap: Snapshot) -> None:
         with self._gizmo_lock:
@@ -196,6 +324,7 @@ class SceneGoal:
         if self.gate is not None:
             self.gate.unregister_gizmo("/goal", owner=client_id)
         self.obstacle.remove(client_id)
+        self._remove_goal_keys(client_id)
         if gizmo is not None:
             try:
                 gizmo.handle.remove()

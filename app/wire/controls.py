@@ -28,7 +28,7 @@ from .inbound import Gate
 from .values import Refusal, number_check, press
 
 if TYPE_CHECKING:
-    from viser._messages import HotkeyKey
+    from viser._messages import HotkeyKey, KeyModifier
 
 T = TypeVar("T")
 
@@ -190,10 +190,17 @@ class Controls:
         return handle
 
     def command(
-        self, label: str, hotkey: HotkeyKey, on_press: OnPress, description: str | None = None
+        self,
+        label: str,
+        hotkey: HotkeyKey,
+        on_press: OnPress,
+        description: str | None = None,
+        modifier: KeyModifier | None = None,
     ) -> Any:
         """A keyboard shortcut (viser's command palette); the gate takes its trigger."""
-        handle = self.gui.add_command(label, hotkey=hotkey, description=description)
+        handle = self.gui.add_command(
+            label, hotkey=hotkey, description=description, modifier=modifier
+        )
         self.gate.command(handle, label, owner=self.owner)
 
         @handle.on_trigger
