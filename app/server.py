@@ -315,8 +315,9 @@ def serve(
             on_obstacle=_obstacle_mover(session),
         )
         readout = Readout.build(server)
-        scene.contrast.key = readout.key
         plots = Plots(server)
+        readout.key = plots.key
+        scene.contrast.key = (plots.key, plots.tab_plots)
         room = Classroom(
             server,
             session,

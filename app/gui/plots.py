@@ -362,6 +362,10 @@ class Plots:
         # lesson; app.views re-docks both per client for narrow screens.
         self.side = server.gui.add_panel()
         self.tab_plots = self.side.add_tab("Live plots", viser.Icon.CHART_LINE)
+        with self.tab_plots:
+            self.key = server.gui.add_html("", order=-10.0)
+            """What the scene's colours and widths mean, above the charts (the readout fills
+            it: :func:`app.scene.trail_look.key_html`)."""
         self.lesson_panel = server.gui.add_panel()
         self.tab_lesson = self.lesson_panel.add_tab("Lesson", viser.Icon.SCHOOL)
         self.side.dock_left()

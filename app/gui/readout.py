@@ -56,7 +56,7 @@ class Readout:
     changes: viser.GuiHtmlHandle
     """What the run changed from its preset (hidden when nothing): for everyone."""
     key: viser.GuiHtmlHandle | None = None
-    """What the scene's colours and widths mean (:func:`key_html`)."""
+    """What the scene's colours and widths mean (:func:`key_html`), above the plots."""
     pin: viser.GuiHtmlHandle | None = None
     """The style sheet that pins :attr:`status` (no box of its own)."""
     shown_scenario: str = ""
@@ -69,7 +69,7 @@ class Readout:
             server.gui.add_html(_readout_html("t = 0.00 s", status=True)),
             server.gui.add_html(_readout_html("")),
             server.gui.add_html(_readout_html(""), visible=False),
-            server.gui.add_html(""),
+            None,  # the plot panel's (server.py gives it)
             server.gui.add_html(PINNED_CSS, order=-1e6),
         )
 

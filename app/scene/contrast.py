@@ -52,7 +52,7 @@ class ContrastLayer:
         client: viser.ClientHandle,
         snap: Snapshot,
         look: Palette = HIGH_CONTRAST,
-        key: tuple[viser.ViserServer, viser.GuiHtmlHandle] | None = None,
+        key: tuple[viser.ViserServer, viser.GuiHtmlHandle, Any] | None = None,
     ):
         self.client, self.look = client, look
         self._nodes: list[Any] = []
@@ -110,9 +110,10 @@ class ContrastLayer:
         )
         self._nodes.append(self.arrows)
         if self._class_key is not None:  # the key in this look's colours, in its place
-            server, key = self._class_key
+            server, key, place = self._class_key
             set_props_for(server, self.client.client_id, key, visible=False)
-            self._key = self.client.gui.add_html(key_html(snap, look), order=key.order + 1e-6)
+            with place:  # the browser's own copy, in the server's tab
+                self._key = self.client.gui.add_html(key_html(snap, look), order=key.order + 1e-6)
 
     def _goal_marker(self, snap: Snapshot, thin: float) -> list[Any]:
         """The goal marker's parts in the look's goal colour, riding the class's ``/goal``."""
@@ -177,7 +178,7 @@ class ContrastLayer:
         self.client.scene.set_background_image(None)
         if self._key is not None and self._class_key is not None:
             remove_once(self._key)
-            server, key = self._class_key
+            server, key, _ = self._class_key
             set_props_for(server, self.client.client_id, key, visible=True)
 
 
@@ -186,8 +187,9 @@ class ContrastLayers:
 
     def __init__(self, server: viser.ViserServer) -> None:
         self.server = server
-        self.key: viser.GuiHtmlHandle | None = None
-        """The class's key under the status line, which a layer redraws in its colours."""
+        self.key: tuple[viser.GuiHtmlHandle, Any] | None = None
+        """The class's scene key and the tab that holds it: a layer redraws it in its
+        colours there."""
         self._wanted: dict[int, viser.ClientHandle] = {}
         self._layers: dict[int, ContrastLayer] = {}
         self._aside: set[int] = set()
@@ -246,7 +248,7 @@ class ContrastLayers:
             layer = self._layers.get(client.client_id)
             try:
                 if layer is None:
-                    key = None if self.key is None else (self.server, self.key)
+                    key = None if self.key is None else (self.server, *self.key)
                     layer = ContrastLayer(client, snap, key=key)
                     with self._lock:
                         if client.client_id not in self._wanted:  # turned off meanwhile

@@ -4,7 +4,7 @@ The colour runs from the palette's on-path colour to its off-path one, fully off
 :func:`trail_red_m` (scaled to the arm); past :data:`OFF_PATH_SHARE` of that the trail is
 also drawn wide (:class:`app.scene.trails.OffPath`), so a student who cannot tell the two
 colours apart still sees where it left the path. A writing path's pen-up moves are faint.
-:func:`key_html` says all of it under the status line.
+:func:`key_html` says all of it above the plots.
 """
 
 from __future__ import annotations
@@ -78,13 +78,14 @@ def key_html(snap: Snapshot, look: Palette = STANDARD) -> str:
     """
     off_cm = 100.0 * off_path(snap, look).from_m
     items = [
-        f"{_line(look.trail_on, 2)} trail on the path",
-        f"{_line(look.trail_off, 5)} <b>wide</b>: over {off_cm:.1f} cm off it",
-        f"{_line(look.ghost, 2)} ghost (k<sup>g</sup> = 0)",
+        f"{_line(look.trail_on, 2)} on path",
+        f"{_line(look.trail_off, 5)} <b>wide</b>: &gt; {off_cm:.1f} cm off",
+        f"{_line(look.ghost, 2)} ghost",
     ]
     if len(snap.path) >= 2:
-        items.append(f"{_line(look.path, 2)} desired path")
+        items.append(f"{_line(look.path, 2)} path")
     if snap.scenario.path == "strokes":
         items.append(f"{_line(look.pen_up, 2)} pen up")
-    style = "font-size:13px;margin:0 0 6px 0;padding:0 0.6em;line-height:1.5"
-    return f'<div class="gd-readout gd-key" style="{style}">{" &nbsp;·&nbsp; ".join(items)}</div>'
+    # above the charts, enlarged with their legends in presentation mode
+    style = "font-size:13px;line-height:1.5;margin:0 0 6px 8px"
+    return f'<div class="gd-legend gd-key" style="{style}">{" &nbsp;·&nbsp; ".join(items)}</div>'
