@@ -172,6 +172,7 @@ class App:
                     last_status = t0
                     viewers = self.classroom.viewers() if self.roles.classroom else None
                     self.readout.show(snap, viewers)
+                    self.views.describe(snap)
                     self.classroom.sync(snap)
                 if print_status and t0 - last_print >= status_every_s:
                     last_print = t0
@@ -343,6 +344,7 @@ def serve(
         ),
         reframe=getattr(scene, "frame_for", None),
         contrast=scene.contrast,
+        status=readout.status,
         column_hides=(readout.description,),
         scenario_name=lambda: session.scenario.name,
     )

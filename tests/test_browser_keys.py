@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import os
+import time
 
 import numpy as np
 import pytest
@@ -97,4 +98,15 @@ def test_keys_move_and_turn_the_goal_and_tab_reaches_the_controls(live_app):
         labels = " ".join(f["label"] for f in seen)
         assert "Step 10 ms" in labels and "Reset goal" in labels, labels
         assert seen and all(f["ring"] for f in seen), [f for f in seen if not f["ring"]]
+
+        # the run told in words: a polite live region, new words at most every 2 s
+        page.get_by_text("Describe the run", exact=True).first.evaluate("e => e.click()")
+        live = page.locator('[role="status"][aria-live="polite"]')
+        app.session.intent.set_paused(False)
+        assert wait_for(lambda: "from the path" in (live.first.text_content() or ""), 30)
+        sent, t0 = app.views.descriptions, time.monotonic()
+        first = live.first.text_content()
+        assert wait_for(lambda: live.first.text_content() != first, 30)  # it follows the run
+        assert wait_for(lambda: app.views.descriptions >= sent + 3, 30)  # three more words
+        assert time.monotonic() - t0 >= 2 * 2.0 - 0.05  # ... each at least 2 s after the last
         browser.close()

@@ -36,12 +36,14 @@ from typing import Any
 import viser
 
 from ..lessons import lesson as lessons
+from ..live.snapshot import Snapshot
 from ..scene.contrast import ContrastLayers
 from ..scene.framing import MAIN_WIDTH_PX
 from ..wire import presence
 from ..wire.controls import Controls
 from ..wire.inbound import Gate
 from ..wire.viser_compat import MAIN_PANEL, handle_uuid, place_panel_for, remove_once, set_props_for
+from .description import DESCRIBE_EVERY_S, describe, description_html
 from .layouts import (
     AUTO,
     COLUMN_WIDTH_PX,
@@ -99,6 +101,11 @@ class ClientView:
     layout_box: viser.GuiDropdownHandle | None = None
     presentation_box: viser.GuiCheckboxHandle | None = None
     contrast_box: viser.GuiCheckboxHandle | None = None
+    describe_box: viser.GuiCheckboxHandle | None = None
+    description: viser.GuiHtmlHandle | None = None
+    """The run told in words (:mod:`.description`), while asked for."""
+    described: str = ""
+    described_at: float = -math.inf
     style: viser.GuiHtmlHandle | None = None
     lesson: viser.GuiHtmlHandle | None = None
     """This client's large lesson (presentation mode), in place of the server's."""
@@ -126,6 +133,7 @@ class Views:
             scenario's description: the lesson has it), to keep the controls in view.
         scenario_name: The scenario running (whose lesson presentation mode enlarges).
         contrast: The scene's high-contrast layers, which each client's View turns on.
+        status: The readout's status line, under which a client's description goes.
 
     """
 
@@ -139,6 +147,7 @@ class Views:
         column_hides: tuple[Any, ...] = (),
         scenario_name: Callable[[], str] = lambda: "",
         contrast: ContrastLayers | None = None,
+        status: Any = None,
     ) -> None:
         self.server, self.gate, self.plots = server, gate, plots
         self.column_hides = column_hides
@@ -146,6 +155,9 @@ class Views:
         self.presenter_folders = presenter_folders
         self.reframe = reframe
         self.contrast = contrast
+        self.status = status
+        self.descriptions = 0
+        """Descriptions sent to browsers (for tests)."""
         self.views: dict[int, ClientView] = {}
         self.errors: collections.deque[str] = collections.deque(maxlen=20)
         """The latest errors of camera framing (bounded; the app keeps running)."""
@@ -194,6 +206,12 @@ class Views:
                     contrast,
                     hint="Dark ground, thicker lines: for a washed-out projector (this browser)",
                 )
+            view.describe_box = controls.checkbox(
+                "Describe the run",
+                False,
+                lambda client, _on: self._describe_wanted(view),
+                hint="The run in words every 2 s, for a screen reader (this browser)",
+            )
             gui.add_markdown(KEYS_TEXT)
         controls.command(
             "Presentation mode",
@@ -218,6 +236,43 @@ class Views:
         except AssertionError:  # no report yet: the handler above takes the first one
             return
         self._camera_reported(owner, width, height)
+
+    def _describe_wanted(self, view: ClientView) -> None:
+        box = view.describe_box
+        assert box is not None
+        on = bool(self.gate.sent_value(view.client.client_id, box, box.value))
+        with self._lock:
+            if on:
+                if view.description is None:
+                    order = None if self.status is None else self.status.order + 0.5
+                    view.description = view.client.gui.add_html(
+                        description_html("The description starts in a moment."), order=order
+                    )
+                    view.described, view.described_at = "", -math.inf
+                return
+            gone, view.description = view.description, None
+        if gone is not None:
+            remove_once(gone)
+
+    def describe(self, snap: Snapshot, now: float | None = None) -> None:
+        """Tell each browser that asked the run in words, at most every 2 s, if it changed."""
+        now = time.monotonic() if now is None else now
+        with self._lock:
+            due = [
+                v
+                for v in self.views.values()
+                if v.description is not None and now - v.described_at >= DESCRIBE_EVERY_S
+            ]
+        if not due:
+            return
+        text = describe(snap)
+        for view in due:
+            if text == view.described or view.description is None:
+                continue
+            with contextlib.suppress(RuntimeError):  # its tab closed meanwhile
+                view.description.content = description_html(text)
+                view.described, view.described_at = text, now
+                self.descriptions += 1
 
     def _disconnected(self, client: viser.ClientHandle) -> None:
         if self.contrast is not None:
