@@ -26,6 +26,8 @@ div:has(> .mantine-Slider-root [data-disabled]) > .mantine-NumberInput-root {
   visibility: hidden; }
 :focus-visible, input:focus { outline: 3px solid #1864ab !important;
   outline-offset: 1px !important; }
+:root { --mantine-primary-color-filled: #b3261e; --mantine-primary-color-filled-hover: #921f19; }
+p[unselectable] > label[for] { color: #495057 !important; }
 @media (max-width: 36em) {
   .mantine-Paper-root[style*="position: fixed"][style*="width: 20em"],
   .mantine-Paper-root[style*="position: fixed"][style*="width: 20em"] div[style="width: 20em;"] {
@@ -37,7 +39,10 @@ that held a sticky element still, ``clip`` clips the same without). Also hides t
 box beside a disabled slider: viser 1.1 disables the slider but leaves its box typeable
 (a locked student's sandbox sliders; hidden, it is out of the Tab order too). Draws a focus
 ring a keyboard user can see on whatever Tab reaches (Mantine's inputs only tint their
-border, and the 3-D canvas none: WCAG 2.4.7). And on a phone
+border, and the 3-D canvas none: WCAG 2.4.7), and gives text its contrast (WCAG 1.4.3):
+the buttons' red, derived by Mantine from the brand colour, was #df5152 under white
+(3.9 : 1), now #b3261e (6.6 : 1); the control labels' grey #868e96 (3.3 : 1), now #495057.
+And on a phone
 (viser's mobile breakpoint, 36 em) the control sheet spans the screen's width: viser fixes it
 at 20 em of its own type, right-aligned, which left a third of a 390-px screen beside it
 empty and clipped presentation mode's larger type at the right edge."""
