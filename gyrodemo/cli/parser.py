@@ -110,13 +110,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_run)
 
     p = sub.add_parser(
-        "export", help="publish a demo file or a scenario as a static web page that plays the run"
+        "export",
+        help="publish a demo file or a scenario as a static web page that plays the run,"
+        " or as a video clip for slides",
     )
     p.add_argument(
         "source", nargs="?", help="a demo file, a preset scenario's name, or a FILE.toml"
     )
     add_arm_options(p)
-    p.add_argument("--out", required=True, help="the folder to write (new, or a page's)")
+    p.add_argument("--out", help="the folder to write the page to (new, or a page's)")
+    p.add_argument("--video", metavar="CLIP.mp4", help="write the run as an H.264 MP4")
+    p.add_argument("--gif", metavar="CLIP.gif", help="write the run as an animated GIF")
+    p.add_argument("--size", default="1280x720", help="the clip's WIDTHxHEIGHT (default 1280x720)")
+    p.add_argument("--fps", type=float, default=30.0, help="the clip's frames a second (30)")
+    p.add_argument(
+        "--seconds", type=float, default=10.0, help="how much of the run the clip shows (10)"
+    )
+    p.add_argument("--plots", action="store_true", help="draw the live plots beside the scene")
     p.add_argument(
         "--force",
         action="store_true",

@@ -13,6 +13,7 @@ import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from gyrodemo.cli.own_files import chosen_scenario
 from gyrodemo.messages import quote
@@ -176,6 +177,25 @@ def check_export_folder(path: str, files: Sequence[str], force: bool) -> Path:
     return out
 
 
+def _export_clip(path: Path, scenario: Any, tape: Any, args: argparse.Namespace) -> None:
+    """``export --video`` / ``--gif``: the run painted frame by frame into ``path``."""
+    from gyrodemo.app.jobs import clip as clips  # type: ignore[import-not-found]  # app/ mapped
+
+    size = clips.parse_size(args.size)
+    seconds = clips.clip_seconds(args.seconds)
+    if not (0.0 < args.fps <= 60.0):
+        raise ValueError(f"--fps {args.fps:g}: give 1 to 60 frames a second")
+    if path.suffix.lower() != (".gif" if path == Path(args.gif or "") else ".mp4"):
+        raise ValueError(f"{quote(str(path))}: --video writes an .mp4, --gif a .gif")
+    fps = min(args.fps, 15.0) if path.suffix.lower() == ".gif" else args.fps
+    snapshots = clips.headless_frames(scenario, tape, seconds, fps)
+    made = clips.render(snapshots, path, size=size, fps=fps, plots=args.plots)
+    print(
+        f"wrote {made.path}: {made.frames} frames ({made.seconds:g} s at {fps:g} fps,"
+        f" {size[0]}x{size[1]}), {made.nbytes / 1e6:.2f} MB in {made.render_s:.1f} s"
+    )
+
+
 def cmd_export(args: argparse.Namespace) -> int:
     """``gyrodemo export``: publish a demo file or a scenario as a static web page.
 
@@ -188,24 +208,34 @@ def cmd_export(args: argparse.Namespace) -> int:
 
     source = args.source
     changes = parse_assignments(args.set)
-    out = check_export_folder(args.out, FILES, args.force)
+    clips = [Path(p) for p in (args.video, args.gif) if p]
+    if args.out is None and not clips:
+        raise ValueError("give --out FOLDER (a web page), --video CLIP.mp4 or --gif CLIP.gif")
+    out = check_export_folder(args.out, FILES, args.force) if args.out is not None else None
     if source is None and args.urdf is None:
         raise ValueError("give a demo file, a scenario (a name or a FILE.toml) or --urdf FILE")
+    tape = None
     if source is None or source in scenario_names() or source.endswith(".toml"):
         chosen = chosen_scenario(source, args)
         assert chosen is not None
-        result = publish(out, scenario=with_changes(chosen, **changes))
+        scenario = with_changes(chosen, **changes)
     elif Path(source).is_file():
         from gyrodemo.demo_file import load
 
         if changes:
             raise ValueError("--set applies to a scenario; a demo publishes as it was recorded")
-        result = publish(out, tape=load(source).tape)
+        tape = load(source).tape
+        scenario = tape.scenario
     else:
         raise ValueError(
             f"{quote(source)} is neither a demo file nor a preset scenario"
             f" ({', '.join(scenario_names())})"
         )
+    for clip in clips:
+        _export_clip(clip, scenario, tape, args)
+    if out is None:
+        return 0
+    result = publish(out, scenario=scenario) if tape is None else publish(out, tape=tape)
     mb = result.recording_bytes / 1e6, result.total_bytes / 1e6
     print(
         f"wrote {result.folder}: {result.frames} frames of {result.seconds:g} s,"
