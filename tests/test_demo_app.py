@@ -9,6 +9,7 @@ from tools.wire import WireClient
 
 import gyrodemo as gd
 from gyrodemo import demo_file
+from gyrodemo.app.gui.demo_panel import demo_tape
 from gyrodemo.app.server import serve
 
 
@@ -139,6 +140,19 @@ def test_save_a_demo_open_it_again_and_export_the_plots(tmp_path, live_app):
         with zipfile.ZipFile(archive) as z:
             files = {n.split("/", 1)[1] for n in z.namelist()}
         assert {"index.html", "player.html", "recording.viser", "plots.png"} <= files
+        # and the run's end as a clip for the slides (replayed and painted in a worker)
+        c.set_gui(c.uuid_of("Clip the last 10 s"), True)
+        clip = f"{stem}-clip.mp4"
+        assert wait_for(lambda: clip in downloads(c), 120)
+        (tmp_path / clip).write_bytes(downloads(c)[clip])
+        import imageio_ffmpeg
+
+        reader = imageio_ffmpeg.read_frames(str(tmp_path / clip))
+        meta = next(reader)
+        frames = sum(1 for _ in reader)
+        assert meta["codec"] == "h264" and meta["size"] == (1280, 720)
+        tape_s = min(10.0, demo_tape(app.session).duration_s)
+        assert abs(frames - 30 * tape_s) <= 2, (frames, tape_s)
     finally:
         c.close()
     assert not app.session.errors and not app.draw_errors

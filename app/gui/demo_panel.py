@@ -11,6 +11,8 @@
 - **Publish as web page** downloads a zip of :func:`app.jobs.publish.publish`'s folder: the run
   re-simulated headless and recorded, with viser's player, in a background worker (one
   publish at a time).
+- **Clip the last 10 s** downloads an MP4 of the run's last 10 s for a slide
+  (:func:`app.jobs.clip.clip_of_tape`: the tape replayed and painted in a worker).
 - **Plots as CSV** and **Plots as PNG** download the live plots' window.
 """
 
@@ -26,6 +28,7 @@ import gyrodemo as gd
 from gyrodemo import demo_file
 
 from ..jobs.background import Background
+from ..jobs.clip import clip_of_tape
 from ..jobs.publish import publish_zip
 from ..live.commands import Play
 from ..live.session import Session
@@ -121,6 +124,28 @@ def add_demo_folder(
         finally:
             busy.release()
 
+    def clip(client: viser.ClientHandle) -> None:
+        if not busy.acquire(blocking=False):
+            client.add_notification("One moment", "Another file is being made.", color="yellow")
+            return
+        try:
+            tape = demo_tape(session)
+            if tape.duration_s < MIN_TAPE_S:
+                client.add_notification("Nothing to clip", "Let the run go first.", color="yellow")
+                return
+            client.add_notification(
+                "Making the clip", "The last 10 s, replayed and painted: about half a minute.",
+                color="blue", auto_close_seconds=6,
+            )  # fmt: skip
+            try:  # replayed and painted in a background worker
+                name, content = background.run(clip_of_tape, tape)
+            except (ValueError, RuntimeError, gd.SimulationDiverged) as err:
+                client.add_notification("No clip", str(err), color="red")
+                return
+            client.send_file_download(name, content, save_immediately=True)
+        finally:
+            busy.release()
+
     def plots_file(kind: str, client: viser.ClientHandle) -> None:
         snap = session.latest()
         rows, sc, nv = snap.plots, snap.scenario, snap.robot.nv
@@ -149,6 +174,11 @@ def add_demo_folder(
             "Publish as web page",
             publish,
             hint="Download a folder that plays this run in any browser",
+        )
+        controls.button(
+            "Clip the last 10 s",
+            clip,
+            hint="Download the run's last 10 s as a video for your slides (MP4)",
         )
         controls.button("Plots as CSV", functools.partial(plots_file, "csv"))
         controls.button("Plots as PNG", functools.partial(plots_file, "png"))

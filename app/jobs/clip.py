@@ -5,14 +5,14 @@ and paints every frame (:class:`app.jobs.clip_scene.ClipScene`): the 3-D scene, 
 the live plots beside it, and a caption with the scenario, what was changed from its preset
 and the time. The frames go to the ffmpeg that imageio-ffmpeg's wheel carries (no system
 ffmpeg), as raw RGB on its standard input: it ends when that pipe closes, so it never
-outlives the process that feeds it. A presenter's *Clip the last 10 s* renders the live
-run's recent frames the same way (:func:`render`).
+outlives the process that feeds it. A presenter's *Clip the last 10 s* replays the live
+run's tape headless in a background worker and renders its last 10 s the same way
+(:func:`clip_of_tape`).
 """
 
 from __future__ import annotations
 
 import dataclasses
-import io
 import math
 import subprocess
 import tempfile
@@ -229,11 +229,39 @@ def render(
     return Clip(path, count, count / fps, path.stat().st_size, time.perf_counter() - start)
 
 
-def render_bytes(snapshots: list[Snapshot], fps: float, plots: bool = False) -> bytes:
-    """:func:`render` into a temporary MP4 at 1280×720; its bytes (for a download)."""
+LIVE_CLIP_S = 10.0
+"""What *Clip the last 10 s* shows of the live run."""
+LIVE_CLIP_FPS = 30.0
+
+
+def tape_frames(tape: gd.Tape, seconds: float, fps: float) -> Iterator[Snapshot]:
+    """The last ``seconds`` of ``tape``'s run, replayed headless: a snapshot every 1 / fps.
+
+    The tape holds the run's inputs (goal drags, changes, pauses) and the run is
+    deterministic, so its replay is the run the class saw.
+    """
+    session = Session(tape.scenario)
+    session.intent.put(Play(tape))
+    start = max(0.0, tape.duration_s - seconds)
+    if start > 0.0:
+        session.run_headless(start)
+    for _ in range(max(1, round(min(seconds, tape.duration_s) * fps))):
+        snap = session.run_headless(1.0 / fps)
+        if session.errors or snap.status == "diverged":
+            raise gd.SimulationDiverged(f"the run stopped at t = {snap.t:.2f} s")
+        yield snap
+
+
+def clip_of_tape(tape: gd.Tape, plots: bool = False) -> tuple[str, bytes]:
+    """*Clip the last 10 s*: (a file name, the MP4's bytes) of ``tape``'s run's end.
+
+    Top-level, so the app runs it in a background worker (seconds of painting must not hold
+    the server's interpreter).
+    """
+    frames = tape_frames(tape, LIVE_CLIP_S, LIVE_CLIP_FPS)
     with tempfile.TemporaryDirectory() as tmp:
-        clip = render(snapshots, Path(tmp) / "clip.mp4", fps=fps, plots=plots)
-        return io.BytesIO(clip.path.read_bytes()).getvalue()
+        clip = render(frames, Path(tmp) / "clip.mp4", fps=LIVE_CLIP_FPS, plots=plots)
+        return f"{tape.scenario.name}-clip.mp4", clip.path.read_bytes()
 
 
 def clip_seconds(seconds: float) -> float:
