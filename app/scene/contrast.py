@@ -25,8 +25,8 @@ from gyrodemo.palette import HIGH_CONTRAST, Palette
 
 from ..live.snapshot import Snapshot
 from ..wire.viser_compat import remove_once, set_props_for
-from .arm_surface import wrist_radius
-from .framing import gizmo_size, goal_kind, ground_height
+from .framing import ground_height
+from .goal import add_marker_parts
 from .trail_look import deviation_colors, key_html, off_path, trail_red_m
 from .trails import ChunkedTrail, segments
 
@@ -99,7 +99,7 @@ class ContrastLayer:
         )
         self._drawn_path = snap.path.copy()
         self._nodes.append(self.path)
-        self._nodes += self._goal_marker(snap, thin)
+        self._nodes += add_marker_parts(scene, snap, look.goal, thin)  # rides the class's /goal
         self.arrows = scene.add_arrows(
             "/arrows/forces",
             np.zeros((4, 2, 3)),
@@ -114,31 +114,6 @@ class ContrastLayer:
             set_props_for(server, self.client.client_id, key, visible=False)
             with place:  # the browser's own copy, in the server's tab
                 self._key = self.client.gui.add_html(key_html(snap, look), order=key.order + 1e-6)
-
-    def _goal_marker(self, snap: Snapshot, thin: float) -> list[Any]:
-        """The goal marker's parts in the look's goal colour, riding the class's ``/goal``."""
-        size, scene, color = gizmo_size(snap), self.client.scene, self.look.goal
-        nodes: list[Any] = [scene.add_icosphere("/goal/ball", radius=0.11 * size, color=color)]
-        if goal_kind(snap) == "axis":
-            nodes.append(
-                scene.add_arrows(
-                    "/goal/axis",
-                    np.array([[[0, 0, 0], [0, 0, 0.67 * size]]]),
-                    color,
-                    shaft_radius=0.022 * size,
-                    head_radius=0.067 * size,
-                    head_length=0.14 * size,
-                )
-            )
-        radius = max(0.6 * size, wrist_radius(snap.robot, snap.main) + 0.015)
-        a = np.linspace(0.0, 2.0 * np.pi, 49)
-        circle = radius * np.stack([np.cos(a), np.sin(a), np.zeros_like(a)], axis=1)
-        nodes.append(
-            scene.add_line_segments(
-                "/goal/ring", segments(circle), color, thickness=thin, thickness_units="screen"
-            )
-        )
-        return nodes
 
     def draw(
         self, snap: Snapshot, shown: dict[str, bool], arrows: np.ndarray | None, trails: bool

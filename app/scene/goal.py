@@ -14,6 +14,7 @@ import functools
 import threading
 import time
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 import viser
@@ -43,6 +44,41 @@ DRAG_HOLD_S = 0.5
 class _Gizmo:
     handle: viser.TransformControlsHandle
     dragged_at: float = -1e9
+
+
+def ring_radius(snap: Snapshot) -> float:
+    """The goal ring's radius: wider than the wrist, so part of it shows at the goal [m]."""
+    return max(0.6 * gizmo_size(snap), wrist_radius(snap.robot, snap.main) + 0.015)
+
+
+def add_marker_parts(
+    scene: viser.SceneApi, snap: Snapshot, color: tuple[int, int, int], ring_px: float
+) -> list[Any]:
+    """The goal marker's ball, axis (an axis goal) and ring under ``/goal``, in ``color``.
+
+    The class scene adds them for everyone; a high-contrast browser its own, in its scope.
+    """
+    size = gizmo_size(snap)
+    nodes: list[Any] = [scene.add_icosphere("/goal/ball", radius=0.11 * size, color=color)]
+    if goal_kind(snap) == "axis":
+        nodes.append(
+            scene.add_arrows(
+                "/goal/axis",
+                np.array([[[0, 0, 0], [0, 0, 0.67 * size]]]),
+                color,
+                shaft_radius=0.022 * size,
+                head_radius=0.067 * size,
+                head_length=0.14 * size,
+            )
+        )
+    a = np.linspace(0.0, 2.0 * np.pi, 49)
+    circle = ring_radius(snap) * np.stack([np.cos(a), np.sin(a), np.zeros_like(a)], axis=1)
+    nodes.append(
+        scene.add_line_segments(
+            "/goal/ring", segments(circle), color, thickness=ring_px, thickness_units="screen"
+        )
+    )
+    return nodes
 
 
 def goal_gizmo(
@@ -117,7 +153,6 @@ class SceneGoal:
         own gizmo, also named ``/goal`` but in that client's scope, shadows the marker for
         that presenter only, and the marker's children ride on it. None under the joint law.
         """
-        size = gizmo_size(snap)
         scene = self.server.scene
         self.marker = scene.add_frame(
             "/goal",
@@ -127,22 +162,8 @@ class SceneGoal:
             visible=self.goal_shown,
         )
         self._marker_goal = (snap.goal.copy(), snap.goal_rotation.copy())
-        scene.add_icosphere("/goal/ball", radius=0.11 * size, color=GOAL_RGB)
-        if goal_kind(snap) == "axis":
-            scene.add_arrows(
-                "/goal/axis",
-                np.array([[[0, 0, 0], [0, 0, 0.67 * size]]]),
-                GOAL_RGB,
-                shaft_radius=0.022 * size,
-                head_radius=0.067 * size,
-                head_length=0.14 * size,
-            )
-        radius = self.ring_radius = max(0.6 * size, wrist_radius(snap.robot, snap.main) + 0.015)
-        a = np.linspace(0.0, 2.0 * np.pi, 49)
-        circle = radius * np.stack([np.cos(a), np.sin(a), np.zeros_like(a)], axis=1)
-        scene.add_line_segments(
-            "/goal/ring", segments(circle), GOAL_RGB, thickness=3.0, thickness_units="screen"
-        )
+        add_marker_parts(scene, snap, GOAL_RGB, 3.0)
+        radius = self.ring_radius = ring_radius(snap)
         self.badge = scene.add_label(
             "/goal/badge",
             self._badge_text(snap),
