@@ -18,6 +18,7 @@ import os
 import re
 import socket
 import sys
+import threading
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -402,6 +403,8 @@ def test_goal_keys_move_only_their_presenters_goal_and_stay_within_reach(app, vi
     with dealt_with(app, attacker, 60):
         for _ in range(60):  # 3 m up: far out of any arm's reach
             attacker.send("CommandTriggerMessage", uuid=uuid(big))
+    # one view-restoring timer for the burst, not a thread per press
+    assert sum(isinstance(t, threading.Timer) for t in threading.enumerate()) <= 3
     session_caught_up(app.session)
     snap = app.session.latest()
     assert snap.goal[2] > before[2] + 0.05  # it went up, as far as the reach lets it

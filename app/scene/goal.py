@@ -274,23 +274,26 @@ class SceneGoal:
     def _keep_view(self, client: viser.ClientHandle) -> None:
         """Remember the presenter's view at a burst's first key; put it back after the last.
 
-        viser turns the camera with the arrow keys too; the goal keys should not.
+        viser turns the camera with the arrow keys too; the goal keys should not. One timer
+        per burst (a flood of presses within the gate's budget starts no thread per press).
         """
         cid, camera = client.client_id, client.camera
         due = time.monotonic() + goal_keys.RESTORE_AFTER_S
         with self._gizmo_lock:
             kept = self._kept_views.get(cid)
+            if kept is not None:  # the burst goes on: its timer waits longer
+                self._kept_views[cid] = (kept[0], due)
+                return
             pose = (
-                kept[0]
-                if kept is not None
-                else (
-                    np.array(camera.position),
-                    np.array(camera.look_at),
-                    np.array(camera.up_direction),
-                )
+                np.array(camera.position),
+                np.array(camera.look_at),
+                np.array(camera.up_direction),
             )
             self._kept_views[cid] = (pose, due)
-        timer = threading.Timer(goal_keys.RESTORE_AFTER_S + 0.02, self._restore_view, (client,))
+        self._restore_after(client, goal_keys.RESTORE_AFTER_S)
+
+    def _restore_after(self, client: viser.ClientHandle, wait_s: float) -> None:
+        timer = threading.Timer(wait_s + 0.02, self._restore_view, (client,))
         timer.daemon = True
         timer.start()
 
@@ -298,9 +301,14 @@ class SceneGoal:
         cid = client.client_id
         with self._gizmo_lock:
             kept = self._kept_views.get(cid)
-            if kept is None or time.monotonic() < kept[1]:
-                return  # another press came since: its timer restores
-            del self._kept_views[cid]
+            if kept is None:
+                return
+            left = kept[1] - time.monotonic()
+            if left <= 0.0:
+                del self._kept_views[cid]
+        if left > 0.0:  # a press came since: wait for the burst's end
+            self._restore_after(client, left)
+            return
         position, look_at, up = kept[0]
         try:
             with client.atomic():
