@@ -404,7 +404,12 @@ def test_goal_keys_move_only_their_presenters_goal_and_stay_within_reach(app, vi
         for _ in range(60):  # 3 m up: far out of any arm's reach
             attacker.send("CommandTriggerMessage", uuid=uuid(big))
     # one view-restoring timer for the burst, not a thread per press
-    assert sum(isinstance(t, threading.Timer) for t in threading.enumerate()) <= 3
+    restoring = [
+        t
+        for t in threading.enumerate()
+        if isinstance(t, threading.Timer) and t.function == app.scene._restore_view
+    ]
+    assert len(restoring) <= 1, len(restoring)
     session_caught_up(app.session)
     snap = app.session.latest()
     assert snap.goal[2] > before[2] + 0.05  # it went up, as far as the reach lets it
