@@ -48,6 +48,13 @@ def test_keys_move_and_turn_the_goal_and_tab_reaches_the_controls(live_app):
         app.session.intent.set_paused(True)
         assert wait_for(lambda: app.session.latest().paused, 30)
         page.mouse.click(300, 650)  # the 3-D view has the page's attention, as after a look
+        # the view as the app framed it for this canvas (a framing lands a second after the
+        # canvas's report): the keys must leave that view as it is
+        view = app.views.views[client_id]
+        assert wait_for(
+            lambda: view.framed_aspect > 0 and not view.reframe_due and not view.reframe_pending,
+            60,
+        )
         camera_before = np.array(client.camera.position)
 
         def press(key: str, moves: int) -> None:
