@@ -15,12 +15,17 @@ the arm has it, control at every physics step) runs for a while. Per robot, medi
   gravity pass, since the log keeps the whole torque. On the general path (friction,
   saturation, sampled control): the frame Jacobian, gravity, ABA, and M'⁻¹ when the
   gyroscopic force is implicit, and integrate;
+- ``cpp_floor_us`` (with a C++ compiler and Eigen's headers, the ``bench`` extra): the
+  unlogged batched step's three Pinocchio calls made from C++ on the same states
+  (:mod:`gyrodemo.native_floor`): what no Python at all would cost;
 - ``mujoco_same_law_us`` (with MuJoCo installed, the ``bench`` extra): the same arm and
   law on MuJoCo (:mod:`gyrodemo.bench_mujoco`), over the first 0.6 s of the run, and when
   its explicitly applied gyroscopic force makes it diverge (``mujoco_diverges_at_s``).
 
 The ratio ``step_us / floor_us`` shows what the law and the Python around it cost on top
-of the dynamics library.
+of the dynamics library; ``advance_vs_mujoco`` (``advance_us_per_step`` over
+``mujoco_same_law_us``) and ``advance_vs_cpp_floor`` (over ``cpp_floor_us``) are the
+targets of :data:`TARGETS`, and ``meets_targets`` says whether this run met them.
 """
 
 from __future__ import annotations
@@ -33,7 +38,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from gyrodemo import bench_mujoco
+from gyrodemo import bench_mujoco, native_floor
 from gyrodemo.robots import load_robot
 from gyrodemo.run_log import RunLog
 from gyrodemo.scenario import scenario
@@ -41,6 +46,10 @@ from gyrodemo.scenario_fields import Scenario
 from gyrodemo.simulator import Simulator
 
 BENCH_ROBOTS = ("planar2", "planar3", "wam7", "panda")
+
+TARGETS = {"advance_vs_mujoco": 0.6, "advance_vs_cpp_floor": 1.6}
+"""Most ``advance_us_per_step`` may be, as a multiple of MuJoCo running the same law and of
+the C++ floor."""
 
 
 def bench_scenario(robot_name: str) -> Scenario:
@@ -139,13 +148,42 @@ def bench_robot(robot_name: str, seconds: float = 1.0, repeats: int = 5) -> dict
         samples["floor_us"].append(_time_floor(sim, states))
     result: dict[str, Any] = {key: round(statistics.median(v), 2) for key, v in samples.items()}
     result["ratio"] = round(result["step_us"] / result["floor_us"], 2)
-    result.update(steps=n, repeats=repeats, batched=bool(sim._batched))
+    result.update(
+        steps=n, repeats=repeats, batched=bool(sim._batched), compiled_loop=sim._arm is not None
+    )
+    why_not = native_floor.unavailable_reason()
+    if why_not is None:
+        try:
+            cpp = native_floor.floor_us(sim.model, sim.controller.frame_id, states, repeats)
+            result["cpp_floor_us"] = round(cpp, 2)
+        except (RuntimeError, KeyError, OSError) as err:
+            result["cpp_floor_error"] = str(err)
+    else:
+        result["cpp_floor_error"] = why_not
     if bench_mujoco.available():
         try:
             result.update(bench_mujoco.same_law_us(robot, sc, repeats=repeats))
         except ValueError as err:  # MuJoCo cannot load this URDF the same way
             result["mujoco_error"] = str(err)
+    advance = result["advance_us_per_step"]
+    for name, key in (
+        ("advance_vs_mujoco", "mujoco_same_law_us"),
+        ("advance_vs_cpp_floor", "cpp_floor_us"),
+    ):
+        if key in result:
+            result[name] = round(advance / result[key], 2)
     return result
+
+
+def meets_targets(results: dict[str, dict]) -> bool | None:
+    """True when every robot's measured ratios are within :data:`TARGETS` (None: none measured)."""
+    found = [
+        robot[name] <= limit
+        for robot in results.values()
+        for name, limit in TARGETS.items()
+        if name in robot
+    ]
+    return all(found) if found else None
 
 
 def run_bench(robots: list[str] | None = None, seconds: float = 1.0) -> dict[str, dict]:

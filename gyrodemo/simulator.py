@@ -22,7 +22,7 @@ import numpy as np
 import pinocchio as pin
 
 from gyrodemo.errors import SimulationDiverged
-from gyrodemo.law import diagnostics, fused
+from gyrodemo.law import chain, diagnostics, fused, kernel_mode
 from gyrodemo.law.control import Controller
 from gyrodemo.robots import Robot
 from gyrodemo.run_log import RunLog
@@ -111,6 +111,10 @@ class Simulator(PlantSettings, GeneralStep, Checkpoints):
         """The last batched steps left g(q) out of the law and the plant (see advance)."""
         support[:] = _support_mask(self.model, self.controller.frame_id)
         self._euclidean = _euclidean(self.model)
+        found = chain.chain_of(self.model, self.controller.frame_id)
+        self._arm = None if found is None else (*found, chain.scratch_of(found[0]))
+        """The serial arm's tables for the compiled loop (see _advance_compiled), or None."""
+        self._no_g = np.zeros(0)
         self._configure_plant(scenario)
         self.reset()
 
@@ -257,6 +261,17 @@ class Simulator(PlantSettings, GeneralStep, Checkpoints):
             rows, k = log.array, log.count
         fid, work, euclidean = ctrl.frame_id, self._work, self._euclidean
         t, dt, done = self.t, self.dt, 0
+        if self._arm is not None and not kernel_mode.interpreting():
+            # the whole loop compiled: the arm's dynamics and the law, one call for n steps
+            g_out = g if gravity else self._no_g
+            steps = ctrl.kernel_module.advance_steps
+            operands = (M, b, g, Jw, x, R, arena, params, work, rows, k, t, dt, _VMAX)
+            done, speed, t = steps(n, self._arm, not leave_out, g_out, *operands)
+            if done:
+                self._took(done, t, leave_out, log, k + done if k >= 0 else k)
+            if done < n:
+                self._check_speed(speed, t)
+            return done if log is not None else 0
         try:
             for _ in range(n):
                 _CRBA(model, data, q, _WORLD)
@@ -275,15 +290,19 @@ class Simulator(PlantSettings, GeneralStep, Checkpoints):
                     k += 1
         finally:
             if done:
-                ctrl.took_batched_steps()
-                self.t = t
-                self.step_count += done
-                self._gravity_left_out = leave_out
-                self.gyro_power = float(self._power[0])
-                self.controlled = True
-                if log is not None:
-                    log.count = k
+                self._took(done, t, leave_out, log, k)
         return done if log is not None else 0
+
+    def _took(self, done: int, t: float, left_out: bool, log: RunLog | None, k: int) -> None:
+        """Book ``done`` batched steps that ended at time t with the log's next row k."""
+        self.controller.took_batched_steps()
+        self.t = t
+        self.step_count += done
+        self._gravity_left_out = left_out
+        self.gyro_power = float(self._power[0])
+        self.controlled = True
+        if log is not None:
+            log.count = k
 
     def _adopt_batched_state(self) -> None:
         """Copy q, v into the batched path's state buffers and point the simulator at them.

@@ -54,12 +54,20 @@ def test_bad_output_format(tmp_path, capsys) -> None:
 
 def test_bench_json_shape(tmp_path, capsys) -> None:
     out = tmp_path / "bench.json"
-    args = ["bench", "--robots", "planar2", "--seconds", "0.05", "--json", str(out), "--no-cold"]
-    assert main(args) == 0
+    args = ["bench", "--robots", "planar2", "--seconds", "0.05", "--json", str(out)]
+    assert main([*args, "--no-cold", "--no-runs"]) == 0
     data = json.loads(out.read_text())
-    assert set(data["planar2"]) >= {"step_us", "floor_us"}
+    assert set(data["planar2"]) >= {"step_us", "floor_us", "advance_us_per_step"}
     assert data["planar2"]["step_us"] > 0 and data["planar2"]["floor_us"] > 0
-    assert "cold_start_s" not in data
+    assert data["planar2"]["compiled_loop"] is True  # the serial arm's whole loop compiled
+    assert data["targets"] == {"advance_vs_mujoco": 0.6, "advance_vs_cpp_floor": 1.6}
+    planar2 = data["planar2"]
+    if "cpp_floor_us" in planar2:  # a compiler and Eigen here: the ratio is printed
+        ratio = planar2["advance_us_per_step"] / planar2["cpp_floor_us"]
+        assert planar2["advance_vs_cpp_floor"] == pytest.approx(ratio, abs=0.01)
+    else:
+        assert planar2["cpp_floor_error"]  # and says why not
+    assert "cold_start_s" not in data and "simulate_runs_per_s" not in data
 
 
 @pytest.mark.slow

@@ -184,7 +184,7 @@ def test_replay_my_motion_with_these_gains_plays_it_beside_the_recorded_run(live
 
         # both runs are simulated in the background lane, at nice 19: it gets a core only
         # when the app's own run leaves one, so a loaded machine takes its time
-        assert wait_for(lambda: "Path deviation over the whole motion" in titles(), 90)
+        assert wait_for(lambda: "Path deviation over the whole motion" in titles(), 300)
         # the notice follows the drawn comparison: wait for it rather than race it
         assert wait_for(
             lambda: any("The same hand motion with k_pg = 0" in n for n in notices(c)), 20

@@ -1,10 +1,11 @@
-"""The interim while Numba compiles: the same law interpreted, bit for bit, and the switch.
+"""The interim while Numba compiles: the same law interpreted, to rounding, and the switch.
 
 ``gyrodemo serve`` and ``gyrodemo run`` on a fresh install run the kernels uncompiled
 (:mod:`gyrodemo.law.kernel_mode`) while a child process compiles them; these tests hold that
-the interpreted law is the compiled one to the last bit on every shipped scenario, that
-nothing compiles in the program meanwhile, and that a cold start moves the arm before the
-compile is over and then switches.
+the interpreted law is the compiled one on every shipped scenario (to the last bit for the
+law's own loops; to rounding where the compiled loop computes the arm's dynamics itself and
+the interpreted one asks Pinocchio), that nothing compiles in the program meanwhile, and
+that a cold start moves the arm before the compile is over and then switches.
 """
 
 from __future__ import annotations
@@ -61,8 +62,14 @@ def _run(sc: gd.Scenario) -> tuple[np.ndarray, ...]:
     return sim.q.copy(), sim.v.copy(), sim.tau_hold.copy(), tau
 
 
+RTOL = 1e-9
+"""The compiled loop's rigid-body algorithms (gyrodemo.law.chain) and Pinocchio's, which the
+interpreted steps call, agree to rounding (1e-12 a state, tests/test_chain.py); over a run
+the difference stays many digits below anything printed."""
+
+
 @pytest.mark.slow
-def test_the_interpreted_law_is_the_compiled_one_bit_for_bit(compiles):
+def test_the_interpreted_law_is_the_compiled_one_to_rounding(compiles):
     names = gd.scenario_names()
     compiled = {name: _run(gd.scenario(name)) for name in names}  # compiles, if it must
     compiles.clear()
@@ -76,7 +83,7 @@ def test_the_interpreted_law_is_the_compiled_one_bit_for_bit(compiles):
     assert compiles == []  # nothing compiled while interpreting: every kernel was swapped
     for name in names:
         for a, b in zip(compiled[name], interpreted_runs[name], strict=True):
-            assert np.array_equal(a, b), name
+            np.testing.assert_allclose(a, b, rtol=RTOL, atol=1e-12, err_msg=name)
     # and back to compiled: the dispatchers are in place again
     assert type(kernels.woodbury_step).__name__ == "CPUDispatcher"
 
@@ -118,8 +125,13 @@ def test_a_cold_run_prints_what_a_warm_one_prints(tmp_path):
     cold = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300, check=True)
     assert not list((tmp_path / "kernels").glob("*.ready"))  # over before the compile was
     warm = subprocess.run(cmd, capture_output=True, text=True, timeout=300, check=True)
-    assert cold.stdout == warm.stdout
-    assert json.loads(cold.stdout)["metrics"]["max_gyro_power_w"] < 1e-9
+    cold_run, warm_run = json.loads(cold.stdout), json.loads(warm.stdout)
+    assert cold_run.keys() == warm_run.keys() and cold_run["scenario"] == warm_run["scenario"]
+    assert cold_run["metrics"].keys() == warm_run["metrics"].keys()
+    for name, value in warm_run["metrics"].items():
+        # (an angle from arccos near 1, as the final tilt, keeps only ~1e-8 of rounding)
+        assert cold_run["metrics"][name] == pytest.approx(value, rel=1e-6, abs=1e-6), name
+    assert cold_run["metrics"]["max_gyro_power_w"] < 1e-9
 
 
 STATUS = re.compile(r"t = <b>([0-9.]+) s</b>")

@@ -102,10 +102,15 @@ def test_a_forked_student_sees_their_own_run_and_nothing_of_the_class(app):
         assert wait_for(lambda: sandboxes.draws >= draws + 2)  # drawn paused, a whole pass
         scene = tree(mine)
         assert not_mine(scene, me) == []
-        # the cup rides on the sandbox's hand, there at its goal
+        # the cup rides on the sandbox's hand, there at its goal (the draw's message may still
+        # be on its way to this client on a loaded machine: wait for it, not for a time)
         frame = sandboxes.pool.latest(sid)
-        cup = np.asarray(scene.effective("/cup").props["position"])
-        assert np.linalg.norm(cup - (frame.ee + frame.R[:, 2] * 0.06)) < 1e-3
+
+        def cup_off_hand() -> float:
+            cup = np.asarray(tree(mine).effective("/cup").props["position"])
+            return float(np.linalg.norm(cup - (frame.ee + frame.R[:, 2] * 0.06)))
+
+        assert wait_for(lambda: cup_off_hand() < 1e-3, 10), cup_off_hand()
         sandboxes.pool.resume(sid)
 
         # back to class: everything of the class shows again, nothing of the sandbox remains

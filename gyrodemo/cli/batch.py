@@ -128,9 +128,16 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 def cmd_bench(args: argparse.Namespace) -> int:
     """``gyrodemo bench``: time the physics step and print (and ``--json`` write) the results."""
-    from gyrodemo.bench import run_bench
+    from gyrodemo.bench import TARGETS, meets_targets, run_bench
 
-    results: dict[str, Any] = dict(run_bench(robots=args.robots or None, seconds=args.seconds))
+    robots = run_bench(robots=args.robots or None, seconds=args.seconds)
+    results: dict[str, Any] = dict(robots)
+    results["targets"] = dict(TARGETS)
+    results["meets_targets"] = meets_targets(robots)
+    if not args.no_runs:
+        from gyrodemo.bench_runs import bench_runs
+
+        results.update(bench_runs())
     if not args.no_cold:
         from gyrodemo.bench_cold import cold_start
 

@@ -183,6 +183,11 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="leave out cold_start_s (fresh launches on empty kernel caches, about a minute)",
     )
+    p.add_argument(
+        "--no-runs",
+        action="store_true",
+        help="leave out simulate_runs_per_s and gain_map_20x20_s (whole runs, about a minute)",
+    )
     p.set_defaults(func=cmd_bench)
 
     p = sub.add_parser(

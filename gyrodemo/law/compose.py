@@ -26,7 +26,7 @@ import types
 from collections.abc import Callable
 from pathlib import Path
 
-from gyrodemo.law import fused, kernel_mode, kernels, task_law
+from gyrodemo.law import chain, fused, kernel_mode, kernels, task_law
 from gyrodemo.law.kernel_mode import kernel_dir
 
 StepKernel = Callable[..., None]
@@ -39,6 +39,12 @@ left in its Data (M, b, g, the joint Jacobians, the end effector's x and R), wit
 controller's and the simulator's arenas (``fused.controller_views``, ``fused.work_views``),
 logged into row k (k ≥ 0) and committed to the arena's state when max |q̇⁺| ≤ vmax;
 returns max |q̇⁺|. Few, separate arguments: Numba unboxes each at every call."""
+
+StepsKernel = Callable[..., tuple[int, float, float]]
+"""``advance_steps(n, arm, b_with_gravity, g_out, M, b, g, Jw, x, R, controller, params,
+work, log, k, t, dt, vmax)``: n steps of :data:`AdvanceKernel` on a serial arm, each after
+:func:`gyrodemo.law.chain.dynamics` (``arm`` = (joints, tip, scratch)) has written what
+Pinocchio would; returns (steps taken, max |q̇⁺| of the last, the time reached)."""
 
 TEMPLATE = Path(__file__).with_name("step_template.py")
 """The control step's source, with the default combination's parts (see the file)."""
@@ -118,6 +124,7 @@ def _load(
                 kernels.__name__,
                 task_law.__name__,
                 fused.__name__,
+                chain.__name__,
                 path_module,
                 field_module,
                 orientation_module,

@@ -4,12 +4,14 @@ On a fresh install Numba compiles the law's kernels the first time they run: abo
 CPU-seconds, during which ``gyrodemo serve`` would show a frozen arm and ``gyrodemo run``
 would wait. :func:`interpret` makes every compiled function of the loaded gyrodemo modules
 run as the Python it is written in (each dispatcher's ``py_func``: the same operations in
-the same order, so the results are bit for bit those of the compiled code; a test checks
-it on every shipped scenario), about 40x slower per step but fast enough for an arm and
-its ghost in real time. A :class:`gyrodemo.law.kernel_prep.Preparation` compiles the kernels
-of the runs in use in a child process meanwhile (the other core) and, once it reports them
-cached, :func:`use_compiled` puts the compiled functions back; each then loads from Numba's
-cache on its first call.
+the same order, so the law's results are bit for bit those of the compiled code),
+about 40x slower per step but fast enough for an arm and its ghost in real time. While
+interpreting, the batched steps take the arm's dynamics from Pinocchio's C++ calls rather
+than run :mod:`gyrodemo.law.chain` as Python: equal to rounding (a test checks every
+shipped scenario to 1e-9 relative). A :class:`gyrodemo.law.kernel_prep.Preparation`
+compiles the kernels of the runs in use in a child process meanwhile (the other core) and,
+once it reports them cached, :func:`use_compiled` puts the compiled functions back; each
+then loads from Numba's cache on its first call.
 
 The switch is process-wide (module attributes are swapped), so only programs that opt in
 use it: ``gyrodemo serve`` and ``gyrodemo run``. The library's default is unchanged:
@@ -224,7 +226,7 @@ def is_ready(step_module: str) -> bool:
         pass
     module = sys.modules.get(step_module)
     return module is not None and all(
-        _cached(module, attr) for attr in ("task_step", "advance_step")
+        _cached(module, attr) for attr in ("task_step", "advance_step", "advance_steps")
     )
 
 

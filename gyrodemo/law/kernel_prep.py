@@ -289,7 +289,7 @@ def _compile_in_child(
         roots: list[Dispatcher] = []
         for sim in sims:
             module = sim.controller.kernel_module
-            roots += [module.task_step, module.advance_step]
+            roots += [module.task_step, module.advance_step, module.advance_steps]
         from gyrodemo.law import fused, kernels
 
         roots += [getattr(kernels, name) for name in _CALLED_FROM_PYTHON[0]]

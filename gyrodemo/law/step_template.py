@@ -13,7 +13,7 @@ import math
 
 from numba import njit
 
-from gyrodemo.law import fused, kernels, task_law
+from gyrodemo.law import chain, fused, kernels, task_law
 
 # isort: off
 # parts: begin (gyrodemo.law.compose writes the combination's own imports here)
@@ -104,3 +104,32 @@ def advance_step(M, b, g, Jw, x, R, controller, params, work, log, k, t, dt, vma
         v_before[i] = v[i]
         v[i] = v_new[i]
     return speed
+
+
+@njit(cache=True)
+def advance_steps(
+    n, arm, b_with_gravity, g_out, M, b, g, Jw, x, R, controller, params, work, log, k, t, dt, vmax
+):
+    """Take n physics steps of a serial arm in one call; returns (steps, max |q̇⁺|, t).
+
+    Each step: :func:`gyrodemo.law.chain.dynamics` (``arm`` = (joints, tip, scratch)) writes
+    M, b (with gravity or not), g (into ``g_out``, when not empty), the joint Jacobians and
+    the end effector's x, R, then :func:`advance_step` (compose.StepsKernel). A step whose
+    max |q̇⁺| exceeds vmax (or is NaN) is not committed, and the loop stops there; t is
+    then that step's start, else the time after the last step.
+    """
+    joints, tip, scratch = arm
+    nv = M.shape[0]
+    state = fused.work_views(work, fused.nq_of(work, nv), nv).state
+    q, v = state[: state.shape[0] - nv], state[state.shape[0] - nv :]
+    outs = (M, b, g_out, Jw, x, R)
+    speed = 0.0
+    for i in range(n):
+        chain.dynamics(joints, tip, q, v, b_with_gravity, outs, scratch)
+        speed = advance_step(M, b, g, Jw, x, R, controller, params, work, log, k, t, dt, vmax)
+        if not speed <= vmax:
+            return i, speed, t
+        t += dt
+        if k >= 0:
+            k += 1
+    return n, speed, t
