@@ -133,6 +133,8 @@ def bench_robot(robot_name: str, seconds: float = 1.0, repeats: int = 5) -> dict
         "advance_logged_us_per_step": [],
         "floor_us": [],
     }
+    why_not = native_floor.unavailable_reason()
+    cpp: list[float] = []
     for _ in range(repeats):
         states = []
         probe = Simulator(sim.robot, sc)
@@ -146,18 +148,18 @@ def bench_robot(robot_name: str, seconds: float = 1.0, repeats: int = 5) -> dict
         sim.reset()
         samples["advance_logged_us_per_step"].append(_time_advance(sim, n, logged=True))
         samples["floor_us"].append(_time_floor(sim, states))
+        if why_not is None:  # beside the others in time: the machine's speed drifts
+            try:
+                cpp.append(native_floor.floor_us(sim.model, sim.controller.frame_id, states, 3))
+            except (RuntimeError, KeyError, OSError) as err:
+                why_not = str(err)
     result: dict[str, Any] = {key: round(statistics.median(v), 2) for key, v in samples.items()}
     result["ratio"] = round(result["step_us"] / result["floor_us"], 2)
     result.update(
         steps=n, repeats=repeats, batched=bool(sim._batched), compiled_loop=sim._arm is not None
     )
-    why_not = native_floor.unavailable_reason()
     if why_not is None:
-        try:
-            cpp = native_floor.floor_us(sim.model, sim.controller.frame_id, states, repeats)
-            result["cpp_floor_us"] = round(cpp, 2)
-        except (RuntimeError, KeyError, OSError) as err:
-            result["cpp_floor_error"] = str(err)
+        result["cpp_floor_us"] = round(statistics.median(cpp), 2)
     else:
         result["cpp_floor_error"] = why_not
     if bench_mujoco.available():

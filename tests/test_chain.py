@@ -176,3 +176,31 @@ def test_the_compiled_loop_keeps_the_energy_balance() -> None:
     drops = np.diff(energies)
     assert drops.max() < 1e-6 * max(1.0, abs(energies[0]))
     assert energies[-1] < energies[0]
+
+
+@pytest.mark.parametrize("n", [1, 3, 7])
+def test_the_implicit_solve_solves_the_step_s_system_as_woodbury_does(n: int) -> None:
+    """(M' − Δt U Vᵀ) a = r with a skew gyroscopic U Vᵀ: the direct LU of the batched step
+    gives what the Woodbury identity on M'⁻¹ gives (the general step's way), and the
+    system's residual is at rounding."""
+    from gyrodemo.law import fused, kernels
+
+    rng = np.random.default_rng(n)
+    for _ in range(20):
+        A = rng.normal(size=(n, n))
+        M = A @ A.T + 0.5 * np.eye(n)
+        extra = rng.uniform(0.0, 0.1, n)
+        g, h = rng.normal(size=n), rng.normal(size=n)
+        U = np.column_stack([g, -h, np.zeros(n), np.zeros(n)])  # τ_g = (g hᵀ − h gᵀ) q̇
+        V = np.column_stack([h, g, np.zeros(n), np.zeros(n)])
+        assert np.allclose(U @ V.T, -(U @ V.T).T)  # skew: no work
+        r, dt = rng.normal(size=n), 1e-3
+        a, work = np.zeros(n), np.zeros((n, n))
+        kernels.implicit_solve(np.triu(M), extra, (U, V), dt, r, work, a)
+        system = M + np.diag(extra) - dt * U @ V.T
+        np.testing.assert_allclose(system @ a, r, rtol=0, atol=1e-12 * max(1, abs(r).max()))
+        Minv = np.linalg.inv(M + np.diag(extra))
+        via_woodbury = np.zeros(n)
+        scratch = np.zeros(fused.woodbury_scratch_size(n, 4))
+        kernels.woodbury_step(Minv, U, V, Minv @ r, dt, via_woodbury, scratch)
+        np.testing.assert_allclose(a, via_woodbury, rtol=1e-10, atol=1e-12)

@@ -91,18 +91,21 @@ def test_the_interpreted_law_is_the_compiled_one_to_rounding(compiles):
 @pytest.mark.parametrize("n", [1, 2, 6, 7, 9])
 def test_the_interpreted_twins_of_the_hot_loops_equal_the_compiled_loops(n):
     rng = np.random.default_rng(n)
+    k = 4
     for _ in range(20):
         A = rng.normal(size=(n, n))
         M = A @ A.T + 0.1 * np.eye(n)
-        arm0, arm_implicit = rng.uniform(0, 0.1, n), rng.uniform(0.1, 0.3, n)
-        outs = [(np.zeros((n, n)), np.zeros(n), np.zeros((n, n))) for _ in range(2)]
-        fused.implicit_inverse(M, arm_implicit, arm0, *outs[0])
-        interpreted.implicit_inverse(M, arm_implicit, arm0, *outs[1])
+        M_upper = np.triu(M) + np.tril(rng.normal(size=(n, n)), -1)  # as crba leaves it
+        extra = rng.uniform(0.0, 0.2, n)
+        U, V, r = rng.normal(size=(n, k)), rng.normal(size=(n, k)), rng.normal(size=n)
+        dt = float(rng.uniform(1e-4, 1e-2))
+        outs = [(np.zeros((n, n)), np.zeros(n)) for _ in range(2)]
+        kernels.implicit_solve(M_upper, extra, (U, V), dt, r, *outs[0])
+        interpreted.implicit_solve(M_upper, extra, (U, V), dt, r, *outs[1])
         for a, b in zip(*outs, strict=True):
             assert np.array_equal(a, b)
-        Minv, k = outs[0][2], 4
-        U, V, a0 = rng.normal(size=(n, k)), rng.normal(size=(n, k)), rng.normal(size=n)
-        dt = float(rng.uniform(1e-4, 1e-2))
+        Minv = np.linalg.inv(M)
+        a0 = Minv @ r
         size = fused.woodbury_scratch_size(n, k)
         results = [(np.zeros(n), np.zeros(size)) for _ in range(2)]
         kernels.woodbury_step(Minv, U, V, a0, dt, *results[0])

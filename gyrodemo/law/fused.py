@@ -9,8 +9,7 @@ and the end effector's placement. Everything else of the step is compiled, here 
 
 - the end effector's Jacobian from the joint Jacobians (:func:`frame_jacobian`, what
   ``pinocchio.getFrameJacobian`` computes in ``LOCAL_WORLD_ALIGNED``);
-- (M + Δt D)⁻¹ by Cholesky (:func:`implicit_inverse`; what ``computeMinverse`` gives on
-  the model whose armature carries Δt D);
+- the implicit solve of the step (:func:`gyrodemo.law.kernels.implicit_step`);
 - the packed log row of one sample (:func:`log_row`);
 - the simulator's work arena (:func:`work_views`), so the step takes one array for all its
   plant buffers.
@@ -50,7 +49,7 @@ def woodbury_scratch_size(nv: int, k: int) -> int:
 def work_size(nq: int, nv: int) -> int:
     """Length of a simulator's work arena for an arm with ``nq``, ``nv``; see work_views."""
     k = WOODBURY_RANK
-    return WORK_ROWS * nv + 2 * nv * nv + 2 * nq + nv + woodbury_scratch_size(nv, k)
+    return WORK_ROWS * nv + nv * nv + 2 * nq + nv + woodbury_scratch_size(nv, k)
 
 
 @njit(cache=True, inline="always")
@@ -88,11 +87,10 @@ WorkViews = collections.namedtuple(
         "dq",
         "support",
         "v_before",
-        "Minv",
+        "A",
         "q_before",
         "state",
-        "L",
-        "y",
+        "r",
         "woodbury",
     ),
 )
@@ -105,9 +103,9 @@ def work_views(work: Arr, nq: int, nv: int) -> WorkViews:
 
     ``plant`` (5, nv) by ``kernels.PLANT_*`` rows, ``tau_hold``, ``tau`` (applied), ``a``,
     ``v_new`` (q̇⁺), ``dq`` (Δq), ``support`` (1 for each joint that moves the end effector,
-    else 0), ``v_before`` (q̇ before the step), ``Minv`` (M'⁻¹, (nv, nv)), ``q_before``
-    (nq), ``state`` ((q, q̇), nq + nv), and the scratch of :func:`implicit_inverse` (``L``
-    (nv, nv), ``y`` (nv)) and of ``kernels.woodbury_step`` (``woodbury``).
+    else 0), ``v_before`` (q̇ before the step), ``A`` (the implicit solve's matrix, (nv,
+    nv)), ``q_before`` (nq), ``state`` ((q, q̇), nq + nv), ``r`` (nv, the solve's right
+    side) and the scratch of ``kernels.woodbury_step`` (``woodbury``; the general step's).
     """
     n = nv
     plant = work[0 : 5 * n].reshape((5, n))
@@ -118,11 +116,10 @@ def work_views(work: Arr, nq: int, nv: int) -> WorkViews:
     dq = work[9 * n : 10 * n]
     support = work[10 * n : 11 * n]
     v_before = work[11 * n : 12 * n]
-    y = work[12 * n : 13 * n]
+    r = work[12 * n : 13 * n]
     o = WORK_ROWS * n
-    Minv = work[o : o + n * n].reshape((n, n))
-    L = work[o + n * n : o + 2 * n * n].reshape((n, n))
-    o += 2 * n * n
+    A = work[o : o + n * n].reshape((n, n))
+    o += n * n
     q_before = work[o : o + nq]
     state = work[o + nq : o + 2 * nq + n]
     o += 2 * nq + n
@@ -136,11 +133,10 @@ def work_views(work: Arr, nq: int, nv: int) -> WorkViews:
         dq,
         support,
         v_before,
-        Minv,
+        A,
         q_before,
         state,
-        L,
-        y,
+        r,
         woodbury,
     )
 
@@ -162,48 +158,6 @@ def frame_jacobian(Jw: Arr, x: Arr, support: Arr, J: Arr) -> None:
         J[3, c] = s * wx
         J[4, c] = s * wy
         J[5, c] = s * wz
-
-
-@njit(cache=True)
-def implicit_inverse(M: Arr, arm_implicit: Arr, arm0: Arr, L: Arr, y: Arr, Minv: Arr) -> None:
-    """(M + diag(arm_implicit − arm0))⁻¹ into ``Minv``, by Cholesky of the upper triangle.
-
-    ``M`` is the mass matrix with the model's own armature ``arm0`` (Pinocchio's ``crba``;
-    only its upper triangle is read); the plant's implicit armature ``arm_implicit`` adds
-    Δt D. M' = L Lᵀ is symmetric positive definite (a mass matrix plus a non-negative
-    diagonal), so the factorisation needs no pivoting. Then L⁻¹ in place of L (``y`` holds
-    its diagonal's reciprocals) and M'⁻¹ = L⁻ᵀ L⁻¹, one triangle mirrored. Divisions are
-    the slow part at this size: there are n of them.
-    """
-    n = M.shape[0]
-    for j in range(n):
-        s = M[j, j] + arm_implicit[j] - arm0[j]
-        for k in range(j):
-            s -= L[j, k] * L[j, k]
-        d = np.sqrt(s)
-        r = 1.0 / d
-        L[j, j] = d
-        y[j] = r
-        for i in range(j + 1, n):
-            s = M[j, i]
-            for k in range(j):
-                s -= L[i, k] * L[j, k]
-            L[i, j] = s * r
-    # L⁻¹, lower triangular, column by column in place (column j needs columns < j of L)
-    for j in range(n):
-        L[j, j] = y[j]
-        for i in range(j + 1, n):
-            s = 0.0
-            for k in range(j, i):
-                s -= L[i, k] * L[k, j]
-            L[i, j] = s * y[i]
-    for i in range(n):
-        for j in range(i, n):
-            s = 0.0
-            for k in range(j, n):
-                s += L[k, i] * L[k, j]
-            Minv[i, j] = s
-            Minv[j, i] = s
 
 
 def log_width(nq: int, nv: int, dim: int) -> int:

@@ -22,48 +22,6 @@ from gyrodemo.law import kernels
 Arr = np.ndarray
 
 
-def implicit_inverse(M: Arr, arm_implicit: Arr, arm0: Arr, L: Arr, y: Arr, Minv: Arr) -> None:
-    """:func:`gyrodemo.law.fused.implicit_inverse` on lists: the same Cholesky, L⁻¹, L⁻ᵀ L⁻¹."""
-    n = M.shape[0]
-    m, extra, base = M.tolist(), arm_implicit.tolist(), arm0.tolist()
-    low = L.tolist()
-    r_diag = y.tolist()
-    for j in range(n):
-        row_j = low[j]
-        s = m[j][j] + extra[j] - base[j]
-        for k in range(j):
-            s -= row_j[k] * row_j[k]
-        d = math.sqrt(s)
-        r = 1.0 / d
-        row_j[j] = d
-        r_diag[j] = r
-        for i in range(j + 1, n):
-            s = m[j][i]
-            row_i = low[i]
-            for k in range(j):
-                s -= row_i[k] * row_j[k]
-            row_i[j] = s * r
-    for j in range(n):  # L⁻¹ in place, column by column
-        low[j][j] = r_diag[j]
-        for i in range(j + 1, n):
-            s = 0.0
-            row_i = low[i]
-            for k in range(j, i):
-                s -= row_i[k] * low[k][j]
-            row_i[j] = s * r_diag[i]
-    inv = Minv.tolist()
-    for i in range(n):
-        for j in range(i, n):
-            s = 0.0
-            for k in range(j, n):
-                s += low[k][i] * low[k][j]
-            inv[i][j] = s
-            inv[j][i] = s
-    L[:, :] = low
-    y[:] = r_diag
-    Minv[:, :] = inv
-
-
 def woodbury_step(Minv: Arr, U: Arr, V: Arr, a0: Arr, dt: float, a: Arr, scratch: Arr) -> None:
     """:func:`gyrodemo.law.kernels.woodbury_step` on lists: the same products and elimination."""
     n, k = U.shape
@@ -220,46 +178,84 @@ def task_gyro_factors(J: Arr, law: Arr, out: Arr, U: Arr, V: Arr) -> None:
     V[:, :4] = v
 
 
+def implicit_solve(
+    M: Arr, arm_extra: Arr, gyro: tuple[Arr, Arr], dt: float, r: Arr, A: Arr, a: Arr
+) -> None:
+    """:func:`gyrodemo.law.kernels.implicit_solve` on lists: the same sums and elimination."""
+    U, V = gyro
+    n, k = U.shape
+    m, u, vv, rhs = M.tolist(), U.tolist(), V.tolist(), r.tolist()
+    extra = arm_extra.tolist()
+    mat = [[0.0] * n for _ in range(n)]
+    for i in range(n):
+        row, ui = mat[i], u[i]
+        for j in range(n):
+            s = 0.0
+            vj = vv[j]
+            for c in range(k):
+                s += ui[c] * vj[c]
+            row[j] = (m[i][j] if i <= j else m[j][i]) - dt * s
+        row[i] += extra[i]
+    for p in range(n):
+        inverse = 1.0 / mat[p][p]
+        row_p = mat[p]
+        for i in range(p + 1, n):
+            row = mat[i]
+            f = row[p] * inverse
+            row[p] = f
+            for j in range(p + 1, n):
+                row[j] -= f * row_p[j]
+    x = [0.0] * n
+    for i in range(n):
+        s = rhs[i]
+        row = mat[i]
+        for j in range(i):
+            s -= row[j] * x[j]
+        x[i] = s
+    for i in range(n - 1, -1, -1):
+        s = x[i]
+        row = mat[i]
+        for j in range(i + 1, n):
+            s -= row[j] * x[j]
+        x[i] = s / row[i]
+    A[:, :] = mat
+    a[:] = x
+
+
 def implicit_step(
-    dyn: tuple[Arr, Arr],
+    dyn: tuple[Arr, Arr, Arr],
     state: tuple[Arr, Arr, Arr],
     gyro: tuple[Arr, Arr, Arr, Arr, Arr],
     outs: tuple[Arr, Arr, Arr, Arr],
     dt: float,
-    scratch: Arr,
+    r: Arr,
 ) -> float:
-    """:func:`gyrodemo.law.kernels.implicit_step` with its torque and M'⁻¹ product on lists."""
-    Minv, b = dyn
+    """:func:`gyrodemo.law.kernels.implicit_step` with its torque and solve on lists."""
+    M, b, A = dyn
     tau_hold, v, plant = state
     J, law, out, U, V = gyro
     tau, a, v_new, dq = outs
     n = v.shape[0]
     held, vl, bl = tau_hold.tolist(), v.tolist(), b.tolist()
     damping = plant[kernels.PLANT_DAMPING].tolist()
+    arm_implicit = plant[kernels.PLANT_ARMATURE_IMPLICIT].tolist()
+    arm0 = plant[kernels.PLANT_ARMATURE].tolist()
     applied = [held[i] - damping[i] * vl[i] for i in range(n)]
-    r = [applied[i] - bl[i] for i in range(n)]
-    minv = Minv.tolist()
-    a0 = [0.0] * n
-    for i in range(n):
-        row = minv[i]
-        s = 0.0
-        for j in range(n):
-            s += row[j] * r[j]
-        a0[i] = s
     tau[:n] = applied
-    scratch[:n] = r
-    scratch[n : 2 * n] = a0
+    r[:n] = [applied[i] - bl[i] for i in range(n)]
+    a[:n] = [arm_implicit[i] - arm0[i] for i in range(n)]
     kernels.task_gyro_factors(J, law, out, U, V)
-    kernels.woodbury_step(Minv, U, V, scratch[n : 2 * n], dt, a, scratch[2 * n :])
+    kernels.implicit_solve(M, a, (U, V), dt, r, A, a)
     speed: float = kernels.euler_update(v, a, dt, v_new, dq)
     return speed
 
 
 TWINS: dict[str, dict[str, Callable[..., object]]] = {
-    "gyrodemo.law.fused": {"implicit_inverse": implicit_inverse, "frame_jacobian": frame_jacobian},
+    "gyrodemo.law.fused": {"frame_jacobian": frame_jacobian},
     "gyrodemo.law.kernels": {
         "woodbury_step": woodbury_step,
         "task_gyro_factors": task_gyro_factors,
+        "implicit_solve": implicit_solve,
         "implicit_step": implicit_step,
     },
     "gyrodemo.law.task_law": {"task_kinematics": task_kinematics, "joint_torques": joint_torques},

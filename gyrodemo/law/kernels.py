@@ -328,9 +328,56 @@ def euler_update(
     return speed
 
 
-Dyn = tuple[np.ndarray, np.ndarray]
-"""(M'⁻¹ (nv, nv), b (nv,)): the inverse of the mass matrix with the implicit armature and
-the nonlinear effects C(q, q̇) q̇ + g(q)."""
+@njit(cache=_CACHE)
+def implicit_solve(
+    M: np.ndarray,
+    arm_extra: np.ndarray,
+    gyro: tuple[np.ndarray, np.ndarray],
+    dt: float,
+    r: np.ndarray,
+    A: np.ndarray,
+    a: np.ndarray,
+) -> None:
+    """Solve (M' − Δt U Vᵀ) a = r, M' = M + diag(arm_extra), by LU without pivoting.
+
+    ``M`` is the mass matrix (only its upper triangle is read, as Pinocchio's ``crba``
+    leaves it); ``arm_extra`` the implicit armature beyond the model's (Δt D); ``gyro`` the
+    factors (U, V) of the gyroscopic torque τ_g = U Vᵀ q̇, which is skew (it does no
+    work). The matrix's symmetric part is M', positive definite, so elimination without
+    pivoting is stable; it is factorised in ``A`` (n × n, overwritten). This is what the
+    Woodbury solve on M'⁻¹ gives (:func:`woodbury_step`), in about half the operations.
+    """
+    U, V = gyro
+    n, k = U.shape
+    for i in range(n):
+        for j in range(n):
+            s = 0.0
+            for c in range(k):
+                s += U[i, c] * V[j, c]
+            A[i, j] = (M[i, j] if i <= j else M[j, i]) - dt * s
+        A[i, i] += arm_extra[i]
+    for p in range(n):  # Doolittle, in place: L below the diagonal (unit), U on and above
+        inverse = 1.0 / A[p, p]
+        for i in range(p + 1, n):
+            f = A[i, p] * inverse
+            A[i, p] = f
+            for j in range(p + 1, n):
+                A[i, j] -= f * A[p, j]
+    for i in range(n):
+        s = r[i]
+        for j in range(i):
+            s -= A[i, j] * a[j]
+        a[i] = s
+    for i in range(n - 1, -1, -1):
+        s = a[i]
+        for j in range(i + 1, n):
+            s -= A[i, j] * a[j]
+        a[i] = s / A[i, i]
+
+
+Dyn = tuple[np.ndarray, np.ndarray, np.ndarray]
+"""(M (nv, nv), b (nv,), A (nv, nv)): the mass matrix as ``crba`` leaves it (its upper
+triangle), the nonlinear effects C(q, q̇) q̇ + g(q), and room for the factorisation."""
 GyroOperands = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 """(J, law, out, U, V): what :func:`task_gyro_factors` reads and fills."""
 
@@ -342,43 +389,41 @@ def implicit_step(
     gyro: GyroOperands,
     outs: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
     dt: float,
-    scratch: np.ndarray,
+    r: np.ndarray,
 ) -> float:
-    """One physics step from M'⁻¹ and b, in one compiled call.
+    """One physics step from M and b, in one compiled call.
 
     The plant's torque τ = τ_hold − D q̇ (no Coulomb friction, no saturation: the only case
-    this path serves), a₀ = M'⁻¹ (τ − b) (what ABA computes, up to rounding), the
-    gyroscopic factors U, V of the last control step, the Woodbury solve of the implicit
-    gyroscopic force, and the semi-implicit Euler update. Returns max |q̇⁺| (NaN if not
+    this path serves), the gyroscopic factors U, V of the last control step, the implicit
+    solve (M' − Δt U Vᵀ) a = τ − b (:func:`implicit_solve`; M' carries the implicit
+    damping Δt D), and the semi-implicit Euler update. Returns max |q̇⁺| (NaN if not
     finite), as :func:`euler_update`.
 
     Args:
-        dyn: (M'⁻¹, b).
+        dyn: (M, b, A), see :data:`Dyn`.
         state: (τ_hold, q̇, the plant array of ``PLANT_*`` rows).
         gyro: (J, law, out, U, V) of the controller.
         outs: (τ applied, a, q̇⁺, Δq), written.
         dt: The physics step (s).
-        scratch: 2 nv floats, then :func:`woodbury_step`'s (``fused.woodbury_scratch_size``).
+        r: nv floats of scratch (τ − b).
 
     """
-    Minv, b = dyn
+    M, b, A = dyn
     tau_hold, v, plant = state
     J, law, out, U, V = gyro
     tau, a, v_new, dq = outs
     n = v.shape[0]
-    damping = plant[PLANT_DAMPING]
-    r = scratch[:n]
-    a0 = scratch[n : 2 * n]
+    damping, arm_implicit, arm0 = (
+        plant[PLANT_DAMPING],
+        plant[PLANT_ARMATURE_IMPLICIT],
+        plant[PLANT_ARMATURE],
+    )
     for i in range(n):
         tau[i] = tau_hold[i] - damping[i] * v[i]  # plant_torque without friction or limit
         r[i] = tau[i] - b[i]
-    for i in range(n):
-        s = 0.0
-        for j in range(n):
-            s += Minv[i, j] * r[j]
-        a0[i] = s
+        a[i] = arm_implicit[i] - arm0[i]  # (a is free until the solve writes it)
     task_gyro_factors(J, law, out, U, V)
-    woodbury_step(Minv, U, V, a0, dt, a, scratch[2 * n :])
+    implicit_solve(M, a, (U, V), dt, r, A, a)
     return euler_update(v, a, dt, v_new, dq)
 
 

@@ -64,29 +64,37 @@ def task_step(J, x, R, v, v_true, g, law, params, out):
 def advance_step(M, b, g, Jw, x, R, controller, params, work, log, k, t, dt, vmax):
     """One physics step of ``Simulator.advance``; returns max |q̇⁺| (compose.AdvanceKernel)."""
     n = M.shape[0]
-    law, out, J, U, V = fused.controller_views(controller, n)
-    w = fused.work_views(work, fused.nq_of(work, n), n)
+    views = fused.controller_views(controller, n), fused.work_views(work, fused.nq_of(work, n), n)
+    return physics_step(M, b, g, Jw, x, R, views, params, log, k, t, dt, vmax)
+
+
+@njit(cache=True, inline="always")
+def physics_step(M, b, g, Jw, x, R, views, params, log, k, t, dt, vmax):
+    """:func:`advance_step` on the arenas' views, taken once.
+
+    The views are ``fused.controller_views`` and ``fused.work_views``: a loop of steps
+    makes them before its first step.
+    """
+    (law, out, J, U, V), w = views
+    n = M.shape[0]
     plant, tau_hold, tau, a, v_new, dq = w.plant, w.tau_hold, w.tau, w.a, w.v_new, w.dq
-    support, v_before, Minv, q_before, state = w.support, w.v_before, w.Minv, w.q_before, w.state
-    L, y, woodbury = w.L, w.y, w.woodbury
+    support, v_before, q_before, state = w.support, w.v_before, w.q_before, w.state
     nq = q_before.shape[0]
     q, v = state[:nq], state[nq:]
     fused.frame_jacobian(Jw, x, support, J)
     task_step(J, x, R, v, v, g, law, params, out)
     for i in range(n):
         tau_hold[i] = out[kernels.OUT_TAU + i]
-    arm = plant[kernels.PLANT_ARMATURE_IMPLICIT], plant[kernels.PLANT_ARMATURE]
-    fused.implicit_inverse(M, arm[0], arm[1], L, y, Minv)
     gyro = (J, law, out, U, V)
     outs = (tau, a, v_new, dq)
-    speed = kernels.implicit_step((Minv, b), (tau_hold, v, plant), gyro, outs, dt, woodbury)
+    speed = kernels.implicit_step((M, b, w.A), (tau_hold, v, plant), gyro, outs, dt, w.r)
     if not speed <= vmax:
         return speed  # nothing committed: the state stays the last good one
     if k >= 0:
         o = kernels.OUT_TAU + n
-        scalars = woodbury[:2]  # free again after the solve
+        scalars = w.woodbury[:2]  # (the general step's scratch: free here)
         scalars[0] = out[kernels.ST_POWER]
-        scalars[1] = fused.kinetic_energy(M, v)  # M has the true armature; M' is in Minv
+        scalars[1] = fused.kinetic_energy(M, v)  # M has the model's own armature
         sample = (
             out[o : o + n],
             x,
@@ -120,13 +128,17 @@ def advance_steps(
     """
     joints, tip, scratch = arm
     nv = M.shape[0]
-    state = fused.work_views(work, fused.nq_of(work, nv), nv).state
+    views = (
+        fused.controller_views(controller, nv),
+        fused.work_views(work, fused.nq_of(work, nv), nv),
+    )
+    state = views[1].state
     q, v = state[: state.shape[0] - nv], state[state.shape[0] - nv :]
     outs = (M, b, g_out, Jw, x, R)
     speed = 0.0
     for i in range(n):
         chain.dynamics(joints, tip, q, v, b_with_gravity, outs, scratch)
-        speed = advance_step(M, b, g, Jw, x, R, controller, params, work, log, k, t, dt, vmax)
+        speed = physics_step(M, b, g, Jw, x, R, views, params, log, k, t, dt, vmax)
         if not speed <= vmax:
             return i, speed, t
         t += dt

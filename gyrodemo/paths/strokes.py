@@ -103,6 +103,9 @@ MAX_ARC_DEG = 45.0
 """Arcs are cut into pieces of at most this sweep: the APE's pull toward a piece's end then
 stays within 22.5° of the arc's tangent."""
 MAX_SEGMENTS = 240
+
+_BLOCK = 2048
+"""Points :meth:`StrokesPath.deviation` measures at once."""
 """Segments a path may hold (a 12-letter word needs about 130)."""
 
 
@@ -202,6 +205,31 @@ class StrokesPath:
             reach = radius * max(0.0, float(turn))
             self.params[at + _REACH] = min(reach, 0.25 * self.params[at + _LEN])
         self._initial = self.params.copy()
+        self._shapes = self._segment_arrays()
+
+    def _segment_arrays(self) -> tuple[tuple[np.ndarray, ...], tuple[np.ndarray, ...]]:
+        """The segments stacked by kind, for :meth:`deviation` to measure all at once.
+
+        The lines' (start, end) and the arcs' (centre, normal, start, end, sweep).
+        """
+        lines = [i for i, row in enumerate(self.segments) if row[0] == "line"]
+        arcs = [i for i, row in enumerate(self.segments) if row[0] != "line"]
+        fp, n = self.params, self.dim
+
+        def field(rows: list[int], offset: int, size: int) -> np.ndarray:
+            return np.array(
+                [fp[_HEAD + _SEG * i + offset : _HEAD + _SEG * i + offset + size] for i in rows]
+            ).reshape(len(rows), size)
+
+        line_arrays = (field(lines, _START, n), field(lines, _END, n))
+        arc_arrays = (
+            field(arcs, _CENTER, n),
+            field(arcs, _NORMAL, 3)[:, :n],
+            field(arcs, _START, n),
+            field(arcs, _END, n),
+            field(arcs, _SWEEP, 1)[:, 0],
+        )
+        return line_arrays, arc_arrays
 
     def _tangent(self, index: int, s: float) -> np.ndarray:
         """The unit direction of travel of segment ``index`` at its start (0) or end (1)."""
@@ -301,8 +329,49 @@ class StrokesPath:
         The writing's own contour error (ink only, against the active stroke) is in
         :mod:`gyrodemo.studies.waypoint_metrics`.
         """
-        pts = np.atleast_2d(np.asarray(points, dtype=float))
-        return np.min([self.segment_deviation(pts, i) for i in range(len(self.segments))], axis=0)
+        pts = np.atleast_2d(np.asarray(points, dtype=float))[:, : self.dim]
+        out = np.empty(len(pts))
+        for first in range(0, len(pts), _BLOCK):  # (block × segments × dim temporaries)
+            block = pts[first : first + _BLOCK]
+            out[first : first + len(block)] = np.min(self._distances(block), axis=1)
+        return out
+
+    def _distances(self, pts: np.ndarray) -> np.ndarray:
+        """(points, segments) distances: the lines' then the arcs', as segment_deviation."""
+        (a, b), (center, normal, start, end, sweep) = self._shapes
+        parts = []
+        if len(a):  # to each line's nearest point: a + s (b − a), s clipped to [0, 1]
+            seg = b - a
+            length_sq = np.einsum("kd,kd->k", seg, seg)
+            rel = pts[:, None, :] - a[None]
+            safe = np.where(length_sq > 0.0, length_sq, 1.0)
+            s = np.clip(np.einsum("nkd,kd->nk", rel, seg) / safe, 0.0, 1.0)
+            s = np.where(length_sq > 0.0, s, 0.0)
+            parts.append(np.linalg.norm(rel - s[..., None] * seg[None], axis=-1))
+        if len(center):  # to each arc's circle within its sweep, else to its nearer end
+            d = pts[:, None, :] - center[None]
+            radius = np.linalg.norm(start - center, axis=1)
+            if self.dim == 3:
+                h = np.einsum("nkd,kd->nk", d, normal)
+                d_in = d - h[..., None] * normal[None]
+            else:
+                h = np.zeros(d.shape[:2])
+                d_in = d
+            dist = np.linalg.norm(d_in, axis=-1)
+            r0 = (start - center) / radius[:, None]
+            if self.dim == 3:
+                cross = np.einsum("nkd,kd->nk", np.cross(r0[None], d_in), normal)
+            else:
+                cross = r0[None, :, 0] * d_in[..., 1] - r0[None, :, 1] * d_in[..., 0]
+            turned = np.arctan2(cross, np.einsum("nkd,kd->nk", d_in, r0)) * np.sign(sweep)
+            turned = np.where(turned < 0.0, turned + 2.0 * math.pi, turned)
+            on_circle = np.hypot(dist - radius, h)
+            ends = np.minimum(
+                np.linalg.norm(pts[:, None, :] - start[None], axis=-1),
+                np.linalg.norm(pts[:, None, :] - end[None], axis=-1),
+            )
+            parts.append(np.where(turned <= np.abs(sweep), on_circle, ends))
+        return np.concatenate(parts, axis=1)
 
     def polyline(self, n: int | None = None) -> np.ndarray:
         """Points along every segment, pen-up moves included (count, dim)."""
