@@ -5,7 +5,7 @@ step needs of a rigid-body library (``crba`` in the world convention, the nonlin
 of the arm without gravity, the end effector's placement), made from C++ against the very
 Pinocchio library the Python bindings call (``libpinocchio_default`` of the pip wheel, its
 headers; Eigen's from ``cmeel-eigen``, the ``bench`` extra, or the system's), on the states
-a run visits, with no Python between calls. ``gyrodemo/native/floor.cpp`` is compiled once
+a run visits, with no Python between calls. ``gyrodemo/native_floor.cpp`` is compiled once
 with the C++ compiler found on the PATH and cached under
 ``$XDG_CACHE_HOME/gyrodemo/native`` (default ``~/.cache``); without a compiler or the
 headers the floor is simply not measured (:func:`unavailable_reason` says why).
@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-SOURCE = Path(__file__).with_name("native") / "floor.cpp"
+SOURCE = Path(__file__).with_name("native_floor.cpp")
 
 _KINDS = {
     "JointModelRX": 0,

@@ -35,7 +35,7 @@ def test_data_is_found_through_the_package_not_a_repo_path():
 
 
 def test_every_shipped_file_of_the_repo_is_declared_as_package_data():
-    """A file added to assets/ or app/lessons must ship, or the wheel breaks as in issue 7."""
+    """A file added to assets/, app/ or gyrodemo/ must ship, or the wheel breaks as in issue 7."""
     config = tomllib.loads((REPO / "pyproject.toml").read_text())["tool"]["setuptools"]
     mapped = config["package-dir"]
 
@@ -56,7 +56,7 @@ def test_every_shipped_file_of_the_repo_is_declared_as_package_data():
             for pattern in patterns
         )
 
-    for folder in mapped.values():
+    for folder in [*mapped.values(), "gyrodemo"]:
         for path in (REPO / folder).rglob("*"):
             if path.is_dir() or path.suffix in (".py", ".pyc") or "__pycache__" in path.parts:
                 continue
