@@ -90,7 +90,9 @@ def present(app: App) -> WireClient:
 
 
 def notices(c: WireClient) -> list[str]:
-    return [m["props"]["body"] for m in c.messages() if m["type"] == "NotificationShowMessage"]
+    """Every notification's text as shown, and as each was changed after (a "Preparing" one)."""
+    kinds = {"NotificationShowMessage", "NotificationUpdateMessage"}
+    return [m["props"]["body"] for m in c.messages() if m["type"] in kinds]
 
 
 QR_BLOCKS = set("▀▄█")

@@ -174,7 +174,9 @@ def test_replay_my_motion_with_these_gains_plays_it_beside_the_recorded_run(live
         assert wait_for(lambda: app.session.scenario.k_pg == 0.0)
         recorded = app.session.tape()
         c.set_gui(c.uuid_of("Replay my motion with these gains"), True)
-        assert wait_for(lambda: app.session.playing is not None, 20)
+        # the presenter is told at once that something is being prepared
+        assert wait_for(lambda: any("Simulating the recorded motion" in n for n in notices(c)))
+        assert wait_for(lambda: app.session.playing is not None, 60)
         assert app.session.held == {"k_pg": 0.0}
         assert app.session.playing.steps >= recorded.steps - 100
         assert wait_for(lambda: "/replay/recorded" in {m.get("name") for m in c.messages()})
@@ -182,8 +184,8 @@ def test_replay_my_motion_with_these_gains_plays_it_beside_the_recorded_run(live
         def titles() -> set[str]:
             return {m["props"].get("title") for m in c.messages() if m["type"] == "GuiUplotMessage"}
 
-        # both runs are simulated in the background lane, at nice 19: it gets a core only
-        # when the app's own run leaves one, so a loaded machine takes its time
+        # both runs are simulated in the quick background lane, at nice 10: about a tenth of
+        # a core when the app's own run keeps both busy, so a loaded machine takes its time
         assert wait_for(lambda: "Path deviation over the whole motion" in titles(), 300)
         # the notice follows the drawn comparison: wait for it rather than race it
         assert wait_for(

@@ -13,7 +13,8 @@ and its cap.
 from __future__ import annotations
 
 import dataclasses
-from typing import Any
+from concurrent.futures.process import BrokenProcessPool
+from typing import Any, Literal
 
 import viser
 
@@ -103,13 +104,23 @@ def add_history_folder(
                 color="yellow",
             )
             return
+        # both runs are simulated in the background first: seconds, more on a busy machine
+        note = client.add_notification(
+            "Preparing the replay",
+            "Simulating the recorded motion with these gains, and as recorded…",
+            loading=True,
+            with_close_button=False,
+        )
         try:
             summary = replay_view.show(tape, held)
         except gd.InvalidScenario as err:
-            client.add_notification("Not replayed", str(err), color="red")
+            _settle(note, "Not replayed", str(err), "red")
+            return
+        except (TimeoutError, RuntimeError, BrokenProcessPool) as err:
+            _settle(note, "Not replayed", f"The background simulation failed: {err}", "red")
             return
         session.intent.put(Play(tape, held))
-        client.add_notification("Replaying", summary.replace("**", ""), color="green")
+        _settle(note, "Replaying", summary.replace("**", ""), "green")
 
     with gui.add_folder("History", expand_by_default=False) as folder:
         timeline = controls.slider(
@@ -134,3 +145,9 @@ def add_history_folder(
             hint="The last run's drags and changes again, with the gains the sliders say now",
         )
     return folder, HistoryControls(timeline, fork, status)
+
+
+def _settle(note: Any, title: str, body: str, color: Literal["green", "red"]) -> None:
+    """Turn the "Preparing" notification into the outcome (one notification, not two)."""
+    note.title, note.body = title, body
+    note.loading, note.with_close_button, note.color = False, True, color

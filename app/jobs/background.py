@@ -5,8 +5,11 @@ client and steps the class run): gain maps' cells (:mod:`app.jobs.explore`) in t
 lane, one worker per core; and the short jobs a presenter waits for (a published page, a
 trail question's candidates, a replay's comparison, a map's picture) in the *quick* lane,
 one worker of its own, so they need not queue behind a map's hundreds of cells. The
-workers start on first use and lower their own priority to nice :data:`NICE`, so the
-class run, the server and the students' sandboxes get the cores first.
+workers start on first use and lower their own priority, so the class run, the server and
+the students' sandboxes get the cores first: the bulk lane to nice :data:`NICE`, which
+takes only the cores no one else wants; the quick lane to nice :data:`QUICK_NICE`, which
+still gets about a tenth of a core when the class keeps both busy, so what a presenter
+waits for (seconds of work) arrives in a minute at worst rather than never.
 """
 
 from __future__ import annotations
@@ -25,9 +28,13 @@ from gyrodemo.lifeline import end_pool, hold_on, lifeline
 from gyrodemo.robots import RobotSpec
 
 NICE = 19
+"""The bulk lane's priority: the lowest (a share of 15 against a normal process's 1024)."""
+
+QUICK_NICE = 10
+"""The quick lane's priority: a share of 110 against a normal process's 1024."""
 
 
-def _start_worker(line: Connection, arms: dict[str, RobotSpec]) -> None:
+def _start_worker(line: Connection, arms: dict[str, RobotSpec], nice: int) -> None:
     """In each worker: die with the server, know the operator's arms, yield the cores.
 
     See :mod:`gyrodemo.lifeline` and :mod:`gyrodemo.own_arm`.
@@ -35,7 +42,7 @@ def _start_worker(line: Connection, arms: dict[str, RobotSpec]) -> None:
     hold_on(line)
     own_arm.adopt(arms)
     try:
-        os.nice(NICE)
+        os.nice(nice)
     except OSError:  # pragma: no cover - a platform without nice
         pass
 
@@ -45,11 +52,13 @@ class BackgroundPool:
 
     Args:
         workers: Worker processes (default: the cores).
+        nice: How much the workers lower their priority (``os.nice``'s increment).
 
     """
 
-    def __init__(self, workers: int | None = None):
+    def __init__(self, workers: int | None = None, nice: int = NICE):
         self.workers = workers or os.cpu_count() or 1
+        self.nice = nice
         self._pool: ProcessPoolExecutor | None = None
         self._lock = threading.Lock()
 
@@ -62,7 +71,7 @@ class BackgroundPool:
                         max_workers=self.workers,
                         mp_context=multiprocessing.get_context("spawn"),  # the server has threads
                         initializer=_start_worker,
-                        initargs=(lifeline(), own_arm.registered()),
+                        initargs=(lifeline(), own_arm.registered(), self.nice),
                     )
                 try:
                     return self._pool.submit(fn, *args)
@@ -85,7 +94,7 @@ class Background:
 
     def __init__(self, workers: int | None = None):
         self.bulk = BackgroundPool(workers)
-        self.quick = BackgroundPool(1)
+        self.quick = BackgroundPool(1, nice=QUICK_NICE)
 
     def run(self, fn: Callable[..., Any], *args: Any, timeout_s: float = 180.0) -> Any:
         """``fn(*args)`` in the quick lane, waited for (from a callback thread, not the GIL)."""
