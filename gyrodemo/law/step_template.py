@@ -7,6 +7,18 @@ replaced by that combination's imports, and for a path that moves its goal
 (:mod:`gyrodemo.paths.strokes`) the block between ``# goal:`` markers replaced by the
 path's ``attractor`` call; Numba caches the copy beside it. This file itself is never
 imported by the product.
+
+The step's functions are compiled without Numba's reference counting (``_nrt=False``, the
+option Numba's own allocation-free helpers use): in a loop of steps, the atomic increment
+and decrement of every array view taken or passed cost more than the arithmetic (planar3:
+0.47 µs of a 0.5 µs step's bookkeeping, 1.1 µs of a 2.3 µs step, measured by variants of
+its generated module). That is safe because every array here belongs to the caller for
+the whole call (the arenas, Pinocchio's outputs), nothing here allocates (Numba refuses to
+compile an allocation without the runtime), the view makers it inlines
+(``fused.controller_views``, ``fused.work_views``) become part of it, and no function it
+calls returns an array (whose reference it would then never give back):
+``tests/test_step_refcounts.py`` checks that, and that the arenas are freed with their
+simulator.
 """
 
 import math
@@ -26,7 +38,7 @@ from gyrodemo.paths.line import velocity
 # isort: on
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)  # type: ignore[call-overload]  # (see the module docs)
 def task_step(J, x, R, v, v_true, g, law, params, out):
     """One control step: the law's torque for this state, into ``out`` (compose.StepKernel)."""
     kin, vel = (J, x, R), (v, v_true, g)
@@ -60,7 +72,7 @@ def task_step(J, x, R, v, v_true, g, law, params, out):
     task_law.task_finish(kin, vel, law, out, dim, k_pg)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)  # type: ignore[call-overload]  # (see the module docs)
 def advance_step(M, b, g, Jw, x, R, controller, params, work, log, k, t, dt, vmax):
     """One physics step of ``Simulator.advance``; returns max |q̇⁺| (compose.AdvanceKernel)."""
     n = M.shape[0]
@@ -68,7 +80,7 @@ def advance_step(M, b, g, Jw, x, R, controller, params, work, log, k, t, dt, vma
     return physics_step(M, b, g, Jw, x, R, views, params, log, k, t, dt, vmax)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", _nrt=False)  # type: ignore[call-overload]
 def physics_step(M, b, g, Jw, x, R, views, params, log, k, t, dt, vmax):
     """:func:`advance_step` on the arenas' views, taken once.
 
@@ -114,7 +126,7 @@ def physics_step(M, b, g, Jw, x, R, views, params, log, k, t, dt, vmax):
     return speed
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)  # type: ignore[call-overload]  # (see the module docs)
 def advance_steps(
     n, arm, b_with_gravity, g_out, M, b, g, Jw, x, R, controller, params, work, log, k, t, dt, vmax
 ):
