@@ -24,8 +24,10 @@ the arm has it, control at every physics step) runs for a while. Per robot, medi
 
 The ratio ``step_us / floor_us`` shows what the law and the Python around it cost on top
 of the dynamics library; ``advance_vs_mujoco`` (``advance_us_per_step`` over
-``mujoco_same_law_us``) and ``advance_vs_cpp_floor`` (over ``cpp_floor_us``) are the
-targets of :data:`TARGETS`, and ``meets_targets`` says whether this run met them.
+``mujoco_same_law_us``) and ``advance_vs_cpp_floor`` (the median over the repeats of each
+one's ``advance_us_per_step`` over the C++ floor measured right after it, so that both of a
+pair saw the machine at the same speed) are the targets of :data:`TARGETS`, and
+``meets_targets`` says whether this run met them.
 """
 
 from __future__ import annotations
@@ -125,6 +127,17 @@ def _time_floor(sim: Simulator, states: list[tuple[np.ndarray, np.ndarray]]) -> 
     return (time.perf_counter() - t0) / len(states) * 1e6
 
 
+def paired_ratio(times: list[float], references: list[float]) -> float:
+    """The median of ``times[i] / references[i]``: each sample over the one taken beside it.
+
+    A ratio of the two medians would pair samples taken minutes apart, at different speeds of
+    a shared machine (which drift by 1.5x); each pair here saw the same speed.
+    """
+    if len(times) != len(references) or not times:
+        raise ValueError(f"{len(times)} samples against {len(references)} references")
+    return statistics.median(t / r for t, r in zip(times, references))
+
+
 def bench_robot(robot_name: str, seconds: float = 1.0, repeats: int = 5) -> dict[str, Any]:
     """Median step, batched and floor times (µs) for one robot, over ``repeats`` samples."""
     sc = bench_scenario(robot_name)
@@ -164,6 +177,7 @@ def bench_robot(robot_name: str, seconds: float = 1.0, repeats: int = 5) -> dict
     )
     if why_not is None:
         result["cpp_floor_us"] = round(statistics.median(cpp), 2)
+        result["advance_vs_cpp_floor"] = round(paired_ratio(samples["advance_us_per_step"], cpp), 2)
     else:
         result["cpp_floor_error"] = why_not
     if bench_mujoco.available():
@@ -171,13 +185,10 @@ def bench_robot(robot_name: str, seconds: float = 1.0, repeats: int = 5) -> dict
             result.update(bench_mujoco.same_law_us(robot, sc, repeats=repeats))
         except ValueError as err:  # MuJoCo cannot load this URDF the same way
             result["mujoco_error"] = str(err)
-    advance = result["advance_us_per_step"]
-    for name, key in (
-        ("advance_vs_mujoco", "mujoco_same_law_us"),
-        ("advance_vs_cpp_floor", "cpp_floor_us"),
-    ):
-        if key in result:
-            result[name] = round(advance / result[key], 2)
+    if "mujoco_same_law_us" in result:
+        result["advance_vs_mujoco"] = round(
+            result["advance_us_per_step"] / result["mujoco_same_law_us"], 2
+        )
     return result
 
 

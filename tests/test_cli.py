@@ -63,11 +63,22 @@ def test_bench_json_shape(tmp_path, capsys) -> None:
     assert data["targets"] == {"advance_vs_mujoco": 0.6, "advance_vs_cpp_floor": 1.6}
     planar2 = data["planar2"]
     if "cpp_floor_us" in planar2:  # a compiler and Eigen here: the ratio is printed
-        ratio = planar2["advance_us_per_step"] / planar2["cpp_floor_us"]
-        assert planar2["advance_vs_cpp_floor"] == pytest.approx(ratio, abs=0.01)
+        ratio = planar2["advance_us_per_step"] / planar2["cpp_floor_us"]  # (of the medians)
+        assert 0.5 * ratio < planar2["advance_vs_cpp_floor"] < 2.0 * ratio
     else:
         assert planar2["cpp_floor_error"]  # and says why not
     assert "cold_start_s" not in data and "simulate_runs_per_s" not in data
+
+
+def test_a_bench_ratio_pairs_each_sample_with_the_reference_taken_beside_it() -> None:
+    from gyrodemo.bench import paired_ratio
+
+    # the machine slowed 3x between a repeat's sample and its reference, then stayed slow:
+    # four pairs of five still read 2; the ratio of the medians (2 / 3) would not
+    times, references = [2.0, 2.0, 2.0, 6.0, 6.0], [1.0, 1.0, 3.0, 3.0, 3.0]
+    assert paired_ratio(times, references) == 2.0
+    with pytest.raises(ValueError, match="5 samples against 4"):
+        paired_ratio(times, references[:4])
 
 
 @pytest.mark.slow
