@@ -101,3 +101,27 @@ def test_a_desk_arm_is_drawn_to_its_own_scale_not_a_metre_arms(desk):
     # a trail at the desk arm's red threshold is fully red
     red = _deviation_colors(np.array([trail_red_m(small)]), red_m=trail_red_m(small))
     assert tuple(red[0]) == STANDARD.trail_off
+
+
+def test_the_view_search_runs_once_per_scene_and_again_when_the_goal_moves(monkeypatch):
+    from gyrodemo.app.scene import framing
+
+    searched = []
+    search = framing._least_hiding_view
+
+    def counted(snap, poses):
+        searched.append(snap.goal.copy())
+        return search(snap, poses)
+
+    monkeypatch.setattr(framing, "_least_hiding_view", counted)
+    monkeypatch.setattr(framing, "_VIEWS", {})
+    snap = Session(gd.scenario("wam7-gyro-axis")).latest()
+    first = view_direction(snap)
+    again = view_direction(snap)  # a second build of the same scene (another tab, a reset)
+    assert len(searched) == 1 and np.array_equal(first, again)
+    again[:] = 0.0  # the caller's copy: the remembered view stays
+    assert np.array_equal(view_direction(snap), first)
+    moved = Session(gd.with_changes(gd.scenario("wam7-gyro-axis"), goal_position=(0.3, 0.3, 0.6)))
+    view_direction(moved.latest())
+    assert len(searched) == 2  # another goal: searched anew
+    assert np.array_equal(view_direction(snap), first) and len(searched) == 2

@@ -10,6 +10,7 @@ control sheet, a projector's view between the docked panels. Nothing here talks 
 from __future__ import annotations
 
 import math
+import threading
 
 import numpy as np
 
@@ -223,11 +224,56 @@ def view_direction(
     a little from above. Among views up to 90 deg around and 15-65 deg up, the one that
     hides least of the path behind the arm's surface, at the start and at poses the arm
     will pass through, with a small price on turning away from the preferred broadside
-    view at 31 deg up.
+    view at 31 deg up. The search takes about 0.1 s of the server's interpreter, so its
+    answer is remembered for the last :data:`VIEWS_KEPT` scenes (the same arm, path, goal
+    and poses: the same view).
     """
     if snap.robot.planar:
         view = np.array([0.0, -0.6, 1.0])
         return view / np.linalg.norm(view)
+    key = _view_key(snap, poses)
+    with _VIEWS_LOCK:
+        known = _VIEWS.get(key)
+    if known is not None and known[0] is snap.robot.visual_model:
+        return known[1].copy()
+    view = np.array(_least_hiding_view(snap, poses), dtype=float)
+    with _VIEWS_LOCK:
+        if len(_VIEWS) >= VIEWS_KEPT:
+            _VIEWS.pop(next(iter(_VIEWS)))
+        _VIEWS[key] = (snap.robot.visual_model, view)
+    return view.copy()
+
+
+VIEWS_KEPT = 64
+"""Scene builds whose chosen view direction is remembered (the oldest goes first)."""
+
+_VIEWS: dict[tuple[object, ...], tuple[object, np.ndarray]] = {}
+_VIEWS_LOCK = threading.Lock()
+
+
+def _view_key(
+    snap: Snapshot, poses: list[tuple[np.ndarray, np.ndarray]] | None
+) -> tuple[object, ...]:
+    """Everything :func:`view_direction` reads: the same key, the same view."""
+    sc = snap.scenario
+    given = None if poses is None else tuple(a.tobytes() + b.tobytes() for a, b in poses)
+    return (
+        snap.robot.name,
+        writes(sc),
+        goal_matters(sc),
+        tuple(sc.q0) if sc.q0 else None,
+        np.asarray(snap.goal, dtype=float).tobytes(),
+        np.asarray(snap.path, dtype=float).tobytes(),
+        np.asarray(snap.main.joint_position, dtype=float).tobytes(),
+        np.asarray(snap.main.joint_wxyz, dtype=float).tobytes(),
+        given,
+    )
+
+
+def _least_hiding_view(
+    snap: Snapshot, poses: list[tuple[np.ndarray, np.ndarray]] | None
+) -> np.ndarray:
+    """:func:`view_direction`'s search for a 3-D arm (about 0.1 s: remembered by key)."""
     az0 = _preferred_azimuth(snap)
     widest = 90.0
     if writes(snap.scenario):  # from in front of the word, so it reads left to right
