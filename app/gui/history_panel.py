@@ -13,7 +13,6 @@ and its cap.
 from __future__ import annotations
 
 import dataclasses
-from concurrent.futures.process import BrokenProcessPool
 from typing import Any, Literal
 
 import viser
@@ -116,7 +115,7 @@ def add_history_folder(
         except gd.InvalidScenario as err:
             _settle(note, "Not replayed", str(err), "red")
             return
-        except (TimeoutError, RuntimeError, BrokenProcessPool) as err:
+        except (TimeoutError, RuntimeError) as err:  # the worker timed out, or died
             _settle(note, "Not replayed", f"The background simulation failed: {err}", "red")
             return
         session.intent.put(Play(tape, held))
